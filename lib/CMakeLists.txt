@@ -1,0 +1,34 @@
+# tetcast::core -- math, errors, parallelism, the tet grid, its topology and its files.
+# tetcast::render -- camera, scene, transfer function, traversal, integrators, images.
+# Neither links TetGen, OpenVDB or OpenMesh.
+add_library(tetcast_core STATIC)
+add_library(tetcast::core ALIAS tetcast_core)
+set_target_properties(tetcast_core PROPERTIES EXPORT_NAME core OUTPUT_NAME tetcast_core)
+target_include_directories(tetcast_core PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(tetcast_core
+    PUBLIC TBB::tbb Threads::Threads nlohmann_json::nlohmann_json
+    PRIVATE ZLIB::ZLIB pugixml::pugixml Boost::headers $<BUILD_INTERFACE:tetcast_flags>)
+configure_file(tetcast/core/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tetcast/core/version.h)
+
+add_library(tetcast_render STATIC)
+add_library(tetcast::render ALIAS tetcast_render)
+set_target_properties(tetcast_render PROPERTIES EXPORT_NAME render OUTPUT_NAME tetcast_render)
+target_link_libraries(tetcast_render
+    PUBLIC tetcast_core
+    PRIVATE OpenEXR::OpenEXR Imath::Imath PNG::PNG PkgConfig::CERF Boost::headers
+            $<BUILD_INTERFACE:tetcast_flags>)
+
+add_subdirectory(tetcast/core)
+add_subdirectory(tetcast/tet)
+add_subdirectory(tetcast/io)
+add_subdirectory(tetcast/render)
+
+include(GNUInstallDirs)
+install(TARGETS tetcast_core tetcast_render EXPORT tetcastTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY tetcast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/tetcast/core/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tetcast/core)

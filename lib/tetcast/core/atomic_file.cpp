@@ -1,0 +1,62 @@
+#include <tetcast/core/atomic_file.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <tetcast/core/error.h>
+
+namespace tetcast {
+
+namespace {
+std::string tempPathFor(const std::string& path) {
+    static thread_local std::mt19937_64 rng(std::random_device{}() ^ std::uint64_t(getpid()));
+    std::ostringstream os;
+    os << path << ".tmp." << getpid() << "." << std::hex << (rng() & 0xffffffffu);
+    return os.str();
+}
+}  // namespace
+
+void writeFileAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+    const std::string tmp = tempPathFor(path);
+    try {
+        write(tmp);
+    } catch (...) {
+        std::remove(tmp.c_str());
+        throw;
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const int err = errno;
+        std::remove(tmp.c_str());
+        fail<IoError>(path, ": cannot write: ", std::strerror(err));
+    }
+}
+
+void writeBytesAtomically(const std::string& path, const std::string& bytes) {
+    writeFileAtomically(path, [&](const std::string& tmp) {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) fail<IoError>(path, ": cannot open for writing: ", std::strerror(errno));
+        out.write(bytes.data(), std::streamsize(bytes.size()));
+        out.flush();
+        if (!out) fail<IoError>(path, ": write failed (disk full?)");
+    });
+}
+
+std::string readFileBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail<IoError>(path, ": cannot open: ", std::strerror(errno));
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    if (size < 0) fail<IoError>(path, ": cannot read (not a regular file?)");
+    in.seekg(0, std::ios::beg);
+    std::string bytes(std::size_t(size), '\0');
+    in.read(bytes.data(), size);
+    if (!in) fail<IoError>(path, ": read failed");
+    return bytes;
+}
+
+}  // namespace tetcast

@@ -1,0 +1,29 @@
+#include <tetcast/core/memory.h>
+
+#include <cstdio>
+#include <cstring>
+
+namespace tetcast {
+
+namespace {
+std::uint64_t statusField(const char* key) {
+    std::FILE* f = std::fopen("/proc/self/status", "r");
+    if (!f) return 0;
+    char line[256];
+    std::uint64_t kb = 0;
+    const std::size_t n = std::strlen(key);
+    while (std::fgets(line, sizeof line, f)) {
+        if (std::strncmp(line, key, n) == 0) {
+            std::sscanf(line + n, "%lu", &kb);
+            break;
+        }
+    }
+    std::fclose(f);
+    return kb * 1024;
+}
+}  // namespace
+
+std::uint64_t peakRssBytes() { return statusField("VmHWM:"); }
+std::uint64_t currentRssBytes() { return statusField("VmRSS:"); }
+
+}  // namespace tetcast

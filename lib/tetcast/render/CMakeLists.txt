@@ -1,0 +1,8 @@
+target_sources(tetcast_render PRIVATE
+    camera.cpp
+    exr_io.cpp
+    integrator.cpp
+    renderer.cpp
+    scene.cpp
+    tet_walk.cpp
+    transfer_function.cpp)

@@ -1,0 +1,83 @@
+#pragma once
+/// @file renderer.h
+/// @brief Renderer: ray casting of a TetMesh (spec sections 1-4), with the traversal methods
+/// of Bunyk (full VDFI) and of Kim 2017 (per-thread hashed VDFI buffers, group traversal).
+///
+/// @code
+///   tetcast::Renderer r(mesh, topology);          // view-independent data, built once
+///   tetcast::RenderStats stats;
+///   tetcast::Image img = r.render(settings, &stats);
+/// @endcode
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <tetcast/render/camera.h>
+#include <tetcast/render/image.h>
+#include <tetcast/render/scene.h>
+#include <tetcast/tet/tet_mesh.h>
+#include <tetcast/tet/topology.h>
+
+namespace tetcast {
+
+/// Everything one frame needs besides the mesh.
+struct RenderSettings {
+    Camera camera;
+    int width = 512, height = 512;
+    std::string field;
+    TransferFunction transferFunction;
+    double termination = 0.0;
+    RenderOptions options;
+    /// Polled between tiles; returning true aborts the render with InterruptedError.
+    std::function<bool()> interrupted;
+
+    /// Settings of frame index k of a scene.
+    static RenderSettings fromScene(const Scene& scene, int k = 0);
+};
+
+/// Statistics of one render (spec section 6 keys, plus more).
+struct RenderStats {
+    std::uint64_t rays = 0;
+    std::uint64_t crossings = 0;
+    std::uint64_t lostRays = 0;
+    std::uint64_t nanPixels = 0;
+    std::uint64_t degenerateExits = 0;  ///< exits chosen by the fallback rule
+    std::uint64_t entries = 0;          ///< boundary entries (re-entries included)
+    std::uint64_t insideStarts = 0;     ///< rays that started inside the mesh
+    int threads = 0;
+    std::string method;
+    std::string integrator;
+    double setupSeconds = 0, castSeconds = 0;
+    std::uint64_t vdfiBytes = 0, vdfiBytesFull = 0, viewBytes = 0;
+    std::uint64_t peakRssBytes = 0;
+    int bufferSlots = 0;
+    std::uint64_t bufferLookups = 0, bufferHits = 0;
+    double hitRatio() const { return bufferLookups ? double(bufferHits) / double(bufferLookups) : 0.0; }
+
+    nlohmann::json toJson() const;
+};
+
+class Renderer {
+public:
+    /// Keeps references to mesh and topology; both must outlive the renderer.
+    /// @throws ValueError if the mesh is empty.
+    Renderer(const TetMesh& mesh, const Topology& topology);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    /// Renders one frame. @throws ValueError (missing field, bad settings), InterruptedError.
+    Image render(const RenderSettings& settings, RenderStats* stats = nullptr);
+
+    /// Bytes of view-independent data the renderer built (packed tets, vertices).
+    std::size_t memoryBytes() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+}  // namespace tetcast

@@ -1,0 +1,114 @@
+#include <tetcast/tet/tet_mesh.h>
+
+#include <cmath>
+
+#include <boost/multiprecision/cpp_int.hpp>
+
+#include <tetcast/core/error.h>
+
+namespace tetcast {
+
+const ScalarField* TetMesh::findField(std::string_view name) const {
+    for (const auto& f : fields)
+        if (f.name == name) return &f;
+    return nullptr;
+}
+
+ScalarField* TetMesh::findField(std::string_view name) {
+    for (auto& f : fields)
+        if (f.name == name) return &f;
+    return nullptr;
+}
+
+ScalarField& TetMesh::addField(std::string name, FieldAssociation association,
+                               std::vector<double> values) {
+    const std::size_t expected =
+        association == FieldAssociation::Point ? points.size() : tets.size();
+    if (values.size() != expected)
+        fail<ValueError>("field '", name, "': ", values.size(), " values, expected ", expected,
+                         association == FieldAssociation::Point ? " (one per vertex)"
+                                                                : " (one per tet)");
+    if (ScalarField* f = findField(name)) {
+        f->association = association;
+        f->values = std::move(values);
+        return *f;
+    }
+    fields.push_back({std::move(name), association, std::move(values)});
+    return fields.back();
+}
+
+std::vector<std::string> TetMesh::fieldNames() const {
+    std::vector<std::string> names;
+    for (const auto& f : fields) names.push_back(f.name);
+    return names;
+}
+
+Bounds3d TetMesh::bounds() const {
+    Bounds3d b;
+    for (const auto& p : points) b.extend(p);
+    return b;
+}
+
+std::size_t TetMesh::memoryBytes() const {
+    std::size_t bytes = points.capacity() * sizeof(Vec3d) + tets.capacity() * sizeof(Tet);
+    for (const auto& f : fields) bytes += f.values.capacity() * sizeof(double) + f.name.capacity();
+    return bytes;
+}
+
+namespace {
+using boost::multiprecision::cpp_int;
+
+// A double is m * 2^e with integer m; scale every coordinate to a common exponent so the
+// determinant becomes an exact integer computation.
+int orient3dExact(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
+    const Vec3d pts[4] = {a, b, c, d};
+    int minExp = 0;
+    bool any = false;
+    for (const auto& p : pts)
+        for (int k = 0; k < 3; ++k)
+            if (p[k] != 0.0) {
+                int e;
+                std::frexp(p[k], &e);
+                e -= 53;
+                if (!any || e < minExp) minExp = e;
+                any = true;
+            }
+    if (!any) return 0;
+    cpp_int q[4][3];
+    for (int i = 0; i < 4; ++i)
+        for (int k = 0; k < 3; ++k) {
+            int e;
+            const double m = std::frexp(pts[i][k], &e);
+            const auto mant = static_cast<long long>(std::ldexp(m, 53));  // exact
+            q[i][k] = cpp_int(mant) << (e - 53 - minExp);
+        }
+    cpp_int u[3], v[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+        u[k] = q[1][k] - q[0][k];
+        v[k] = q[2][k] - q[0][k];
+        w[k] = q[3][k] - q[0][k];
+    }
+    const cpp_int det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+                        u[2] * (v[0] * w[1] - v[1] * w[0]);
+    return det > 0 ? 1 : (det < 0 ? -1 : 0);
+}
+}  // namespace
+
+int orient3dSign(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
+    const Vec3d u = b - a, v = c - a, w = d - a;
+    const double det = u.x * (v.y * w.z - v.z * w.y) - u.y * (v.x * w.z - v.z * w.x) +
+                       u.z * (v.x * w.y - v.y * w.x);
+    const double perm =
+        std::fabs(u.x) * (std::fabs(v.y * w.z) + std::fabs(v.z * w.y)) +
+        std::fabs(u.y) * (std::fabs(v.x * w.z) + std::fabs(v.z * w.x)) +
+        std::fabs(u.z) * (std::fabs(v.x * w.y) + std::fabs(v.y * w.x));
+    // Bound on the rounding error of det computed from the rounded differences u, v, w,
+    // plus the error of forming the differences themselves (hence the generous constant).
+    const double bound = 1.0e-14 * perm;
+    if (det > bound) return 1;
+    if (det < -bound) return -1;
+    if (!std::isfinite(det)) return 0;
+    return orient3dExact(a, b, c, d);
+}
+
+}  // namespace tetcast

@@ -1,0 +1,44 @@
+// tetcast: convert surfaces and VDB volumes to tet grids, inspect them, render them to EXR.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include <tetcast/core/version.h>
+
+#include "commands.h"
+
+namespace tetcast::cli {
+int gExitCode = 0;
+}
+
+int main(int argc, char** argv) {
+    CLI::App app{"tetcast: volume rendering of tetrahedral grids"};
+    app.set_version_flag("--version", tetcast::kVersion);
+    app.require_subcommand(1);
+    tetcast::cli::addInfoCommand(app);
+    tetcast::cli::addRenderCommand(app);
+    tetcast::cli::addBenchCommand(app);
+#ifdef TETCAST_HAVE_MESH2TET
+    tetcast::cli::addMesh2TetCommand(app);
+#endif
+#ifdef TETCAST_HAVE_VDB2TET
+    tetcast::cli::addVdb2TetCommand(app);
+#endif
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "tetcast: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "tetcast: %s\n", e.what());
+        return 1;
+    }
+    return tetcast::cli::gExitCode;
+}
