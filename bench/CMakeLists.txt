@@ -1,1 +1,7 @@
-# (being written)
+# Benchmarks (never run as tests). Each subfolder is one benchmark program or script set.
+file(GLOB _bench_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${_bench_dirs})
+    if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+        add_subdirectory(${dir})
+    endif()
+endforeach()

@@ -1,0 +1,5 @@
+foreach(part surface vdb)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
+        include(${part}.cmake)
+    endif()
+endforeach()
