@@ -13,3 +13,10 @@ void addVdb2TetCommand(CLI::App& app) {
 }
 
 }  // namespace tetcast::cli
+
+namespace tetcast::cli {
+void addExampleVdbCommand(CLI::App& app) {
+    auto* cmd = app.add_subcommand("example-vdb", "(not yet available)");
+    cmd->callback([] { fail<Error>("example-vdb: not yet available"); });
+}
+}  // namespace tetcast::cli

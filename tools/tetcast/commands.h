@@ -13,6 +13,8 @@ void addRenderCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addMesh2TetCommand(CLI::App& app);
 void addVdb2TetCommand(CLI::App& app);
+/// `tetcast example-vdb`: writes a procedural VDB (for the demo); lives in cmd_vdb2tet.cpp.
+void addExampleVdbCommand(CLI::App& app);
 
 /// Exit code of the running subcommand (set by callbacks that finish with a partial failure).
 extern int gExitCode;

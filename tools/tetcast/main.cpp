@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
 #endif
 #ifdef TETCAST_HAVE_VDB2TET
     tetcast::cli::addVdb2TetCommand(app);
+    tetcast::cli::addExampleVdbCommand(app);
 #endif
     try {
         app.parse(argc, argv);
