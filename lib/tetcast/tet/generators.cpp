@@ -1,6 +1,7 @@
 #include <tetcast/tet/generators.h>
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include <tetcast/core/error.h>
@@ -112,6 +113,113 @@ void appendMesh(TetMesh& a, const TetMesh& b) {
 
 void translateMesh(TetMesh& mesh, const Vec3d& offset) {
     for (auto& p : mesh.points) p += offset;
+}
+
+TetMesh makeBall(int n, double radius, const Vec3d& center) {
+    if (n < 1 || n > 600) fail<ValueError>("ball: n = ", n, " must be in [1, 600]");
+    if (!(radius > 0) || !std::isfinite(radius))
+        fail<ValueError>("ball: radius ", radius, " must be positive and finite");
+    TetMesh m = makeBoxGrid(2 * n, 2 * n, 2 * n, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Six);
+    for (auto& p : m.points) {
+        const double inf = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+        const double two = length(p);
+        const Vec3d q = two > 0 ? p * (inf / two) : p;
+        p = center + q * radius;
+    }
+    // The map is continuous and shell-preserving; re-orient defensively (a no-op when the
+    // mapping kept every tet positive, which the tests check).
+    for (auto& t : m.tets)
+        if (orient3dSign(m.points[std::size_t(t[0])], m.points[std::size_t(t[1])],
+                         m.points[std::size_t(t[2])], m.points[std::size_t(t[3])]) < 0)
+            std::swap(t[2], t[3]);
+    return m;
+}
+
+namespace {
+// Spreads the low 21 bits of x to every third bit.
+std::uint64_t spreadBits(std::uint64_t x) {
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
+}
+}  // namespace
+
+void mortonOrder(TetMesh& mesh) {
+    const std::size_t nt = mesh.tets.size(), nv = mesh.points.size();
+    for (std::size_t t = 0; t < nt; ++t)
+        for (Index v : mesh.tets[t])
+            if (v < 0 || std::size_t(v) >= nv)
+                fail<ValueError>("morton order: tet ", t, " has vertex ", v, " out of range [0, ",
+                                 nv, ")");
+    // Check the fields first so a bad one leaves the mesh untouched.
+    for (const auto& f : mesh.fields) {
+        const std::size_t expected = f.association == FieldAssociation::Point ? nv : nt;
+        if (f.values.size() != expected)
+            fail<ValueError>("morton order: field '", f.name, "' has ", f.values.size(),
+                             " values, expected ", expected);
+    }
+    // Tets by the Morton code of their centroid on a 2^21 lattice over the finite bounds.
+    Bounds3d box;
+    for (const auto& p : mesh.points)
+        if (isFinite(p)) box.extend(p);
+    const Vec3d extent = box.empty() ? Vec3d{1, 1, 1} : box.diagonal();
+    std::vector<std::pair<std::uint64_t, Index>> order(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+        Vec3d c{};
+        for (Index v : mesh.tets[t]) c += mesh.points[std::size_t(v)];
+        c = c * 0.25;
+        std::uint64_t code = 0;
+        for (int a = 0; a < 3; ++a) {
+            const auto ax = std::size_t(a);
+            const double rel = extent[ax] > 0 ? (c[ax] - box.lo[ax]) / extent[ax] : 0.0;
+            // NaN and out-of-range centroids clamp to the lattice.
+            const double q = std::isnan(rel) ? 0.0 : std::clamp(rel, 0.0, 1.0) * 2097151.0;
+            code |= spreadBits(std::uint64_t(q)) << a;
+        }
+        order[t] = {code, Index(t)};
+    }
+    std::sort(order.begin(), order.end());
+
+    // Vertices in order of first use.
+    std::vector<Index> newId(nv, kNoIndex);
+    std::vector<Index> oldOf;
+    oldOf.reserve(nv);
+    std::vector<Tet> tets(nt);
+    for (std::size_t i = 0; i < nt; ++i) {
+        Tet t = mesh.tets[std::size_t(order[i].second)];
+        for (Index& v : t) {
+            if (newId[std::size_t(v)] == kNoIndex) {
+                newId[std::size_t(v)] = Index(oldOf.size());
+                oldOf.push_back(v);
+            }
+            v = newId[std::size_t(v)];
+        }
+        tets[i] = t;
+    }
+    for (std::size_t v = 0; v < nv; ++v)
+        if (newId[v] == kNoIndex) {
+            newId[v] = Index(oldOf.size());
+            oldOf.push_back(Index(v));
+        }
+    std::vector<Vec3d> points(nv);
+    for (std::size_t i = 0; i < nv; ++i) points[i] = mesh.points[std::size_t(oldOf[i])];
+    for (auto& f : mesh.fields) {
+        std::vector<double> values(f.values.size());
+        if (f.association == FieldAssociation::Point) {
+            for (std::size_t i = 0; i < nv; ++i) values[i] = f.values[std::size_t(oldOf[i])];
+        } else if (f.association == FieldAssociation::Cell && f.values.size() == nt) {
+            for (std::size_t i = 0; i < nt; ++i) values[i] = f.values[std::size_t(order[i].second)];
+        } else {
+            for (std::size_t i = 0; i < nt; ++i) values[i] = f.values[std::size_t(order[i].second)];
+        }
+        f.values = std::move(values);
+    }
+    mesh.points = std::move(points);
+    mesh.tets = std::move(tets);
 }
 
 }  // namespace tetcast

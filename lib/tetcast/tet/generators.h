@@ -36,4 +36,16 @@ void appendMesh(TetMesh& a, const TetMesh& b);
 /// Translates every vertex.
 void translateMesh(TetMesh& mesh, const Vec3d& offset);
 
+/// A tetrahedralized ball: the (2n)^3 Kuhn grid of the cube [-1,1]^3, each vertex moved
+/// radially so that the cube's shells become spheres (p -> p |p|_inf / |p|_2), then scaled by
+/// `radius` and moved to `center`. Every tet stays positively oriented; the boundary vertices
+/// lie on the sphere. @throws ValueError if n < 1 or too large, or radius <= 0.
+TetMesh makeBall(int n, double radius = 1.0, const Vec3d& center = {0, 0, 0});
+
+/// Reorders the tets along a Morton (Z-order) curve of their centroids, then the vertices in
+/// order of first use by the reordered tets (unused vertices last, in their old order).
+/// Fields follow their elements. Deterministic; ties keep the old order.
+/// @throws ValueError if a tet has a vertex out of range.
+void mortonOrder(TetMesh& mesh);
+
 }  // namespace tetcast

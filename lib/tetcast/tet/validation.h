@@ -1,0 +1,60 @@
+#pragma once
+/// @file validation.h
+/// @brief Checks a TetMesh before anything relies on it, and fixes what can be fixed.
+///
+/// @code
+///   tetcast::TetMesh mesh = tetcast::readMesh("mesh.vtu");
+///   tetcast::ValidationOptions opt;
+///   opt.name = "mesh.vtu";
+///   tetcast::Topology topo;
+///   auto report = tetcast::validateMesh(mesh, opt, &topo);  // throws on the first error
+/// @endcode
+///
+/// Errors (each a ValueError naming the element, e.g. "mesh.vtu: tet 17 has vertex 9999 out
+/// of range [0, 125)"), checked in this order: a field with the wrong number of values,
+/// non-finite coordinates or field values (unless allowed), vertex ids out of range, a vertex
+/// repeated in a tet, two tets with the same vertex set, a face shared by more than two tets.
+/// Fixed and counted: inverted tets (two corners swapped). Kept and counted: zero-volume tets.
+/// Orientation uses the exact predicate orient3dSign, so the verdict does not depend on
+/// rounding. The first offending element (lowest id) is reported, for any thread count.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <tetcast/tet/tet_mesh.h>
+#include <tetcast/tet/topology.h>
+
+namespace tetcast {
+
+/// What validateMesh checks and fixes.
+struct ValidationOptions {
+    /// Accept NaN or infinite coordinates and field values (counted, not an error). Tets
+    /// touching a non-finite vertex are then left as they are.
+    bool allowNonFinite = false;
+    /// Swap two corners of each inverted tet; otherwise an inverted tet is an error.
+    bool fixOrientation = true;
+    /// Build the topology to find faces shared by more than two tets (the costly check).
+    bool checkFaces = true;
+    /// Name used in messages (typically the file name); "mesh" when empty.
+    std::string name;
+    /// As in parallelFor.
+    int threads = 0;
+};
+
+/// What validateMesh found and did.
+struct ValidationReport {
+    std::size_t invertedFixed = 0;      ///< Inverted tets made positive by a corner swap.
+    std::size_t zeroVolume = 0;         ///< Tets of exactly zero volume (kept).
+    std::size_t nonFinitePoints = 0;    ///< Vertices with a NaN or infinite coordinate.
+    std::size_t nonFiniteValues = 0;    ///< NaN or infinite field values, all fields.
+    std::vector<Index> zeroVolumeTets;  ///< The first few zero-volume tets (at most 16).
+};
+
+/// Validates `mesh` in place (see the file comment). When `topology` is given it receives the
+/// topology of the fixed mesh (so it is built once), and the face check is done regardless
+/// of `options.checkFaces`.
+/// @throws ValueError naming the file, the element and the problem.
+ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options = {},
+                              Topology* topology = nullptr);
+
+}  // namespace tetcast
