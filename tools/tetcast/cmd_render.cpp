@@ -1,15 +1,249 @@
-// tetcast render (being written)
-#include <CLI/CLI.hpp>
+// tetcast render SCENE.json -o OUT.exr: one frame, or every frame of a sequence.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <sstream>
 
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/core/version.h>
+#include <tetcast/io/mesh_io.h>
+#include <tetcast/render/exr_io.h>
+#include <tetcast/render/renderer.h>
+#include <tetcast/tet/topology.h>
+#include <tetcast/tet/validation.h>
 
 #include "commands.h"
 
 namespace tetcast::cli {
 
+namespace {
+
+struct RenderCmdOptions {
+    std::string scene, output, stats, preview;
+    std::optional<int> width, height, threads, slots, tile;
+    std::optional<std::string> field, method, integrator, frames;
+    std::optional<double> termination, fov, orthoHeight;
+    std::vector<double> eye, target, up;
+    std::vector<std::string> aovs;
+    bool resume = false, quiet = false, json = false;
+};
+
+// Parses "A-B" or "A" into an inclusive range of frame numbers.
+std::pair<int, int> parseFrameRange(const std::string& text) {
+    const auto dash = text.find('-', 1);
+    try {
+        if (dash == std::string::npos) {
+            const int a = std::stoi(text);
+            return {a, a};
+        }
+        return {std::stoi(text.substr(0, dash)), std::stoi(text.substr(dash + 1))};
+    } catch (const std::exception&) {
+        fail<ValueError>("--frames: expected A-B or A, got '", text, "'");
+    }
+}
+
+Vec3d toVec(const std::vector<double>& v, const char* name) {
+    if (v.size() != 3) fail<ValueError>("--", name, ": expected 3 numbers x,y,z");
+    return {v[0], v[1], v[2]};
+}
+
+void applyOverrides(Scene& s, const RenderCmdOptions& o) {
+    if (o.width) s.width = *o.width;
+    if (o.height) s.height = *o.height;
+    if (o.field) s.field = *o.field;
+    if (o.threads) s.render.threads = *o.threads;
+    if (o.slots) s.render.slots = *o.slots;
+    if (o.tile) s.render.tile = *o.tile;
+    if (o.method) s.render.method = parseMethod(*o.method);
+    if (o.integrator) s.render.integrator = IntegratorSpec::parse(*o.integrator);
+    if (o.termination) s.termination = *o.termination;
+    for (const std::string& a : o.aovs) {
+        if (a == "depth")
+            s.render.aovDepth = true;
+        else if (a == "crossings")
+            s.render.aovCrossings = true;
+        else
+            fail<ValueError>("--aov: unknown channel '", a, "' (expected depth or crossings)");
+    }
+    const bool camOverride = !o.eye.empty() || !o.target.empty() || !o.up.empty() || o.fov || o.orthoHeight;
+    if (camOverride) {
+        if (!s.frames.empty() || s.orbit)
+            fail<ValueError>("camera options cannot override a scene with several frames");
+        Camera c = s.camera.value_or(Camera{});
+        if (!o.eye.empty()) c.eye = toVec(o.eye, "eye");
+        if (!o.target.empty()) c.target = toVec(o.target, "target");
+        if (!o.up.empty()) c.up = toVec(o.up, "up");
+        if (o.fov) {
+            c.fovY = *o.fov;
+            c.orthographic = false;
+        }
+        if (o.orthoHeight) {
+            c.orthoHeight = *o.orthoHeight;
+            c.orthographic = true;
+        }
+        s.camera = c;
+    }
+    s.validate();
+}
+
+std::string cameraText(const Camera& c) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "eye " << c.eye.x << " " << c.eye.y << " " << c.eye.z << "; target " << c.target.x << " "
+       << c.target.y << " " << c.target.z << "; up " << c.up.x << " " << c.up.y << " " << c.up.z
+       << "; " << (c.orthographic ? "ortho_height " : "fov_y ")
+       << (c.orthographic ? c.orthoHeight : c.fovY);
+    return os.str();
+}
+
+// The mesh, validated, with its topology; reloaded only when the path changes.
+struct LoadedMesh {
+    std::string path;
+    TetMesh mesh;
+    Topology topology;
+    std::unique_ptr<Renderer> renderer;
+};
+
+void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
+    if (lm.renderer && lm.path == path) return;
+    lm.renderer.reset();
+    lm.path.clear();
+    lm.mesh = readMesh(path);
+    ValidationOptions vo;
+    vo.name = path;
+    validateMesh(lm.mesh, vo);
+    lm.topology = buildTopology(lm.mesh, threads);
+    lm.renderer = std::make_unique<Renderer>(lm.mesh, lm.topology);
+    lm.path = path;
+}
+
+void run(const RenderCmdOptions& o) {
+    Scene scene = loadScene(o.scene);
+    applyOverrides(scene, o);
+    const int n = scene.frameCount();
+    const bool sequence = n > 1;
+    if (sequence && !hasFramePattern(o.output))
+        fail<ValueError>("-o ", o.output, ": a scene with ", n,
+                         " frames needs a frame pattern such as out.####.exr");
+    int first = scene.firstFrame, last = scene.firstFrame + n - 1;
+    if (o.frames) {
+        const auto [a, b] = parseFrameRange(*o.frames);
+        if (a > b || a < first || b > last)
+            fail<ValueError>("--frames ", *o.frames, ": the scene has frames ", first, "-", last);
+        first = a;
+        last = b;
+    }
+    const bool tty = isatty(STDERR_FILENO) && !o.quiet;
+    LoadedMesh lm;
+    std::vector<std::pair<int, std::string>> failures;
+    nlohmann::json frameStats = nlohmann::json::array();
+    const auto jobStart = std::chrono::steady_clock::now();
+    int done = 0, skipped = 0;
+    for (int frame = first; frame <= last; ++frame) {
+        const int k = frame - scene.firstFrame;
+        const std::string out = sequence || hasFramePattern(o.output) ? applyFramePattern(o.output, frame) : o.output;
+        if (o.resume && isCompleteExr(out)) {
+            ++skipped;
+            continue;
+        }
+        try {
+            loadMesh(lm, scene.meshPath(frame), scene.render.threads);
+            const RenderSettings settings = RenderSettings::fromScene(scene, k);
+            RenderStats stats;
+            const Image img = lm.renderer->render(settings, &stats);
+            std::ostringstream secs;
+            secs << stats.setupSeconds + stats.castSeconds;
+            writeExr(out, img,
+                     {{"tetcast:camera", cameraText(settings.camera)},
+                      {"tetcast:method", stats.method},
+                      {"tetcast:integrator", stats.integrator},
+                      {"tetcast:field", settings.field},
+                      {"tetcast:renderSeconds", secs.str()},
+                      {"tetcast:version", kVersion},
+                      {"software", std::string("tetcast ") + kVersion}});
+            if (!o.preview.empty())
+                writePngPreview(sequence ? applyFramePattern(o.preview, frame) : o.preview, img);
+            nlohmann::json js = stats.toJson();
+            js["frame"] = frame;
+            js["output"] = out;
+            frameStats.push_back(js);
+            if (stats.lostRays > 0 || stats.nanPixels > 0)
+                std::fprintf(stderr, "tetcast: %s: warning: %llu lost rays, %llu NaN pixels\n", out.c_str(),
+                             (unsigned long long)stats.lostRays, (unsigned long long)stats.nanPixels);
+        } catch (const std::exception& e) {
+            if (!sequence) throw;
+            failures.emplace_back(frame, e.what());
+            std::fprintf(stderr, "tetcast: frame %d: %s\n", frame, e.what());
+        }
+        ++done;
+        if (tty && sequence) {
+            const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - jobStart).count();
+            const int total = last - first + 1 - skipped;
+            const double rate = done / std::max(el, 1e-9);
+            std::fprintf(stderr, "\r[%d/%d] %.2f frames/s, %.0f s left   ", done, total, rate,
+                         (total - done) / std::max(rate, 1e-9));
+        }
+    }
+    if (tty && sequence) std::fprintf(stderr, "\n");
+    nlohmann::json statsJson;
+    if (!sequence && frameStats.size() == 1)
+        statsJson = frameStats[0];
+    else
+        statsJson = {{"frames", frameStats}, {"failed", failures.size()}, {"skipped", skipped}};
+    if (!o.stats.empty()) writeBytesAtomically(o.stats, statsJson.dump(2) + "\n");
+    if (o.json) std::printf("%s\n", statsJson.dump(2).c_str());
+    if (!o.quiet && !o.json && !sequence && frameStats.size() == 1) {
+        const auto& s = frameStats[0];
+        std::printf("%s: %dx%d, %llu rays, %llu crossings, setup %.3f s, cast %.3f s (%.1f M crossings/s)\n",
+                    o.output.c_str(), scene.width, scene.height,
+                    (unsigned long long)s["rays"].get<std::uint64_t>(),
+                    (unsigned long long)s["crossings"].get<std::uint64_t>(), s["setup_seconds"].get<double>(),
+                    s["cast_seconds"].get<double>(), s["crossings_per_second"].get<double>() / 1e6);
+    }
+    if (!failures.empty()) {
+        std::string list;
+        for (const auto& f : failures) list += (list.empty() ? "" : ", ") + std::to_string(f.first);
+        fail<Error>(failures.size(), " of ", last - first + 1, " frames failed: ", list);
+    }
+}
+
+}  // namespace
+
 void addRenderCommand(CLI::App& app) {
-    auto* cmd = app.add_subcommand("render", "(not yet available)");
-    cmd->callback([] { fail<Error>("render: not yet available"); });
+    auto o = std::make_shared<RenderCmdOptions>();
+    auto* cmd = app.add_subcommand("render", "Render a scene (or every frame of a sequence) to float EXR");
+    cmd->add_option("scene", o->scene, "Scene file (JSON)")->required();
+    cmd->add_option("-o,--output", o->output, "Output EXR (a pattern like out.####.exr for sequences)")->required();
+    cmd->add_option("--width", o->width, "Image width");
+    cmd->add_option("--height", o->height, "Image height");
+    cmd->add_option("--field", o->field, "Point- or cell-data field to render");
+    cmd->add_option("--threads", o->threads, "Threads (0 = all cores)");
+    cmd->add_option("--method", o->method, "Traversal: bunyk, vf, index or group");
+    cmd->add_option("--slots", o->slots, "VDFI buffer slots per thread (1..1024)");
+    cmd->add_option("--tile", o->tile, "Tile (group) edge in pixels");
+    cmd->add_option("--integrator", o->integrator, "exact, constant, preintegrated, sampled:N or reference");
+    cmd->add_option("--termination", o->termination, "Early ray termination threshold on transmittance");
+    cmd->add_option("--eye", o->eye, "Camera eye x,y,z")->delimiter(',')->expected(3);
+    cmd->add_option("--target", o->target, "Camera target x,y,z")->delimiter(',')->expected(3);
+    cmd->add_option("--up", o->up, "Camera up x,y,z")->delimiter(',')->expected(3);
+    cmd->add_option("--fov", o->fov, "Perspective vertical field of view (degrees)");
+    cmd->add_option("--ortho-height", o->orthoHeight, "Orthographic view height (world units)");
+    cmd->add_option("--aov", o->aovs, "Extra channels: depth, crossings")->delimiter(',');
+    cmd->add_option("--stats", o->stats, "Write statistics (JSON) to this file");
+    cmd->add_option("--preview", o->preview, "Also write a tone-mapped sRGB PNG");
+    cmd->add_option("--frames", o->frames, "Render only frames A-B of a sequence");
+    cmd->add_flag("--resume", o->resume, "Skip frames whose output is a complete EXR");
+    cmd->add_flag("--quiet", o->quiet, "No summary, no progress");
+    cmd->add_flag("--json", o->json, "Print the statistics as JSON");
+    cmd->callback([o] { run(*o); });
 }
 
 }  // namespace tetcast::cli

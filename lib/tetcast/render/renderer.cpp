@@ -1,1 +1,410 @@
-// being written
+#include <tetcast/render/renderer.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include <tetcast/core/error.h>
+#include <tetcast/core/memory.h>
+#include <tetcast/core/parallel.h>
+
+#include "tet_walk.h"
+
+namespace tetcast {
+
+using walk::FaceVdfi;
+using walk::PackedTet;
+
+RenderSettings RenderSettings::fromScene(const Scene& scene, int k) {
+    RenderSettings s;
+    s.camera = scene.frameCamera(k);
+    s.width = scene.width;
+    s.height = scene.height;
+    s.field = scene.field;
+    s.transferFunction = scene.transferFunction;
+    s.termination = scene.termination;
+    s.options = scene.render;
+    return s;
+}
+
+nlohmann::json RenderStats::toJson() const {
+    nlohmann::json j = {
+        {"rays", rays},
+        {"crossings", crossings},
+        {"lost_rays", lostRays},
+        {"nan_pixels", nanPixels},
+        {"degenerate_exits", degenerateExits},
+        {"entries", entries},
+        {"inside_starts", insideStarts},
+        {"threads", threads},
+        {"method", method},
+        {"integrator", integrator},
+        {"setup_seconds", setupSeconds},
+        {"cast_seconds", castSeconds},
+        {"crossings_per_second", castSeconds > 0 ? double(crossings) / castSeconds : 0.0},
+        {"vdfi_bytes", vdfiBytes},
+        {"vdfi_bytes_full", vdfiBytesFull},
+        {"view_bytes", viewBytes},
+        {"peak_rss_bytes", peakRssBytes},
+    };
+    if (method != "bunyk") {
+        j["buffer_slots"] = bufferSlots;
+        j["buffer_lookups"] = bufferLookups;
+        j["buffer_hits"] = bufferHits;
+        j["hit_ratio"] = hitRatio();
+    } else {
+        j["vdfi_lookups"] = bufferLookups;
+        j["vdfi_reuses"] = bufferHits;
+    }
+    return j;
+}
+
+struct Renderer::Impl {
+    const TetMesh& mesh;
+    const Topology& topo;
+    std::vector<PackedTet> tets;
+    Bounds3d bounds;
+    std::vector<FaceVdfi> fullVdfi;
+    std::unique_ptr<std::atomic<std::uint8_t>[]> fullState;
+    std::vector<walk::ThreadScratch> scratch;
+
+    Impl(const TetMesh& m, const Topology& t) : mesh(m), topo(t) {}
+    void build();
+    void binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const;
+    void locateEye(walk::View& V, const ScalarField* field, int threads) const;
+};
+
+namespace {
+// Bit set when the ascending order of the face's vertices is the given cyclic orientation.
+bool sortedMatchesCycle(Index p, Index q, Index r) {
+    if (p < q && p < r) return q < r;
+    if (q < p && q < r) return r < p;
+    return p < q;
+}
+}  // namespace
+
+void Renderer::Impl::build() {
+    const std::size_t n = mesh.numTets();
+    if (n == 0) fail<ValueError>("renderer: the mesh has no tets");
+    if (topo.tetFaces.size() != n || topo.tetNeighbors.size() != n)
+        fail<ValueError>("renderer: topology does not match the mesh (", topo.tetFaces.size(),
+                         " tets vs ", n, ")");
+    tets.resize(n);
+    parallelFor(0, std::int64_t(n), 1 << 14, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t t = b; t < e; ++t) {
+            const Tet& tv = mesh.tets[std::size_t(t)];
+            PackedTet& p = tets[std::size_t(t)];
+            const bool negative = orient3dFast(mesh.points[tv[0]], mesh.points[tv[1]],
+                                               mesh.points[tv[2]], mesh.points[tv[3]]) < 0;
+            p.sortedOutward = 0;
+            for (int k = 0; k < 4; ++k) {
+                p.v[k] = tv[k];
+                p.nb[k] = topo.tetNeighbors[std::size_t(t)][k];
+                p.face[k] = topo.tetFaces[std::size_t(t)][k];
+                const int* c = kTetFaceCorners[k];
+                bool match = sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]);
+                if (negative) match = !match;  // outward is the other way round
+                if (match) p.sortedOutward |= 1u << k;
+            }
+        }
+    });
+    bounds = mesh.bounds();
+}
+
+Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
+    : mImpl(std::make_unique<Impl>(mesh, topology)) {
+    mImpl->build();
+}
+
+Renderer::~Renderer() = default;
+
+std::size_t Renderer::memoryBytes() const {
+    return mImpl->tets.capacity() * sizeof(PackedTet) +
+           mImpl->fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
+}
+
+// Bins the boundary faces a ray can enter through by screen tile: front-facing faces (with a
+// tolerance, the exact test is per ray), projected after clipping to the half-space in front
+// of a perspective eye, bounding box widened by a pixel.
+void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const {
+    const std::vector<Index>& bf = topo.boundaryFaces;
+    const std::size_t nb = bf.size();
+    std::vector<std::array<int, 4>> box(nb);
+    const double scale = std::max(1e-300, length(bounds.diagonal()) + length(V.O - bounds.center()));
+    const double wEps = 1e-12 * scale;
+    parallelFor(0, std::int64_t(nb), 4096, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t i = b; i < e; ++i) {
+            const Index f = bf[std::size_t(i)];
+            const Index tet = topo.faceTets[std::size_t(f)][0];
+            int k = 0;
+            while (tets[std::size_t(tet)].face[k] != f) ++k;
+            const Tet& tv = mesh.tets[std::size_t(tet)];
+            const int* c = kTetFaceCorners[k];
+            Vec3d P[3] = {mesh.points[tv[c[0]]] - V.O, mesh.points[tv[c[1]]] - V.O,
+                          mesh.points[tv[c[2]]] - V.O};
+            Vec3d n = cross(P[1] - P[0], P[2] - P[0]);
+            const bool bit = ((tets[std::size_t(tet)].sortedOutward >> k) & 1u) != 0;
+            if (bit != sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]))
+                n = -n;  // an inverted tet: its outward normal is the other way round
+            const double facing = V.ortho ? dot(n, V.f) : dot(n, P[0]);
+            const double tol = 1e-6 * length(n) * (V.ortho ? 1.0 : length(P[0]));
+            std::array<int, 4>& bx = box[std::size_t(i)];
+            bx = {1, 1, 0, 0};  // empty
+            if (facing > tol) continue;
+            double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+            auto addScreen = [&](double X, double Y) {
+                const double px = cam.pixelX(X), py = cam.pixelY(Y);
+                xmin = std::min(xmin, px);
+                xmax = std::max(xmax, px);
+                ymin = std::min(ymin, py);
+                ymax = std::max(ymax, py);
+            };
+            if (V.ortho) {
+                for (const Vec3d& p : P) addScreen(dot(p, V.r), dot(p, V.u));
+            } else {
+                // Clip the triangle to w >= wEps (homogeneous coordinates x, y, w).
+                Vec3d h[3];
+                for (int q = 0; q < 3; ++q) h[q] = {dot(P[q], V.r), dot(P[q], V.u), dot(P[q], V.f)};
+                int kept = 0;
+                for (int q = 0; q < 3; ++q) {
+                    const Vec3d& a = h[q];
+                    const Vec3d& bq = h[(q + 1) % 3];
+                    const bool ina = a.z >= wEps, inb = bq.z >= wEps;
+                    if (ina) {
+                        addScreen(a.x / a.z, a.y / a.z);
+                        ++kept;
+                    }
+                    if (ina != inb) {
+                        const double s = (wEps - a.z) / (bq.z - a.z);
+                        const Vec3d m = a + (bq - a) * s;
+                        addScreen(m.x / wEps, m.y / wEps);
+                        ++kept;
+                    }
+                }
+                if (kept == 0) continue;
+            }
+            if (!(xmax >= -1.5 && ymax >= -1.5 && xmin <= V.width + 0.5 && ymin <= V.height + 0.5))
+                continue;
+            const double lim = 1e9;
+            const int i0 = int(std::floor(std::clamp(xmin, -1.0, lim))) - 1;
+            const int i1 = int(std::ceil(std::clamp(xmax, -1.0, double(V.width)))) + 1;
+            const int j0 = int(std::floor(std::clamp(ymin, -1.0, lim))) - 1;
+            const int j1 = int(std::ceil(std::clamp(ymax, -1.0, double(V.height)))) + 1;
+            const int ci0 = std::max(0, i0), ci1 = std::min(V.width - 1, i1);
+            const int cj0 = std::max(0, j0), cj1 = std::min(V.height - 1, j1);
+            if (ci0 > ci1 || cj0 > cj1) continue;
+            bx = {ci0 / V.tile, cj0 / V.tile, ci1 / V.tile, cj1 / V.tile};
+        }
+    });
+    const std::size_t nTiles = std::size_t(V.tilesX) * std::size_t(V.tilesY);
+    std::vector<std::uint32_t> count(nTiles + 1, 0);
+    for (const auto& bx : box)
+        for (int ty = bx[1]; ty <= bx[3]; ++ty)
+            for (int tx = bx[0]; tx <= bx[2]; ++tx) ++count[std::size_t(ty) * V.tilesX + tx];
+    V.binStart.assign(nTiles + 1, 0);
+    for (std::size_t t = 0; t < nTiles; ++t) V.binStart[t + 1] = V.binStart[t] + count[t];
+    V.binFaces.resize(V.binStart[nTiles]);
+    std::vector<std::uint32_t> cursor(V.binStart.begin(), V.binStart.end() - 1);
+    for (std::size_t i = 0; i < nb; ++i) {
+        const auto& bx = box[i];
+        for (int ty = bx[1]; ty <= bx[3]; ++ty)
+            for (int tx = bx[0]; tx <= bx[2]; ++tx)
+                V.binFaces[cursor[std::size_t(ty) * V.tilesX + tx]++] = bf[i];
+    }
+}
+
+// A perspective eye inside the mesh: the tet that contains it (the eye symbolically shifted
+// along the walk's kEyeShift direction decides ties on faces, edges and vertices), and the
+// field there.
+void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int threads) const {
+    const Vec3d& O = V.O;
+    const Vec3d lo = bounds.lo, hi = bounds.hi;
+    if (O.x < lo.x || O.y < lo.y || O.z < lo.z || O.x > hi.x || O.y > hi.y || O.z > hi.z) return;
+    const Vec3d shift{1.0, 0.3183098861837907, 0.1591549430918953};
+    std::atomic<std::int64_t> found{std::int64_t(mesh.numTets())};
+    parallelFor(0, std::int64_t(mesh.numTets()), 1 << 14, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t t = b; t < e && t < found.load(std::memory_order_relaxed); ++t) {
+            const Tet& tv = mesh.tets[std::size_t(t)];
+            const Vec3d* P = mesh.points.data();
+            const double vol = orient3dFast(P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]]);
+            if (vol == 0) continue;
+            bool inside = true;
+            for (int k = 0; k < 4 && inside; ++k) {
+                const int* c = kTetFaceCorners[k];
+                Vec3d a = P[tv[c[0]]], bb = P[tv[c[1]]], cc = P[tv[c[2]]];
+                if (vol < 0) std::swap(bb, cc);
+                int s = orient3dSign(a, bb, cc, O);  // > 0: outside this face
+                if (s == 0) s = dot(cross(bb - a, cc - a), shift) > 0 ? 1 : -1;
+                inside = s < 0;
+            }
+            if (inside) {
+                std::int64_t cur = found.load();
+                while (t < cur && !found.compare_exchange_weak(cur, t)) {
+                }
+                return;
+            }
+        }
+    });
+    const std::int64_t t = found.load();
+    if (t >= std::int64_t(mesh.numTets())) return;
+    V.startTet = Index(t);
+    if (field && field->association == FieldAssociation::Point) {
+        const Tet& tv = mesh.tets[std::size_t(t)];
+        const Vec3d* P = mesh.points.data();
+        const double vol = orient3dFast(P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]]);
+        double v = 0;
+        for (int k = 0; k < 4; ++k) {
+            Vec3d q[4] = {P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]]};
+            q[k] = O;
+            const double w = orient3dFast(q[0], q[1], q[2], q[3]) / vol;
+            v += std::clamp(w, 0.0, 1.0) * field->values[std::size_t(tv[k])];
+        }
+        V.startValue = v;
+    }
+}
+
+Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    Impl& I = *mImpl;
+
+    const ScalarField* field = I.mesh.findField(s.field);
+    if (!field) {
+        std::string names;
+        for (const auto& f : I.mesh.fields) names += (names.empty() ? "" : ", ") + f.name;
+        fail<ValueError>("field '", s.field, "' is not in the mesh (it has: ",
+                         names.empty() ? "no fields" : names, ")");
+    }
+    if (s.options.slots < 1 || s.options.slots > 1024)
+        fail<ValueError>("slots must be in 1..1024, got ", s.options.slots);
+    if (s.options.tile < 1 || s.options.tile > 256)
+        fail<ValueError>("tile must be in 1..256, got ", s.options.tile);
+    if (s.transferFunction.size() == 0) fail<ValueError>("the transfer function is empty");
+    const CameraFrame cam(s.camera, s.width, s.height);
+    const int threads = resolveThreadCount(s.options.threads);
+    const SegmentIntegrator integrator(s.transferFunction, s.options.integrator);
+
+    walk::View V;
+    V.ortho = cam.orthographic;
+    V.O = cam.eye;
+    V.f = cam.f;
+    V.r = cam.r;
+    V.u = cam.u;
+    V.width = s.width;
+    V.height = s.height;
+    V.halfW = cam.halfW;
+    V.halfH = cam.halfH;
+    V.tets = I.tets.data();
+    V.numTets = I.tets.size();
+    V.points = I.mesh.points.data();
+    V.faceVerts = I.topo.faceVertices.data();
+    V.faceTets = I.topo.faceTets.data();
+    V.numFaces = I.topo.numFaces();
+    if (field->association == FieldAssociation::Point)
+        V.pointValues = field->values.data();
+    else
+        V.cellValues = field->values.data();
+    V.tile = s.options.tile;
+    V.tilesX = (s.width + V.tile - 1) / V.tile;
+    V.tilesY = (s.height + V.tile - 1) / V.tile;
+    V.method = s.options.method;
+    V.slots = s.options.slots;
+    V.integrator = &integrator;
+    V.termination = s.termination;
+    V.wantDepth = s.options.aovDepth;
+    V.wantCrossings = s.options.aovCrossings;
+    V.depthThreshold = s.options.depthThreshold;
+    V.maxSteps = 2 * std::uint64_t(V.numTets) + 1024;
+    {
+        double zmin = INFINITY, zmax = -INFINITY;
+        for (int c = 0; c < 8; ++c) {
+            const Vec3d p{(c & 1) ? I.bounds.hi.x : I.bounds.lo.x, (c & 2) ? I.bounds.hi.y : I.bounds.lo.y,
+                          (c & 4) ? I.bounds.hi.z : I.bounds.lo.z};
+            const double z = dot(p - V.O, V.f);
+            zmin = std::min(zmin, z);
+            zmax = std::max(zmax, z);
+        }
+        V.zMin = zmin;
+        V.zMax = zmax;
+    }
+
+    I.binBoundaryFaces(V, cam, threads);
+    if (!V.ortho) I.locateEye(V, field, threads);
+
+    if (V.method == TraversalMethod::Bunyk) {
+        if (I.fullVdfi.size() != V.numFaces) {
+            I.fullVdfi.assign(V.numFaces, FaceVdfi{});
+            I.fullState.reset(new std::atomic<std::uint8_t>[V.numFaces]);
+        }
+        parallelFor(0, std::int64_t(V.numFaces), 1 << 16, [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t f = b; f < e; ++f) I.fullState[std::size_t(f)].store(0, std::memory_order_relaxed);
+        }, threads);
+        V.fullVdfi = I.fullVdfi.data();
+        V.fullState = I.fullState.get();
+    } else {
+        // The full array is only for bunyk; don't hold its memory during other methods.
+        std::vector<FaceVdfi>().swap(I.fullVdfi);
+        I.fullState.reset();
+    }
+    if (I.scratch.size() < std::size_t(threads)) I.scratch.resize(std::size_t(threads));
+    for (auto& sc : I.scratch) sc.resetForView(V.slots);
+
+    Image image(s.width, s.height);
+    const std::size_t npix = std::size_t(s.width) * std::size_t(s.height);
+    if (V.wantDepth) V.depthOut = (image.extra["Z"] = std::vector<float>(npix, INFINITY)).data();
+    if (V.wantCrossings) V.crossingsOut = (image.extra["crossings"] = std::vector<float>(npix, 0.f)).data();
+
+    const auto t1 = Clock::now();
+    std::vector<walk::WalkCounters> counters(static_cast<std::size_t>(threads));
+    std::atomic<bool> stop{false};
+    const int nTiles = V.tilesX * V.tilesY;
+    parallelFor(0, nTiles, 1, [&](std::int64_t b, std::int64_t e) {
+        const int ti = currentThreadIndex();
+        for (std::int64_t tile = b; tile < e; ++tile) {
+            if (stop.load(std::memory_order_relaxed)) return;
+            if (s.interrupted && s.interrupted()) {
+                stop = true;
+                return;
+            }
+            walk::castTile(V, int(tile), I.scratch[std::size_t(ti)], image, counters[std::size_t(ti)]);
+        }
+    }, threads);
+    if (stop) throw InterruptedError("render interrupted");
+    const auto t2 = Clock::now();
+
+    if (statsOut) {
+        walk::WalkCounters c;
+        for (const auto& k : counters) c.add(k);
+        RenderStats& st = *statsOut;
+        st = RenderStats{};
+        st.rays = c.rays;
+        st.crossings = c.crossings;
+        st.lostRays = c.lostRays;
+        st.nanPixels = c.nanPixels;
+        st.degenerateExits = c.degenerateExits;
+        st.entries = c.entries;
+        st.insideStarts = c.insideStarts;
+        st.threads = threads;
+        st.method = methodName(V.method);
+        st.integrator = s.options.integrator.toString();
+        st.setupSeconds = std::chrono::duration<double>(t1 - t0).count();
+        st.castSeconds = std::chrono::duration<double>(t2 - t1).count();
+        st.vdfiBytesFull = std::uint64_t(V.numFaces) * sizeof(FaceVdfi);
+        st.vdfiBytes = V.method == TraversalMethod::Bunyk
+                           ? std::uint64_t(V.numFaces) * (sizeof(FaceVdfi) + 1)
+                           : std::uint64_t(threads) * walk::hashedBufferBytes(V.slots);
+        st.viewBytes = V.binFaces.size() * sizeof(Index) + V.binStart.size() * 4 +
+                       integrator.memoryBytes() + st.vdfiBytes;
+        st.peakRssBytes = peakRssBytes();
+        st.bufferSlots = V.method == TraversalMethod::Bunyk ? 0 : V.slots;
+        st.bufferLookups = c.lookups;
+        st.bufferHits = c.hits;
+    }
+    return image;
+}
+
+}  // namespace tetcast

@@ -1,1 +1,543 @@
-// being written
+// The tet walk: the hot loop of the renderer.
+//
+// Algorithm (Bunyk, Kaufman, Silva 1997, with the buffers of Kim 2017). A ray enters the mesh
+// through a boundary face, then walks from tet to tet: in the current tet it tests the faces
+// it did not come through, leaves through the one its line crosses, integrates the segment
+// between entry and exit, and moves to the neighbour across the exit face. At a boundary face
+// it leaves the mesh and continues with the next boundary face it enters (its entries are
+// sorted by depth), so non-convex and disconnected meshes are exact.
+//
+// Face tests are Pluecker side tests in screen space: for a canonical edge (a,b), a < b, the
+// side of the ray of screen point (X, Y) is the linear function e0 + X ex + Y ey, whose three
+// coefficients depend only on the edge and the view. A face's three edge functions, the view
+// depths and field values of its corners form its VDFI (view-dependent face information,
+// FaceVdfi, 64 bytes). Where the VDFI lives is the method: `bunyk` keeps one record per face
+// for the frame; `vf` and `index` keep a small per-thread buffer addressed by a depth hash or
+// by the face id; `group` steps the rays of a tile together, one crossing each in turn, so a
+// ray finds in the buffer the faces its neighbour just computed. All methods compute a VDFI
+// with the same function (View::computeVdfi), so they give the same image bit for bit.
+//
+// Invariants and robustness rules.
+// 1. Watertight: an edge's side is computed from the edge alone (canonical orientation, the same
+//    float expression wherever it is evaluated, no FMA contraction), so the tets around an edge
+//    agree on which side of it a ray passes; no ray slips between faces.
+// 2. No zeros: a side that evaluates to exactly 0 (a ray through an edge or vertex, the common
+//    case in axis-aligned views of regular grids) is decided by a symbolic perturbation of the
+//    ray: first by the sign of ex (shift by eps along r), then ey (eps^2 along u). Edges whose
+//    function vanishes identically (an edge through a perspective eye, an edge parallel to an
+//    orthographic view) get the function of a slightly shifted eye or tilted view instead,
+//    scaled far below any real side. The perturbed ray is a real line, so it crosses each tet
+//    at most once and leaves it through exactly one face.
+// 3. One exit always: if rounding still leaves no candidate (or two), the face whose smallest
+//    oriented side is largest is taken (counted as a degenerate exit); barycentrics are clamped
+//    to the face and t never decreases, so no medium is counted twice or skipped.
+// 4. Progress: a ray takes at most View::maxSteps crossings; one that needs more is counted as
+//    lost (a test asserts that none are).
+// Zero-volume tets and slivers need nothing special: they are crossed with zero or tiny length.
+#include "tet_walk.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace tetcast::walk {
+
+// ---------------------------------------------------------------------------------------------
+// VDFI
+
+namespace {
+// Symbolic shift of a perspective eye / tilt of an orthographic view, used only for edges
+// whose side function is identically zero. Generic direction; scale far below real values.
+const Vec3d kEyeShift{1.0, 0.3183098861837907, 0.1591549430918953};
+constexpr double kPerturbScale = 1e-9;
+
+inline void storeEdge(float* e, double e0, double ex, double ey) {
+    e[0] = float(e0);
+    e[1] = float(ex);
+    e[2] = float(ey);
+}
+}  // namespace
+
+FaceVdfi View::computeVdfi(Index face) const {
+    FaceVdfi out;
+    const Triangle& tri = faceVerts[face];
+    const Vec3d P[3] = {points[tri[0]] - O, points[tri[1]] - O, points[tri[2]] - O};
+    static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+    for (int k = 0; k < 3; ++k) {
+        const Vec3d& A = P[kEdge[k][0]];
+        const Vec3d& B = P[kEdge[k][1]];
+        if (!ortho) {
+            Vec3d W = cross(A, B);
+            if (W.x == 0 && W.y == 0 && W.z == 0)
+                W = cross(B - A, kEyeShift) * (kPerturbScale * (length(A) + length(B)));
+            storeEdge(out.e[k], dot(f, W), dot(r, W), dot(u, W));
+        } else {
+            const Vec3d AB = cross(A, B);
+            const Vec3d D = cross(f, B - A);
+            double e0 = dot(f, AB), ex = dot(r, D), ey = dot(u, D);
+            if (e0 == 0 && ex == 0 && ey == 0) {
+                const Vec3d q = r + u * kEyeShift.y;  // tilt of the view direction
+                const Vec3d Dq = cross(q, B - A);
+                const double s = kPerturbScale;
+                e0 = s * dot(q, AB);
+                ex = s * dot(r, Dq);
+                ey = s * dot(u, Dq);
+            }
+            storeEdge(out.e[k], e0, ex, ey);
+        }
+    }
+    for (int k = 0; k < 3; ++k) {
+        out.z[k] = float(dot(P[k], f));
+        out.val[k] = pointValues ? float(pointValues[tri[k]]) : 0.f;
+    }
+    out.face = face;
+    return out;
+}
+
+void WalkCounters::add(const WalkCounters& o) {
+    rays += o.rays;
+    crossings += o.crossings;
+    lostRays += o.lostRays;
+    degenerateExits += o.degenerateExits;
+    entries += o.entries;
+    insideStarts += o.insideStarts;
+    lookups += o.lookups;
+    hits += o.hits;
+    nanPixels += o.nanPixels;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Face tests
+
+namespace {
+
+inline float edgeSide(const float* e, float X, float Y) { return e[0] + X * e[1] + Y * e[2]; }
+
+// Rule 2: the sign of a side, never zero.
+inline bool sidePositive(float s, const float* e) {
+    if (s != 0.f) return s > 0.f;
+    if (e[1] != 0.f) return e[1] > 0.f;
+    if (e[2] != 0.f) return e[2] > 0.f;
+    return true;
+}
+
+// Sides of the ray against the cycle a->b->c of a face, and the crossing pattern:
+// +1 the ray passes the face with the cycle counter-clockwise seen from where it goes,
+// -1 the other way, 0 it misses (or rounding made an impossible pattern).
+struct FaceHit {
+    float s[3];  // oriented sides: (a,b), (b,c), (c,a)
+    int pattern;
+};
+
+inline FaceHit testFace(const FaceVdfi& F, float X, float Y) {
+    FaceHit h;
+    const float s0 = edgeSide(F.e[0], X, Y);
+    const float s1 = edgeSide(F.e[1], X, Y);
+    const float s2 = edgeSide(F.e[2], X, Y);
+    const bool p0 = sidePositive(s0, F.e[0]);
+    const bool p1 = sidePositive(s1, F.e[1]);
+    const bool p2 = !sidePositive(s2, F.e[2]);  // (c,a) is the reverse of canonical (a,c)
+    h.s[0] = s0;
+    h.s[1] = s1;
+    h.s[2] = -s2;
+    h.pattern = (p0 && p1 && p2) ? 1 : ((!p0 && !p1 && !p2) ? -1 : 0);
+    return h;
+}
+
+// The point where the ray meets the face: its t and field value, from the barycentrics
+// (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face.
+inline void hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t, double& v) {
+    double la = double(h.s[1]) * orient, lb = double(h.s[2]) * orient, lc = double(h.s[0]) * orient;
+    la = la > 0 ? la : 0;
+    lb = lb > 0 ? lb : 0;
+    lc = lc > 0 ? lc : 0;
+    double sum = la + lb + lc;
+    if (!(sum > 0) || !std::isfinite(sum)) {
+        la = lb = lc = 1.0;
+        sum = 3.0;
+    }
+    const double inv = 1.0 / sum;
+    t = (la * F.z[0] + lb * F.z[1] + lc * F.z[2]) * inv;
+    v = (la * F.val[0] + lb * F.val[1] + lc * F.val[2]) * inv;
+}
+
+// ---------------------------------------------------------------------------------------------
+// VDFI stores (the method's policy)
+
+// bunyk: one record per face for the whole frame, computed by whichever thread needs it first.
+class FullStore {
+public:
+    FullStore(const View& v, WalkCounters& c) : mView(v), mC(c) {}
+    const FaceVdfi& get(Index f) {
+        ++mC.lookups;
+        std::atomic<std::uint8_t>& st = mView.fullState[f];
+        std::uint8_t s = st.load(std::memory_order_acquire);
+        if (s == 2) {
+            ++mC.hits;
+            return mView.fullVdfi[f];
+        }
+        if (s == 0 && st.compare_exchange_strong(s, 1, std::memory_order_acq_rel)) {
+            mView.fullVdfi[f] = mView.computeVdfi(f);
+            st.store(2, std::memory_order_release);
+            return mView.fullVdfi[f];
+        }
+        mLocal = mView.computeVdfi(f);  // another thread is writing it right now
+        return mLocal;
+    }
+
+private:
+    const View& mView;
+    WalkCounters& mC;
+    FaceVdfi mLocal;
+};
+
+// Division-free modulo by a constant (Lemire, Kaser, Kurz 2019).
+struct FastMod {
+    std::uint64_t m = 0;
+    std::uint32_t d = 1;
+    explicit FastMod(std::uint32_t divisor = 1) : m(~std::uint64_t(0) / divisor + 1), d(divisor) {}
+    std::uint32_t operator()(std::uint32_t a) const {
+        const std::uint64_t low = m * a;
+        __extension__ using U128 = unsigned __int128;
+        return std::uint32_t((U128(low) * d) >> 64);
+    }
+};
+
+}  // namespace
+
+struct ThreadScratch::Impl {
+    std::vector<FaceVdfi> slots;
+    FastMod mod;
+    std::vector<Entry> entries;
+    std::vector<std::uint32_t> entryCount;
+    std::vector<FaceVdfi> tileFaces;
+};
+
+ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
+ThreadScratch::~ThreadScratch() { delete mImpl; }
+ThreadScratch::ThreadScratch(ThreadScratch&& o) noexcept : mImpl(o.mImpl) { o.mImpl = nullptr; }
+
+void ThreadScratch::resetForView(int slots) {
+    FaceVdfi empty{};
+    empty.face = kNoIndex;
+    mImpl->slots.assign(std::size_t(std::max(1, slots)), empty);
+    mImpl->mod = FastMod(std::uint32_t(std::max(1, slots)));
+}
+
+std::size_t hashedBufferBytes(int slots) { return std::size_t(std::max(1, slots)) * sizeof(FaceVdfi); }
+
+namespace {
+
+// vf / index / group: a small per-thread buffer; a miss computes the VDFI into its slot.
+template <bool kDepthHash>
+class HashStore {
+public:
+    HashStore(const View& v, ThreadScratch::Impl& s, WalkCounters& c)
+        : mView(v), mSlots(s.slots.data()), mMod(s.mod), mN(std::uint32_t(s.slots.size())), mC(c) {
+        mZScale = double(mN) / std::max(1e-300, v.zMax - v.zMin);
+    }
+    const FaceVdfi& get(Index f) {
+        ++mC.lookups;
+        FaceVdfi& slot = mSlots[slotOf(f)];
+        if (slot.face == f) {
+            ++mC.hits;
+            return slot;
+        }
+        slot = mView.computeVdfi(f);
+        return slot;
+    }
+
+private:
+    std::uint32_t slotOf(Index f) const {
+        if constexpr (kDepthHash) {
+            // VF-Ray's Z-hash: the slot from the depth of the face's centroid in the view.
+            const Triangle& t = mView.faceVerts[f];
+            const Vec3d c = (mView.points[t[0]] + mView.points[t[1]] + mView.points[t[2]]) * (1.0 / 3);
+            const double z = dot(c - mView.O, mView.f);
+            const double s = std::floor((z - mView.zMin) * mZScale);
+            return std::uint32_t(std::clamp(s, 0.0, double(mN - 1)));
+        } else {
+            return mMod(std::uint32_t(f));
+        }
+    }
+    const View& mView;
+    FaceVdfi* mSlots;
+    FastMod mMod;
+    std::uint32_t mN;
+    WalkCounters& mC;
+    double mZScale = 1;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Rays
+
+struct RayState {
+    float X, Y;
+    double dscale;     // world length per unit of t
+    Index tet;         // current tet, kNoIndex while outside the mesh
+    Index entryFace;   // face the ray came in through (kNoIndex: started inside)
+    double t, v;       // parameter and field value where the current segment starts
+    std::uint32_t nextEntry, endEntry;
+    std::uint64_t steps;
+    std::uint32_t crossings;
+    RayAccumulator acc;
+    float depth;
+    bool lost;
+};
+
+template <class Store>
+class Walker {
+public:
+    Walker(const View& v, Store& s, const Entry* entries, WalkCounters& c)
+        : V(v), mStore(s), mEntries(entries), mC(c) {}
+
+    // One crossing of ray R (taking its next boundary entry first if it is outside).
+    // Returns false once the ray is finished: left for good, terminated, or lost.
+    bool step(RayState& R) {
+        if (R.tet == kNoIndex) {
+            while (R.nextEntry < R.endEntry && mEntries[R.nextEntry].t < R.t) ++R.nextEntry;
+            if (R.nextEntry >= R.endEntry) return false;
+            const Entry& e = mEntries[R.nextEntry++];
+            R.tet = V.faceTets[e.face][0];
+            R.entryFace = e.face;
+            R.t = e.t;
+            R.v = e.v;
+            ++mC.entries;
+        }
+        const PackedTet& T = V.tets[R.tet];
+
+        // Find the exit face among the faces the ray did not come through.
+        int exitK = -1;
+        double tExit = 0, vExit = 0;
+        int fallbackK = -1;
+        float fallbackScore = -std::numeric_limits<float>::infinity();
+        FaceVdfi fallbackF{};
+        FaceHit fallbackH{};
+        for (int k = 0; k < 4; ++k) {
+            const Index f = T.face[k];
+            if (f == R.entryFace) continue;
+            const FaceVdfi& F = mStore.get(f);
+            const FaceHit h = testFace(F, R.X, R.Y);
+            const int want = ((T.sortedOutward >> k) & 1u) ? 1 : -1;
+            if (h.pattern == want) {
+                exitK = k;
+                hitPoint(F, h, want, tExit, vExit);
+                break;
+            }
+            const float score = std::min({h.s[0] * want, h.s[1] * want, h.s[2] * want});
+            if (score > fallbackScore || fallbackK < 0) {
+                fallbackScore = score;
+                fallbackK = k;
+                fallbackF = F;
+                fallbackH = h;
+            }
+        }
+        if (exitK < 0) {  // Rule 3
+            exitK = fallbackK;
+            hitPoint(fallbackF, fallbackH, ((T.sortedOutward >> exitK) & 1u) ? 1 : -1, tExit, vExit);
+            ++mC.degenerateExits;
+        }
+        if (!(tExit >= R.t)) tExit = R.t;  // also catches NaN
+
+        // Integrate [R.t, tExit]; nothing behind the ray origin counts.
+        double t0 = R.t, v0 = R.v;
+        const double t1 = tExit, v1 = V.pointValues ? vExit : 0.0;
+        if (t1 > 0) {
+            if (t0 < 0) {
+                if (V.pointValues) v0 = v0 + (v1 - v0) * (-t0 / (t1 - t0));
+                t0 = 0;
+            }
+            const double len = (t1 - t0) * R.dscale;
+            const double tBefore = R.acc.transmittance;
+            if (V.pointValues)
+                V.integrator->integrate(v0, v1, len, R.acc);
+            else
+                V.integrator->integrateConstant(V.cellValues[R.tet], len, R.acc);
+            if (V.wantDepth && R.depth < 0 && 1.0 - R.acc.transmittance >= V.depthThreshold)
+                R.depth = float(depthInSegment(t0, t1, tBefore, R.acc.transmittance) * R.dscale);
+        }
+        ++R.crossings;
+        ++mC.crossings;
+
+        // Move on.
+        R.t = t1;
+        R.v = v1;
+        R.entryFace = T.face[exitK];
+        R.tet = T.nb[exitK];
+        if (V.termination > 0 && R.acc.transmittance < V.termination) return false;
+        if (++R.steps > V.maxSteps) {
+            R.lost = true;
+            return false;
+        }
+        return true;
+    }
+
+private:
+    // Where inside [t0, t1] alpha reaches the threshold, with optical depth linear in t.
+    double depthInSegment(double t0, double t1, double T0, double T1) const {
+        const double target = -std::log(1.0 - V.depthThreshold);
+        const double d0 = -std::log(std::max(T0, 1e-300)), d1 = -std::log(std::max(T1, 1e-300));
+        if (!(d1 > d0)) return t1;
+        return t0 + (t1 - t0) * std::clamp((target - d0) / (d1 - d0), 0.0, 1.0);
+    }
+
+    const View& V;
+    Store& mStore;
+    const Entry* mEntries;
+    WalkCounters& mC;
+};
+
+// Gathers, for every pixel of a tile, the boundary faces its ray enters through, sorted by
+// (t, face id). Entry VDFI is computed directly (not through the method's store).
+void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
+                   ThreadScratch::Impl& S, std::vector<std::uint32_t>& offsets) {
+    const int bin = ty * V.tilesX + tx;
+    const std::uint32_t b0 = V.binStart[std::size_t(bin)], b1 = V.binStart[std::size_t(bin) + 1];
+    S.tileFaces.clear();
+    for (std::uint32_t i = b0; i < b1; ++i) S.tileFaces.push_back(V.computeVdfi(V.binFaces[i]));
+    const int n = w * h;
+    S.entryCount.assign(std::size_t(n), 0);
+    S.entries.clear();
+    // Per pixel, test every face of the bin; collect hits then sort each pixel's run.
+    offsets.assign(std::size_t(n) + 1, 0);
+    for (int j = 0; j < h; ++j) {
+        const float Y = float((1.0 - 2.0 * (y0 + j + 0.5) / V.height) * V.halfH);
+        for (int i = 0; i < w; ++i) {
+            const float X = float((2.0 * (x0 + i + 0.5) / V.width - 1.0) * V.halfW);
+            const std::size_t begin = S.entries.size();
+            for (const FaceVdfi& F : S.tileFaces) {
+                const FaceHit hit = testFace(F, X, Y);
+                if (hit.pattern == 0) continue;
+                const Index f = F.face;
+                const Index tet = V.faceTets[f][0];
+                int k = 0;
+                while (V.tets[tet].face[k] != f) ++k;
+                // Entering: the pattern opposite to the outward orientation from its tet.
+                const int outward = ((V.tets[tet].sortedOutward >> k) & 1u) ? 1 : -1;
+                if (hit.pattern != -outward) continue;
+                Entry e;
+                hitPoint(F, hit, -outward, e.t, e.v);
+                e.face = f;
+                if (!V.ortho && e.t < 0) continue;  // behind a perspective eye
+                S.entries.push_back(e);
+            }
+            std::sort(S.entries.begin() + std::ptrdiff_t(begin), S.entries.end(),
+                      [](const Entry& a, const Entry& b) {
+                          return a.t < b.t || (a.t == b.t && a.face < b.face);
+                      });
+            offsets[std::size_t(j * w + i) + 1] = std::uint32_t(S.entries.size());
+        }
+    }
+}
+
+template <class Store>
+void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadScratch::Impl& S,
+              const std::vector<std::uint32_t>& offsets, Image& image, WalkCounters& C) {
+    const int n = w * h;
+    RayState rays[256 * 4];  // tile edge <= 32 keeps a group on the stack (scene limits tile)
+    std::vector<RayState> big;
+    RayState* R = rays;
+    if (n > int(sizeof rays / sizeof rays[0])) {
+        big.resize(std::size_t(n));
+        R = big.data();
+    }
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) {
+            RayState& r = R[j * w + i];
+            r.X = float((2.0 * (x0 + i + 0.5) / V.width - 1.0) * V.halfW);
+            r.Y = float((1.0 - 2.0 * (y0 + j + 0.5) / V.height) * V.halfH);
+            r.dscale = V.ortho ? 1.0 : std::sqrt(1.0 + double(r.X) * r.X + double(r.Y) * r.Y);
+            r.nextEntry = offsets[std::size_t(j * w + i)];
+            r.endEntry = offsets[std::size_t(j * w + i) + 1];
+            r.steps = 0;
+            r.crossings = 0;
+            r.acc = RayAccumulator{};
+            r.depth = -1.f;
+            r.lost = false;
+            if (V.startTet != kNoIndex) {
+                r.tet = V.startTet;
+                r.entryFace = kNoIndex;
+                r.t = 0;
+                r.v = V.startValue;
+                ++C.insideStarts;
+            } else {
+                r.tet = kNoIndex;
+                r.entryFace = kNoIndex;
+                r.t = V.ortho ? -std::numeric_limits<double>::infinity() : 0.0;
+                r.v = 0;
+            }
+        }
+
+    Walker<Store> walker(V, store, S.entries.data(), C);
+    if (V.method == TraversalMethod::Group) {
+        // Breadth first: every live ray of the tile takes one step in turn.
+        int active[256 * 4];
+        std::vector<int> activeBig;
+        int* act = active;
+        if (n > int(sizeof active / sizeof active[0])) {
+            activeBig.resize(std::size_t(n));
+            act = activeBig.data();
+        }
+        int live = n;
+        for (int i = 0; i < n; ++i) act[i] = i;
+        while (live > 0) {
+            int w2 = 0;
+            for (int a = 0; a < live; ++a)
+                if (walker.step(R[act[a]])) act[w2++] = act[a];
+            live = w2;
+        }
+    } else {
+        for (int i = 0; i < n; ++i)
+            while (walker.step(R[i])) {
+            }
+    }
+
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) {
+            const RayState& r = R[j * w + i];
+            float* px = image.pixel(x0 + i, y0 + j);
+            px[0] = float(r.acc.r);
+            px[1] = float(r.acc.g);
+            px[2] = float(r.acc.b);
+            px[3] = float(1.0 - r.acc.transmittance);
+            if (!(std::isfinite(px[0]) && std::isfinite(px[1]) && std::isfinite(px[2]) &&
+                  std::isfinite(px[3])))
+                ++C.nanPixels;
+            if (r.lost) ++C.lostRays;
+            const std::size_t idx = std::size_t(y0 + j) * std::size_t(V.width) + std::size_t(x0 + i);
+            if (V.depthOut) V.depthOut[idx] = r.depth < 0 ? INFINITY : r.depth;
+            if (V.crossingsOut) V.crossingsOut[idx] = float(r.crossings);
+        }
+    C.rays += std::uint64_t(n);
+}
+
+}  // namespace
+
+void castTile(const View& V, int tileIndex, ThreadScratch& scratch, Image& image, WalkCounters& C) {
+    const int tx = tileIndex % V.tilesX, ty = tileIndex / V.tilesX;
+    const int x0 = tx * V.tile, y0 = ty * V.tile;
+    const int w = std::min(V.tile, V.width - x0), h = std::min(V.tile, V.height - y0);
+    ThreadScratch::Impl& S = *scratch.impl();
+    std::vector<std::uint32_t> offsets;
+    gatherEntries(V, tx, ty, x0, y0, w, h, S, offsets);
+    switch (V.method) {
+        case TraversalMethod::Bunyk: {
+            FullStore store(V, C);
+            castRays(V, store, x0, y0, w, h, S, offsets, image, C);
+            break;
+        }
+        case TraversalMethod::Vf: {
+            HashStore<true> store(V, S, C);
+            castRays(V, store, x0, y0, w, h, S, offsets, image, C);
+            break;
+        }
+        case TraversalMethod::Index:
+        case TraversalMethod::Group: {
+            HashStore<false> store(V, S, C);
+            castRays(V, store, x0, y0, w, h, S, offsets, image, C);
+            break;
+        }
+    }
+}
+
+}  // namespace tetcast::walk

@@ -1,0 +1,125 @@
+#pragma once
+/// @file tet_walk.h
+/// @brief Internal: the data the traversal (tet_walk.cpp) shares with the renderer's setup.
+///
+/// Not installed as API; renderer.cpp builds a View per frame and calls castTile per tile.
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include <tetcast/render/image.h>
+#include <tetcast/render/integrator.h>
+#include <tetcast/render/scene.h>
+#include <tetcast/tet/tet_mesh.h>
+
+namespace tetcast::walk {
+
+/// A tet as the walk reads it: corners, neighbours and faces in one cache line.
+struct PackedTet {
+    Index v[4];
+    Index nb[4];    ///< across face k (opposite corner k), kNoIndex on the boundary
+    Index face[4];  ///< face opposite corner k
+    /// Bit k set: seen from outside this tet, face k's ascending vertex order (a,b,c) runs
+    /// counter-clockwise, i.e. the cycle a->b->c is the outward orientation.
+    std::uint32_t sortedOutward;
+};
+
+/// View-dependent face information: what a ray needs to test a face and to interpolate on it.
+/// 64 bytes, one cache line. For the face's ascending vertices a < b < c, e[0], e[1], e[2] are
+/// the edge functions of the canonical edges (a,b), (b,c), (a,c): at screen point (X, Y) the
+/// value e0 + X ex + Y ey is the Pluecker side of the ray against the edge.
+struct FaceVdfi {
+    float e[3][3];
+    float z[3];    ///< ray parameter of a, b, c along the view axis (t of the plane through it)
+    float val[3];  ///< field at a, b, c (point data)
+    Index face;    ///< which face this is (the key in hashed buffers)
+};
+static_assert(sizeof(FaceVdfi) == 64, "FaceVdfi should be one cache line");
+
+/// A boundary face a ray enters through, at parameter t with field value v.
+struct Entry {
+    double t;
+    double v;
+    Index face;
+};
+
+/// Everything the rays of one frame share. Built by the renderer, read-only during casting
+/// (except the full-VDFI arrays, filled lazily with a per-face claim).
+struct View {
+    // Camera: rays of screen point (X, Y) are O + t (f + X r + Y u) (perspective) or
+    // (O + X r + Y u) + t f (orthographic); t is the view-axis parameter, world length = t |d|.
+    bool ortho = false;
+    Vec3d O, f, r, u;
+    int width = 0, height = 0;
+    double halfW = 1, halfH = 1;
+
+    // Mesh.
+    const PackedTet* tets = nullptr;
+    std::size_t numTets = 0;
+    const Vec3d* points = nullptr;
+    const Triangle* faceVerts = nullptr;
+    const std::array<Index, 2>* faceTets = nullptr;
+    std::size_t numFaces = 0;
+    const double* pointValues = nullptr;  ///< one per vertex, or null for cell data
+    const double* cellValues = nullptr;   ///< one per tet, or null for point data
+
+    // Boundary faces that can be entered, binned by screen tile.
+    int tile = 8, tilesX = 0, tilesY = 0;
+    std::vector<std::uint32_t> binStart;  ///< tilesX*tilesY+1 offsets into binFaces
+    std::vector<Index> binFaces;
+
+    // A perspective eye inside the mesh: every ray starts in this tet at t = 0.
+    Index startTet = kNoIndex;
+    double startValue = 0;
+
+    double zMin = 0, zMax = 1;  ///< depth range of the mesh (Z-hash)
+
+    // Rendering.
+    TraversalMethod method = TraversalMethod::Group;
+    int slots = 32;
+    const SegmentIntegrator* integrator = nullptr;
+    double termination = 0;
+    bool wantDepth = false, wantCrossings = false;
+    double depthThreshold = 0.5;
+    float* depthOut = nullptr;      ///< width*height, when wantDepth
+    float* crossingsOut = nullptr;  ///< width*height, when wantCrossings
+    std::uint64_t maxSteps = 0;  ///< per ray: more means the walk is lost
+
+    // Full VDFI (bunyk): one record per face and a claim state (0 empty, 1 busy, 2 ready).
+    FaceVdfi* fullVdfi = nullptr;
+    std::atomic<std::uint8_t>* fullState = nullptr;
+
+    /// The VDFI of a face. The single function every method uses, so all give one image.
+    FaceVdfi computeVdfi(Index face) const;
+};
+
+/// Counters one thread accumulates.
+struct WalkCounters {
+    std::uint64_t rays = 0, crossings = 0, lostRays = 0, degenerateExits = 0, entries = 0;
+    std::uint64_t insideStarts = 0, lookups = 0, hits = 0, nanPixels = 0;
+    void add(const WalkCounters& o);
+};
+
+/// Per-thread scratch (buffers persist across tiles of a frame; reset per frame).
+class ThreadScratch {
+public:
+    ThreadScratch();
+    ~ThreadScratch();
+    ThreadScratch(ThreadScratch&&) noexcept;
+    /// Clears the hashed buffer for a new view with `slots` slots.
+    void resetForView(int slots);
+    struct Impl;
+    Impl* impl() { return mImpl; }
+
+private:
+    Impl* mImpl;
+};
+
+/// Casts every ray of tile `tileIndex` into `image`.
+void castTile(const View& view, int tileIndex, ThreadScratch& scratch, Image& image,
+              WalkCounters& counters);
+
+/// Bytes one thread's hashed buffer holds for `slots` slots.
+std::size_t hashedBufferBytes(int slots);
+
+}  // namespace tetcast::walk
