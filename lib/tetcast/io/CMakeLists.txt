@@ -1,1 +1,8 @@
-# sources added by the io module
+# Mesh files: .vtu (VTK XML), legacy .vtk, TetGen .node/.ele.
+target_sources(tetcast_core PRIVATE
+    base64.cpp
+    mesh_io.cpp
+    tetgen_files_io.cpp
+    vtk_legacy_io.cpp
+    vtk_types.cpp
+    vtu_io.cpp)
