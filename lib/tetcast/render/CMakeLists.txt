@@ -2,6 +2,7 @@ target_sources(tetcast_render PRIVATE
     camera.cpp
     exr_io.cpp
     integrator.cpp
+    preintegration_table.cpp segment_weights.cpp
     renderer.cpp
     scene.cpp
     tet_walk.cpp

@@ -1,1 +1,332 @@
-// being written
+#include <tetcast/render/integrator.h>
+
+#include <cfloat>
+#include <cmath>
+#include <memory>
+
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+
+#include <tetcast/core/error.h>
+#include <tetcast/render/preintegration_table.h>
+#include <tetcast/render/segment_weights.h>
+
+namespace tetcast {
+
+namespace {
+
+/// Transmittance below this is flushed to 0: it changes a pixel by < 1e-300 * max colour and
+/// keeps long opaque rays out of denormal arithmetic.
+constexpr double kMinTransmittance = 1e-300;
+/// Below this piece depth the preintegrated kind uses the series (the table's relative error
+/// grows as the depth goes to 0).
+constexpr double kSeriesDepth = 1e-3;
+constexpr int kMaxSamples = 65536;
+
+/// Calls piece(front sample, back sample, piece length) for each linear piece of the segment,
+/// front to back: the segment is split wherever the scalar crosses a control point strictly
+/// inside it. Allocates nothing; the control points are walked incrementally.
+template <typename PieceFn>
+inline void forEachPiece(const TransferFunction& tf, double vf, double vb, double length,
+                         PieceFn&& piece) {
+    const double* v = tf.values().data();
+    const TfSample* s = tf.samples().data();
+    const std::size_t n = tf.size();
+    const std::size_t j = tf.upperIndex(vf);  // v[j-1] <= vf < v[j]
+    if (vb > vf) {
+        if (j >= n || v[j] >= vb) {
+            piece(tf.evalInterval(j, vf), tf.evalInterval(j, vb), length);
+            return;
+        }
+        const double span = vb - vf;
+        TfSample front = tf.evalInterval(j, vf);
+        double u0 = 0;
+        std::size_t k = j;
+        for (; k < n && v[k] < vb; ++k) {
+            double u = (v[k] - vf) / span;
+            u = u > u0 ? (u < 1 ? u : 1) : u0;
+            piece(front, s[k], (u - u0) * length);
+            front = s[k];
+            u0 = u;
+        }
+        piece(front, tf.evalInterval(k, vb), (1 - u0) * length);
+    } else if (vb < vf) {
+        // Interval j2 holds vf from below: v[j2-1] < vf <= v[j2].
+        const std::size_t j2 = (j > 0 && v[j - 1] == vf) ? j - 1 : j;
+        if (j2 == 0 || v[j2 - 1] <= vb) {
+            piece(tf.evalInterval(j2, vf), tf.evalInterval(j2, vb), length);
+            return;
+        }
+        const double span = vf - vb;
+        TfSample front = tf.evalInterval(j2, vf);
+        double u0 = 0;
+        std::size_t k = j2;
+        for (; k > 0 && v[k - 1] > vb; --k) {
+            double u = (vf - v[k - 1]) / span;
+            u = u > u0 ? (u < 1 ? u : 1) : u0;
+            piece(front, s[k - 1], (u - u0) * length);
+            front = s[k - 1];
+            u0 = u;
+        }
+        piece(front, tf.evalInterval(k, vb), (1 - u0) * length);
+    } else {
+        const TfSample c = tf.evalInterval(j, vf);
+        piece(c, c, length);
+    }
+}
+
+inline void composite(RayAccumulator& acc, double r, double g, double b, double zeta) {
+    const double t = acc.transmittance;
+    acc.r += t * r;
+    acc.g += t * g;
+    acc.b += t * b;
+    const double next = t * zeta;
+    acc.transmittance = next >= kMinTransmittance ? next : 0;
+}
+
+/// Homogeneous segment: exact for constant colour and extinction.
+inline void compositeHomogeneous(const TfSample& c, double length, RayAccumulator& acc) {
+    const double x = c.sigma * length;
+    // One transcendental, accurate both ways: expm1 where alpha is small, exp where T is.
+    double alpha, zeta;
+    if (x < 0.5) {
+        alpha = -std::expm1(-x);
+        zeta = 1 - alpha;
+    } else {
+        zeta = std::exp(-x);
+        alpha = 1 - zeta;
+    }
+    composite(acc, c.r * alpha, c.g * alpha, c.b * alpha, zeta);
+}
+
+inline void compositeWeights(const TfSample& f, const TfSample& b, const SegmentWeights& w,
+                             RayAccumulator& acc) {
+    composite(acc, f.r * w.front + b.r * w.back, f.g * w.front + b.g * w.back,
+              f.b * w.front + b.b * w.back, w.transmittance);
+}
+
+/// W_b by the series of numerics.md 1b (relative error ~1e-15 for max(a,b) < 1e-3).
+inline double seriesBack(double a, double b) {
+    const double a2 = a * a, b2 = b * b, ab = a * b;
+    const double t1 = (a + 2 * b) / 6;
+    const double t2 = (7 * a2 + 21 * ab + 12 * b2) / 120;
+    const double t3 = (19 * a2 * a + 76 * a2 * b + 85 * a * b2 + 30 * b2 * b) / 1680;
+    const double t4 =
+        (187 * a2 * a2 + 935 * a2 * ab + 1545 * a2 * b2 + 1085 * ab * b2 + 280 * b2 * b2) / 120960;
+    return t1 - t2 + t3 - t4;
+}
+
+inline SegmentWeights tableWeights(const PreintegrationTable& table, double a, double b) {
+    SegmentWeights w;
+    if (a < kSeriesDepth && b < kSeriesDepth) {
+        const double oneMinusZeta = -std::expm1(-0.5 * (a + b));
+        w.back = seriesBack(a, b);
+        w.front = oneMinusZeta - w.back;
+        w.transmittance = 1 - oneMinusZeta;
+        return w;
+    }
+    const double zeta = std::exp(-0.5 * (a + b));
+    double psi = table.psi(a, b);
+    psi = psi > zeta ? (psi < 1 ? psi : 1) : zeta;
+    w.front = 1 - psi;
+    w.back = psi - zeta;
+    w.transmittance = zeta;
+    return w;
+}
+
+/// The spec integral of one linear piece by adaptive Gauss-Kronrod, per channel, with the
+/// optical depth tau(u) = u (a + (b - a) u / 2) in closed form (exact for linear sigma).
+void referencePiece(const TfSample& f, const TfSample& bk, double length, RayAccumulator& acc) {
+    const double a = std::fmin(f.sigma * length, 1e200);
+    const double b = std::fmin(bk.sigma * length, 1e200);
+    const double d = b - a;
+    auto tau = [a, d](double u) { return u * (a + 0.5 * d * u); };
+    // Beyond optical depth 200 the integrand is below e^-200 of its peak: stop there.
+    constexpr double kTauEnd = 200;
+    double uEnd = 1;
+    if (tau(1) > kTauEnd) {
+        double lo = 0, hi = 1;
+        for (int it = 0; it < 200 && hi - lo > 1e-17 * hi; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (tau(mid) > kTauEnd ? hi : lo) = mid;
+        }
+        uEnd = hi;
+    }
+    auto channel = [&](double cf, double cb) {
+        if (cf == 0 && cb == 0) return 0.0;
+        auto integrand = [&](double u) {
+            return (cf + (cb - cf) * u) * (a + d * u) * std::exp(-tau(u));
+        };
+        return boost::math::quadrature::gauss_kronrod<double, 31>::integrate(integrand, 0.0, uEnd,
+                                                                             15, 1e-13);
+    };
+    composite(acc, channel(f.r, bk.r), channel(f.g, bk.g), channel(f.b, bk.b),
+              std::exp(-0.5 * (a + b)));
+}
+
+bool parseCount(const std::string& digits, int& out) {
+    if (digits.empty() || digits.size() > 7) return false;
+    int n = 0;
+    for (char ch : digits) {
+        if (ch < '0' || ch > '9') return false;
+        n = n * 10 + (ch - '0');
+    }
+    out = n;
+    return true;
+}
+
+}  // namespace
+
+IntegratorSpec IntegratorSpec::parse(const std::string& text) {
+    IntegratorSpec spec;
+    const std::size_t colon = text.find(':');
+    const std::string name = text.substr(0, colon);
+    const bool hasCount = colon != std::string::npos;
+    const std::string count = hasCount ? text.substr(colon + 1) : std::string();
+    auto bad = [&text](const char* why) -> IntegratorSpec {
+        fail<ValueError>("integrator \"", text, "\": ", why,
+                         " (expected exact, constant, preintegrated[:N], sampled:N or reference)");
+    };
+    if (name == "exact" || name == "constant" || name == "reference") {
+        if (hasCount) return bad("takes no parameter");
+        spec.kind = name == "exact"      ? IntegratorKind::Exact
+                    : name == "constant" ? IntegratorKind::Constant
+                                         : IntegratorKind::Reference;
+        return spec;
+    }
+    if (name == "sampled") {
+        spec.kind = IntegratorKind::Sampled;
+        if (hasCount &&
+            (!parseCount(count, spec.samples) || spec.samples < 1 || spec.samples > kMaxSamples)) {
+            return bad("the sample count must be an integer from 1 to 65536");
+        }
+        return spec;
+    }
+    if (name == "preintegrated") {
+        spec.kind = IntegratorKind::Preintegrated;
+        if (hasCount &&
+            (!parseCount(count, spec.tableSize) || spec.tableSize < PreintegrationTable::MIN_SIZE ||
+             spec.tableSize > PreintegrationTable::MAX_SIZE)) {
+            return bad("the table size must be an integer from 2 to 4096");
+        }
+        return spec;
+    }
+    return bad("unknown integrator");
+}
+
+std::string IntegratorSpec::toString() const {
+    switch (kind) {
+        case IntegratorKind::Exact:
+            return "exact";
+        case IntegratorKind::Constant:
+            return "constant";
+        case IntegratorKind::Preintegrated:
+            return tableSize == IntegratorSpec().tableSize
+                       ? std::string("preintegrated")
+                       : "preintegrated:" + std::to_string(tableSize);
+        case IntegratorKind::Sampled:
+            return "sampled:" + std::to_string(samples);
+        case IntegratorKind::Reference:
+            return "reference";
+    }
+    return "unknown";
+}
+
+struct SegmentIntegrator::Impl {
+    std::shared_ptr<const PreintegrationTable> table;
+};
+
+SegmentIntegrator::SegmentIntegrator(const TransferFunction& tf, const IntegratorSpec& spec)
+    : mTf(&tf), mSpec(spec) {
+    if (tf.size() == 0) fail<ValueError>("integrator: the transfer function has no control points");
+    if (spec.kind == IntegratorKind::Sampled && (spec.samples < 1 || spec.samples > kMaxSamples)) {
+        fail<ValueError>("integrator: sample count ", spec.samples, " is outside [1, ", kMaxSamples,
+                         "]");
+    }
+    auto impl = std::make_unique<Impl>();
+    if (spec.kind == IntegratorKind::Preintegrated) {
+        impl->table = PreintegrationTable::shared(spec.tableSize);
+    }
+    mImpl = impl.release();
+}
+
+SegmentIntegrator::~SegmentIntegrator() {
+    delete mImpl;
+}
+
+SegmentIntegrator::SegmentIntegrator(SegmentIntegrator&& other) noexcept
+    : mTf(other.mTf), mSpec(other.mSpec), mImpl(other.mImpl) {
+    other.mImpl = nullptr;
+}
+
+SegmentIntegrator& SegmentIntegrator::operator=(SegmentIntegrator&& other) noexcept {
+    if (this != &other) {
+        delete mImpl;
+        mTf = other.mTf;
+        mSpec = other.mSpec;
+        mImpl = other.mImpl;
+        other.mImpl = nullptr;
+    }
+    return *this;
+}
+
+std::size_t SegmentIntegrator::memoryBytes() const {
+    return mImpl && mImpl->table ? mImpl->table->memoryBytes() : 0;
+}
+
+void SegmentIntegrator::integrate(double vFront, double vBack, double length,
+                                  RayAccumulator& acc) const {
+    if (!(length > 0 && length <= DBL_MAX) || !std::isfinite(vFront) || !std::isfinite(vBack) ||
+        !(acc.transmittance > 0)) {
+        return;
+    }
+    const TransferFunction& tf = *mTf;
+    switch (mSpec.kind) {
+        case IntegratorKind::Exact:
+            forEachPiece(tf, vFront, vBack, length,
+                         [&acc](const TfSample& f, const TfSample& b, double len) {
+                             if (len > 0) {
+                                 compositeWeights(
+                                     f, b, segmentWeights(f.sigma * len, b.sigma * len), acc);
+                             }
+                         });
+            return;
+        case IntegratorKind::Constant:
+            compositeHomogeneous(tf(0.5 * vFront + 0.5 * vBack), length, acc);
+            return;
+        case IntegratorKind::Preintegrated: {
+            const PreintegrationTable& table = *mImpl->table;
+            forEachPiece(tf, vFront, vBack, length,
+                         [&acc, &table](const TfSample& f, const TfSample& b, double len) {
+                             if (len > 0) {
+                                 compositeWeights(
+                                     f, b, tableWeights(table, f.sigma * len, b.sigma * len), acc);
+                             }
+                         });
+            return;
+        }
+        case IntegratorKind::Sampled: {
+            const int n = mSpec.samples;
+            const double step = length / n;
+            for (int i = 0; i < n && acc.transmittance > 0; ++i) {
+                const double u = (i + 0.5) / n;
+                compositeHomogeneous(tf(vFront * (1 - u) + vBack * u), step, acc);
+            }
+            return;
+        }
+        case IntegratorKind::Reference:
+            forEachPiece(tf, vFront, vBack, length,
+                         [&acc](const TfSample& f, const TfSample& b, double len) {
+                             if (len > 0) referencePiece(f, b, len, acc);
+                         });
+            return;
+    }
+}
+
+void SegmentIntegrator::integrateConstant(double v, double length, RayAccumulator& acc) const {
+    if (!(length > 0 && length <= DBL_MAX) || !std::isfinite(v) || !(acc.transmittance > 0)) {
+        return;
+    }
+    compositeHomogeneous((*mTf)(v), length, acc);
+}
+
+}  // namespace tetcast

@@ -5,6 +5,24 @@
 /// The integrator never sees the mesh: a segment is (front value, back value, world length)
 /// with the value linear in between, and the result is composited front to back into a
 /// RayAccumulator. Model: associated colour (source = c * sigma).
+///
+/// @details Per kind (IntegratorKind), on a segment (vFront, vBack, length):
+/// - Exact: the segment is split at every control point the scalar crosses strictly inside
+///   it; each linear piece uses segmentWeights (segment_weights.h): GL8 for depth <= 1,
+///   erfcx / Dawson above. ~1e-15 relative per piece.
+/// - Constant: the TF at the mean value, alpha = -expm1(-sigma L), C = c alpha.
+/// - Preintegrated: partial pre-integration, split as Exact, Psi from a bilinear
+///   PreintegrationTable (preintegration_table.h, N x N floats over gamma = x/(1+x),
+///   N = IntegratorSpec::tableSize), zeta computed directly. Pieces with depth < 1e-3 use
+///   the 4-term series of numerics.md 1b instead (the table's relative error grows there).
+/// - Sampled: N midpoint samples, alpha_i = -expm1(-sigma_i L / N).
+/// - Reference: adaptive Gauss-Kronrod (tolerance 1e-13) of the spec integrand on each
+///   piece, with the analytic optical depth; no code shared with the closed forms.
+/// integrateConstant is the homogeneous formula (exact) in every kind.
+///
+/// Non-finite values or length, and length <= 0, leave the accumulator unchanged (a tet with
+/// a non-finite scalar is transparent). integrate allocates nothing and is thread-safe.
+#include <cstddef>
 #include <string>
 
 #include <tetcast/render/transfer_function.h>
@@ -21,8 +39,11 @@ enum class IntegratorKind {
 
 struct IntegratorSpec {
     IntegratorKind kind = IntegratorKind::Exact;
-    int samples = 8;  ///< for Sampled
-    /// Parses "exact", "constant", "preintegrated", "sampled:N", "reference".
+    int samples = 8;      ///< for Sampled
+    int tableSize = 512;  ///< for Preintegrated: the Psi table is tableSize x tableSize
+    /// Parses "exact", "constant", "preintegrated", "sampled:N", "reference"; also
+    /// "sampled" (N = 8) and "preintegrated:N" (table size N, 2..4096). N for sampled is
+    /// 1..65536.
     /// @throws ValueError naming the text.
     static IntegratorSpec parse(const std::string& text);
     std::string toString() const;
@@ -35,7 +56,9 @@ struct RayAccumulator {
 };
 
 class SegmentIntegrator {
-public:
+  public:
+    /// Keeps a pointer to `tf`, which must outlive the integrator.
+    /// @throws ValueError if tf is empty or the spec's N is out of range.
     SegmentIntegrator(const TransferFunction& tf, const IntegratorSpec& spec);
     ~SegmentIntegrator();
     SegmentIntegrator(SegmentIntegrator&&) noexcept;
@@ -50,7 +73,7 @@ public:
     /// Bytes of tables held (preintegration).
     std::size_t memoryBytes() const;
 
-private:
+  private:
     struct Impl;
     const TransferFunction* mTf;
     IntegratorSpec mSpec;

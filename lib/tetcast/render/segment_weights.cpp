@@ -1,0 +1,136 @@
+#include <tetcast/render/segment_weights.h>
+
+#include <cerf.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <boost/math/quadrature/gauss.hpp>
+
+namespace tetcast {
+
+namespace {
+
+constexpr double kMaxDepth = 1e200;
+constexpr double kSqrtPi = 1.772453850905516027298167483341145;
+constexpr double kExpMinusHalf = 0.606530659712633423603799534991180;
+
+/// 8-point Gauss-Legendre on [0,1], premultiplied by the weights of the two integrals.
+struct Gl8 {
+    std::array<double, 8> x{};      ///< nodes
+    std::array<double, 8> front{};  ///< w_i (1 - x_i)
+    std::array<double, 8> back{};   ///< w_i x_i
+};
+
+Gl8 makeGl8() {
+    using Rule = boost::math::quadrature::gauss<double, 8>;
+    Gl8 g;
+    for (int i = 0; i < 4; ++i) {
+        const double x = Rule::abscissa()[i];
+        const double w = Rule::weights()[i];
+        const double nodes[2] = {0.5 * (1 - x), 0.5 * (1 + x)};
+        for (int k = 0; k < 2; ++k) {
+            const int j = 2 * i + k;
+            g.x[j] = nodes[k];
+            g.front[j] = 0.5 * w * (1 - nodes[k]);
+            g.back[j] = 0.5 * w * nodes[k];
+        }
+    }
+    return g;
+}
+
+const Gl8 kGl8 = makeGl8();
+
+/// exp(-e) for e in [0,1]: e^(-1/2) exp(y) with |y| <= 1/2, Taylor to degree 14 (truncation
+/// < 1e-16 relative). Pure arithmetic, so a loop of these vectorises.
+inline double expUnit(double e) {
+    const double y = 0.5 - e;
+    double p = 1.0 / 87178291200.0;  // 1/14!
+    p = p * y + 1.0 / 6227020800.0;
+    p = p * y + 1.0 / 479001600.0;
+    p = p * y + 1.0 / 39916800.0;
+    p = p * y + 1.0 / 3628800.0;
+    p = p * y + 1.0 / 362880.0;
+    p = p * y + 1.0 / 40320.0;
+    p = p * y + 1.0 / 5040.0;
+    p = p * y + 1.0 / 720.0;
+    p = p * y + 1.0 / 120.0;
+    p = p * y + 1.0 / 24.0;
+    p = p * y + 1.0 / 6.0;
+    p = p * y + 0.5;
+    p = p * y + 1.0;
+    p = p * y + 1.0;
+    return kExpMinusHalf * p;
+}
+
+inline double clampDepth(double x) {
+    return x > 0 ? (x < kMaxDepth ? x : kMaxDepth) : 0;  // NaN -> 0
+}
+
+double psiClosed(double a, double b, double zeta) {
+    if (a == b) return a > 0 ? -std::expm1(-a) / a : 1.0;
+    if (b > a) {
+        const double s = std::sqrt(2 * (b - a));
+        return kSqrtPi / s * (erfcx(a / s) - zeta * erfcx(b / s));
+    }
+    const double s = std::sqrt(2 * (a - b));
+    return 2 / s * (dawson(a / s) - zeta * dawson(b / s));
+}
+
+}  // namespace
+
+SegmentWeights segmentWeights(double a, double b) {
+    a = clampDepth(a);
+    b = clampDepth(b);
+    SegmentWeights w;
+    if (a <= 1 && b <= 1) {
+        const double d = b - a;
+        double p[8];
+        for (int i = 0; i < 8; ++i) {
+            const double x = kGl8.x[i];
+            p[i] = (a + d * x) * expUnit((a + 0.5 * d * x) * x);
+        }
+        double f[8], k[8];
+        for (int i = 0; i < 8; ++i) {
+            f[i] = kGl8.front[i] * p[i];
+            k[i] = kGl8.back[i] * p[i];
+        }
+        w.front = ((f[0] + f[1]) + (f[2] + f[3])) + ((f[4] + f[5]) + (f[6] + f[7]));
+        w.back = ((k[0] + k[1]) + (k[2] + k[3])) + ((k[4] + k[5]) + (k[6] + k[7]));
+        // libm's exp is correctly rounded almost always, so over many thin segments the
+        // transmittance error stays a random walk (the polynomial's would add up).
+        w.transmittance = std::exp(-0.5 * (a + b));
+        return w;
+    }
+    const double zeta = std::exp(-0.5 * (a + b));
+    // Psi lies in [zeta, 1] (T decreases from 1 to zeta); clamp away rounding.
+    const double psi = std::min(std::max(psiClosed(a, b, zeta), zeta), 1.0);
+    w.front = 1 - psi;
+    w.back = psi - zeta;
+    w.transmittance = zeta;
+    return w;
+}
+
+double meanTransmittanceClosedForm(double a, double b) {
+    a = clampDepth(a);
+    b = clampDepth(b);
+    return psiClosed(a, b, std::exp(-0.5 * (a + b)));
+}
+
+double meanTransmittance(double a, double b) {
+    a = clampDepth(a);
+    b = clampDepth(b);
+    if (a <= 1 && b <= 1) {
+        double psi = 0;
+        const double d = b - a;
+        for (int i = 0; i < 8; ++i) {
+            const double x = kGl8.x[i];
+            psi += (kGl8.front[i] + kGl8.back[i]) * expUnit((a + 0.5 * d * x) * x);
+        }
+        return psi;
+    }
+    return psiClosed(a, b, std::exp(-0.5 * (a + b)));
+}
+
+}  // namespace tetcast
