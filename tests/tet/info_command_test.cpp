@@ -11,6 +11,8 @@
 
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_stats.h>
+#include <tetcast/tet/validation.h>
 
 #include "tet/tet_test_util.h"
 
@@ -47,6 +49,11 @@ TEST(InfoCommand, JsonOfAGrid) {
     std::swap(m.tets[3][0], m.tets[3][1]);  // one inverted tet: fixed and counted
     const std::string path = tmpPath("info_grid.vtu");
     writeMesh(m, path);
+    TetMesh fixed = m;
+    Topology topo;
+    validateMesh(fixed, {}, &topo);
+    const MeshStats expected = computeMeshStats(fixed, topo);
+    ASSERT_LT(expected.minDihedralDeg, 45.0);  // anisotropic cells
     for (const char* threads : {"1", "2"}) {
         const RunResult r = runTool("info --json --threads " + std::string(threads) + " " + path);
         ASSERT_EQ(r.exitCode, 0) << r.out;
@@ -61,7 +68,10 @@ TEST(InfoCommand, JsonOfAGrid) {
         EXPECT_NEAR(j["volume"].get<double>(), 24.0, 1e-9);
         EXPECT_EQ(j["inverted_fixed"], 1);
         EXPECT_EQ(j["zero_volume_tets"], 0);
-        EXPECT_GT(j["min_dihedral_deg"].get<double>(), 30.0);
+        // Quality figures as the library computes them on the (fixed) mesh.
+        EXPECT_NEAR(j["min_dihedral_deg"].get<double>(), expected.minDihedralDeg, 1e-9);
+        EXPECT_NEAR(j["max_dihedral_deg"].get<double>(), expected.maxDihedralDeg, 1e-9);
+        EXPECT_NEAR(j["volume_min"].get<double>(), expected.minVolume, 1e-12);
         EXPECT_GT(j["memory_bytes"].get<double>(), 0.0);
         ASSERT_EQ(j["fields"].size(), 2u);
         for (const auto& f : j["fields"]) {

@@ -15,7 +15,12 @@
 #include <atomic>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <numeric>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
@@ -45,11 +50,60 @@ struct Incidence {
     bool sameFace(const Incidence& o) const { return mid == o.mid && high == o.high; }
 };
 
-Triangle sortedFace(const Tet& t, int k) {
-    Triangle f{t[std::size_t(kTetFaceCorners[k][0])], t[std::size_t(kTetFaceCorners[k][1])],
-               t[std::size_t(kTetFaceCorners[k][2])]};
-    std::sort(f.begin(), f.end());
+// The tet's vertex ids, ascending (a sorting network).
+Tet sortedTet(Tet t) {
+    auto order = [&](int i, int j) {
+        if (t[std::size_t(j)] < t[std::size_t(i)]) std::swap(t[std::size_t(i)], t[std::size_t(j)]);
+    };
+    order(0, 1);
+    order(2, 3);
+    order(0, 2);
+    order(1, 3);
+    order(1, 2);
+    return t;
+}
+
+// The face opposite corner k, ascending: the sorted tet without t[k].
+Triangle sortedFace(const Tet& t, const Tet& sorted, int k) {
+    const Index skip = t[std::size_t(k)];
+    Triangle f{};
+    int n = 0;
+    bool skipped = false;  // with a repeated vertex, drop one copy only
+    for (Index v : sorted) {
+        if (v == skip && !skipped) {
+            skipped = true;
+            continue;
+        }
+        if (n < 3) f[std::size_t(n++)] = v;
+    }
     return f;
+}
+
+Triangle sortedFace(const Tet& t, int k) {
+    return sortedFace(t, sortedTet(t), k);
+}
+
+// Page faults are expensive on virtual machines (a third of the build time with 4 KiB
+// pages): ask for transparent huge pages on large buffers before their first touch.
+void adviseHugePages(const void* p, std::size_t bytes) {
+#ifdef __linux__
+    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+    if (bytes < 4 * kHuge) return;
+    const std::uintptr_t b = (std::uintptr_t(p) + kHuge - 1) & ~(kHuge - 1);
+    const std::uintptr_t e = (std::uintptr_t(p) + bytes) & ~(kHuge - 1);
+    if (e > b) madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+#else
+    (void)p;
+    (void)bytes;
+#endif
+}
+
+// v.resize(n), with huge pages advised before the zero fill touches the memory.
+template <typename T>
+void allocate(std::vector<T>& v, std::size_t n) {
+    v.reserve(n);
+    adviseHugePages(v.data(), n * sizeof(T));
+    v.resize(n);
 }
 
 // Fixed blocks (independent of the thread count) for counts and scans.
@@ -74,7 +128,10 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
     constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
 
     // Step 1: incidences per lowest vertex; also the first tet with a vertex out of range.
-    std::vector<std::atomic<std::int64_t>> counts(std::size_t(nv + 1));
+    // Stored below before any use.
+    std::unique_ptr<std::atomic<std::int64_t>[]> counts(
+        new std::atomic<std::int64_t>[std::size_t(nv + 1)]);
+    adviseHugePages(counts.get(), std::size_t(nv + 1) * sizeof(std::atomic<std::int64_t>));
     parallelFor(
         0, nv + 1, kBlock,
         [&](std::int64_t b, std::int64_t e) {
@@ -94,8 +151,10 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
                     atomicMin(badTet, t);
                     continue;
                 }
+                const Tet s = sortedTet(tet);
                 for (int k = 0; k < 4; ++k) {
-                    auto& c = counts[std::size_t(sortedFace(tet, k)[0])];
+                    // The lowest vertex of face k: s[0], unless corner k is that vertex.
+                    auto& c = counts[std::size_t(tet[std::size_t(k)] == s[0] ? s[1] : s[0])];
                     if (serial)
                         c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
                     else
@@ -113,7 +172,8 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
                                  ")");
     }
     // Prefix sum into bucket starts (serial: one pass over the vertices).
-    std::vector<std::int64_t> start(std::size_t(nv + 1));
+    std::vector<std::int64_t> start;
+    allocate(start, std::size_t(nv + 1));
     {
         std::int64_t sum = 0;
         for (std::int64_t v = 0; v <= nv; ++v) {
@@ -124,14 +184,17 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
     }
 
     // Step 2: scatter; counts[] now serve as write cursors.
-    std::vector<Incidence> inc(std::size_t(nt) * 4);
+    // Uninitialised: every slot is written by the scatter.
+    std::unique_ptr<Incidence[]> inc(new Incidence[std::size_t(nt) * 4]);
+    adviseHugePages(inc.get(), std::size_t(nt) * 4 * sizeof(Incidence));
     parallelFor(
         0, nt, kBlock,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t t = b; t < e; ++t) {
                 const Tet& tet = mesh.tets[std::size_t(t)];
+                const Tet s = sortedTet(tet);
                 for (int k = 0; k < 4; ++k) {
-                    const Triangle f = sortedFace(tet, k);
+                    const Triangle f = sortedFace(tet, s, k);
                     auto& c = counts[std::size_t(f[0])];
                     std::int64_t pos;
                     if (serial) {
@@ -145,21 +208,21 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
             }
         },
         threads);
-    counts.clear();
-    counts.shrink_to_fit();
+    counts.reset();
 
     // Step 3: sort each bucket and pair equal faces. partnerK holds the partner's local face
     // (0-3), or 4 on the boundary; the partner tet goes straight into tetNeighbors.
     Topology topo;
-    topo.tetNeighbors.resize(std::size_t(nt));
-    std::vector<std::uint8_t> partnerK(std::size_t(nt) * 4);
+    allocate(topo.tetNeighbors, std::size_t(nt));
+    std::vector<std::uint8_t> partnerK;
+    allocate(partnerK, std::size_t(nt) * 4);
     std::atomic<std::int64_t> badBucket{kNone};
     parallelFor(
         0, nv, 1024,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t v = b; v < e; ++v) {
-                Incidence* first = inc.data() + start[std::size_t(v)];
-                Incidence* last = inc.data() + start[std::size_t(v + 1)];
+                Incidence* first = inc.get() + start[std::size_t(v)];
+                Incidence* last = inc.get() + start[std::size_t(v + 1)];
                 std::sort(first, last);
                 for (Incidence* g = first; g != last;) {
                     Incidence* ge = g + 1;
@@ -188,8 +251,8 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
     if (badBucket.load() != kNone) {
         // The lowest such vertex, its first over-shared face: deterministic message.
         const std::int64_t v = badBucket.load();
-        const Incidence* first = inc.data() + start[std::size_t(v)];
-        const Incidence* last = inc.data() + start[std::size_t(v + 1)];
+        const Incidence* first = inc.get() + start[std::size_t(v)];
+        const Incidence* last = inc.get() + start[std::size_t(v + 1)];
         for (const Incidence* g = first; g != last;) {
             const Incidence* ge = g + 1;
             while (ge != last && ge->sameFace(*g)) ++ge;
@@ -204,8 +267,7 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
             g = ge;
         }
     }
-    inc.clear();
-    inc.shrink_to_fit();
+    inc.reset();
     start.clear();
     start.shrink_to_fit();
 
@@ -235,9 +297,9 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
     if (nf > kMaxElements)
         fail<ValueError>("topology: ", nf, " faces: more than a 32-bit index can address");
 
-    topo.faceVertices.resize(std::size_t(nf));
-    topo.faceTets.resize(std::size_t(nf));
-    topo.tetFaces.resize(std::size_t(nt));
+    allocate(topo.faceVertices, std::size_t(nf));
+    allocate(topo.faceTets, std::size_t(nf));
+    allocate(topo.tetFaces, std::size_t(nt));
     parallelFor(
         0, nBlocks, 1,
         [&](std::int64_t b, std::int64_t e) {
@@ -285,7 +347,7 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
         },
         threads);
     std::partial_sum(blockBoundary.begin(), blockBoundary.end(), blockBoundary.begin());
-    topo.boundaryFaces.resize(std::size_t(blockBoundary.back()));
+    allocate(topo.boundaryFaces, std::size_t(blockBoundary.back()));
     parallelFor(
         0, nfBlocks, 1,
         [&](std::int64_t b, std::int64_t e) {

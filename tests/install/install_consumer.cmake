@@ -1,0 +1,51 @@
+# cmake -DBUILD_DIR=.. -DEXAMPLE_DIR=.. -DWORK_DIR=.. -DGENERATOR=.. -DCXX=.. -DBUILD_TYPE=..
+#       -P install_consumer.cmake
+# 1. cmake --install BUILD_DIR into WORK_DIR/prefix; 2. configure EXAMPLE_DIR against that
+# prefix only (no package registry, no build tree); 3. build it; 4. run it.
+foreach(var BUILD_DIR EXAMPLE_DIR WORK_DIR GENERATOR CXX)
+    if(NOT DEFINED ${var})
+        message(FATAL_ERROR "install_consumer.cmake: ${var} is not set")
+    endif()
+endforeach()
+if(NOT BUILD_TYPE)
+    set(BUILD_TYPE Release)
+endif()
+set(prefix ${WORK_DIR}/prefix)
+set(build ${WORK_DIR}/build)
+file(REMOVE_RECURSE ${WORK_DIR})
+
+function(run what)
+    execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "${what} failed (${rc}):\n${out}\n${err}")
+    endif()
+    set(run_output "${out}" PARENT_SCOPE)
+endfunction()
+
+run("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+file(GLOB_RECURSE config ${prefix}/*/tetcastConfig.cmake)
+if(NOT config)
+    message(FATAL_ERROR "no tetcastConfig.cmake under ${prefix}")
+endif()
+foreach(header tetcast/tet/topology.h tetcast/core/version.h)
+    if(NOT EXISTS ${prefix}/include/${header})
+        message(FATAL_ERROR "${header} was not installed under ${prefix}/include")
+    endif()
+endforeach()
+
+run("configure" ${CMAKE_COMMAND} -S ${EXAMPLE_DIR} -B ${build} -G ${GENERATOR}
+    -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CXX}
+    -DCMAKE_PREFIX_PATH=${prefix}
+    -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+# The package must come from the prefix, never from a build tree.
+file(STRINGS ${build}/CMakeCache.txt dir_line REGEX "^tetcast_DIR:")
+string(FIND "${dir_line}" "${prefix}" at)
+if(at EQUAL -1)
+    message(FATAL_ERROR "tetcast was found outside the install prefix: ${dir_line}")
+endif()
+run("build" ${CMAKE_COMMAND} --build ${build})
+run("run" ${build}/find_package_example)
+message(STATUS "${run_output}")
+if(NOT run_output MATCHES "counts ok")
+    message(FATAL_ERROR "unexpected output of the consumer:\n${run_output}")
+endif()
