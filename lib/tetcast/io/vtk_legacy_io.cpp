@@ -19,7 +19,8 @@ namespace {
 
 /// Values of one array: a view into the file (binary) or parsed numbers (ascii).
 struct LegacyArray {
-    const char* data = nullptr;
+    const char* view = nullptr;
+    const char* data() const { return view ? view : storage.data(); }
     std::size_t count = 0;
     ScalarType type = ScalarType::Float64;
     bool swap = false;
@@ -100,7 +101,7 @@ class LegacyReader {
                 const ScalarType type = typeToken("POINTS");
                 const LegacyArray a = readArray(type, np * 3, "POINTS");
                 mesh.points.resize(std::size_t(np));
-                convertToDouble(a.data, a.type, a.swap, a.count,
+                convertToDouble(a.data(), a.type, a.swap, a.count,
                                 reinterpret_cast<double*>(mesh.points.data()));
                 havePoints = true;
             } else if (key == "cells") {
@@ -139,7 +140,7 @@ class LegacyReader {
                 const std::string name = decodeName(token());
                 const ScalarType type = typeToken("SCALARS");
                 std::uint64_t comps = 1;
-                if (isNumber(peekToken())) comps = count("SCALARS");
+                if (isNumber(peekTokenOnLine())) comps = count("SCALARS");
                 if (lower(peekToken()) == "lookup_table") {
                     token();
                     token();
@@ -247,6 +248,14 @@ class LegacyReader {
         return t;
     }
 
+    // The next token if it is on the current line, else empty.
+    std::string_view peekTokenOnLine() {
+        std::size_t p = mPos;
+        while (p < mText.size() && detail::isSpace(mText[p]) && mText[p] != '\n') ++p;
+        if (p >= mText.size() || mText[p] == '\n') return {};
+        return peekToken();
+    }
+
     static bool isNumber(std::string_view t) {
         return !t.empty() &&
                std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -301,14 +310,15 @@ class LegacyReader {
                       " bytes, only ", mText.size() - mPos, " left");
             a.type = type;
             a.swap = !hostIsBigEndian();
-            a.data = mText.data() + mPos;
+            a.view = mText.data() + mPos;
             mPos += std::size_t(n) * size;
             return a;
         }
         if (n > left / 2 + 1)
             error(what, ": ", n, " values cannot fit in the ", left, " bytes left");
         const std::string context = mName + ": " + std::string(what);
-        a.type = isFloatType(type) ? ScalarType::Float64 : ScalarType::Int64;
+        // Float32 text is parsed as float, as VTK's reader does.
+        a.type = isFloatType(type) ? type : ScalarType::Int64;
         a.storage.resize(std::size_t(n) * 8);
         char* out = a.storage.data();
         const char* end = mText.data() + mText.size();
@@ -321,6 +331,10 @@ class LegacyReader {
                 double v = 0;
                 next = parseNumber(p, end, v);
                 std::memcpy(out + i * 8, &v, 8);
+            } else if (a.type == ScalarType::Float32) {
+                float v = 0;
+                next = parseNumber(p, end, v);
+                std::memcpy(out + i * 4, &v, 4);
             } else {
                 std::int64_t v = 0;
                 next = parseNumber(p, end, v);
@@ -334,7 +348,6 @@ class LegacyReader {
             }
             mPos = std::size_t(next - mText.data());
         }
-        a.data = a.storage.data();
         return a;
     }
 
@@ -359,7 +372,7 @@ class LegacyReader {
     // but POINT_DATA can come before CELLS in hand-written files).
     void addField(TetMesh&, const std::string& name, int section, const LegacyArray& a) {
         std::vector<double> values(a.count);
-        convertToDouble(a.data, a.type, a.swap, a.count, values.data());
+        convertToDouble(a.data(), a.type, a.swap, a.count, values.data());
         mPending.push_back({name, section == 1 ? FieldAssociation::Point : FieldAssociation::Cell,
                             std::move(values)});
     }
@@ -367,7 +380,7 @@ class LegacyReader {
     void buildTets(TetMesh& mesh, std::uint64_t np, std::uint64_t nc, bool newCells,
                    const LegacyArray& cells, const LegacyArray& offsets, const LegacyArray& types) {
         // Cell types first, so a hexahedron is reported as such.
-        visitScalars(types.data, types.type, types.swap, types.count, [&](std::size_t i, auto v) {
+        visitScalars(types.data(), types.type, types.swap, types.count, [&](std::size_t i, auto v) {
             const std::int64_t t = toInt64(v);
             if (t != kVtkTetra)
                 error("cell ", i, " is ", vtkCellTypeName(t), " (type ", t,
@@ -376,7 +389,7 @@ class LegacyReader {
         std::vector<std::int64_t> ids;
         if (newCells) {
             std::int64_t prev = -1;
-            visitScalars(offsets.data, offsets.type, offsets.swap, offsets.count,
+            visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
                          [&](std::size_t i, auto v) {
                              const std::int64_t x = toInt64(v);
                              if (x != std::int64_t(4 * i)) {
@@ -395,7 +408,7 @@ class LegacyReader {
                 for (std::size_t i = 0; i < nc; ++i) {
                     std::int64_t npts = -1;
                     if (pos < cells.count)
-                        visitScalars(cells.data + pos * scalarTypeSize(cells.type), cells.type,
+                        visitScalars(cells.data() + pos * scalarTypeSize(cells.type), cells.type,
                                      cells.swap, 1,
                                      [&](std::size_t, auto v) { npts = toInt64(v); });
                     if (npts != 4) error("cell ", i, ": VTK_TETRA with ", npts, " vertices");
@@ -407,7 +420,7 @@ class LegacyReader {
         mesh.tets.resize(std::size_t(nc));
         Index* out = reinterpret_cast<Index*>(mesh.tets.data());
         const std::int64_t n = std::int64_t(np);
-        visitScalars(cells.data, cells.type, cells.swap, cells.count, [&](std::size_t i, auto v) {
+        visitScalars(cells.data(), cells.type, cells.swap, cells.count, [&](std::size_t i, auto v) {
             const std::int64_t x = toInt64(v);
             if (!newCells && i % 5 == 0) {
                 if (x != 4) error("cell ", i / 5, ": VTK_TETRA with ", x, " vertices");

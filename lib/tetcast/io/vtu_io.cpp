@@ -42,14 +42,17 @@ struct ArrayInfo {
     std::uint64_t offset = 0;
 };
 
-/// The values of one array: `count` values of `type` at `data`, byte-swapped if `swap`.
-/// `storage` owns the bytes when they are not a view into the file.
+/// The values of one array: `count` values of `type` at `data()`, byte-swapped if `swap`:
+/// a view into the file, or bytes owned by `storage` (from `offset`; no pointer into a
+/// string that may move).
 struct ArrayBytes {
-    const char* data = nullptr;
+    const char* view = nullptr;
+    std::size_t offset = 0;
     std::size_t count = 0;
     ScalarType type = ScalarType::Float64;
     bool swap = false;
     std::string storage;
+    const char* data() const { return view ? view : storage.data() + offset; }
 };
 
 std::optional<std::uint64_t> parseUnsigned(std::string_view s) {
@@ -253,7 +256,7 @@ class VtuReader {
                 error(label, "DataArray '", a.name, "': truncated: its header says ", bytes,
                       " bytes, only ", avail - mHeaderSize, " follow");
             if (bytes != expectedBytes) mismatch(bytes);
-            out.data = p + mHeaderSize;
+            out.view = p + mHeaderSize;
             return out;
         }
         // vtkZLibDataCompressor: [nblocks, blocksize, lastblocksize, csize_0 .. csize_n-1].
@@ -312,7 +315,6 @@ class VtuReader {
                       status[i] == Z_BUF_ERROR ? "more data than the header says"
                                                : "bad compressed data",
                       ")");
-        out.data = out.storage.data();
         return out;
     }
 
@@ -323,13 +325,15 @@ class VtuReader {
             const std::string_view text = elementText(a.node, joined);
             ArrayBytes out;
             out.count = std::size_t(expected);
-            out.type = isFloatType(*a.type) ? ScalarType::Float64 : ScalarType::Int64;
+            // Float32 text is parsed as float, so the shortest float digits give the same value.
+            out.type = isFloatType(*a.type) ? *a.type : ScalarType::Int64;
             const std::string context = mName + ": " + label + "DataArray '" + a.name + "'";
-            if (isFloatType(*a.type))
+            if (out.type == ScalarType::Float64)
                 parseAsciiNumbers<double>(text, expected, context, out.storage);
+            else if (out.type == ScalarType::Float32)
+                parseAsciiNumbers<float>(text, expected, context, out.storage);
             else
                 parseAsciiNumbers<std::int64_t>(text, expected, context, out.storage);
-            out.data = out.storage.data();
             return out;
         }
         std::string_view encoded;
@@ -353,10 +357,10 @@ class VtuReader {
         std::optional<std::string> raw = base64Decode(encoded, &bad);
         if (!raw) error(label, "DataArray '", a.name, "': invalid base64 at character ", bad);
         ArrayBytes out = decodeBlock(a, raw->data(), raw->size(), expected, label);
-        if (out.storage.empty()) {
-            const std::size_t at = std::size_t(out.data - raw->data());
+        if (out.view) {
+            out.offset = std::size_t(out.view - raw->data());
+            out.view = nullptr;
             out.storage = std::move(*raw);
-            out.data = out.storage.data() + at;
         }
         return out;
     }
@@ -403,7 +407,7 @@ class VtuReader {
                 error(label, "Points DataArray has ", a.components, " components, expected 3");
             const ArrayBytes v = decode(a, np * 3, label);
             mesh.points.resize(std::size_t(np));
-            convertToDouble(v.data, v.type, v.swap, v.count,
+            convertToDouble(v.data(), v.type, v.swap, v.count,
                             reinterpret_cast<double*>(mesh.points.data()));
         }
 
@@ -426,14 +430,14 @@ class VtuReader {
             Index* ids = reinterpret_cast<Index*>(mesh.tets.data());
             bool bad = false;
             const std::int64_t n = std::int64_t(np);
-            visitScalars(conn.data, conn.type, conn.swap, conn.count,
+            visitScalars(conn.data(), conn.type, conn.swap, conn.count,
                          [&](std::size_t i, auto value) {
                              const std::int64_t x = toInt64(value);
                              ids[i] = Index(x);
                              bad |= std::uint64_t(x) >= std::uint64_t(n);
                          });
             if (bad) {
-                visitScalars(conn.data, conn.type, conn.swap, conn.count,
+                visitScalars(conn.data(), conn.type, conn.swap, conn.count,
                              [&](std::size_t i, auto value) {
                                  const std::int64_t x = toInt64(value);
                                  if (std::uint64_t(x) >= std::uint64_t(n))
@@ -452,10 +456,10 @@ class VtuReader {
     void readCellTypes(const ArrayInfo& a, std::uint64_t nc, const std::string& label) const {
         const ArrayBytes t = decode(a, nc, label);
         bool bad = false;
-        visitScalars(t.data, t.type, t.swap, t.count,
+        visitScalars(t.data(), t.type, t.swap, t.count,
                      [&](std::size_t, auto v) { bad |= toInt64(v) != kVtkTetra; });
         if (!bad) return;
-        visitScalars(t.data, t.type, t.swap, t.count, [&](std::size_t i, auto v) {
+        visitScalars(t.data(), t.type, t.swap, t.count, [&](std::size_t i, auto v) {
             const std::int64_t type = toInt64(v);
             if (type != kVtkTetra)
                 error(label, "cell ", i, " is ", vtkCellTypeName(type), " (type ", type,
@@ -466,12 +470,12 @@ class VtuReader {
     void readOffsets(const ArrayInfo& a, std::uint64_t nc, const std::string& label) const {
         const ArrayBytes o = decode(a, nc, label);
         bool bad = false;
-        visitScalars(o.data, o.type, o.swap, o.count, [&](std::size_t i, auto v) {
+        visitScalars(o.data(), o.type, o.swap, o.count, [&](std::size_t i, auto v) {
             bad |= toInt64(v) != std::int64_t(4 * (i + 1));
         });
         if (!bad) return;
         std::int64_t prev = 0;
-        visitScalars(o.data, o.type, o.swap, o.count, [&](std::size_t i, auto v) {
+        visitScalars(o.data(), o.type, o.swap, o.count, [&](std::size_t i, auto v) {
             const std::int64_t x = toInt64(v);
             if (x != std::int64_t(4 * (i + 1)))
                 error(label, "cell ", i, ": VTK_TETRA with ", x - prev,
@@ -490,7 +494,7 @@ class VtuReader {
             if (!a.type || a.components != 1) continue;
             const ArrayBytes v = decode(a, count, label);
             std::vector<double> values(static_cast<std::size_t>(count));
-            convertToDouble(v.data, v.type, v.swap, v.count, values.data());
+            convertToDouble(v.data(), v.type, v.swap, v.count, values.data());
             mesh.addField(a.name.empty() ? "array" + std::to_string(index) : a.name, association,
                           std::move(values));
         }
