@@ -7,6 +7,7 @@
 /// suppressed.
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include <tetcast/tet/surface_mesh.h>
 #include <tetcast/tet/tet_mesh.h>
@@ -14,7 +15,7 @@
 namespace tetcast {
 
 struct TetgenOptions {
-    /// Quality bound on the radius-edge ratio (TetGen -q); 0 = no quality refinement.
+    /// Quality bound on the radius-edge ratio (TetGen -q), >= 1; 0 = no quality refinement.
     double radiusEdgeRatio = 0.0;
     /// Maximum tet volume (TetGen -a); 0 = none.
     double maxVolume = 0.0;
@@ -37,5 +38,12 @@ TetMesh tetrahedralize(const SurfaceMesh& surface, const TetgenOptions& options 
 /// Delaunay tetrahedralization of a point cloud (convex hull), e.g. for benchmark grids.
 /// @throws as tetrahedralize.
 TetMesh tetrahedralizePoints(const std::vector<Vec3d>& points);
+
+/// Ids (into `surface.triangles`, sorted, unique) of the triangles that intersect another
+/// triangle of the surface, found with TetGen's -d; empty if the surface is free of
+/// self-intersections. TetGen reports the faces involved, not which pairs meet.
+/// @throws ValueError for input TetGen cannot take (as tetrahedralize); ConversionError if
+/// TetGen fails.
+std::vector<Index> findSelfIntersections(const SurfaceMesh& surface);
 
 }  // namespace tetcast

@@ -1,0 +1,29 @@
+# tetcast::surface -- reads OFF/OBJ/PLY/STL surfaces through OpenMesh, generates and checks
+# closed surfaces. OpenMesh stays private; the self-intersection check uses the TetGen bridge
+# when it is built.
+if(NOT TETCAST_WITH_OPENMESH OR TARGET tetcast_surface)
+    return()
+endif()
+add_library(tetcast_surface STATIC
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_check.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_reader.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_shapes.cpp)
+add_library(tetcast::surface ALIAS tetcast_surface)
+set_target_properties(tetcast_surface PROPERTIES EXPORT_NAME surface OUTPUT_NAME tetcast_surface)
+target_include_directories(tetcast_surface PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(tetcast_surface PUBLIC tetcast_core
+    PRIVATE OpenMeshCore $<BUILD_INTERFACE:tetcast_flags>)
+if(TARGET tetcast_tetgen)
+    target_link_libraries(tetcast_surface PRIVATE tetcast_tetgen)
+    target_compile_definitions(tetcast_surface PRIVATE TETCAST_SURFACE_HAVE_TETGEN)
+endif()
+include(GNUInstallDirs)
+install(TARGETS tetcast_surface EXPORT tetcastTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_LIST_DIR}/tetcast/import DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tetcast
+        FILES_MATCHING PATTERN "surface_*.h")
+# Instantiating OpenMesh's property containers for double points trips a false
+# -Wmaybe-uninitialized inside libstdc++ at -O3.
+set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_reader.cpp
+    PROPERTIES COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -1,0 +1,294 @@
+#include <tetcast/import/surface_check.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <tuple>
+
+#include <tetcast/core/error.h>
+
+#ifdef TETCAST_SURFACE_HAVE_TETGEN
+#include <tetcast/tetgen/tetgen_bridge.h>
+#endif
+
+namespace tetcast {
+namespace {
+
+/// Lists up to `limit` ids as "a, b, c and d" (or "a, b, ... (n in all)").
+template <typename T>
+std::string listIds(const std::vector<T>& ids, std::size_t limit = 8) {
+    std::ostringstream os;
+    const std::size_t shown = std::min(ids.size(), limit);
+    for (std::size_t i = 0; i < shown; ++i) {
+        if (i > 0) os << (i + 1 == shown && shown == ids.size() ? " and " : ", ");
+        os << ids[i];
+    }
+    if (shown < ids.size()) os << ", ... (" << ids.size() << " in all)";
+    return os.str();
+}
+
+/// True if all points lie in one plane (tested against a well-spread base triangle).
+bool allCoplanar(const std::vector<Vec3d>& points) {
+    if (points.size() < 4) return true;
+    const Vec3d& p0 = points[0];
+    std::size_t i1 = 0, i2 = 0;
+    double best = 0;
+    for (std::size_t i = 1; i < points.size(); ++i)
+        if (dot(points[i] - p0, points[i] - p0) > best)
+            best = dot(points[i] - p0, points[i] - p0), i1 = i;
+    best = 0;
+    for (std::size_t i = 1; i < points.size(); ++i) {
+        const Vec3d c = cross(points[i1] - p0, points[i] - p0);
+        if (dot(c, c) > best) best = dot(c, c), i2 = i;
+    }
+    if (best == 0) return true;
+    // Relative tolerance: a nearly flat surface is as hopeless for TetGen as a flat one.
+    Bounds3d box;
+    for (const auto& p : points) box.extend(p);
+    const Vec3d n = cross(points[i1] - p0, points[i2] - p0);
+    const double tol = 1e-12 * std::sqrt(dot(n, n)) * length(box.diagonal());
+    for (std::size_t i = 1; i < points.size(); ++i)
+        if (std::fabs(dot(points[i] - p0, n)) > tol) return false;
+    return true;
+}
+
+struct HalfEdge {
+    Index lo, hi;  // sorted endpoints
+    Index face;
+    bool forward;  // the face runs lo -> hi
+    bool operator<(const HalfEdge& o) const {
+        return std::tie(lo, hi, face) < std::tie(o.lo, o.hi, o.face);
+    }
+};
+
+struct DisjointSets {
+    std::vector<int> parent;
+    explicit DisjointSets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+    int find(int x) {
+        while (parent[std::size_t(x)] != x)
+            x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+        return x;
+    }
+    void unite(int a, int b) { parent[std::size_t(find(a))] = find(b); }
+};
+
+}  // namespace
+
+std::string SurfaceCheck::message() const {
+    std::string out;
+    for (const auto& p : problems) out += (out.empty() ? "" : "; ") + p;
+    return out;
+}
+
+double enclosedVolume(const SurfaceMesh& surface) {
+    Bounds3d box;
+    for (const auto& p : surface.points) box.extend(p);
+    const Vec3d c = box.empty() ? Vec3d{} : box.center();  // shifting reduces cancellation
+    const auto n = std::int64_t(surface.points.size());
+    double sum = 0;
+    for (const Triangle& t : surface.triangles) {
+        if (t[0] < 0 || t[1] < 0 || t[2] < 0 || t[0] >= n || t[1] >= n || t[2] >= n) continue;
+        const Vec3d a = surface.points[std::size_t(t[0])] - c;
+        const Vec3d b = surface.points[std::size_t(t[1])] - c;
+        const Vec3d d = surface.points[std::size_t(t[2])] - c;
+        sum += dot(a, cross(b, d));
+    }
+    return sum / 6.0;
+}
+
+SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions& options) {
+    SurfaceCheck r;
+    r.numPoints = std::int64_t(surface.points.size());
+    r.numTriangles = std::int64_t(surface.triangles.size());
+    const auto n = r.numPoints;
+
+    // Points and triangles on their own.
+    std::vector<Index> nonFinite;
+    for (std::size_t i = 0; i < surface.points.size(); ++i)
+        if (!isFinite(surface.points[i])) nonFinite.push_back(Index(i));
+    std::vector<Index> degenerate;
+    std::vector<char> used(surface.points.size(), 0);
+    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+        const Triangle& tri = surface.triangles[t];
+        bool bad = false;
+        for (Index v : tri) bad = bad || v < 0 || v >= n;
+        bad = bad || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2];
+        if (!bad) {
+            const Vec3d& a = surface.points[std::size_t(tri[0])];
+            const Vec3d& b = surface.points[std::size_t(tri[1])];
+            const Vec3d& c = surface.points[std::size_t(tri[2])];
+            const Vec3d area2 = cross(b - a, c - a);
+            const double edge2 =
+                std::max({dot(b - a, b - a), dot(c - b, c - b), dot(a - c, a - c)});
+            bad = !(std::sqrt(dot(area2, area2)) > 1e-12 * edge2);
+            for (Index v : tri) used[std::size_t(v)] = 1;
+        }
+        if (bad) degenerate.push_back(Index(t));
+    }
+    r.numDegenerateTriangles = std::int64_t(degenerate.size());
+    r.numUnusedPoints = std::int64_t(std::count(used.begin(), used.end(), 0));
+
+    if (n < 4) {
+        r.flat = true;
+        r.problems.push_back("only " + std::to_string(n) + " points; at least 4 are needed");
+    } else if (!nonFinite.empty()) {
+        r.problems.push_back("points " + listIds(nonFinite) + " have non-finite coordinates");
+    } else if (allCoplanar(surface.points)) {
+        r.flat = true;
+        r.problems.push_back("flat: all points lie in one plane, so it encloses no volume");
+    }
+    if (surface.triangles.empty()) r.problems.push_back("no triangles");
+
+    // Edges: each triangle contributes its three edges, sorted so equal edges are adjacent.
+    std::vector<HalfEdge> edges;
+    edges.reserve(surface.triangles.size() * 3);
+    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+        if (std::binary_search(degenerate.begin(), degenerate.end(), Index(t))) continue;
+        const Triangle& tri = surface.triangles[t];
+        for (int k = 0; k < 3; ++k) {
+            const Index a = tri[std::size_t(k)], b = tri[std::size_t((k + 1) % 3)];
+            edges.push_back({std::min(a, b), std::max(a, b), Index(t), a < b});
+        }
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::string> boundaryExamples, nonManifoldExamples, inconsistentExamples;
+    auto edgeName = [](const HalfEdge& e) {
+        return std::to_string(e.lo) + "-" + std::to_string(e.hi);
+    };
+    for (std::size_t i = 0; i < edges.size();) {
+        std::size_t j = i + 1;
+        while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
+        const std::size_t count = j - i;
+        if (count == 1) {
+            ++r.numBoundaryEdges;
+            boundaryExamples.push_back(edgeName(edges[i]));
+        } else if (count > 2) {
+            ++r.numNonManifoldEdges;
+            nonManifoldExamples.push_back(edgeName(edges[i]) + " (" + std::to_string(count) +
+                                          " triangles)");
+        } else if (edges[i].forward == edges[i + 1].forward) {
+            ++r.numInconsistentEdges;
+            inconsistentExamples.push_back(edgeName(edges[i]) + " (triangles " +
+                                           std::to_string(edges[i].face) + " and " +
+                                           std::to_string(edges[i + 1].face) + ")");
+        }
+        i = j;
+    }
+
+    // Vertex fans: the triangles around a manifold vertex are connected through shared edges.
+    std::vector<Index> nonManifoldVertices;
+    {
+        std::vector<std::int64_t> start(surface.points.size() + 1, 0);
+        for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+            if (std::binary_search(degenerate.begin(), degenerate.end(), Index(t))) continue;
+            for (Index v : surface.triangles[t]) ++start[std::size_t(v) + 1];
+        }
+        std::partial_sum(start.begin(), start.end(), start.begin());
+        std::vector<Index> faces(std::size_t(start.back()));
+        std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+            if (std::binary_search(degenerate.begin(), degenerate.end(), Index(t))) continue;
+            for (Index v : surface.triangles[t])
+                faces[std::size_t(fill[std::size_t(v)]++)] = Index(t);
+        }
+        std::vector<Index> link;
+        for (std::size_t v = 0; v < surface.points.size(); ++v) {
+            const auto b = start[v], e = start[v + 1];
+            if (e - b < 2) continue;
+            // Union the two other corners of each triangle; one component = one fan.
+            link.clear();
+            for (auto k = b; k < e; ++k)
+                for (Index w : surface.triangles[std::size_t(faces[std::size_t(k)])])
+                    if (w != Index(v)) link.push_back(w);
+            std::sort(link.begin(), link.end());
+            link.erase(std::unique(link.begin(), link.end()), link.end());
+            DisjointSets sets(link.size());
+            auto local = [&](Index w) {
+                return int(std::lower_bound(link.begin(), link.end(), w) - link.begin());
+            };
+            for (auto k = b; k < e; ++k) {
+                std::array<int, 2> other{};
+                int m = 0;
+                for (Index w : surface.triangles[std::size_t(faces[std::size_t(k)])])
+                    if (w != Index(v)) other[std::size_t(m++)] = local(w);
+                sets.unite(other[0], other[1]);
+            }
+            int components = 0;
+            for (std::size_t k = 0; k < link.size(); ++k) components += sets.find(int(k)) == int(k);
+            if (components > 1) nonManifoldVertices.push_back(Index(v));
+        }
+    }
+    r.numNonManifoldVertices = std::int64_t(nonManifoldVertices.size());
+
+    // Duplicates: two triangles on the same three vertices.
+    std::vector<std::pair<Triangle, Index>> sorted;
+    sorted.reserve(surface.triangles.size());
+    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+        Triangle key = surface.triangles[t];
+        std::sort(key.begin(), key.end());
+        sorted.push_back({key, Index(t)});
+    }
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<std::string> duplicateExamples;
+    for (std::size_t i = 1; i < sorted.size(); ++i)
+        if (sorted[i].first == sorted[i - 1].first) {
+            ++r.numDuplicateTriangles;
+            duplicateExamples.push_back(std::to_string(sorted[i - 1].second) + "/" +
+                                        std::to_string(sorted[i].second));
+        }
+
+    r.enclosedVolume = enclosedVolume(surface);
+
+    // Messages, most fundamental first.
+    if (!degenerate.empty())
+        r.problems.push_back(std::to_string(degenerate.size()) +
+                             " degenerate triangles (repeated or out-of-range vertex, or "
+                             "collinear corners): " +
+                             listIds(degenerate));
+    if (r.numDuplicateTriangles > 0)
+        r.problems.push_back(std::to_string(r.numDuplicateTriangles) +
+                             " duplicate triangles: " + listIds(duplicateExamples, 4));
+    if (r.numBoundaryEdges > 0)
+        r.problems.push_back("not closed: " + std::to_string(r.numBoundaryEdges) +
+                             " boundary edges (used by one triangle only), e.g. " +
+                             listIds(boundaryExamples, 4));
+    if (r.numNonManifoldEdges > 0)
+        r.problems.push_back("non-manifold: " + std::to_string(r.numNonManifoldEdges) +
+                             " edges shared by more than 2 triangles, e.g. " +
+                             listIds(nonManifoldExamples, 3));
+    if (r.numNonManifoldVertices > 0)
+        r.problems.push_back(
+            "non-manifold: " + std::to_string(r.numNonManifoldVertices) +
+            " vertices where separate sheets touch: " + listIds(nonManifoldVertices));
+    if (r.numInconsistentEdges > 0)
+        r.problems.push_back("inconsistent orientation: " + std::to_string(r.numInconsistentEdges) +
+                             " edges where both triangles run the same way, e.g. " +
+                             listIds(inconsistentExamples, 3));
+
+#ifdef TETCAST_SURFACE_HAVE_TETGEN
+    // TetGen's own test needs a sane surface; an open or flat one has been reported above.
+    if (options.selfIntersections && r.problems.empty()) {
+        r.selfIntersectingTriangles = findSelfIntersections(surface);
+        r.selfIntersectionsChecked = true;
+        const auto& f = r.selfIntersectingTriangles;
+        if (f.size() == 1)
+            r.problems.push_back("self-intersecting: triangle " + std::to_string(f[0]) +
+                                 " intersects the surface");
+        else if (!f.empty())
+            r.problems.push_back("self-intersecting: triangles " + listIds(f) +
+                                 " intersect each other");
+    }
+#endif
+    return r;
+}
+
+SurfaceCheck requireValidSurface(const SurfaceMesh& surface, const std::string& what,
+                                 const SurfaceCheckOptions& options) {
+    SurfaceCheck r = checkSurface(surface, options);
+    if (!r.ok()) fail<ValueError>(what, ": ", r.message());
+    return r;
+}
+
+}  // namespace tetcast

@@ -1,0 +1,195 @@
+#include <tetcast/import/surface_reader.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdint>
+#include <fstream>
+#include <istream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+// MeshIO.hh must come before the mesh kernel headers (OpenMesh registers its readers there).
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+
+#include <tetcast/core/error.h>
+
+namespace tetcast {
+namespace {
+
+struct DoubleTraits : OpenMesh::DefaultTraits {
+    using Point = OpenMesh::Vec3d;
+    using Normal = OpenMesh::Vec3d;
+};
+using OmMesh = OpenMesh::TriMesh_ArrayKernelT<DoubleTraits>;
+
+/// OpenMesh's importer, also recording every vertex and face exactly as the reader passes
+/// them: OpenMesh's own mesh drops or re-wires faces it cannot hold, we want them all.
+class RecordingImporter : public OpenMesh::IO::ImporterT<OmMesh> {
+  public:
+    explicit RecordingImporter(OmMesh& mesh) : ImporterT(mesh), mMesh(mesh) {}
+
+    OpenMesh::VertexHandle add_vertex(const OpenMesh::Vec3f& p) override {
+        return record(ImporterT::add_vertex(p));
+    }
+    OpenMesh::VertexHandle add_vertex(const OpenMesh::Vec3d& p) override {
+        return record(ImporterT::add_vertex(p));
+    }
+    OpenMesh::VertexHandle add_vertex() override { return record(ImporterT::add_vertex()); }
+    OpenMesh::FaceHandle add_face(const OpenMesh::IO::BaseImporter::VHandles& indices) override {
+        std::vector<int> face;
+        face.reserve(indices.size());
+        for (const auto& vh : indices) face.push_back(vh.idx());
+        mFaces.push_back(std::move(face));
+        return ImporterT::add_face(indices);
+    }
+
+    /// The recorded vertices (in file order) and faces (as indices into them).
+    SurfaceMesh take(const std::string& path) {
+        std::vector<Index> mine(mMesh.n_vertices(), kNoIndex);
+        SurfaceMesh s;
+        s.points.reserve(mVertices.size());
+        for (std::size_t i = 0; i < mVertices.size(); ++i) {
+            const auto& p = mMesh.point(OmMesh::VertexHandle(mVertices[i]));
+            s.points.push_back({p[0], p[1], p[2]});
+            mine[std::size_t(mVertices[i])] = Index(i);
+        }
+        for (std::size_t f = 0; f < mFaces.size(); ++f) {
+            const auto& face = mFaces[f];
+            if (face.size() < 3)
+                fail<IoError>(path, ": face ", f, " has ", face.size(), " vertices, need 3");
+            std::vector<Index> ids;
+            for (int h : face) {
+                if (h < 0 || std::size_t(h) >= mine.size() || mine[std::size_t(h)] == kNoIndex)
+                    fail<IoError>(path, ": face ", f, " refers to a vertex that does not exist");
+                ids.push_back(mine[std::size_t(h)]);
+            }
+            // A fan, as OpenMesh's TriMesh triangulates.
+            for (std::size_t k = 1; k + 1 < ids.size(); ++k)
+                s.triangles.push_back({ids[0], ids[k], ids[k + 1]});
+        }
+        return s;
+    }
+
+  private:
+    OpenMesh::VertexHandle record(OpenMesh::VertexHandle vh) {
+        if (vh.is_valid()) mVertices.push_back(vh.idx());
+        return vh;
+    }
+    OmMesh& mMesh;
+    std::vector<int> mVertices;
+    std::vector<std::vector<int>> mFaces;
+};
+
+/// Silences OpenMesh's log and error streams for the lifetime of the object (the reader
+/// reports to them; we report through exceptions).
+class OpenMeshQuiet {
+  public:
+    OpenMeshQuiet()
+        : mLog(::omlog().is_enabled()), mOut(::omout().is_enabled()), mErr(::omerr().is_enabled()) {
+        ::omlog().disable();
+        ::omout().disable();
+        ::omerr().disable();
+    }
+    ~OpenMeshQuiet() {
+        if (mLog) ::omlog().enable();
+        if (mOut) ::omout().enable();
+        if (mErr) ::omerr().enable();
+    }
+    OpenMeshQuiet(const OpenMeshQuiet&) = delete;
+    OpenMeshQuiet& operator=(const OpenMeshQuiet&) = delete;
+
+  private:
+    bool mLog, mOut, mErr;
+};
+
+std::string lowerExtension(const std::string& path) {
+    const auto dot = path.find_last_of('.');
+    const auto slash = path.find_last_of('/');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
+    std::string ext = path.substr(dot + 1);
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+/// OpenMesh reserves memory for the counts an OFF or PLY header declares before reading a
+/// single element; refuse counts the file is far too small to hold.
+void checkDeclaredCounts(const std::string& path, const std::string& ext, std::istream& in,
+                         std::uint64_t fileBytes) {
+    std::uint64_t vertices = 0, faces = 0;
+    std::string line;
+    if (ext == "off") {
+        // "OFF" (perhaps with a prefix such as NOFF/COFF and the counts on the same line).
+        std::string token;
+        if (!(in >> token) || token.find("OFF") == std::string::npos) return;
+        if (token.size() > 3 && token.substr(token.size() - 3) != "OFF") return;
+        in >> std::ws;
+        while (in.peek() == '#') std::getline(in, line), in >> std::ws;
+        double v = 0, f = 0;
+        if (!(in >> v >> f)) return;
+        if (!(v >= 0 && f >= 0 && v < 1e19 && f < 1e19))
+            fail<IoError>(path, ": the header declares invalid counts (", v, " vertices, ", f,
+                          " faces)");
+        vertices = std::uint64_t(v), faces = std::uint64_t(f);
+    } else if (ext == "ply") {
+        for (int i = 0; i < 200 && std::getline(in, line) && line.rfind("end_header", 0) != 0;
+             ++i) {
+            std::istringstream ls(line);
+            std::string word, kind;
+            double count = 0;
+            if (ls >> word >> kind >> count && word == "element") {
+                if (!(count >= 0 && count < 1e19))
+                    fail<IoError>(path, ": the header declares an invalid ", kind, " count");
+                if (kind == "vertex") vertices = std::uint64_t(count);
+                if (kind == "face") faces = std::uint64_t(count);
+            }
+        }
+    } else {
+        return;
+    }
+    // At least 3 bytes per vertex (3 one-byte coordinates) and 4 per face (a count, 3 ids).
+    if (vertices > fileBytes / 3 || faces > fileBytes / 4 || 3 * vertices + 4 * faces > fileBytes)
+        fail<IoError>(path, ": the header declares ", vertices, " vertices and ", faces,
+                      " faces, more than the ", fileBytes, "-byte file can hold (truncated?)");
+}
+
+}  // namespace
+
+SurfaceMesh readSurface(const std::string& path) {
+    const std::string ext = lowerExtension(path);
+    if (ext != "off" && ext != "obj" && ext != "ply" && ext != "stl")
+        fail<IoError>(path, ": unknown surface format '", ext.empty() ? "" : "." + ext,
+                      "' (expected .off, .obj, .ply or .stl)");
+    {
+        std::ifstream probe(path, std::ios::binary);
+        if (!probe) fail<IoError>(path, ": cannot open the file (missing or unreadable)");
+        if (probe.peek() == std::ifstream::traits_type::eof())
+            fail<IoError>(path, ": the file is empty");
+        probe.seekg(0, std::ios::end);
+        const auto bytes = std::uint64_t(probe.tellg());
+        probe.seekg(0);
+        checkDeclaredCounts(path, ext, probe, bytes);
+    }
+    OmMesh mesh;
+    RecordingImporter importer(mesh);
+    bool ok = false;
+    {
+        OpenMeshQuiet quiet;
+        OpenMesh::IO::Options opt;
+        try {
+            ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+        } catch (const std::exception& e) {
+            fail<IoError>(path, ": cannot parse the surface (", e.what(), ")");
+        }
+    }
+    if (!ok) fail<IoError>(path, ": cannot parse the surface (malformed ", ext, " file)");
+    SurfaceMesh s = importer.take(path);
+    if (s.triangles.empty()) fail<IoError>(path, ": the file holds no faces");
+    return s;
+}
+
+}  // namespace tetcast

@@ -1,0 +1,137 @@
+// readSurface: the formats, the real meshes, and clear errors for bad files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include <tetcast/core/error.h>
+#include <tetcast/import/surface_check.h>
+#include <tetcast/import/surface_reader.h>
+#include <tetcast/import/surface_shapes.h>
+
+#include "surface_test_util.h"
+
+using namespace tetcast;
+using tetcast::test::meshPath;
+
+namespace {
+
+std::string tmpPath(const std::string& name) {
+    return std::string(TETCAST_TEST_TMP) + "/" + name;
+}
+
+void writeText(const std::string& path, const std::string& text) {
+    std::ofstream(path, std::ios::binary) << text;
+}
+
+/// The error message of readSurface(path), or "" if it did not throw IoError.
+std::string readError(const std::string& path) {
+    try {
+        readSurface(path);
+    } catch (const IoError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+}  // namespace
+
+TEST(SurfaceReader, GeneratedOffRoundTrip) {
+    const SurfaceMesh s = makeTorus(2, 0.5, 16, 8);
+    const std::string path = tmpPath("torus.off");
+    test::writeOff(s, path);
+    const SurfaceMesh r = readSurface(path);
+    ASSERT_EQ(r.points.size(), s.points.size());
+    ASSERT_EQ(r.triangles.size(), s.triangles.size());
+    EXPECT_EQ(r.triangles, s.triangles);
+    // OpenMesh's OFF reader parses floats.
+    for (std::size_t i = 0; i < s.points.size(); ++i)
+        EXPECT_LT(length(r.points[i] - s.points[i]), 1e-6);
+    EXPECT_TRUE(checkSurface(r).ok());
+}
+
+TEST(SurfaceReader, QuadsAreTriangulated) {
+    const std::string path = tmpPath("quads.obj");
+    writeText(path,
+              "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+              "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n");
+    const SurfaceMesh s = readSurface(path);
+    EXPECT_EQ(s.points.size(), 8u);
+    EXPECT_EQ(s.triangles.size(), 12u);
+    const SurfaceCheck c = checkSurface(s);
+    EXPECT_TRUE(c.ok()) << c.message();
+    EXPECT_NEAR(c.enclosedVolume, 1.0, 1e-12);
+}
+
+TEST(SurfaceReader, StlCornersAreMerged) {
+    // An ASCII STL repeats every corner per facet; the tet (0,0,0),(1,0,0),(0,1,0),(0,0,1).
+    const char* facets[4][3] = {{"0 0 0", "0 1 0", "1 0 0"},
+                                {"0 0 0", "1 0 0", "0 0 1"},
+                                {"0 0 0", "0 0 1", "0 1 0"},
+                                {"1 0 0", "0 1 0", "0 0 1"}};
+    std::string text = "solid t\n";
+    for (auto& f : facets) {
+        text += "facet normal 0 0 0\nouter loop\n";
+        for (auto* v : f) text += std::string("vertex ") + v + "\n";
+        text += "endloop\nendfacet\n";
+    }
+    text += "endsolid t\n";
+    const std::string path = tmpPath("tet.stl");
+    writeText(path, text);
+    const SurfaceMesh s = readSurface(path);
+    EXPECT_EQ(s.points.size(), 4u);
+    EXPECT_EQ(s.triangles.size(), 4u);
+    const SurfaceCheck c = checkSurface(s);
+    EXPECT_TRUE(c.ok()) << c.message();
+    EXPECT_NEAR(c.enclosedVolume, 1.0 / 6.0, 1e-12);
+}
+
+TEST(SurfaceReader, RealMeshes) {
+    struct Case {
+        const char* name;
+        std::size_t points, triangles;
+    };
+    for (const Case& c : {Case{"knot1.off", 3200, 6400}, Case{"rotor.off", 600, 1200},
+                          Case{"sphere.ply", 162, 320}, Case{"elephant.off", 2775, 5558}}) {
+        const SurfaceMesh s = readSurface(meshPath(c.name));
+        EXPECT_EQ(s.points.size(), c.points) << c.name;
+        EXPECT_EQ(s.triangles.size(), c.triangles) << c.name;
+        const SurfaceCheck check = checkSurface(s);
+        EXPECT_TRUE(check.ok()) << c.name << ": " << check.message();
+        EXPECT_GT(check.enclosedVolume, 0) << c.name;
+    }
+}
+
+TEST(SurfaceReader, OpenCubeSaysHowManyBoundaryEdges) {
+    const SurfaceMesh s = readSurface(meshPath("open_cube.off"));
+    EXPECT_EQ(s.triangles.size(), 10u);  // 5 quads
+    const SurfaceCheck c = checkSurface(s);
+    EXPECT_EQ(c.numBoundaryEdges, 4);
+    EXPECT_NE(c.message().find("not closed: 4 boundary edges"), std::string::npos);
+}
+
+// pig.stl is listed as closed in shared/data/README.md, but the file itself has holes: its
+// 16848 facets use 8642 distinct corner positions, and 1296 edges belong to one facet only
+// (no near-duplicate corners, no T-junctions). The reader must keep that visible.
+TEST(SurfaceReader, PigStlIsReadAndItsHolesReported) {
+    const SurfaceMesh s = readSurface(meshPath("pig.stl"));
+    EXPECT_EQ(s.triangles.size(), 16848u);
+    EXPECT_EQ(s.points.size(), 8642u);
+    const SurfaceCheck c = checkSurface(s);
+    EXPECT_EQ(c.numBoundaryEdges, 1296);
+    EXPECT_FALSE(c.ok());
+}
+
+TEST(SurfaceReader, ClearErrors) {
+    EXPECT_NE(readError(tmpPath("does_not_exist.off")).find("cannot open"), std::string::npos);
+    EXPECT_NE(readError(tmpPath("mesh.xyz")).find("unknown surface format '.xyz'"),
+              std::string::npos);
+    writeText(tmpPath("empty.off"), "");
+    EXPECT_NE(readError(tmpPath("empty.off")).find("empty.off: the file is empty"),
+              std::string::npos);
+    writeText(tmpPath("garbage.off"), "this is not an OFF file\n");
+    EXPECT_NE(readError(tmpPath("garbage.off")).find("garbage.off: cannot parse"),
+              std::string::npos);
+    writeText(tmpPath("nofaces.off"), "OFF\n4 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
+    EXPECT_NE(readError(tmpPath("nofaces.off")).find("no faces"), std::string::npos);
+}

@@ -1,0 +1,140 @@
+// `tetcast mesh2tet`: exit codes, the one-line error, no output file on error, the summary.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include <tetcast/import/surface_shapes.h>
+
+#include "surface_test_util.h"
+
+#ifdef TETCAST_TOOL
+
+using namespace tetcast;
+
+namespace {
+
+std::string tmpPath(const std::string& name) {
+    return std::string(TETCAST_TEST_TMP) + "/" + name;
+}
+
+std::string slurp(const std::string& path) {
+    std::ifstream f(path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+bool exists(const std::string& path) {
+    return std::ifstream(path).good();
+}
+
+struct ToolRun {
+    int exitCode;
+    std::string out, err;
+};
+
+ToolRun mesh2tet(const std::string& args, const std::string& tag) {
+    const std::string out = tmpPath(tag + ".stdout"), err = tmpPath(tag + ".stderr");
+    const std::string cmd =
+        std::string("'") + TETCAST_TOOL + "' mesh2tet " + args + " >'" + out + "' 2>'" + err + "'";
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+int countLines(const std::string& s) {
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+}  // namespace
+
+TEST(Mesh2TetTool, ConvertsAGeneratedTorusWithJsonSummary) {
+    const std::string in = tmpPath("tool_torus.off"), out = tmpPath("tool_torus.vtu");
+    std::remove(out.c_str());
+    test::writeOff(makeTorus(2, 0.5, 24, 12), in);
+    const ToolRun r = mesh2tet(
+        "'" + in + "' '" + out + "' -q 1.5 --analytic radial --field f=noise --json", "torus");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(exists(out));
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_GT(j["tets"].get<long>(), 0);
+    EXPECT_LT(j["volume_rel_error"].get<double>(), 0.01);
+    EXPECT_EQ(j["surface_triangles"].get<long>(), 24 * 12 * 2);
+    EXPECT_EQ(j["fields"], nlohmann::json::array({"radial", "f"}));
+}
+
+TEST(Mesh2TetTool, TargetTetsLandsWithin20Percent) {
+    const std::string in = tmpPath("tool_sphere.off"), out = tmpPath("tool_sphere.vtk");
+    test::writeOff(makeIcosphere({0, 0, 0}, 1, 2), in);
+    const ToolRun r =
+        mesh2tet("'" + in + "' '" + out + "' --target-tets 20000 -q 2 --json", "target");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    const double tets = j["tets"].get<double>();
+    EXPECT_GT(tets, 0.8 * 20000);
+    EXPECT_LT(tets, 1.2 * 20000);
+}
+
+TEST(Mesh2TetTool, OpenCubeFailsWithOneLineAndNoFile) {
+    const std::string out = tmpPath("open_cube.vtu");
+    std::remove(out.c_str());
+    const ToolRun r = mesh2tet("'" + test::meshPath("open_cube.off") + "' '" + out + "'", "open");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_EQ(countLines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("open_cube.off: not closed: 4 boundary edges"), std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_FALSE(exists(out));
+}
+
+TEST(Mesh2TetTool, SelfIntersectionNamesFacesAndLeavesNoFile) {
+    const std::string in = tmpPath("tool_two_cubes.off"), out = tmpPath("tool_two_cubes.vtu");
+    std::remove(out.c_str());
+    test::writeOff(test::merged(makeCubeSurface({0, 0, 0}, {1, 1, 1}),
+                                makeCubeSurface({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5})),
+                   in);
+    const ToolRun r = mesh2tet("'" + in + "' '" + out + "'", "cubes");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_EQ(countLines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("self-intersecting: triangles "), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(out));
+}
+
+TEST(Mesh2TetTool, MissingFileAndBadOptions) {
+    const std::string out = tmpPath("missing.vtu");
+    ToolRun r = mesh2tet("'" + tmpPath("nope.off") + "' '" + out + "'", "missing");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.err.find("nope.off: cannot open"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(out));
+    r = mesh2tet("'" + test::meshPath("rotor.off") + "' '" + tmpPath("x.png") + "'", "badext");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.err.find("unknown output format"), std::string::npos) << r.err;
+    r = mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' -q 0.5", "badq");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.err.find("--quality must be >= 1"), std::string::npos) << r.err;
+    r = mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' --analytic nonsense",
+                 "badfield");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.err.find("unknown analytic field 'nonsense'"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(out));
+}
+
+TEST(Mesh2TetTool, QuietPrintsNothing) {
+    const std::string out = tmpPath("rotor.vtu");
+    const ToolRun r =
+        mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' --quiet", "quiet");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err, "");
+    EXPECT_TRUE(exists(out));
+}
+
+#endif
