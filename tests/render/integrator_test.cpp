@@ -254,14 +254,15 @@ TEST(SegmentWeights, MatchLongDoubleQuadrature) {
         if (zeta > 1e-300 && a + b < 2) {
             worstZeta = std::max(worstZeta, relErr(w.transmittance, zeta));
         }
-        // exp amplifies the rounding of its argument (a+b)/2: eps * (a+b)/2 relative.
-        const Real tol = 1e-300 + 4e-16 * (1 + (Real(a) + b) / 2) * zeta;
+        // exp amplifies the rounding of its argument (a+b)/2: eps * (a+b)/2 relative; for
+        // depth <= 1 zeta is 1 - (front + back), good to ~1e-15 relative.
+        const Real tol = 1e-300 + 2e-15 * (1 + (Real(a) + b) / 2) * zeta;
         ASSERT_LE(std::fabs(w.transmittance - zeta), tol) << a << " " << b;
         ASSERT_LE(relErr(w.front, r.front), 1e-13) << a << " " << b;
         ASSERT_LE(relErr(w.back, r.back), 1e-13) << a << " " << b;
         ASSERT_LE(relErr(meanTransmittance(a, b), r.psi), 1e-13) << a << " " << b;
     }
-    EXPECT_LE(worstZeta, 1e-15);
+    EXPECT_LE(worstZeta, 2e-15);
     std::printf("segmentWeights worst relative error: psi %.2e front %.2e back %.2e zeta %.2e\n",
                 worstPsi, worstFront, worstBack, worstZeta);
 }

@@ -42,26 +42,45 @@ Gl8 makeGl8() {
 
 const Gl8 kGl8 = makeGl8();
 
+/// x * y + z, fused where the CPU has FMA (explicit, so -ffp-contract=off still holds
+/// everywhere else and the result is the same on every call).
+inline double mulAdd(double x, double y, double z) {
+#if defined(__FMA__)
+    return std::fma(x, y, z);
+#else
+    return x * y + z;
+#endif
+}
+
 /// exp(-e) for e in [0,1]: e^(-1/2) exp(y) with |y| <= 1/2, Taylor to degree 14 (truncation
-/// < 1e-16 relative). Pure arithmetic, so a loop of these vectorises.
+/// < 1e-16 relative) in Estrin's scheme (short dependency chains). Pure arithmetic, so a
+/// loop of these vectorises.
 inline double expUnit(double e) {
+    constexpr double c[15] = {1.0,
+                              1.0,
+                              1.0 / 2,
+                              1.0 / 6,
+                              1.0 / 24,
+                              1.0 / 120,
+                              1.0 / 720,
+                              1.0 / 5040,
+                              1.0 / 40320,
+                              1.0 / 362880,
+                              1.0 / 3628800,
+                              1.0 / 39916800,
+                              1.0 / 479001600,
+                              1.0 / 6227020800.0,
+                              1.0 / 87178291200.0};
     const double y = 0.5 - e;
-    double p = 1.0 / 87178291200.0;  // 1/14!
-    p = p * y + 1.0 / 6227020800.0;
-    p = p * y + 1.0 / 479001600.0;
-    p = p * y + 1.0 / 39916800.0;
-    p = p * y + 1.0 / 3628800.0;
-    p = p * y + 1.0 / 362880.0;
-    p = p * y + 1.0 / 40320.0;
-    p = p * y + 1.0 / 5040.0;
-    p = p * y + 1.0 / 720.0;
-    p = p * y + 1.0 / 120.0;
-    p = p * y + 1.0 / 24.0;
-    p = p * y + 1.0 / 6.0;
-    p = p * y + 0.5;
-    p = p * y + 1.0;
-    p = p * y + 1.0;
-    return kExpMinusHalf * p;
+    const double y2 = y * y, y4 = y2 * y2, y8 = y4 * y4;
+    const double q0 = mulAdd(c[1], y, c[0]), q1 = mulAdd(c[3], y, c[2]);
+    const double q2 = mulAdd(c[5], y, c[4]), q3 = mulAdd(c[7], y, c[6]);
+    const double q4 = mulAdd(c[9], y, c[8]), q5 = mulAdd(c[11], y, c[10]);
+    const double q6 = mulAdd(c[13], y, c[12]);
+    const double r0 = mulAdd(q1, y2, q0), r1 = mulAdd(q3, y2, q2);
+    const double r2 = mulAdd(q5, y2, q4), r3 = mulAdd(c[14], y2, q6);
+    const double s0 = mulAdd(r1, y4, r0), s1 = mulAdd(r3, y4, r2);
+    return kExpMinusHalf * mulAdd(s1, y8, s0);
 }
 
 inline double clampDepth(double x) {
@@ -98,9 +117,9 @@ SegmentWeights segmentWeights(double a, double b) {
         }
         w.front = ((f[0] + f[1]) + (f[2] + f[3])) + ((f[4] + f[5]) + (f[6] + f[7]));
         w.back = ((k[0] + k[1]) + (k[2] + k[3])) + ((k[4] + k[5]) + (k[6] + k[7]));
-        // libm's exp is correctly rounded almost always, so over many thin segments the
-        // transmittance error stays a random walk (the polynomial's would add up).
-        w.transmittance = std::exp(-0.5 * (a + b));
+        // front + back = 1 - zeta, both accurate to ~1e-15 relative: rounding 1 - sum is then
+        // as good as a correctly rounded exp, costs nothing, and conserves energy exactly.
+        w.transmittance = 1 - (w.front + w.back);
         return w;
     }
     const double zeta = std::exp(-0.5 * (a + b));

@@ -6,6 +6,7 @@
 /// Lookup is O(1) on average: a uniform bucket grid over [v_0, v_{n-1}] stores, per bucket,
 /// the number of control points at or below the bucket's start, and a short forward scan
 /// finishes the search (binary search where the value range is not finite).
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -53,5 +54,38 @@ class TransferFunction {
     std::vector<std::uint32_t> mBuckets;  ///< upper index of each bucket's start value
     double mBucketScale = 0;              ///< buckets per unit of v; 0: use binary search
 };
+
+inline std::size_t TransferFunction::upperIndex(double v) const {
+    const std::size_t n = mValues.size();
+    if (n == 0 || !(v >= mValues[0])) return 0;  // also NaN
+    if (v >= mValues[n - 1]) return n;
+    if (mBucketScale == 0) {
+        return std::size_t(std::upper_bound(mValues.begin(), mValues.end(), v) - mValues.begin());
+    }
+    auto bucket = std::size_t((v - mValues[0]) * mBucketScale);
+    bucket = std::min(bucket, mBuckets.size() - 1);
+    // The bucket start may round above v by an ulp: step back before scanning forward.
+    std::size_t j = mBuckets[bucket];
+    while (j > 0 && mValues[j - 1] > v) --j;
+    while (j < n && mValues[j] <= v) ++j;
+    return j;
+}
+
+inline TfSample TransferFunction::evalInterval(std::size_t j, double v) const {
+    const std::size_t n = mSamples.size();
+    if (n == 0) return {};
+    if (j == 0) return mSamples[0];
+    if (j >= n) return mSamples[n - 1];
+    const TfSample& s0 = mSamples[j - 1];
+    const TfSample& s1 = mSamples[j];
+    double t = (v - mValues[j - 1]) * mInvWidth[j - 1];
+    t = t > 0 ? (t < 1 ? t : 1) : 0;  // also maps NaN to 0
+    TfSample out;
+    out.r = s0.r + t * (s1.r - s0.r);
+    out.g = s0.g + t * (s1.g - s0.g);
+    out.b = s0.b + t * (s1.b - s0.b);
+    out.sigma = std::max(0.0, s0.sigma + t * (s1.sigma - s0.sigma));
+    return out;
+}
 
 }  // namespace tetcast

@@ -1,0 +1,4 @@
+# bench_integrators: ns per segment and error against the reference for every integrator kind
+# on random rays (smooth and spike transfer functions). Not a test.
+add_executable(bench_integrators integrators_bench.cpp)
+target_link_libraries(bench_integrators PRIVATE tetcast_render tetcast_flags)
