@@ -141,9 +141,11 @@ std::vector<std::string> mutants(const std::string& s, std::mt19937_64& rng) {
         out.push_back(std::move(m));
     }
     // Absurd numbers in place of a run of digits (counts, offsets, ids, sizes).
-    static const char* absurd[] = {
-        "0",     "-1",  "4294967295", "2147483648", "18446744073709551615", "99999999999999999999",
-        "1e308", "nan", "3"};
+    static const char* absurd[] = {"0", "-1", "4294967295", "2147483648", "18446744073709551615",
+                                   "99999999999999999999", "1e308", "nan", "3",
+                                   // Times 3, 4, 5 and 8 these wrap around to small numbers.
+                                   "6148914691236517206", "4611686018427387905",
+                                   "3689348814741910324", "2305843009213693953"};
     std::vector<std::size_t> runs;
     for (std::size_t i = 0; i < s.size(); ++i)
         if (std::isdigit(static_cast<unsigned char>(s[i])) &&

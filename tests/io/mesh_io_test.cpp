@@ -219,6 +219,23 @@ TEST(VtkLegacy, HandWrittenClassicAsciiWithFieldsAndSkippedArrays) {
     }
 }
 
+TEST(VtkLegacy, CountsThatOverflowWhenMultipliedAreErrors) {
+    MeshWriteOptions o;
+    for (bool binary : {false, true}) {
+        o.legacyBinary = binary;
+        const std::string text = vtkLegacyBytes(makeSingleTet(), o);
+        // 6148914691236517206 * 3 wraps to 2 in 64 bits; 4611686018427387905 * 4 to 4.
+        for (const auto& [from, to] :
+             {std::pair<std::string, std::string>{"POINTS 4 ", "POINTS 6148914691236517206 "},
+              {"CELLS 1 5", "CELLS 4611686018427387905 5"},
+              {"CELL_TYPES 1", "CELL_TYPES 4611686018427387905"}}) {
+            std::string bad = text;
+            bad.replace(bad.find(from), from.size(), to);
+            EXPECT_THROW(readVtkLegacyBytes(bad, "big.vtk"), IoError) << to;
+        }
+    }
+}
+
 TEST(TetGen, ZeroBasedWithCommentsAttributesMarkersAndQuadraticTets) {
     const std::string node =
         "# a comment line\n5 3 2 1  # header\n0 0 0 0 1.5 -1 7\n1 1 0 0 2.5 -2 0\n"

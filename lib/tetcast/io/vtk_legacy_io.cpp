@@ -105,8 +105,8 @@ class LegacyReader {
                                 reinterpret_cast<double*>(mesh.points.data()));
                 havePoints = true;
             } else if (key == "cells") {
-                const std::uint64_t n = count("CELLS");
-                const std::uint64_t size = count("CELLS");
+                const std::uint64_t n = count("CELLS", std::uint64_t(kMaxElements) + 1);
+                const std::uint64_t size = count("CELLS", std::uint64_t(kMaxElements) * 9);
                 if (lower(peekToken()) == "offsets") {
                     // VTK 5.1: CELLS nOffsets nConnectivity, then the two arrays.
                     newCells = true;
@@ -157,13 +157,9 @@ class LegacyReader {
                     if (name.empty())
                         error("FIELD: truncated after ", k, " of ", narrays, " arrays");
                     if (lower(name) == "null_array") continue;
-                    const std::uint64_t comps = count("FIELD array");
+                    const std::uint64_t comps = count("FIELD array", 1u << 20);
                     const std::uint64_t tuples = count("FIELD array");
                     const ScalarType type = typeToken("FIELD array");
-                    if (comps > 0 &&
-                        tuples > (std::numeric_limits<std::uint64_t>::max() >> 8) / comps)
-                        error("FIELD array '", name, "': ", comps, " x ", tuples,
-                              " values is absurd");
                     const LegacyArray a = readArray(type, comps * tuples, "FIELD array");
                     skipMetadata();
                     if (section != 0 && comps == 1 && tuples == sectionCount)
@@ -266,12 +262,14 @@ class LegacyReader {
         if (t != key) error("expected ", lower(key), " keyword, found '", t.substr(0, 40), "'");
     }
 
-    std::uint64_t count(std::string_view what) {
+    /// A count, at most `limit` (so products of counts cannot overflow).
+    std::uint64_t count(std::string_view what, std::uint64_t limit = std::uint64_t(kMaxElements)) {
         const std::string_view t = token();
         std::uint64_t v = 0;
         const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
         if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
             error(what, ": expected a count, found '", std::string(t.substr(0, 40)), "'");
+        if (v > limit) error(what, ": count ", v, " is too large (at most ", limit, ")");
         return v;
     }
 
