@@ -134,4 +134,12 @@ TEST(SurfaceReader, ClearErrors) {
               std::string::npos);
     writeText(tmpPath("nofaces.off"), "OFF\n4 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
     EXPECT_NE(readError(tmpPath("nofaces.off")).find("no faces"), std::string::npos);
+    // Absurd header counts are refused before OpenMesh reserves memory for them.
+    writeText(tmpPath("huge.off"), "OFF\n2000000000 4000000000 0\n0 0 0\n");
+    EXPECT_NE(readError(tmpPath("huge.off")).find("more than the"), std::string::npos);
+    writeText(tmpPath("huge.ply"),
+              "ply\nformat ascii 1.0\nelement vertex 900000000\nproperty float x\n"
+              "property float y\nproperty float z\nelement face 1\n"
+              "property list uchar int vertex_indices\nend_header\n0 0 0\n");
+    EXPECT_NE(readError(tmpPath("huge.ply")).find("more than the"), std::string::npos);
 }

@@ -127,6 +127,26 @@ TEST(Mesh2TetTool, MissingFileAndBadOptions) {
     EXPECT_FALSE(exists(out));
 }
 
+TEST(Mesh2TetTool, SamplesVdbGridsOntoTheVertices) {
+    const std::string vdb = tmpPath("tool_smoke.vdb"), out = tmpPath("tool_knot.vtu");
+    const std::string make =
+        std::string("'") + TETCAST_TOOL + "' example-vdb '" + vdb + "' >/dev/null 2>&1";
+    if (std::system(make.c_str()) != 0) GTEST_SKIP() << "tetcast built without the VDB importer";
+    ToolRun r = mesh2tet("'" + test::meshPath("knot1.off") + "' '" + out + "' --sample '" + vdb +
+                             "' --grids density,temperature --json",
+                         "sample");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["fields"],
+              nlohmann::json::array({"density", "temperature"}));
+    std::remove(out.c_str());
+    r = mesh2tet("'" + test::meshPath("knot1.off") + "' '" + out + "' --sample '" + vdb +
+                     "' --grids nonexistent",
+                 "sample_bad");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.err.find("nonexistent"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(out));
+}
+
 TEST(Mesh2TetTool, QuietPrintsNothing) {
     const std::string out = tmpPath("rotor.vtu");
     const ToolRun r =

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <istream>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -178,6 +179,9 @@ SurfaceMesh readSurface(const std::string& path) {
     RecordingImporter importer(mesh);
     bool ok = false;
     {
+        // OpenMesh's IOManager and its log switches are process-wide.
+        static std::mutex readMutex;
+        std::lock_guard<std::mutex> lock(readMutex);
         OpenMeshQuiet quiet;
         OpenMesh::IO::Options opt;
         try {
