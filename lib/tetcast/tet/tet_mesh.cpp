@@ -77,6 +77,7 @@ int orient3dExact(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d
     cpp_int q[4][3];
     for (int i = 0; i < 4; ++i)
         for (int k = 0; k < 3; ++k) {
+            if (pts[i][k] == 0.0) continue;  // cpp_int() is zero; frexp's exponent 0 would shift left by a negative count
             int e;
             const double m = std::frexp(pts[i][k], &e);
             const auto mant = static_cast<long long>(std::ldexp(m, 53));  // exact
