@@ -87,14 +87,19 @@ inline double clampDepth(double x) {
     return x > 0 ? (x < kMaxDepth ? x : kMaxDepth) : 0;  // NaN -> 0
 }
 
+/// Above this mean depth the zeta term of the closed form is below 1e-19 of the first term
+/// (erfcx decreases; for Dawson the ratio is at most zeta (1 + 1.1 sqrt(depth))): skip it.
+constexpr double kDropZetaTerm = 50;
+
 double psiClosed(double a, double b, double zeta) {
     if (a == b) return a > 0 ? -std::expm1(-a) / a : 1.0;
+    const bool dropZeta = 0.5 * (a + b) > kDropZetaTerm;
     if (b > a) {
         const double s = std::sqrt(2 * (b - a));
-        return kSqrtPi / s * (erfcx(a / s) - zeta * erfcx(b / s));
+        return kSqrtPi / s * (erfcx(a / s) - (dropZeta ? 0.0 : zeta * erfcx(b / s)));
     }
     const double s = std::sqrt(2 * (a - b));
-    return 2 / s * (dawson(a / s) - zeta * dawson(b / s));
+    return 2 / s * (dawson(a / s) - (dropZeta ? 0.0 : zeta * dawson(b / s)));
 }
 
 }  // namespace
