@@ -11,4 +11,5 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(tetcast 0.1 REQUIRED)
 
 add_executable(find_package_example main.cpp)
-target_link_libraries(find_package_example PRIVATE tetcast::core)
+# render is not used by main.cpp; linking it checks that its link interface resolves.
+target_link_libraries(find_package_example PRIVATE tetcast::core tetcast::render)
