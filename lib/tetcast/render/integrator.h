@@ -9,7 +9,7 @@
 /// @details Per kind (IntegratorKind), on a segment (vFront, vBack, length):
 /// - Exact: the segment is split at every control point the scalar crosses strictly inside
 ///   it; each linear piece uses segmentWeights (segment_weights.h): GL8 for depth <= 1,
-///   erfcx / Dawson above. ~1e-15 relative per piece.
+///   erfcx / Dawson above. Measured <= 1.1e-14 relative per piece (weights), any depth.
 /// - Constant: the TF at the mean value, alpha = -expm1(-sigma L), C = c alpha.
 /// - Preintegrated: partial pre-integration, split as Exact, Psi from a bilinear
 ///   PreintegrationTable (preintegration_table.h, N x N floats over gamma = x/(1+x),
