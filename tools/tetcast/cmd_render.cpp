@@ -119,8 +119,8 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     lm.mesh = readMesh(path);
     ValidationOptions vo;
     vo.name = path;
-    validateMesh(lm.mesh, vo);
-    lm.topology = buildTopology(lm.mesh, threads);
+    vo.threads = threads;
+    validateMesh(lm.mesh, vo, &lm.topology);
     lm.renderer = std::make_unique<Renderer>(lm.mesh, lm.topology);
     lm.path = path;
 }

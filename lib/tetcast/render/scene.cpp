@@ -150,7 +150,10 @@ TransferFunction parseTf(const json& j, const std::string& source) {
     try {
         return TransferFunction(std::move(values), std::move(samples));
     } catch (const ValueError& e) {
-        fail<ValueError>(source, ": transfer_function: ", e.what());
+        std::string what = e.what();
+        const std::string prefix = "transfer function: ";
+        if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+        fail<ValueError>(source, ": transfer_function.points: ", what);
     }
 }
 
