@@ -1,3 +1,6 @@
 tetcast_add_gtest(test_render
     SOURCES render_test.cpp reference.cpp
     LIBS tetcast_render tetcast_core Boost::headers)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hard.cmake)
+    include(hard.cmake)
+endif()
