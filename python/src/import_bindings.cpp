@@ -1,0 +1,387 @@
+// tetcast.mesh2tet and tetcast.vdb2tet: the converters of the tools, for Python.
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include <pybind11/stl.h>
+
+#include <tetcast/core/error.h>
+#include <tetcast/core/parallel.h>
+#include <tetcast/io/mesh_io.h>
+#ifdef TETCAST_PY_HAVE_MESH2TET
+#include <tetcast/import/surface_check.h>
+#include <tetcast/import/surface_reader.h>
+#include <tetcast/tetgen/tetgen_bridge.h>
+#endif
+#ifdef TETCAST_PY_HAVE_VDB2TET
+#include <tetcast/import/vdb_example.h>
+#include <tetcast/import/vdb_import.h>
+#endif
+
+#include "bindings.h"
+
+namespace tetcast::py {
+
+namespace {
+
+[[maybe_unused]] std::optional<std::string> outArg(const pyb::object& out) {
+    if (out.is_none()) return std::nullopt;
+    return pathArg(out);
+}
+
+#ifdef TETCAST_PY_HAVE_MESH2TET
+
+// What follows mirrors tools/tetcast/cmd_mesh2tet.cpp (same checks, same tet-count search,
+// same demo fields), which keeps this logic in the tool rather than in a library.
+
+/// Above this many predicted tets we refuse rather than let TetGen exhaust memory.
+constexpr double kMaxPredictedTets = 2e8;
+
+struct Mesh2TetArgs {
+    std::string input = "surface";
+    double quality = 0;
+    double maxVolume = 0;
+    std::int64_t targetTets = 0;
+    bool preserveSurface = true;
+    std::vector<std::pair<std::string, std::string>> fields;  ///< name, kind
+    std::string sampleVdb;
+    std::vector<std::string> grids;
+    int threads = 0;
+};
+
+void addAnalyticField(TetMesh& mesh, const std::string& name, const std::string& kind,
+                      int threads) {
+    if (kind != "radial" && kind != "linear" && kind != "noise")
+        fail<ValueError>("field '", name, "': unknown analytic field '", kind,
+                         "' (expected radial, linear or noise)");
+    const Bounds3d box = mesh.bounds();
+    const Vec3d c = box.center(), d = box.diagonal();
+    const double r = 0.5 * length(d);
+    std::vector<double> values(mesh.numPoints());
+    parallelFor(
+        0, std::int64_t(values.size()), 4096,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i) {
+                const Vec3d& p = mesh.points[std::size_t(i)];
+                double v;
+                if (kind == "radial") {
+                    v = length(p - c) / r;
+                } else if (kind == "linear") {
+                    v = dot(p - box.lo, d) / dot(d, d);
+                } else {
+                    const Vec3d q{(p.x - box.lo.x) / d.x, (p.y - box.lo.y) / d.y,
+                                  (p.z - box.lo.z) / d.z};
+                    v = 0.5 + (std::sin(7.1 * q.x + 2.3 * q.y) * std::cos(5.3 * q.z - 1.1) +
+                               0.5 * std::sin(11.7 * q.y + 3.7 * q.z + 0.4) +
+                               0.25 * std::cos(17.3 * q.x - 13.1 * q.z)) /
+                                  3.5;
+                }
+                values[std::size_t(i)] = v;
+            }
+        },
+        threads);
+    mesh.addField(name, FieldAssociation::Point, std::move(values));
+}
+
+double tetVolume(const TetMesh& mesh) {
+    double sum = 0;
+    for (const Tet& t : mesh.tets)
+        sum += orient3dFast(mesh.points[std::size_t(t[0])], mesh.points[std::size_t(t[1])],
+                            mesh.points[std::size_t(t[2])], mesh.points[std::size_t(t[3])]);
+    return sum / 6.0;
+}
+
+TetMesh convertSurface(const SurfaceMesh& surface, const Mesh2TetArgs& a, nlohmann::json& report) {
+    if (a.quality != 0 && !(a.quality >= 1))
+        fail<ValueError>("quality must be >= 1 (radius-edge ratio), got ", a.quality);
+    if (!(a.maxVolume >= 0)) fail<ValueError>("max_volume must be positive, got ", a.maxVolume);
+    if (a.targetTets < 0) fail<ValueError>("target_tets must be positive, got ", a.targetTets);
+    if (a.maxVolume > 0 && a.targetTets > 0)
+        fail<ValueError>("max_volume and target_tets exclude each other");
+    if (!a.grids.empty() && a.sampleVdb.empty()) fail<ValueError>("grids needs sample=FILE.vdb");
+
+    const SurfaceCheck check = requireValidSurface(surface, a.input);
+    const double enclosed = std::fabs(check.enclosedVolume);
+    TetgenOptions tg;
+    tg.radiusEdgeRatio = a.quality;
+    tg.preserveSurface = a.preserveSurface;
+    tg.maxVolume = a.maxVolume;
+    if (a.maxVolume > 0 && enclosed / a.maxVolume > kMaxPredictedTets)
+        fail<ValueError>("max_volume ", a.maxVolume, " would give more than ", kMaxPredictedTets,
+                         " tets for an enclosed volume of ", enclosed);
+    if (double(a.targetTets) > kMaxPredictedTets)
+        fail<ValueError>("target_tets ", a.targetTets, " is above the limit of ",
+                         kMaxPredictedTets);
+    int runs = 0;
+    double usedMaxVolume = tg.maxVolume;
+    TetMesh mesh;
+    try {
+        if (a.targetTets <= 0) {
+            runs = 1;
+            mesh = tetrahedralize(surface, tg);
+        } else {
+            // TetGen's tets average about half the bound, hence the factor 2 in the first guess;
+            // the count is roughly inversely proportional to the bound.
+            const double target = double(a.targetTets);
+            tg.maxVolume = 2.0 * enclosed / target;
+            double bestMiss = 1e300;
+            for (int run = 0; run < 6; ++run) {
+                TetMesh m = tetrahedralize(surface, tg);
+                ++runs;
+                const double ratio = double(m.numTets()) / target;
+                const double miss = std::fabs(std::log(ratio));
+                if (miss < bestMiss) {
+                    bestMiss = miss;
+                    usedMaxVolume = tg.maxVolume;
+                    mesh = std::move(m);
+                }
+                if (ratio > 0.8 && ratio < 1.2) break;
+                tg.maxVolume *= ratio;
+            }
+        }
+    } catch (const ConversionError& e) {
+        fail<ConversionError>(a.input, ": ", e.what());
+    }
+    const double volume = tetVolume(mesh);
+    const double volumeError = std::fabs(volume - enclosed) / enclosed;
+    if (!(volumeError <= 0.01))
+        fail<ConversionError>(a.input, ": the tets' volume ", volume,
+                              " differs from the enclosed volume ", enclosed, " by more than 1%");
+    for (const auto& [name, kind] : a.fields) addAnalyticField(mesh, name, kind, a.threads);
+#ifdef TETCAST_PY_HAVE_VDB2TET
+    if (!a.sampleVdb.empty()) sampleVdbGrids(mesh, a.sampleVdb, a.grids, a.threads);
+#else
+    if (!a.sampleVdb.empty())
+        fail<ValueError>("sample: this tetcast was built without the VDB importer");
+#endif
+    report = {{"input", a.input},
+              {"surface_points", check.numPoints},
+              {"surface_triangles", check.numTriangles},
+              {"enclosed_volume", enclosed},
+              {"tets", mesh.numTets()},
+              {"vertices", mesh.numPoints()},
+              {"volume", volume},
+              {"volume_rel_error", volumeError},
+              {"quality", a.quality},
+              {"max_volume", usedMaxVolume},
+              {"target_tets", a.targetTets},
+              {"tetgen_runs", runs},
+              {"preserve_surface", a.preserveSurface},
+              {"fields", mesh.fieldNames()}};
+    return mesh;
+}
+
+SurfaceMesh surfaceFromArrays(const pyb::handle& points, const pyb::handle& triangles) {
+    using DoubleArray = pyb::array_t<double, pyb::array::c_style | pyb::array::forcecast>;
+    using IntArray = pyb::array_t<std::int64_t, pyb::array::c_style | pyb::array::forcecast>;
+    const auto p = DoubleArray::ensure(points);
+    const auto t = IntArray::ensure(triangles);
+    if (!p || p.ndim() != 2 || p.shape(1) != 3)
+        fail<ValueError>("surface: points must have shape (N, 3)");
+    if (!t || t.ndim() != 2 || t.shape(1) != 3)
+        fail<ValueError>("surface: triangles must have shape (T, 3)");
+    if (p.shape(0) > kMaxElements || t.shape(0) > kMaxElements)
+        fail<ValueError>("surface: too many elements");
+    SurfaceMesh s;
+    s.points.resize(std::size_t(p.shape(0)));
+    for (std::size_t i = 0; i < s.points.size(); ++i)
+        s.points[i] = {p.data()[3 * i], p.data()[3 * i + 1], p.data()[3 * i + 2]};
+    s.triangles.resize(std::size_t(t.shape(0)));
+    for (std::size_t i = 0; i < s.triangles.size(); ++i)
+        for (std::size_t k = 0; k < 3; ++k) {
+            const std::int64_t v = t.data()[3 * i + k];
+            if (v < 0 || v >= p.shape(0))
+                fail<ValueError>("surface: triangle ", i, " has vertex ", v, " out of range [0, ",
+                                 p.shape(0), ")");
+            s.triangles[i][k] = Index(v);
+        }
+    return s;
+}
+
+#endif  // TETCAST_PY_HAVE_MESH2TET
+
+#ifdef TETCAST_PY_HAVE_VDB2TET
+nlohmann::json vdbReportJson(const VdbToTetReport& r, const std::string& input,
+                             const std::string& mode, double tolerance) {
+    return {{"input", input},
+            {"grid", r.gridName},
+            {"region", r.levelSet ? "level set" : "fog"},
+            {"meshed_iso", r.meshedIso},
+            {"mode", mode},
+            {"tolerance", tolerance},
+            {"tets", r.tets},
+            {"vertices", r.vertices},
+            {"surface_triangles", r.surfaceTriangles},
+            {"volume", r.volume},
+            {"max_error", r.maxError},
+            {"rms_error", r.rmsError},
+            {"error_samples", r.errorSamples},
+            {"tets_over_tolerance", r.tetsOverTolerance},
+            {"tetgen_runs", r.tetgenRuns},
+            {"capped", r.capped},
+            {"seconds", r.seconds}};
+}
+#endif
+
+}  // namespace
+
+void bindImport(pyb::module_& m) {
+#ifdef TETCAST_PY_HAVE_MESH2TET
+    m.attr("HAVE_MESH2TET") = true;
+    m.def(
+        "mesh2tet",
+        [](const pyb::object& surfaceObj, const pyb::object& out, double quality, double maxVolume,
+           std::int64_t targetTets, bool preserveSurface, const std::vector<std::string>& analytic,
+           const pyb::object& fields, const pyb::object& sample,
+           const std::vector<std::string>& grids, int threads) {
+            Mesh2TetArgs a;
+            a.quality = quality;
+            a.maxVolume = maxVolume;
+            a.targetTets = targetTets;
+            a.preserveSurface = preserveSurface;
+            for (const auto& kind : analytic) a.fields.emplace_back(kind, kind);
+            if (!fields.is_none())
+                for (const auto& kv : fields.cast<pyb::dict>())
+                    a.fields.emplace_back(kv.first.cast<std::string>(),
+                                          kv.second.cast<std::string>());
+            if (!sample.is_none()) a.sampleVdb = pathArg(sample);
+            a.grids = grids;
+            a.threads = threads;
+            std::optional<SurfaceMesh> given;
+            if (pyb::isinstance<pyb::tuple>(surfaceObj) && pyb::len(surfaceObj) == 2)
+                given = surfaceFromArrays(surfaceObj[pyb::int_(0)], surfaceObj[pyb::int_(1)]);
+            else
+                a.input = pathArg(surfaceObj);
+            const std::optional<std::string> outPath = outArg(out);
+            nlohmann::json report;
+            TetMesh mesh;
+            {
+                pyb::gil_scoped_release release;
+                const SurfaceMesh surface = given ? std::move(*given) : readSurface(a.input);
+                mesh = convertSurface(surface, a, report);
+                if (outPath) writeMesh(mesh, *outPath);
+            }
+            if (outPath) report["output"] = *outPath;
+            return wrapMesh(std::move(mesh), std::move(report));
+        },
+        pyb::arg("surface"), pyb::arg("out") = pyb::none(), pyb::arg("quality") = 0.0,
+        pyb::arg("max_volume") = 0.0, pyb::arg("target_tets") = 0,
+        pyb::arg("preserve_surface") = true, pyb::arg("analytic") = std::vector<std::string>{},
+        pyb::arg("fields") = pyb::none(), pyb::arg("sample") = pyb::none(),
+        pyb::arg("grids") = std::vector<std::string>{}, pyb::arg("threads") = 0, R"doc(
+Tetrahedralizes a closed triangle surface with TetGen, as `tetcast mesh2tet` does.
+
+Args:
+    surface: an OFF/OBJ/PLY/STL file, or a tuple (points (N, 3), triangles (T, 3)) wound
+        counter-clockwise seen from outside.
+    out: if given, the mesh is also written there (.vtu, .vtk, .node), atomically.
+    quality: radius-edge ratio bound (>= 1, TetGen -q); 0 = no quality refinement.
+    max_volume: maximum tet volume (TetGen -a); 0 = none.
+    target_tets: aim for about this many tets (within ~20%) by choosing the volume bound.
+    preserve_surface: keep the input triangles as the boundary (TetGen -Y).
+    analytic: demo point fields named after their kind: 'radial', 'linear', 'noise'.
+    fields: dict name -> kind, demo point fields with chosen names.
+    sample: a .vdb file whose grids are sampled at the vertices (needs the VDB importer).
+    grids: the grids of `sample` to sample (default: the first).
+    threads: threads for field sampling (0 = all cores).
+
+Returns:
+    The TetMesh; its conversion_report holds the summary `tetcast mesh2tet --json` prints.
+
+The GIL is released during the conversion (TetGen cannot be interrupted).
+
+Raises:
+    tetcast.IoError: unreadable surface. tetcast.ValueError: a surface that cannot be
+    tetrahedralized (not closed, non-manifold, ... named), bad options.
+    tetcast.ConversionError: TetGen failed (with its reason).
+)doc");
+#else
+    m.attr("HAVE_MESH2TET") = false;
+#endif
+
+#ifdef TETCAST_PY_HAVE_VDB2TET
+    m.attr("HAVE_VDB2TET") = true;
+    m.def(
+        "_vdb2tet_file",
+        [](const pyb::object& path, const pyb::object& out, const std::string& grid,
+           const std::optional<std::vector<std::string>>& sample, std::optional<double> iso,
+           std::optional<double> cutoff, double tolerance, std::size_t maxTets, double adaptivity,
+           const std::string& mode, int threads, const pyb::object& progress) {
+            if (mode != "adaptive" && mode != "voxels")
+                fail<ValueError>("mode '", mode, "' (expected 'adaptive' or 'voxels')");
+            if (!(tolerance > 0)) fail<ValueError>("tolerance must be positive, got ", tolerance);
+            if (!(adaptivity >= 0 && adaptivity <= 1))
+                fail<ValueError>("adaptivity must be in [0, 1], got ", adaptivity);
+            VdbToTetOptions o;
+            o.grid = grid;
+            if (sample) o.sampleGrids = *sample;
+            if (iso) o.isoValue = *iso;
+            o.cutoff = cutoff;
+            o.tolerance = tolerance;
+            o.maxTets = maxTets;
+            o.adaptivity = adaptivity;
+            o.mode =
+                mode == "voxels" ? VdbToTetOptions::Mode::Voxels : VdbToTetOptions::Mode::Adaptive;
+            o.threads = threads;
+            // Called from this thread; a Python error in the callback stops further calls and is
+            // raised once the conversion is done.
+            std::optional<pyb::error_already_set> progressError;
+            if (!progress.is_none())
+                o.progress = [&](double fraction) {
+                    pyb::gil_scoped_acquire acquire;
+                    if (progressError) return;
+                    try {
+                        progress(fraction);
+                    } catch (pyb::error_already_set& e) {
+                        progressError.emplace(std::move(e));
+                    }
+                };
+            const std::string input = pathArg(path);
+            const std::optional<std::string> outPath = outArg(out);
+            VdbToTetReport r;
+            TetMesh mesh;
+            {
+                pyb::gil_scoped_release release;
+                mesh = vdbToTet(input, o, &r);
+                if (outPath && !progressError) writeMesh(mesh, *outPath);
+            }
+            if (progressError) throw std::move(*progressError);
+            nlohmann::json report = vdbReportJson(r, input, mode, tolerance);
+            if (outPath) report["output"] = *outPath;
+            return wrapMesh(std::move(mesh), std::move(report));
+        },
+        pyb::arg("path"), pyb::arg("out") = pyb::none(), pyb::arg("grid") = "",
+        pyb::arg("sample") = pyb::none(), pyb::arg("iso") = pyb::none(),
+        pyb::arg("cutoff") = pyb::none(), pyb::arg("tolerance") = 0.01,
+        pyb::arg("max_tets") = 2000000, pyb::arg("adaptivity") = 0.0, pyb::arg("mode") = "adaptive",
+        pyb::arg("threads") = 0, pyb::arg("progress") = pyb::none(),
+        "vdb2tet for a .vdb file path (tetcast.vdb2tet also takes pyopenvdb grids).");
+    m.def(
+        "example_vdb",
+        [](const pyb::object& path, const std::string& kind, double radius, double voxelSize) {
+            ExampleVdbOptions o;
+            o.kind = parseExampleVdbKind(kind);
+            o.radius = radius;
+            o.voxelSize = voxelSize;
+            const std::string p = pathArg(path);
+            pyb::gil_scoped_release release;
+            writeExampleVdb(p, o);
+        },
+        pyb::arg("path"), pyb::arg("kind") = "smoke", pyb::arg("radius") = 1.0,
+        pyb::arg("voxel_size") = 0.05,
+        R"doc(
+Writes a procedural VDB volume, as `tetcast example-vdb`: 'smoke' (fog grids density and
+temperature), 'sphere' or 'torus' (level set sdf plus fog density).
+
+Raises:
+    tetcast.ValueError: bad kind, radius or voxel size. tetcast.IoError: unwritable file.
+)doc");
+    m.def(
+        "list_vdb_grids", [](const pyb::object& path) { return listVdbGrids(pathArg(path)); },
+        pyb::arg("path"), "The grids of a .vdb file as 'name (type, class)' strings.");
+#else
+    m.attr("HAVE_VDB2TET") = false;
+#endif
+}
+
+}  // namespace tetcast::py
