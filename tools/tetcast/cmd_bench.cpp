@@ -1,15 +1,165 @@
-// tetcast bench (being written)
-#include <CLI/CLI.hpp>
+// tetcast bench: render timing side by side (methods, sizes, threads) on generated or given grids.
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <sstream>
 
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/core/memory.h>
+#include <tetcast/io/mesh_io.h>
+#include <tetcast/render/renderer.h>
+#include <tetcast/tet/generators.h>
+#include <tetcast/tet/topology.h>
+#include <tetcast/tet/validation.h>
 
 #include "commands.h"
 
 namespace tetcast::cli {
 
+namespace {
+
+struct BenchOptions {
+    std::vector<std::string> meshes;   // files; empty: generated box grids
+    std::vector<long> tets{50000, 500000, 4000000};
+    std::vector<int> sizes{512, 1024};
+    std::vector<int> threads{1, 2};
+    std::vector<std::string> methods{"bunyk", "group"};
+    std::string integrator = "exact";
+    std::string field;
+    int slots = 32, repeat = 3;
+    std::string csv, json;
+};
+
+struct Grid {
+    std::string name;
+    TetMesh mesh;
+    Topology topo;
+};
+
+// A box grid of about n tets (Kuhn split) with a smooth field "f" in [0, 1].
+void makeGrid(Grid& g, long n) {
+    const int k = std::max(1, int(std::lround(std::cbrt(double(n) / 6.0))));
+    g.mesh = makeBoxGrid(k, k, k, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Six);
+    addPointField(g.mesh, "f", [](const Vec3d& p) {
+        return 0.5 + 0.25 * std::sin(3 * p.x) * std::cos(2 * p.y) + 0.2 * p.z;
+    });
+    g.name = "box" + std::to_string(g.mesh.numTets());
+}
+
+TransferFunction benchTf(const TetMesh& mesh, const std::string& field) {
+    const ScalarField* f = mesh.findField(field);
+    if (!f) fail<ValueError>("bench: field '", field, "' not found");
+    auto [lo, hi] = std::minmax_element(f->values.begin(), f->values.end());
+    const double a = *lo, b = *hi > *lo ? *hi : *lo + 1;
+    const Bounds3d bb = mesh.bounds();
+    const double s = 2.0 / std::max(1e-300, length(bb.diagonal()));  // optical depth ~ 1-2 across
+    return TransferFunction({a, a + 0.5 * (b - a), b},
+                            {{0.1, 0.3, 0.9, 0.5 * s}, {0.9, 0.7, 0.2, 1.5 * s}, {1.0, 0.2, 0.1, 2.5 * s}});
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+void run(const BenchOptions& o) {
+    nlohmann::json rows = nlohmann::json::array();
+    std::ostringstream csv;
+    csv << "mesh,tets,width,threads,method,slots,setup_s,cast_s,crossings,mcrossings_per_s,hit_ratio,"
+           "vdfi_bytes,vdfi_bytes_full,peak_rss_bytes\n";
+    std::printf("| mesh | tets | image | threads | method | setup s | cast s | crossings | M cross/s | hit ratio | VDFI MB | peak RSS MB |\n");
+    std::printf("|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::vector<std::function<void(Grid&)>> makers;
+    if (!o.meshes.empty()) {
+        for (const std::string& path : o.meshes)
+            makers.push_back([path](Grid& g) {
+                g.mesh = readMesh(path);
+                g.name = path.substr(path.find_last_of('/') + 1);
+            });
+    } else {
+        for (long n : o.tets) makers.push_back([n](Grid& g) { makeGrid(g, n); });
+    }
+    for (auto& make : makers) {
+        Grid g;
+        make(g);
+        ValidationOptions vo;
+        vo.name = g.name;
+        validateMesh(g.mesh, vo, &g.topo);
+        const std::string field = o.field.empty() ? g.mesh.fields.at(0).name : o.field;
+        Renderer renderer(g.mesh, g.topo);
+        const Bounds3d bb = g.mesh.bounds();
+        const Vec3d c = bb.center();
+        const double r = length(bb.diagonal());
+        for (int size : o.sizes)
+            for (int th : o.threads)
+                for (const std::string& m : o.methods) {
+                    RenderSettings s;
+                    s.camera.eye = c + Vec3d{0.9, -1.3, 0.7} * r;
+                    s.camera.target = c;
+                    s.camera.up = {0, 0, 1};
+                    s.camera.fovY = 28;
+                    s.width = s.height = size;
+                    s.field = field;
+                    s.transferFunction = benchTf(g.mesh, field);
+                    s.options.method = parseMethod(m);
+                    s.options.slots = o.slots;
+                    s.options.threads = th;
+                    s.options.integrator = IntegratorSpec::parse(o.integrator);
+                    RenderStats st;
+                    renderer.render(s, &st);  // warm-up
+                    std::vector<double> setup, cast;
+                    for (int k = 0; k < o.repeat; ++k) {
+                        renderer.render(s, &st);
+                        setup.push_back(st.setupSeconds);
+                        cast.push_back(st.castSeconds);
+                    }
+                    const double ms = median(setup), mc = median(cast);
+                    const double rate = double(st.crossings) / mc / 1e6;
+                    std::printf("| %s | %zu | %d | %d | %s | %.3f | %.3f | %llu | %.1f | %s | %.2f | %.0f |\n",
+                                g.name.c_str(), g.mesh.numTets(), size, th, m.c_str(), ms, mc,
+                                (unsigned long long)st.crossings, rate,
+                                m == "bunyk" ? "-" : std::to_string(st.hitRatio()).substr(0, 5).c_str(),
+                                double(st.vdfiBytes) / 1e6, double(peakRssBytes()) / 1e6);
+                    std::fflush(stdout);
+                    csv << g.name << "," << g.mesh.numTets() << "," << size << "," << th << "," << m << ","
+                        << o.slots << "," << ms << "," << mc << "," << st.crossings << "," << rate << ","
+                        << st.hitRatio() << "," << st.vdfiBytes << "," << st.vdfiBytesFull << ","
+                        << peakRssBytes() << "\n";
+                    nlohmann::json row = st.toJson();
+                    row["mesh"] = g.name;
+                    row["tets"] = g.mesh.numTets();
+                    row["width"] = size;
+                    row["setup_seconds_median"] = ms;
+                    row["cast_seconds_median"] = mc;
+                    rows.push_back(row);
+                }
+    }
+    if (!o.csv.empty()) writeBytesAtomically(o.csv, csv.str());
+    if (!o.json.empty()) writeBytesAtomically(o.json, rows.dump(2) + "\n");
+}
+
+}  // namespace
+
 void addBenchCommand(CLI::App& app) {
-    auto* cmd = app.add_subcommand("bench", "(not yet available)");
-    cmd->callback([] { fail<Error>("bench: not yet available"); });
+    auto o = std::make_shared<BenchOptions>();
+    auto* cmd = app.add_subcommand(
+        "bench", "Time renders side by side: methods x image sizes x threads, on box grids or given meshes");
+    cmd->add_option("--mesh", o->meshes, "Mesh files to render (default: generated box grids)");
+    cmd->add_option("--tets", o->tets, "Sizes of the generated box grids")->delimiter(',');
+    cmd->add_option("--sizes", o->sizes, "Image edges in pixels")->delimiter(',');
+    cmd->add_option("--threads", o->threads, "Thread counts")->delimiter(',');
+    cmd->add_option("--methods", o->methods, "Methods: bunyk, vf, index, group")->delimiter(',');
+    cmd->add_option("--slots", o->slots, "Buffer slots for the buffered methods");
+    cmd->add_option("--integrator", o->integrator, "Integrator");
+    cmd->add_option("--field", o->field, "Field to render (default: the first)");
+    cmd->add_option("--repeat", o->repeat, "Timed renders per row (median reported), after one warm-up");
+    cmd->add_option("--csv", o->csv, "Also write the rows as CSV");
+    cmd->add_option("--json", o->json, "Also write the rows (full statistics) as JSON");
+    cmd->callback([o] { run(*o); });
 }
 
 }  // namespace tetcast::cli
