@@ -22,6 +22,7 @@ endif()
 foreach(name mesh render interrupt exr import install example)
     add_test(NAME python_${name}
         COMMAND ${TETCAST_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                --basetemp=${_tetcast_py_tmp}/${name}
                 ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py
         WORKING_DIRECTORY ${_tetcast_py_tmp})
     set_tests_properties(python_${name} PROPERTIES

@@ -86,7 +86,7 @@ def test_mesh2tet_errors(tmp_path):
 @needs_vdb2tet
 def test_vdb2tet_file_matches_the_tool(tmp_path):
     vdb = tmp_path / "sphere.vdb"
-    tetcast.example_vdb(vdb, "sphere", radius=1.0, voxel_size=0.1)
+    tetcast.example_vdb(vdb, "sphere", radius=1.0, voxel_size=0.15)
     assert any(g.startswith("sdf") for g in tetcast.list_vdb_grids(vdb))
     seen = []
     mesh = tetcast.vdb2tet(vdb, out=tmp_path / "py.vtu", grid="sdf", tolerance=0.05,
@@ -107,7 +107,7 @@ def test_vdb2tet_file_matches_the_tool(tmp_path):
 @needs_vdb2tet
 def test_vdb2tet_takes_pyopenvdb_grids(tmp_path):
     vdb = pytest.importorskip("pyopenvdb")
-    grid = vdb.createLevelSetSphere(radius=1.0, center=(0, 0, 0), voxelSize=0.1, halfWidth=3.0)
+    grid = vdb.createLevelSetSphere(radius=1.0, center=(0, 0, 0), voxelSize=0.15, halfWidth=3.0)
     grid.name = "ball"
     mesh = tetcast.vdb2tet(grid, tolerance=0.05)
     assert mesh.conversion_report["grid"] == "ball"
