@@ -1,22 +1,174 @@
-// tetcast vdb2tet (being written)
+// tetcast vdb2tet IN.vdb OUT.vtu: one region of a VDB volume to a tet grid with sampled fields.
+// tetcast example-vdb OUT.vdb: writes a procedural VDB for the demo.
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <tetcast/core/error.h>
+#include <tetcast/core/memory.h>
+#include <tetcast/import/vdb_example.h>
+#include <tetcast/import/vdb_import.h>
+#include <tetcast/io/mesh_io.h>
 
 #include "commands.h"
 
 namespace tetcast::cli {
 
+namespace {
+
+struct Vdb2TetArgs {
+    std::string input, output;
+    std::string grid;
+    std::vector<std::string> sample;
+    std::optional<double> iso, cutoff;
+    double tolerance = 0.01;
+    std::size_t maxTets = 2'000'000;
+    double adaptivity = 0.0;
+    std::string mode = "adaptive";
+    int threads = 0;
+    bool quiet = false;
+    bool json = false;
+};
+
+bool hasMeshExtension(const std::string& path) {
+    for (const char* ext : {".vtu", ".vtk", ".node", ".ele"}) {
+        const std::string e(ext);
+        if (path.size() > e.size() && path.compare(path.size() - e.size(), e.size(), e) == 0)
+            return true;
+    }
+    return false;
+}
+
+nlohmann::json toJson(const Vdb2TetArgs& a, const VdbToTetReport& r) {
+    return {{"input", a.input},
+            {"output", a.output},
+            {"grid", r.gridName},
+            {"region", r.levelSet ? "level set" : "fog"},
+            {"meshed_iso", r.meshedIso},
+            {"mode", a.mode},
+            {"tolerance", a.tolerance},
+            {"tets", r.tets},
+            {"vertices", r.vertices},
+            {"surface_triangles", r.surfaceTriangles},
+            {"volume", r.volume},
+            {"max_error", r.maxError},
+            {"rms_error", r.rmsError},
+            {"error_samples", r.errorSamples},
+            {"tets_over_tolerance", r.tetsOverTolerance},
+            {"tetgen_runs", r.tetgenRuns},
+            {"capped", r.capped},
+            {"seconds", r.seconds},
+            {"peak_rss_bytes", peakRssBytes()}};
+}
+
+void runVdb2Tet(const Vdb2TetArgs& a) {
+    if (!hasMeshExtension(a.output))
+        fail<ValueError>(a.output, ": unknown output format (use .vtu, .vtk, .node or .ele)");
+    VdbToTetOptions o;
+    o.grid = a.grid;
+    o.sampleGrids = a.sample;
+    if (a.iso) o.isoValue = *a.iso;
+    o.cutoff = a.cutoff;
+    o.tolerance = a.tolerance;
+    o.maxTets = a.maxTets;
+    o.adaptivity = a.adaptivity;
+    o.mode = a.mode == "voxels" ? VdbToTetOptions::Mode::Voxels : VdbToTetOptions::Mode::Adaptive;
+    o.threads = a.threads;
+    const bool showProgress = !a.quiet && isatty(STDERR_FILENO);
+    if (showProgress)
+        o.progress = [](double p) { std::fprintf(stderr, "\rvdb2tet: %3d%%", int(p * 100.0)); };
+    VdbToTetReport r;
+    TetMesh mesh;
+    try {
+        mesh = vdbToTet(a.input, o, &r);
+    } catch (...) {
+        if (showProgress) std::fputc('\n', stderr);
+        throw;
+    }
+    if (showProgress) std::fputc('\n', stderr);
+    writeMesh(mesh, a.output);
+    if (a.json) {
+        std::cout << toJson(a, r).dump(2) << "\n";
+        return;
+    }
+    if (a.quiet) return;
+    std::printf("vdb2tet: %s grid '%s' (%s, region %s %g) -> %s\n", a.input.c_str(),
+                r.gridName.c_str(), r.levelSet ? "level set" : "fog",
+                r.levelSet ? "phi <" : "value >", r.meshedIso, a.output.c_str());
+    std::printf("  %zu tets, %zu vertices (%s", r.tets, r.vertices, a.mode.c_str());
+    if (o.mode == VdbToTetOptions::Mode::Adaptive)
+        std::printf(", %zu boundary triangles, %d TetGen run%s", r.surfaceTriangles, r.tetgenRuns,
+                    r.tetgenRuns == 1 ? "" : "s");
+    std::printf(")%s\n", r.capped ? ", stopped at the tet cap" : "");
+    std::printf(
+        "  interpolation error vs the VDB: max %.3g, rms %.3g (tolerance %g, %zu tets over)\n",
+        r.maxError, r.rmsError, a.tolerance, r.tetsOverTolerance);
+    std::printf("  volume %.6g, %.2f s, peak memory %.0f MiB\n", r.volume, r.seconds,
+                double(peakRssBytes()) / (1024.0 * 1024.0));
+}
+
+}  // namespace
+
 void addVdb2TetCommand(CLI::App& app) {
-    auto* cmd = app.add_subcommand("vdb2tet", "(not yet available)");
-    cmd->callback([] { fail<Error>("vdb2tet: not yet available"); });
+    auto a = std::make_shared<Vdb2TetArgs>();
+    auto* cmd = app.add_subcommand(
+        "vdb2tet", "Convert the region of an OpenVDB grid to a tet grid with sampled fields");
+    cmd->add_option("input", a->input, "Input .vdb file")->required();
+    cmd->add_option("output", a->output, "Output tet grid (.vtu, .vtk, .node)")->required();
+    cmd->add_option("--grid", a->grid, "Grid that defines the region (default: first scalar grid)");
+    cmd->add_option("--sample", a->sample, "Grids to sample onto the vertices (default: --grid)")
+        ->delimiter(',');
+    cmd->add_option("--iso", a->iso, "Level sets: the region is phi < ISO (default 0)");
+    cmd->add_option("--cutoff", a->cutoff,
+                    "Fog volumes: the region is value > CUTOFF (default: > 0)");
+    cmd->add_option("--tolerance", a->tolerance, "Max |linear interpolation - VDB| inside each tet")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--max-tets", a->maxTets, "Cap on the tet count")->capture_default_str();
+    cmd->add_option("--adaptivity", a->adaptivity, "Boundary mesh adaptivity in [0, 1]")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--mode", a->mode,
+                    "adaptive (TetGen, sized by the field) or voxels (5 per voxel)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"adaptive", "voxels"}));
+    cmd->add_option("--threads", a->threads, "Threads (0 = all cores)")->capture_default_str();
+    cmd->add_flag("--quiet", a->quiet, "No progress and no summary");
+    cmd->add_flag("--json", a->json, "Print the report as JSON");
+    cmd->callback([a] { runVdb2Tet(*a); });
 }
 
-}  // namespace tetcast::cli
-
-namespace tetcast::cli {
 void addExampleVdbCommand(CLI::App& app) {
-    auto* cmd = app.add_subcommand("example-vdb", "(not yet available)");
-    cmd->callback([] { fail<Error>("example-vdb: not yet available"); });
+    struct Args {
+        std::string output;
+        std::string kind = "smoke";
+        ExampleVdbOptions options;
+    };
+    auto a = std::make_shared<Args>();
+    auto* cmd = app.add_subcommand("example-vdb", "Write a procedural OpenVDB volume");
+    cmd->add_option("output", a->output, "Output .vdb file")->required();
+    cmd->add_option("--kind", a->kind,
+                    "smoke (fog grids density + temperature), sphere or torus (level set sdf + "
+                    "fog density)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"smoke", "sphere", "torus"}));
+    cmd->add_option("--radius", a->options.radius, "Radius in world units")->capture_default_str();
+    cmd->add_option("--voxel-size", a->options.voxelSize, "Voxel edge in world units")
+        ->capture_default_str();
+    cmd->callback([a] {
+        a->options.kind = parseExampleVdbKind(a->kind);
+        writeExampleVdb(a->output, a->options);
+        std::string grids;
+        for (const auto& g : listVdbGrids(a->output)) grids += (grids.empty() ? "" : ", ") + g;
+        std::printf("example-vdb: wrote %s: %s\n", a->output.c_str(), grids.c_str());
+    });
 }
+
 }  // namespace tetcast::cli

@@ -1,0 +1,124 @@
+// `tetcast example-vdb` and `tetcast vdb2tet` end to end: the demo path, JSON output, a clean
+// stdout, and no output file left behind on any error.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <tetcast/io/mesh_io.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+    int exitCode = -1;
+    std::string out, err;
+};
+
+std::string tmpPath(const std::string& name) {
+    return (fs::path(TETCAST_TEST_TMP) / ("vdb_tool_" + name)).string();
+}
+
+std::string slurp(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+/// Runs the tool with stdout and stderr captured separately (stdin closed).
+RunResult runTool(const std::string& args) {
+    fs::create_directories(TETCAST_TEST_TMP);
+    const std::string out = tmpPath("stdout.txt"), err = tmpPath("stderr.txt");
+    const std::string cmd = std::string("\"") + TETCAST_TOOL + "\" " + args + " >\"" + out +
+                            "\" 2>\"" + err + "\" </dev/null";
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+TEST(VdbTool, ExampleThenConvertWithJson) {
+    const std::string vdb = tmpPath("smoke.vdb"), vtu = tmpPath("smoke.vtu");
+    fs::remove(vtu);
+    RunResult r = runTool("example-vdb " + vdb + " --kind smoke --voxel-size 0.08");
+    ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("density (float, fog volume)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("temperature"), std::string::npos) << r.out;
+
+    r = runTool("vdb2tet " + vdb + " " + vtu + " --sample density,temperature --json");
+    ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+    // stdout is exactly the JSON: TetGen's chatter stays out of it.
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["grid"], "density");
+    EXPECT_EQ(j["region"], "fog");
+    EXPECT_GT(j["tets"].get<std::size_t>(), 1000u);
+    EXPECT_LE(j["max_error"].get<double>(), 0.01);
+    EXPECT_GT(j["peak_rss_bytes"].get<double>(), 0.0);
+    const tetcast::TetMesh m = tetcast::readMesh(vtu);
+    EXPECT_EQ(m.tets.size(), j["tets"].get<std::size_t>());
+    EXPECT_EQ(m.points.size(), j["vertices"].get<std::size_t>());
+    ASSERT_NE(m.findField("density"), nullptr);
+    ASSERT_NE(m.findField("temperature"), nullptr);
+    EXPECT_EQ(r.err, "");  // not a terminal: no progress
+}
+
+TEST(VdbTool, SummaryVoxelModeAndLevelSet) {
+    const std::string vdb = tmpPath("torus.vdb"), vtu = tmpPath("torus.vtu");
+    ASSERT_EQ(runTool("example-vdb " + vdb + " --kind torus --voxel-size 0.08").exitCode, 0);
+    RunResult r = runTool("vdb2tet " + vdb + " " + vtu + " --grid density --mode voxels");
+    ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("tets"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("max"), std::string::npos) << r.out;
+    EXPECT_EQ(tetcast::readMesh(vtu).tets.size() % 5, 0u);
+    r = runTool("vdb2tet " + vdb + " " + vtu + " --grid sdf --iso 0.05 --quiet");
+    ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+    EXPECT_EQ(r.out, "");
+}
+
+TEST(VdbTool, ErrorsLeaveNoOutput) {
+    const std::string vdb = tmpPath("sphere.vdb");
+    ASSERT_EQ(runTool("example-vdb " + vdb + " --kind sphere --voxel-size 0.1").exitCode, 0);
+    {
+        std::ifstream in(vdb, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        std::ofstream(tmpPath("cut.vdb"), std::ios::binary)
+            .write(bytes.data(), std::streamsize(bytes.size() / 2));
+    }
+    const std::string out = tmpPath("never.vtu");
+    struct Case {
+        std::string args, expect;
+    };
+    const Case cases[] = {
+        {"vdb2tet " + tmpPath("missing.vdb") + " " + out, "missing.vdb"},
+        {"vdb2tet " + tmpPath("cut.vdb") + " " + out, "cut.vdb"},
+        {"vdb2tet " + vdb + " " + out + " --grid nope", "sdf (float, level set)"},
+        {"vdb2tet " + vdb + " " + out + " --grid density --cutoff 5", "selects nothing"},
+        {"vdb2tet " + vdb + " " + out + " --grid sdf --iso -3", "selects nothing"},
+        {"vdb2tet " + vdb + " " + out + " --mode voxels --max-tets 100", "cap"},
+        {"vdb2tet " + vdb + " " + tmpPath("never.xyz"), "unknown output format"},
+        {"example-vdb " + out + " --voxel-size 0", "positive"},
+    };
+    for (const auto& c : cases) {
+        fs::remove(out);
+        const RunResult r = runTool(c.args);
+        EXPECT_NE(r.exitCode, 0) << c.args;
+        EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
+        EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+        EXPECT_FALSE(fs::exists(out)) << c.args;
+    }
+    // Nothing half-written beside the output either (temporary files).
+    for (const auto& e : fs::directory_iterator(TETCAST_TEST_TMP))
+        EXPECT_EQ(e.path().filename().string().find("never"), std::string::npos) << e.path();
+}
+
+}  // namespace
