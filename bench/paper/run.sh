@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# Reproduces the measurements of Kim 2017 (figures 1 and 3, memory, thread scaling) with
+# bench_paper and draws them into docs/paper (CSV, PNG, summary.md).
+#
+# Usage: bench/paper/run.sh [--quick | --full] [--no-large] [--force]
+#   (default)   d1 (560K points, 3.77M tets) and d2 (3M points, ~20M tets) at 256x256, fewer
+#               slot counts and methods: what a loaded 2-core machine does in about 40 minutes
+#   --full      the paper's configuration: 1024x1024, all 11 slot counts, d2 swept as d1
+#   --quick     a 20K-point grid at 128x128, few slot counts (a minute or two): checks the chain
+#   --no-large  skip the large grid (d2)
+#   --force     redo every step (otherwise a step whose CSV exists is skipped, so an
+#               interrupted run resumes)
+# Environment: BUILD (build dir, default build-paper), BIN (the bench_paper to run), CACHE (grid cache, /tmp/tetcast-bench),
+#   OUT (default docs/paper), D1_POINTS (560000), D2_POINTS (3000000), SIZE (256; 1024 with --full), RUNS (3).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+BUILD=${BUILD:-$ROOT/build-paper}
+BIN=${BIN:-$BUILD/bench/paper/bench_paper}
+CACHE=${CACHE:-/tmp/tetcast-bench}
+OUT=${OUT:-$ROOT/docs/paper}
+RUNS=${RUNS:-3}
+QUICK=0
+FULL=0
+LARGE=1
+FORCE=0
+for a in "$@"; do
+    case $a in
+        --quick) QUICK=1 ;;
+        --full) FULL=1 ;;
+        --no-large) LARGE=0 ;;
+        --force) FORCE=1 ;;
+        *) echo "usage: $0 [--quick | --full] [--no-large] [--force]" >&2; exit 2 ;;
+    esac
+done
+[[ -x $BIN ]] || { echo "$BIN not built: cmake --build $BUILD --target bench_paper" >&2; exit 1; }
+
+ALL_SLOTS=1,2,4,8,16,32,64,128,256,512,1024
+if ((QUICK)); then
+    OUT=${OUT}/quick
+    D1_POINTS=${D1_POINTS:-20000}
+    SIZE=${SIZE:-128}
+    FIG1_SLOTS=1,16,32,1024
+    FIG3_SLOTS=16,32
+    D2_SLOTS=32
+    LARGE=0
+elif ((FULL)); then
+    D1_POINTS=${D1_POINTS:-560000}
+    SIZE=${SIZE:-1024}
+    FIG1_SLOTS=$ALL_SLOTS
+    FIG3_SLOTS=$ALL_SLOTS
+    D2_SLOTS=$ALL_SLOTS
+else
+    D1_POINTS=${D1_POINTS:-560000}
+    SIZE=${SIZE:-256}
+    FIG1_SLOTS=1,4,16,32,64,256,1024
+    FIG3_SLOTS=16,32,64,256
+    D2_SLOTS=32
+fi
+D2_POINTS=${D2_POINTS:-3000000}
+mkdir -p "$OUT"
+
+# step CSV ARGS...: runs bench_paper ARGS --csv CSV unless CSV exists (and no --force).
+# Every call names the image size once (CLI11 refuses an option given twice).
+step() {
+    local csv=$1
+    shift
+    if ((!FORCE)) && [[ -s $csv ]]; then
+        echo "[run.sh] $csv exists, skipped" >&2
+        return
+    fi
+    "$BIN" --cache "$CACHE" "$@" --csv "$csv"
+}
+
+{
+    echo "date: $(date -u +%FT%TZ)"
+    echo "cpu: $(lscpu | sed -n 's/^Model name: *//p') x $(nproc)"
+    echo "memory: $(free -g | awk '/Mem:/{print $2}') GiB"
+    echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+    echo "commit: $(git -C "$ROOT" rev-parse --short HEAD)," \
+        "uncommitted lib/ diff sha1 $(git -C "$ROOT" diff HEAD -- lib | sha1sum | cut -c1-12)"
+    echo "binary: $BIN ($(stat -c %y "$BIN"))"
+} >> "$OUT/machine.txt"
+
+# Grid d1 (the paper's dataset 1: 3.77M tets), Morton order.
+D1=(--grid d1 --points "$D1_POINTS" --runs "$RUNS" --size "$SIZE")
+step "$OUT/d1_generate_tetgen.csv" "${D1[@]}" --experiment generate --order tetgen
+step "$OUT/d1_generate_morton.csv" "${D1[@]}" --experiment generate --order morton
+step "$OUT/d1_fig1.csv" "${D1[@]}" --experiment fig1 --slots "$FIG1_SLOTS"
+if ((FULL)); then
+    step "$OUT/d1_fig3.csv" "${D1[@]}" --experiment fig3 --slots "$FIG3_SLOTS"
+    SCALING=bunyk,group
+    MEMORY="none bunyk vf index group"
+else
+    # vf's hit ratio stays near 0 at every size (fig1), so one slot count times it.
+    step "$OUT/d1_fig3.csv" "${D1[@]}" --experiment fig3 --methods bunyk,group --slots "$FIG3_SLOTS"
+    step "$OUT/d1_fig3_vf.csv" "${D1[@]}" --experiment fig3 --methods vf --slots 32
+    SCALING=group
+    MEMORY="none bunyk group"
+fi
+step "$OUT/d1_scaling.csv" "${D1[@]}" --experiment scaling --methods "$SCALING"
+# Beyond the paper: TetGen's own order against Morton order.
+step "$OUT/d1_fig3_tetgen.csv" "${D1[@]}" --order tetgen --experiment fig3 --methods bunyk,group --slots 32
+for m in $MEMORY; do
+    step "$OUT/d1_memory_$m.csv" "${D1[@]}" --experiment memory --only "$m"
+done
+
+if ((LARGE)); then
+    # Grid d2 (the paper's dataset 2 has 41.9M tets; see summary.md for what fits here).
+    D2=(--grid d2 --points "$D2_POINTS" --runs "$RUNS" --size "$SIZE")
+    step "$OUT/d2_generate_morton.csv" "${D2[@]}" --experiment generate --order morton
+    if ((FULL)); then
+        step "$OUT/d2_fig1.csv" "${D2[@]}" --experiment fig1 --slots "$D2_SLOTS"
+        step "$OUT/d2_fig3.csv" "${D2[@]}" --experiment fig3 --slots "$D2_SLOTS"
+    else
+        step "$OUT/d2_fig3.csv" "${D2[@]}" --experiment fig3 --methods bunyk,group --slots 32
+    fi
+    for m in bunyk group; do
+        step "$OUT/d2_memory_$m.csv" "${D2[@]}" --experiment memory --only "$m"
+    done
+fi
+
+echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$OUT/machine.txt"
+/usr/bin/python3 "$ROOT/bench/paper/plot.py" "$OUT"
