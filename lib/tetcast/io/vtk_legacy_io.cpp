@@ -456,7 +456,7 @@ void appendBigEndian(std::string& out, const void* src, std::size_t size, std::s
     char* o = out.data() + start;
     const char* s = static_cast<const char*>(src);
     if (hostIsBigEndian()) {
-        std::memcpy(o, s, size * count);
+        if (count > 0) std::memcpy(o, s, size * count);
         return;
     }
     for (std::size_t i = 0; i < count; ++i)

@@ -153,7 +153,7 @@ const char* vtkCellTypeName(std::int64_t type) {
 
 void convertToDouble(const char* src, ScalarType type, bool swap, std::size_t count, double* dst) {
     if (type == ScalarType::Float64 && !swap) {
-        std::memcpy(dst, src, count * sizeof(double));
+        if (count > 0) std::memcpy(dst, src, count * sizeof(double));
         return;
     }
     visitScalars(src, type, swap, count, [dst](std::size_t i, auto v) { dst[i] = double(v); });
@@ -200,7 +200,7 @@ void appendConverted(const double* values, std::size_t count, ScalarType type, s
             put(float{});
             break;
         case ScalarType::Float64:
-            std::memcpy(o, values, count * sizeof(double));
+            if (count > 0) std::memcpy(o, values, count * sizeof(double));
             break;
     }
 }

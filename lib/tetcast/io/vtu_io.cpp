@@ -636,7 +636,8 @@ std::string vtuBytes(const TetMesh& mesh, const MeshWriteOptions& options) {
         (f.association == FieldAssociation::Point ? pointData : cellData).push_back(std::move(a));
     }
     OutArray points{"Points", ScalarType::Float64, 3, {}};
-    points.raw.assign(reinterpret_cast<const char*>(mesh.points.data()), np * sizeof(Vec3d));
+    if (np > 0)
+        points.raw.assign(reinterpret_cast<const char*>(mesh.points.data()), np * sizeof(Vec3d));
     OutArray conn{"connectivity", ScalarType::Int64, 1, std::string(nc * 4 * 8, '\0')};
     OutArray offsets{"offsets", ScalarType::Int64, 1, std::string(nc * 8, '\0')};
     const Index* ids = reinterpret_cast<const Index*>(mesh.tets.data());
