@@ -369,14 +369,16 @@ int main(int argc, char** argv) {
         }
         const Grid g = loadGrid(o);
         if (o.experiment == "generate") {
-            std::printf(
-                "grid,order,points,tets,faces,cached,generate_s,morton_s,load_s,validate_s,mesh_"
-                "file_bytes\n");
-            std::printf("%s,%s,%zu,%zu,%zu,%d,%.3f,%.3f,%.3f,%.3f,%llu\n", o.grid.c_str(),
-                        o.order.c_str(), g.mesh.points.size(), g.mesh.tets.size(),
-                        std::size_t(g.topology.numFaces()), int(g.cached), g.generateSeconds,
-                        g.mortonSeconds, g.loadSeconds, g.validateSeconds,
-                        (unsigned long long)std::filesystem::file_size(cachePath(o, o.order)));
+            char line[512];
+            std::snprintf(line, sizeof line, "%s,%s,%zu,%zu,%zu,%d,%.3f,%.3f,%.3f,%.3f,%llu,%llu\n",
+                          o.grid.c_str(), o.order.c_str(), g.mesh.points.size(), g.mesh.tets.size(),
+                          std::size_t(g.topology.numFaces()), int(g.cached), g.generateSeconds,
+                          g.mortonSeconds, g.loadSeconds, g.validateSeconds,
+                          (unsigned long long)std::filesystem::file_size(cachePath(o, o.order)),
+                          (unsigned long long)peakRssBytes());
+            emit(o, std::string("grid,order,points,tets,faces,cached,generate_s,morton_s,load_s,"
+                                "validate_s,mesh_file_bytes,peak_rss\n") +
+                        line);
             return 0;
         }
         Bench b(o, g);

@@ -43,8 +43,8 @@ def grid_title(rs):
         r["grid"], r["points"], int(r["tets"]) / 1e6, r["order"], r["width"], r["height"])
 
 
-def fig1(d, grid):
-    rs = rows(os.path.join(d, grid + "_fig1.csv"))
+def fig1(d, grid, suffix=""):
+    rs = rows(os.path.join(d, grid + "_fig1" + suffix + ".csv"))
     if not rs:
         return
     plt.figure(figsize=(6.4, 4.2))
@@ -52,6 +52,10 @@ def fig1(d, grid):
         pts = sorted((int(r["slots"]), float(r["hit_ratio"])) for r in pick(rs, method=m))
         if pts:
             plt.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLOR[m], label=LABEL[m])
+    b = one(rows(os.path.join(d, grid + "_fig3" + suffix + ".csv")), method="bunyk")
+    if b:
+        plt.axhline(float(b["hit_ratio"]), color=COLOR["bunyk"], ls="--",
+                    label="full VDFI (bunyk): the ceiling, each face computed once")
     plt.xscale("log", base=2)
     plt.ylim(0, 1)
     plt.xlabel("VDFI buffer slots per thread")
@@ -60,7 +64,7 @@ def fig1(d, grid):
     plt.grid(alpha=0.3)
     plt.legend(fontsize=8)
     plt.tight_layout()
-    plt.savefig(os.path.join(d, grid + "_fig1.png"), dpi=110)
+    plt.savefig(os.path.join(d, grid + "_fig1" + suffix + ".png"), dpi=110)
     plt.close()
 
 
@@ -147,6 +151,18 @@ def summary(d):
         elif one(f3, method="group", slots=32):
             lines.append("| hit ratio >= 0.9 at 32 slots (our target) | - | group %.3f (2 threads) | %s |" % (
                 float(one(f3, method="group", slots=32)["hit_ratio"]), tag))
+        b3 = one(f3, method="bunyk")
+        if b3:
+            lines.append("| ceiling: bunyk hit ratio (each face computed once) | - | %.3f | %s |" % (
+                float(b3["hit_ratio"]), tag))
+        if grid == "d1":
+            f5, b5 = rows(os.path.join(d, "d1_fig1_512.csv")), one(rows(os.path.join(d, "d1_fig3_512.csv")), method="bunyk")
+            if one(f5, method="group", slots=32):
+                lines.append("| hit ratio at 32 slots, larger image | - | group %.3f, index %.3f, vf %.3f%s | %s |" % (
+                    float(one(f5, method="group", slots=32)["hit_ratio"]),
+                    float(one(f5, method="index", slots=32)["hit_ratio"]),
+                    float(one(f5, method="vf", slots=32)["hit_ratio"]),
+                    "; bunyk ceiling %.3f" % float(b5["hit_ratio"]) if b5 else "", grid_title(f5)))
         i16, v16, g16 = (one(f1, method=m, slots=16) for m in ("index", "vf", "group"))
         if i16 and v16:
             hi, hv, hg = float(i16["hit_ratio"]), float(v16["hit_ratio"]), float(g16["hit_ratio"])
@@ -212,6 +228,7 @@ def summary(d):
 
 def main():
     d = sys.argv[1] if len(sys.argv) > 1 else "docs/paper"
+    fig1(d, "d1", "_512")
     for grid in ("d1", "d2"):
         fig1(d, grid)
         fig3(d, grid)

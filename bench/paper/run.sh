@@ -119,5 +119,13 @@ if ((LARGE)); then
     done
 fi
 
+if ((!QUICK && !FULL)); then
+    # A larger image: more rays per face, so more reuse for every buffer (bunyk's hit ratio is
+    # the ceiling); the paper recommends 16-64 slots.
+    step "$OUT/d1_fig1_512.csv" --grid d1 --points "$D1_POINTS" --size 512 --experiment fig1 --slots 32
+    step "$OUT/d1_fig3_512.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 512 \
+        --experiment fig3 --methods bunyk,group --slots 32
+fi
+
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$OUT/machine.txt"
 /usr/bin/python3 "$ROOT/bench/paper/plot.py" "$OUT"
