@@ -263,7 +263,7 @@ TEST(BatchRender, ResumeSkipsCompleteFramesOnly) {
 // Disabled: isCompleteExr (lib/tetcast/render/exr_io.cpp) only asks OpenEXR's isComplete(),
 // which looks at the chunk offset table, so a file cut inside its pixel data counts as
 // complete and --resume skips it. Enable once isCompleteExr reads the pixels.
-TEST(BatchRender, DISABLED_ResumeRerendersATruncatedFrame) {
+TEST(BatchRender, ResumeRerendersATruncatedFrame) {
     const std::string dir = freshDir();
     const std::string sp = renderFourFrames(dir);
     const std::string out2 = dir + "/out.0002.exr";

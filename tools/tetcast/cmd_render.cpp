@@ -38,16 +38,24 @@ struct RenderCmdOptions {
 
 // Parses "A-B" or "A" into an inclusive range of frame numbers.
 std::pair<int, int> parseFrameRange(const std::string& text) {
-    const auto dash = text.find('-', 1);
-    try {
-        if (dash == std::string::npos) {
-            const int a = std::stoi(text);
-            return {a, a};
+    auto number = [&](const std::string& part) {
+        std::size_t used = 0;
+        int v = 0;
+        try {
+            v = std::stoi(part, &used);
+        } catch (const std::exception&) {
+            used = 0;
         }
-        return {std::stoi(text.substr(0, dash)), std::stoi(text.substr(dash + 1))};
-    } catch (const std::exception&) {
-        fail<ValueError>("--frames: expected A-B or A, got '", text, "'");
+        if (used == 0 || used != part.size())
+            fail<ValueError>("--frames: expected A-B or A, got '", text, "'");
+        return v;
+    };
+    const auto dash = text.find('-', 1);
+    if (dash == std::string::npos) {
+        const int a = number(text);
+        return {a, a};
     }
+    return {number(text.substr(0, dash)), number(text.substr(dash + 1))};
 }
 
 Vec3d toVec(const std::vector<double>& v, const char* name) {
@@ -133,6 +141,8 @@ void run(const RenderCmdOptions& o) {
     if (sequence && !hasFramePattern(o.output))
         fail<ValueError>("-o ", o.output, ": a scene with ", n,
                          " frames needs a frame pattern such as out.####.exr");
+    if (sequence && !o.preview.empty() && !hasFramePattern(o.preview))
+        fail<ValueError>("--preview ", o.preview, ": a sequence needs a frame pattern such as out.####.png");
     int first = scene.firstFrame, last = scene.firstFrame + n - 1;
     if (o.frames) {
         const auto [a, b] = parseFrameRange(*o.frames);

@@ -85,9 +85,11 @@ Image readExr(const std::string& path, std::map<std::string, std::string>* attri
 }
 
 bool isCompleteExr(const std::string& path) {
+    // InputFile::isComplete() only checks the offset table; a file cut inside its pixel data
+    // passes it. Decoding every pixel is the real test.
     try {
-        Imf::InputFile in(path.c_str());
-        return in.isComplete();
+        readExr(path);
+        return true;
     } catch (const std::exception&) {
         return false;
     }

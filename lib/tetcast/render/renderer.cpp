@@ -66,7 +66,14 @@ nlohmann::json RenderStats::toJson() const {
 struct Renderer::Impl {
     const TetMesh& mesh;
     const Topology& topo;
+    // The walk's own copy of the connectivity, tets in Morton order of their centroids and
+    // faces numbered by first use along it: neighbouring rays then touch nearby memory, and
+    // the faces a tile needs have nearby ids, which the index hash spreads over distinct slots.
     std::vector<PackedTet> tets;
+    std::vector<Index> tetOfMeshTet;
+    std::vector<Triangle> faceVerts;
+    std::vector<std::array<Index, 2>> faceTets;
+    std::vector<Index> boundaryFaces;
     Bounds3d bounds;
     std::vector<FaceVdfi> fullVdfi;
     std::unique_ptr<std::atomic<std::uint8_t>[]> fullState;
@@ -87,24 +94,87 @@ bool sortedMatchesCycle(Index p, Index q, Index r) {
 }
 }  // namespace
 
+namespace {
+// Interleaves the low 21 bits of x, y, z.
+std::uint64_t mortonCode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    auto spread = [](std::uint64_t v) {
+        v &= 0x1fffff;
+        v = (v | v << 32) & 0x1f00000000ffffULL;
+        v = (v | v << 16) & 0x1f0000ff0000ffULL;
+        v = (v | v << 8) & 0x100f00f00f00f00fULL;
+        v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+        v = (v | v << 2) & 0x1249249249249249ULL;
+        return v;
+    };
+    return spread(x) | spread(y) << 1 | spread(z) << 2;
+}
+}  // namespace
+
 void Renderer::Impl::build() {
     const std::size_t n = mesh.numTets();
     if (n == 0) fail<ValueError>("renderer: the mesh has no tets");
     if (topo.tetFaces.size() != n || topo.tetNeighbors.size() != n)
         fail<ValueError>("renderer: topology does not match the mesh (", topo.tetFaces.size(),
                          " tets vs ", n, ")");
+    bounds = mesh.bounds();
+
+    // Order tets along a Morton curve (ties by id, so the order is deterministic).
+    std::vector<std::pair<std::uint64_t, Index>> keys(n);
+    const Vec3d lo = bounds.lo, ext = bounds.diagonal();
+    const double sx = ext.x > 0 ? 2097151.0 / ext.x : 0, sy = ext.y > 0 ? 2097151.0 / ext.y : 0,
+                 sz = ext.z > 0 ? 2097151.0 / ext.z : 0;
+    parallelFor(0, std::int64_t(n), 1 << 15, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t t = b; t < e; ++t) {
+            const Tet& tv = mesh.tets[std::size_t(t)];
+            Vec3d c{};
+            for (Index i : tv) c += mesh.points[std::size_t(i)];
+            c = c * 0.25 - lo;
+            auto q = [](double v) { return std::uint32_t(std::clamp(v, 0.0, 2097151.0)); };
+            keys[std::size_t(t)] = {mortonCode(q(c.x * sx), q(c.y * sy), q(c.z * sz)), Index(t)};
+        }
+    });
+    std::sort(keys.begin(), keys.end());
+    tetOfMeshTet.assign(n, kNoIndex);
+    for (std::size_t i = 0; i < n; ++i) tetOfMeshTet[std::size_t(keys[i].second)] = Index(i);
+
+    // Faces numbered by first use along the tet order.
+    const std::size_t nf = topo.numFaces();
+    std::vector<Index> faceOfMeshFace(nf, kNoIndex);
+    faceVerts.resize(nf);
+    faceTets.resize(nf);
+    Index nextFace = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t old = std::size_t(keys[i].second);
+        for (int k = 0; k < 4; ++k) {
+            const Index f = topo.tetFaces[old][k];
+            if (faceOfMeshFace[std::size_t(f)] != kNoIndex) continue;
+            faceOfMeshFace[std::size_t(f)] = nextFace;
+            faceVerts[std::size_t(nextFace)] = topo.faceVertices[std::size_t(f)];
+            const auto& ft = topo.faceTets[std::size_t(f)];
+            faceTets[std::size_t(nextFace)] = {tetOfMeshTet[std::size_t(ft[0])],
+                                               ft[1] == kNoIndex ? kNoIndex : tetOfMeshTet[std::size_t(ft[1])]};
+            ++nextFace;
+        }
+    }
+    boundaryFaces.clear();
+    for (Index f : topo.boundaryFaces) boundaryFaces.push_back(faceOfMeshFace[std::size_t(f)]);
+    std::sort(boundaryFaces.begin(), boundaryFaces.end());
+
     tets.resize(n);
     parallelFor(0, std::int64_t(n), 1 << 14, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t t = b; t < e; ++t) {
-            const Tet& tv = mesh.tets[std::size_t(t)];
+            const std::size_t old = std::size_t(keys[std::size_t(t)].second);
+            const Tet& tv = mesh.tets[old];
             PackedTet& p = tets[std::size_t(t)];
             const bool negative = orient3dFast(mesh.points[tv[0]], mesh.points[tv[1]],
                                                mesh.points[tv[2]], mesh.points[tv[3]]) < 0;
             p.sortedOutward = 0;
+            p.meshTet = Index(old);
             for (int k = 0; k < 4; ++k) {
                 p.v[k] = tv[k];
-                p.nb[k] = topo.tetNeighbors[std::size_t(t)][k];
-                p.face[k] = topo.tetFaces[std::size_t(t)][k];
+                const Index nb = topo.tetNeighbors[old][k];
+                p.nb[k] = nb == kNoIndex ? kNoIndex : tetOfMeshTet[std::size_t(nb)];
+                p.face[k] = faceOfMeshFace[std::size_t(topo.tetFaces[old][k])];
                 const int* c = kTetFaceCorners[k];
                 bool match = sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]);
                 if (negative) match = !match;  // outward is the other way round
@@ -112,7 +182,6 @@ void Renderer::Impl::build() {
             }
         }
     });
-    bounds = mesh.bounds();
 }
 
 Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
@@ -123,15 +192,17 @@ Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
 Renderer::~Renderer() = default;
 
 std::size_t Renderer::memoryBytes() const {
-    return mImpl->tets.capacity() * sizeof(PackedTet) +
-           mImpl->fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
+    const Impl& I = *mImpl;
+    return I.tets.capacity() * sizeof(PackedTet) + I.tetOfMeshTet.capacity() * sizeof(Index) +
+           I.faceVerts.capacity() * sizeof(Triangle) + I.faceTets.capacity() * sizeof(I.faceTets[0]) +
+           I.boundaryFaces.capacity() * sizeof(Index) + I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
 }
 
 // Bins the boundary faces a ray can enter through by screen tile: front-facing faces (with a
 // tolerance, the exact test is per ray), projected after clipping to the half-space in front
 // of a perspective eye, bounding box widened by a pixel.
 void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const {
-    const std::vector<Index>& bf = topo.boundaryFaces;
+    const std::vector<Index>& bf = boundaryFaces;
     const std::size_t nb = bf.size();
     std::vector<std::array<int, 4>> box(nb);
     const double scale = std::max(1e-300, length(bounds.diagonal()) + length(V.O - bounds.center()));
@@ -139,10 +210,10 @@ void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int
     parallelFor(0, std::int64_t(nb), 4096, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t i = b; i < e; ++i) {
             const Index f = bf[std::size_t(i)];
-            const Index tet = topo.faceTets[std::size_t(f)][0];
+            const Index tet = faceTets[std::size_t(f)][0];
             int k = 0;
             while (tets[std::size_t(tet)].face[k] != f) ++k;
-            const Tet& tv = mesh.tets[std::size_t(tet)];
+            const Index* tv = tets[std::size_t(tet)].v;
             const int* c = kTetFaceCorners[k];
             Vec3d P[3] = {mesh.points[tv[c[0]]] - V.O, mesh.points[tv[c[1]]] - V.O,
                           mesh.points[tv[c[2]]] - V.O};
@@ -251,7 +322,7 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
     });
     const std::int64_t t = found.load();
     if (t >= std::int64_t(mesh.numTets())) return;
-    V.startTet = Index(t);
+    V.startTet = tetOfMeshTet[std::size_t(t)];
     if (field && field->association == FieldAssociation::Point) {
         const Tet& tv = mesh.tets[std::size_t(t)];
         const Vec3d* P = mesh.points.data();
@@ -301,9 +372,9 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.tets = I.tets.data();
     V.numTets = I.tets.size();
     V.points = I.mesh.points.data();
-    V.faceVerts = I.topo.faceVertices.data();
-    V.faceTets = I.topo.faceTets.data();
-    V.numFaces = I.topo.numFaces();
+    V.faceVerts = I.faceVerts.data();
+    V.faceTets = I.faceTets.data();
+    V.numFaces = I.faceVerts.size();
     if (field->association == FieldAssociation::Point)
         V.pointValues = field->values.data();
     else

@@ -352,7 +352,7 @@ public:
             if (V.pointValues)
                 V.integrator->integrate(v0, v1, len, R.acc);
             else
-                V.integrator->integrateConstant(V.cellValues[R.tet], len, R.acc);
+                V.integrator->integrateConstant(V.cellValues[T.meshTet], len, R.acc);
             if (V.wantDepth && R.depth < 0 && 1.0 - R.acc.transmittance >= V.depthThreshold)
                 R.depth = float(depthInSegment(t0, t1, tBefore, R.acc.transmittance) * R.dscale);
         }

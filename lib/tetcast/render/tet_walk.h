@@ -14,15 +14,18 @@
 
 namespace tetcast::walk {
 
-/// A tet as the walk reads it: corners, neighbours and faces in one cache line.
-struct PackedTet {
+/// A tet as the walk reads it: corners, neighbours and faces in one cache line. Tet and face
+/// ids here are the renderer's own (space-filling-curve order), vertex ids are the mesh's.
+struct alignas(64) PackedTet {
     Index v[4];
     Index nb[4];    ///< across face k (opposite corner k), kNoIndex on the boundary
     Index face[4];  ///< face opposite corner k
     /// Bit k set: seen from outside this tet, face k's ascending vertex order (a,b,c) runs
     /// counter-clockwise, i.e. the cycle a->b->c is the outward orientation.
     std::uint32_t sortedOutward;
+    Index meshTet;  ///< id of this tet in the mesh (cell data)
 };
+static_assert(sizeof(PackedTet) == 64, "PackedTet should be one cache line");
 
 /// View-dependent face information: what a ray needs to test a face and to interpolate on it.
 /// 64 bytes, one cache line. For the face's ascending vertices a < b < c, e[0], e[1], e[2] are
@@ -61,7 +64,7 @@ struct View {
     const std::array<Index, 2>* faceTets = nullptr;
     std::size_t numFaces = 0;
     const double* pointValues = nullptr;  ///< one per vertex, or null for cell data
-    const double* cellValues = nullptr;   ///< one per tet, or null for point data
+    const double* cellValues = nullptr;   ///< one per mesh tet (PackedTet::meshTet), or null
 
     // Boundary faces that can be entered, binned by screen tile.
     int tile = 8, tilesX = 0, tilesY = 0;
