@@ -1,0 +1,7 @@
+# Hard-case stability suite (numerics.md section 3): analytic or reference answers, every
+# traversal method, no lost or NaN rays. Needs the TetGen bridge and the surface importer.
+if(TARGET tetcast_tetgen AND TARGET tetcast_surface)
+    tetcast_add_gtest(test_hard_cases
+        SOURCES hard_cases_test.cpp reference.cpp
+        LIBS tetcast_render tetcast_tetgen tetcast_surface tetcast_core Boost::headers)
+endif()
