@@ -315,16 +315,18 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
     const Image base = render(p, s);
     struct Case {
         TraversalMethod m;
-        int slots, threads, tile;
+        int slots, threads, tile, ways = 4;
     };
     for (const Case& c : {Case{TraversalMethod::Bunyk, 32, 2, 8}, Case{TraversalMethod::Vf, 16, 2, 8},
                           Case{TraversalMethod::Index, 1, 1, 8}, Case{TraversalMethod::Index, 7, 3, 5},
                           Case{TraversalMethod::Group, 32, 2, 8}, Case{TraversalMethod::Group, 1024, 1, 16},
-                          Case{TraversalMethod::Group, 3, 4, 1}}) {
+                          Case{TraversalMethod::Group, 3, 4, 1}, Case{TraversalMethod::Group, 32, 2, 8, 1},
+                          Case{TraversalMethod::Index, 64, 1, 4, 8}, Case{TraversalMethod::Vf, 24, 2, 8, 1}}) {
         s.options.method = c.m;
         s.options.slots = c.slots;
         s.options.threads = c.threads;
         s.options.tile = c.tile;
+        s.options.ways = c.ways;
         RenderStats st;
         const Image img = render(p, s, &st);
         expectClean(st);
@@ -335,7 +337,7 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
             EXPECT_EQ(st.bufferSlots, c.slots);
             EXPECT_GT(st.bufferLookups, 0u);
             EXPECT_LE(st.bufferHits, st.bufferLookups);
-            EXPECT_EQ(st.vdfiBytes, std::uint64_t(c.threads) * 64u * std::uint64_t(c.slots));
+            EXPECT_EQ(st.vdfiBytes, std::uint64_t(c.threads) * 72u * std::uint64_t(c.slots));
         }
     }
 }

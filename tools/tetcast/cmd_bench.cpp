@@ -30,7 +30,7 @@ struct BenchOptions {
     std::vector<std::string> methods{"bunyk", "group"};
     std::string integrator = "exact";
     std::string field;
-    int slots = 32, repeat = 3;
+    int slots = 32, ways = 4, repeat = 3;
     std::string csv, json;
 };
 
@@ -107,6 +107,7 @@ void run(const BenchOptions& o) {
                     s.transferFunction = benchTf(g.mesh, field);
                     s.options.method = parseMethod(m);
                     s.options.slots = o.slots;
+                    s.options.ways = o.ways;
                     s.options.threads = th;
                     s.options.integrator = IntegratorSpec::parse(o.integrator);
                     RenderStats st;
@@ -154,6 +155,7 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("--threads", o->threads, "Thread counts")->delimiter(',');
     cmd->add_option("--methods", o->methods, "Methods: bunyk, vf, index, group")->delimiter(',');
     cmd->add_option("--slots", o->slots, "Buffer slots for the buffered methods");
+    cmd->add_option("--ways", o->ways, "Slots per set of the buffer (1 = direct-mapped)");
     cmd->add_option("--integrator", o->integrator, "Integrator");
     cmd->add_option("--field", o->field, "Field to render (default: the first)");
     cmd->add_option("--repeat", o->repeat, "Timed renders per row (median reported), after one warm-up");

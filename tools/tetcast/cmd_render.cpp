@@ -28,7 +28,7 @@ namespace {
 
 struct RenderCmdOptions {
     std::string scene, output, stats, preview;
-    std::optional<int> width, height, threads, slots, tile;
+    std::optional<int> width, height, threads, slots, ways, tile;
     std::optional<std::string> field, method, integrator, frames;
     std::optional<double> termination, fov, orthoHeight;
     std::vector<double> eye, target, up;
@@ -69,6 +69,7 @@ void applyOverrides(Scene& s, const RenderCmdOptions& o) {
     if (o.field) s.field = *o.field;
     if (o.threads) s.render.threads = *o.threads;
     if (o.slots) s.render.slots = *o.slots;
+    if (o.ways) s.render.ways = *o.ways;
     if (o.tile) s.render.tile = *o.tile;
     if (o.method) s.render.method = parseMethod(*o.method);
     if (o.integrator) s.render.integrator = IntegratorSpec::parse(*o.integrator);
@@ -238,6 +239,7 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--threads", o->threads, "Threads (0 = all cores)");
     cmd->add_option("--method", o->method, "Traversal: bunyk, vf, index or group");
     cmd->add_option("--slots", o->slots, "VDFI buffer slots per thread (1..1024)");
+    cmd->add_option("--ways", o->ways, "Slots per set of the buffer (1 = direct-mapped, as in the paper)");
     cmd->add_option("--tile", o->tile, "Tile (group) edge in pixels");
     cmd->add_option("--integrator", o->integrator, "exact, constant, preintegrated, sampled:N or reference");
     cmd->add_option("--termination", o->termination, "Early ray termination threshold on transmittance");

@@ -53,6 +53,7 @@ nlohmann::json RenderStats::toJson() const {
     };
     if (method != "bunyk") {
         j["buffer_slots"] = bufferSlots;
+        j["buffer_ways"] = bufferWays;
         j["buffer_lookups"] = bufferLookups;
         j["buffer_hits"] = bufferHits;
         j["hit_ratio"] = hitRatio();
@@ -352,6 +353,8 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     }
     if (s.options.slots < 1 || s.options.slots > 1024)
         fail<ValueError>("slots must be in 1..1024, got ", s.options.slots);
+    if (s.options.ways < 1 || s.options.ways > 64)
+        fail<ValueError>("ways must be in 1..64, got ", s.options.ways);
     if (s.options.tile < 1 || s.options.tile > 256)
         fail<ValueError>("tile must be in 1..256, got ", s.options.tile);
     if (s.transferFunction.size() == 0) fail<ValueError>("the transfer function is empty");
@@ -384,6 +387,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.tilesY = (s.height + V.tile - 1) / V.tile;
     V.method = s.options.method;
     V.slots = s.options.slots;
+    V.ways = s.options.ways;
     V.integrator = &integrator;
     V.termination = s.termination;
     V.wantDepth = s.options.aovDepth;
@@ -422,7 +426,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         I.fullState.reset();
     }
     if (I.scratch.size() < std::size_t(threads)) I.scratch.resize(std::size_t(threads));
-    for (auto& sc : I.scratch) sc.resetForView(V.slots);
+    for (auto& sc : I.scratch) sc.resetForView(V.slots, V.ways);
 
     Image image(s.width, s.height);
     const std::size_t npix = std::size_t(s.width) * std::size_t(s.height);
@@ -472,6 +476,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
                        integrator.memoryBytes() + st.vdfiBytes;
         st.peakRssBytes = peakRssBytes();
         st.bufferSlots = V.method == TraversalMethod::Bunyk ? 0 : V.slots;
+        st.bufferWays = V.method == TraversalMethod::Bunyk ? 0 : std::min(V.ways, V.slots);
         st.bufferLookups = c.lookups;
         st.bufferHits = c.hits;
     }

@@ -54,6 +54,7 @@ struct RenderStats {
     std::uint64_t vdfiBytes = 0, vdfiBytesFull = 0, viewBytes = 0;
     std::uint64_t peakRssBytes = 0;
     int bufferSlots = 0;
+    int bufferWays = 0;
     std::uint64_t bufferLookups = 0, bufferHits = 0;
     double hitRatio() const { return bufferLookups ? double(bufferHits) / double(bufferLookups) : 0.0; }
 

@@ -169,6 +169,7 @@ RenderOptions parseRender(const json& j, const std::string& source) {
         }
     }
     r.slots = o.integer("slots", r.slots);
+    r.ways = o.integer("ways", r.ways);
     r.tile = o.integer("tile", r.tile);
     r.threads = o.integer("threads", r.threads);
     if (const json* i = o.get("integrator")) {
@@ -268,6 +269,8 @@ void Scene::validate() const {
         fail<ValueError>(s, ": image: ", width, "x", height, " is too large");
     if (render.slots < 1 || render.slots > 1024)
         fail<ValueError>(s, ": render.slots: ", render.slots, " is outside 1..1024");
+    if (render.ways < 1 || render.ways > 64)
+        fail<ValueError>(s, ": render.ways: ", render.ways, " is outside 1..64");
     if (render.tile < 1 || render.tile > 256)
         fail<ValueError>(s, ": render.tile: ", render.tile, " is outside 1..256");
     if (render.threads < 0) fail<ValueError>(s, ": render.threads must be >= 0");

@@ -25,6 +25,8 @@ const char* methodName(TraversalMethod m);
 struct RenderOptions {
     TraversalMethod method = TraversalMethod::Group;
     int slots = 32;   ///< VDFI buffer slots per thread (1..1024)
+    /// Slots per set of the buffer (LRU within a set); 1 = direct-mapped, as in the paper.
+    int ways = 4;
     int tile = 8;     ///< tile (group) edge in pixels
     int threads = 0;  ///< 0 = all cores
     IntegratorSpec integrator;

@@ -206,8 +206,15 @@ struct FastMod {
 }  // namespace
 
 struct ThreadScratch::Impl {
+    // The hashed buffer: `sets` sets of `ways` slots; keys and ages apart from the records so
+    // a lookup scans one short array.
     std::vector<FaceVdfi> slots;
-    FastMod mod;
+    std::vector<Index> keys;
+    std::vector<std::uint32_t> ages;
+    int ways = 1;
+    std::uint32_t clock = 0;  // LRU ages; persists across the tiles of a frame
+    FastMod setOf;
+    std::uint32_t sets = 1;
     std::vector<Entry> entries;
     std::vector<std::uint32_t> entryCount;
     std::vector<FaceVdfi> tileFaces;
@@ -217,53 +224,70 @@ ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
 ThreadScratch::~ThreadScratch() { delete mImpl; }
 ThreadScratch::ThreadScratch(ThreadScratch&& o) noexcept : mImpl(o.mImpl) { o.mImpl = nullptr; }
 
-void ThreadScratch::resetForView(int slots) {
-    FaceVdfi empty{};
-    empty.face = kNoIndex;
-    mImpl->slots.assign(std::size_t(std::max(1, slots)), empty);
-    mImpl->mod = FastMod(std::uint32_t(std::max(1, slots)));
+void ThreadScratch::resetForView(int slots, int ways) {
+    slots = std::max(1, slots);
+    Impl& I = *mImpl;
+    I.ways = std::clamp(ways, 1, slots);
+    I.sets = std::uint32_t(slots / I.ways);
+    const std::size_t n = std::size_t(I.sets) * std::size_t(I.ways);
+    I.slots.assign(n, FaceVdfi{});
+    I.keys.assign(n, kNoIndex);
+    I.ages.assign(n, 0);
+    I.setOf = FastMod(I.sets);
+    I.clock = 0;
 }
 
-std::size_t hashedBufferBytes(int slots) { return std::size_t(std::max(1, slots)) * sizeof(FaceVdfi); }
+std::size_t hashedBufferBytes(int slots) {
+    return std::size_t(std::max(1, slots)) * (sizeof(FaceVdfi) + sizeof(Index) + sizeof(std::uint32_t));
+}
 
 namespace {
 
-// vf / index / group: a small per-thread buffer; a miss computes the VDFI into its slot.
+// vf / index / group: a small per-thread buffer; a miss computes the VDFI into the least
+// recently used slot of its set (with one way per set: the paper's direct-mapped buffer).
 template <bool kDepthHash>
 class HashStore {
 public:
-    HashStore(const View& v, ThreadScratch::Impl& s, WalkCounters& c)
-        : mView(v), mSlots(s.slots.data()), mMod(s.mod), mN(std::uint32_t(s.slots.size())), mC(c) {
-        mZScale = double(mN) / std::max(1e-300, v.zMax - v.zMin);
+    HashStore(const View& v, ThreadScratch::Impl& s, WalkCounters& c) : mView(v), mS(s), mC(c) {
+        mZScale = double(s.sets) / std::max(1e-300, v.zMax - v.zMin);
     }
     const FaceVdfi& get(Index f) {
         ++mC.lookups;
-        FaceVdfi& slot = mSlots[slotOf(f)];
-        if (slot.face == f) {
-            ++mC.hits;
-            return slot;
+        const std::size_t base = std::size_t(setOf(f)) * std::size_t(mS.ways);
+        Index* keys = mS.keys.data() + base;
+        std::uint32_t* ages = mS.ages.data() + base;
+        const std::uint32_t now = ++mS.clock;
+        int victim = 0;
+        for (int w = 0; w < mS.ways; ++w) {
+            if (keys[w] == f) {
+                ++mC.hits;
+                ages[w] = now;
+                return mS.slots[base + std::size_t(w)];
+            }
+            if (ages[w] < ages[victim]) victim = w;
         }
+        keys[victim] = f;
+        ages[victim] = now;
+        FaceVdfi& slot = mS.slots[base + std::size_t(victim)];
         slot = mView.computeVdfi(f);
         return slot;
     }
 
 private:
-    std::uint32_t slotOf(Index f) const {
+    std::uint32_t setOf(Index f) const {
         if constexpr (kDepthHash) {
-            // VF-Ray's Z-hash: the slot from the depth of the face's centroid in the view.
+            // VF-Ray's Z-hash: the set from the depth of the face's centroid in the view.
             const Triangle& t = mView.faceVerts[f];
             const Vec3d c = (mView.points[t[0]] + mView.points[t[1]] + mView.points[t[2]]) * (1.0 / 3);
             const double z = dot(c - mView.O, mView.f);
             const double s = std::floor((z - mView.zMin) * mZScale);
-            return std::uint32_t(std::clamp(s, 0.0, double(mN - 1)));
+            return std::uint32_t(std::clamp(s, 0.0, double(mS.sets - 1)));
         } else {
-            return mMod(std::uint32_t(f));
+            return mS.setOf(std::uint32_t(f));
         }
     }
     const View& mView;
-    FaceVdfi* mSlots;
-    FastMod mMod;
-    std::uint32_t mN;
+    ThreadScratch::Impl& mS;
     WalkCounters& mC;
     double mZScale = 1;
 };

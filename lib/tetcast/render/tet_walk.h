@@ -80,6 +80,7 @@ struct View {
     // Rendering.
     TraversalMethod method = TraversalMethod::Group;
     int slots = 32;
+    int ways = 1;
     const SegmentIntegrator* integrator = nullptr;
     double termination = 0;
     bool wantDepth = false, wantCrossings = false;
@@ -109,8 +110,8 @@ public:
     ThreadScratch();
     ~ThreadScratch();
     ThreadScratch(ThreadScratch&&) noexcept;
-    /// Clears the hashed buffer for a new view with `slots` slots.
-    void resetForView(int slots);
+    /// Clears the hashed buffer for a new view: `slots` slots in sets of `ways`.
+    void resetForView(int slots, int ways);
     struct Impl;
     Impl* impl() { return mImpl; }
 
@@ -122,7 +123,7 @@ private:
 void castTile(const View& view, int tileIndex, ThreadScratch& scratch, Image& image,
               WalkCounters& counters);
 
-/// Bytes one thread's hashed buffer holds for `slots` slots.
+/// Bytes one thread's hashed buffer holds for `slots` slots (records, keys and ages).
 std::size_t hashedBufferBytes(int slots);
 
 }  // namespace tetcast::walk
