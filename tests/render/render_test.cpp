@@ -337,7 +337,7 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
             EXPECT_EQ(st.bufferSlots, c.slots);
             EXPECT_GT(st.bufferLookups, 0u);
             EXPECT_LE(st.bufferHits, st.bufferLookups);
-            EXPECT_EQ(st.vdfiBytes, std::uint64_t(c.threads) * 72u * std::uint64_t(c.slots));
+            EXPECT_EQ(st.vdfiBytes, std::uint64_t(c.threads) * 88u * std::uint64_t(c.slots));  // record + key + age
         }
     }
 }

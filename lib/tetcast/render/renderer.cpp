@@ -167,9 +167,10 @@ void Renderer::Impl::build() {
             const std::size_t old = std::size_t(keys[std::size_t(t)].second);
             const Tet& tv = mesh.tets[old];
             PackedTet& p = tets[std::size_t(t)];
-            const bool negative = orient3dFast(mesh.points[tv[0]], mesh.points[tv[1]],
-                                               mesh.points[tv[2]], mesh.points[tv[3]]) < 0;
-            p.sortedOutward = 0;
+            const int orientation = orient3dSign(mesh.points[tv[0]], mesh.points[tv[1]],
+                                                 mesh.points[tv[2]], mesh.points[tv[3]]);
+            const bool negative = orientation < 0;
+            p.sortedOutward = orientation == 0 ? walk::kFlatTet : 0;
             p.meshTet = Index(old);
             for (int k = 0; k < 4; ++k) {
                 p.v[k] = tv[k];
@@ -296,33 +297,43 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
     const Vec3d& O = V.O;
     const Vec3d lo = bounds.lo, hi = bounds.hi;
     if (O.x < lo.x || O.y < lo.y || O.z < lo.z || O.x > hi.x || O.y > hi.y || O.z > hi.z) return;
-    const Vec3d shift{1.0, 0.3183098861837907, 0.1591549430918953};
-    std::atomic<std::int64_t> found{std::int64_t(mesh.numTets())};
-    parallelFor(0, std::int64_t(mesh.numTets()), 1 << 14, [&](std::int64_t b, std::int64_t e) {
-        for (std::int64_t t = b; t < e && t < found.load(std::memory_order_relaxed); ++t) {
-            const Tet& tv = mesh.tets[std::size_t(t)];
-            const Vec3d* P = mesh.points.data();
-            const double vol = orient3dFast(P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]]);
-            if (vol == 0) continue;
-            bool inside = true;
-            for (int k = 0; k < 4 && inside; ++k) {
-                const int* c = kTetFaceCorners[k];
-                Vec3d a = P[tv[c[0]]], bb = P[tv[c[1]]], cc = P[tv[c[2]]];
-                if (vol < 0) std::swap(bb, cc);
-                int s = orient3dSign(a, bb, cc, O);  // > 0: outside this face
-                if (s == 0) s = dot(cross(bb - a, cc - a), shift) > 0 ? 1 : -1;
-                inside = s < 0;
-            }
-            if (inside) {
-                std::int64_t cur = found.load();
-                while (t < cur && !found.compare_exchange_weak(cur, t)) {
+    // The lowest tet that contains the eye shifted by eps * shift (ties: the sign of the shift's
+    // component along the face normal), or n if none.
+    auto search = [&](const Vec3d& shift) {
+        std::atomic<std::int64_t> found{std::int64_t(mesh.numTets())};
+        parallelFor(0, std::int64_t(mesh.numTets()), 1 << 14, [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t t = b; t < e && t < found.load(std::memory_order_relaxed); ++t) {
+                const Tet& tv = mesh.tets[std::size_t(t)];
+                const Vec3d* P = mesh.points.data();
+                const int orient = orient3dSign(P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]]);
+                if (orient == 0) continue;
+                bool inside = true;
+                for (int k = 0; k < 4 && inside; ++k) {
+                    const int* c = kTetFaceCorners[k];
+                    Vec3d a = P[tv[c[0]]], bb = P[tv[c[1]]], cc = P[tv[c[2]]];
+                    if (orient < 0) std::swap(bb, cc);
+                    int sgn = orient3dSign(a, bb, cc, O);  // > 0: outside this face
+                    if (sgn == 0) sgn = dot(cross(bb - a, cc - a), shift) > 0 ? 1 : -1;
+                    inside = sgn < 0;
                 }
-                return;
+                if (inside) {
+                    std::int64_t cur = found.load();
+                    while (t < cur && !found.compare_exchange_weak(cur, t)) {
+                    }
+                    return;
+                }
             }
-        }
-    });
-    const std::int64_t t = found.load();
-    if (t >= std::int64_t(mesh.numTets())) return;
+        }, threads);
+        return found.load();
+    };
+    const Vec3d shift{1.0, 0.3183098861837907, 0.1591549430918953};
+    std::int64_t t = search(shift);
+    if (t >= std::int64_t(mesh.numTets())) {
+        // An eye on the boundary, shifted outwards: shift it the other way, into the mesh.
+        t = search(-shift);
+        if (t >= std::int64_t(mesh.numTets())) return;
+        V.eyeShiftSign = -1.0;
+    }
     V.startTet = tetOfMeshTet[std::size_t(t)];
     if (field && field->association == FieldAssociation::Point) {
         const Tet& tv = mesh.tets[std::size_t(t)];

@@ -11,7 +11,7 @@
 // side of the ray of screen point (X, Y) is the linear function e0 + X ex + Y ey, whose three
 // coefficients depend only on the edge and the view. A face's three edge functions, the view
 // depths and field values of its corners form its VDFI (view-dependent face information,
-// FaceVdfi, 64 bytes). Where the VDFI lives is the method: `bunyk` keeps one record per face
+// FaceVdfi, 80 bytes). Where the VDFI lives is the method: `bunyk` keeps one record per face
 // for the frame; `vf` and `index` keep a small per-thread buffer addressed by a depth hash or
 // by the face id; `group` steps the rays of a tile together, one crossing each in turn, so a
 // ray finds in the buffer the faces its neighbour just computed. All methods compute a VDFI
@@ -69,7 +69,7 @@ FaceVdfi View::computeVdfi(Index face) const {
         if (!ortho) {
             Vec3d W = cross(A, B);
             if (W.x == 0 && W.y == 0 && W.z == 0)
-                W = cross(B - A, kEyeShift) * (kPerturbScale * (length(A) + length(B)));
+                W = cross(B - A, kEyeShift) * (eyeShiftSign * kPerturbScale * (length(A) + length(B)));
             storeEdge(out.e[k], dot(f, W), dot(r, W), dot(u, W));
         } else {
             const Vec3d AB = cross(A, B);
@@ -87,7 +87,7 @@ FaceVdfi View::computeVdfi(Index face) const {
         }
     }
     for (int k = 0; k < 3; ++k) {
-        out.z[k] = float(dot(P[k], f));
+        out.z[k] = dot(P[k], f);
         out.val[k] = pointValues ? float(pointValues[tri[k]]) : 0.f;
     }
     out.face = face;
@@ -147,7 +147,7 @@ inline FaceHit testFace(const FaceVdfi& F, float X, float Y) {
 // The point where the ray meets the face: its t and field value, from the barycentrics
 // (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face.
 inline void hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t, double& v) {
-    double la = double(h.s[1]) * orient, lb = double(h.s[2]) * orient, lc = double(h.s[0]) * orient;
+    double la = h.s[1] * orient, lb = h.s[2] * orient, lc = h.s[0] * orient;
     la = la > 0 ? la : 0;
     lb = lb > 0 ? lb : 0;
     lc = lc > 0 ? lc : 0;
@@ -301,6 +301,7 @@ struct RayState {
     Index tet;         // current tet, kNoIndex while outside the mesh
     Index entryFace;   // face the ray came in through (kNoIndex: started inside)
     double t, v;       // parameter and field value where the current segment starts
+    int entryPattern;  // crossing pattern of entryFace for this ray (0: unknown)
     std::uint32_t nextEntry, endEntry;
     std::uint64_t steps;
     std::uint32_t crossings;
@@ -326,15 +327,23 @@ public:
             R.entryFace = e.face;
             R.t = e.t;
             R.v = e.v;
+            R.entryPattern = e.pattern;
             ++mC.entries;
         }
         const PackedTet& T = V.tets[R.tet];
+        // Orientation of a flat (zero-volume) tet is not geometry's to say: the ray leaves it
+        // going the way it came in, so the entry face's pattern fixes which way is "out".
+        int sigma = 1;
+        if ((T.sortedOutward & kFlatTet) && R.entryPattern != 0) {
+            for (int k = 0; k < 4; ++k)
+                if (T.face[k] == R.entryFace) sigma = -R.entryPattern * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
+        }
 
         // Find the exit face among the faces the ray did not come through.
         int exitK = -1;
         double tExit = 0, vExit = 0;
         int fallbackK = -1;
-        float fallbackScore = -std::numeric_limits<float>::infinity();
+        double fallbackScore = -std::numeric_limits<double>::infinity();
         FaceVdfi fallbackF{};
         FaceHit fallbackH{};
         for (int k = 0; k < 4; ++k) {
@@ -342,13 +351,13 @@ public:
             if (f == R.entryFace) continue;
             const FaceVdfi& F = mStore.get(f);
             const FaceHit h = testFace(F, R.X, R.Y);
-            const int want = ((T.sortedOutward >> k) & 1u) ? 1 : -1;
+            const int want = sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
             if (h.pattern == want) {
                 exitK = k;
                 hitPoint(F, h, want, tExit, vExit);
                 break;
             }
-            const float score = std::min({h.s[0] * want, h.s[1] * want, h.s[2] * want});
+            const double score = std::min({h.s[0] * want, h.s[1] * want, h.s[2] * want});
             if (score > fallbackScore || fallbackK < 0) {
                 fallbackScore = score;
                 fallbackK = k;
@@ -356,9 +365,10 @@ public:
                 fallbackH = h;
             }
         }
+        const int exitWant = sigma * (((T.sortedOutward >> (exitK < 0 ? fallbackK : exitK)) & 1u) ? 1 : -1);
         if (exitK < 0) {  // Rule 3
             exitK = fallbackK;
-            hitPoint(fallbackF, fallbackH, ((T.sortedOutward >> exitK) & 1u) ? 1 : -1, tExit, vExit);
+            hitPoint(fallbackF, fallbackH, exitWant, tExit, vExit);
             ++mC.degenerateExits;
         }
         if (!(tExit >= R.t)) tExit = R.t;  // also catches NaN
@@ -387,6 +397,7 @@ public:
         R.t = t1;
         R.v = v1;
         R.entryFace = T.face[exitK];
+        R.entryPattern = exitWant;
         R.tet = T.nb[exitK];
         if (V.termination > 0 && R.acc.transmittance < V.termination) return false;
         if (++R.steps > V.maxSteps) {
@@ -442,6 +453,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
                 Entry e;
                 hitPoint(F, hit, -outward, e.t, e.v);
                 e.face = f;
+                e.pattern = hit.pattern;
                 if (!V.ortho && e.t < 0) continue;  // behind a perspective eye
                 S.entries.push_back(e);
             }
@@ -478,6 +490,7 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             r.acc = RayAccumulator{};
             r.depth = -1.f;
             r.lost = false;
+            r.entryPattern = 0;
             if (V.startTet != kNoIndex) {
                 r.tet = V.startTet;
                 r.entryFace = kNoIndex;

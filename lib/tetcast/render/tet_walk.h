@@ -22,28 +22,31 @@ struct alignas(64) PackedTet {
     Index face[4];  ///< face opposite corner k
     /// Bit k set: seen from outside this tet, face k's ascending vertex order (a,b,c) runs
     /// counter-clockwise, i.e. the cycle a->b->c is the outward orientation.
-    std::uint32_t sortedOutward;
+    std::uint32_t sortedOutward;  ///< bits 0-3 as above; kFlatTet: exactly zero volume
     Index meshTet;  ///< id of this tet in the mesh (cell data)
 };
 static_assert(sizeof(PackedTet) == 64, "PackedTet should be one cache line");
+inline constexpr std::uint32_t kFlatTet = 1u << 4;
 
 /// View-dependent face information: what a ray needs to test a face and to interpolate on it.
-/// 64 bytes, one cache line. For the face's ascending vertices a < b < c, e[0], e[1], e[2] are
-/// the edge functions of the canonical edges (a,b), (b,c), (a,c): at screen point (X, Y) the
-/// value e0 + X ex + Y ey is the Pluecker side of the ray against the edge.
+/// For the face's ascending vertices a < b < c, e[0], e[1], e[2] are the edge functions of the
+/// canonical edges (a,b), (b,c), (a,c): at screen point (X, Y) the value e0 + X ex + Y ey is
+/// the Pluecker side of the ray against the edge. Depths are double: float depths lose
+/// accuracy at high extinction.
 struct FaceVdfi {
     float e[3][3];
-    float z[3];    ///< ray parameter of a, b, c along the view axis (t of the plane through it)
+    double z[3];   ///< ray parameter of a, b, c along the view axis (t of the plane through it)
     float val[3];  ///< field at a, b, c (point data)
-    Index face;    ///< which face this is (the key in hashed buffers)
+    Index face;    ///< which face this is
 };
-static_assert(sizeof(FaceVdfi) == 64, "FaceVdfi should be one cache line");
+static_assert(sizeof(FaceVdfi) == 80, "FaceVdfi layout");
 
 /// A boundary face a ray enters through, at parameter t with field value v.
 struct Entry {
     double t;
     double v;
     Index face;
+    int pattern;  ///< crossing pattern of the face for this ray
 };
 
 /// Everything the rays of one frame share. Built by the renderer, read-only during casting
@@ -74,6 +77,9 @@ struct View {
     // A perspective eye inside the mesh: every ray starts in this tet at t = 0.
     Index startTet = kNoIndex;
     double startValue = 0;
+    /// Direction of the symbolic eye shift that breaks ties (+1, or -1 for an eye on the
+    /// boundary, so that the shifted eye is inside).
+    double eyeShiftSign = 1.0;
 
     double zMin = 0, zMax = 1;  ///< depth range of the mesh (Z-hash)
 
