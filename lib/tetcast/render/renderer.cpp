@@ -416,6 +416,8 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         }
         V.zMin = zmin;
         V.zMax = zmax;
+        // Float edge functions put a hit point within ~1e-7 of the view's extent.
+        V.reentryTolerance = 1e-6 * (std::fabs(zmax) + std::fabs(zmin));
     }
 
     I.binBoundaryFaces(V, cam, threads);

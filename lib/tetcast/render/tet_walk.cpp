@@ -320,12 +320,15 @@ public:
     // Returns false once the ray is finished: left for good, terminated, or lost.
     bool step(RayState& R) {
         if (R.tet == kNoIndex) {
-            while (R.nextEntry < R.endEntry && mEntries[R.nextEntry].t < R.t) ++R.nextEntry;
+            // Entries behind the point where the ray left are skipped, up to rounding: a
+            // component touching the one just left starts at the same t, computed on another face.
+            while (R.nextEntry < R.endEntry && mEntries[R.nextEntry].t < R.t - V.reentryTolerance)
+                ++R.nextEntry;
             if (R.nextEntry >= R.endEntry) return false;
             const Entry& e = mEntries[R.nextEntry++];
             R.tet = V.faceTets[e.face][0];
             R.entryFace = e.face;
-            R.t = e.t;
+            R.t = std::max(e.t, R.t);
             R.v = e.v;
             R.entryPattern = e.pattern;
             ++mC.entries;

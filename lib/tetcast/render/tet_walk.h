@@ -82,6 +82,7 @@ struct View {
     double eyeShiftSign = 1.0;
 
     double zMin = 0, zMax = 1;  ///< depth range of the mesh (Z-hash)
+    double reentryTolerance = 0;  ///< in t: entries this far behind the last exit still count
 
     // Rendering.
     TraversalMethod method = TraversalMethod::Group;
