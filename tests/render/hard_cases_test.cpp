@@ -580,14 +580,16 @@ TEST(HardCases, TetgenSliversOfJitteredLattice) {
         RenderStats st;
         Renderer(p.mesh, p.topo).render(s, &st);
         EXPECT_LE(maxErrEither(img, loose), kExactTol)
-            << "lost " << st.lostRays << " degenerate exits " << st.degenerateExits << " "
+            << "lost " << st.lostRays << " degenerate exits " << st.degenerateExits
+            << ", zero-volume tets " << p.report.zeroVolume << " of " << p.mesh.numTets() << " "
             << worstPixel(img, e.want);
     }
 }
 
 // H7(i): two square pyramids whose shared base is split by different diagonals, glued by the
-// flat tet on the four coplanar base points. Must equal the same mesh without the flat tet;
-// rays through the crossing of the diagonals and rays in the base plane included.
+// flat tet on the four coplanar base points. Must equal the same mesh without the flat tet
+// (the reference of that mesh); rays through the crossing of the diagonals included. Without
+// the flat tet the base is a non-conforming interface (see TouchingComponents...).
 TEST(HardCases, TwoPyramidsGluedByFlatTet) {
     TetMesh m;
     m.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, 1}, {0.5, 0.5, -1}};
@@ -619,12 +621,14 @@ TEST(HardCases, TwoPyramidsGluedByFlatTet) {
                 inPlane[std::size_t(j * s.width + i)] =
                     cf.origin(cf.screenX(i), cf.screenY(j)).z == 0 &&
                     cf.rawDirection(cf.screenX(i), cf.screenY(j)).z == 0;
+        // The reference of the mesh without the flat tet is the answer for both meshes.
+        const Image ref = referenceImage(q.mesh, s);
         RenderStats st;
         Renderer(p.mesh, p.topo).render(s, &st);
-        EXPECT_LE(maxAbsDiff(a, b, &inPlane), kExactTol)
-            << "lost " << st.lostRays << " degenerate exits " << st.degenerateExits << " "
-            << worstPixel(a, b);
-        EXPECT_LE(maxAbsDiff(b, referenceImage(q.mesh, s), &inPlane), kExactTol);
+        EXPECT_LE(maxAbsDiff(a, ref, &inPlane), kExactTol)
+            << "with the flat tet: lost " << st.lostRays << " degenerate exits "
+            << st.degenerateExits << " " << worstPixel(a, ref);
+        EXPECT_LE(maxAbsDiff(b, ref, &inPlane), kExactTol) << "without: " << worstPixel(b, ref);
     }
 }
 
@@ -658,8 +662,9 @@ void opticalDepthCase(const std::vector<double>& scales, bool risingFalling) {
             {0.1, 0.9}, rising ? std::vector<TfSample>{lo, hi} : std::vector<TfSample>{hi, lo});
         RenderSettings s = settings(cam, 24, 24, "f", tf);
         const Image img = renderAllMethods(p, s);
-        EXPECT_LE(maxAbsDiff(img, referenceImage(p.mesh, s)), kExactTol)
-            << (rising ? "rising" : "falling");
+        const Image ref = referenceImage(p.mesh, s);
+        EXPECT_LE(maxAbsDiff(img, ref), kExactTol)
+            << (rising ? "rising " : "falling ") << worstPixel(img, ref);
     }
 }
 }  // namespace
@@ -779,5 +784,25 @@ TEST(HardCases, CameraOnTheBoundaryLookingIn) {
         const Image ref = referenceImage(p.mesh, s);
         EXPECT_LE(maxAbsDiff(img, ref), kExactTol)
             << eye.x << "," << eye.y << "," << eye.z << " " << worstPixel(img, ref);
+    }
+}
+
+// H4: two components touching along a plane with different triangulations (a non-conforming
+// interface, as in H7(i) without the flat tet): the ray leaves one box and re-enters the other
+// at the same depth. A globally linear field makes the image the chord integral of the union.
+TEST(HardCases, TouchingComponentsWithNonConformingInterface) {
+    TetMesh a = makeBoxGrid(3, 3, 2, {0, 0, 0}, {1, 1, 0.5}, CubeSplit::Six);
+    TetMesh b = makeBoxGrid(4, 5, 2, {0, 0, 0.5}, {1, 1, 1}, CubeSplit::Five);
+    addPointField(a, "f", linearField);
+    addPointField(b, "f", linearField);
+    appendMesh(a, b);
+    Prepared p(std::move(a));
+    for (const Camera& cam : {perspective({1.9, -1.2, 1.7}, {0.5, 0.5, 0.5}),
+                              perspective({0.4, 0.6, 3.0}, {0.5, 0.5, 0.5}, {0, 1, 0}),
+                              perspective({-1.3, 0.7, -1.1}, {0.5, 0.5, 0.5})}) {
+        RenderSettings s = settings(cam, 33, 33, "f");
+        const Image img = renderAllMethods(p, s);
+        const Expected e = boxChordImage(s, {0, 0, 0}, {1, 1, 1}, linearField);
+        EXPECT_LE(maxErrEither(img, e), kExactTol) << worstPixel(img, e.want);
     }
 }
