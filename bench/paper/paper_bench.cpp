@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <random>
 #include <sstream>
@@ -66,6 +67,7 @@ struct Options {
     int runs = 3;
     int threads = 2;
     int scalingSlots = 32;
+    int tile = 8;
     unsigned seed = 2017;
 };
 
@@ -185,6 +187,7 @@ RenderSettings benchSettings(const Options& o, TraversalMethod m, int slots, int
     s.termination = 0.0;  // no early termination
     s.options.method = m;
     s.options.slots = slots;
+    s.options.tile = o.tile;
     s.options.threads = threads;
     s.options.integrator.kind = IntegratorKind::Exact;
     return s;
@@ -194,6 +197,8 @@ struct Row {
     std::string experiment, method;
     int slots = 0, threads = 0, runs = 0;
     double setup = 0, cast = 0, total = 0, castMin = 0, warmupTotal = 0;
+    double cpu =
+        0;  ///< process CPU seconds of one render, all threads (robust to a loaded machine)
     RenderStats st;
 };
 
@@ -215,10 +220,12 @@ class Bench {
             mR.render(s, &w);
             row.warmupTotal = w.setupSeconds + w.castSeconds;
         }
-        std::vector<double> setup, cast, total;
+        std::vector<double> setup, cast, total, cpu;
         for (int k = 0; k < runs; ++k) {
             RenderStats st;
+            const std::clock_t c0 = std::clock();
             mR.render(s, &st);
+            cpu.push_back(double(std::clock() - c0) / CLOCKS_PER_SEC);
             if (k > 0 && (st.bufferHits != row.st.bufferHits || st.crossings != row.st.crossings) &&
                 threads == 1)
                 std::fprintf(stderr, "[bench_paper] warning: %s counts differ between renders\n",
@@ -231,6 +238,7 @@ class Bench {
         row.setup = median(setup);
         row.cast = median(cast);
         row.total = median(total);
+        row.cpu = median(cpu);
         row.castMin = *std::min_element(cast.begin(), cast.end());
         if (row.st.lostRays || row.st.nanPixels)
             std::fprintf(stderr, "[bench_paper] warning: %s lost %llu rays, %llu NaN pixels\n",
@@ -248,7 +256,7 @@ class Bench {
         return "grid,order,points,tets,faces,width,height,experiment,method,slots,threads,runs,"
                "setup_s,cast_s,total_s,cast_min_s,warmup_total_s,rays,crossings,mcross_per_s,"
                "lookups,"
-               "hits,hit_ratio,vdfi_bytes,vdfi_bytes_full,degenerate_exits,lost_rays\n";
+               "hits,hit_ratio,vdfi_bytes,vdfi_bytes_full,degenerate_exits,lost_rays,cpu_s,tile\n";
     }
 
     std::string csv(const Row& r) const {
@@ -256,7 +264,7 @@ class Bench {
         std::snprintf(
             buf, sizeof buf,
             "%s,%s,%zu,%zu,%zu,%d,%d,%s,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%llu,%llu,%.3f,%llu,"
-            "%llu,%.6f,%llu,%llu,%llu,%llu\n",
+            "%llu,%.6f,%llu,%llu,%llu,%llu,%.6f,%d\n",
             mO.grid.c_str(), mO.order.c_str(), mG.mesh.points.size(), mG.mesh.tets.size(),
             std::size_t(mG.topology.numFaces()), mO.width, mO.height, r.experiment.c_str(),
             r.method.c_str(), r.slots, r.threads, r.runs, r.setup, r.cast, r.total, r.castMin,
@@ -265,7 +273,7 @@ class Bench {
             (unsigned long long)r.st.bufferLookups, (unsigned long long)r.st.bufferHits,
             r.st.hitRatio(), (unsigned long long)r.st.vdfiBytes,
             (unsigned long long)r.st.vdfiBytesFull, (unsigned long long)r.st.degenerateExits,
-            (unsigned long long)r.st.lostRays);
+            (unsigned long long)r.st.lostRays, r.cpu, mO.tile);
         return buf;
     }
 
@@ -355,6 +363,7 @@ int main(int argc, char** argv) {
     app.add_option("--buffer", o.scalingSlots, "slots for scaling and memory")
         ->check(CLI::Range(1, 1024));
     app.add_option("--seed", o.seed, "random seed of the points");
+    app.add_option("--tile", o.tile, "tile (group) edge in pixels")->check(CLI::Range(1, 32));
     CLI11_PARSE(app, argc, argv);
     o.height = o.width;
     try {

@@ -156,13 +156,14 @@ def summary(d):
             lines.append("| ceiling: bunyk hit ratio (each face computed once) | - | %.3f | %s |" % (
                 float(b3["hit_ratio"]), tag))
         if grid == "d1":
-            f5, b5 = rows(os.path.join(d, "d1_fig1_512.csv")), one(rows(os.path.join(d, "d1_fig3_512.csv")), method="bunyk")
-            if one(f5, method="group", slots=32):
-                lines.append("| hit ratio at 32 slots, larger image | - | group %.3f, index %.3f, vf %.3f%s | %s |" % (
-                    float(one(f5, method="group", slots=32)["hit_ratio"]),
-                    float(one(f5, method="index", slots=32)["hit_ratio"]),
-                    float(one(f5, method="vf", slots=32)["hit_ratio"]),
-                    "; bunyk ceiling %.3f" % float(b5["hit_ratio"]) if b5 else "", grid_title(f5)))
+            for size in ("512", "1024"):
+                f5 = rows(os.path.join(d, "d1_fig1_%s.csv" % size))
+                b5 = one(rows(os.path.join(d, "d1_fig3_%s.csv" % size)), method="bunyk")
+                if one(f5, method="group", slots=32):
+                    hits = ", ".join("%s %.3f" % (m, float(one(f5, method=m, slots=32)["hit_ratio"]))
+                                     for m in ("group", "index", "vf") if one(f5, method=m, slots=32))
+                    lines.append("| hit ratio at 32 slots, larger image | - | %s%s | %s |" % (
+                        hits, "; bunyk ceiling %.3f" % float(b5["hit_ratio"]) if b5 else "", grid_title(f5)))
         i16, v16, g16 = (one(f1, method=m, slots=16) for m in ("index", "vf", "group"))
         if i16 and v16:
             hi, hv, hg = float(i16["hit_ratio"]), float(v16["hit_ratio"]), float(g16["hit_ratio"])
@@ -206,14 +207,29 @@ def summary(d):
                     lines.append("| group at %d slots vs bunyk, larger image | comparable | %.2f s vs %.2f s: x%.2f (hit %.3f) | %s |" % (
                         s, float(g["total_s"]), float(bb["total_s"]), ratio(float(g["total_s"]), float(bb["total_s"])),
                         float(g["hit_ratio"]), grid_title(big)))
+    head = sorted(glob.glob(os.path.join(d, "key_*_fig3_*.csv")))
+    if head:
+        lines += ["", "## group (32 slots) vs bunyk with the renderer at a later commit (see machine.txt)", "",
+                  "| grid | size | group / bunyk wall (setup + cast) | group / bunyk process CPU | hit ratio group, bunyk |",
+                  "|---|---|---|---|---|"]
+        for p in head:
+            rs = rows(p)
+            b, g = one(rs, method="bunyk"), one(rs, method="group", slots=32)
+            if b and g:
+                lines.append("| %s | %s | %.2f / %.2f s = x%.2f | %.2f / %.2f s = x%.2f | %.3f, %.3f |" % (
+                    grid_title(rs) + (", tile %s" % g["tile"] if g.get("tile") else ""), b["width"], float(g["total_s"]), float(b["total_s"]),
+                    ratio(float(g["total_s"]), float(b["total_s"])), float(g["cpu_s"]), float(b["cpu_s"]),
+                    ratio(float(g["cpu_s"]), float(b["cpu_s"])), float(g["hit_ratio"]), float(b["hit_ratio"])))
     lines += ["", "## Render times (median, seconds)", "",
-              "| grid | size | method | slots | threads | setup | cast | total | Mcrossings/s | hit ratio |",
-              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+              "| file | grid | size | method | slots | threads | setup | cast | total | CPU s | Mcrossings/s | hit ratio |",
+              "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for p in sorted(glob.glob(os.path.join(d, "*_fig3*.csv")) + glob.glob(os.path.join(d, "*_scaling.csv"))):
         for r in rows(p):
-            lines.append("| %s (%s) | %s | %s | %s | %s | %.3f | %.3f | %.3f | %.1f | %.4f |" % (
-                r["grid"], r["order"], r["width"], r["method"], r["slots"], r["threads"], float(r["setup_s"]),
-                float(r["cast_s"]), float(r["total_s"]), float(r["mcross_per_s"]), float(r["hit_ratio"])))
+            cpu = "%.3f" % float(r["cpu_s"]) if r.get("cpu_s") else "-"
+            lines.append("| %s | %s (%s) | %s | %s | %s | %s | %.3f | %.3f | %.3f | %s | %.1f | %.4f |" % (
+                os.path.basename(p), r["grid"], r["order"], r["width"], r["method"], r["slots"], r["threads"],
+                float(r["setup_s"]), float(r["cast_s"]), float(r["total_s"]), cpu, float(r["mcross_per_s"]),
+                float(r["hit_ratio"])))
     lines += ["", "## Memory (one process per method)", "",
               "| grid | method | slots | VDFI bytes | full VDFI bytes | renderer bytes | peak RSS MiB | peak RSS before render MiB |",
               "|---|---|---:|---:|---:|---:|---:|---:|"]

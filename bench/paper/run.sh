@@ -8,6 +8,8 @@
 #   --full      the paper's configuration: 1024x1024, all 11 slot counts, d2 swept as d1
 #   --quick     a 20K-point grid at 128x128, few slot counts (a minute or two): checks the chain
 #   --no-large  skip the large grid (d2)
+#   --key       only group (32 slots) against bunyk, with process CPU time: d1 at 256 and 512,
+#               d1 with 4x4 tiles, d2 at 256 (files key_*; about 15 minutes)
 #   --force     redo every step (otherwise a step whose CSV exists is skipped, so an
 #               interrupted run resumes)
 # Environment: BUILD (build dir, default build-paper), BIN (the bench_paper to run), CACHE (grid cache, /tmp/tetcast-bench),
@@ -23,13 +25,15 @@ QUICK=0
 FULL=0
 LARGE=1
 FORCE=0
+KEY=0
 for a in "$@"; do
     case $a in
         --quick) QUICK=1 ;;
         --full) FULL=1 ;;
         --no-large) LARGE=0 ;;
         --force) FORCE=1 ;;
-        *) echo "usage: $0 [--quick | --full] [--no-large] [--force]" >&2; exit 2 ;;
+        --key) KEY=1 ;;
+        *) echo "usage: $0 [--quick | --full | --key] [--no-large] [--force]" >&2; exit 2 ;;
     esac
 done
 [[ -x $BIN ]] || { echo "$BIN not built: cmake --build $BUILD --target bench_paper" >&2; exit 1; }
@@ -81,6 +85,22 @@ step() {
     echo "binary: $BIN ($(stat -c %y "$BIN"))"
 } >> "$OUT/machine.txt"
 
+if ((KEY)); then
+    for size in 256 512; do
+        step "$OUT/key_d1_fig3_$size.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size $size \
+            --experiment fig3 --methods bunyk,group --slots 32
+    done
+    # Beyond the paper: a 4x4 group (12 lookups a round instead of 192 for 8x8) suits 32 slots.
+    step "$OUT/key_d1_fig3_256_tile4.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 256 \
+        --tile 4 --experiment fig3 --methods bunyk,group --slots 32
+    if ((LARGE)); then
+        step "$OUT/key_d2_fig3_256.csv" --grid d2 --points "$D2_POINTS" --runs "$RUNS" --size 256 \
+            --experiment fig3 --methods bunyk,group --slots 32
+    fi
+    /usr/bin/python3 "$ROOT/bench/paper/plot.py" "$OUT"
+    exit 0
+fi
+
 # Grid d1 (the paper's dataset 1: 3.77M tets), Morton order.
 D1=(--grid d1 --points "$D1_POINTS" --runs "$RUNS" --size "$SIZE")
 step "$OUT/d1_generate_tetgen.csv" "${D1[@]}" --experiment generate --order tetgen
@@ -124,6 +144,11 @@ if ((!QUICK && !FULL)); then
     # the ceiling); the paper recommends 16-64 slots.
     step "$OUT/d1_fig1_512.csv" --grid d1 --points "$D1_POINTS" --size 512 --experiment fig1 --slots 32
     step "$OUT/d1_fig3_512.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 512 \
+        --experiment fig3 --methods bunyk,group --slots 32
+    # The paper's image size, group against bunyk only (about 1 min a frame here).
+    step "$OUT/d1_fig1_1024.csv" --grid d1 --points "$D1_POINTS" --size 1024 --experiment fig1 \
+        --methods group --slots 32
+    step "$OUT/d1_fig3_1024.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 1024 \
         --experiment fig3 --methods bunyk,group --slots 32
 fi
 
