@@ -27,7 +27,7 @@ struct RenderOptions {
     int slots = 32;   ///< VDFI buffer slots per thread (1..1024)
     /// Slots per set of the buffer (LRU within a set); 1 = direct-mapped, as in the paper.
     int ways = 4;
-    int tile = 8;     ///< tile (group) edge in pixels
+    int tile = 4;     ///< tile (group) edge in pixels (4: best hit ratio measured at 32 slots)
     int threads = 0;  ///< 0 = all cores
     IntegratorSpec integrator;
     bool aovDepth = false;         ///< extra channel "Z": distance where alpha first reaches depthThreshold
