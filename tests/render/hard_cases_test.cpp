@@ -677,7 +677,7 @@ TEST(HardCases, OpticalDepthPerSegmentFrom1e8To1) {
 }
 
 // Depths 1e2..1e6 per segment and sigma rising / falling by six decades (erfcx and Dawson
-// branches). Fails by ~1e-5 on silhouette pixels (see the report: float view depths).
+// branches). At scale 1e3 a silhouette pixel is off by 1.2e-5 (above the 1e-5 promise).
 // Known failure, kept visible: 1.2e-5 max abs error (bound 1e-5) at optical depth 1e3-1e6 per
 // segment, from the float screen coordinates of the rays; open in issue 6.
 TEST(HardCases, DISABLED_OpticalDepthPerSegmentFrom1e2To1e6) {
