@@ -1,6 +1,8 @@
 // vdbToTet on procedurally made VDBs. This is the only test source that includes OpenVDB: it
 // writes every input volume, then checks volumes, sampled values, the error tolerance, the
 // voxel split's conformity and every error path.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,8 +33,10 @@ using tetcast::Vec3d;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kVoxel = 0.08;
 
+// Per process: ctest runs each test of this suite as its own process, in parallel, and each
+// process writes the suite's fixture files in SetUpTestSuite.
 std::string tmpPath(const std::string& name) {
-    return (fs::path(TETCAST_TEST_TMP) / ("vdb_import_" + name)).string();
+    return (fs::path(TETCAST_TEST_TMP) / ("vdb_import_" + std::to_string(getpid()) + "_" + name)).string();
 }
 
 void writeGrids(const std::string& path, const openvdb::GridPtrVec& grids) {

@@ -1,5 +1,7 @@
 // `tetcast example-vdb` and `tetcast vdb2tet` end to end: the demo path, JSON output, a clean
 // stdout, and no output file left behind on any error.
+#include <unistd.h>
+
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -23,7 +25,8 @@ struct RunResult {
 };
 
 std::string tmpPath(const std::string& name) {
-    return (fs::path(TETCAST_TEST_TMP) / ("vdb_tool_" + name)).string();
+    // Per process: ctest runs the tests of a suite as parallel processes.
+    return (fs::path(TETCAST_TEST_TMP) / ("vdb_tool_" + std::to_string(getpid()) + "_" + name)).string();
 }
 
 std::string slurp(const std::string& path) {

@@ -67,7 +67,8 @@ std::vector<RefInterval> clipRay(const TetMesh& mesh, const ScalarField& field, 
     return out;
 }
 
-std::array<double, 4> integrateIntervals(const std::vector<RefInterval>& iv, const TransferFunction& tf) {
+std::array<double, 4> integrateIntervals(const std::vector<RefInterval>& iv,
+                                         const TransferFunction& tf) {
     // Composite 20-point Gauss-Legendre on sub-intervals of optical depth <= 0.05: the integrand
     // is entire, so each sub-interval is exact to rounding. Beyond an optical depth of 60 the
     // remaining light is below 1e-26 and is dropped.
@@ -86,7 +87,9 @@ std::array<double, 4> integrateIntervals(const std::vector<RefInterval>& iv, con
             const double va = I.v0 + (I.v1 - I.v0) * us[q], vb = I.v0 + (I.v1 - I.v0) * us[q + 1];
             const TfSample a = tf(va), b = tf(vb);
             auto sigma = [&](double x) { return a.sigma + (b.sigma - a.sigma) * x / len; };
-            auto depth = [&](double x) { return a.sigma * x + (b.sigma - a.sigma) * x * x / (2 * len); };
+            auto depth = [&](double x) {
+                return a.sigma * x + (b.sigma - a.sigma) * x * x / (2 * len);
+            };
             const double odStart = od;
             const double rgbA[3] = {a.r, a.g, a.b}, rgbB[3] = {b.r, b.g, b.b};
             const double total = depth(len);
@@ -129,7 +132,8 @@ double maxAbsDiff(const Image& a, const Image& b, const std::vector<bool>* skip)
     for (std::size_t p = 0; p < std::size_t(a.width) * std::size_t(a.height); ++p) {
         if (skip && (*skip)[p]) continue;
         for (int c = 0; c < 4; ++c) {
-            const double d = std::fabs(double(a.rgba[p * 4 + std::size_t(c)]) - b.rgba[p * 4 + std::size_t(c)]);
+            const double d =
+                std::fabs(double(a.rgba[p * 4 + std::size_t(c)]) - b.rgba[p * 4 + std::size_t(c)]);
             if (std::isnan(d)) return INFINITY;
             m = std::max(m, d);
         }

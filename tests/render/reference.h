@@ -19,7 +19,8 @@ std::vector<RefInterval> clipRay(const TetMesh& mesh, const ScalarField& field, 
                                  const Vec3d& dir);
 
 /// (R, G, B, A) of the spec integral over the intervals.
-std::array<double, 4> integrateIntervals(const std::vector<RefInterval>& iv, const TransferFunction& tf);
+std::array<double, 4> integrateIntervals(const std::vector<RefInterval>& iv,
+                                         const TransferFunction& tf);
 
 /// The whole image.
 Image referenceImage(const TetMesh& mesh, const RenderSettings& s);

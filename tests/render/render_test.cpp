@@ -34,9 +34,9 @@ struct Prepared {
 };
 
 TransferFunction rampTf(double sigmaScale = 2.0) {
-    return TransferFunction({0.0, 0.5, 1.0},
-                            {{0.1, 0.2, 0.9, 0.5 * sigmaScale}, {0.9, 0.6, 0.2, 1.5 * sigmaScale},
-                             {1.0, 1.0, 0.3, 0.8 * sigmaScale}});
+    return TransferFunction({0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 0.5 * sigmaScale},
+                                              {0.9, 0.6, 0.2, 1.5 * sigmaScale},
+                                              {1.0, 1.0, 0.3, 0.8 * sigmaScale}});
 }
 
 RenderSettings settings(const Camera& cam, int w, int h, const std::string& field,
@@ -74,7 +74,9 @@ Camera ortho(Vec3d eye, Vec3d target, double h, Vec3d up = {0, 1, 0}) {
     return c;
 }
 
-double linearField(const Vec3d& p) { return 0.15 + 0.3 * p.x + 0.45 * p.y + 0.1 * p.z; }
+double linearField(const Vec3d& p) {
+    return 0.15 + 0.3 * p.x + 0.45 * p.y + 0.1 * p.z;
+}
 
 void expectClean(const RenderStats& st) {
     EXPECT_EQ(st.lostRays, 0u);
@@ -146,7 +148,8 @@ TEST_P(AxisAlignedGrid, EveryRayMatchesAnalyticChord) {
                 }
                 const float* px = img.pixel(i, j);
                 double err = 0;
-                for (int c = 0; c < 4; ++c) err = std::max(err, std::fabs(px[c] - want[std::size_t(c)]));
+                for (int c = 0; c < 4; ++c)
+                    err = std::max(err, std::fabs(px[c] - want[std::size_t(c)]));
                 if (onBoundary) {
                     // A ray in a boundary face plane: either one-sided limit is right.
                     double errOut = 0;
@@ -160,7 +163,8 @@ TEST_P(AxisAlignedGrid, EveryRayMatchesAnalyticChord) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Splits, AxisAlignedGrid, ::testing::Values(CubeSplit::Six, CubeSplit::Five));
+INSTANTIATE_TEST_SUITE_P(Splits, AxisAlignedGrid,
+                         ::testing::Values(CubeSplit::Six, CubeSplit::Five));
 
 // H2: perspective eye on the line of a vertical edge, so the central ray runs along it; plus
 // tilted and generic views, against the reference.
@@ -276,7 +280,8 @@ TEST(Render, FarFromOriginEqualsTranslatedImage) {
     addPointField(far, "f", [&](const Vec3d& q) { return fld(q - off); });
     Prepared pn(std::move(near)), pf(std::move(far));
     const TransferFunction tf = rampTf(200.0);
-    RenderSettings sn = settings(perspective({0.05, -0.03, 0.04}, {0.008, 0.008, 0.008}), 32, 32, "f", tf);
+    RenderSettings sn =
+        settings(perspective({0.05, -0.03, 0.04}, {0.008, 0.008, 0.008}), 32, 32, "f", tf);
     RenderSettings sf = sn;
     sf.camera.eye = sn.camera.eye + off;
     sf.camera.target = sn.camera.target + off;
@@ -296,8 +301,8 @@ TEST(Render, HighAndNearZeroExtinctionAndCellData) {
     Prepared p(std::move(m));
     for (double scale : {1e4, 1e-6, 1.0})
         for (const char* field : {"f", "cell"}) {
-            RenderSettings s = settings(perspective({1.9, -1.1, 1.6}, {0.5, 0.5, 0.5}), 24, 24, field,
-                                        rampTf(scale));
+            RenderSettings s = settings(perspective({1.9, -1.1, 1.6}, {0.5, 0.5, 0.5}), 24, 24,
+                                        field, rampTf(scale));
             RenderStats st;
             const Image img = render(p, s, &st);
             expectClean(st);
@@ -317,11 +322,12 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
         TraversalMethod m;
         int slots, threads, tile, ways = 4;
     };
-    for (const Case& c : {Case{TraversalMethod::Bunyk, 32, 2, 8}, Case{TraversalMethod::Vf, 16, 2, 8},
-                          Case{TraversalMethod::Index, 1, 1, 8}, Case{TraversalMethod::Index, 7, 3, 5},
-                          Case{TraversalMethod::Group, 32, 2, 8}, Case{TraversalMethod::Group, 1024, 1, 16},
-                          Case{TraversalMethod::Group, 3, 4, 1}, Case{TraversalMethod::Group, 32, 2, 8, 1},
-                          Case{TraversalMethod::Index, 64, 1, 4, 8}, Case{TraversalMethod::Vf, 24, 2, 8, 1}}) {
+    for (const Case& c :
+         {Case{TraversalMethod::Bunyk, 32, 2, 8}, Case{TraversalMethod::Vf, 16, 2, 8},
+          Case{TraversalMethod::Index, 1, 1, 8}, Case{TraversalMethod::Index, 7, 3, 5},
+          Case{TraversalMethod::Group, 32, 2, 8}, Case{TraversalMethod::Group, 1024, 1, 16},
+          Case{TraversalMethod::Group, 3, 4, 1}, Case{TraversalMethod::Group, 32, 2, 8, 1},
+          Case{TraversalMethod::Index, 64, 1, 4, 8}, Case{TraversalMethod::Vf, 24, 2, 8, 1}}) {
         s.options.method = c.m;
         s.options.slots = c.slots;
         s.options.threads = c.threads;
@@ -331,13 +337,15 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
         const Image img = render(p, s, &st);
         expectClean(st);
         ASSERT_EQ(img.rgba.size(), base.rgba.size());
-        EXPECT_EQ(0, std::memcmp(img.rgba.data(), base.rgba.data(), base.rgba.size() * sizeof(float)))
+        EXPECT_EQ(0,
+                  std::memcmp(img.rgba.data(), base.rgba.data(), base.rgba.size() * sizeof(float)))
             << methodName(c.m) << " slots " << c.slots << " threads " << c.threads;
         if (c.m != TraversalMethod::Bunyk) {
             EXPECT_EQ(st.bufferSlots, c.slots);
             EXPECT_GT(st.bufferLookups, 0u);
             EXPECT_LE(st.bufferHits, st.bufferLookups);
-            EXPECT_EQ(st.vdfiBytes, std::uint64_t(c.threads) * 88u * std::uint64_t(c.slots));  // record + key + age
+            EXPECT_EQ(st.vdfiBytes, std::uint64_t(c.threads) * 88u *
+                                        std::uint64_t(c.slots));  // record + key + age
         }
     }
 }
@@ -346,7 +354,8 @@ TEST(Render, EarlyTerminationErrorIsBounded) {
     TetMesh m = makeBoxGrid(6, 6, 6, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
     addPointField(m, "f", linearField);
     Prepared p(std::move(m));
-    RenderSettings s = settings(perspective({2.0, -1.4, 1.2}, {0.5, 0.5, 0.5}), 32, 32, "f", rampTf(6.0));
+    RenderSettings s =
+        settings(perspective({2.0, -1.4, 1.2}, {0.5, 0.5, 0.5}), 32, 32, "f", rampTf(6.0));
     RenderStats full, early;
     const Image a = render(p, s, &full);
     s.termination = 0.02;

@@ -23,7 +23,7 @@ namespace tetcast::cli {
 namespace {
 
 struct BenchOptions {
-    std::vector<std::string> meshes;   // files; empty: generated box grids
+    std::vector<std::string> meshes;  // files; empty: generated box grids
     std::vector<long> tets{50000, 500000, 4000000};
     std::vector<int> sizes{512, 1024};
     std::vector<int> threads{1, 2};
@@ -57,8 +57,9 @@ TransferFunction benchTf(const TetMesh& mesh, const std::string& field) {
     const double a = *lo, b = *hi > *lo ? *hi : *lo + 1;
     const Bounds3d bb = mesh.bounds();
     const double s = 2.0 / std::max(1e-300, length(bb.diagonal()));  // optical depth ~ 1-2 across
-    return TransferFunction({a, a + 0.5 * (b - a), b},
-                            {{0.1, 0.3, 0.9, 0.5 * s}, {0.9, 0.7, 0.2, 1.5 * s}, {1.0, 0.2, 0.1, 2.5 * s}});
+    return TransferFunction(
+        {a, a + 0.5 * (b - a), b},
+        {{0.1, 0.3, 0.9, 0.5 * s}, {0.9, 0.7, 0.2, 1.5 * s}, {1.0, 0.2, 0.1, 2.5 * s}});
 }
 
 double median(std::vector<double> v) {
@@ -69,9 +70,12 @@ double median(std::vector<double> v) {
 void run(const BenchOptions& o) {
     nlohmann::json rows = nlohmann::json::array();
     std::ostringstream csv;
-    csv << "mesh,tets,width,threads,method,slots,setup_s,cast_s,crossings,mcrossings_per_s,hit_ratio,"
+    csv << "mesh,tets,width,threads,method,slots,setup_s,cast_s,crossings,mcrossings_per_s,hit_"
+           "ratio,"
            "vdfi_bytes,vdfi_bytes_full,peak_rss_bytes\n";
-    std::printf("| mesh | tets | image | threads | method | setup s | cast s | crossings | M cross/s | hit ratio | VDFI MB | peak RSS MB |\n");
+    std::printf(
+        "| mesh | tets | image | threads | method | setup s | cast s | crossings | M cross/s | hit "
+        "ratio | VDFI MB | peak RSS MB |\n");
     std::printf("|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
     std::vector<std::function<void(Grid&)>> makers;
     if (!o.meshes.empty()) {
@@ -120,16 +124,18 @@ void run(const BenchOptions& o) {
                     }
                     const double ms = median(setup), mc = median(cast);
                     const double rate = double(st.crossings) / mc / 1e6;
-                    std::printf("| %s | %zu | %d | %d | %s | %.3f | %.3f | %llu | %.1f | %s | %.2f | %.0f |\n",
-                                g.name.c_str(), g.mesh.numTets(), size, th, m.c_str(), ms, mc,
-                                (unsigned long long)st.crossings, rate,
-                                m == "bunyk" ? "-" : std::to_string(st.hitRatio()).substr(0, 5).c_str(),
-                                double(st.vdfiBytes) / 1e6, double(peakRssBytes()) / 1e6);
+                    std::printf(
+                        "| %s | %zu | %d | %d | %s | %.3f | %.3f | %llu | %.1f | %s | %.2f | %.0f "
+                        "|\n",
+                        g.name.c_str(), g.mesh.numTets(), size, th, m.c_str(), ms, mc,
+                        (unsigned long long)st.crossings, rate,
+                        m == "bunyk" ? "-" : std::to_string(st.hitRatio()).substr(0, 5).c_str(),
+                        double(st.vdfiBytes) / 1e6, double(peakRssBytes()) / 1e6);
                     std::fflush(stdout);
-                    csv << g.name << "," << g.mesh.numTets() << "," << size << "," << th << "," << m << ","
-                        << o.slots << "," << ms << "," << mc << "," << st.crossings << "," << rate << ","
-                        << st.hitRatio() << "," << st.vdfiBytes << "," << st.vdfiBytesFull << ","
-                        << peakRssBytes() << "\n";
+                    csv << g.name << "," << g.mesh.numTets() << "," << size << "," << th << "," << m
+                        << "," << o.slots << "," << ms << "," << mc << "," << st.crossings << ","
+                        << rate << "," << st.hitRatio() << "," << st.vdfiBytes << ","
+                        << st.vdfiBytesFull << "," << peakRssBytes() << "\n";
                     nlohmann::json row = st.toJson();
                     row["mesh"] = g.name;
                     row["tets"] = g.mesh.numTets();
@@ -148,7 +154,8 @@ void run(const BenchOptions& o) {
 void addBenchCommand(CLI::App& app) {
     auto o = std::make_shared<BenchOptions>();
     auto* cmd = app.add_subcommand(
-        "bench", "Time renders side by side: methods x image sizes x threads, on box grids or given meshes");
+        "bench",
+        "Time renders side by side: methods x image sizes x threads, on box grids or given meshes");
     cmd->add_option("--mesh", o->meshes, "Mesh files to render (default: generated box grids)");
     cmd->add_option("--tets", o->tets, "Sizes of the generated box grids")->delimiter(',');
     cmd->add_option("--sizes", o->sizes, "Image edges in pixels")->delimiter(',');
@@ -158,7 +165,8 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("--ways", o->ways, "Slots per set of the buffer (1 = direct-mapped)");
     cmd->add_option("--integrator", o->integrator, "Integrator");
     cmd->add_option("--field", o->field, "Field to render (default: the first)");
-    cmd->add_option("--repeat", o->repeat, "Timed renders per row (median reported), after one warm-up");
+    cmd->add_option("--repeat", o->repeat,
+                    "Timed renders per row (median reported), after one warm-up");
     cmd->add_option("--csv", o->csv, "Also write the rows as CSV");
     cmd->add_option("--json", o->json, "Also write the rows (full statistics) as JSON");
     cmd->callback([o] { run(*o); });

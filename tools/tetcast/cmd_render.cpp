@@ -82,7 +82,8 @@ void applyOverrides(Scene& s, const RenderCmdOptions& o) {
         else
             fail<ValueError>("--aov: unknown channel '", a, "' (expected depth or crossings)");
     }
-    const bool camOverride = !o.eye.empty() || !o.target.empty() || !o.up.empty() || o.fov || o.orthoHeight;
+    const bool camOverride =
+        !o.eye.empty() || !o.target.empty() || !o.up.empty() || o.fov || o.orthoHeight;
     if (camOverride) {
         if (!s.frames.empty() || s.orbit)
             fail<ValueError>("camera options cannot override a scene with several frames");
@@ -143,7 +144,8 @@ void run(const RenderCmdOptions& o) {
         fail<ValueError>("-o ", o.output, ": a scene with ", n,
                          " frames needs a frame pattern such as out.####.exr");
     if (sequence && !o.preview.empty() && !hasFramePattern(o.preview))
-        fail<ValueError>("--preview ", o.preview, ": a sequence needs a frame pattern such as out.####.png");
+        fail<ValueError>("--preview ", o.preview,
+                         ": a sequence needs a frame pattern such as out.####.png");
     int first = scene.firstFrame, last = scene.firstFrame + n - 1;
     if (o.frames) {
         const auto [a, b] = parseFrameRange(*o.frames);
@@ -160,7 +162,8 @@ void run(const RenderCmdOptions& o) {
     int done = 0, skipped = 0;
     for (int frame = first; frame <= last; ++frame) {
         const int k = frame - scene.firstFrame;
-        const std::string out = sequence || hasFramePattern(o.output) ? applyFramePattern(o.output, frame) : o.output;
+        const std::string out =
+            sequence || hasFramePattern(o.output) ? applyFramePattern(o.output, frame) : o.output;
         if (o.resume && isCompleteExr(out)) {
             ++skipped;
             continue;
@@ -187,8 +190,9 @@ void run(const RenderCmdOptions& o) {
             js["output"] = out;
             frameStats.push_back(js);
             if (stats.lostRays > 0 || stats.nanPixels > 0)
-                std::fprintf(stderr, "tetcast: %s: warning: %llu lost rays, %llu NaN pixels\n", out.c_str(),
-                             (unsigned long long)stats.lostRays, (unsigned long long)stats.nanPixels);
+                std::fprintf(stderr, "tetcast: %s: warning: %llu lost rays, %llu NaN pixels\n",
+                             out.c_str(), (unsigned long long)stats.lostRays,
+                             (unsigned long long)stats.nanPixels);
         } catch (const std::exception& e) {
             if (!sequence) throw;
             failures.emplace_back(frame, e.what());
@@ -196,7 +200,8 @@ void run(const RenderCmdOptions& o) {
         }
         ++done;
         if (tty && sequence) {
-            const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - jobStart).count();
+            const double el =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - jobStart).count();
             const int total = last - first + 1 - skipped;
             const double rate = done / std::max(el, 1e-9);
             std::fprintf(stderr, "\r[%d/%d] %.2f frames/s, %.0f s left   ", done, total, rate,
@@ -213,11 +218,14 @@ void run(const RenderCmdOptions& o) {
     if (o.json) std::printf("%s\n", statsJson.dump(2).c_str());
     if (!o.quiet && !o.json && !sequence && frameStats.size() == 1) {
         const auto& s = frameStats[0];
-        std::printf("%s: %dx%d, %llu rays, %llu crossings, setup %.3f s, cast %.3f s (%.1f M crossings/s)\n",
-                    o.output.c_str(), scene.width, scene.height,
-                    (unsigned long long)s["rays"].get<std::uint64_t>(),
-                    (unsigned long long)s["crossings"].get<std::uint64_t>(), s["setup_seconds"].get<double>(),
-                    s["cast_seconds"].get<double>(), s["crossings_per_second"].get<double>() / 1e6);
+        std::printf(
+            "%s: %dx%d, %llu rays, %llu crossings, setup %.3f s, cast %.3f s (%.1f M "
+            "crossings/s)\n",
+            o.output.c_str(), scene.width, scene.height,
+            (unsigned long long)s["rays"].get<std::uint64_t>(),
+            (unsigned long long)s["crossings"].get<std::uint64_t>(),
+            s["setup_seconds"].get<double>(), s["cast_seconds"].get<double>(),
+            s["crossings_per_second"].get<double>() / 1e6);
     }
     if (!failures.empty()) {
         std::string list;
@@ -230,19 +238,25 @@ void run(const RenderCmdOptions& o) {
 
 void addRenderCommand(CLI::App& app) {
     auto o = std::make_shared<RenderCmdOptions>();
-    auto* cmd = app.add_subcommand("render", "Render a scene (or every frame of a sequence) to float EXR");
+    auto* cmd =
+        app.add_subcommand("render", "Render a scene (or every frame of a sequence) to float EXR");
     cmd->add_option("scene", o->scene, "Scene file (JSON)")->required();
-    cmd->add_option("-o,--output", o->output, "Output EXR (a pattern like out.####.exr for sequences)")->required();
+    cmd->add_option("-o,--output", o->output,
+                    "Output EXR (a pattern like out.####.exr for sequences)")
+        ->required();
     cmd->add_option("--width", o->width, "Image width");
     cmd->add_option("--height", o->height, "Image height");
     cmd->add_option("--field", o->field, "Point- or cell-data field to render");
     cmd->add_option("--threads", o->threads, "Threads (0 = all cores)");
     cmd->add_option("--method", o->method, "Traversal: bunyk, vf, index or group");
     cmd->add_option("--slots", o->slots, "VDFI buffer slots per thread (1..1024)");
-    cmd->add_option("--ways", o->ways, "Slots per set of the buffer (1 = direct-mapped, as in the paper)");
+    cmd->add_option("--ways", o->ways,
+                    "Slots per set of the buffer (1 = direct-mapped, as in the paper)");
     cmd->add_option("--tile", o->tile, "Tile (group) edge in pixels");
-    cmd->add_option("--integrator", o->integrator, "exact, constant, preintegrated, sampled:N or reference");
-    cmd->add_option("--termination", o->termination, "Early ray termination threshold on transmittance");
+    cmd->add_option("--integrator", o->integrator,
+                    "exact, constant, preintegrated, sampled:N or reference");
+    cmd->add_option("--termination", o->termination,
+                    "Early ray termination threshold on transmittance");
     cmd->add_option("--eye", o->eye, "Camera eye x,y,z")->delimiter(',')->expected(3);
     cmd->add_option("--target", o->target, "Camera target x,y,z")->delimiter(',')->expected(3);
     cmd->add_option("--up", o->up, "Camera up x,y,z")->delimiter(',')->expected(3);

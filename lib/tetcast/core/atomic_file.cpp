@@ -21,7 +21,8 @@ std::string tempPathFor(const std::string& path) {
 }
 }  // namespace
 
-void writeFileAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+void writeFileAtomically(const std::string& path,
+                         const std::function<void(const std::string&)>& write) {
     const std::string tmp = tempPathFor(path);
     try {
         write(tmp);

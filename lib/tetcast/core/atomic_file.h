@@ -11,7 +11,8 @@ namespace tetcast {
 /// it to `path`. If `write` throws or the rename fails, the temporary file is removed and the
 /// exception propagates; `path` is never left half written.
 /// @throws IoError if the rename fails; whatever `write` throws.
-void writeFileAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
+void writeFileAtomically(const std::string& path,
+                         const std::function<void(const std::string&)>& write);
 
 /// Writes `bytes` to `path` atomically.
 /// @throws IoError naming the file on any failure.

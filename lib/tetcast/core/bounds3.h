@@ -15,8 +15,14 @@ struct Bounds3 {
                std::numeric_limits<T>::lowest()};
 
     bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
-    void extend(const Vec3<T>& p) { lo = min(lo, p); hi = max(hi, p); }
-    void extend(const Bounds3& b) { lo = min(lo, b.lo); hi = max(hi, b.hi); }
+    void extend(const Vec3<T>& p) {
+        lo = min(lo, p);
+        hi = max(hi, p);
+    }
+    void extend(const Bounds3& b) {
+        lo = min(lo, b.lo);
+        hi = max(hi, b.hi);
+    }
     Vec3<T> diagonal() const { return hi - lo; }
     Vec3<T> center() const { return (lo + hi) * T(0.5); }
 };

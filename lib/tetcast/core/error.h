@@ -12,27 +12,27 @@ namespace tetcast {
 
 /// Base of all tetcast errors.
 class Error : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 /// A file could not be read or written, or its contents are malformed.
 class IoError : public Error {
-public:
+  public:
     using Error::Error;
 };
 /// An argument, a scene key or a mesh element is invalid.
 class ValueError : public Error {
-public:
+  public:
     using Error::Error;
 };
 /// A conversion (surface or volume to tets) failed.
 class ConversionError : public Error {
-public:
+  public:
     using Error::Error;
 };
 /// A long operation was interrupted by the user.
 class InterruptedError : public Error {
-public:
+  public:
     using Error::Error;
 };
 

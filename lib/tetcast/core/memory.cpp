@@ -23,7 +23,11 @@ std::uint64_t statusField(const char* key) {
 }
 }  // namespace
 
-std::uint64_t peakRssBytes() { return statusField("VmHWM:"); }
-std::uint64_t currentRssBytes() { return statusField("VmRSS:"); }
+std::uint64_t peakRssBytes() {
+    return statusField("VmHWM:");
+}
+std::uint64_t currentRssBytes() {
+    return statusField("VmRSS:");
+}
 
 }  // namespace tetcast

@@ -27,7 +27,8 @@ void writeExr(const std::string& path, const Image& image,
             hdr.compression() = Imf::ZIP_COMPRESSION;
             static const char* kRgba[4] = {"R", "G", "B", "A"};
             for (const char* c : kRgba) hdr.channels().insert(c, Imf::Channel(Imf::FLOAT));
-            for (const auto& [name, data] : image.extra) hdr.channels().insert(name, Imf::Channel(Imf::FLOAT));
+            for (const auto& [name, data] : image.extra)
+                hdr.channels().insert(name, Imf::Channel(Imf::FLOAT));
             for (const auto& [k, v] : attributes) hdr.insert(k, Imf::StringAttribute(v));
             Imf::FrameBuffer fb;
             const std::size_t xs = 4 * sizeof(float), ys = xs * std::size_t(image.width);
@@ -35,8 +36,10 @@ void writeExr(const std::string& path, const Image& image,
             for (int c = 0; c < 4; ++c)
                 fb.insert(kRgba[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
             for (const auto& [name, data] : image.extra)
-                fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(data.data())),
-                                           sizeof(float), sizeof(float) * std::size_t(image.width)));
+                fb.insert(
+                    name,
+                    Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(data.data())),
+                               sizeof(float), sizeof(float) * std::size_t(image.width)));
             Imf::OutputFile out(tmp.c_str(), hdr);
             out.setFrameBuffer(fb);
             out.writePixels(image.height);
@@ -55,10 +58,12 @@ Image readExr(const std::string& path, std::map<std::string, std::string>* attri
         Imf::FrameBuffer fb;
         const std::size_t xs = 4 * sizeof(float), ys = xs * std::size_t(w);
         char* base = reinterpret_cast<char*>(img.rgba.data()) -
-                     (std::ptrdiff_t(dw.min.x) * std::ptrdiff_t(xs) + std::ptrdiff_t(dw.min.y) * std::ptrdiff_t(ys));
+                     (std::ptrdiff_t(dw.min.x) * std::ptrdiff_t(xs) +
+                      std::ptrdiff_t(dw.min.y) * std::ptrdiff_t(ys));
         static const char* kRgba[4] = {"R", "G", "B", "A"};
         for (int c = 0; c < 4; ++c)
-            fb.insert(kRgba[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys, 1, 1, c == 3 ? 1.0 : 0.0));
+            fb.insert(kRgba[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys, 1, 1,
+                                           c == 3 ? 1.0 : 0.0));
         const Imf::ChannelList& ch = in.header().channels();
         for (auto it = ch.begin(); it != ch.end(); ++it) {
             const std::string name = it.name();
@@ -66,8 +71,10 @@ Image readExr(const std::string& path, std::map<std::string, std::string>* attri
             auto& data = img.extra[name];
             data.assign(std::size_t(w) * std::size_t(h), 0.f);
             char* b = reinterpret_cast<char*>(data.data()) -
-                      (std::ptrdiff_t(dw.min.x) + std::ptrdiff_t(dw.min.y) * w) * std::ptrdiff_t(sizeof(float));
-            fb.insert(name, Imf::Slice(Imf::FLOAT, b, sizeof(float), sizeof(float) * std::size_t(w)));
+                      (std::ptrdiff_t(dw.min.x) + std::ptrdiff_t(dw.min.y) * w) *
+                          std::ptrdiff_t(sizeof(float));
+            fb.insert(name,
+                      Imf::Slice(Imf::FLOAT, b, sizeof(float), sizeof(float) * std::size_t(w)));
         }
         in.setFrameBuffer(fb);
         in.readPixels(dw.min.y, dw.max.y);
@@ -104,7 +111,8 @@ void writePngPreview(const std::string& path, const Image& image, double exposur
         return static_cast<unsigned char>(std::lround(x * 255.0));
     };
     for (std::size_t p = 0; p < std::size_t(w) * std::size_t(h); ++p)
-        for (int c = 0; c < 3; ++c) rgb[p * 3 + std::size_t(c)] = srgb(image.rgba[p * 4 + std::size_t(c)]);
+        for (int c = 0; c < 3; ++c)
+            rgb[p * 3 + std::size_t(c)] = srgb(image.rgba[p * 4 + std::size_t(c)]);
     writeFileAtomically(path, [&](const std::string& tmp) {
         std::FILE* fp = std::fopen(tmp.c_str(), "wb");
         if (!fp) fail<IoError>(path, ": cannot open for writing");
@@ -116,8 +124,8 @@ void writePngPreview(const std::string& path, const Image& image, double exposur
             fail<IoError>(path, ": PNG encoding failed");
         }
         png_init_io(png, fp);
-        png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                     PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+        png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB,
+                     PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
         png_write_info(png, info);
         for (int j = 0; j < h; ++j) png_write_row(png, &rgb[std::size_t(j) * std::size_t(w) * 3]);
         png_write_end(png, nullptr);

@@ -16,7 +16,9 @@ struct Image {
 
     Image() = default;
     Image(int w, int h) : width(w), height(h), rgba(std::size_t(w) * std::size_t(h) * 4, 0.f) {}
-    float* pixel(int i, int j) { return &rgba[(std::size_t(j) * std::size_t(width) + std::size_t(i)) * 4]; }
+    float* pixel(int i, int j) {
+        return &rgba[(std::size_t(j) * std::size_t(width) + std::size_t(i)) * 4];
+    }
     const float* pixel(int i, int j) const {
         return &rgba[(std::size_t(j) * std::size_t(width) + std::size_t(i)) * 4];
     }

@@ -152,8 +152,9 @@ void Renderer::Impl::build() {
             faceOfMeshFace[std::size_t(f)] = nextFace;
             faceVerts[std::size_t(nextFace)] = topo.faceVertices[std::size_t(f)];
             const auto& ft = topo.faceTets[std::size_t(f)];
-            faceTets[std::size_t(nextFace)] = {tetOfMeshTet[std::size_t(ft[0])],
-                                               ft[1] == kNoIndex ? kNoIndex : tetOfMeshTet[std::size_t(ft[1])]};
+            faceTets[std::size_t(nextFace)] = {
+                tetOfMeshTet[std::size_t(ft[0])],
+                ft[1] == kNoIndex ? kNoIndex : tetOfMeshTet[std::size_t(ft[1])]};
             ++nextFace;
         }
     }
@@ -196,8 +197,10 @@ Renderer::~Renderer() = default;
 std::size_t Renderer::memoryBytes() const {
     const Impl& I = *mImpl;
     return I.tets.capacity() * sizeof(PackedTet) + I.tetOfMeshTet.capacity() * sizeof(Index) +
-           I.faceVerts.capacity() * sizeof(Triangle) + I.faceTets.capacity() * sizeof(I.faceTets[0]) +
-           I.boundaryFaces.capacity() * sizeof(Index) + I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
+           I.faceVerts.capacity() * sizeof(Triangle) +
+           I.faceTets.capacity() * sizeof(I.faceTets[0]) +
+           I.boundaryFaces.capacity() * sizeof(Index) +
+           I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
 }
 
 // Bins the boundary faces a ray can enter through by screen tile: front-facing faces (with a
@@ -207,7 +210,8 @@ void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int
     const std::vector<Index>& bf = boundaryFaces;
     const std::size_t nb = bf.size();
     std::vector<std::array<int, 4>> box(nb);
-    const double scale = std::max(1e-300, length(bounds.diagonal()) + length(V.O - bounds.center()));
+    const double scale =
+        std::max(1e-300, length(bounds.diagonal()) + length(V.O - bounds.center()));
     const double wEps = 1e-12 * scale;
     parallelFor(0, std::int64_t(nb), 4096, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t i = b; i < e; ++i) {
@@ -301,29 +305,32 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
     // component along the face normal), or n if none.
     auto search = [&](const Vec3d& shift) {
         std::atomic<std::int64_t> found{std::int64_t(mesh.numTets())};
-        parallelFor(0, std::int64_t(mesh.numTets()), 1 << 14, [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t t = b; t < e && t < found.load(std::memory_order_relaxed); ++t) {
-                const Tet& tv = mesh.tets[std::size_t(t)];
-                const Vec3d* P = mesh.points.data();
-                const int orient = orient3dSign(P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]]);
-                if (orient == 0) continue;
-                bool inside = true;
-                for (int k = 0; k < 4 && inside; ++k) {
-                    const int* c = kTetFaceCorners[k];
-                    Vec3d a = P[tv[c[0]]], bb = P[tv[c[1]]], cc = P[tv[c[2]]];
-                    if (orient < 0) std::swap(bb, cc);
-                    int sgn = orient3dSign(a, bb, cc, O);  // > 0: outside this face
-                    if (sgn == 0) sgn = dot(cross(bb - a, cc - a), shift) > 0 ? 1 : -1;
-                    inside = sgn < 0;
-                }
-                if (inside) {
-                    std::int64_t cur = found.load();
-                    while (t < cur && !found.compare_exchange_weak(cur, t)) {
+        parallelFor(
+            0, std::int64_t(mesh.numTets()), 1 << 14,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t t = b; t < e && t < found.load(std::memory_order_relaxed); ++t) {
+                    const Tet& tv = mesh.tets[std::size_t(t)];
+                    const Vec3d* P = mesh.points.data();
+                    const int orient = orient3dSign(P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]]);
+                    if (orient == 0) continue;
+                    bool inside = true;
+                    for (int k = 0; k < 4 && inside; ++k) {
+                        const int* c = kTetFaceCorners[k];
+                        Vec3d a = P[tv[c[0]]], bb = P[tv[c[1]]], cc = P[tv[c[2]]];
+                        if (orient < 0) std::swap(bb, cc);
+                        int sgn = orient3dSign(a, bb, cc, O);  // > 0: outside this face
+                        if (sgn == 0) sgn = dot(cross(bb - a, cc - a), shift) > 0 ? 1 : -1;
+                        inside = sgn < 0;
                     }
-                    return;
+                    if (inside) {
+                        std::int64_t cur = found.load();
+                        while (t < cur && !found.compare_exchange_weak(cur, t)) {
+                        }
+                        return;
+                    }
                 }
-            }
-        }, threads);
+            },
+            threads);
         return found.load();
     };
     const Vec3d shift{1.0, 0.3183098861837907, 0.1591549430918953};
@@ -359,8 +366,9 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     if (!field) {
         std::string names;
         for (const auto& f : I.mesh.fields) names += (names.empty() ? "" : ", ") + f.name;
-        fail<ValueError>("field '", s.field, "' is not in the mesh (it has: ",
-                         names.empty() ? "no fields" : names, ")");
+        fail<ValueError>("field '", s.field,
+                         "' is not in the mesh (it has: ", names.empty() ? "no fields" : names,
+                         ")");
     }
     if (s.options.slots < 1 || s.options.slots > 1024)
         fail<ValueError>("slots must be in 1..1024, got ", s.options.slots);
@@ -408,7 +416,8 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     {
         double zmin = INFINITY, zmax = -INFINITY;
         for (int c = 0; c < 8; ++c) {
-            const Vec3d p{(c & 1) ? I.bounds.hi.x : I.bounds.lo.x, (c & 2) ? I.bounds.hi.y : I.bounds.lo.y,
+            const Vec3d p{(c & 1) ? I.bounds.hi.x : I.bounds.lo.x,
+                          (c & 2) ? I.bounds.hi.y : I.bounds.lo.y,
                           (c & 4) ? I.bounds.hi.z : I.bounds.lo.z};
             const double z = dot(p - V.O, V.f);
             zmin = std::min(zmin, z);
@@ -428,9 +437,13 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
             I.fullVdfi.assign(V.numFaces, FaceVdfi{});
             I.fullState.reset(new std::atomic<std::uint8_t>[V.numFaces]);
         }
-        parallelFor(0, std::int64_t(V.numFaces), 1 << 16, [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t f = b; f < e; ++f) I.fullState[std::size_t(f)].store(0, std::memory_order_relaxed);
-        }, threads);
+        parallelFor(
+            0, std::int64_t(V.numFaces), 1 << 16,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t f = b; f < e; ++f)
+                    I.fullState[std::size_t(f)].store(0, std::memory_order_relaxed);
+            },
+            threads);
         V.fullVdfi = I.fullVdfi.data();
         V.fullState = I.fullState.get();
     } else {
@@ -444,23 +457,28 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     Image image(s.width, s.height);
     const std::size_t npix = std::size_t(s.width) * std::size_t(s.height);
     if (V.wantDepth) V.depthOut = (image.extra["Z"] = std::vector<float>(npix, INFINITY)).data();
-    if (V.wantCrossings) V.crossingsOut = (image.extra["crossings"] = std::vector<float>(npix, 0.f)).data();
+    if (V.wantCrossings)
+        V.crossingsOut = (image.extra["crossings"] = std::vector<float>(npix, 0.f)).data();
 
     const auto t1 = Clock::now();
     std::vector<walk::WalkCounters> counters(static_cast<std::size_t>(threads));
     std::atomic<bool> stop{false};
     const int nTiles = V.tilesX * V.tilesY;
-    parallelFor(0, nTiles, 1, [&](std::int64_t b, std::int64_t e) {
-        const int ti = currentThreadIndex();
-        for (std::int64_t tile = b; tile < e; ++tile) {
-            if (stop.load(std::memory_order_relaxed)) return;
-            if (s.interrupted && s.interrupted()) {
-                stop = true;
-                return;
+    parallelFor(
+        0, nTiles, 1,
+        [&](std::int64_t b, std::int64_t e) {
+            const int ti = currentThreadIndex();
+            for (std::int64_t tile = b; tile < e; ++tile) {
+                if (stop.load(std::memory_order_relaxed)) return;
+                if (s.interrupted && s.interrupted()) {
+                    stop = true;
+                    return;
+                }
+                walk::castTile(V, int(tile), I.scratch[std::size_t(ti)], image,
+                               counters[std::size_t(ti)]);
             }
-            walk::castTile(V, int(tile), I.scratch[std::size_t(ti)], image, counters[std::size_t(ti)]);
-        }
-    }, threads);
+        },
+        threads);
     if (stop) throw InterruptedError("render interrupted");
     const auto t2 = Clock::now();
 

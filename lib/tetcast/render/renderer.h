@@ -56,13 +56,15 @@ struct RenderStats {
     int bufferSlots = 0;
     int bufferWays = 0;
     std::uint64_t bufferLookups = 0, bufferHits = 0;
-    double hitRatio() const { return bufferLookups ? double(bufferHits) / double(bufferLookups) : 0.0; }
+    double hitRatio() const {
+        return bufferLookups ? double(bufferHits) / double(bufferLookups) : 0.0;
+    }
 
     nlohmann::json toJson() const;
 };
 
 class Renderer {
-public:
+  public:
     /// Keeps references to mesh and topology; both must outlive the renderer.
     /// @throws ValueError if the mesh is empty.
     Renderer(const TetMesh& mesh, const Topology& topology);
@@ -76,7 +78,7 @@ public:
     /// Bytes of view-independent data the renderer built (packed tets, vertices).
     std::size_t memoryBytes() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

@@ -23,10 +23,14 @@ TraversalMethod parseMethod(const std::string& text) {
 
 const char* methodName(TraversalMethod m) {
     switch (m) {
-        case TraversalMethod::Bunyk: return "bunyk";
-        case TraversalMethod::Vf: return "vf";
-        case TraversalMethod::Index: return "index";
-        case TraversalMethod::Group: return "group";
+        case TraversalMethod::Bunyk:
+            return "bunyk";
+        case TraversalMethod::Vf:
+            return "vf";
+        case TraversalMethod::Index:
+            return "index";
+        case TraversalMethod::Group:
+            return "group";
     }
     return "?";
 }
@@ -35,7 +39,7 @@ namespace {
 
 // Reads the keys of one JSON object, rejecting unknown ones, with the path in every message.
 class ObjectReader {
-public:
+  public:
     ObjectReader(const json& j, std::string where, const std::string& source)
         : mJ(j), mWhere(std::move(where)), mSource(source) {
         if (!j.is_object()) error("must be an object");
@@ -48,7 +52,9 @@ public:
         auto it = mJ.find(key);
         return it == mJ.end() ? nullptr : &*it;
     }
-    std::string path(const std::string& key) const { return mWhere.empty() ? key : mWhere + "." + key; }
+    std::string path(const std::string& key) const {
+        return mWhere.empty() ? key : mWhere + "." + key;
+    }
     double number(const std::string& key, double def) {
         const json* v = get(key);
         if (!v) return def;
@@ -92,7 +98,8 @@ public:
             if (!(*v)[k].is_number())
                 fail<ValueError>(mSource, ": ", path(key), ": must be an array of 3 numbers");
             r[k] = (*v)[k].get<double>();
-            if (!std::isfinite(r[k])) fail<ValueError>(mSource, ": ", path(key), ": must be finite");
+            if (!std::isfinite(r[k]))
+                fail<ValueError>(mSource, ": ", path(key), ": must be finite");
         }
         return r;
     }
@@ -103,7 +110,7 @@ public:
                 fail<ValueError>(mSource, ": unknown key '", path(it.key()), "'");
     }
 
-private:
+  private:
     const json& mJ;
     std::string mWhere;
     const std::string& mSource;
@@ -234,7 +241,9 @@ Camera Scene::frameCamera(int k) const {
     return *camera;
 }
 
-bool hasFramePattern(const std::string& pattern) { return pattern.find('#') != std::string::npos; }
+bool hasFramePattern(const std::string& pattern) {
+    return pattern.find('#') != std::string::npos;
+}
 
 std::string applyFramePattern(const std::string& pattern, int frame) {
     std::string out;
@@ -264,7 +273,8 @@ std::string Scene::meshPath(int frame) const {
 void Scene::validate() const {
     const std::string& s = sourcePath.empty() ? std::string("scene") : sourcePath;
     if (width < 1 || height < 1)
-        fail<ValueError>(s, ": image: ", width, "x", height, " is empty (width and height must be >= 1)");
+        fail<ValueError>(s, ": image: ", width, "x", height,
+                         " is empty (width and height must be >= 1)");
     if (std::int64_t(width) * height > (std::int64_t(1) << 28))
         fail<ValueError>(s, ": image: ", width, "x", height, " is too large");
     if (render.slots < 1 || render.slots > 1024)
@@ -320,10 +330,13 @@ Scene parseScene(const std::string& jsonText, const std::string& sourceName,
             ObjectReader fo(*fr, "frames", sourceName);
             const json* orb = fo.get("orbit");
             fo.finish();
-            if (!orb) fail<ValueError>(sourceName, ": frames: expected a list of cameras or {\"orbit\": {...}}");
+            if (!orb)
+                fail<ValueError>(sourceName,
+                                 ": frames: expected a list of cameras or {\"orbit\": {...}}");
             s.orbit = parseOrbit(*orb, sourceName);
         } else {
-            fail<ValueError>(sourceName, ": frames: expected a list of cameras or {\"orbit\": {...}}");
+            fail<ValueError>(sourceName,
+                             ": frames: expected a list of cameras or {\"orbit\": {...}}");
         }
     }
     s.firstFrame = o.integer("first_frame", 1);

@@ -24,15 +24,16 @@ const char* methodName(TraversalMethod m);
 /// Tetcast's own options, under "render" in the scene.
 struct RenderOptions {
     TraversalMethod method = TraversalMethod::Group;
-    int slots = 32;   ///< VDFI buffer slots per thread (1..1024)
+    int slots = 32;  ///< VDFI buffer slots per thread (1..1024)
     /// Slots per set of the buffer (LRU within a set); 1 = direct-mapped, as in the paper.
     int ways = 4;
     int tile = 4;     ///< tile (group) edge in pixels (4: best hit ratio measured at 32 slots)
     int threads = 0;  ///< 0 = all cores
     IntegratorSpec integrator;
-    bool aovDepth = false;         ///< extra channel "Z": distance where alpha first reaches depthThreshold
+    bool aovDepth =
+        false;  ///< extra channel "Z": distance where alpha first reaches depthThreshold
     double depthThreshold = 0.5;
-    bool aovCrossings = false;     ///< extra channel "crossings": tets crossed by the ray
+    bool aovCrossings = false;  ///< extra channel "crossings": tets crossed by the ray
 };
 
 /// The frames of a sequence: explicit cameras, or an orbit.

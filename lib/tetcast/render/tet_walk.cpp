@@ -69,7 +69,8 @@ FaceVdfi View::computeVdfi(Index face) const {
         if (!ortho) {
             Vec3d W = cross(A, B);
             if (W.x == 0 && W.y == 0 && W.z == 0)
-                W = cross(B - A, kEyeShift) * (eyeShiftSign * kPerturbScale * (length(A) + length(B)));
+                W = cross(B - A, kEyeShift) *
+                    (eyeShiftSign * kPerturbScale * (length(A) + length(B)));
             storeEdge(out.e[k], dot(f, W), dot(r, W), dot(u, W));
         } else {
             const Vec3d AB = cross(A, B);
@@ -111,7 +112,9 @@ void WalkCounters::add(const WalkCounters& o) {
 
 namespace {
 
-inline float edgeSide(const float* e, float X, float Y) { return e[0] + X * e[1] + Y * e[2]; }
+inline float edgeSide(const float* e, float X, float Y) {
+    return e[0] + X * e[1] + Y * e[2];
+}
 
 // Rule 2: the sign of a side, never zero.
 inline bool sidePositive(float s, const float* e) {
@@ -166,7 +169,7 @@ inline void hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t,
 
 // bunyk: one record per face for the whole frame, computed by whichever thread needs it first.
 class FullStore {
-public:
+  public:
     FullStore(const View& v, WalkCounters& c) : mView(v), mC(c) {}
     const FaceVdfi& get(Index f) {
         ++mC.lookups;
@@ -185,7 +188,7 @@ public:
         return mLocal;
     }
 
-private:
+  private:
     const View& mView;
     WalkCounters& mC;
     FaceVdfi mLocal;
@@ -221,8 +224,12 @@ struct ThreadScratch::Impl {
 };
 
 ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
-ThreadScratch::~ThreadScratch() { delete mImpl; }
-ThreadScratch::ThreadScratch(ThreadScratch&& o) noexcept : mImpl(o.mImpl) { o.mImpl = nullptr; }
+ThreadScratch::~ThreadScratch() {
+    delete mImpl;
+}
+ThreadScratch::ThreadScratch(ThreadScratch&& o) noexcept : mImpl(o.mImpl) {
+    o.mImpl = nullptr;
+}
 
 void ThreadScratch::resetForView(int slots, int ways) {
     slots = std::max(1, slots);
@@ -238,7 +245,8 @@ void ThreadScratch::resetForView(int slots, int ways) {
 }
 
 std::size_t hashedBufferBytes(int slots) {
-    return std::size_t(std::max(1, slots)) * (sizeof(FaceVdfi) + sizeof(Index) + sizeof(std::uint32_t));
+    return std::size_t(std::max(1, slots)) *
+           (sizeof(FaceVdfi) + sizeof(Index) + sizeof(std::uint32_t));
 }
 
 namespace {
@@ -247,7 +255,7 @@ namespace {
 // recently used slot of its set (with one way per set: the paper's direct-mapped buffer).
 template <bool kDepthHash>
 class HashStore {
-public:
+  public:
     HashStore(const View& v, ThreadScratch::Impl& s, WalkCounters& c) : mView(v), mS(s), mC(c) {
         mZScale = double(s.sets) / std::max(1e-300, v.zMax - v.zMin);
     }
@@ -273,12 +281,13 @@ public:
         return slot;
     }
 
-private:
+  private:
     std::uint32_t setOf(Index f) const {
         if constexpr (kDepthHash) {
             // VF-Ray's Z-hash: the set from the depth of the face's centroid in the view.
             const Triangle& t = mView.faceVerts[f];
-            const Vec3d c = (mView.points[t[0]] + mView.points[t[1]] + mView.points[t[2]]) * (1.0 / 3);
+            const Vec3d c =
+                (mView.points[t[0]] + mView.points[t[1]] + mView.points[t[2]]) * (1.0 / 3);
             const double z = dot(c - mView.O, mView.f);
             const double s = std::floor((z - mView.zMin) * mZScale);
             return std::uint32_t(std::clamp(s, 0.0, double(mS.sets - 1)));
@@ -312,7 +321,7 @@ struct RayState {
 
 template <class Store>
 class Walker {
-public:
+  public:
     Walker(const View& v, Store& s, const Entry* entries, WalkCounters& c)
         : V(v), mStore(s), mEntries(entries), mC(c) {}
 
@@ -339,7 +348,8 @@ public:
         int sigma = 1;
         if ((T.sortedOutward & kFlatTet) && R.entryPattern != 0) {
             for (int k = 0; k < 4; ++k)
-                if (T.face[k] == R.entryFace) sigma = -R.entryPattern * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
+                if (T.face[k] == R.entryFace)
+                    sigma = -R.entryPattern * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
         }
 
         // Find the exit face among the faces the ray did not come through.
@@ -368,7 +378,8 @@ public:
                 fallbackH = h;
             }
         }
-        const int exitWant = sigma * (((T.sortedOutward >> (exitK < 0 ? fallbackK : exitK)) & 1u) ? 1 : -1);
+        const int exitWant =
+            sigma * (((T.sortedOutward >> (exitK < 0 ? fallbackK : exitK)) & 1u) ? 1 : -1);
         if (exitK < 0) {  // Rule 3
             exitK = fallbackK;
             hitPoint(fallbackF, fallbackH, exitWant, tExit, vExit);
@@ -410,7 +421,7 @@ public:
         return true;
     }
 
-private:
+  private:
     // Where inside [t0, t1] alpha reaches the threshold, with optical depth linear in t.
     double depthInSegment(double t0, double t1, double T0, double T1) const {
         const double target = -std::log(1.0 - V.depthThreshold);
@@ -544,7 +555,8 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
                   std::isfinite(px[3])))
                 ++C.nanPixels;
             if (r.lost) ++C.lostRays;
-            const std::size_t idx = std::size_t(y0 + j) * std::size_t(V.width) + std::size_t(x0 + i);
+            const std::size_t idx =
+                std::size_t(y0 + j) * std::size_t(V.width) + std::size_t(x0 + i);
             if (V.depthOut) V.depthOut[idx] = r.depth < 0 ? INFINITY : r.depth;
             if (V.crossingsOut) V.crossingsOut[idx] = float(r.crossings);
         }

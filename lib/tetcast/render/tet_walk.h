@@ -23,7 +23,7 @@ struct alignas(64) PackedTet {
     /// Bit k set: seen from outside this tet, face k's ascending vertex order (a,b,c) runs
     /// counter-clockwise, i.e. the cycle a->b->c is the outward orientation.
     std::uint32_t sortedOutward;  ///< bits 0-3 as above; kFlatTet: exactly zero volume
-    Index meshTet;  ///< id of this tet in the mesh (cell data)
+    Index meshTet;                ///< id of this tet in the mesh (cell data)
 };
 static_assert(sizeof(PackedTet) == 64, "PackedTet should be one cache line");
 inline constexpr std::uint32_t kFlatTet = 1u << 4;
@@ -81,7 +81,7 @@ struct View {
     /// boundary, so that the shifted eye is inside).
     double eyeShiftSign = 1.0;
 
-    double zMin = 0, zMax = 1;  ///< depth range of the mesh (Z-hash)
+    double zMin = 0, zMax = 1;    ///< depth range of the mesh (Z-hash)
     double reentryTolerance = 0;  ///< in t: entries this far behind the last exit still count
 
     // Rendering.
@@ -94,7 +94,7 @@ struct View {
     double depthThreshold = 0.5;
     float* depthOut = nullptr;      ///< width*height, when wantDepth
     float* crossingsOut = nullptr;  ///< width*height, when wantCrossings
-    std::uint64_t maxSteps = 0;  ///< per ray: more means the walk is lost
+    std::uint64_t maxSteps = 0;     ///< per ray: more means the walk is lost
 
     // Full VDFI (bunyk): one record per face and a claim state (0 empty, 1 busy, 2 ready).
     FaceVdfi* fullVdfi = nullptr;
@@ -113,7 +113,7 @@ struct WalkCounters {
 
 /// Per-thread scratch (buffers persist across tiles of a frame; reset per frame).
 class ThreadScratch {
-public:
+  public:
     ThreadScratch();
     ~ThreadScratch();
     ThreadScratch(ThreadScratch&&) noexcept;
@@ -122,7 +122,7 @@ public:
     struct Impl;
     Impl* impl() { return mImpl; }
 
-private:
+  private:
     Impl* mImpl;
 };
 

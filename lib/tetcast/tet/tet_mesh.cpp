@@ -25,9 +25,9 @@ ScalarField& TetMesh::addField(std::string name, FieldAssociation association,
     const std::size_t expected =
         association == FieldAssociation::Point ? points.size() : tets.size();
     if (values.size() != expected)
-        fail<ValueError>("field '", name, "': ", values.size(), " values, expected ", expected,
-                         association == FieldAssociation::Point ? " (one per vertex)"
-                                                                : " (one per tet)");
+        fail<ValueError>(
+            "field '", name, "': ", values.size(), " values, expected ", expected,
+            association == FieldAssociation::Point ? " (one per vertex)" : " (one per tet)");
     if (ScalarField* f = findField(name)) {
         f->association = association;
         f->values = std::move(values);
@@ -77,7 +77,9 @@ int orient3dExact(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d
     cpp_int q[4][3];
     for (int i = 0; i < 4; ++i)
         for (int k = 0; k < 3; ++k) {
-            if (pts[i][k] == 0.0) continue;  // cpp_int() is zero; frexp's exponent 0 would shift left by a negative count
+            if (pts[i][k] == 0.0)
+                continue;  // cpp_int() is zero; frexp's exponent 0 would shift left by a negative
+                           // count
             int e;
             const double m = std::frexp(pts[i][k], &e);
             const auto mant = static_cast<long long>(std::ldexp(m, 53));  // exact
@@ -99,10 +101,9 @@ int orient3dSign(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d)
     const Vec3d u = b - a, v = c - a, w = d - a;
     const double det = u.x * (v.y * w.z - v.z * w.y) - u.y * (v.x * w.z - v.z * w.x) +
                        u.z * (v.x * w.y - v.y * w.x);
-    const double perm =
-        std::fabs(u.x) * (std::fabs(v.y * w.z) + std::fabs(v.z * w.y)) +
-        std::fabs(u.y) * (std::fabs(v.x * w.z) + std::fabs(v.z * w.x)) +
-        std::fabs(u.z) * (std::fabs(v.x * w.y) + std::fabs(v.y * w.x));
+    const double perm = std::fabs(u.x) * (std::fabs(v.y * w.z) + std::fabs(v.z * w.y)) +
+                        std::fabs(u.y) * (std::fabs(v.x * w.z) + std::fabs(v.z * w.x)) +
+                        std::fabs(u.z) * (std::fabs(v.x * w.y) + std::fabs(v.y * w.x));
     // Bound on the rounding error of det computed from the rounded differences u, v, w,
     // plus the error of forming the differences themselves (hence the generous constant).
     const double bound = 1.0e-14 * perm;

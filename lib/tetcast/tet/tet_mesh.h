@@ -42,7 +42,7 @@ struct ScalarField {
 
 /// An unstructured tetrahedral grid.
 class TetMesh {
-public:
+  public:
     std::vector<Vec3d> points;
     std::vector<Tet> tets;
     std::vector<ScalarField> fields;
@@ -54,7 +54,8 @@ public:
     const ScalarField* findField(std::string_view name) const;
     ScalarField* findField(std::string_view name);
     /// Adds (or replaces) a field. @throws ValueError if the value count does not match.
-    ScalarField& addField(std::string name, FieldAssociation association, std::vector<double> values);
+    ScalarField& addField(std::string name, FieldAssociation association,
+                          std::vector<double> values);
     /// Names of all fields, in order.
     std::vector<std::string> fieldNames() const;
 
