@@ -21,6 +21,9 @@
 
 #include "reference.h"
 
+using tetcast::reftest::ortho;
+using tetcast::reftest::perspective;
+
 using namespace tetcast;
 using tetcast::reftest::maxAbsDiff;
 using tetcast::reftest::referenceImage;
@@ -59,25 +62,6 @@ RenderSettings settings(const Camera& cam, int w, int h, const std::string& fiel
     s.transferFunction = std::move(tf);
     s.options.threads = 2;
     return s;
-}
-
-Camera perspective(Vec3d eye, Vec3d target, Vec3d up = {0, 0, 1}, double fov = 40) {
-    Camera c;
-    c.eye = eye;
-    c.target = target;
-    c.up = up;
-    c.fovY = fov;
-    return c;
-}
-
-Camera ortho(Vec3d eye, Vec3d target, double h, Vec3d up = {0, 1, 0}) {
-    Camera c;
-    c.eye = eye;
-    c.target = target;
-    c.up = up;
-    c.orthographic = true;
-    c.orthoHeight = h;
-    return c;
 }
 
 double linearField(const Vec3d& p) {

@@ -25,6 +25,25 @@ std::array<double, 4> integrateIntervals(const std::vector<RefInterval>& iv,
 /// The whole image.
 Image referenceImage(const TetMesh& mesh, const RenderSettings& s);
 
+/// Test cameras, shared by the renderer suites.
+inline Camera perspective(Vec3d eye, Vec3d target, Vec3d up = {0, 0, 1}, double fov = 40) {
+    Camera c;
+    c.eye = eye;
+    c.target = target;
+    c.up = up;
+    c.fovY = fov;
+    return c;
+}
+inline Camera ortho(Vec3d eye, Vec3d target, double h, Vec3d up = {0, 1, 0}) {
+    Camera c;
+    c.eye = eye;
+    c.target = target;
+    c.up = up;
+    c.orthographic = true;
+    c.orthoHeight = h;
+    return c;
+}
+
 /// Largest |a - b| over all channels and pixels (optionally skipping a pixel mask).
 double maxAbsDiff(const Image& a, const Image& b, const std::vector<bool>* skip = nullptr);
 

@@ -18,6 +18,9 @@
 
 #include "reference.h"
 
+using tetcast::reftest::ortho;
+using tetcast::reftest::perspective;
+
 using namespace tetcast;
 using tetcast::reftest::maxAbsDiff;
 using tetcast::reftest::referenceImage;
@@ -53,25 +56,6 @@ RenderSettings settings(const Camera& cam, int w, int h, const std::string& fiel
 Image render(const Prepared& p, const RenderSettings& s, RenderStats* st = nullptr) {
     Renderer r(p.mesh, p.topo);
     return r.render(s, st);
-}
-
-Camera perspective(Vec3d eye, Vec3d target, Vec3d up = {0, 0, 1}, double fov = 40) {
-    Camera c;
-    c.eye = eye;
-    c.target = target;
-    c.up = up;
-    c.fovY = fov;
-    return c;
-}
-
-Camera ortho(Vec3d eye, Vec3d target, double h, Vec3d up = {0, 1, 0}) {
-    Camera c;
-    c.eye = eye;
-    c.target = target;
-    c.up = up;
-    c.orthographic = true;
-    c.orthoHeight = h;
-    return c;
 }
 
 double linearField(const Vec3d& p) {
