@@ -36,7 +36,8 @@ constexpr double kVoxel = 0.08;
 // Per process: ctest runs each test of this suite as its own process, in parallel, and each
 // process writes the suite's fixture files in SetUpTestSuite.
 std::string tmpPath(const std::string& name) {
-    return (fs::path(TETCAST_TEST_TMP) / ("vdb_import_" + std::to_string(getpid()) + "_" + name)).string();
+    return (fs::path(TETCAST_TEST_TMP) / ("vdb_import_" + std::to_string(getpid()) + "_" + name))
+        .string();
 }
 
 void writeGrids(const std::string& path, const openvdb::GridPtrVec& grids) {
@@ -254,6 +255,7 @@ TEST_F(VdbImport, TorusLevelSetVolume) {
 TEST_F(VdbImport, FogSphereVolumeAndRange) {
     VdbToTetOptions o;
     o.grid = "fog";
+    o.boundary = VdbToTetOptions::Boundary::Surface;
     // sdfToFogVolume saturates at 1 inside the band: a kink again.
     o.tolerance = 0.15;
     VdbToTetReport rep;
@@ -287,32 +289,98 @@ TEST_F(VdbImport, FogCutoffShrinksTheRegion) {
 }
 
 TEST_F(VdbImport, NoisySmokeToleranceAndSecondGrid) {
-    VdbToTetOptions o;
-    o.sampleGrids = {"", "temperature"};
-    o.tolerance = 0.02;
-    VdbToTetReport rep;
-    const TetMesh m = tetcast::vdbToTet(tmpPath("smoke.vdb"), o, &rep);
-    EXPECT_EQ(rep.gridName, "density");
-    ASSERT_EQ(m.fieldNames(), (std::vector<std::string>{"density", "temperature"}));
-    expectSampledValues(m, tmpPath("smoke.vdb"), "density");
-    expectSampledValues(m, tmpPath("smoke.vdb"), "temperature");
-    const double blocky = regionVolume(tmpPath("smoke.vdb"), "density", rep.meshedIso);
-    EXPECT_LT(meshVolume(m), blocky);
-    EXPECT_NEAR(meshVolume(m), 4.0 / 3.0 * kPi, 0.05 * 4.0 / 3.0 * kPi);  // r < 1, roughly
-    EXPECT_LE(rep.maxError, o.tolerance);
-    EXPECT_EQ(rep.tetsOverTolerance, 0u);
-    for (const char* g : {"density", "temperature"}) {
-        const auto [overFraction, worst] =
-            independentError(m, tmpPath("smoke.vdb"), g, o.tolerance);
-        EXPECT_LT(overFraction, 1e-3) << g;
-        EXPECT_LT(worst, 2.0 * o.tolerance) << g;
+    for (const auto boundary :
+         {VdbToTetOptions::Boundary::Cells, VdbToTetOptions::Boundary::Surface}) {
+        SCOPED_TRACE(boundary == VdbToTetOptions::Boundary::Cells ? "cells" : "surface");
+        VdbToTetOptions o;
+        o.sampleGrids = {"", "temperature"};
+        o.tolerance = 0.02;
+        o.boundary = boundary;
+        VdbToTetReport rep;
+        const TetMesh m = tetcast::vdbToTet(tmpPath("smoke.vdb"), o, &rep);
+        EXPECT_EQ(rep.gridName, "density");
+        ASSERT_EQ(m.fieldNames(), (std::vector<std::string>{"density", "temperature"}));
+        expectSampledValues(m, tmpPath("smoke.vdb"), "density");
+        expectSampledValues(m, tmpPath("smoke.vdb"), "temperature");
+        expectPositiveTets(m);
+        if (boundary == VdbToTetOptions::Boundary::Surface) {
+            const double blocky = regionVolume(tmpPath("smoke.vdb"), "density", rep.meshedIso);
+            EXPECT_LT(meshVolume(m), blocky);
+            EXPECT_NEAR(meshVolume(m), 4.0 / 3.0 * kPi, 0.05 * 4.0 / 3.0 * kPi);  // r < 1, roughly
+        }
+        EXPECT_LE(rep.maxError, o.tolerance);
+        EXPECT_EQ(rep.tetsOverTolerance, 0u);
+        for (const char* g : {"density", "temperature"}) {
+            const auto [overFraction, worst] =
+                independentError(m, tmpPath("smoke.vdb"), g, o.tolerance);
+            EXPECT_LT(overFraction, 1e-3) << g;
+            EXPECT_LT(worst, 2.0 * o.tolerance) << g;
+        }
+        // A looser tolerance needs fewer tets.
+        o.tolerance = 0.06;
+        VdbToTetReport loose;
+        tetcast::vdbToTet(tmpPath("smoke.vdb"), o, &loose);
+        EXPECT_LT(loose.tets, rep.tets);
+        EXPECT_LE(loose.maxError, 0.06);
     }
-    // A looser tolerance needs fewer tets.
-    o.tolerance = 0.06;
+}
+
+TEST_F(VdbImport, CellsBoundaryIsTheVoxelSplitCoarsened) {
+    // The cloud: a slowly varying core inside a soft edge, so blocks grow inside.
+    tetcast::ExampleVdbOptions ex;
+    ex.kind = tetcast::ExampleVdbKind::Cloud;
+    ex.voxelSize = 0.04;
+    ex.edge = 0.2;
+    tetcast::writeExampleVdb(tmpPath("cloud.vdb"), ex);
+    VdbToTetOptions o;
+    o.mode = VdbToTetOptions::Mode::Voxels;
+    VdbToTetReport vox;
+    const TetMesh voxels = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &vox);
+
+    // The voxel split's own error as the tolerance: no tet may do worse, and where the field
+    // bends fast the tets are the voxel split's.
+    o.mode = VdbToTetOptions::Mode::Adaptive;
+    o.tolerance = vox.maxError * (1 + 1e-9);
+    VdbToTetReport rep;
+    const TetMesh m = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &rep);
+    EXPECT_EQ(rep.boundary, "cells");
+    EXPECT_EQ(rep.tetgenRuns, 0);
+    EXPECT_EQ(rep.templatedTets, m.tets.size());
+    EXPECT_LT(double(m.tets.size()), 0.9 * double(voxels.tets.size()));
+    ASSERT_GE(rep.octreeLeaves.size(), 3u);
+    EXPECT_GT(rep.octreeLeaves[2], 0u);  // 4-voxel blocks
+    // Both maxima are over random points, so the same tets can show a little more here.
+    EXPECT_LE(rep.maxError, 1.1 * o.tolerance);
+    EXPECT_LE(double(rep.tetsOverTolerance), 1e-4 * double(rep.tets));
+    expectPositiveTets(m);
+    expectSampledValues(m, tmpPath("cloud.vdb"), "density");
+    const auto [overFraction, worst] =
+        independentError(m, tmpPath("cloud.vdb"), "density", o.tolerance);
+    EXPECT_LT(overFraction, 1e-3);
+    EXPECT_LT(worst, 1.5 * o.tolerance);
+    // The same cells: equal volume, and the same outer boundary (coarse blocks lie inside, so
+    // the boundary faces are the voxel cells' faces). Conforming: any mismatch between blocks
+    // of different sizes would add boundary faces inside.
+    EXPECT_NEAR(meshVolume(m), meshVolume(voxels), 1e-9 * meshVolume(voxels));
+    EXPECT_EQ(tetcast::buildTopology(m, 1).boundaryFaces.size(),
+              tetcast::buildTopology(voxels, 1).boundaryFaces.size());
+    // Every vertex is a voxel centre or a block centre on the lattice, with the VDB's value.
+    auto g = readGrid<openvdb::FloatGrid>(tmpPath("cloud.vdb"), "density");
+    for (const Vec3d& p : m.points) {
+        const openvdb::Vec3d ijk = g->worldToIndex(openvdb::Vec3d(p.x, p.y, p.z));
+        ASSERT_NEAR(
+            (ijk - openvdb::Vec3d(std::round(ijk[0]), std::round(ijk[1]), std::round(ijk[2])))
+                .length(),
+            0.0, 1e-6);
+    }
+
+    // A looser tolerance: fewer tets, still within it.
+    o.tolerance = 4 * vox.maxError;
     VdbToTetReport loose;
-    tetcast::vdbToTet(tmpPath("smoke.vdb"), o, &loose);
-    EXPECT_LT(loose.tets, rep.tets);
-    EXPECT_LE(loose.maxError, 0.06);
+    const TetMesh l = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &loose);
+    EXPECT_LT(l.tets.size(), m.tets.size());
+    EXPECT_LE(loose.maxError, 1.1 * o.tolerance);
+    EXPECT_NEAR(meshVolume(l), meshVolume(voxels), 1e-9 * meshVolume(voxels));
 }
 
 TEST_F(VdbImport, HonoursTheTransform) {
@@ -400,11 +468,18 @@ TEST_F(VdbImport, TetCapIsHonoured) {
     VdbToTetOptions o;
     o.tolerance = 1e-4;
     o.maxTets = 60000;
+    o.boundary = VdbToTetOptions::Boundary::Surface;
     VdbToTetReport rep;
     const TetMesh m = tetcast::vdbToTet(tmpPath("smoke.vdb"), o, &rep);
     EXPECT_LE(m.tets.size(), o.maxTets);
     EXPECT_TRUE(rep.capped);
     EXPECT_GT(rep.maxError, o.tolerance);
+    // Cells: under a cap below the voxel split's count the blocks loosen their tolerance.
+    o.boundary = VdbToTetOptions::Boundary::Cells;
+    o.maxTets = 40000;
+    const TetMesh c = tetcast::vdbToTet(tmpPath("smoke.vdb"), o, &rep);
+    EXPECT_LE(c.tets.size(), o.maxTets);
+    EXPECT_TRUE(rep.capped);
     o.mode = VdbToTetOptions::Mode::Voxels;
     o.maxTets = 40000;
     EXPECT_NE(errorOf<tetcast::ConversionError>(tmpPath("smoke.vdb"), o).find("cap"),

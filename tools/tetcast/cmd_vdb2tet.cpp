@@ -32,6 +32,7 @@ struct Vdb2TetArgs {
     std::size_t maxTets = 2'000'000;
     double adaptivity = 0.0;
     std::string mode = "adaptive";
+    std::string boundary = "auto";
     int threads = 0;
     bool quiet = false;
     bool json = false;
@@ -53,10 +54,16 @@ nlohmann::json toJson(const Vdb2TetArgs& a, const VdbToTetReport& r) {
             {"region", r.levelSet ? "level set" : "fog"},
             {"meshed_iso", r.meshedIso},
             {"mode", a.mode},
+            {"boundary", r.boundary},
             {"tolerance", a.tolerance},
             {"tets", r.tets},
             {"vertices", r.vertices},
             {"surface_triangles", r.surfaceTriangles},
+            {"interior_points", r.interiorPoints},
+            {"repair_points", r.repairPoints},
+            {"templated_tets", r.templatedTets},
+            {"demoted_blocks", r.demotedBlocks},
+            {"octree_leaves", r.octreeLeaves},
             {"volume", r.volume},
             {"max_error", r.maxError},
             {"rms_error", r.rmsError},
@@ -80,6 +87,9 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
     o.maxTets = a.maxTets;
     o.adaptivity = a.adaptivity;
     o.mode = a.mode == "voxels" ? VdbToTetOptions::Mode::Voxels : VdbToTetOptions::Mode::Adaptive;
+    o.boundary = a.boundary == "cells"     ? VdbToTetOptions::Boundary::Cells
+                 : a.boundary == "surface" ? VdbToTetOptions::Boundary::Surface
+                                           : VdbToTetOptions::Boundary::Auto;
     o.threads = a.threads;
     const bool showProgress = !a.quiet && isatty(STDERR_FILENO);
     if (showProgress)
@@ -103,9 +113,14 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
                 r.gridName.c_str(), r.levelSet ? "level set" : "fog",
                 r.levelSet ? "phi <" : "value >", r.meshedIso, a.output.c_str());
     std::printf("  %zu tets, %zu vertices (%s", r.tets, r.vertices, a.mode.c_str());
-    if (o.mode == VdbToTetOptions::Mode::Adaptive)
-        std::printf(", %zu boundary triangles, %d TetGen run%s", r.surfaceTriangles, r.tetgenRuns,
-                    r.tetgenRuns == 1 ? "" : "s");
+    if (o.mode == VdbToTetOptions::Mode::Adaptive && r.boundary == "cells")
+        std::printf(", cells boundary, lattice blocks only");
+    else if (o.mode == VdbToTetOptions::Mode::Adaptive)
+        std::printf(
+            ", %zu from lattice blocks, %zu boundary triangles, %zu interior + %zu repair points, "
+            "%d TetGen run%s",
+            r.templatedTets, r.surfaceTriangles, r.interiorPoints, r.repairPoints, r.tetgenRuns,
+            r.tetgenRuns == 1 ? "" : "s");
     std::printf(")%s\n", r.capped ? ", stopped at the tet cap" : "");
     std::printf(
         "  interpolation error vs the VDB: max %.3g, rms %.3g (tolerance %g, %zu tets over)\n",
@@ -139,6 +154,11 @@ void addVdb2TetCommand(CLI::App& app) {
                     "adaptive (TetGen, sized by the field) or voxels (5 per voxel)")
         ->capture_default_str()
         ->check(CLI::IsMember({"adaptive", "voxels"}));
+    cmd->add_option("--boundary", a->boundary,
+                    "adaptive mode: cells (those the voxel split covers), surface (the iso-surface "
+                    "at the cutoff, with TetGen) or auto (cells for fog at the default cutoff)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "cells", "surface"}));
     cmd->add_option("--threads", a->threads, "Threads (0 = all cores)")->capture_default_str();
     cmd->add_flag("--quiet", a->quiet, "No progress and no summary");
     cmd->add_flag("--json", a->json, "Print the report as JSON");
@@ -155,12 +175,14 @@ void addExampleVdbCommand(CLI::App& app) {
     auto* cmd = app.add_subcommand("example-vdb", "Write a procedural OpenVDB volume");
     cmd->add_option("output", a->output, "Output .vdb file")->required();
     cmd->add_option("--kind", a->kind,
-                    "smoke (fog grids density + temperature), sphere or torus (level set sdf + "
-                    "fog density)")
+                    "smoke (fog grids density + temperature), cloud (fog density with a soft "
+                    "edge), sphere or torus (level set sdf + fog density)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"smoke", "sphere", "torus"}));
+        ->check(CLI::IsMember({"smoke", "cloud", "sphere", "torus"}));
     cmd->add_option("--radius", a->options.radius, "Radius in world units")->capture_default_str();
     cmd->add_option("--voxel-size", a->options.voxelSize, "Voxel edge in world units")
+        ->capture_default_str();
+    cmd->add_option("--edge", a->options.edge, "cloud: width of the soft edge in world units")
         ->capture_default_str();
     cmd->callback([a] {
         a->options.kind = parseExampleVdbKind(a->kind);

@@ -15,6 +15,10 @@ enum class ExampleVdbKind {
     /// Fog: a smooth blob (density (1 - r^2/R^2)^2 modulated by smooth noise, 0 at r = R),
     /// grids "density" and "temperature" (0..1, hotter at the bottom, fading out with the density).
     Smoke,
+    /// Fog: a cloud, grid "density": a dense, slowly varying core (0.75 +- 0.25 of smooth
+    /// noise) with a soft edge (smootherstep over `edge`) on a bumpy boundary (the radius
+    /// varies by +-8% with the direction).
+    Cloud,
     /// A level-set sphere "sdf" plus its fog volume "density".
     Sphere,
     /// A level-set torus "sdf" plus its fog volume "density".
@@ -28,14 +32,16 @@ struct ExampleVdbOptions {
     double radius = 1.0;
     /// Voxel edge length in world units.
     double voxelSize = 0.05;
+    /// Cloud: width of the soft edge in world units.
+    double edge = 0.1;
 };
 
-/// Parses "smoke", "sphere" or "torus". @throws ValueError naming the accepted kinds.
+/// Parses "smoke", "cloud", "sphere" or "torus". @throws ValueError naming the accepted kinds.
 ExampleVdbKind parseExampleVdbKind(const std::string& text);
 
 /// Writes a procedural volume to `path` (atomically).
-/// @throws ValueError for a non-positive radius or voxel size, or more than about 50M voxels;
-/// IoError if the file cannot be written.
+/// @throws ValueError for a non-positive radius, voxel size or cloud edge, or more than about 50M
+/// voxels; IoError if the file cannot be written.
 void writeExampleVdb(const std::string& path, const ExampleVdbOptions& options = {});
 
 }  // namespace tetcast

@@ -8,9 +8,11 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
+#include <tetcast/import/lattice_mesh.h>
 #include <tetcast/import/vdb_volume.h>
 #include <tetcast/tetgen/tetgen_bridge.h>
 
@@ -393,14 +395,25 @@ void compactSurface(SurfaceMesh& s) {
     s.points = std::move(pts);
 }
 
+/// Tets per Delaunay vertex, for predicting a mesh's size from its points.
+constexpr double kTetsPerVertex = 6.5;
+/// Share of the tolerance the octree blocks may use: the tets TetGen makes next to the
+/// boundary surface, and the cones next to finer blocks, do a little worse than the blocks.
+constexpr double kBlockFraction = 0.8;
+/// Octree blocks up to 2^6 = 64 voxels on an edge.
+constexpr int kLatticeLevels = 6;
+/// TetGen's radius-edge bound while it refines by the error test.
+constexpr double kRadiusEdge = 1e3;
+
 /// Decides which tets TetGen must split: those whose linear interpolation misses the VDB by
-/// more than the threshold at one of 11 check points, unless already under a quarter voxel or
-/// out of split budget.
+/// more than the threshold at one of 11 check points, unless already under a quarter voxel,
+/// out of split budget, or inside the templated part (where TetGen's tets are dropped).
 class RefineCriterion {
   public:
     RefineCriterion(std::vector<VdbSampler>& samplers, double tolerance, double minEdge,
-                    std::size_t splitBudget, Progress& progress)
+                    std::size_t splitBudget, const LatticeOctree* skip, Progress& progress)
         : mSamplers(samplers),
+          mSkip(skip),
           mTolerance(tolerance),
           mMinEdge2(minEdge * minEdge),
           mBudget(splitBudget),
@@ -408,13 +421,14 @@ class RefineCriterion {
 
     bool operator()(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
         if ((++mCalls & 0xFFF) == 0)
-            mProgress(0.1 + 0.6 * (1.0 - 1.0 / (1.0 + double(mCalls) / 200000.0)));
+            mProgress(0.3 + 0.3 * (1.0 - 1.0 / (1.0 + double(mCalls) / 200000.0)));
         const Vec3d p[4] = {a, b, c, d};
         double longest2 = 0.0;
         for (int i = 0; i < 4; ++i)
             for (int j = i + 1; j < 4; ++j)
                 longest2 = std::max(longest2, dot(p[i] - p[j], p[i] - p[j]));
         if (longest2 < mMinEdge2) return false;
+        if (mSkip && mSkip->inTemplate((a + b + c + d) * 0.25)) return false;
         if (!exceeds(p)) return false;
         if (mSplits >= mBudget) {
             mCapped = true;
@@ -454,6 +468,7 @@ class RefineCriterion {
     }
 
     std::vector<VdbSampler>& mSamplers;
+    const LatticeOctree* mSkip;
     double mTolerance;
     double mMinEdge2;
     std::size_t mBudget;
@@ -463,6 +478,63 @@ class RefineCriterion {
     bool mCapped = false;
 };
 
+/// The cells that touch the region, as lattice blocks only (no TetGen): blocks that miss the
+/// tolerance at the measured points are split, down to one voxel.
+TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToTetOptions& o,
+                      const std::vector<const VdbScalarGrid*>& grids, SamplerBank& bank,
+                      Progress& progress, VdbToTetReport& rep) {
+    const std::string where = region.path() + ": grid '" + region.name() + "'";
+    LatticeRegion lattice{&region, r.iso, r.insideBelow};
+    lattice.cells = true;
+    double blockTolerance = kBlockFraction * o.tolerance;
+    std::optional<LatticeOctree> tree;
+    LatticeParts parts;
+    // Over the tet cap, loosen the blocks' tolerance (one-voxel blocks are the floor).
+    for (int attempt = 0;; ++attempt, blockTolerance *= 2.0) {
+        tree.emplace(lattice, grids, blockTolerance, kLatticeLevels, o.threads);
+        parts = tree->build();
+        if (parts.tets.size() <= o.maxTets) break;
+        rep.capped = true;
+        if (attempt == 12)
+            fail<ConversionError>(where, ": even the coarsest lattice blocks make ",
+                                  parts.tets.size(), " tets, more than the cap ", o.maxTets);
+    }
+    progress(0.3);
+    TetMesh mesh, previous;
+    for (int pass = 0;; ++pass) {
+        mesh = TetMesh{};
+        mesh.points = parts.points;
+        mesh.tets = parts.tets;
+        if (mesh.tets.size() > o.maxTets) {
+            mesh = std::move(previous);
+            rep.capped = true;
+            break;
+        }
+        progress(0.3 + 0.5 * double(pass + 1) / double(o.repairPasses + 1));
+        sampleFields(mesh, grids, bank, o.threads);
+        if (pass >= o.repairPasses) break;
+        const CombinedError err = measureAll(mesh, grids, bank, o);
+        std::vector<std::size_t> split;
+        for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+            if (err.tetMax[t] > o.tolerance) split.push_back(parts.tetLeaf[t]);
+        std::sort(split.begin(), split.end());
+        split.erase(std::unique(split.begin(), split.end()), split.end());
+        std::vector<std::size_t> coarse;
+        for (std::size_t id : split)
+            if (tree->leafLevel(id) > 0) coarse.push_back(id);
+        if (coarse.empty()) break;
+        rep.demotedBlocks += coarse.size();
+        tree->refine(coarse);
+        parts = tree->build();
+        previous = std::move(mesh);
+    }
+    rep.templatedTets = mesh.tets.size();
+    rep.interiorPoints = mesh.points.size();
+    rep.octreeLeaves = tree->leavesPerLevel();
+    return mesh;
+}
+
+/// Templated lattice tets plus TetGen's tets between the region's boundary surface and them.
 TetMesh adaptive(const VdbScalarGrid& region, const Region& r, const VdbToTetOptions& o,
                  const std::vector<const VdbScalarGrid*>& grids, SamplerBank& bank,
                  Progress& progress, VdbToTetReport& rep) {
@@ -480,66 +552,146 @@ TetMesh adaptive(const VdbScalarGrid& region, const Region& r, const VdbToTetOpt
     rep.surfaceTriangles = surface.triangles.size();
     progress(0.1);
 
+    // The octree; over the tet cap, loosen the blocks' tolerance.
+    const LatticeRegion lattice{&region, r.meshedIso, r.insideBelow};
+    double blockTolerance = kBlockFraction * o.tolerance;
+    std::optional<LatticeOctree> tree;
+    LatticeParts parts;
+    for (int attempt = 0;; ++attempt, blockTolerance *= 2.0) {
+        tree.emplace(lattice, grids, blockTolerance, kLatticeLevels, o.threads);
+        parts = tree->build();
+        const double predicted =
+            double(parts.tets.size()) +
+            kTetsPerVertex *
+                double(surface.points.size() + parts.boundaryPoints + parts.freePoints.size());
+        if (predicted <= double(o.maxTets)) break;
+        rep.capped = true;
+        if (attempt == 12) {
+            // Nothing but the boundary surface: the smallest mesh there is.
+            parts = LatticeParts{};
+            break;
+        }
+    }
+    progress(0.3);
+
+    // TetGen meshes between the boundary surface and the templated part's outer faces, which it
+    // keeps (-Y) so that both sides conform, with the free lattice points as vertices (free
+    // vertices of the input, not TetGen's -i, which crashes in Debian's 1.5.0). Its tets inside
+    // the templated part are dropped. Where random interior points then miss the tolerance, a
+    // TetGen tet gets its worst point added, a templated block goes over to TetGen; mesh again.
     std::vector<VdbSampler> callbackSamplers;
     for (const auto* g : grids) callbackSamplers.push_back(g->sampler());
     double minVoxel = region.voxelSize();
     for (const auto* g : grids) minVoxel = std::min(minVoxel, g->voxelSize());
-
-    // About 6.3 tets per Delaunay vertex; leave a margin for TetGen's quality splits.
-    std::size_t budget = std::size_t(double(o.maxTets) / 7.0);
-    std::vector<Vec3d> extra;
-    bool overCap = false;
-    TetMesh mesh;
+    std::size_t budget = std::size_t(double(o.maxTets) / kTetsPerVertex);
+    std::vector<Vec3d> repair;
+    TetMesh mesh, previous;
+    std::size_t templated = 0, previousTemplated = 0;
     for (int pass = 0;; ++pass) {
-        TetgenOptions to;
-        to.radiusEdgeRatio = 2.0;
-        // Repair points go in as free vertices of the input rather than through TetGen's -i,
-        // which crashes in Debian's 1.5.0 when combined with refinement (insertconstrainedpoints).
+        const std::size_t ns = surface.points.size();
         SurfaceMesh input = surface;
-        input.points.insert(input.points.end(), extra.begin(), extra.end());
-        // 11 check points can miss a tet's worst point, hence the 0.75 margin; below a quarter
-        // voxel the trilinear field has nothing left to resolve but its kinks.
+        input.points.insert(input.points.end(), parts.points.begin(),
+                            parts.points.begin() + std::ptrdiff_t(parts.boundaryPoints));
+        for (const Triangle& t : parts.boundary)
+            input.triangles.push_back({t[0] + Index(ns), t[1] + Index(ns), t[2] + Index(ns)});
+        input.points.insert(input.points.end(), parts.freePoints.begin(), parts.freePoints.end());
+        input.points.insert(input.points.end(), repair.begin(), repair.end());
+        TetgenOptions tg;
+        tg.preserveSurface = true;
+        // Refinement by the error test (11 check points can miss a tet's worst point, hence the
+        // 0.75 margin; below a quarter voxel the trilinear field has nothing left to resolve but
+        // its kinks). A loose radius-edge bound: quality splits only add tets the field does not
+        // need.
         RefineCriterion crit(callbackSamplers, 0.75 * o.tolerance, 0.25 * minVoxel, budget,
-                             progress);
-        to.refine = [&crit](const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
+                             parts.tets.empty() ? nullptr : &*tree, progress);
+        tg.radiusEdgeRatio = kRadiusEdge;
+        tg.refine = [&crit](const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
             return crit(a, b, c, d);
         };
+        TetMesh filled;
         try {
-            mesh = tetrahedralize(input, to);
+            filled = tetrahedralize(input, tg);
         } catch (const Error& e) {
             fail<ConversionError>(where, ": tetrahedralizing the region failed: ", e.what());
         }
         ++rep.tetgenRuns;
-        rep.capped = crit.capped() || overCap;
+        if (crit.capped()) rep.capped = true;
+        budget -= std::min(budget, crit.splits());
+        for (std::size_t i = 0; i < parts.boundaryPoints; ++i)
+            if (!(filled.points[ns + i] == parts.points[i]))
+                fail<ConversionError>(where, ": TetGen moved input point ", ns + i);
+        // Merge: TetGen's points (input first, in order), then the templated part's inner ones.
+        mesh = TetMesh{};
+        mesh.points = std::move(filled.points);
+        const Index innerBase = Index(mesh.points.size()) - Index(parts.boundaryPoints);
+        mesh.points.insert(mesh.points.end(),
+                           parts.points.begin() + std::ptrdiff_t(parts.boundaryPoints),
+                           parts.points.end());
+        std::vector<std::size_t> tetLeaf;
+        for (const Tet& t : filled.tets) {
+            const Vec3d c = (mesh.points[std::size_t(t[0])] + mesh.points[std::size_t(t[1])] +
+                             mesh.points[std::size_t(t[2])] + mesh.points[std::size_t(t[3])]) *
+                            0.25;
+            if (parts.tets.empty() || !tree->inTemplate(c)) {
+                mesh.tets.push_back(t);
+                tetLeaf.push_back(std::size_t(-1));
+            }
+        }
+        for (std::size_t i = 0; i < parts.tets.size(); ++i) {
+            Tet t = parts.tets[i];
+            for (Index& v : t)
+                v = std::size_t(v) < parts.boundaryPoints ? v + Index(ns) : v + innerBase;
+            mesh.tets.push_back(t);
+            tetLeaf.push_back(parts.tetLeaf[i]);
+        }
         if (mesh.tets.size() > o.maxTets) {
-            if (budget == 0)
+            if (pass == 0)
                 fail<ConversionError>(where, ": even without refinement the region needs ",
                                       mesh.tets.size(), " tets, more than the cap ", o.maxTets,
                                       "; raise the tet cap or the adaptivity");
-            // Over the cap: shrink the split budget in proportion and run again; the fourth
-            // try refines nothing.
-            budget = rep.tetgenRuns >= 3
-                         ? 0
-                         : std::size_t(double(crit.splits()) * 0.8 * double(o.maxTets) /
-                                       double(mesh.tets.size()));
-            overCap = true;
-            --pass;
-            continue;
+            mesh = std::move(previous);
+            templated = previousTemplated;
+            rep.capped = true;
+            break;
         }
-        progress(0.75);
-        mesh.fields.clear();
+        templated = parts.tets.size();
+        progress(0.3 + 0.5 * double(pass + 1) / double(o.repairPasses + 1));
         sampleFields(mesh, grids, bank, o.threads);
-        if (pass >= o.repairPasses || rep.capped) break;
-        // Where the random points still find an error, add those points and mesh again.
+        rep.interiorPoints = parts.points.size() - parts.boundaryPoints + parts.freePoints.size();
+        if (pass >= o.repairPasses) break;
         const CombinedError err = measureAll(mesh, grids, bank, o);
-        std::size_t added = 0;
-        for (std::size_t t = 0; t < mesh.tets.size(); ++t)
-            if (err.tetMax[t] > o.tolerance) {
-                extra.push_back(err.tetWorst[t]);
-                ++added;
+        std::vector<Vec3d> added;
+        std::vector<std::size_t> demoted;
+        for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+            if (!(err.tetMax[t] > o.tolerance)) continue;
+            if (tetLeaf[t] != std::size_t(-1)) {
+                demoted.push_back(tetLeaf[t]);
+                continue;
             }
-        if (added == 0) break;
+            added.push_back(err.tetWorst[t]);
+        }
+        if (added.empty() && demoted.empty()) break;
+        // Keep under the cap: each added point makes about kTetsPerVertex tets.
+        const double room = (double(o.maxTets) - double(mesh.tets.size())) / kTetsPerVertex;
+        if (double(added.size()) > room) {
+            rep.capped = true;
+            if (room < 1.0) break;
+            added.resize(std::size_t(room));
+        }
+        rep.repairPoints += added.size();
+        repair.insert(repair.end(), added.begin(), added.end());
+        if (!demoted.empty()) {
+            std::sort(demoted.begin(), demoted.end());
+            demoted.erase(std::unique(demoted.begin(), demoted.end()), demoted.end());
+            rep.demotedBlocks += demoted.size();
+            tree->demote(demoted);
+            parts = tree->build();
+        }
+        previous = std::move(mesh);
+        previousTemplated = templated;
     }
+    rep.templatedTets = templated;
+    rep.octreeLeaves = tree->leavesPerLevel();
     return mesh;
 }
 
@@ -646,9 +798,19 @@ TetMesh vdbToTet(const std::string& vdbPath, const VdbToTetOptions& o, VdbToTetR
     rep.gridName = region.name();
     rep.levelSet = r.insideBelow;
     rep.meshedIso = o.mode == VdbToTetOptions::Mode::Voxels ? r.iso : r.meshedIso;
-    TetMesh mesh = o.mode == VdbToTetOptions::Mode::Voxels
-                       ? voxelSplit(region, r, o, grids, bank, progress)
-                       : adaptive(region, r, o, grids, bank, progress, rep);
+    bool cells = o.boundary == VdbToTetOptions::Boundary::Cells;
+    if (o.boundary == VdbToTetOptions::Boundary::Auto) cells = !r.insideBelow && !o.cutoff;
+    TetMesh mesh;
+    if (o.mode == VdbToTetOptions::Mode::Voxels) {
+        mesh = voxelSplit(region, r, o, grids, bank, progress);
+    } else if (cells) {
+        rep.boundary = "cells";
+        rep.meshedIso = r.iso;
+        mesh = adaptiveCells(region, r, o, grids, bank, progress, rep);
+    } else {
+        rep.boundary = "surface";
+        mesh = adaptive(region, r, o, grids, bank, progress, rep);
+    }
     if (mesh.tets.empty())
         fail<ConversionError>(vdbPath, ": grid '", region.name(), "': the conversion made no tets");
     progress(0.85);

@@ -13,11 +13,17 @@
 /// @endcode
 ///
 /// @details The region of a level set is phi < iso, that of any other grid (fog volumes)
-/// value > cutoff. Adaptive mode meshes the region's boundary (OpenVDB volumeToMesh), hands it
-/// to TetGen and lets TetGen split every tet whose linear interpolation misses the VDB's
-/// trilinear value by more than 0.75 x the tolerance at 11 check points (edge midpoints, face
-/// centroids, centroid; tets under a quarter voxel are left alone), then measures the error at
-/// random interior points of every tet and re-runs TetGen with extra points where it still misses.
+/// value > cutoff. Adaptive mode fills the region with an octree on the voxel lattice
+/// (lattice_mesh.h): blocks grow where linear interpolation over them stays within the
+/// tolerance and stay one voxel where the field bends fast, where their tets are exactly the
+/// voxel split's. With the cells boundary (fog volumes at the default cutoff) that is all: the
+/// blocks cover the cells the voxel split covers, blocks that miss the tolerance at random
+/// interior points are split, and no TetGen runs. With the surface boundary, TetGen meshes
+/// between the region's boundary surface (OpenVDB volumeToMesh) and the blocks wholly inside,
+/// with the octree's lattice points there as vertices, refining by the error test at 11 check
+/// points and no quality bound (which would only add tets the field does not need); TetGen's
+/// tets that still miss at random points get their worst point added, blocks that miss go over
+/// to TetGen, and TetGen runs again.
 /// Voxel mode splits every dual voxel cell that touches the region into 5 tets (exact at voxel
 /// centres, conforming). Positions are world space (the grid's transform).
 #include <cstddef>
@@ -55,10 +61,16 @@ struct VdbToTetOptions {
         Adaptive,  ///< TetGen, refined to the tolerance.
         Voxels     ///< 5 tets per dual voxel cell (the naive baseline).
     } mode = Mode::Adaptive;
+    /// Where the adaptive mesh ends. Cells: the voxel cells that touch the region, as the voxel
+    /// split (no TetGen; exactly the voxel split's tets where the field bends fast). Surface:
+    /// the region's boundary surface (volumeToMesh at the iso value or cutoff), with TetGen's
+    /// tets between it and the lattice blocks. Auto: cells for a fog volume at the default
+    /// cutoff (its region is where the fog is at all), surface for a level set or a cutoff.
+    enum class Boundary { Auto, Cells, Surface } boundary = Boundary::Auto;
     /// Random interior points per tet for the error measurement.
     int errorSamplesPerTet = 8;
     /// Extra TetGen runs that add points where the measured error exceeds the tolerance.
-    int repairPasses = 2;
+    int repairPasses = 3;
     /// Threads for sampling and measuring (as parallelFor; TetGen itself is serial).
     int threads = 0;
     /// Called with the fraction done, 0..1, from the calling thread.
@@ -68,9 +80,18 @@ struct VdbToTetOptions {
 struct VdbToTetReport {
     std::string gridName;
     bool levelSet = false;
+    /// The boundary the adaptive mode used: "cells" or "surface" ("" in voxel mode).
+    std::string boundary;
     /// The threshold the region's boundary was meshed at.
     double meshedIso = 0.0;
     std::size_t surfaceTriangles = 0;  ///< Boundary triangles handed to TetGen (adaptive).
+    std::size_t interiorPoints = 0;    ///< Octree lattice points inside (adaptive).
+    std::size_t repairPoints = 0;      ///< Points added where the measured error missed (adaptive).
+    std::size_t templatedTets =
+        0;  ///< Tets from the lattice templates (adaptive), the rest TetGen's.
+    std::size_t demotedBlocks = 0;  ///< Templated blocks handed to TetGen after missing (adaptive).
+    /// Octree leaves per level (index = log2 of the block edge in voxels; adaptive).
+    std::vector<std::size_t> octreeLeaves;
     std::size_t tets = 0;
     std::size_t vertices = 0;
     double volume = 0.0;           ///< Sum of tet volumes, world units.
@@ -80,7 +101,7 @@ struct VdbToTetReport {
     /// Tets whose measured error exceeds the tolerance.
     std::size_t tetsOverTolerance = 0;
     int tetgenRuns = 0;
-    /// Refinement stopped at the tet cap before the tolerance was met everywhere.
+    /// The tet cap loosened the octree or stopped the repair before the tolerance was met.
     bool capped = false;
     double seconds = 0.0;
 };

@@ -167,6 +167,11 @@ Vec3d VdbScalarGrid::indexToWorld(const Vec3d& ijk) const {
     return {w[0], w[1], w[2]};
 }
 
+Vec3d VdbScalarGrid::worldToIndex(const Vec3d& world) const {
+    const openvdb::Vec3d i = mImpl->grid->worldToIndex(openvdb::Vec3d(world.x, world.y, world.z));
+    return {i[0], i[1], i[2]};
+}
+
 bool VdbScalarGrid::sameLattice(const VdbScalarGrid& other) const {
     return mImpl->grid->transform() == other.mImpl->grid->transform();
 }
@@ -375,9 +380,10 @@ VdbScalarGrid VdbFile::readScalarGrid(const std::string& name) const {
 
 ExampleVdbKind parseExampleVdbKind(const std::string& text) {
     if (text == "smoke") return ExampleVdbKind::Smoke;
+    if (text == "cloud") return ExampleVdbKind::Cloud;
     if (text == "sphere") return ExampleVdbKind::Sphere;
     if (text == "torus") return ExampleVdbKind::Torus;
-    fail<ValueError>("unknown example kind '", text, "' (expected smoke, sphere or torus)");
+    fail<ValueError>("unknown example kind '", text, "' (expected smoke, cloud, sphere or torus)");
 }
 
 namespace {
@@ -421,6 +427,33 @@ openvdb::GridPtrVec makeSmoke(double radius, double h) {
     return {density, temperature};
 }
 
+openvdb::FloatGrid::Ptr makeCloud(double radius, double h, double edgeWidth) {
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setTransform(openvdb::math::Transform::createLinearTransform(h));
+    auto acc = density->getAccessor();
+    const double edge = edgeWidth / radius;  // in units of the radius
+    const int n = int(std::ceil(radius / h)) + 1;
+    for (int i = -n; i <= n; ++i)
+        for (int j = -n; j <= n; ++j)
+            for (int k = -n; k <= n; ++k) {
+                const double x = i * h / radius, y = j * h / radius, z = k * h / radius;
+                const double r = std::sqrt(x * x + y * y + z * z);
+                if (r >= 1.0) continue;
+                // The boundary radius depends on the direction only: a bumpy, star-shaped puff.
+                const double inv = r > 0 ? 1.0 / r : 0.0;
+                const double bound =
+                    0.92 + 0.08 / 1.5 * smoothNoise(1.3 * x * inv, 1.3 * y * inv, 1.3 * z * inv);
+                const double t = std::clamp((bound - r) / edge, 0.0, 1.0);
+                if (t <= 0.0) continue;
+                const double soft = t * t * t * (t * (6.0 * t - 15.0) + 10.0);
+                const double d = soft * (0.75 + 0.25 / 1.5 * smoothNoise(x, y, z));
+                acc.setValue(openvdb::Coord(i, j, k), float(d));
+            }
+    density->setName("density");
+    density->setGridClass(openvdb::GRID_FOG_VOLUME);
+    return density;
+}
+
 openvdb::FloatGrid::Ptr makeTorusLevelSet(double majorR, double minorR, double h) {
     const float band = float(3.0 * h);
     auto sdf = openvdb::FloatGrid::create(band);
@@ -456,6 +489,11 @@ void writeExampleVdb(const std::string& path, const ExampleVdbOptions& options) 
     openvdb::GridPtrVec grids;
     if (options.kind == ExampleVdbKind::Smoke) {
         grids = makeSmoke(r, h);
+    } else if (options.kind == ExampleVdbKind::Cloud) {
+        if (!(options.edge > 0) || !std::isfinite(options.edge))
+            fail<ValueError>(path, ": the cloud's soft edge must be positive (got ", options.edge,
+                             ")");
+        grids = {makeCloud(r, h, options.edge)};
     } else {
         openvdb::FloatGrid::Ptr sdf =
             options.kind == ExampleVdbKind::Sphere

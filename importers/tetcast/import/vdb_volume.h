@@ -77,6 +77,7 @@ class VdbScalarGrid {
     /// Index-space box of the active voxels, inclusive: {min, max}.
     std::array<VoxelCoord, 2> activeIndexBounds() const;
     Vec3d indexToWorld(const Vec3d& ijk) const;
+    Vec3d worldToIndex(const Vec3d& world) const;
     /// True if the other grid has the same transform, so voxel coordinates coincide.
     bool sameLattice(const VdbScalarGrid& other) const;
 
