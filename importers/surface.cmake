@@ -16,6 +16,8 @@ target_include_directories(tetcast_surface PUBLIC
 target_link_libraries(tetcast_surface PUBLIC tetcast_core
     PRIVATE OpenMeshCore $<BUILD_INTERFACE:tetcast_flags>)
 if(TARGET tetcast_tetgen)
+    # The mesh2tet conversion (surface_to_tet.h) needs TetGen.
+    target_sources(tetcast_surface PRIVATE ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_to_tet.cpp)
     target_link_libraries(tetcast_surface PRIVATE tetcast_tetgen)
     target_compile_definitions(tetcast_surface PRIVATE TETCAST_SURFACE_HAVE_TETGEN)
 endif()

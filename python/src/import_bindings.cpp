@@ -1,17 +1,14 @@
 // tetcast.mesh2tet and tetcast.vdb2tet: the converters of the tools, for Python.
-#include <chrono>
 #include <cmath>
 #include <optional>
 
 #include <pybind11/stl.h>
 
 #include <tetcast/core/error.h>
-#include <tetcast/core/parallel.h>
 #include <tetcast/io/mesh_io.h>
 #ifdef TETCAST_PY_HAVE_MESH2TET
-#include <tetcast/import/surface_check.h>
 #include <tetcast/import/surface_reader.h>
-#include <tetcast/tetgen/tetgen_bridge.h>
+#include <tetcast/import/surface_to_tet.h>
 #endif
 #ifdef TETCAST_PY_HAVE_VDB2TET
 #include <tetcast/import/vdb_example.h>
@@ -31,143 +28,36 @@ namespace {
 
 #ifdef TETCAST_PY_HAVE_MESH2TET
 
-// What follows mirrors tools/tetcast/cmd_mesh2tet.cpp (same checks, same tet-count search,
-// same demo fields), which keeps this logic in the tool rather than in a library.
-
-/// Above this many predicted tets we refuse rather than let TetGen exhaust memory.
-constexpr double kMaxPredictedTets = 2e8;
-
-struct Mesh2TetArgs {
-    std::string input = "surface";
-    double quality = 0;
-    double maxVolume = 0;
-    std::int64_t targetTets = 0;
-    bool preserveSurface = true;
-    std::vector<std::pair<std::string, std::string>> fields;  ///< name, kind
-    std::string sampleVdb;
-    std::vector<std::string> grids;
-    int threads = 0;
-};
-
-void addAnalyticField(TetMesh& mesh, const std::string& name, const std::string& kind,
-                      int threads) {
-    if (kind != "radial" && kind != "linear" && kind != "noise")
-        fail<ValueError>("field '", name, "': unknown analytic field '", kind,
-                         "' (expected radial, linear or noise)");
-    const Bounds3d box = mesh.bounds();
-    const Vec3d c = box.center(), d = box.diagonal();
-    const double r = 0.5 * length(d);
-    std::vector<double> values(mesh.numPoints());
-    parallelFor(
-        0, std::int64_t(values.size()), 4096,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i) {
-                const Vec3d& p = mesh.points[std::size_t(i)];
-                double v;
-                if (kind == "radial") {
-                    v = length(p - c) / r;
-                } else if (kind == "linear") {
-                    v = dot(p - box.lo, d) / dot(d, d);
-                } else {
-                    const Vec3d q{(p.x - box.lo.x) / d.x, (p.y - box.lo.y) / d.y,
-                                  (p.z - box.lo.z) / d.z};
-                    v = 0.5 + (std::sin(7.1 * q.x + 2.3 * q.y) * std::cos(5.3 * q.z - 1.1) +
-                               0.5 * std::sin(11.7 * q.y + 3.7 * q.z + 0.4) +
-                               0.25 * std::cos(17.3 * q.x - 13.1 * q.z)) /
-                                  3.5;
-                }
-                values[std::size_t(i)] = v;
-            }
-        },
-        threads);
-    mesh.addField(name, FieldAssociation::Point, std::move(values));
-}
-
-double tetVolume(const TetMesh& mesh) {
-    double sum = 0;
-    for (const Tet& t : mesh.tets)
-        sum += orient3dFast(mesh.points[std::size_t(t[0])], mesh.points[std::size_t(t[1])],
-                            mesh.points[std::size_t(t[2])], mesh.points[std::size_t(t[3])]);
-    return sum / 6.0;
-}
-
-TetMesh convertSurface(const SurfaceMesh& surface, const Mesh2TetArgs& a, nlohmann::json& report) {
-    if (a.quality != 0 && !(a.quality >= 1))
-        fail<ValueError>("quality must be >= 1 (radius-edge ratio), got ", a.quality);
-    if (!(a.maxVolume >= 0)) fail<ValueError>("max_volume must be positive, got ", a.maxVolume);
-    if (a.targetTets < 0) fail<ValueError>("target_tets must be positive, got ", a.targetTets);
-    if (a.maxVolume > 0 && a.targetTets > 0)
-        fail<ValueError>("max_volume and target_tets exclude each other");
-    if (!a.grids.empty() && a.sampleVdb.empty()) fail<ValueError>("grids needs sample=FILE.vdb");
-
-    const SurfaceCheck check = requireValidSurface(surface, a.input);
-    const double enclosed = std::fabs(check.enclosedVolume);
-    TetgenOptions tg;
-    tg.radiusEdgeRatio = a.quality;
-    tg.preserveSurface = a.preserveSurface;
-    tg.maxVolume = a.maxVolume;
-    if (a.maxVolume > 0 && enclosed / a.maxVolume > kMaxPredictedTets)
-        fail<ValueError>("max_volume ", a.maxVolume, " would give more than ", kMaxPredictedTets,
-                         " tets for an enclosed volume of ", enclosed);
-    if (double(a.targetTets) > kMaxPredictedTets)
-        fail<ValueError>("target_tets ", a.targetTets, " is above the limit of ",
-                         kMaxPredictedTets);
-    int runs = 0;
-    double usedMaxVolume = tg.maxVolume;
-    TetMesh mesh;
-    try {
-        if (a.targetTets <= 0) {
-            runs = 1;
-            mesh = tetrahedralize(surface, tg);
-        } else {
-            // TetGen's tets average about half the bound, hence the factor 2 in the first guess;
-            // the count is roughly inversely proportional to the bound.
-            const double target = double(a.targetTets);
-            tg.maxVolume = 2.0 * enclosed / target;
-            double bestMiss = 1e300;
-            for (int run = 0; run < 6; ++run) {
-                TetMesh m = tetrahedralize(surface, tg);
-                ++runs;
-                const double ratio = double(m.numTets()) / target;
-                const double miss = std::fabs(std::log(ratio));
-                if (miss < bestMiss) {
-                    bestMiss = miss;
-                    usedMaxVolume = tg.maxVolume;
-                    mesh = std::move(m);
-                }
-                if (ratio > 0.8 && ratio < 1.2) break;
-                tg.maxVolume *= ratio;
-            }
-        }
-    } catch (const ConversionError& e) {
-        fail<ConversionError>(a.input, ": ", e.what());
-    }
-    const double volume = tetVolume(mesh);
-    const double volumeError = std::fabs(volume - enclosed) / enclosed;
-    if (!(volumeError <= 0.01))
-        fail<ConversionError>(a.input, ": the tets' volume ", volume,
-                              " differs from the enclosed volume ", enclosed, " by more than 1%");
-    for (const auto& [name, kind] : a.fields) addAnalyticField(mesh, name, kind, a.threads);
-#ifdef TETCAST_PY_HAVE_VDB2TET
-    if (!a.sampleVdb.empty()) sampleVdbGrids(mesh, a.sampleVdb, a.grids, a.threads);
-#else
-    if (!a.sampleVdb.empty())
+/// surfaceToTet (the tool's conversion) plus VDB sampling, with the tool's JSON report.
+TetMesh convertSurface(const SurfaceMesh& surface, const std::string& what,
+                       const SurfaceToTetOptions& o, const std::string& sampleVdb,
+                       const std::vector<std::string>& grids, nlohmann::json& report) {
+    if (!grids.empty() && sampleVdb.empty()) fail<ValueError>("grids needs sample=FILE.vdb");
+#ifndef TETCAST_PY_HAVE_VDB2TET
+    if (!sampleVdb.empty())
         fail<ValueError>("sample: this tetcast was built without the VDB importer");
 #endif
-    report = {{"input", a.input},
-              {"surface_points", check.numPoints},
-              {"surface_triangles", check.numTriangles},
-              {"enclosed_volume", enclosed},
+    SurfaceToTetReport r;
+    TetMesh mesh = surfaceToTet(surface, what, o, &r);
+#ifdef TETCAST_PY_HAVE_VDB2TET
+    if (!sampleVdb.empty()) sampleVdbGrids(mesh, sampleVdb, grids, o.threads);
+#endif
+    report = {{"input", what},
+              {"surface_points", r.check.numPoints},
+              {"surface_triangles", r.check.numTriangles},
+              {"enclosed_volume", std::fabs(r.check.enclosedVolume)},
               {"tets", mesh.numTets()},
               {"vertices", mesh.numPoints()},
-              {"volume", volume},
-              {"volume_rel_error", volumeError},
-              {"quality", a.quality},
-              {"max_volume", usedMaxVolume},
-              {"target_tets", a.targetTets},
-              {"tetgen_runs", runs},
-              {"preserve_surface", a.preserveSurface},
+              {"volume", r.volume},
+              {"volume_rel_error", r.volumeError},
+              {"quality", o.quality},
+              {"max_volume", r.maxVolume},
+              {"target_tets", o.targetTets},
+              {"target_missed", r.targetMissed},
+              {"tetgen_runs", r.tetgenRuns},
+              {"preserve_surface", o.preserveSurface},
               {"fields", mesh.fieldNames()}};
+    if (r.targetMissed) report["warning"] = "target_tets: " + r.targetMessage;
     return mesh;
 }
 
@@ -211,7 +101,13 @@ nlohmann::json vdbReportJson(const VdbToTetReport& r, const std::string& input,
             {"tolerance", tolerance},
             {"tets", r.tets},
             {"vertices", r.vertices},
+            {"boundary", r.boundary},
             {"surface_triangles", r.surfaceTriangles},
+            {"interior_points", r.interiorPoints},
+            {"repair_points", r.repairPoints},
+            {"templated_tets", r.templatedTets},
+            {"demoted_blocks", r.demotedBlocks},
+            {"octree_leaves", r.octreeLeaves},
             {"volume", r.volume},
             {"max_error", r.maxError},
             {"rms_error", r.rmsError},
@@ -234,33 +130,35 @@ void bindImport(pyb::module_& m) {
            std::int64_t targetTets, bool preserveSurface, const std::vector<std::string>& analytic,
            const pyb::object& fields, const pyb::object& sample,
            const std::vector<std::string>& grids, int threads) {
-            Mesh2TetArgs a;
-            a.quality = quality;
-            a.maxVolume = maxVolume;
-            a.targetTets = targetTets;
-            a.preserveSurface = preserveSurface;
-            for (const auto& kind : analytic) a.fields.emplace_back(kind, kind);
+            SurfaceToTetOptions o;
+            o.quality = quality;
+            o.maxVolume = maxVolume;
+            o.targetTets = targetTets;
+            o.preserveSurface = preserveSurface;
+            o.threads = threads;
+            for (const auto& kind : analytic) o.analyticFields.emplace_back(kind, kind);
             if (!fields.is_none())
                 for (const auto& kv : fields.cast<pyb::dict>())
-                    a.fields.emplace_back(kv.first.cast<std::string>(),
-                                          kv.second.cast<std::string>());
-            if (!sample.is_none()) a.sampleVdb = pathArg(sample);
-            a.grids = grids;
-            a.threads = threads;
+                    o.analyticFields.emplace_back(kv.first.cast<std::string>(),
+                                                  kv.second.cast<std::string>());
+            const std::string sampleVdb = sample.is_none() ? "" : pathArg(sample);
+            std::string input = "surface";
             std::optional<SurfaceMesh> given;
             if (pyb::isinstance<pyb::tuple>(surfaceObj) && pyb::len(surfaceObj) == 2)
                 given = surfaceFromArrays(surfaceObj[pyb::int_(0)], surfaceObj[pyb::int_(1)]);
             else
-                a.input = pathArg(surfaceObj);
+                input = pathArg(surfaceObj);
             const std::optional<std::string> outPath = outArg(out);
             nlohmann::json report;
             TetMesh mesh;
             {
                 pyb::gil_scoped_release release;
-                const SurfaceMesh surface = given ? std::move(*given) : readSurface(a.input);
-                mesh = convertSurface(surface, a, report);
+                const SurfaceMesh surface = given ? std::move(*given) : readSurface(input);
+                mesh = convertSurface(surface, input, o, sampleVdb, grids, report);
                 if (outPath) writeMesh(mesh, *outPath);
             }
+            if (report.contains("warning"))
+                PyErr_WarnEx(PyExc_UserWarning, report["warning"].get<std::string>().c_str(), 1);
             if (outPath) report["output"] = *outPath;
             return wrapMesh(std::move(mesh), std::move(report));
         },
@@ -277,7 +175,8 @@ Args:
     out: if given, the mesh is also written there (.vtu, .vtk, .node), atomically.
     quality: radius-edge ratio bound (>= 1, TetGen -q); 0 = no quality refinement.
     max_volume: maximum tet volume (TetGen -a); 0 = none.
-    target_tets: aim for about this many tets (within ~20%) by choosing the volume bound.
+    target_tets: aim for about this many tets (within ~20%) by choosing the volume bound; a
+        UserWarning (and report["warning"]) says when TetGen cannot get there.
     preserve_surface: keep the input triangles as the boundary (TetGen -Y).
     analytic: demo point fields named after their kind: 'radial', 'linear', 'noise'.
     fields: dict name -> kind, demo point fields with chosen names.
@@ -306,9 +205,13 @@ Raises:
         [](const pyb::object& path, const pyb::object& out, const std::string& grid,
            const std::optional<std::vector<std::string>>& sample, std::optional<double> iso,
            std::optional<double> cutoff, double tolerance, std::size_t maxTets, double adaptivity,
-           const std::string& mode, int threads, const pyb::object& progress) {
+           const std::string& mode, int threads, const pyb::object& progress,
+           const std::string& boundary) {
             if (mode != "adaptive" && mode != "voxels")
                 fail<ValueError>("mode '", mode, "' (expected 'adaptive' or 'voxels')");
+            if (boundary != "auto" && boundary != "cells" && boundary != "surface")
+                fail<ValueError>("boundary '", boundary,
+                                 "' (expected 'auto', 'cells' or 'surface')");
             if (!(tolerance > 0)) fail<ValueError>("tolerance must be positive, got ", tolerance);
             if (!(adaptivity >= 0 && adaptivity <= 1))
                 fail<ValueError>("adaptivity must be in [0, 1], got ", adaptivity);
@@ -323,6 +226,9 @@ Raises:
             o.mode =
                 mode == "voxels" ? VdbToTetOptions::Mode::Voxels : VdbToTetOptions::Mode::Adaptive;
             o.threads = threads;
+            o.boundary = boundary == "cells"     ? VdbToTetOptions::Boundary::Cells
+                         : boundary == "surface" ? VdbToTetOptions::Boundary::Surface
+                                                 : VdbToTetOptions::Boundary::Auto;
             // Called from this thread; a Python error in the callback stops further calls and is
             // raised once the conversion is done.
             std::optional<pyb::error_already_set> progressError;
@@ -354,7 +260,7 @@ Raises:
         pyb::arg("sample") = pyb::none(), pyb::arg("iso") = pyb::none(),
         pyb::arg("cutoff") = pyb::none(), pyb::arg("tolerance") = 0.01,
         pyb::arg("max_tets") = 2000000, pyb::arg("adaptivity") = 0.0, pyb::arg("mode") = "adaptive",
-        pyb::arg("threads") = 0, pyb::arg("progress") = pyb::none(),
+        pyb::arg("threads") = 0, pyb::arg("progress") = pyb::none(), pyb::arg("boundary") = "auto",
         "vdb2tet for a .vdb file path (tetcast.vdb2tet also takes pyopenvdb grids).");
     m.def(
         "example_vdb",
@@ -371,7 +277,8 @@ Raises:
         pyb::arg("voxel_size") = 0.05,
         R"doc(
 Writes a procedural VDB volume, as `tetcast example-vdb`: 'smoke' (fog grids density and
-temperature), 'sphere' or 'torus' (level set sdf plus fog density).
+temperature), 'cloud' (fog density with a soft edge), 'sphere' or 'torus' (level set sdf plus
+fog density).
 
 Raises:
     tetcast.ValueError: bad kind, radius or voxel size. tetcast.IoError: unwritable file.

@@ -83,6 +83,26 @@ TEST(Mesh2TetTool, TargetTetsLandsWithin20Percent) {
     EXPECT_LT(tets, 1.2 * 20000);
 }
 
+TEST(Mesh2TetTool, UnreachableTargetWarns) {
+    // 320 boundary triangles need far more than 10 tets: the mesh is written, with a warning.
+    const std::string in = tmpPath("tool_sphere_small.off"), out = tmpPath("tool_small.vtu");
+    std::remove(out.c_str());
+    test::writeOff(makeIcosphere({0, 0, 0}, 1, 2), in);
+    const ToolRun r = mesh2tet("'" + in + "' '" + out + "' --target-tets 10 --json", "unreached");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(exists(out));
+    EXPECT_NE(r.err.find("warning: --target-tets: target of 10 tets not reached"),
+              std::string::npos)
+        << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_TRUE(j["target_missed"].get<bool>());
+    EXPECT_GT(j["tets"].get<long>(), 12);
+    // A reachable target gives no warning.
+    const ToolRun ok = mesh2tet("'" + in + "' '" + out + "' --target-tets 20000", "reached");
+    ASSERT_EQ(ok.exitCode, 0) << ok.err;
+    EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+}
+
 TEST(Mesh2TetTool, OpenCubeFailsWithOneLineAndNoFile) {
     const std::string out = tmpPath("open_cube.vtu");
     std::remove(out.c_str());
@@ -119,7 +139,7 @@ TEST(Mesh2TetTool, MissingFileAndBadOptions) {
     EXPECT_NE(r.err.find("unknown output format"), std::string::npos) << r.err;
     r = mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' -q 0.5", "badq");
     EXPECT_EQ(r.exitCode, 1);
-    EXPECT_NE(r.err.find("--quality must be >= 1"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("quality must be >= 1"), std::string::npos) << r.err;
     r = mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' --analytic nonsense",
                  "badfield");
     EXPECT_EQ(r.exitCode, 1);
