@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
-"""Adaptive vs voxel-split vdb2tet on smooth fog volumes.
+"""Adaptive vs voxel-split vdb2tet on fog volumes, at the same max error and at looser ones.
 
-For each procedural smoke volume (tetcast example-vdb) this runs the voxel split first, takes
-its measured max interpolation error as the adaptive run's --tolerance, and compares tets,
-max/RMS error, conversion time and peak memory (each run is its own process, so the peak RSS
-is that run's). Medians over --repeats runs.
+For each procedural fog volume (tetcast example-vdb) this runs the voxel split first and takes
+its measured max interpolation error E (against the VDB's trilinear interpolation, at random
+points inside every tet) as the adaptive run's --tolerance, then again at multiples of E.
+It compares tets, max/RMS error, conversion time and peak memory (each run is its own process,
+so the peak RSS is that run's). Medians of time and memory over --repeats runs; tets and errors
+are deterministic.
 
     /usr/bin/python3 bench/vdb2tet/run_bench.py --tool build/tools/tetcast/tetcast
 """
@@ -15,6 +17,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
+
+# kind:voxel size[:cloud edge]; radius 1 for all.
+DEFAULT_VOLUMES = "smoke:0.05,sphere:0.02,cloud:0.02:0.1,cloud:0.01:0.05"
 
 
 def run(cmd):
@@ -31,7 +36,9 @@ def convert(tool, vdb, out, repeats, extra):
     first = runs[0]
     return {"tets": first["tets"], "vertices": first["vertices"],
             "max_error": first["max_error"], "rms_error": first["rms_error"],
+            "tets_over_tolerance": first["tets_over_tolerance"],
             "volume": first["volume"], "capped": first["capped"],
+            "boundary": first.get("boundary", ""), "octree_leaves": first.get("octree_leaves"),
             "seconds": med("seconds"), "peak_rss_mib": med("peak_rss_bytes") / 2**20,
             "seconds_all": [r["seconds"] for r in runs]}
 
@@ -39,35 +46,47 @@ def convert(tool, vdb, out, repeats, extra):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tool", required=True, help="path of the built tetcast")
-    ap.add_argument("--voxel-sizes", default="0.05,0.035",
-                    help="smoke volumes of radius 1 at these voxel sizes")
-    ap.add_argument("--adaptivity", default="0,0.5", help="boundary adaptivities to try")
+    ap.add_argument("--volumes", default=DEFAULT_VOLUMES,
+                    help="comma-separated kind:voxel[:edge] (kinds smoke, cloud, sphere)")
+    ap.add_argument("--factors", default="1,4",
+                    help="adaptive tolerances as multiples of the voxel split's max error")
+    ap.add_argument("--boundary", default="auto", help="adaptive --boundary (auto, cells, surface)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json-out", help="write all results here")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="bench_vdb2tet_")
     rows = []
-    for h in a.voxel_sizes.split(","):
-        vdb = os.path.join(tmp, f"smoke_{h}.vdb")
-        run([a.tool, "example-vdb", vdb, "--kind", "smoke", "--voxel-size", h])
+    for spec in a.volumes.split(","):
+        parts = spec.split(":")
+        kind, h = parts[0], parts[1]
+        gen = [a.tool, "example-vdb", None, "--kind", kind, "--voxel-size", h]
+        if kind == "cloud" and len(parts) > 2:
+            gen += ["--edge", parts[2]]
+        vdb = os.path.join(tmp, spec.replace(":", "_") + ".vdb")
+        gen[2] = vdb
+        run(gen)
+        grid = ["--grid", "density"]
         out = os.path.join(tmp, "out.vtu")
-        vox = convert(a.tool, vdb, out, a.repeats, ["--mode", "voxels", "--max-tets", "50000000"])
-        for ad in a.adaptivity.split(","):
-            tol = f"{vox['max_error']:.6g}"
+        vox = convert(a.tool, vdb, out, a.repeats,
+                      grid + ["--mode", "voxels", "--max-tets", "50000000"])
+        for f in a.factors.split(","):
+            tol = f"{float(f) * vox['max_error']:.9g}"
             ada = convert(a.tool, vdb, out, a.repeats,
-                          ["--tolerance", tol, "--adaptivity", ad, "--max-tets", "50000000"])
-            rows.append({"voxel_size": float(h), "adaptivity": float(ad), "tolerance": float(tol),
-                         "voxels": vox, "adaptive": ada,
-                         "tet_ratio": vox["tets"] / ada["tets"]})
-    print("| voxel | adaptivity | mode | tets | max err | rms err | time s (median) | peak RSS MiB |")
+                          grid + ["--tolerance", tol, "--boundary", a.boundary,
+                                  "--max-tets", "50000000"])
+            rows.append({"volume": spec, "factor": float(f), "tolerance": float(tol),
+                         "voxels": vox, "adaptive": ada, "tet_ratio": vox["tets"] / ada["tets"]})
+    print("| volume | tolerance | mode | tets | max err | rms err | time s | peak RSS MiB |")
     print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         for mode in ("voxels", "adaptive"):
+            if mode == "voxels" and r["factor"] != float(a.factors.split(",")[0]):
+                continue
             m = r[mode]
-            print(f"| {r['voxel_size']} | {r['adaptivity'] if mode == 'adaptive' else '-'} | {mode} "
-                  f"| {m['tets']} | {m['max_error']:.4g} | {m['rms_error']:.3g} "
-                  f"| {m['seconds']:.2f} | {m['peak_rss_mib']:.0f} |")
-        print(f"| | | ratio voxels/adaptive | {r['tet_ratio']:.1f}x | | | | |")
+            tol = "-" if mode == "voxels" else f"{r['factor']:g} x = {r['tolerance']:.3g}"
+            print(f"| {r['volume']} | {tol} | {mode} | {m['tets']} | {m['max_error']:.4g} "
+                  f"| {m['rms_error']:.3g} | {m['seconds']:.2f} | {m['peak_rss_mib']:.0f} |")
+        print(f"| | | voxels/adaptive | **{r['tet_ratio']:.2f}x** | | | | |")
     if a.json_out:
         with open(a.json_out, "w") as f:
             json.dump(rows, f, indent=2)
