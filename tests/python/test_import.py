@@ -67,6 +67,11 @@ def test_mesh2tet_from_arrays_and_target(tmp_path):
                          preserve_surface=False)
     assert 0.8 * 600 < t.num_tets < 1.2 * 600
     assert t.conversion_report["tetgen_runs"] >= 1
+    assert not t.conversion_report["target_missed"]
+    # The preserved cube cannot become 600 tets: the mesh comes back, with a warning.
+    with pytest.warns(UserWarning, match="target of 600 tets not reached"):
+        w = tetcast.mesh2tet((CUBE_POINTS, CUBE_TRIANGLES), target_tets=600)
+    assert w.num_tets == 6 and w.conversion_report["target_missed"]
 
 
 @needs_mesh2tet
