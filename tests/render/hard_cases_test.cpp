@@ -519,10 +519,9 @@ TEST(HardCases, FarOriginAxisAlignedGrid) {
 // H6: TetGen's Delaunay of a lattice jittered by 1e-9, without quality: slivers and near-flat
 // tets. A globally linear field makes the answer the box chord integral (the hull differs from
 // the box by ~1e-9, far below the tolerance).
-// Known failure, kept visible (run with --gtest_also_run_disabled_tests): float edge
-// functions cannot separate vertices 1e-9 apart, 44 of 1369 rays are lost. Double edge
-// functions fix it but break ties elsewhere (diagonal-plane rays); open in issue 6.
-TEST(HardCases, DISABLED_TetgenSliversOfJitteredLattice) {
+// Float edge functions alone cannot separate vertices 1e-9 apart (they lost 44 of 1369 rays
+// here); the exact fallback for sides near zero (tet_walk.cpp, rule 2) must.
+TEST(HardCases, TetgenSliversOfJitteredLattice) {
     std::vector<Vec3d> pts;
     const int n = 6;
     for (int k = 0; k <= n; ++k)
@@ -551,8 +550,9 @@ TEST(HardCases, DISABLED_TetgenSliversOfJitteredLattice) {
         RenderSettings s = settings(cam, 37, 37, "f");
         const Image img = renderAllMethods(p, s);
         const Expected e = boxChordImage(s, {0, 0, 0}, {1, 1, 1}, linearField);
-        // Rays on the (jittered) hull planes: either limit.
-        Expected loose = e;
+        // A ray on a hull plane runs along the jittered hull, in and out of the mesh: its
+        // answer lies anywhere between missing the box and the full chord. Elsewhere, exact.
+        Image inner = img;
         const CameraFrame cf(s.camera, s.width, s.height);
         for (int j = 0; j < s.height; ++j)
             for (int i = 0; i < s.width; ++i) {
@@ -561,12 +561,22 @@ TEST(HardCases, DISABLED_TetgenSliversOfJitteredLattice) {
                     cam.orthographic && (std::fabs(o.x) < 1e-8 || std::fabs(o.x - 1) < 1e-8 ||
                                          std::fabs(o.y) < 1e-8 || std::fabs(o.y - 1) < 1e-8 ||
                                          std::fabs(o.z) < 1e-8 || std::fabs(o.z - 1) < 1e-8);
-                if (onHull)
-                    for (int c = 0; c < 4; ++c) loose.alt.pixel(i, j)[c] = 0.f;
+                if (!onHull) continue;
+                // Alpha at most the full chord's; premultiplied colour at most alpha (the TF's
+                // colour is at most 1).
+                const float* px = img.pixel(i, j);
+                for (int c = 0; c < 4; ++c) {
+                    const float hi = c == 3 ? e.want.pixel(i, j)[3] : px[3];
+                    EXPECT_TRUE(px[c] >= -kExactTol && px[c] <= hi + kExactTol)
+                        << "hull pixel " << i << " " << j << " channel " << c << ": " << px[c]
+                        << " outside [0, " << hi << "]";
+                    inner.pixel(i, j)[c] = e.want.pixel(i, j)[c];
+                }
             }
         RenderStats st;
         Renderer(p.mesh, p.topo).render(s, &st);
-        EXPECT_LE(maxErrEither(img, loose), kExactTol)
+        EXPECT_EQ(st.lostRays, 0u);
+        EXPECT_LE(maxErrEither(inner, e), kExactTol)
             << "lost " << st.lostRays << " degenerate exits " << st.degenerateExits
             << ", zero-volume tets " << p.report.zeroVolume << " of " << p.mesh.numTets() << " "
             << worstPixel(img, e.want);
@@ -661,9 +671,10 @@ TEST(HardCases, OpticalDepthPerSegmentFrom1e8To1) {
 }
 
 // Depths 1e2..1e6 per segment and sigma rising / falling by six decades (erfcx and Dawson
-// branches). At scale 1e3 a silhouette pixel is off by 1.2e-5 (above the 1e-5 promise).
-// Known failure, kept visible: 1.2e-5 max abs error (bound 1e-5) at optical depth 1e3-1e6 per
-// segment, from the float screen coordinates of the rays; open in issue 6.
+// branches). Known failure, kept visible: a silhouette pixel at scale 1e3 is off by 1.02e-5
+// (bound 1e-5; 1.2e-5 before entry points were computed in double). What is left comes from the
+// ray's screen position held in float: at this extinction a chord of 1e-7 is already visible,
+// and the float position moves the silhouette by ~6e-8 of the view. Open in issue 6.
 TEST(HardCases, DISABLED_OpticalDepthPerSegmentFrom1e2To1e6) {
     opticalDepthCase({1e3, 1e5, 1e7}, true);
 }

@@ -5,5 +5,6 @@ target_sources(tetcast_render PRIVATE
     preintegration_table.cpp segment_weights.cpp
     renderer.cpp
     scene.cpp
+    exact_side.cpp
     tet_walk.cpp
     transfer_function.cpp)

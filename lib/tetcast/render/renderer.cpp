@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -76,6 +77,7 @@ struct Renderer::Impl {
     std::vector<std::array<Index, 2>> faceTets;
     std::vector<Index> boundaryFaces;
     Bounds3d bounds;
+    double typicalEdge = 0;  ///< edge of a regular tet of the mean volume
     std::vector<FaceVdfi> fullVdfi;
     std::unique_ptr<std::atomic<std::uint8_t>[]> fullState;
     std::vector<walk::ThreadScratch> scratch;
@@ -87,6 +89,10 @@ struct Renderer::Impl {
 };
 
 namespace {
+// Group front width in typical tet edges. On the 3.77M-tet Delaunay grid at 512^2 (tile 4, 32
+// slots) the hit ratio was 0.35 with no front, 0.71 at 1 edge, 0.74 at 0.5 and at 0.25.
+constexpr double kFrontEdges = 0.5;
+
 // Bit set when the ascending order of the face's vertices is the given cyclic orientation.
 bool sortedMatchesCycle(Index p, Index q, Index r) {
     if (p < q && p < r) return q < r;
@@ -118,6 +124,17 @@ void Renderer::Impl::build() {
         fail<ValueError>("renderer: topology does not match the mesh (", topo.tetFaces.size(),
                          " tets vs ", n, ")");
     bounds = mesh.bounds();
+    {
+        double volume = 0;
+        for (const Tet& tv : mesh.tets) {
+            const Vec3d& a = mesh.points[std::size_t(tv[0])];
+            volume += std::fabs(dot(mesh.points[std::size_t(tv[1])] - a,
+                                    cross(mesh.points[std::size_t(tv[2])] - a,
+                                          mesh.points[std::size_t(tv[3])] - a))) /
+                      6;
+        }
+        typicalEdge = std::cbrt(6 * std::sqrt(2.0) * volume / double(n));
+    }
 
     // Order tets along a Morton curve (ties by id, so the order is deterministic).
     std::vector<std::pair<std::uint64_t, Index>> keys(n);
@@ -413,6 +430,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.wantCrossings = s.options.aovCrossings;
     V.depthThreshold = s.options.depthThreshold;
     V.maxSteps = 2 * std::uint64_t(V.numTets) + 1024;
+    V.frontDepth = kFrontEdges * I.typicalEdge;
     {
         double zmin = INFINITY, zmax = -INFINITY;
         for (int c = 0; c < 8; ++c) {
@@ -427,6 +445,17 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         V.zMax = zmax;
         // Float edge functions put a hit point within ~1e-7 of the view's extent.
         V.reentryTolerance = 1e-6 * (std::fabs(zmax) + std::fabs(zmin));
+        // Coefficients are sums of products of two corner offsets (each at most `reach` from
+        // the eye) or of one offset and an edge: 16 double ulps of the largest such product.
+        double reach = 0;
+        for (int c = 0; c < 8; ++c) {
+            const Vec3d p{(c & 1) ? I.bounds.hi.x : I.bounds.lo.x,
+                          (c & 2) ? I.bounds.hi.y : I.bounds.lo.y,
+                          (c & 4) ? I.bounds.hi.z : I.bounds.lo.z};
+            reach = std::max(reach, length(p - V.O));
+        }
+        const double span = 1 + 2 * reach;
+        V.sideSlack = float(16 * DBL_EPSILON * span * span) * 1.001f;
     }
 
     I.binBoundaryFaces(V, cam, threads);

@@ -21,24 +21,33 @@
 // 1. Watertight: an edge's side is computed from the edge alone (canonical orientation, the same
 //    float expression wherever it is evaluated, no FMA contraction), so the tets around an edge
 //    agree on which side of it a ray passes; no ray slips between faces.
-// 2. No zeros: a side that evaluates to exactly 0 (a ray through an edge or vertex, the common
-//    case in axis-aligned views of regular grids) is decided by a symbolic perturbation of the
-//    ray: first by the sign of ex (shift by eps along r), then ey (eps^2 along u). Edges whose
-//    function vanishes identically (an edge through a perspective eye, an edge parallel to an
-//    orthographic view) get the function of a slightly shifted eye or tilted view instead,
-//    scaled far below any real side. The perturbed ray is a real line, so it crosses each tet
-//    at most once and leaves it through exactly one face.
-// 3. One exit always: if rounding still leaves no candidate (or two), the face whose smallest
-//    oriented side is largest is taken (counted as a degenerate exit); barycentrics are clamped
-//    to the face and t never decreases, so no medium is counted twice or skipped.
+// 2. Signs of a real line: a float side within its rounding bound of zero (the bound is a
+//    function of the edge's coefficients and the ray, so all faces of the edge agree) is
+//    replaced by the exact sign (exact_side.h) for the exact ray against the corners' double
+//    offsets from the eye. Exact zeros (a ray through an edge or vertex, the common case in
+//    axis-aligned views of regular grids) are decided by a symbolic perturbation of the ray:
+//    first by the sign of the X coefficient (shift by eps along r), then Y (eps^2 along u).
+//    Edges whose function vanishes identically (an edge through a perspective eye, an edge
+//    parallel to an orthographic view) use the function of a slightly shifted eye or tilted
+//    view instead. So the signs a ray gets are those of one real line against one real
+//    configuration: it crosses each tet at most once and leaves it through exactly one face,
+//    slivers 1e-9 thick included.
+// 3. One exit always: if a flat tet (or an inconsistent orientation) leaves no candidate, the
+//    face whose smallest oriented side is largest is taken (counted as a degenerate exit);
+//    barycentrics are clamped to the face and t never decreases, so no medium is counted twice
+//    or skipped.
 // 4. Progress: a ray takes at most View::maxSteps crossings; one that needs more is counted as
 //    lost (a test asserts that none are).
 // Zero-volume tets and slivers need nothing special: they are crossed with zero or tiny length.
+// 5. Group traversal keeps the rays of a tile within View::frontDepth of the group's smallest
+//    t, so they visit the same tets at about the same time and find their faces in the buffer.
 #include "tet_walk.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "exact_side.h"
 
 namespace tetcast::walk {
 
@@ -112,49 +121,63 @@ void WalkCounters::add(const WalkCounters& o) {
 
 namespace {
 
-inline float edgeSide(const float* e, float X, float Y) {
-    return e[0] + X * e[1] + Y * e[2];
-}
-
-// Rule 2: the sign of a side, never zero.
-inline bool sidePositive(float s, const float* e) {
-    if (s != 0.f) return s > 0.f;
-    if (e[1] != 0.f) return e[1] > 0.f;
-    if (e[2] != 0.f) return e[2] > 0.f;
-    return true;
-}
-
 // Sides of the ray against the cycle a->b->c of a face, and the crossing pattern:
 // +1 the ray passes the face with the cycle counter-clockwise seen from where it goes,
 // -1 the other way, 0 it misses (or rounding made an impossible pattern).
 struct FaceHit {
     float s[3];  // oriented sides: (a,b), (b,c), (c,a)
+    float m;     // sum of the magnitudes of the terms of the three sides (their rounding scale)
     int pattern;
 };
 
-inline FaceHit testFace(const FaceVdfi& F, float X, float Y) {
+// Relative rounding bound of the float side: three operations on coefficients that are
+// themselves rounded to float (4 ulps), and the rounding of the bound itself.
+constexpr float kSideUlps = 6.0f * 0x1p-24f;
+
+// Rule 1 and 2 with a filter: a float side whose magnitude is within its error bound (the
+// float evaluation's plus the coefficients' double rounding, View::sideSlack) gets its sign
+// from the exact predicate, so the ray's signs are those of a real line. The bound depends on
+// the edge's coefficients and the ray only: every face holding the edge decides alike.
+inline bool sideSign(const View& V, const FaceVdfi& F, int edge, float s, float m, float X, float Y,
+                     float rayScale) {
+    const float bound = kSideUlps * m + V.sideSlack * rayScale;
+    if (!(std::fabs(s) <= bound)) return s > 0.f;  // also NaN: negative
+    static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+    const Triangle& tri = V.faceVerts[F.face];
+    return exactEdgeSign(V, V.points[tri[kEdge[edge][0]]], V.points[tri[kEdge[edge][1]]], X, Y) > 0;
+}
+
+inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y) {
     FaceHit h;
-    const float s0 = edgeSide(F.e[0], X, Y);
-    const float s1 = edgeSide(F.e[1], X, Y);
-    const float s2 = edgeSide(F.e[2], X, Y);
-    const bool p0 = sidePositive(s0, F.e[0]);
-    const bool p1 = sidePositive(s1, F.e[1]);
-    const bool p2 = !sidePositive(s2, F.e[2]);  // (c,a) is the reverse of canonical (a,c)
-    h.s[0] = s0;
-    h.s[1] = s1;
-    h.s[2] = -s2;
+    float s[3], m[3];
+    for (int k = 0; k < 3; ++k) {
+        const float xe = X * F.e[k][1], ye = Y * F.e[k][2];
+        s[k] = F.e[k][0] + xe + ye;
+        m[k] = std::fabs(F.e[k][0]) + std::fabs(xe) + std::fabs(ye);
+    }
+    const float rayScale = 1 + std::fabs(X) + std::fabs(Y);
+    const bool p0 = sideSign(V, F, 0, s[0], m[0], X, Y, rayScale);
+    const bool p1 = sideSign(V, F, 1, s[1], m[1], X, Y, rayScale);
+    const bool p2 = !sideSign(V, F, 2, s[2], m[2], X, Y, rayScale);  // (c,a) reversed
+    h.m = m[0] + m[1] + m[2];
+    h.s[0] = s[0];
+    h.s[1] = s[1];
+    h.s[2] = -s[2];
     h.pattern = (p0 && p1 && p2) ? 1 : ((!p0 && !p1 && !p2) ? -1 : 0);
     return h;
 }
 
 // The point where the ray meets the face: its t and field value, from the barycentrics
 // (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face.
-inline void hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t, double& v) {
+// Returns false if the barycentrics are rounding noise: the ray lies in the face's plane (up to
+// rounding), where any point of its chord over the face is a right crossing point.
+inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t, double& v) {
     double la = h.s[1] * orient, lb = h.s[2] * orient, lc = h.s[0] * orient;
     la = la > 0 ? la : 0;
     lb = lb > 0 ? lb : 0;
     lc = lc > 0 ? lc : 0;
     double sum = la + lb + lc;
+    const bool resolved = sum > double(kSideUlps) * h.m && std::isfinite(sum);
     if (!(sum > 0) || !std::isfinite(sum)) {
         la = lb = lc = 1.0;
         sum = 3.0;
@@ -162,6 +185,7 @@ inline void hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t,
     const double inv = 1.0 / sum;
     t = (la * F.z[0] + lb * F.z[1] + lc * F.z[2]) * inv;
     v = (la * F.val[0] + lb * F.val[1] + lc * F.val[2]) * inv;
+    return resolved;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -352,38 +376,44 @@ class Walker {
                     sigma = -R.entryPattern * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
         }
 
-        // Find the exit face among the faces the ray did not come through.
+        // Find the exit face among the faces the ray did not come through. A store's record
+        // is only valid until its next lookup, so the fallback keeps the face index, not a copy.
         int exitK = -1;
         double tExit = 0, vExit = 0;
+        bool grazing = false;
         int fallbackK = -1;
-        double fallbackScore = -std::numeric_limits<double>::infinity();
-        FaceVdfi fallbackF{};
-        FaceHit fallbackH{};
+        float fallbackScore = -std::numeric_limits<float>::infinity();
         for (int k = 0; k < 4; ++k) {
             const Index f = T.face[k];
             if (f == R.entryFace) continue;
             const FaceVdfi& F = mStore.get(f);
-            const FaceHit h = testFace(F, R.X, R.Y);
+            const FaceHit h = testFace(V, F, R.X, R.Y);
             const int want = sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
             if (h.pattern == want) {
                 exitK = k;
-                hitPoint(F, h, want, tExit, vExit);
+                grazing = !hitPoint(F, h, want, tExit, vExit);
                 break;
             }
-            const double score = std::min({h.s[0] * want, h.s[1] * want, h.s[2] * want});
+            const float w = float(want);
+            const float score = std::min(std::min(h.s[0] * w, h.s[1] * w), h.s[2] * w);
             if (score > fallbackScore || fallbackK < 0) {
                 fallbackScore = score;
                 fallbackK = k;
-                fallbackF = F;
-                fallbackH = h;
             }
         }
         const int exitWant =
             sigma * (((T.sortedOutward >> (exitK < 0 ? fallbackK : exitK)) & 1u) ? 1 : -1);
         if (exitK < 0) {  // Rule 3
             exitK = fallbackK;
-            hitPoint(fallbackF, fallbackH, exitWant, tExit, vExit);
+            const FaceVdfi& F = mStore.get(T.face[exitK]);
+            grazing = !hitPoint(F, testFace(V, F, R.X, R.Y), exitWant, tExit, vExit);
             ++mC.degenerateExits;
+        }
+        // A ray in the exit face's plane: inside this tet it runs within that face, where this
+        // tet and the next interpolate alike, so it may cross right where it is.
+        if (grazing) {
+            tExit = R.t;
+            vExit = R.v;
         }
         if (!(tExit >= R.t)) tExit = R.t;  // also catches NaN
 
@@ -413,6 +443,9 @@ class Walker {
         R.entryFace = T.face[exitK];
         R.entryPattern = exitWant;
         R.tet = T.nb[exitK];
+        // Group traversal comes back to this ray after the other rays of its tile have stepped:
+        // the next tet's cache line is in by then.
+        if (R.tet != kNoIndex) __builtin_prefetch(V.tets + R.tet);
         if (V.termination > 0 && R.acc.transmittance < V.termination) return false;
         if (++R.steps > V.maxSteps) {
             R.lost = true;
@@ -436,6 +469,36 @@ class Walker {
     WalkCounters& mC;
 };
 
+// Where the ray enters a boundary face, in double. A face seen nearly edge-on (a silhouette)
+// leaves the float sides few correct digits of its barycentrics, and at high extinction the
+// entry value is what the pixel shows; entries are once per ray, so they get the full precision.
+void preciseHit(const View& V, Index face, float X, float Y, int orient, double& t, double& v) {
+    const Triangle& tri = V.faceVerts[face];
+    const Vec3d P[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O, V.points[tri[2]] - V.O};
+    const Vec3d D = V.f + V.r * double(X) + V.u * double(Y);
+    const Vec3d shift = V.r * double(X) + V.u * double(Y);
+    // Side of the ray against the directed edge i -> j.
+    auto side = [&](int i, int j) {
+        if (!V.ortho) return dot(D, cross(P[i], P[j]));
+        return dot(V.f, cross(P[i] - shift, P[j] - shift));
+    };
+    double la = side(1, 2) * orient, lb = side(2, 0) * orient, lc = side(0, 1) * orient;
+    la = la > 0 ? la : 0;
+    lb = lb > 0 ? lb : 0;
+    lc = lc > 0 ? lc : 0;
+    double sum = la + lb + lc;
+    if (!(sum > 0) || !std::isfinite(sum)) {
+        la = lb = lc = 1.0;
+        sum = 3.0;
+    }
+    const double inv = 1.0 / sum;
+    t = (la * dot(P[0], V.f) + lb * dot(P[1], V.f) + lc * dot(P[2], V.f)) * inv;
+    v = V.pointValues ? (la * V.pointValues[tri[0]] + lb * V.pointValues[tri[1]] +
+                         lc * V.pointValues[tri[2]]) *
+                            inv
+                      : 0.0;
+}
+
 // Gathers, for every pixel of a tile, the boundary faces its ray enters through, sorted by
 // (t, face id). Entry VDFI is computed directly (not through the method's store).
 void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
@@ -455,7 +518,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
             const float X = float((2.0 * (x0 + i + 0.5) / V.width - 1.0) * V.halfW);
             const std::size_t begin = S.entries.size();
             for (const FaceVdfi& F : S.tileFaces) {
-                const FaceHit hit = testFace(F, X, Y);
+                const FaceHit hit = testFace(V, F, X, Y);
                 if (hit.pattern == 0) continue;
                 const Index f = F.face;
                 const Index tet = V.faceTets[f][0];
@@ -465,7 +528,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
                 const int outward = ((V.tets[tet].sortedOutward >> k) & 1u) ? 1 : -1;
                 if (hit.pattern != -outward) continue;
                 Entry e;
-                hitPoint(F, hit, -outward, e.t, e.v);
+                preciseHit(V, f, X, Y, -outward, e.t, e.v);
                 e.face = f;
                 e.pattern = hit.pattern;
                 if (!V.ortho && e.t < 0) continue;  // behind a perspective eye
@@ -532,9 +595,16 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
         int live = n;
         for (int i = 0; i < n; ++i) act[i] = i;
         while (live > 0) {
+            double front = INFINITY;
+            for (int a = 0; a < live; ++a) front = std::min(front, R[act[a]].t);
+            // The ray at the front always steps, so every round makes progress.
+            double limit = front + V.frontDepth;
+            if (std::isnan(limit)) limit = INFINITY;  // -inf (ortho start) + inf
             int w2 = 0;
-            for (int a = 0; a < live; ++a)
-                if (walker.step(R[act[a]])) act[w2++] = act[a];
+            for (int a = 0; a < live; ++a) {
+                RayState& r = R[act[a]];
+                if (!(r.t <= limit) || walker.step(r)) act[w2++] = act[a];
+            }
             live = w2;
         }
     } else {

@@ -81,7 +81,12 @@ struct View {
     /// boundary, so that the shifted eye is inside).
     double eyeShiftSign = 1.0;
 
-    double zMin = 0, zMax = 1;    ///< depth range of the mesh (Z-hash)
+    double zMin = 0, zMax = 1;  ///< depth range of the mesh (Z-hash)
+    /// Bound on the error of every edge coefficient from its double computation, per unit of
+    /// (1 + |X| + |Y|). With the float evaluation's own bound it decides when a side is too
+    /// close to zero to trust its sign (then it is computed exactly, exact_side.h). One value
+    /// per view, so the decision depends on the edge and the ray only, never on the face.
+    float sideSlack = 0;
     double reentryTolerance = 0;  ///< in t: entries this far behind the last exit still count
 
     // Rendering.
@@ -95,6 +100,9 @@ struct View {
     float* depthOut = nullptr;      ///< width*height, when wantDepth
     float* crossingsOut = nullptr;  ///< width*height, when wantCrossings
     std::uint64_t maxSteps = 0;     ///< per ray: more means the walk is lost
+    /// Group traversal steps only the rays within this much t of the group's front (the
+    /// smallest t), so the rays of a tile stay among the same tets and share faces.
+    double frontDepth = INFINITY;
 
     // Full VDFI (bunyk): one record per face and a claim state (0 empty, 1 busy, 2 ready).
     FaceVdfi* fullVdfi = nullptr;
