@@ -67,7 +67,7 @@ struct Options {
     int runs = 3;
     int threads = 2;
     int scalingSlots = 32;
-    int tile = 8;
+    int tile = RenderOptions{}.tile;  // the renderer's default
     unsigned seed = 2017;
 };
 

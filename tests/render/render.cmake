@@ -4,3 +4,6 @@ tetcast_add_gtest(test_render
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hard.cmake)
     include(hard.cmake)
 endif()
+tetcast_add_gtest(test_exact_side
+    SOURCES exact_side_test.cpp
+    LIBS tetcast_render tetcast_core Boost::headers)
