@@ -671,11 +671,10 @@ TEST(HardCases, OpticalDepthPerSegmentFrom1e8To1) {
 }
 
 // Depths 1e2..1e6 per segment and sigma rising / falling by six decades (erfcx and Dawson
-// branches). Known failure, kept visible: a silhouette pixel at scale 1e3 is off by 1.02e-5
-// (bound 1e-5; 1.2e-5 before entry points were computed in double). What is left comes from the
-// ray's screen position held in float: at this extinction a chord of 1e-7 is already visible,
-// and the float position moves the silhouette by ~6e-8 of the view. Open in issue 6.
-TEST(HardCases, DISABLED_OpticalDepthPerSegmentFrom1e2To1e6) {
+// branches). At this extinction a corner chord of 1e-7 is visible: the mesh's entry and exit
+// points must be those of the pixel centre's exact ray, in double (the float screen position
+// alone was off by 1.2e-5 on a silhouette pixel).
+TEST(HardCases, OpticalDepthPerSegmentFrom1e2To1e6) {
     opticalDepthCase({1e3, 1e5, 1e7}, true);
 }
 

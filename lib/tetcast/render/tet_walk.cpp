@@ -36,6 +36,9 @@
 //    face whose smallest oriented side is largest is taken (counted as a degenerate exit);
 //    barycentrics are clamped to the face and t never decreases, so no medium is counted twice
 //    or skipped.
+// 3b. Points where a ray enters or leaves the mesh are computed in double for the exact screen
+//    position (interior crossings telescope, so their float rounding only moves the split
+//    between two tets; a chord through a thin corner is all rounding at high extinction).
 // 4. Progress: a ray takes at most View::maxSteps crossings; one that needs more is counted as
 //    lost (a test asserts that none are).
 // Zero-volume tets and slivers need nothing special: they are crossed with zero or tiny length.
@@ -328,8 +331,40 @@ class HashStore {
 // ---------------------------------------------------------------------------------------------
 // Rays
 
+// Where the ray enters (or leaves) a boundary face, in double. A face seen nearly edge-on (a
+// silhouette) leaves the float sides few correct digits of its barycentrics, and at high extinction
+// the entry value is what the pixel shows; entries are once per ray, so they get the full
+// precision.
+void preciseHit(const View& V, Index face, double X, double Y, int orient, double& t, double& v) {
+    const Triangle& tri = V.faceVerts[face];
+    const Vec3d P[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O, V.points[tri[2]] - V.O};
+    const Vec3d D = V.f + V.r * X + V.u * Y;
+    const Vec3d shift = V.r * X + V.u * Y;
+    // Side of the ray against the directed edge i -> j.
+    auto side = [&](int i, int j) {
+        if (!V.ortho) return dot(D, cross(P[i], P[j]));
+        return dot(V.f, cross(P[i] - shift, P[j] - shift));
+    };
+    double la = side(1, 2) * orient, lb = side(2, 0) * orient, lc = side(0, 1) * orient;
+    la = la > 0 ? la : 0;
+    lb = lb > 0 ? lb : 0;
+    lc = lc > 0 ? lc : 0;
+    double sum = la + lb + lc;
+    if (!(sum > 0) || !std::isfinite(sum)) {
+        la = lb = lc = 1.0;
+        sum = 3.0;
+    }
+    const double inv = 1.0 / sum;
+    t = (la * dot(P[0], V.f) + lb * dot(P[1], V.f) + lc * dot(P[2], V.f)) * inv;
+    v = V.pointValues ? (la * V.pointValues[tri[0]] + lb * V.pointValues[tri[1]] +
+                         lc * V.pointValues[tri[2]]) *
+                            inv
+                      : 0.0;
+}
+
 struct RayState {
-    float X, Y;
+    float X, Y;        // screen position of the pixel centre, as the side tests see it
+    double Xd, Yd;     // the same, exact (entry and exit points of the mesh use it)
     double dscale;     // world length per unit of t
     Index tet;         // current tet, kNoIndex while outside the mesh
     Index entryFace;   // face the ray came in through (kNoIndex: started inside)
@@ -414,6 +449,10 @@ class Walker {
         if (grazing) {
             tExit = R.t;
             vExit = R.v;
+        } else if (T.nb[exitK] == kNoIndex) {
+            // Leaving the mesh: as the entries, in double. A thin corner's chord at high
+            // extinction shows its float rounding (interior exits telescope, these do not).
+            preciseHit(V, T.face[exitK], R.Xd, R.Yd, exitWant, tExit, vExit);
         }
         if (!(tExit >= R.t)) tExit = R.t;  // also catches NaN
 
@@ -469,36 +508,6 @@ class Walker {
     WalkCounters& mC;
 };
 
-// Where the ray enters a boundary face, in double. A face seen nearly edge-on (a silhouette)
-// leaves the float sides few correct digits of its barycentrics, and at high extinction the
-// entry value is what the pixel shows; entries are once per ray, so they get the full precision.
-void preciseHit(const View& V, Index face, float X, float Y, int orient, double& t, double& v) {
-    const Triangle& tri = V.faceVerts[face];
-    const Vec3d P[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O, V.points[tri[2]] - V.O};
-    const Vec3d D = V.f + V.r * double(X) + V.u * double(Y);
-    const Vec3d shift = V.r * double(X) + V.u * double(Y);
-    // Side of the ray against the directed edge i -> j.
-    auto side = [&](int i, int j) {
-        if (!V.ortho) return dot(D, cross(P[i], P[j]));
-        return dot(V.f, cross(P[i] - shift, P[j] - shift));
-    };
-    double la = side(1, 2) * orient, lb = side(2, 0) * orient, lc = side(0, 1) * orient;
-    la = la > 0 ? la : 0;
-    lb = lb > 0 ? lb : 0;
-    lc = lc > 0 ? lc : 0;
-    double sum = la + lb + lc;
-    if (!(sum > 0) || !std::isfinite(sum)) {
-        la = lb = lc = 1.0;
-        sum = 3.0;
-    }
-    const double inv = 1.0 / sum;
-    t = (la * dot(P[0], V.f) + lb * dot(P[1], V.f) + lc * dot(P[2], V.f)) * inv;
-    v = V.pointValues ? (la * V.pointValues[tri[0]] + lb * V.pointValues[tri[1]] +
-                         lc * V.pointValues[tri[2]]) *
-                            inv
-                      : 0.0;
-}
-
 // Gathers, for every pixel of a tile, the boundary faces its ray enters through, sorted by
 // (t, face id). Entry VDFI is computed directly (not through the method's store).
 void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
@@ -513,9 +522,11 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
     // Per pixel, test every face of the bin; collect hits then sort each pixel's run.
     offsets.assign(std::size_t(n) + 1, 0);
     for (int j = 0; j < h; ++j) {
-        const float Y = float((1.0 - 2.0 * (y0 + j + 0.5) / V.height) * V.halfH);
+        const double Yd = (1.0 - 2.0 * (y0 + j + 0.5) / V.height) * V.halfH;
+        const float Y = float(Yd);
         for (int i = 0; i < w; ++i) {
-            const float X = float((2.0 * (x0 + i + 0.5) / V.width - 1.0) * V.halfW);
+            const double Xd = (2.0 * (x0 + i + 0.5) / V.width - 1.0) * V.halfW;
+            const float X = float(Xd);
             const std::size_t begin = S.entries.size();
             for (const FaceVdfi& F : S.tileFaces) {
                 const FaceHit hit = testFace(V, F, X, Y);
@@ -528,7 +539,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
                 const int outward = ((V.tets[tet].sortedOutward >> k) & 1u) ? 1 : -1;
                 if (hit.pattern != -outward) continue;
                 Entry e;
-                preciseHit(V, f, X, Y, -outward, e.t, e.v);
+                preciseHit(V, f, Xd, Yd, -outward, e.t, e.v);
                 e.face = f;
                 e.pattern = hit.pattern;
                 if (!V.ortho && e.t < 0) continue;  // behind a perspective eye
@@ -557,8 +568,10 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
             RayState& r = R[j * w + i];
-            r.X = float((2.0 * (x0 + i + 0.5) / V.width - 1.0) * V.halfW);
-            r.Y = float((1.0 - 2.0 * (y0 + j + 0.5) / V.height) * V.halfH);
+            r.Xd = (2.0 * (x0 + i + 0.5) / V.width - 1.0) * V.halfW;
+            r.Yd = (1.0 - 2.0 * (y0 + j + 0.5) / V.height) * V.halfH;
+            r.X = float(r.Xd);
+            r.Y = float(r.Yd);
             r.dscale = V.ortho ? 1.0 : std::sqrt(1.0 + double(r.X) * r.X + double(r.Y) * r.Y);
             r.nextEntry = offsets[std::size_t(j * w + i)];
             r.endEntry = offsets[std::size_t(j * w + i) + 1];
