@@ -478,6 +478,22 @@ class RefineCriterion {
     bool mCapped = false;
 };
 
+/// Builds the lattice octree into `tree` and `parts`, doubling the blocks' tolerance (up to 12
+/// times, rep.capped set) while predictedTets(parts) is over the cap. False if still over.
+template <class PredictFn>
+bool buildUnderCap(const LatticeRegion& lattice, const std::vector<const VdbScalarGrid*>& grids,
+                   const VdbToTetOptions& o, PredictFn&& predictedTets,
+                   std::optional<LatticeOctree>& tree, LatticeParts& parts, VdbToTetReport& rep) {
+    double blockTolerance = kBlockFraction * o.tolerance;
+    for (int attempt = 0;; ++attempt, blockTolerance *= 2.0) {
+        tree.emplace(lattice, grids, blockTolerance, kLatticeLevels, o.threads);
+        parts = tree->build();
+        if (predictedTets(parts) <= double(o.maxTets)) return true;
+        rep.capped = true;
+        if (attempt == 12) return false;
+    }
+}
+
 /// The cells that touch the region, as lattice blocks only (no TetGen): blocks that miss the
 /// tolerance at the measured points are split, down to one voxel.
 TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToTetOptions& o,
@@ -486,19 +502,14 @@ TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToT
     const std::string where = region.path() + ": grid '" + region.name() + "'";
     LatticeRegion lattice{&region, r.iso, r.insideBelow};
     lattice.cells = true;
-    double blockTolerance = kBlockFraction * o.tolerance;
     std::optional<LatticeOctree> tree;
     LatticeParts parts;
     // Over the tet cap, loosen the blocks' tolerance (one-voxel blocks are the floor).
-    for (int attempt = 0;; ++attempt, blockTolerance *= 2.0) {
-        tree.emplace(lattice, grids, blockTolerance, kLatticeLevels, o.threads);
-        parts = tree->build();
-        if (parts.tets.size() <= o.maxTets) break;
-        rep.capped = true;
-        if (attempt == 12)
-            fail<ConversionError>(where, ": even the coarsest lattice blocks make ",
-                                  parts.tets.size(), " tets, more than the cap ", o.maxTets);
-    }
+    if (!buildUnderCap(
+            lattice, grids, o, [](const LatticeParts& p) { return double(p.tets.size()); }, tree,
+            parts, rep))
+        fail<ConversionError>(where, ": even the coarsest lattice blocks make ", parts.tets.size(),
+                              " tets, more than the cap ", o.maxTets);
     progress(0.3);
     TetMesh mesh, previous;
     for (int pass = 0;; ++pass) {
@@ -554,24 +565,15 @@ TetMesh adaptive(const VdbScalarGrid& region, const Region& r, const VdbToTetOpt
 
     // The octree; over the tet cap, loosen the blocks' tolerance.
     const LatticeRegion lattice{&region, r.meshedIso, r.insideBelow};
-    double blockTolerance = kBlockFraction * o.tolerance;
     std::optional<LatticeOctree> tree;
     LatticeParts parts;
-    for (int attempt = 0;; ++attempt, blockTolerance *= 2.0) {
-        tree.emplace(lattice, grids, blockTolerance, kLatticeLevels, o.threads);
-        parts = tree->build();
-        const double predicted =
-            double(parts.tets.size()) +
-            kTetsPerVertex *
-                double(surface.points.size() + parts.boundaryPoints + parts.freePoints.size());
-        if (predicted <= double(o.maxTets)) break;
-        rep.capped = true;
-        if (attempt == 12) {
-            // Nothing but the boundary surface: the smallest mesh there is.
-            parts = LatticeParts{};
-            break;
-        }
-    }
+    const auto predicted = [&surface](const LatticeParts& p) {
+        return double(p.tets.size()) +
+               kTetsPerVertex *
+                   double(surface.points.size() + p.boundaryPoints + p.freePoints.size());
+    };
+    // Nothing but the boundary surface is the smallest mesh there is.
+    if (!buildUnderCap(lattice, grids, o, predicted, tree, parts, rep)) parts = LatticeParts{};
     progress(0.3);
 
     // TetGen meshes between the boundary surface and the templated part's outer faces, which it
