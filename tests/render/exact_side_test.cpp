@@ -94,20 +94,20 @@ TEST(ExactSide, ExactZerosTakeTheSignOfThePerturbedRay) {
         V.f = {0, 0, 1};
         V.r = {1, 0, 0};
         V.u = {0, 1, 0};
-        int zeros = 0;
+        int decided = 0;
         for (int i = 0; i < 500; ++i) {
             const float X = float(cell(rng)) / 8, Y = float(cell(rng)) / 8;
             const double z = 2 + cell(rng) / 4.0;
             const Vec3d A = ortho ? Vec3d{X, Y, z} : Vec3d{X * z, Y * z, z};
             const Vec3d B{cell(rng) / 4.0, cell(rng) / 4.0, 2 + cell(rng) / 4.0};
-            if (side(V, A, B, Big(X), Big(Y)) != 0) continue;  // B on the ray's plane: rare
-            ++zeros;
+            ASSERT_EQ(side(V, A, B, Big(X), Big(Y)), 0) << i;  // the ray passes through A
             const Big eps("1e-30");
             const Big moved = side(V, A, B, Big(X) + eps, Big(Y) + eps * eps);
             if (moved == 0) continue;  // edge along the ray: the shifted-eye rule decides
             EXPECT_EQ(exactEdgeSign(V, A, B, X, Y), moved > 0 ? 1 : -1) << i;
+            ++decided;
         }
-        EXPECT_GT(zeros, 400);
+        EXPECT_GT(decided, 450);
     }
 }
 

@@ -125,15 +125,13 @@ void Renderer::Impl::build() {
                          " tets vs ", n, ")");
     bounds = mesh.bounds();
     {
-        double volume = 0;
+        double sixVolume = 0;
         for (const Tet& tv : mesh.tets) {
-            const Vec3d& a = mesh.points[std::size_t(tv[0])];
-            volume += std::fabs(dot(mesh.points[std::size_t(tv[1])] - a,
-                                    cross(mesh.points[std::size_t(tv[2])] - a,
-                                          mesh.points[std::size_t(tv[3])] - a))) /
-                      6;
+            const auto p = [&](int k) -> const Vec3d& { return mesh.points[std::size_t(tv[k])]; };
+            sixVolume += std::fabs(orient3dFast(p(0), p(1), p(2), p(3)));
         }
-        typicalEdge = std::cbrt(6 * std::sqrt(2.0) * volume / double(n));
+        // A regular tet of edge a has volume a^3 / (6 sqrt 2).
+        typicalEdge = std::cbrt(std::sqrt(2.0) * sixVolume / double(n));
     }
 
     // Order tets along a Morton curve (ties by id, so the order is deterministic).
@@ -350,7 +348,7 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
             threads);
         return found.load();
     };
-    const Vec3d shift{1.0, 0.3183098861837907, 0.1591549430918953};
+    const Vec3d& shift = walk::kEyeShift;
     std::int64_t t = search(shift);
     if (t >= std::int64_t(mesh.numTets())) {
         // An eye on the boundary, shifted outwards: shift it the other way, into the mesh.
@@ -432,7 +430,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.maxSteps = 2 * std::uint64_t(V.numTets) + 1024;
     V.frontDepth = kFrontEdges * I.typicalEdge;
     {
-        double zmin = INFINITY, zmax = -INFINITY;
+        double zmin = INFINITY, zmax = -INFINITY, reach = 0;
         for (int c = 0; c < 8; ++c) {
             const Vec3d p{(c & 1) ? I.bounds.hi.x : I.bounds.lo.x,
                           (c & 2) ? I.bounds.hi.y : I.bounds.lo.y,
@@ -440,6 +438,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
             const double z = dot(p - V.O, V.f);
             zmin = std::min(zmin, z);
             zmax = std::max(zmax, z);
+            reach = std::max(reach, length(p - V.O));
         }
         V.zMin = zmin;
         V.zMax = zmax;
@@ -447,13 +446,6 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         V.reentryTolerance = 1e-6 * (std::fabs(zmax) + std::fabs(zmin));
         // Coefficients are sums of products of two corner offsets (each at most `reach` from
         // the eye) or of one offset and an edge: 16 double ulps of the largest such product.
-        double reach = 0;
-        for (int c = 0; c < 8; ++c) {
-            const Vec3d p{(c & 1) ? I.bounds.hi.x : I.bounds.lo.x,
-                          (c & 2) ? I.bounds.hi.y : I.bounds.lo.y,
-                          (c & 4) ? I.bounds.hi.z : I.bounds.lo.z};
-            reach = std::max(reach, length(p - V.O));
-        }
         const double span = 1 + 2 * reach;
         V.sideSlack = float(16 * DBL_EPSILON * span * span) * 1.001f;
     }

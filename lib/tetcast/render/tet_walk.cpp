@@ -58,9 +58,8 @@ namespace tetcast::walk {
 // VDFI
 
 namespace {
-// Symbolic shift of a perspective eye / tilt of an orthographic view, used only for edges
-// whose side function is identically zero. Generic direction; scale far below real values.
-const Vec3d kEyeShift{1.0, 0.3183098861837907, 0.1591549430918953};
+// Scale of the shifted-eye / tilted-view functions (kEyeShift) that stand in for identically
+// zero edge functions: far below any real side.
 constexpr double kPerturbScale = 1e-9;
 
 inline void storeEdge(float* e, double e0, double ex, double ey) {
@@ -142,15 +141,21 @@ constexpr float kSideUlps = 6.0f * 0x1p-24f;
 // from the exact predicate, so the ray's signs are those of a real line. The bound depends on
 // the edge's coefficients and the ray only: every face holding the edge decides alike.
 inline bool sideSign(const View& V, const FaceVdfi& F, int edge, float s, float m, float X, float Y,
-                     float rayScale) {
-    const float bound = kSideUlps * m + V.sideSlack * rayScale;
+                     float raySlack) {
+    const float bound = kSideUlps * m + raySlack;
     if (!(std::fabs(s) <= bound)) return s > 0.f;  // also NaN: negative
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
     const Triangle& tri = V.faceVerts[F.face];
     return exactEdgeSign(V, V.points[tri[kEdge[edge][0]]], V.points[tri[kEdge[edge][1]]], X, Y) > 0;
 }
 
-inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y) {
+// View::sideSlack scaled for the ray at (X, Y): the coefficients' error term of every side bound.
+inline float raySlack(const View& V, float X, float Y) {
+    return V.sideSlack * (1 + std::fabs(X) + std::fabs(Y));
+}
+
+// raySlack: raySlack(V, X, Y), computed once per ray.
+inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y, float raySlack) {
     FaceHit h;
     float s[3], m[3];
     for (int k = 0; k < 3; ++k) {
@@ -158,10 +163,9 @@ inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y) {
         s[k] = F.e[k][0] + xe + ye;
         m[k] = std::fabs(F.e[k][0]) + std::fabs(xe) + std::fabs(ye);
     }
-    const float rayScale = 1 + std::fabs(X) + std::fabs(Y);
-    const bool p0 = sideSign(V, F, 0, s[0], m[0], X, Y, rayScale);
-    const bool p1 = sideSign(V, F, 1, s[1], m[1], X, Y, rayScale);
-    const bool p2 = !sideSign(V, F, 2, s[2], m[2], X, Y, rayScale);  // (c,a) reversed
+    const bool p0 = sideSign(V, F, 0, s[0], m[0], X, Y, raySlack);
+    const bool p1 = sideSign(V, F, 1, s[1], m[1], X, Y, raySlack);
+    const bool p2 = !sideSign(V, F, 2, s[2], m[2], X, Y, raySlack);  // (c,a) reversed
     h.m = m[0] + m[1] + m[2];
     h.s[0] = s[0];
     h.s[1] = s[1];
@@ -170,25 +174,32 @@ inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y) {
     return h;
 }
 
+// Barycentric weights of a hit from the (unnormalised) signed sides opposite each corner:
+// clamped to the face, equal if they all vanish; a point is (la a + lb b + lc c) * inv.
+struct HitWeights {
+    double la, lb, lc, inv;
+    double sum;  ///< before the equal-weight fallback
+};
+
+inline HitWeights hitWeights(double la, double lb, double lc) {
+    la = la > 0 ? la : 0;
+    lb = lb > 0 ? lb : 0;
+    lc = lc > 0 ? lc : 0;
+    const double sum = la + lb + lc;
+    if (!(sum > 0) || !std::isfinite(sum)) return {1.0, 1.0, 1.0, 1.0 / 3.0, sum};
+    return {la, lb, lc, 1.0 / sum, sum};
+}
+
 // The point where the ray meets the face: its t and field value, from the barycentrics
 // (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face.
 // Returns false if the barycentrics are rounding noise: the ray lies in the face's plane (up to
 // rounding), where any point of its chord over the face is a right crossing point.
 inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t, double& v) {
-    double la = h.s[1] * orient, lb = h.s[2] * orient, lc = h.s[0] * orient;
-    la = la > 0 ? la : 0;
-    lb = lb > 0 ? lb : 0;
-    lc = lc > 0 ? lc : 0;
-    double sum = la + lb + lc;
-    const bool resolved = sum > double(kSideUlps) * h.m && std::isfinite(sum);
-    if (!(sum > 0) || !std::isfinite(sum)) {
-        la = lb = lc = 1.0;
-        sum = 3.0;
-    }
-    const double inv = 1.0 / sum;
-    t = (la * F.z[0] + lb * F.z[1] + lc * F.z[2]) * inv;
-    v = (la * F.val[0] + lb * F.val[1] + lc * F.val[2]) * inv;
-    return resolved;
+    const HitWeights w =
+        hitWeights(double(h.s[1]) * orient, double(h.s[2]) * orient, double(h.s[0]) * orient);
+    t = (w.la * F.z[0] + w.lb * F.z[1] + w.lc * F.z[2]) * w.inv;
+    v = (w.la * F.val[0] + w.lb * F.val[1] + w.lc * F.val[2]) * w.inv;
+    return w.sum > double(kSideUlps) * h.m && std::isfinite(w.sum);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -345,26 +356,18 @@ void preciseHit(const View& V, Index face, double X, double Y, int orient, doubl
         if (!V.ortho) return dot(D, cross(P[i], P[j]));
         return dot(V.f, cross(P[i] - shift, P[j] - shift));
     };
-    double la = side(1, 2) * orient, lb = side(2, 0) * orient, lc = side(0, 1) * orient;
-    la = la > 0 ? la : 0;
-    lb = lb > 0 ? lb : 0;
-    lc = lc > 0 ? lc : 0;
-    double sum = la + lb + lc;
-    if (!(sum > 0) || !std::isfinite(sum)) {
-        la = lb = lc = 1.0;
-        sum = 3.0;
-    }
-    const double inv = 1.0 / sum;
-    t = (la * dot(P[0], V.f) + lb * dot(P[1], V.f) + lc * dot(P[2], V.f)) * inv;
-    v = V.pointValues ? (la * V.pointValues[tri[0]] + lb * V.pointValues[tri[1]] +
-                         lc * V.pointValues[tri[2]]) *
-                            inv
+    const HitWeights w = hitWeights(side(1, 2) * orient, side(2, 0) * orient, side(0, 1) * orient);
+    t = (w.la * dot(P[0], V.f) + w.lb * dot(P[1], V.f) + w.lc * dot(P[2], V.f)) * w.inv;
+    v = V.pointValues ? (w.la * V.pointValues[tri[0]] + w.lb * V.pointValues[tri[1]] +
+                         w.lc * V.pointValues[tri[2]]) *
+                            w.inv
                       : 0.0;
 }
 
 struct RayState {
     float X, Y;        // screen position of the pixel centre, as the side tests see it
     double Xd, Yd;     // the same, exact (entry and exit points of the mesh use it)
+    float slack;       // raySlack(V, X, Y)
     double dscale;     // world length per unit of t
     Index tet;         // current tet, kNoIndex while outside the mesh
     Index entryFace;   // face the ray came in through (kNoIndex: started inside)
@@ -422,7 +425,7 @@ class Walker {
             const Index f = T.face[k];
             if (f == R.entryFace) continue;
             const FaceVdfi& F = mStore.get(f);
-            const FaceHit h = testFace(V, F, R.X, R.Y);
+            const FaceHit h = testFace(V, F, R.X, R.Y, R.slack);
             const int want = sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
             if (h.pattern == want) {
                 exitK = k;
@@ -441,7 +444,7 @@ class Walker {
         if (exitK < 0) {  // Rule 3
             exitK = fallbackK;
             const FaceVdfi& F = mStore.get(T.face[exitK]);
-            grazing = !hitPoint(F, testFace(V, F, R.X, R.Y), exitWant, tExit, vExit);
+            grazing = !hitPoint(F, testFace(V, F, R.X, R.Y, R.slack), exitWant, tExit, vExit);
             ++mC.degenerateExits;
         }
         // A ray in the exit face's plane: inside this tet it runs within that face, where this
@@ -527,9 +530,10 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
         for (int i = 0; i < w; ++i) {
             const double Xd = (2.0 * (x0 + i + 0.5) / V.width - 1.0) * V.halfW;
             const float X = float(Xd);
+            const float slack = raySlack(V, X, Y);
             const std::size_t begin = S.entries.size();
             for (const FaceVdfi& F : S.tileFaces) {
-                const FaceHit hit = testFace(V, F, X, Y);
+                const FaceHit hit = testFace(V, F, X, Y, slack);
                 if (hit.pattern == 0) continue;
                 const Index f = F.face;
                 const Index tet = V.faceTets[f][0];
@@ -572,6 +576,7 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             r.Yd = (1.0 - 2.0 * (y0 + j + 0.5) / V.height) * V.halfH;
             r.X = float(r.Xd);
             r.Y = float(r.Yd);
+            r.slack = raySlack(V, r.X, r.Y);
             r.dscale = V.ortho ? 1.0 : std::sqrt(1.0 + double(r.X) * r.X + double(r.Y) * r.Y);
             r.nextEntry = offsets[std::size_t(j * w + i)];
             r.endEntry = offsets[std::size_t(j * w + i) + 1];

@@ -28,6 +28,11 @@ struct alignas(64) PackedTet {
 static_assert(sizeof(PackedTet) == 64, "PackedTet should be one cache line");
 inline constexpr std::uint32_t kFlatTet = 1u << 4;
 
+/// Direction of the symbolic eye shift (perspective) and, by its y, of the view tilt
+/// (orthographic) that give identically vanishing edge functions a sign: generic, so no mesh
+/// edge is parallel to it. View::computeVdfi and exactEdgeSign both use it.
+inline constexpr Vec3d kEyeShift{1.0, 0.3183098861837907, 0.1591549430918953};
+
 /// View-dependent face information: what a ray needs to test a face and to interpolate on it.
 /// For the face's ascending vertices a < b < c, e[0], e[1], e[2] are the edge functions of the
 /// canonical edges (a,b), (b,c), (a,c): at screen point (X, Y) the value e0 + X ex + Y ey is

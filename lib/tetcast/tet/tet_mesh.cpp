@@ -2,9 +2,8 @@
 
 #include <cmath>
 
-#include <boost/multiprecision/cpp_int.hpp>
-
 #include <tetcast/core/error.h>
+#include <tetcast/core/exact_dyadic.h>
 
 namespace tetcast {
 
@@ -56,44 +55,10 @@ std::size_t TetMesh::memoryBytes() const {
 }
 
 namespace {
-using boost::multiprecision::cpp_int;
-
-// A double is m * 2^e with integer m; scale every coordinate to a common exponent so the
-// determinant becomes an exact integer computation.
 int orient3dExact(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
-    const Vec3d pts[4] = {a, b, c, d};
-    int minExp = 0;
-    bool any = false;
-    for (const auto& p : pts)
-        for (int k = 0; k < 3; ++k)
-            if (p[k] != 0.0) {
-                int e;
-                std::frexp(p[k], &e);
-                e -= 53;
-                if (!any || e < minExp) minExp = e;
-                any = true;
-            }
-    if (!any) return 0;
-    cpp_int q[4][3];
-    for (int i = 0; i < 4; ++i)
-        for (int k = 0; k < 3; ++k) {
-            if (pts[i][k] == 0.0)
-                continue;  // cpp_int() is zero; frexp's exponent 0 would shift left by a negative
-                           // count
-            int e;
-            const double m = std::frexp(pts[i][k], &e);
-            const auto mant = static_cast<long long>(std::ldexp(m, 53));  // exact
-            q[i][k] = cpp_int(mant) << (e - 53 - minExp);
-        }
-    cpp_int u[3], v[3], w[3];
-    for (int k = 0; k < 3; ++k) {
-        u[k] = q[1][k] - q[0][k];
-        v[k] = q[2][k] - q[0][k];
-        w[k] = q[3][k] - q[0][k];
-    }
-    const cpp_int det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
-                        u[2] * (v[0] * w[1] - v[1] * w[0]);
-    return det > 0 ? 1 : (det < 0 ? -1 : 0);
+    using namespace exact;
+    const Vec A = toExact(a);
+    return sign(dot(toExact(b) - A, cross(toExact(c) - A, toExact(d) - A)));
 }
 }  // namespace
 
