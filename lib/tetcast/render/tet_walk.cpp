@@ -246,6 +246,10 @@ struct FastMod {
 
 }  // namespace
 
+namespace {
+struct RayState;
+}  // namespace
+
 struct ThreadScratch::Impl {
     // The hashed buffer: `sets` sets of `ways` slots; keys and ages apart from the records so
     // a lookup scans one short array.
@@ -259,6 +263,10 @@ struct ThreadScratch::Impl {
     std::vector<Entry> entries;
     std::vector<std::uint32_t> entryCount;
     std::vector<FaceVdfi> tileFaces;
+    // A tile's rays and the live ones of its group, kept across tiles: a RayState array on
+    // the stack would be initialised (its accumulators) for the largest tile on every call.
+    std::vector<RayState> rays;
+    std::vector<int> active;
 };
 
 ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
@@ -562,13 +570,8 @@ template <class Store>
 void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadScratch::Impl& S,
               const std::vector<std::uint32_t>& offsets, Image& image, WalkCounters& C) {
     const int n = w * h;
-    RayState rays[256 * 4];  // tile edge <= 32 keeps a group on the stack (scene limits tile)
-    std::vector<RayState> big;
-    RayState* R = rays;
-    if (n > int(sizeof rays / sizeof rays[0])) {
-        big.resize(std::size_t(n));
-        R = big.data();
-    }
+    if (S.rays.size() < std::size_t(n)) S.rays.resize(std::size_t(n));
+    RayState* R = S.rays.data();
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
             RayState& r = R[j * w + i];
@@ -603,13 +606,8 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
     Walker<Store> walker(V, store, S.entries.data(), C);
     if (V.method == TraversalMethod::Group) {
         // Breadth first: every live ray of the tile takes one step in turn.
-        int active[256 * 4];
-        std::vector<int> activeBig;
-        int* act = active;
-        if (n > int(sizeof active / sizeof active[0])) {
-            activeBig.resize(std::size_t(n));
-            act = activeBig.data();
-        }
+        if (S.active.size() < std::size_t(n)) S.active.resize(std::size_t(n));
+        int* act = S.active.data();
         int live = n;
         for (int i = 0; i < n; ++i) act[i] = i;
         while (live > 0) {
