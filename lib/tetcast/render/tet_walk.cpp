@@ -50,6 +50,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
+
 #include "exact_side.h"
 
 namespace tetcast::walk {
@@ -154,7 +158,8 @@ inline float raySlack(const View& V, float X, float Y) {
     return V.sideSlack * (1 + std::fabs(X) + std::fabs(Y));
 }
 
-// raySlack: raySlack(V, X, Y), computed once per ray.
+// raySlack: raySlack(V, X, Y), computed once per ray. Branch-free unless a side is within its
+// rounding bound of zero (rare: then rule 2 decides it exactly).
 inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y, float raySlack) {
     FaceHit h;
     float s[3], m[3];
@@ -163,14 +168,24 @@ inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y, floa
         s[k] = F.e[k][0] + xe + ye;
         m[k] = std::fabs(F.e[k][0]) + std::fabs(xe) + std::fabs(ye);
     }
-    const bool p0 = sideSign(V, F, 0, s[0], m[0], X, Y, raySlack);
-    const bool p1 = sideSign(V, F, 1, s[1], m[1], X, Y, raySlack);
-    const bool p2 = !sideSign(V, F, 2, s[2], m[2], X, Y, raySlack);  // (c,a) reversed
+    const bool near = (std::fabs(s[0]) <= kSideUlps * m[0] + raySlack) |
+                      (std::fabs(s[1]) <= kSideUlps * m[1] + raySlack) |
+                      (std::fabs(s[2]) <= kSideUlps * m[2] + raySlack);
+    bool p0, p1, p2;
+    if (__builtin_expect(near, 0)) {
+        p0 = sideSign(V, F, 0, s[0], m[0], X, Y, raySlack);
+        p1 = sideSign(V, F, 1, s[1], m[1], X, Y, raySlack);
+        p2 = !sideSign(V, F, 2, s[2], m[2], X, Y, raySlack);  // (c,a) reversed
+    } else {
+        p0 = s[0] > 0.f;  // NaN: negative, as sideSign
+        p1 = s[1] > 0.f;
+        p2 = !(s[2] > 0.f);
+    }
     h.m = m[0] + m[1] + m[2];
     h.s[0] = s[0];
     h.s[1] = s[1];
     h.s[2] = -s[2];
-    h.pattern = (p0 && p1 && p2) ? 1 : ((!p0 && !p1 && !p2) ? -1 : 0);
+    h.pattern = int(p0 & p1 & p2) - int(!(p0 | p1 | p2));
     return h;
 }
 
@@ -312,13 +327,14 @@ class HashStore {
         std::uint32_t* ages = mS.ages.data() + base;
         const std::uint32_t now = ++mS.clock;
         int victim = 0;
-        for (int w = 0; w < mS.ways; ++w) {
-            if (keys[w] == f) {
-                ++mC.hits;
-                ages[w] = now;
-                return mS.slots[base + std::size_t(w)];
-            }
-            if (ages[w] < ages[victim]) victim = w;
+        // The default 4 ways unrolled: a set is scanned without branches (which way hits, and
+        // how old each way is, are data the branch predictor cannot learn).
+        const int w = mS.ways == 4 ? probe<4>(keys, ages, 4, f, victim)
+                                   : probe<0>(keys, ages, mS.ways, f, victim);
+        if (w >= 0) {
+            ++mC.hits;
+            ages[w] = now;
+            return mS.slots[base + std::size_t(w)];
         }
         keys[victim] = f;
         ages[victim] = now;
@@ -328,6 +344,37 @@ class HashStore {
     }
 
   private:
+    // The way of the set that holds f (-1: none) and the least recently used way (the first
+    // of the oldest). Written without data-dependent branches: which way hits, and which is
+    // oldest, are data the branch predictor cannot learn.
+    template <int kWays>
+    static int probe(const Index* keys, const std::uint32_t* ages, int ways, Index f,
+                     int& victim) {
+#if defined(__SSE4_1__)
+        if constexpr (kWays == 4) {
+            const __m128i k = _mm_loadu_si128(reinterpret_cast<const __m128i*>(keys));
+            const int hitMask = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(k, _mm_set1_epi32(f))));
+            const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ages));
+            __m128i m = _mm_min_epu32(a, _mm_shuffle_epi32(a, _MM_SHUFFLE(2, 3, 0, 1)));
+            m = _mm_min_epu32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(1, 0, 3, 2)));
+            const int oldMask = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(a, m)));
+            victim = __builtin_ctz(unsigned(oldMask));
+            return hitMask ? __builtin_ctz(unsigned(hitMask)) : -1;
+        }
+#endif
+        const int n = kWays > 0 ? kWays : ways;
+        int hit = -1, v = 0;
+        std::uint32_t oldest = ages[0];
+        for (int w = 0; w < n; ++w) {
+            hit = keys[w] == f ? w : hit;
+            const bool older = ages[w] < oldest;
+            v = older ? w : v;
+            oldest = older ? ages[w] : oldest;
+        }
+        victim = v;
+        return hit;
+    }
+
     std::uint32_t setOf(Index f) const {
         if constexpr (kDepthHash) {
             // VF-Ray's Z-hash: the set from the depth of the face's centroid in the view.
@@ -422,39 +469,47 @@ class Walker {
                     sigma = -R.entryPattern * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
         }
 
-        // Find the exit face among the faces the ray did not come through. A store's record
-        // is only valid until its next lookup, so the fallback keeps the face index, not a copy.
+        // Find the exit face among the faces the ray did not come through (in ascending k; a
+        // ray that started inside has all four). A store's record is only valid until its next
+        // lookup, so the fallback looks its faces up again.
+        static constexpr std::int8_t kCandidates[5][4] = {
+            {1, 2, 3, -1}, {0, 2, 3, -1}, {0, 1, 3, -1}, {0, 1, 2, -1}, {0, 1, 2, 3}};
+        int entryK = 4;
+        for (int k = 0; k < 4; ++k) entryK = T.face[k] == R.entryFace ? k : entryK;
+        const std::int8_t* cand = kCandidates[entryK];
+        const int numCand = entryK == 4 ? 4 : 3;
+        auto wantOf = [&](int k) { return sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1); };
         int exitK = -1;
         double tExit = 0, vExit = 0;
         bool grazing = false;
-        int fallbackK = -1;
-        float fallbackScore = -std::numeric_limits<float>::infinity();
-        for (int k = 0; k < 4; ++k) {
-            const Index f = T.face[k];
-            if (f == R.entryFace) continue;
-            const FaceVdfi& F = mStore.get(f);
+        for (int i = 0; i < numCand; ++i) {
+            const int k = cand[i];
+            const FaceVdfi& F = mStore.get(T.face[k]);
             const FaceHit h = testFace(V, F, R.X, R.Y, R.slack);
-            const int want = sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
+            const int want = wantOf(k);
             if (h.pattern == want) {
                 exitK = k;
                 grazing = !hitPoint(F, h, want, tExit, vExit);
                 break;
             }
-            const float w = float(want);
-            const float score = std::min(std::min(h.s[0] * w, h.s[1] * w), h.s[2] * w);
-            if (score > fallbackScore || fallbackK < 0) {
-                fallbackScore = score;
-                fallbackK = k;
-            }
         }
-        const int exitWant =
-            sigma * (((T.sortedOutward >> (exitK < 0 ? fallbackK : exitK)) & 1u) ? 1 : -1);
-        if (exitK < 0) {  // Rule 3
-            exitK = fallbackK;
+        if (exitK < 0) {  // Rule 3: the face whose smallest oriented side is largest
+            float bestScore = -std::numeric_limits<float>::infinity();
+            for (int i = 0; i < numCand; ++i) {
+                const int k = cand[i];
+                const FaceHit h = testFace(V, mStore.get(T.face[k]), R.X, R.Y, R.slack);
+                const float w = float(wantOf(k));
+                const float score = std::min(std::min(h.s[0] * w, h.s[1] * w), h.s[2] * w);
+                if (score > bestScore || exitK < 0) {
+                    bestScore = score;
+                    exitK = k;
+                }
+            }
             const FaceVdfi& F = mStore.get(T.face[exitK]);
-            grazing = !hitPoint(F, testFace(V, F, R.X, R.Y, R.slack), exitWant, tExit, vExit);
+            grazing = !hitPoint(F, testFace(V, F, R.X, R.Y, R.slack), wantOf(exitK), tExit, vExit);
             ++mC.degenerateExits;
         }
+        const int exitWant = wantOf(exitK);
         // A ray in the exit face's plane: inside this tet it runs within that face, where this
         // tet and the next interpolate alike, so it may cross right where it is.
         if (grazing) {
