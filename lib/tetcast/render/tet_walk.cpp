@@ -73,9 +73,8 @@ inline void storeEdge(float* e, double e0, double ex, double ey) {
 }
 }  // namespace
 
-FaceVdfi View::computeVdfi(Index face) const {
+FaceVdfi View::computeVdfi(Index face, const Triangle& tri) const {
     FaceVdfi out;
-    const Triangle& tri = faceVerts[face];
     const Vec3d P[3] = {points[tri[0]] - O, points[tri[1]] - O, points[tri[2]] - O};
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
     for (int k = 0; k < 3; ++k) {
@@ -224,8 +223,9 @@ inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t,
 class FullStore {
   public:
     FullStore(const View& v, WalkCounters& c) : mView(v), mC(c) {}
-    const FaceVdfi& get(Index f) {
+    const FaceVdfi& get(const PackedTet& T, int k) {
         ++mC.lookups;
+        const Index f = T.face[k];
         std::atomic<std::uint8_t>& st = mView.fullState[f];
         std::uint8_t s = st.load(std::memory_order_acquire);
         if (s == 2) {
@@ -233,11 +233,11 @@ class FullStore {
             return mView.fullVdfi[f];
         }
         if (s == 0 && st.compare_exchange_strong(s, 1, std::memory_order_acq_rel)) {
-            mView.fullVdfi[f] = mView.computeVdfi(f);
+            mView.fullVdfi[f] = mView.computeVdfi(f, faceCorners(T, k));
             st.store(2, std::memory_order_release);
             return mView.fullVdfi[f];
         }
-        mLocal = mView.computeVdfi(f);  // another thread is writing it right now
+        mLocal = mView.computeVdfi(f, faceCorners(T, k));  // another thread is writing it
         return mLocal;
     }
 
@@ -320,9 +320,10 @@ class HashStore {
     HashStore(const View& v, ThreadScratch::Impl& s, WalkCounters& c) : mView(v), mS(s), mC(c) {
         mZScale = double(s.sets) / std::max(1e-300, v.zMax - v.zMin);
     }
-    const FaceVdfi& get(Index f) {
+    const FaceVdfi& get(const PackedTet& T, int k) {
         ++mC.lookups;
-        const std::size_t base = std::size_t(setOf(f)) * std::size_t(mS.ways);
+        const Index f = T.face[k];
+        const std::size_t base = std::size_t(setOf(T, k)) * std::size_t(mS.ways);
         Index* keys = mS.keys.data() + base;
         std::uint32_t* ages = mS.ages.data() + base;
         const std::uint32_t now = ++mS.clock;
@@ -339,7 +340,7 @@ class HashStore {
         keys[victim] = f;
         ages[victim] = now;
         FaceVdfi& slot = mS.slots[base + std::size_t(victim)];
-        slot = mView.computeVdfi(f);
+        slot = mView.computeVdfi(f, faceCorners(T, k));
         return slot;
     }
 
@@ -375,17 +376,17 @@ class HashStore {
         return hit;
     }
 
-    std::uint32_t setOf(Index f) const {
+    std::uint32_t setOf(const PackedTet& T, int k) const {
         if constexpr (kDepthHash) {
             // VF-Ray's Z-hash: the set from the depth of the face's centroid in the view.
-            const Triangle& t = mView.faceVerts[f];
+            const Triangle t = faceCorners(T, k);
             const Vec3d c =
                 (mView.points[t[0]] + mView.points[t[1]] + mView.points[t[2]]) * (1.0 / 3);
             const double z = dot(c - mView.O, mView.f);
             const double s = std::floor((z - mView.zMin) * mZScale);
             return std::uint32_t(std::clamp(s, 0.0, double(mS.sets - 1)));
         } else {
-            return mS.setOf(std::uint32_t(f));
+            return mS.setOf(std::uint32_t(T.face[k]));
         }
     }
     const View& mView;
@@ -484,7 +485,7 @@ class Walker {
         bool grazing = false;
         for (int i = 0; i < numCand; ++i) {
             const int k = cand[i];
-            const FaceVdfi& F = mStore.get(T.face[k]);
+            const FaceVdfi& F = mStore.get(T, k);
             const FaceHit h = testFace(V, F, R.X, R.Y, R.slack);
             const int want = wantOf(k);
             if (h.pattern == want) {
@@ -497,7 +498,7 @@ class Walker {
             float bestScore = -std::numeric_limits<float>::infinity();
             for (int i = 0; i < numCand; ++i) {
                 const int k = cand[i];
-                const FaceHit h = testFace(V, mStore.get(T.face[k]), R.X, R.Y, R.slack);
+                const FaceHit h = testFace(V, mStore.get(T, k), R.X, R.Y, R.slack);
                 const float w = float(wantOf(k));
                 const float score = std::min(std::min(h.s[0] * w, h.s[1] * w), h.s[2] * w);
                 if (score > bestScore || exitK < 0) {
@@ -505,7 +506,7 @@ class Walker {
                     exitK = k;
                 }
             }
-            const FaceVdfi& F = mStore.get(T.face[exitK]);
+            const FaceVdfi& F = mStore.get(T, exitK);
             grazing = !hitPoint(F, testFace(V, F, R.X, R.Y, R.slack), wantOf(exitK), tExit, vExit);
             ++mC.degenerateExits;
         }

@@ -4,6 +4,7 @@
 ///
 /// Not installed as API; renderer.cpp builds a View per frame and calls castTile per tile.
 #include <atomic>
+#include <utility>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,15 @@ struct alignas(64) PackedTet {
 };
 static_assert(sizeof(PackedTet) == 64, "PackedTet should be one cache line");
 inline constexpr std::uint32_t kFlatTet = 1u << 4;
+
+/// The ascending corners of face k of T (those other than corner k): faceVerts of T.face[k].
+inline Triangle faceCorners(const PackedTet& T, int k) {
+    Index a = T.v[(k + 1) & 3], b = T.v[(k + 2) & 3], c = T.v[(k + 3) & 3];
+    if (a > b) std::swap(a, b);
+    if (b > c) std::swap(b, c);
+    if (a > b) std::swap(a, b);
+    return {a, b, c};
+}
 
 /// Direction of the symbolic eye shift (perspective) and, by its y, of the view tilt
 /// (orthographic) that give identically vanishing edge functions a sign: generic, so no mesh
@@ -114,7 +124,10 @@ struct View {
     std::atomic<std::uint8_t>* fullState = nullptr;
 
     /// The VDFI of a face. The single function every method uses, so all give one image.
-    FaceVdfi computeVdfi(Index face) const;
+    FaceVdfi computeVdfi(Index face) const { return computeVdfi(face, faceVerts[face]); }
+    /// The same, with the face's ascending corners given (the walk takes them from its tet,
+    /// which saves a dependent load of faceVerts on every miss).
+    FaceVdfi computeVdfi(Index face, const Triangle& corners) const;
 };
 
 /// Counters one thread accumulates.
