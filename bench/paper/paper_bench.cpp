@@ -273,7 +273,7 @@ class Bench {
             (unsigned long long)r.st.bufferLookups, (unsigned long long)r.st.bufferHits,
             r.st.hitRatio(), (unsigned long long)r.st.vdfiBytes,
             (unsigned long long)r.st.vdfiBytesFull, (unsigned long long)r.st.degenerateExits,
-            (unsigned long long)r.st.lostRays, r.cpu, mO.tile);
+            (unsigned long long)r.st.lostRays, r.cpu, r.st.tile);
         return buf;
     }
 
@@ -363,7 +363,7 @@ int main(int argc, char** argv) {
     app.add_option("--buffer", o.scalingSlots, "slots for scaling and memory")
         ->check(CLI::Range(1, 1024));
     app.add_option("--seed", o.seed, "random seed of the points");
-    app.add_option("--tile", o.tile, "tile (group) edge in pixels")->check(CLI::Range(1, 32));
+    app.add_option("--tile", o.tile, "tile (group) edge in pixels (0: auto)")->check(CLI::Range(0, 32));
     CLI11_PARSE(app, argc, argv);
     o.height = o.width;
     try {

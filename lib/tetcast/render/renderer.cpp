@@ -42,6 +42,7 @@ nlohmann::json RenderStats::toJson() const {
         {"entries", entries},
         {"inside_starts", insideStarts},
         {"threads", threads},
+        {"tile", tile},
         {"method", method},
         {"integrator", integrator},
         {"setup_seconds", setupSeconds},
@@ -92,6 +93,21 @@ namespace {
 // Group front width in typical tet edges. On the 3.77M-tet Delaunay grid at 512^2 (tile 4, 32
 // slots) the hit ratio was 0.35 with no front, 0.71 at 1 edge, 0.74 at 0.5 and at 0.25.
 constexpr double kFrontEdges = 0.5;
+
+// The tile edge (pixels) that makes a tile about one typical tet edge wide on screen, as a power
+// of two in 4..16: its rays then cross the same tets and the buffer holds their faces. Measured
+// on the 3.77M-tet Delaunay grid (32 slots, 2 threads): at 512^2 (4.3 px per edge) tile 4 gives
+// hit 0.74, tiles 2 and 8 0.55 and 0.64; at 1024^2 (8.6 px) tile 8 gives 0.89 and 31.5 s, tiles
+// 4 and 16 0.85 (36.4 s) and 0.81 (35.3 s).
+int autoTile(const Bounds3d& bounds, double typicalEdge, const CameraFrame& cam, int height) {
+    // World size of a pixel at the mesh's centre (perspective) or anywhere (orthographic).
+    const double depth = cam.orthographic ? 1.0 : std::max(length(bounds.center() - cam.eye), typicalEdge);
+    const double pixel = 2.0 * cam.halfH * depth / std::max(1, height);
+    const double px = pixel > 0 ? typicalEdge / pixel : 0;
+    int tile = 4;
+    while (tile < 16 && px > tile * std::sqrt(2.0)) tile *= 2;
+    return tile;
+}
 
 // Bit set when the ascending order of the face's vertices is the given cyclic orientation.
 bool sortedMatchesCycle(Index p, Index q, Index r) {
@@ -389,8 +405,8 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         fail<ValueError>("slots must be in 1..1024, got ", s.options.slots);
     if (s.options.ways < 1 || s.options.ways > 64)
         fail<ValueError>("ways must be in 1..64, got ", s.options.ways);
-    if (s.options.tile < 1 || s.options.tile > 256)
-        fail<ValueError>("tile must be in 1..256, got ", s.options.tile);
+    if (s.options.tile < 0 || s.options.tile > 256)
+        fail<ValueError>("tile must be in 0..256 (0: auto), got ", s.options.tile);
     if (s.transferFunction.size() == 0) fail<ValueError>("the transfer function is empty");
     const CameraFrame cam(s.camera, s.width, s.height);
     const int threads = resolveThreadCount(s.options.threads);
@@ -416,7 +432,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         V.pointValues = field->values.data();
     else
         V.cellValues = field->values.data();
-    V.tile = s.options.tile;
+    V.tile = s.options.tile > 0 ? s.options.tile : autoTile(I.bounds, I.typicalEdge, cam, s.height);
     V.tilesX = (s.width + V.tile - 1) / V.tile;
     V.tilesY = (s.height + V.tile - 1) / V.tile;
     V.method = s.options.method;
@@ -529,6 +545,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         st.peakRssBytes = peakRssBytes();
         st.bufferSlots = V.method == TraversalMethod::Bunyk ? 0 : V.slots;
         st.bufferWays = V.method == TraversalMethod::Bunyk ? 0 : std::min(V.ways, V.slots);
+        st.tile = V.tile;
         st.bufferLookups = c.lookups;
         st.bufferHits = c.hits;
     }

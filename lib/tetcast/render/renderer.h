@@ -55,6 +55,7 @@ struct RenderStats {
     std::uint64_t peakRssBytes = 0;
     int bufferSlots = 0;
     int bufferWays = 0;
+    int tile = 0;  ///< tile (group) edge used, pixels
     std::uint64_t bufferLookups = 0, bufferHits = 0;
     double hitRatio() const {
         return bufferLookups ? double(bufferHits) / double(bufferLookups) : 0.0;

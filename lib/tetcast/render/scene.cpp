@@ -281,8 +281,8 @@ void Scene::validate() const {
         fail<ValueError>(s, ": render.slots: ", render.slots, " is outside 1..1024");
     if (render.ways < 1 || render.ways > 64)
         fail<ValueError>(s, ": render.ways: ", render.ways, " is outside 1..64");
-    if (render.tile < 1 || render.tile > 256)
-        fail<ValueError>(s, ": render.tile: ", render.tile, " is outside 1..256");
+    if (render.tile < 0 || render.tile > 256)
+        fail<ValueError>(s, ": render.tile: ", render.tile, " is outside 0..256 (0: auto)");
     if (render.threads < 0) fail<ValueError>(s, ": render.threads must be >= 0");
     if (!(termination >= 0 && termination < 1))
         fail<ValueError>(s, ": termination must be in [0, 1), got ", termination);

@@ -27,7 +27,9 @@ struct RenderOptions {
     int slots = 32;  ///< VDFI buffer slots per thread (1..1024)
     /// Slots per set of the buffer (LRU within a set); 1 = direct-mapped, as in the paper.
     int ways = 4;
-    int tile = 4;     ///< tile (group) edge in pixels (4: best hit ratio measured at 32 slots)
+    /// Tile (group) edge in pixels; 0 = auto: the power of two (4..16) nearest to a typical
+    /// tet edge's size on screen, so that the rays of a tile share tets (Renderer::autoTile).
+    int tile = 0;
     int threads = 0;  ///< 0 = all cores
     IntegratorSpec integrator;
     bool aovDepth =
