@@ -334,6 +334,31 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
     }
 }
 
+TEST(Render, AutoTileFollowsTheTetSizeOnScreenAndKeepsTheImage) {
+    // A 12^3 grid (6 tets per cube, edge ~0.06) seen whole: a few pixels per tet edge at
+    // 64^2, ~20 at 512^2.
+    TetMesh m = makeBoxGrid(12, 12, 12, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+    addPointField(m, "f", linearField);
+    Prepared p(std::move(m));
+    RenderSettings s = settings(perspective({2.2, -1.6, 1.4}, {0.5, 0.5, 0.5}), 64, 64, "f");
+    ASSERT_EQ(s.options.tile, 0);  // auto is the default
+    RenderStats small, large;
+    const Image autoImg = render(p, s, &small);
+    EXPECT_EQ(small.tile, 4);
+    s.options.tile = 8;
+    const Image fixed = render(p, s);
+    EXPECT_EQ(0, std::memcmp(autoImg.rgba.data(), fixed.rgba.data(),
+                             autoImg.rgba.size() * sizeof(float)));
+    s.options.tile = 0;
+    s.width = s.height = 512;
+    render(p, s, &large);
+    EXPECT_EQ(large.tile, 16);
+    s.options.tile = 5;
+    RenderStats given;
+    render(p, s, &given);
+    EXPECT_EQ(given.tile, 5);
+}
+
 TEST(Render, EarlyTerminationErrorIsBounded) {
     TetMesh m = makeBoxGrid(6, 6, 6, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
     addPointField(m, "f", linearField);
