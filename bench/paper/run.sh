@@ -8,8 +8,8 @@
 #   --full      the paper's configuration: 1024x1024, all 11 slot counts, d2 swept as d1
 #   --quick     a 20K-point grid at 128x128, few slot counts (a minute or two): checks the chain
 #   --no-large  skip the large grid (d2)
-#   --key       only group (32 slots) against bunyk, with process CPU time: d1 at 256 and 512,
-#               d1 with 4x4 tiles, d2 at 256 (files key_*; about 15 minutes)
+#   --key       only group (32 slots) against bunyk, with process CPU time: d1 at 256, 512 and
+#               1024, d1 1024 with the old fixed 4x4 tile, d2 at 256 (files key_*; about 15 minutes)
 #   --force     redo every step (otherwise a step whose CSV exists is skipped, so an
 #               interrupted run resumes)
 # Environment: BUILD (build dir, default build-paper), BIN (the bench_paper to run), CACHE (grid cache, /tmp/tetcast-bench),
@@ -86,13 +86,13 @@ step() {
 } >> "$OUT/machine.txt"
 
 if ((KEY)); then
-    for size in 256 512; do
+    for size in 256 512 1024; do
         step "$OUT/key_d1_fig3_$size.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size $size \
             --experiment fig3 --methods bunyk,group --slots 32
     done
-    # Beyond the paper: a 4x4 group (12 lookups a round instead of 192 for 8x8) suits 32 slots.
-    step "$OUT/key_d1_fig3_256_tile4.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 256 \
-        --tile 4 --experiment fig3 --methods bunyk,group --slots 32
+    # The auto tile (8 at 1024^2 on d1) against the old fixed 4x4 tile.
+    step "$OUT/key_d1_fig3_1024_tile4.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 1024 \
+        --tile 4 --experiment fig3 --methods group --slots 32
     if ((LARGE)); then
         step "$OUT/key_d2_fig3_256.csv" --grid d2 --points "$D2_POINTS" --runs "$RUNS" --size 256 \
             --experiment fig3 --methods bunyk,group --slots 32

@@ -44,6 +44,9 @@
 // Zero-volume tets and slivers need nothing special: they are crossed with zero or tiny length.
 // 5. Group traversal keeps the rays of a tile within View::frontDepth of the group's smallest
 //    t, so they visit the same tets at about the same time and find their faces in the buffer.
+// Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
+// data the branch predictor cannot learn, so the set probe and the face test are branch-free;
+// the only branches per face are the rare exact-sign path and the exit found.
 #include "tet_walk.h"
 
 #include <algorithm>
