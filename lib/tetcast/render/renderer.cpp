@@ -75,6 +75,12 @@ struct Renderer::Impl {
     std::vector<PackedTet> tets;
     std::vector<Index> tetOfMeshTet;
     std::vector<Triangle> faceVerts;
+    // Vertices renumbered by first use along the tet order, with the walk's own copy of the
+    // points (and, per render, of the field): the corners a computed VDFI loads are then near
+    // each other in memory whatever order the mesh's vertices come in.
+    std::vector<Vec3d> points;
+    std::vector<Index> meshVertexOf;  ///< walk vertex id -> mesh vertex id
+    std::vector<double> pointValues;  ///< the rendered point field, in walk vertex order
     std::vector<std::array<Index, 2>> faceTets;
     std::vector<Index> boundaryFaces;
     Bounds3d bounds;
@@ -169,6 +175,17 @@ void Renderer::Impl::build() {
     tetOfMeshTet.assign(n, kNoIndex);
     for (std::size_t i = 0; i < n; ++i) tetOfMeshTet[std::size_t(keys[i].second)] = Index(i);
 
+    std::vector<Index> walkVertexOf(mesh.points.size(), kNoIndex);
+    meshVertexOf.clear();
+    for (std::size_t i = 0; i < n; ++i)
+        for (Index v : mesh.tets[std::size_t(keys[i].second)]) {
+            if (walkVertexOf[std::size_t(v)] != kNoIndex) continue;
+            walkVertexOf[std::size_t(v)] = Index(meshVertexOf.size());
+            meshVertexOf.push_back(v);
+        }
+    points.resize(meshVertexOf.size());
+    for (std::size_t i = 0; i < points.size(); ++i) points[i] = mesh.points[std::size_t(meshVertexOf[i])];
+
     // Faces numbered by first use along the tet order.
     const std::size_t nf = topo.numFaces();
     std::vector<Index> faceOfMeshFace(nf, kNoIndex);
@@ -181,7 +198,11 @@ void Renderer::Impl::build() {
             const Index f = topo.tetFaces[old][k];
             if (faceOfMeshFace[std::size_t(f)] != kNoIndex) continue;
             faceOfMeshFace[std::size_t(f)] = nextFace;
-            faceVerts[std::size_t(nextFace)] = topo.faceVertices[std::size_t(f)];
+            const Triangle& mf = topo.faceVertices[std::size_t(f)];
+            Triangle wf{walkVertexOf[std::size_t(mf[0])], walkVertexOf[std::size_t(mf[1])],
+                        walkVertexOf[std::size_t(mf[2])]};
+            std::sort(wf.begin(), wf.end());
+            faceVerts[std::size_t(nextFace)] = wf;
             const auto& ft = topo.faceTets[std::size_t(f)];
             faceTets[std::size_t(nextFace)] = {
                 tetOfMeshTet[std::size_t(ft[0])],
@@ -204,13 +225,15 @@ void Renderer::Impl::build() {
             const bool negative = orientation < 0;
             p.sortedOutward = orientation == 0 ? walk::kFlatTet : 0;
             p.meshTet = Index(old);
+            Tet wv;
+            for (int k = 0; k < 4; ++k) wv[k] = walkVertexOf[std::size_t(tv[k])];
             for (int k = 0; k < 4; ++k) {
-                p.v[k] = tv[k];
+                p.v[k] = wv[k];
                 const Index nb = topo.tetNeighbors[old][k];
                 p.nb[k] = nb == kNoIndex ? kNoIndex : tetOfMeshTet[std::size_t(nb)];
                 p.face[k] = faceOfMeshFace[std::size_t(topo.tetFaces[old][k])];
                 const int* c = kTetFaceCorners[k];
-                bool match = sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]);
+                bool match = sortedMatchesCycle(wv[c[0]], wv[c[1]], wv[c[2]]);
                 if (negative) match = !match;  // outward is the other way round
                 if (match) p.sortedOutward |= 1u << k;
             }
@@ -228,7 +251,8 @@ Renderer::~Renderer() = default;
 std::size_t Renderer::memoryBytes() const {
     const Impl& I = *mImpl;
     return I.tets.capacity() * sizeof(PackedTet) + I.tetOfMeshTet.capacity() * sizeof(Index) +
-           I.faceVerts.capacity() * sizeof(Triangle) +
+           I.faceVerts.capacity() * sizeof(Triangle) + I.points.capacity() * sizeof(Vec3d) +
+           I.meshVertexOf.capacity() * sizeof(Index) + I.pointValues.capacity() * sizeof(double) +
            I.faceTets.capacity() * sizeof(I.faceTets[0]) +
            I.boundaryFaces.capacity() * sizeof(Index) +
            I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
@@ -252,8 +276,7 @@ void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int
             while (tets[std::size_t(tet)].face[k] != f) ++k;
             const Index* tv = tets[std::size_t(tet)].v;
             const int* c = kTetFaceCorners[k];
-            Vec3d P[3] = {mesh.points[tv[c[0]]] - V.O, mesh.points[tv[c[1]]] - V.O,
-                          mesh.points[tv[c[2]]] - V.O};
+            Vec3d P[3] = {points[tv[c[0]]] - V.O, points[tv[c[1]]] - V.O, points[tv[c[2]]] - V.O};
             Vec3d n = cross(P[1] - P[0], P[2] - P[0]);
             const bool bit = ((tets[std::size_t(tet)].sortedOutward >> k) & 1u) != 0;
             if (bit != sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]))
@@ -424,12 +447,22 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.halfH = cam.halfH;
     V.tets = I.tets.data();
     V.numTets = I.tets.size();
-    V.points = I.mesh.points.data();
+    V.points = I.points.data();
     V.faceVerts = I.faceVerts.data();
     V.faceTets = I.faceTets.data();
     V.numFaces = I.faceVerts.size();
-    if (field->association == FieldAssociation::Point)
-        V.pointValues = field->values.data();
+    if (field->association == FieldAssociation::Point) {
+        I.pointValues.resize(I.meshVertexOf.size());
+        parallelFor(
+            0, std::int64_t(I.meshVertexOf.size()), 1 << 16,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t i = b; i < e; ++i)
+                    I.pointValues[std::size_t(i)] =
+                        field->values[std::size_t(I.meshVertexOf[std::size_t(i)])];
+            },
+            threads);
+        V.pointValues = I.pointValues.data();
+    }
     else
         V.cellValues = field->values.data();
     V.tile = s.options.tile > 0 ? s.options.tile : autoTile(I.bounds, I.typicalEdge, cam, s.height);

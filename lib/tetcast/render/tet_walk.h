@@ -16,7 +16,8 @@
 namespace tetcast::walk {
 
 /// A tet as the walk reads it: corners, neighbours and faces in one cache line. Tet and face
-/// ids here are the renderer's own (space-filling-curve order), vertex ids are the mesh's.
+/// ids here are the renderer's own (space-filling-curve order), and so are vertex ids (first use
+/// along the tet order; View::points is the renderer's copy).
 struct alignas(64) PackedTet {
     Index v[4];
     Index nb[4];    ///< across face k (opposite corner k), kNoIndex on the boundary
