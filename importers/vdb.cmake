@@ -5,6 +5,7 @@ if(NOT TETCAST_WITH_OPENVDB OR NOT TARGET tetcast_tetgen OR TARGET tetcast_vdb)
     return()
 endif()
 add_library(tetcast_vdb STATIC
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/bisection_mesh.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/lattice_mesh.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_import.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_volume.cpp)
@@ -19,6 +20,7 @@ target_link_libraries(tetcast_vdb
 include(GNUInstallDirs)
 install(TARGETS tetcast_vdb EXPORT tetcastTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/bisection_mesh.h
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/lattice_mesh.h
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_example.h
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_import.h

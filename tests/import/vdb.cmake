@@ -1,7 +1,9 @@
-# OpenVDB importer tests. Only vdb_import_test.cpp includes OpenVDB (it makes the input VDBs);
+# OpenVDB importer tests. Only vdb_import_test.cpp includes OpenVDB (it makes the input VDBs;
+# bisection_mesh_test.cpp takes them from the example writer);
 # the tool test drives the built `tetcast` through example-vdb and vdb2tet.
 if(TARGET tetcast_vdb)
     tetcast_add_gtest(test_vdb_import SOURCES vdb_import_test.cpp LIBS tetcast_vdb OpenVDB::openvdb)
+    tetcast_add_gtest(test_bisection_mesh SOURCES bisection_mesh_test.cpp LIBS tetcast_vdb)
     if(TARGET tetcast_tool)
         tetcast_add_gtest(test_vdb_tool SOURCES vdb_tool_test.cpp
                           LIBS tetcast_vdb nlohmann_json::nlohmann_json)

@@ -33,6 +33,7 @@ struct Vdb2TetArgs {
     double adaptivity = 0.0;
     std::string mode = "adaptive";
     std::string boundary = "auto";
+    std::string scheme = "octree";
     int threads = 0;
     bool quiet = false;
     bool json = false;
@@ -55,6 +56,7 @@ nlohmann::json toJson(const Vdb2TetArgs& a, const VdbToTetReport& r) {
             {"meshed_iso", r.meshedIso},
             {"mode", a.mode},
             {"boundary", r.boundary},
+            {"scheme", r.scheme},
             {"tolerance", a.tolerance},
             {"tets", r.tets},
             {"vertices", r.vertices},
@@ -64,6 +66,7 @@ nlohmann::json toJson(const Vdb2TetArgs& a, const VdbToTetReport& r) {
             {"templated_tets", r.templatedTets},
             {"demoted_blocks", r.demotedBlocks},
             {"octree_leaves", r.octreeLeaves},
+            {"bisection_leaves", r.bisectionLeaves},
             {"volume", r.volume},
             {"max_error", r.maxError},
             {"rms_error", r.rmsError},
@@ -90,6 +93,8 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
     o.boundary = a.boundary == "cells"     ? VdbToTetOptions::Boundary::Cells
                  : a.boundary == "surface" ? VdbToTetOptions::Boundary::Surface
                                            : VdbToTetOptions::Boundary::Auto;
+    o.scheme = a.scheme == "bisection" ? VdbToTetOptions::Scheme::Bisection
+                                       : VdbToTetOptions::Scheme::Octree;
     o.threads = a.threads;
     const bool showProgress = !a.quiet && isatty(STDERR_FILENO);
     if (showProgress)
@@ -114,7 +119,8 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
                 r.levelSet ? "phi <" : "value >", r.meshedIso, a.output.c_str());
     std::printf("  %zu tets, %zu vertices (%s", r.tets, r.vertices, a.mode.c_str());
     if (o.mode == VdbToTetOptions::Mode::Adaptive && r.boundary == "cells")
-        std::printf(", cells boundary, lattice blocks only");
+        std::printf(", cells boundary, %s", r.scheme == "bisection" ? "bisection of Kuhn cubes"
+                                                                    : "lattice blocks only");
     else if (o.mode == VdbToTetOptions::Mode::Adaptive)
         std::printf(
             ", %zu from lattice blocks, %zu boundary triangles, %zu interior + %zu repair points, "
@@ -159,6 +165,11 @@ void addVdb2TetCommand(CLI::App& app) {
                     "at the cutoff, with TetGen) or auto (cells for fog at the default cutoff)")
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "cells", "surface"}));
+    cmd->add_option("--scheme", a->scheme,
+                    "adaptive mode, cells boundary: octree (lattice blocks, 5 tets each, cones "
+                    "next to finer ones) or bisection (longest-edge bisection of Kuhn cubes)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"octree", "bisection"}));
     cmd->add_option("--threads", a->threads, "Threads (0 = all cores)")->capture_default_str();
     cmd->add_flag("--quiet", a->quiet, "No progress and no summary");
     cmd->add_flag("--json", a->json, "Print the report as JSON");
@@ -176,9 +187,10 @@ void addExampleVdbCommand(CLI::App& app) {
     cmd->add_option("output", a->output, "Output .vdb file")->required();
     cmd->add_option("--kind", a->kind,
                     "smoke (fog grids density + temperature), cloud (fog density with a soft "
-                    "edge), sphere or torus (level set sdf + fog density)")
+                    "edge), blobs (fog density: overlapping Gaussians), sphere or torus (level "
+                    "set sdf + fog density)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"smoke", "cloud", "sphere", "torus"}));
+        ->check(CLI::IsMember({"smoke", "cloud", "blobs", "sphere", "torus"}));
     cmd->add_option("--radius", a->options.radius, "Radius in world units")->capture_default_str();
     cmd->add_option("--voxel-size", a->options.voxelSize, "Voxel edge in world units")
         ->capture_default_str();

@@ -19,6 +19,10 @@ enum class ExampleVdbKind {
     /// noise) with a soft edge (smootherstep over `edge`) on a bumpy boundary (the radius
     /// varies by +-8% with the direction).
     Cloud,
+    /// Fog: five overlapping Gaussian blobs (grid "density", sigma 0.14-0.24 of the radius,
+    /// peaks 0.4-0.8), minus 0.005 and clipped at 0, so the fog ends continuously inside
+    /// r < 0.9 (a kink of small slope there) and is smooth everywhere else.
+    Blobs,
     /// A level-set sphere "sdf" plus its fog volume "density".
     Sphere,
     /// A level-set torus "sdf" plus its fog volume "density".
@@ -36,7 +40,7 @@ struct ExampleVdbOptions {
     double edge = 0.1;
 };
 
-/// Parses "smoke", "cloud", "sphere" or "torus". @throws ValueError naming the accepted kinds.
+/// Parses "smoke", "cloud", "blobs", "sphere" or "torus". @throws ValueError naming the accepted kinds.
 ExampleVdbKind parseExampleVdbKind(const std::string& text);
 
 /// Writes a procedural volume to `path` (atomically).

@@ -12,6 +12,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
+#include <tetcast/import/bisection_mesh.h>
 #include <tetcast/import/lattice_mesh.h>
 #include <tetcast/import/vdb_volume.h>
 #include <tetcast/tetgen/tetgen_bridge.h>
@@ -545,6 +546,80 @@ TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToT
     return mesh;
 }
 
+/// Share of the tolerance the bisection test may use: it checks lattice points and a grid of 31
+/// points per tet, and the random points measured afterwards can fall between them.
+constexpr double kBisectionFraction = 0.95;
+/// Bisection tets shrink to cubes of a quarter voxel at most.
+constexpr int kBisectionSubVoxelLevels = 2;
+
+/// The cells that touch the region, by longest-edge bisection of Kuhn-split lattice cubes (no
+/// TetGen): tets that miss the tolerance at the measured points are bisected again.
+TetMesh adaptiveCellsBisection(const VdbScalarGrid& region, const Region& r,
+                               const VdbToTetOptions& o,
+                               const std::vector<const VdbScalarGrid*>& grids, SamplerBank& bank,
+                               Progress& progress, VdbToTetReport& rep) {
+    const std::string where = region.path() + ": grid '" + region.name() + "'";
+    LatticeRegion lattice{&region, r.iso, r.insideBelow};
+    lattice.cells = true;
+    // Over the tet cap, loosen the test's tolerance (one-voxel cubes at the region's edge are
+    // the floor).
+    std::optional<BisectionMesh> tree;
+    double tolerance = kBisectionFraction * o.tolerance;
+    for (int attempt = 0;; ++attempt, tolerance *= 2.0) {
+        tree.emplace(lattice, grids, tolerance, o.maxTets, kLatticeLevels, kBisectionSubVoxelLevels,
+                     o.threads);
+        if (!tree->overLimit()) break;
+        rep.capped = true;
+        if (attempt == 12)
+            fail<ConversionError>(where, ": even the coarsest bisection makes more than ",
+                                  o.maxTets, " tets (the cap)");
+    }
+    progress(0.3);
+    TetMesh mesh, previous;
+    for (int pass = 0;; ++pass) {
+        if (tree->overLimit()) {
+            mesh = std::move(previous);
+            rep.capped = true;
+            break;
+        }
+        BisectionParts parts = tree->build();
+        mesh = TetMesh{};
+        mesh.points = std::move(parts.points);
+        mesh.tets = std::move(parts.tets);
+        progress(0.3 + 0.5 * double(pass + 1) / double(o.repairPasses + 1));
+        sampleFields(mesh, grids, bank, o.threads);
+        // Voxel centres get the voxel's own value, as in the voxel split (the sampler's
+        // world-to-index rounding can miss it by an ulp).
+        for (std::size_t g = 0; g < grids.size(); ++g) {
+            if (!grids[g]->sameLattice(region)) continue;
+            const std::string name = grids[g]->name().empty() ? "grid" : grids[g]->name();
+            std::vector<double>& v = mesh.findField(name)->values;
+            parallelFor(
+                0, std::int64_t(v.size()), 4096,
+                [&](std::int64_t b, std::int64_t e) {
+                    VdbSampler& s = bank.at(workerSlot(bank.threads()), g);
+                    for (std::int64_t i = b; i < e; ++i)
+                        if (parts.onLattice[std::size_t(i)])
+                            v[std::size_t(i)] = s.voxel(parts.voxel[std::size_t(i)]);
+                },
+                o.threads);
+        }
+        if (pass >= o.repairPasses) break;
+        const CombinedError err = measureAll(mesh, grids, bank, o);
+        std::vector<std::size_t> split;
+        for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+            if (err.tetMax[t] > o.tolerance) split.push_back(t);
+        if (split.empty()) break;
+        rep.demotedBlocks += split.size();
+        if (tree->refine(split) == 0) break;
+        previous = std::move(mesh);
+    }
+    rep.templatedTets = mesh.tets.size();
+    rep.interiorPoints = mesh.points.size();
+    rep.bisectionLeaves = tree->leavesPerDepth();
+    return mesh;
+}
+
 /// Templated lattice tets plus TetGen's tets between the region's boundary surface and them.
 TetMesh adaptive(const VdbScalarGrid& region, const Region& r, const VdbToTetOptions& o,
                  const std::vector<const VdbScalarGrid*>& grids, SamplerBank& bank,
@@ -802,13 +877,24 @@ TetMesh vdbToTet(const std::string& vdbPath, const VdbToTetOptions& o, VdbToTetR
     rep.meshedIso = o.mode == VdbToTetOptions::Mode::Voxels ? r.iso : r.meshedIso;
     bool cells = o.boundary == VdbToTetOptions::Boundary::Cells;
     if (o.boundary == VdbToTetOptions::Boundary::Auto) cells = !r.insideBelow && !o.cutoff;
+    if (o.mode == VdbToTetOptions::Mode::Adaptive && !cells &&
+        o.scheme == VdbToTetOptions::Scheme::Bisection)
+        fail<ValueError>(vdbPath, ": grid '", region.name(),
+                         "': the bisection scheme meshes the cells boundary only (a fog volume at "
+                         "the default cutoff, or --boundary cells)");
     TetMesh mesh;
     if (o.mode == VdbToTetOptions::Mode::Voxels) {
         mesh = voxelSplit(region, r, o, grids, bank, progress);
     } else if (cells) {
         rep.boundary = "cells";
         rep.meshedIso = r.iso;
-        mesh = adaptiveCells(region, r, o, grids, bank, progress, rep);
+        if (o.scheme == VdbToTetOptions::Scheme::Bisection) {
+            rep.scheme = "bisection";
+            mesh = adaptiveCellsBisection(region, r, o, grids, bank, progress, rep);
+        } else {
+            rep.scheme = "octree";
+            mesh = adaptiveCells(region, r, o, grids, bank, progress, rep);
+        }
     } else {
         rep.boundary = "surface";
         mesh = adaptive(region, r, o, grids, bank, progress, rep);

@@ -67,6 +67,12 @@ struct VdbToTetOptions {
     /// tets between it and the lattice blocks. Auto: cells for a fog volume at the default
     /// cutoff (its region is where the fog is at all), surface for a level set or a cutoff.
     enum class Boundary { Auto, Cells, Surface } boundary = Boundary::Auto;
+    /// How the adaptive mode meshes the cells boundary (the surface boundary always uses the
+    /// octree).
+    enum class Scheme {
+        Octree,    ///< Lattice octree blocks: 5-split, cones next to finer ones (lattice_mesh.h).
+        Bisection  ///< Longest-edge bisection of Kuhn-split lattice cubes (bisection_mesh.h).
+    } scheme = Scheme::Octree;
     /// Random interior points per tet for the error measurement.
     int errorSamplesPerTet = 8;
     /// Extra TetGen runs that add points where the measured error exceeds the tolerance.
@@ -90,8 +96,13 @@ struct VdbToTetReport {
     std::size_t templatedTets =
         0;  ///< Tets from the lattice templates (adaptive), the rest TetGen's.
     std::size_t demotedBlocks = 0;  ///< Templated blocks handed to TetGen after missing (adaptive).
-    /// Octree leaves per level (index = log2 of the block edge in voxels; adaptive).
+    /// The scheme the cells boundary used: "octree" or "bisection" ("" otherwise).
+    std::string scheme;
+    /// Octree leaves per level (index = log2 of the block edge in voxels; octree scheme).
     std::vector<std::size_t> octreeLeaves;
+    /// Tets per bisection depth (0 = the 6 tets of a 64-voxel root cube, 3 per halving of the
+    /// cube, 18 = the 6 tets of a voxel cell; bisection scheme).
+    std::vector<std::size_t> bisectionLeaves;
     std::size_t tets = 0;
     std::size_t vertices = 0;
     double volume = 0.0;           ///< Sum of tet volumes, world units.

@@ -381,9 +381,11 @@ VdbScalarGrid VdbFile::readScalarGrid(const std::string& name) const {
 ExampleVdbKind parseExampleVdbKind(const std::string& text) {
     if (text == "smoke") return ExampleVdbKind::Smoke;
     if (text == "cloud") return ExampleVdbKind::Cloud;
+    if (text == "blobs") return ExampleVdbKind::Blobs;
     if (text == "sphere") return ExampleVdbKind::Sphere;
     if (text == "torus") return ExampleVdbKind::Torus;
-    fail<ValueError>("unknown example kind '", text, "' (expected smoke, cloud, sphere or torus)");
+    fail<ValueError>("unknown example kind '", text,
+                     "' (expected smoke, cloud, blobs, sphere or torus)");
 }
 
 namespace {
@@ -454,6 +456,39 @@ openvdb::FloatGrid::Ptr makeCloud(double radius, double h, double edgeWidth) {
     return density;
 }
 
+openvdb::FloatGrid::Ptr makeBlobs(double radius, double h) {
+    struct Blob {
+        double x, y, z, sigma, peak;
+    };
+    // Centres and widths in units of the radius; the sum's 0.005 level stays inside r < 0.9.
+    static const Blob kBlobs[5] = {{0.0, 0.0, 0.0, 0.24, 0.8},
+                                   {0.32, 0.1, -0.05, 0.17, 0.6},
+                                   {-0.28, 0.2, 0.1, 0.17, 0.5},
+                                   {0.05, -0.3, 0.18, 0.15, 0.45},
+                                   {-0.1, 0.0, -0.35, 0.14, 0.4}};
+    constexpr double kShift = 0.005;
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setTransform(openvdb::math::Transform::createLinearTransform(h));
+    auto acc = density->getAccessor();
+    const int n = int(std::ceil(radius / h)) + 1;
+    for (int i = -n; i <= n; ++i)
+        for (int j = -n; j <= n; ++j)
+            for (int k = -n; k <= n; ++k) {
+                const double x = i * h / radius, y = j * h / radius, z = k * h / radius;
+                if (x * x + y * y + z * z >= 1.0) continue;
+                double d = -kShift;
+                for (const Blob& b : kBlobs) {
+                    const double r2 =
+                        (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y) + (z - b.z) * (z - b.z);
+                    d += b.peak * std::exp(-0.5 * r2 / (b.sigma * b.sigma));
+                }
+                if (d > 0.0) acc.setValue(openvdb::Coord(i, j, k), float(d));
+            }
+    density->setName("density");
+    density->setGridClass(openvdb::GRID_FOG_VOLUME);
+    return density;
+}
+
 openvdb::FloatGrid::Ptr makeTorusLevelSet(double majorR, double minorR, double h) {
     const float band = float(3.0 * h);
     auto sdf = openvdb::FloatGrid::create(band);
@@ -494,6 +529,8 @@ void writeExampleVdb(const std::string& path, const ExampleVdbOptions& options) 
             fail<ValueError>(path, ": the cloud's soft edge must be positive (got ", options.edge,
                              ")");
         grids = {makeCloud(r, h, options.edge)};
+    } else if (options.kind == ExampleVdbKind::Blobs) {
+        grids = {makeBlobs(r, h)};
     } else {
         openvdb::FloatGrid::Ptr sdf =
             options.kind == ExampleVdbKind::Sphere

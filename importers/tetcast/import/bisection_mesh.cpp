@@ -1,0 +1,700 @@
+// Longest-edge bisection of the Kuhn split of lattice cubes: the dense value cache, the tet test
+// (region cells, interpolation error), the diamond closure and the sweep that bisects leaves.
+#include <tetcast/import/bisection_mesh.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include <tetcast/core/error.h>
+#include <tetcast/core/parallel.h>
+
+namespace tetcast {
+namespace {
+
+constexpr int kAxisBits = 21;
+constexpr std::int64_t kAxisLimit = std::int64_t(1) << kAxisBits;
+/// Added to fine-unit coordinates so that they are non-negative; a multiple of twice every cube
+/// size, so the mirroring of the cubes (by the parity of their position) is the same everywhere.
+constexpr std::int64_t kBias = std::int64_t(1) << 20;
+
+using Key = std::uint64_t;
+using Pt = std::array<std::int64_t, 3>;
+
+Key pack(const Pt& p) {
+    return (std::uint64_t(p[0]) << (2 * kAxisBits)) | (std::uint64_t(p[1]) << kAxisBits) |
+           std::uint64_t(p[2]);
+}
+Pt unpack(Key k) {
+    const std::uint64_t m = std::uint64_t(kAxisLimit - 1);
+    return {std::int64_t(k >> (2 * kAxisBits)), std::int64_t((k >> kAxisBits) & m),
+            std::int64_t(k & m)};
+}
+
+std::int64_t floorDiv(std::int64_t v, std::int64_t d) {
+    return v >= 0 ? v / d : -((-v + d - 1) / d);
+}
+std::int64_t ceilDiv(std::int64_t v, std::int64_t d) {
+    return -floorDiv(-v, d);
+}
+
+std::int64_t dist2(const Pt& a, const Pt& b) {
+    const std::int64_t x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
+    return x * x + y * y + z * z;
+}
+
+/// A tet as its corners' keys, the longest (refinement) edge first: corners 0 and 1.
+struct Leaf {
+    std::array<Key, 4> v;
+};
+
+/// Puts the longest edge first. The three shapes bisection makes from Kuhn tets (longest edge
+/// a cube diagonal, a face diagonal or a cube edge) each have a unique longest edge.
+Leaf normalized(const std::array<Pt, 4>& p) {
+    static const int kEdges[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
+                                     {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
+    int best = 0;
+    std::int64_t len = -1;
+    for (int e = 0; e < 6; ++e) {
+        const std::int64_t d = dist2(p[std::size_t(kEdges[e][0])], p[std::size_t(kEdges[e][1])]);
+        if (d > len) len = d, best = e;
+    }
+    Leaf t;
+    for (int k = 0; k < 4; ++k) t.v[std::size_t(k)] = pack(p[std::size_t(kEdges[best][k])]);
+    return t;
+}
+
+/// Shape and cube size of a tet from its longest edge: 3 s^2 (cube diagonal, depth 0 mod 3),
+/// 2 s^2 (face diagonal, 1) or s^2 (cube edge, 2), s the edge of the cube it lies in.
+struct Shape {
+    int type;
+    std::int64_t s;
+};
+Shape shapeOf(const Leaf& t) {
+    const std::int64_t l2 = dist2(unpack(t.v[0]), unpack(t.v[1]));
+    int type = 2;
+    std::int64_t s2 = l2;
+    if (l2 % 3 == 0) {
+        type = 0;
+        s2 = l2 / 3;
+    } else if ((__builtin_ctzll(std::uint64_t(l2)) & 1) != 0) {
+        type = 1;
+        s2 = l2 / 2;
+    }
+    return {type, std::int64_t(std::llround(std::sqrt(double(s2))))};
+}
+
+/// Open addressing, linear probing, 64-bit keys (never all ones).
+class KeySet {
+  public:
+    KeySet() : mSlots(1024, kEmpty) {}
+    bool insert(Key k) {
+        if (2 * (mCount + 1) > mSlots.size()) grow();
+        std::size_t i = slot(k);
+        while (mSlots[i] != kEmpty) {
+            if (mSlots[i] == k) return false;
+            i = (i + 1) & (mSlots.size() - 1);
+        }
+        mSlots[i] = k;
+        ++mCount;
+        return true;
+    }
+    bool contains(Key k) const {
+        for (std::size_t i = slot(k);; i = (i + 1) & (mSlots.size() - 1)) {
+            if (mSlots[i] == k) return true;
+            if (mSlots[i] == kEmpty) return false;
+        }
+    }
+
+  private:
+    static constexpr Key kEmpty = ~Key(0);
+    std::size_t slot(Key k) const {
+        k ^= k >> 33;
+        k *= 0xff51afd7ed558ccdull;
+        k ^= k >> 33;
+        return std::size_t(k) & (mSlots.size() - 1);
+    }
+    void grow() {
+        std::vector<Key> old(mSlots.size() * 2, kEmpty);
+        old.swap(mSlots);
+        mCount = 0;
+        for (Key k : old)
+            if (k != kEmpty) insert(k);
+    }
+    std::vector<Key> mSlots;
+    std::size_t mCount = 0;
+};
+
+enum class TestResult : std::uint8_t { Empty, Pass, Fail };
+/// Leaf states: not tested (region unknown), not tested but inside the region, kept.
+enum : std::uint8_t { kUntested = 0, kUntestedInside = 1, kKept = 2 };
+
+}  // namespace
+
+struct BisectionMesh::Impl {
+    LatticeRegion region;
+    std::vector<const VdbScalarGrid*> grids;
+    double tolerance = 0.0;
+    std::size_t leafLimit = 0;
+    int maxLevel = 0;
+    int fine = 0;           ///< Sub-voxel levels: fine units per voxel = 2^fine.
+    std::int64_t unit = 0;  ///< 2^fine.
+    std::int64_t root = 0;  ///< Root cube edge in fine units.
+    int threads = 0;
+    // Dense cache over the active box grown by 2 voxels: values per grid, region cells.
+    std::array<std::int64_t, 3> boxLo{}, boxN{};
+    std::vector<std::vector<float>> values;
+    std::vector<float> background;
+    std::vector<std::uint8_t> cellIn;  ///< Cell (lower corner voxel) touches the region.
+    Pt domainLo{}, domainHi{};         ///< The root cubes' box, fine units.
+    KeySet split;                      ///< Split diamond centres.
+    std::vector<Leaf> leaves;
+    std::vector<std::uint8_t> state;
+    bool over = false;
+
+    Pt voxelToFine(std::int64_t x, std::int64_t y, std::int64_t z) const {
+        return {x * unit + kBias, y * unit + kBias, z * unit + kBias};
+    }
+
+    std::size_t boxIndex(std::int64_t x, std::int64_t y, std::int64_t z) const {
+        return std::size_t((x * boxN[1] + y) * boxN[2] + z);
+    }
+    bool inBox(std::int64_t x, std::int64_t y, std::int64_t z) const {
+        return x >= 0 && y >= 0 && z >= 0 && x < boxN[0] && y < boxN[1] && z < boxN[2];
+    }
+
+    /// Cached value of grid g at a voxel (box-relative), the background outside.
+    double voxelValue(std::size_t g, std::int64_t x, std::int64_t y, std::int64_t z) const {
+        return inBox(x, y, z) ? double(values[g][boxIndex(x, y, z)]) : double(background[g]);
+    }
+
+    /// The VDB's trilinear value at a point in fine units (exact voxel values on the lattice).
+    double valueAt(std::size_t g, double fx, double fy, double fz) const {
+        const double u[3] = {(fx - double(kBias)) / double(unit) - double(boxLo[0]),
+                             (fy - double(kBias)) / double(unit) - double(boxLo[1]),
+                             (fz - double(kBias)) / double(unit) - double(boxLo[2])};
+        std::int64_t i[3];
+        double w[3];
+        for (int a = 0; a < 3; ++a) {
+            const double f = std::floor(u[a]);
+            i[a] = std::int64_t(f);
+            w[a] = u[a] - f;
+        }
+        if (w[0] == 0 && w[1] == 0 && w[2] == 0) return voxelValue(g, i[0], i[1], i[2]);
+        double v = 0.0;
+        for (int d = 0; d < 8; ++d) {
+            const int dx = d & 1, dy = (d >> 1) & 1, dz = (d >> 2) & 1;
+            const double wt =
+                (dx ? w[0] : 1 - w[0]) * (dy ? w[1] : 1 - w[1]) * (dz ? w[2] : 1 - w[2]);
+            if (wt != 0.0) v += wt * voxelValue(g, i[0] + dx, i[1] + dy, i[2] + dz);
+        }
+        return v;
+    }
+
+    /// Whether the cell whose lower corner is the voxel at fine point p (box-relative voxel
+    /// coordinates computed by the caller) touches the region.
+    bool cellInside(std::int64_t x, std::int64_t y, std::int64_t z) const {
+        return inBox(x, y, z) && cellIn[boxIndex(x, y, z)] != 0;
+    }
+
+    bool refinable(const Leaf& t) const { return shapeOf(t).s >= 2; }
+
+    Pt midpoint(const Leaf& t) const {
+        const Pt a = unpack(t.v[0]), b = unpack(t.v[1]);
+        return {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2};
+    }
+
+    TestResult test(const Leaf& t, bool knownInside) const;
+    void addWithParents(const Pt& centre);
+    void sweep();
+    void run();
+};
+
+TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
+    const Pt p[4] = {unpack(t.v[0]), unpack(t.v[1]), unpack(t.v[2]), unpack(t.v[3])};
+    const Shape shape = shapeOf(t);
+    Pt lo = p[0], hi = p[0];
+    for (const Pt& q : p)
+        for (int a = 0; a < 3; ++a) {
+            lo[std::size_t(a)] = std::min(lo[std::size_t(a)], q[std::size_t(a)]);
+            hi[std::size_t(a)] = std::max(hi[std::size_t(a)], q[std::size_t(a)]);
+        }
+    // Face planes as integer affine functions of the offset from corner 0, >= 0 inside:
+    // plane[i](q) = 6 * volume of the tet with corner i replaced by q, times the orientation.
+    std::array<std::array<std::int64_t, 4>, 4> plane{};
+    {
+        auto orient = [](const Pt& a, const Pt& b, const Pt& c, const Pt& d) {
+            const std::int64_t bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
+            const std::int64_t cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
+            const std::int64_t dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
+            return bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+        };
+        const std::int64_t sign = orient(p[0], p[1], p[2], p[3]) > 0 ? 1 : -1;
+        for (int i = 0; i < 4; ++i) {
+            auto at = [&](const Pt& q) {
+                Pt r[4] = {p[0], p[1], p[2], p[3]};
+                r[i] = q;
+                return sign * orient(r[0], r[1], r[2], r[3]);
+            };
+            const std::int64_t c0 = at(p[0]);
+            auto& pl = plane[std::size_t(i)];
+            pl[3] = c0;
+            for (int a = 0; a < 3; ++a) {
+                Pt q = p[0];
+                q[std::size_t(a)] += 1;
+                pl[std::size_t(a)] = at(q) - c0;
+            }
+        }
+    }
+    auto planeAt = [&](int i, std::int64_t x, std::int64_t y, std::int64_t z) {
+        const auto& pl = plane[std::size_t(i)];
+        return pl[0] * (x - p[0][0]) + pl[1] * (y - p[0][1]) + pl[2] * (z - p[0][2]) + pl[3];
+    };
+    const std::int64_t sixVolume = planeAt(0, p[0][0], p[0][1], p[0][2]);
+
+    if (!knownInside) {
+        // Cells whose interior the tet's interior meets are those with their centre in the
+        // closed tet (every finest tet of a cell has the cell's centre on its diagonal).
+        bool in = false, out = false;
+        if (shape.s <= unit) {
+            // Inside one voxel cell.
+            std::int64_t c[3];
+            for (int a = 0; a < 3; ++a) {
+                // The centroid lies inside the cell; coordinates are positive, so / floors.
+                const std::int64_t sum = p[0][std::size_t(a)] + p[1][std::size_t(a)] +
+                                         p[2][std::size_t(a)] + p[3][std::size_t(a)];
+                c[a] = floorDiv(sum / 4 - kBias, unit);
+            }
+            in = cellInside(c[0] - boxLo[0], c[1] - boxLo[1], c[2] - boxLo[2]);
+            out = !in;
+        } else {
+            const std::int64_t half = unit / 2;
+            // Index of the smallest cell centre (kBias + k unit + half) >= v.
+            auto firstCentre = [&](std::int64_t v) { return ceilDiv(v - kBias - half, unit); };
+            const std::int64_t k0[3] = {firstCentre(lo[0]), firstCentre(lo[1]), firstCentre(lo[2])};
+            for (std::int64_t i = k0[0]; kBias + i * unit + half <= hi[0] && !(in && out); ++i)
+                for (std::int64_t j = k0[1]; kBias + j * unit + half <= hi[1] && !(in && out); ++j)
+                    for (std::int64_t k = k0[2]; kBias + k * unit + half <= hi[2]; ++k) {
+                        const std::int64_t x = kBias + i * unit + half, y = kBias + j * unit + half,
+                                           z = kBias + k * unit + half;
+                        if (planeAt(0, x, y, z) < 0 || planeAt(1, x, y, z) < 0 ||
+                            planeAt(2, x, y, z) < 0 || planeAt(3, x, y, z) < 0)
+                            continue;
+                        if (cellInside(i - boxLo[0], j - boxLo[1], k - boxLo[2]))
+                            in = true;
+                        else
+                            out = true;
+                        if (in && out) break;
+                    }
+        }
+        if (!in) return TestResult::Empty;
+        if (out) return TestResult::Fail;
+    }
+    if (!refinable(t)) return TestResult::Pass;
+
+    const std::size_t ng = grids.size();
+    for (std::size_t g = 0; g < ng; ++g) {
+        double f[4];
+        for (int c = 0; c < 4; ++c)
+            f[c] = valueAt(g, double(p[c][0]), double(p[c][1]), double(p[c][2]));
+        // The 31 non-corner points of the barycentric grid of step 1/4.
+        for (int i = 0; i <= 4; ++i)
+            for (int j = 0; i + j <= 4; ++j)
+                for (int k = 0; i + j + k <= 4; ++k) {
+                    const int l = 4 - i - j - k;
+                    if (i == 4 || j == 4 || k == 4 || l == 4) continue;
+                    double q[3];
+                    for (int a = 0; a < 3; ++a)
+                        q[a] = 0.25 * double(i * p[0][std::size_t(a)] + j * p[1][std::size_t(a)] +
+                                             k * p[2][std::size_t(a)] + l * p[3][std::size_t(a)]);
+                    const double lin = 0.25 * (i * f[0] + j * f[1] + k * f[2] + l * f[3]);
+                    if (std::abs(lin - valueAt(g, q[0], q[1], q[2])) > tolerance)
+                        return TestResult::Fail;
+                }
+        if (shape.s <= unit) continue;
+        // Every lattice point in the closed tet, where the VDB's value is the voxel's.
+        auto firstLattice = [&](std::int64_t v) { return ceilDiv(v - kBias, unit); };
+        const std::int64_t k0[3] = {firstLattice(lo[0]), firstLattice(lo[1]), firstLattice(lo[2])};
+        const double inv = 1.0 / double(sixVolume);
+        for (std::int64_t i = k0[0]; kBias + i * unit <= hi[0]; ++i)
+            for (std::int64_t j = k0[1]; kBias + j * unit <= hi[1]; ++j)
+                for (std::int64_t k = k0[2]; kBias + k * unit <= hi[2]; ++k) {
+                    const std::int64_t x = kBias + i * unit, y = kBias + j * unit,
+                                       z = kBias + k * unit;
+                    std::int64_t b[4];
+                    bool inside = true;
+                    for (int c = 0; c < 4 && inside; ++c)
+                        inside = (b[c] = planeAt(c, x, y, z)) >= 0;
+                    if (!inside) continue;
+                    const double lin = (double(b[0]) * f[0] + double(b[1]) * f[1] +
+                                        double(b[2]) * f[2] + double(b[3]) * f[3]) *
+                                       inv;
+                    if (std::abs(lin - voxelValue(g, i - boxLo[0], j - boxLo[1], k - boxLo[2])) >
+                        tolerance)
+                        return TestResult::Fail;
+                }
+    }
+    return TestResult::Pass;
+}
+
+void BisectionMesh::Impl::addWithParents(const Pt& centre) {
+    std::vector<Pt> stack{centre};
+    while (!stack.empty()) {
+        const Pt c = stack.back();
+        stack.pop_back();
+        if (!split.insert(pack(c))) continue;
+        // The finest power of two among the coordinates fixes the diamond: half its cube edge.
+        int tz[3], t = 63;
+        for (int a = 0; a < 3; ++a) {
+            tz[a] = c[std::size_t(a)] == 0 ? 63 : __builtin_ctzll(std::uint64_t(c[std::size_t(a)]));
+            t = std::min(t, tz[a]);
+        }
+        const std::int64_t h = std::int64_t(1) << t, s = 2 * h;
+        int n = 0, single = 0, other = 0;
+        for (int a = 0; a < 3; ++a)
+            if (tz[a] == t) {
+                ++n;
+                single = a;
+            } else {
+                other = a;
+            }
+        auto push = [&](const Pt& q) {
+            for (int a = 0; a < 3; ++a)
+                if (q[std::size_t(a)] < domainLo[std::size_t(a)] ||
+                    q[std::size_t(a)] > domainHi[std::size_t(a)])
+                    return;
+            stack.push_back(q);
+        };
+        if (n == 3) {
+            // A cube's centre: its parents are the cube's 3 corners that are edge midpoints of
+            // the cubes of twice the size (one coordinate an odd multiple of s). Root cubes have
+            // none.
+            if (s >= root) continue;
+            for (int a = 0; a < 3; ++a) {
+                Pt q = c;
+                for (int b = 0; b < 3; ++b) {
+                    const std::int64_t up = c[std::size_t(b)] + h;
+                    const bool upOdd = ((up / s) & 1) != 0;
+                    q[std::size_t(b)] = (b == a) == upOdd ? up : c[std::size_t(b)] - h;
+                }
+                push(q);
+            }
+        } else if (n == 2) {
+            // A face's centre: the centres of the two cubes on either side.
+            for (std::int64_t d : {-h, h}) {
+                Pt q = c;
+                q[std::size_t(other)] += d;
+                push(q);
+            }
+        } else {
+            // A cube edge's midpoint: the centres of the four faces round the edge.
+            for (int b = 0; b < 3; ++b) {
+                if (b == single) continue;
+                for (std::int64_t d : {-h, h}) {
+                    Pt q = c;
+                    q[std::size_t(b)] += d;
+                    push(q);
+                }
+            }
+        }
+    }
+}
+
+void BisectionMesh::Impl::sweep() {
+    std::vector<Leaf> out;
+    std::vector<std::uint8_t> outState;
+    out.reserve(leaves.size() + leaves.size() / 4);
+    outState.reserve(out.capacity());
+    std::vector<std::pair<Leaf, std::uint8_t>> stack;
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+        stack.push_back({leaves[i], state[i]});
+        while (!stack.empty()) {
+            const auto [t, st] = stack.back();
+            stack.pop_back();
+            if (!refinable(t) || !split.contains(pack(midpoint(t)))) {
+                out.push_back(t);
+                outState.push_back(st);
+                continue;
+            }
+            const Pt m = midpoint(t);
+            const std::array<Pt, 4> a{unpack(t.v[0]), m, unpack(t.v[2]), unpack(t.v[3])};
+            const std::array<Pt, 4> b{m, unpack(t.v[1]), unpack(t.v[2]), unpack(t.v[3])};
+            const std::uint8_t child = st == kUntested ? kUntested : kUntestedInside;
+            stack.push_back({normalized(b), child});
+            stack.push_back({normalized(a), child});
+        }
+    }
+    leaves.swap(out);
+    state.swap(outState);
+}
+
+void BisectionMesh::Impl::run() {
+    for (;;) {
+        if (leaves.size() > leafLimit) {
+            over = true;
+            return;
+        }
+        std::vector<std::size_t> pending;
+        for (std::size_t i = 0; i < leaves.size(); ++i)
+            if (state[i] != kKept) pending.push_back(i);
+        if (pending.empty()) return;
+        std::vector<TestResult> result(pending.size());
+        parallelFor(
+            0, std::int64_t(pending.size()), 64,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t i = b; i < e; ++i) {
+                    const std::size_t id = pending[std::size_t(i)];
+                    result[std::size_t(i)] = test(leaves[id], state[id] == kUntestedInside);
+                }
+            },
+            threads);
+        bool added = false;
+        std::vector<char> drop(leaves.size(), 0);
+        for (std::size_t i = 0; i < pending.size(); ++i) {
+            const std::size_t id = pending[i];
+            if (result[i] == TestResult::Empty) {
+                drop[id] = 1;
+            } else if (result[i] == TestResult::Pass || !refinable(leaves[id])) {
+                state[id] = kKept;
+            } else {
+                addWithParents(midpoint(leaves[id]));
+                added = true;
+            }
+        }
+        std::size_t n = 0;
+        for (std::size_t i = 0; i < leaves.size(); ++i)
+            if (!drop[i]) {
+                leaves[n] = leaves[i];
+                state[n++] = state[i];
+            }
+        leaves.resize(n);
+        state.resize(n);
+        if (!added) return;
+        sweep();
+    }
+}
+
+BisectionMesh::~BisectionMesh() = default;
+BisectionMesh::BisectionMesh(BisectionMesh&&) noexcept = default;
+
+BisectionMesh::BisectionMesh(const LatticeRegion& region,
+                             const std::vector<const VdbScalarGrid*>& grids, double tolerance,
+                             std::size_t leafLimit, int maxLevel, int subVoxelLevels, int threads)
+    : mImpl(std::make_unique<Impl>()) {
+    if (!(tolerance > 0) || !std::isfinite(tolerance))
+        fail<ValueError>("bisection mesh: tolerance must be positive (got ", tolerance, ")");
+    if (region.grid == nullptr) fail<ValueError>("bisection mesh: no region grid");
+    if (!region.cells) fail<ValueError>("bisection mesh: only the cells boundary is supported");
+    if (grids.empty()) fail<ValueError>("bisection mesh: no grid to match");
+    if (maxLevel < 1 || maxLevel > 10)
+        fail<ValueError>("bisection mesh: maxLevel must be in [1, 10] (got ", maxLevel, ")");
+    if (subVoxelLevels < 1 || subVoxelLevels > 4)
+        fail<ValueError>("bisection mesh: subVoxelLevels must be in [1, 4] (got ", subVoxelLevels,
+                         ")");
+    Impl& m = *mImpl;
+    m.region = region;
+    m.grids = grids;
+    m.tolerance = tolerance;
+    m.leafLimit = leafLimit;
+    m.maxLevel = maxLevel;
+    m.fine = subVoxelLevels;
+    m.unit = std::int64_t(1) << subVoxelLevels;
+    m.root = m.unit << maxLevel;
+    m.threads = threads;
+
+    const auto bounds = region.grid->activeIndexBounds();
+    std::int64_t cubeLo[3], cubeHi[3];
+    std::uint64_t boxVoxels = 1;
+    const std::int64_t rootVoxels = std::int64_t(1) << maxLevel;
+    for (int a = 0; a < 3; ++a) {
+        const std::int64_t lo = std::int64_t(bounds[0][std::size_t(a)]) - 2;
+        const std::int64_t hi = std::int64_t(bounds[1][std::size_t(a)]) + 2;
+        const std::int64_t limit = (kBias / m.unit) - 2 * rootVoxels;
+        if (lo < -limit || hi > limit)
+            fail<ConversionError>(region.grid->path(), ": grid '", region.grid->name(),
+                                  "': the region reaches beyond ", limit,
+                                  " voxels from the origin (bisection scheme)");
+        m.boxLo[std::size_t(a)] = lo;
+        m.boxN[std::size_t(a)] = hi - lo + 1;
+        boxVoxels *= std::uint64_t(hi - lo + 1);
+        // Root cubes covering the box's lattice points, in units of the root edge.
+        cubeLo[a] = floorDiv(lo, rootVoxels);
+        cubeHi[a] = floorDiv(hi, rootVoxels);
+        m.domainLo[std::size_t(a)] = kBias + cubeLo[a] * m.root;
+        m.domainHi[std::size_t(a)] = kBias + (cubeHi[a] + 1) * m.root;
+    }
+    if (boxVoxels > (std::uint64_t(1) << 28))
+        fail<ConversionError>(region.grid->path(), ": grid '", region.grid->name(),
+                              "': the active box holds ", boxVoxels,
+                              " voxels, more than the bisection scheme caches (2^28); use the "
+                              "octree scheme");
+
+    // The cache: values of every grid at the region's lattice points, and the region's cells.
+    const std::int64_t nx = m.boxN[0], ny = m.boxN[1], nz = m.boxN[2];
+    std::vector<std::uint8_t> insideVoxel(std::size_t(boxVoxels), 0);
+    m.values.assign(grids.size(), std::vector<float>(std::size_t(boxVoxels)));
+    for (const auto* g : grids) m.background.push_back(float(g->background()));
+    auto inside = [&](double v) { return region.insideBelow ? v < region.iso : v > region.iso; };
+    parallelFor(
+        0, nx, 4,
+        [&](std::int64_t b, std::int64_t e) {
+            VdbSampler rs = region.grid->sampler();
+            std::vector<VdbSampler> gs;
+            std::vector<bool> same;
+            for (const auto* g : grids) {
+                gs.push_back(g->sampler());
+                same.push_back(g->sameLattice(*region.grid));
+            }
+            for (std::int64_t x = b; x < e; ++x)
+                for (std::int64_t y = 0; y < ny; ++y)
+                    for (std::int64_t z = 0; z < nz; ++z) {
+                        const VoxelCoord v{std::int32_t(x + m.boxLo[0]),
+                                           std::int32_t(y + m.boxLo[1]),
+                                           std::int32_t(z + m.boxLo[2])};
+                        const std::size_t i = m.boxIndex(x, y, z);
+                        insideVoxel[i] = inside(rs.voxel(v)) ? 1 : 0;
+                        for (std::size_t g = 0; g < gs.size(); ++g)
+                            m.values[g][i] =
+                                float(same[g] ? gs[g].voxel(v)
+                                              : gs[g].sample(region.grid->indexToWorld(Vec3d(
+                                                    double(v[0]), double(v[1]), double(v[2])))));
+                    }
+        },
+        threads);
+    m.cellIn.assign(std::size_t(boxVoxels), 0);
+    parallelFor(
+        0, nx - 1, 4,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t x = b; x < e; ++x)
+                for (std::int64_t y = 0; y + 1 < ny; ++y)
+                    for (std::int64_t z = 0; z + 1 < nz; ++z) {
+                        bool any = false;
+                        for (int d = 0; d < 8 && !any; ++d)
+                            any = insideVoxel[m.boxIndex(x + (d & 1), y + ((d >> 1) & 1),
+                                                         z + ((d >> 2) & 1))] != 0;
+                        m.cellIn[m.boxIndex(x, y, z)] = any ? 1 : 0;
+                    }
+        },
+        threads);
+
+    // Root cubes, each split into the 6 tets round the diagonal through the centre of the cube
+    // of twice its size (the corner whose coordinates are odd multiples of the root edge).
+    static const int kPerm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                    {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    for (std::int64_t i = cubeLo[0]; i <= cubeHi[0]; ++i)
+        for (std::int64_t j = cubeLo[1]; j <= cubeHi[1]; ++j)
+            for (std::int64_t k = cubeLo[2]; k <= cubeHi[2]; ++k) {
+                const std::int64_t idx[3] = {i, j, k};
+                Pt from{}, to{};
+                for (int a = 0; a < 3; ++a) {
+                    const std::int64_t lo = kBias + idx[a] * m.root;
+                    const bool odd = (idx[a] & 1) != 0;
+                    from[std::size_t(a)] = odd ? lo : lo + m.root;
+                    to[std::size_t(a)] = odd ? lo + m.root : lo;
+                }
+                for (const auto& perm : kPerm) {
+                    std::array<Pt, 4> c{from, from, from, to};
+                    for (int step = 0; step < 2; ++step) {
+                        c[std::size_t(step + 1)] = c[std::size_t(step)];
+                        c[std::size_t(step + 1)][std::size_t(perm[step])] =
+                            to[std::size_t(perm[step])];
+                    }
+                    m.leaves.push_back(normalized(c));
+                    m.state.push_back(kUntested);
+                }
+            }
+    m.run();
+}
+
+bool BisectionMesh::overLimit() const {
+    return mImpl->over;
+}
+std::size_t BisectionMesh::size() const {
+    return mImpl->leaves.size();
+}
+
+BisectionParts BisectionMesh::build() const {
+    const Impl& m = *mImpl;
+    if (m.over) fail<ConversionError>("bisection mesh: refinement stopped at the leaf limit");
+    BisectionParts out;
+    std::vector<Key> keys;
+    keys.reserve(m.leaves.size() * 4);
+    for (const Leaf& t : m.leaves) keys.insert(keys.end(), t.v.begin(), t.v.end());
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    if (keys.size() > std::size_t(kMaxElements) || m.leaves.size() > std::size_t(kMaxElements))
+        fail<ConversionError>("bisection mesh: more elements than a 32-bit index can address");
+    out.points.resize(keys.size());
+    out.onLattice.assign(keys.size(), 0);
+    out.voxel.assign(keys.size(), VoxelCoord{});
+    parallelFor(
+        0, std::int64_t(keys.size()), 4096,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i) {
+                const Pt p = unpack(keys[std::size_t(i)]);
+                if ((p[0] % m.unit) == 0 && (p[1] % m.unit) == 0 && (p[2] % m.unit) == 0) {
+                    out.onLattice[std::size_t(i)] = 1;
+                    out.voxel[std::size_t(i)] = {std::int32_t((p[0] - kBias) / m.unit),
+                                                 std::int32_t((p[1] - kBias) / m.unit),
+                                                 std::int32_t((p[2] - kBias) / m.unit)};
+                }
+                out.points[std::size_t(i)] = m.region.grid->indexToWorld(Vec3d(
+                    double(p[0] - kBias) / double(m.unit), double(p[1] - kBias) / double(m.unit),
+                    double(p[2] - kBias) / double(m.unit)));
+            }
+        },
+        m.threads);
+    out.tets.resize(m.leaves.size());
+    parallelFor(
+        0, std::int64_t(m.leaves.size()), 4096,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i) {
+                Tet q;
+                for (int c = 0; c < 4; ++c)
+                    q[std::size_t(c)] =
+                        Index(std::lower_bound(keys.begin(), keys.end(),
+                                               m.leaves[std::size_t(i)].v[std::size_t(c)]) -
+                              keys.begin());
+                if (orient3dFast(out.points[std::size_t(q[0])], out.points[std::size_t(q[1])],
+                                 out.points[std::size_t(q[2])], out.points[std::size_t(q[3])]) < 0)
+                    std::swap(q[2], q[3]);
+                out.tets[std::size_t(i)] = q;
+            }
+        },
+        m.threads);
+    return out;
+}
+
+std::size_t BisectionMesh::refine(const std::vector<std::size_t>& leafIds) {
+    Impl& m = *mImpl;
+    if (m.over) return 0;
+    std::size_t n = 0;
+    for (std::size_t id : leafIds) {
+        if (id >= m.leaves.size())
+            fail<ValueError>("bisection mesh: leaf id ", id, " out of range");
+        if (!m.refinable(m.leaves[id])) continue;
+        m.addWithParents(m.midpoint(m.leaves[id]));
+        ++n;
+    }
+    if (n == 0) return 0;
+    m.sweep();
+    m.run();
+    return n;
+}
+
+std::vector<std::size_t> BisectionMesh::leavesPerDepth() const {
+    const Impl& m = *mImpl;
+    const int deepest = 3 * (m.maxLevel + m.fine) + 2;
+    std::vector<std::size_t> n(std::size_t(deepest + 1), 0);
+    const int rootLog = __builtin_ctzll(std::uint64_t(m.root));
+    for (const Leaf& t : m.leaves) {
+        const Shape s = shapeOf(t);
+        const int depth = 3 * (rootLog - __builtin_ctzll(std::uint64_t(s.s))) + s.type;
+        ++n[std::size_t(depth)];
+    }
+    while (n.size() > 1 && n.back() == 0) n.pop_back();
+    return n;
+}
+
+}  // namespace tetcast
