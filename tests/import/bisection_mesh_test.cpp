@@ -103,6 +103,7 @@ TEST_F(Bisection, ConformingOnTheVoxelSplitsCellsWithinTheTolerance) {
         std::size_t perDepth = 0;
         for (std::size_t n : rep.bisectionLeaves) perDepth += n;
         EXPECT_EQ(perDepth, m.tets.size());
+        EXPECT_GT(rep.fiveSplitCubes, 0u);  // the conformity checks below cover them too
         for (const auto& t : m.tets) ASSERT_GT(tetVolume(m, t), 0.0);
 
         // Conforming and the same region: equal volume and equal boundary area (a hanging
@@ -225,7 +226,10 @@ TEST_F(Bisection, RefineKeepsItConforming) {
     a.points = before.points;
     a.tets = before.tets;
     const double volume = meshVolume(a), area = boundaryArea(a);
-    // Bisect every 7th tet: the closure bisects neighbours, never leaves a hanging vertex.
+    EXPECT_GT(mesh.fiveSplitCubes(), 0u);
+    EXPECT_EQ(mesh.size(), a.tets.size());
+    // Refine every 7th tet (5-split cubes among them go back to Kuhn tets): the closure bisects
+    // neighbours and never leaves a hanging vertex.
     std::vector<std::size_t> ids;
     for (std::size_t i = 0; i < before.tets.size(); i += 7) ids.push_back(i);
     EXPECT_GT(mesh.refine(ids), 0u);

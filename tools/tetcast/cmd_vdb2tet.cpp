@@ -67,6 +67,7 @@ nlohmann::json toJson(const Vdb2TetArgs& a, const VdbToTetReport& r) {
             {"demoted_blocks", r.demotedBlocks},
             {"octree_leaves", r.octreeLeaves},
             {"bisection_leaves", r.bisectionLeaves},
+            {"five_split_cubes", r.fiveSplitCubes},
             {"volume", r.volume},
             {"max_error", r.maxError},
             {"rms_error", r.rmsError},

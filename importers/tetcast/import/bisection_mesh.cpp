@@ -127,6 +127,10 @@ class KeySet {
 };
 
 enum class TestResult : std::uint8_t { Empty, Pass, Fail };
+/// A one-voxel Kuhn tet that misses tries its 2-voxel cube's 5-splits first if the cube holds at
+/// least this many of its 48 one-voxel Kuhn tets (the rest are forced down to one voxel; fewer
+/// made more tets on the cloud and blob volumes, 24-48 tried).
+constexpr std::ptrdiff_t kMergeMinKuhn = 40;
 /// Leaf states: not tested (region unknown), not tested but inside the region, kept.
 enum : std::uint8_t { kUntested = 0, kUntestedInside = 1, kKept = 2 };
 
@@ -152,10 +156,13 @@ struct BisectionMesh::Impl {
     std::vector<Leaf> leaves;
     std::vector<std::uint8_t> state;
     bool over = false;
-
-    Pt voxelToFine(std::int64_t x, std::int64_t y, std::int64_t z) const {
-        return {x * unit + kBias, y * unit + kBias, z * unit + kBias};
-    }
+    /// Cubes (keyed by centre) whose 48 Kuhn tets are output as the 40 tets of 8 5-splits.
+    std::vector<Key> merged;
+    KeySet mergedSet;
+    /// Cubes whose 5-split missed the tolerance (or was undone): never merged again.
+    KeySet rejected;
+    /// Per tet of the last build: its leaf, or -1 - (index in merged) for a 5-split tet.
+    mutable std::vector<std::int64_t> source;
 
     std::size_t boxIndex(std::int64_t x, std::int64_t y, std::int64_t z) const {
         return std::size_t((x * boxN[1] + y) * boxN[2] + z);
@@ -206,24 +213,41 @@ struct BisectionMesh::Impl {
     }
 
     TestResult test(const Leaf& t, bool knownInside) const;
+    bool withinTolerance(const std::array<Pt, 4>& corners, bool scanLattice) const;
+    /// The 8 5-splits of the cube of edge 2 s with this centre.
+    std::array<std::array<Pt, 4>, 40> fiveSplit(const Pt& centre, std::int64_t s) const;
+    bool fiveSplitPasses(const Pt& centre, std::int64_t s) const;
+    Key cubeOf(const Leaf& t, std::int64_t s) const;
+    bool cubeInRegion(const Pt& centre, std::int64_t s) const;
     void addWithParents(const Pt& centre);
     void sweep();
     void run();
+    /// Drops merged cubes that no longer hold their 48 Kuhn tets (their tets go back to the
+    /// error test) and merges the cubes whose 48 Kuhn tets are all leaves and whose 5-splits
+    /// pass. True if some merge was undone.
+    bool settleMerges();
+    /// Undoes merges: the cubes are rejected and their tets tested again.
+    void unmerge(const std::vector<Key>& cubes);
 };
 
-TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
-    const Pt p[4] = {unpack(t.v[0]), unpack(t.v[1]), unpack(t.v[2]), unpack(t.v[3])};
-    const Shape shape = shapeOf(t);
-    Pt lo = p[0], hi = p[0];
-    for (const Pt& q : p)
-        for (int a = 0; a < 3; ++a) {
-            lo[std::size_t(a)] = std::min(lo[std::size_t(a)], q[std::size_t(a)]);
-            hi[std::size_t(a)] = std::max(hi[std::size_t(a)], q[std::size_t(a)]);
-        }
-    // Face planes as integer affine functions of the offset from corner 0, >= 0 inside:
-    // plane[i](q) = 6 * volume of the tet with corner i replaced by q, times the orientation.
-    std::array<std::array<std::int64_t, 4>, 4> plane{};
-    {
+namespace {
+
+/// A tet's corners, box and face planes: integer affine functions of the offset from corner 0,
+/// >= 0 inside; plane i at q = 6 * the volume of the tet with corner i moved to q.
+struct TetGeometry {
+    Pt p[4];
+    Pt lo, hi;
+    std::array<std::array<std::int64_t, 4>, 4> plane;
+    std::int64_t sixVolume;
+
+    explicit TetGeometry(const std::array<Pt, 4>& corners) {
+        for (int c = 0; c < 4; ++c) p[c] = corners[std::size_t(c)];
+        lo = hi = p[0];
+        for (const Pt& q : p)
+            for (std::size_t a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], q[a]);
+                hi[a] = std::max(hi[a], q[a]);
+            }
         auto orient = [](const Pt& a, const Pt& b, const Pt& c, const Pt& d) {
             const std::int64_t bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
             const std::int64_t cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
@@ -240,46 +264,104 @@ TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
             const std::int64_t c0 = at(p[0]);
             auto& pl = plane[std::size_t(i)];
             pl[3] = c0;
-            for (int a = 0; a < 3; ++a) {
+            for (std::size_t a = 0; a < 3; ++a) {
                 Pt q = p[0];
-                q[std::size_t(a)] += 1;
-                pl[std::size_t(a)] = at(q) - c0;
+                q[a] += 1;
+                pl[a] = at(q) - c0;
             }
         }
+        sixVolume = plane[0][3];
     }
-    auto planeAt = [&](int i, std::int64_t x, std::int64_t y, std::int64_t z) {
+
+    std::int64_t at(int i, std::int64_t x, std::int64_t y, std::int64_t z) const {
         const auto& pl = plane[std::size_t(i)];
         return pl[0] * (x - p[0][0]) + pl[1] * (y - p[0][1]) + pl[2] * (z - p[0][2]) + pl[3];
-    };
-    const std::int64_t sixVolume = planeAt(0, p[0][0], p[0][1], p[0][2]);
+    }
+    bool contains(std::int64_t x, std::int64_t y, std::int64_t z) const {
+        return at(0, x, y, z) >= 0 && at(1, x, y, z) >= 0 && at(2, x, y, z) >= 0 &&
+               at(3, x, y, z) >= 0;
+    }
+};
 
+std::array<Pt, 4> corners(const Leaf& t) {
+    return {unpack(t.v[0]), unpack(t.v[1]), unpack(t.v[2]), unpack(t.v[3])};
+}
+
+}  // namespace
+
+bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners,
+                                          bool scanLattice) const {
+    const TetGeometry tet(corners);
+    const Pt* p = tet.p;
+    for (std::size_t g = 0; g < grids.size(); ++g) {
+        double f[4];
+        for (int c = 0; c < 4; ++c)
+            f[c] = valueAt(g, double(p[c][0]), double(p[c][1]), double(p[c][2]));
+        // The 31 non-corner points of the barycentric grid of step 1/4.
+        for (int i = 0; i <= 4; ++i)
+            for (int j = 0; i + j <= 4; ++j)
+                for (int k = 0; i + j + k <= 4; ++k) {
+                    const int l = 4 - i - j - k;
+                    if (i == 4 || j == 4 || k == 4 || l == 4) continue;
+                    double q[3];
+                    for (std::size_t a = 0; a < 3; ++a)
+                        q[a] = 0.25 * double(i * p[0][a] + j * p[1][a] + k * p[2][a] + l * p[3][a]);
+                    const double lin = 0.25 * (i * f[0] + j * f[1] + k * f[2] + l * f[3]);
+                    if (std::abs(lin - valueAt(g, q[0], q[1], q[2])) > tolerance) return false;
+                }
+        if (!scanLattice) continue;
+        // Every lattice point in the closed tet, where the VDB's value is the voxel's.
+        auto firstLattice = [&](std::int64_t v) { return ceilDiv(v - kBias, unit); };
+        const std::int64_t k0[3] = {firstLattice(tet.lo[0]), firstLattice(tet.lo[1]),
+                                    firstLattice(tet.lo[2])};
+        const double inv = 1.0 / double(tet.sixVolume);
+        for (std::int64_t i = k0[0]; kBias + i * unit <= tet.hi[0]; ++i)
+            for (std::int64_t j = k0[1]; kBias + j * unit <= tet.hi[1]; ++j)
+                for (std::int64_t k = k0[2]; kBias + k * unit <= tet.hi[2]; ++k) {
+                    const std::int64_t x = kBias + i * unit, y = kBias + j * unit,
+                                       z = kBias + k * unit;
+                    std::int64_t b[4];
+                    bool inside = true;
+                    for (int c = 0; c < 4 && inside; ++c) inside = (b[c] = tet.at(c, x, y, z)) >= 0;
+                    if (!inside) continue;
+                    const double lin = (double(b[0]) * f[0] + double(b[1]) * f[1] +
+                                        double(b[2]) * f[2] + double(b[3]) * f[3]) *
+                                       inv;
+                    if (std::abs(lin - voxelValue(g, i - boxLo[0], j - boxLo[1], k - boxLo[2])) >
+                        tolerance)
+                        return false;
+                }
+    }
+    return true;
+}
+
+TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
+    const Shape shape = shapeOf(t);
     if (!knownInside) {
+        const TetGeometry tet(corners(t));
+        const Pt* p = tet.p;
         // Cells whose interior the tet's interior meets are those with their centre in the
         // closed tet (every finest tet of a cell has the cell's centre on its diagonal).
         bool in = false, out = false;
         if (shape.s <= unit) {
-            // Inside one voxel cell.
+            // Inside one voxel cell; the centroid's coordinates are positive, so / floors.
             std::int64_t c[3];
-            for (int a = 0; a < 3; ++a) {
-                // The centroid lies inside the cell; coordinates are positive, so / floors.
-                const std::int64_t sum = p[0][std::size_t(a)] + p[1][std::size_t(a)] +
-                                         p[2][std::size_t(a)] + p[3][std::size_t(a)];
-                c[a] = floorDiv(sum / 4 - kBias, unit);
-            }
+            for (std::size_t a = 0; a < 3; ++a)
+                c[a] = floorDiv((p[0][a] + p[1][a] + p[2][a] + p[3][a]) / 4 - kBias, unit);
             in = cellInside(c[0] - boxLo[0], c[1] - boxLo[1], c[2] - boxLo[2]);
             out = !in;
         } else {
             const std::int64_t half = unit / 2;
             // Index of the smallest cell centre (kBias + k unit + half) >= v.
             auto firstCentre = [&](std::int64_t v) { return ceilDiv(v - kBias - half, unit); };
-            const std::int64_t k0[3] = {firstCentre(lo[0]), firstCentre(lo[1]), firstCentre(lo[2])};
-            for (std::int64_t i = k0[0]; kBias + i * unit + half <= hi[0] && !(in && out); ++i)
-                for (std::int64_t j = k0[1]; kBias + j * unit + half <= hi[1] && !(in && out); ++j)
-                    for (std::int64_t k = k0[2]; kBias + k * unit + half <= hi[2]; ++k) {
-                        const std::int64_t x = kBias + i * unit + half, y = kBias + j * unit + half,
-                                           z = kBias + k * unit + half;
-                        if (planeAt(0, x, y, z) < 0 || planeAt(1, x, y, z) < 0 ||
-                            planeAt(2, x, y, z) < 0 || planeAt(3, x, y, z) < 0)
+            const std::int64_t k0[3] = {firstCentre(tet.lo[0]), firstCentre(tet.lo[1]),
+                                        firstCentre(tet.lo[2])};
+            for (std::int64_t i = k0[0]; kBias + i * unit + half <= tet.hi[0] && !(in && out); ++i)
+                for (std::int64_t j = k0[1]; kBias + j * unit + half <= tet.hi[1] && !(in && out);
+                     ++j)
+                    for (std::int64_t k = k0[2]; kBias + k * unit + half <= tet.hi[2]; ++k) {
+                        if (!tet.contains(kBias + i * unit + half, kBias + j * unit + half,
+                                          kBias + k * unit + half))
                             continue;
                         if (cellInside(i - boxLo[0], j - boxLo[1], k - boxLo[2]))
                             in = true;
@@ -292,50 +374,52 @@ TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
         if (out) return TestResult::Fail;
     }
     if (!refinable(t)) return TestResult::Pass;
+    return withinTolerance(corners(t), shape.s > unit) ? TestResult::Pass : TestResult::Fail;
+}
 
-    const std::size_t ng = grids.size();
-    for (std::size_t g = 0; g < ng; ++g) {
-        double f[4];
-        for (int c = 0; c < 4; ++c)
-            f[c] = valueAt(g, double(p[c][0]), double(p[c][1]), double(p[c][2]));
-        // The 31 non-corner points of the barycentric grid of step 1/4.
-        for (int i = 0; i <= 4; ++i)
-            for (int j = 0; i + j <= 4; ++j)
-                for (int k = 0; i + j + k <= 4; ++k) {
-                    const int l = 4 - i - j - k;
-                    if (i == 4 || j == 4 || k == 4 || l == 4) continue;
-                    double q[3];
-                    for (int a = 0; a < 3; ++a)
-                        q[a] = 0.25 * double(i * p[0][std::size_t(a)] + j * p[1][std::size_t(a)] +
-                                             k * p[2][std::size_t(a)] + l * p[3][std::size_t(a)]);
-                    const double lin = 0.25 * (i * f[0] + j * f[1] + k * f[2] + l * f[3]);
-                    if (std::abs(lin - valueAt(g, q[0], q[1], q[2])) > tolerance)
-                        return TestResult::Fail;
-                }
-        if (shape.s <= unit) continue;
-        // Every lattice point in the closed tet, where the VDB's value is the voxel's.
-        auto firstLattice = [&](std::int64_t v) { return ceilDiv(v - kBias, unit); };
-        const std::int64_t k0[3] = {firstLattice(lo[0]), firstLattice(lo[1]), firstLattice(lo[2])};
-        const double inv = 1.0 / double(sixVolume);
-        for (std::int64_t i = k0[0]; kBias + i * unit <= hi[0]; ++i)
-            for (std::int64_t j = k0[1]; kBias + j * unit <= hi[1]; ++j)
-                for (std::int64_t k = k0[2]; kBias + k * unit <= hi[2]; ++k) {
-                    const std::int64_t x = kBias + i * unit, y = kBias + j * unit,
-                                       z = kBias + k * unit;
-                    std::int64_t b[4];
-                    bool inside = true;
-                    for (int c = 0; c < 4 && inside; ++c)
-                        inside = (b[c] = planeAt(c, x, y, z)) >= 0;
-                    if (!inside) continue;
-                    const double lin = (double(b[0]) * f[0] + double(b[1]) * f[1] +
-                                        double(b[2]) * f[2] + double(b[3]) * f[3]) *
-                                       inv;
-                    if (std::abs(lin - voxelValue(g, i - boxLo[0], j - boxLo[1], k - boxLo[2])) >
-                        tolerance)
-                        return TestResult::Fail;
-                }
+std::array<std::array<Pt, 4>, 40> BisectionMesh::Impl::fiveSplit(const Pt& centre,
+                                                                 std::int64_t s) const {
+    // The central tet on the corners of even parity on the lattice of edge s, in each of the 8
+    // cubes: every face diagonal then joins even corners, as the outer faces of the 48 Kuhn
+    // tets do (their diagonals run from the big cube's corners to its face centres).
+    static const int kEven5[5][4] = {
+        {0, 1, 2, 4}, {1, 2, 3, 7}, {1, 4, 5, 7}, {2, 4, 6, 7}, {1, 2, 4, 7}};
+    static const int kOdd5[5][4] = {
+        {0, 1, 3, 5}, {0, 2, 3, 6}, {0, 4, 5, 6}, {3, 5, 6, 7}, {0, 3, 5, 6}};
+    std::array<std::array<Pt, 4>, 40> out{};
+    std::size_t n = 0;
+    for (int q = 0; q < 8; ++q) {
+        const Pt base{centre[0] - s + (q & 1) * s, centre[1] - s + ((q >> 1) & 1) * s,
+                      centre[2] - s + ((q >> 2) & 1) * s};
+        const bool evenBase = (((base[0] + base[1] + base[2]) / s) & 1) == 0;
+        for (const auto& t : evenBase ? kOdd5 : kEven5) {
+            for (int c = 0; c < 4; ++c) {
+                const int d = t[c];
+                out[n][std::size_t(c)] = {base[0] + (d & 1) * s, base[1] + ((d >> 1) & 1) * s,
+                                          base[2] + ((d >> 2) & 1) * s};
+            }
+            ++n;
+        }
     }
-    return TestResult::Pass;
+    return out;
+}
+
+bool BisectionMesh::Impl::fiveSplitPasses(const Pt& centre, std::int64_t s) const {
+    for (const auto& t : fiveSplit(centre, s))
+        if (!withinTolerance(t, s > unit)) return false;
+    return true;
+}
+
+Key BisectionMesh::Impl::cubeOf(const Leaf& t, std::int64_t s) const {
+    // The centre of the cube of edge 2 s that holds a Kuhn tet of a cube of edge s.
+    Pt lo = unpack(t.v[0]);
+    for (const Key k : t.v) {
+        const Pt q = unpack(k);
+        for (std::size_t a = 0; a < 3; ++a) lo[a] = std::min(lo[a], q[a]);
+    }
+    Pt c;
+    for (std::size_t a = 0; a < 3; ++a) c[a] = lo[a] - (lo[a] % (2 * s)) + s;
+    return pack(c);
 }
 
 void BisectionMesh::Impl::addWithParents(const Pt& centre) {
@@ -438,27 +522,92 @@ void BisectionMesh::Impl::run() {
         std::vector<std::size_t> pending;
         for (std::size_t i = 0; i < leaves.size(); ++i)
             if (state[i] != kKept) pending.push_back(i);
-        if (pending.empty()) return;
+        if (pending.empty() && !settleMerges()) return;
+        if (pending.empty()) continue;
+        // A one-voxel Kuhn tet of a merged cube is the cube's business.
+        auto voxelKuhn = [&](const Leaf& t) {
+            const Shape sh = shapeOf(t);
+            return sh.type == 0 && sh.s == unit;
+        };
         std::vector<TestResult> result(pending.size());
         parallelFor(
             0, std::int64_t(pending.size()), 64,
             [&](std::int64_t b, std::int64_t e) {
                 for (std::int64_t i = b; i < e; ++i) {
                     const std::size_t id = pending[std::size_t(i)];
-                    result[std::size_t(i)] = test(leaves[id], state[id] == kUntestedInside);
+                    const Leaf& t = leaves[id];
+                    result[std::size_t(i)] = voxelKuhn(t) && mergedSet.contains(cubeOf(t, unit))
+                                                 ? TestResult::Pass
+                                                 : test(t, state[id] == kUntestedInside);
+                }
+            },
+            threads);
+        // One-voxel Kuhn tets that miss: before going below a voxel, try the 5-splits of their
+        // 2-voxel cube (exact along every cell edge, as the voxel split); if they pass, the cube
+        // is refined to its 48 Kuhn tets and merged.
+        std::vector<Key> candidates;
+        for (std::size_t i = 0; i < pending.size(); ++i) {
+            const Leaf& t = leaves[pending[i]];
+            if (result[i] != TestResult::Fail || !voxelKuhn(t)) continue;
+            const Key c = cubeOf(t, unit);
+            if (!rejected.contains(c)) candidates.push_back(c);
+        }
+        std::sort(candidates.begin(), candidates.end());
+        candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+        if (!candidates.empty()) {
+            // Only cubes that hold most of their 48 one-voxel Kuhn tets already: forcing many
+            // coarser tets down to one voxel costs more than going below a voxel in a few cells.
+            std::vector<Key> have;
+            for (const Leaf& t : leaves)
+                if (voxelKuhn(t)) have.push_back(cubeOf(t, unit));
+            std::sort(have.begin(), have.end());
+            std::size_t n = 0;
+            for (Key c : candidates) {
+                const auto r = std::equal_range(have.begin(), have.end(), c);
+                if (r.second - r.first >= kMergeMinKuhn) candidates[n++] = c;
+            }
+            candidates.resize(n);
+        }
+        std::vector<char> passes(candidates.size(), 0);
+        parallelFor(
+            0, std::int64_t(candidates.size()), 16,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t i = b; i < e; ++i) {
+                    const Pt c = unpack(candidates[std::size_t(i)]);
+                    passes[std::size_t(i)] = cubeInRegion(c, unit) && fiveSplitPasses(c, unit);
                 }
             },
             threads);
         bool added = false;
+        for (std::size_t i = 0; i < candidates.size(); ++i) {
+            if (!passes[i]) {
+                rejected.insert(candidates[i]);
+                continue;
+            }
+            merged.push_back(candidates[i]);
+            mergedSet.insert(candidates[i]);
+            // All 48 Kuhn tets: split the cube's 12 edge diamonds (with their parents).
+            const Pt c = unpack(candidates[i]);
+            for (int a = 0; a < 3; ++a)
+                for (int d = 0; d < 4; ++d) {
+                    Pt q = c;
+                    q[std::size_t((a + 1) % 3)] += (d & 1) ? unit : -unit;
+                    q[std::size_t((a + 2) % 3)] += (d & 2) ? unit : -unit;
+                    addWithParents(q);
+                }
+            added = true;
+        }
         std::vector<char> drop(leaves.size(), 0);
         for (std::size_t i = 0; i < pending.size(); ++i) {
             const std::size_t id = pending[i];
+            const Leaf& t = leaves[id];
             if (result[i] == TestResult::Empty) {
                 drop[id] = 1;
-            } else if (result[i] == TestResult::Pass || !refinable(leaves[id])) {
+            } else if (result[i] == TestResult::Pass || !refinable(t) ||
+                       (voxelKuhn(t) && mergedSet.contains(cubeOf(t, unit)))) {
                 state[id] = kKept;
             } else {
-                addWithParents(midpoint(leaves[id]));
+                addWithParents(midpoint(t));
                 added = true;
             }
         }
@@ -470,9 +619,99 @@ void BisectionMesh::Impl::run() {
             }
         leaves.resize(n);
         state.resize(n);
-        if (!added) return;
-        sweep();
+        if (added) sweep();
     }
+}
+
+bool BisectionMesh::Impl::cubeInRegion(const Pt& centre, std::int64_t s) const {
+    // Every cell of the cube touches the region.
+    const std::int64_t lo[3] = {floorDiv(centre[0] - s - kBias, unit),
+                                floorDiv(centre[1] - s - kBias, unit),
+                                floorDiv(centre[2] - s - kBias, unit)};
+    const std::int64_t n = std::max<std::int64_t>(1, 2 * s / unit);
+    for (std::int64_t i = 0; i < n; ++i)
+        for (std::int64_t j = 0; j < n; ++j)
+            for (std::int64_t k = 0; k < n; ++k)
+                if (!cellInside(lo[0] + i - boxLo[0], lo[1] + j - boxLo[1], lo[2] + k - boxLo[2]))
+                    return false;
+    return true;
+}
+
+void BisectionMesh::Impl::unmerge(const std::vector<Key>& cubes) {
+    if (cubes.empty()) return;
+    KeySet undo;
+    std::vector<std::int64_t> scales;
+    for (Key c : cubes) {
+        undo.insert(c);
+        rejected.insert(c);
+        const Pt p = unpack(c);
+        scales.push_back(std::int64_t(1) << __builtin_ctzll(std::uint64_t(p[0])));
+    }
+    std::sort(scales.begin(), scales.end());
+    scales.erase(std::unique(scales.begin(), scales.end()), scales.end());
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+        Pt sum{};
+        for (const Key k : leaves[i].v) {
+            const Pt q = unpack(k);
+            for (std::size_t a = 0; a < 3; ++a) sum[a] += q[a];
+        }
+        for (std::int64_t s : scales) {
+            Pt c;
+            for (std::size_t a = 0; a < 3; ++a) c[a] = (sum[a] / 4) - ((sum[a] / 4) % (2 * s)) + s;
+            if (undo.contains(pack(c))) state[i] = kUntestedInside;
+        }
+    }
+    std::vector<Key> keep;
+    KeySet keepSet;
+    for (Key c : merged)
+        if (!undo.contains(c)) {
+            keep.push_back(c);
+            keepSet.insert(c);
+        }
+    merged.swap(keep);
+    mergedSet = std::move(keepSet);
+}
+
+bool BisectionMesh::Impl::settleMerges() {
+    // Cubes of edge 2 s holding Kuhn tets of cubes of edge s, with their counts.
+    std::vector<std::pair<Key, std::int64_t>> cubes;
+    for (const Leaf& t : leaves) {
+        const Shape sh = shapeOf(t);
+        if (sh.type == 0 && sh.s < root) cubes.push_back({cubeOf(t, sh.s), sh.s});
+    }
+    std::sort(cubes.begin(), cubes.end());
+    std::vector<std::pair<Key, std::int64_t>> full;
+    for (std::size_t i = 0, j = 0; i < cubes.size(); i = j) {
+        for (j = i; j < cubes.size() && cubes[j] == cubes[i];) ++j;
+        if (j - i == 48) full.push_back(cubes[i]);
+    }
+    KeySet fullSet;
+    for (const auto& c : full) fullSet.insert(c.first);
+    std::vector<Key> broken;
+    for (Key c : merged)
+        if (!fullSet.contains(c)) broken.push_back(c);
+    unmerge(broken);
+    if (!broken.empty()) return true;
+    std::vector<std::pair<Key, std::int64_t>> fresh;
+    for (const auto& c : full)
+        if (!mergedSet.contains(c.first) && !rejected.contains(c.first)) fresh.push_back(c);
+    std::vector<char> passes(fresh.size(), 0);
+    parallelFor(
+        0, std::int64_t(fresh.size()), 16,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                passes[std::size_t(i)] = fiveSplitPasses(unpack(fresh[std::size_t(i)].first),
+                                                         fresh[std::size_t(i)].second);
+        },
+        threads);
+    for (std::size_t i = 0; i < fresh.size(); ++i)
+        if (passes[i]) {
+            merged.push_back(fresh[i].first);
+            mergedSet.insert(fresh[i].first);
+        } else {
+            rejected.insert(fresh[i].first);
+        }
+    return false;
 }
 
 BisectionMesh::~BisectionMesh() = default;
@@ -611,7 +850,7 @@ bool BisectionMesh::overLimit() const {
     return mImpl->over;
 }
 std::size_t BisectionMesh::size() const {
-    return mImpl->leaves.size();
+    return mImpl->leaves.size() - 8 * mImpl->merged.size();
 }
 
 BisectionParts BisectionMesh::build() const {
@@ -645,16 +884,50 @@ BisectionParts BisectionMesh::build() const {
             }
         },
         m.threads);
-    out.tets.resize(m.leaves.size());
+    // Tets in leaf order; a merged cube's 40 tets where its first Kuhn tet was.
+    std::vector<std::array<Key, 4>> tets;
+    tets.reserve(m.leaves.size());
+    m.source.clear();
+    std::vector<std::int64_t> mergedIndex;
+    KeySet emitted;
+    {
+        std::vector<std::pair<Key, std::int64_t>> order;
+        for (std::size_t i = 0; i < m.merged.size(); ++i)
+            order.push_back({m.merged[i], std::int64_t(i)});
+        std::sort(order.begin(), order.end());
+        auto indexOf = [&](Key c) {
+            return std::lower_bound(order.begin(), order.end(), std::pair<Key, std::int64_t>{c, -1})
+                ->second;
+        };
+        for (std::size_t i = 0; i < m.leaves.size(); ++i) {
+            const Leaf& t = m.leaves[i];
+            const Shape sh = shapeOf(t);
+            if (sh.type == 0 && sh.s < m.root) {
+                const Key c = m.cubeOf(t, sh.s);
+                if (m.mergedSet.contains(c)) {
+                    if (!emitted.insert(c)) continue;
+                    const std::int64_t idx = indexOf(c);
+                    for (const auto& q : m.fiveSplit(unpack(c), sh.s)) {
+                        tets.push_back({pack(q[0]), pack(q[1]), pack(q[2]), pack(q[3])});
+                        m.source.push_back(-1 - idx);
+                    }
+                    continue;
+                }
+            }
+            tets.push_back(t.v);
+            m.source.push_back(std::int64_t(i));
+        }
+    }
+    out.tets.resize(tets.size());
     parallelFor(
-        0, std::int64_t(m.leaves.size()), 4096,
+        0, std::int64_t(tets.size()), 4096,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t i = b; i < e; ++i) {
                 Tet q;
                 for (int c = 0; c < 4; ++c)
                     q[std::size_t(c)] =
                         Index(std::lower_bound(keys.begin(), keys.end(),
-                                               m.leaves[std::size_t(i)].v[std::size_t(c)]) -
+                                               tets[std::size_t(i)][std::size_t(c)]) -
                               keys.begin());
                 if (orient3dFast(out.points[std::size_t(q[0])], out.points[std::size_t(q[1])],
                                  out.points[std::size_t(q[2])], out.points[std::size_t(q[3])]) < 0)
@@ -666,21 +939,36 @@ BisectionParts BisectionMesh::build() const {
     return out;
 }
 
-std::size_t BisectionMesh::refine(const std::vector<std::size_t>& leafIds) {
+std::size_t BisectionMesh::refine(const std::vector<std::size_t>& tetIds) {
     Impl& m = *mImpl;
     if (m.over) return 0;
     std::size_t n = 0;
-    for (std::size_t id : leafIds) {
-        if (id >= m.leaves.size())
-            fail<ValueError>("bisection mesh: leaf id ", id, " out of range");
-        if (!m.refinable(m.leaves[id])) continue;
-        m.addWithParents(m.midpoint(m.leaves[id]));
+    std::vector<Key> undo;
+    for (std::size_t id : tetIds) {
+        if (id >= m.source.size()) fail<ValueError>("bisection mesh: tet id ", id, " out of range");
+        const std::int64_t src = m.source[id];
+        if (src < 0) {
+            // A 5-split tet: back to the cube's Kuhn tets, which are then tested one by one.
+            undo.push_back(m.merged[std::size_t(-1 - src)]);
+            ++n;
+            continue;
+        }
+        const Leaf& t = m.leaves[std::size_t(src)];
+        if (!m.refinable(t)) continue;
+        m.addWithParents(m.midpoint(t));
         ++n;
     }
     if (n == 0) return 0;
+    std::sort(undo.begin(), undo.end());
+    undo.erase(std::unique(undo.begin(), undo.end()), undo.end());
+    m.unmerge(undo);
     m.sweep();
     m.run();
     return n;
+}
+
+std::size_t BisectionMesh::fiveSplitCubes() const {
+    return mImpl->merged.size();
 }
 
 std::vector<std::size_t> BisectionMesh::leavesPerDepth() const {
@@ -692,6 +980,11 @@ std::vector<std::size_t> BisectionMesh::leavesPerDepth() const {
         const Shape s = shapeOf(t);
         const int depth = 3 * (rootLog - __builtin_ctzll(std::uint64_t(s.s))) + s.type;
         ++n[std::size_t(depth)];
+    }
+    // A merged cube: 40 tets for 48.
+    for (Key c : m.merged) {
+        const std::int64_t s = std::int64_t(1) << __builtin_ctzll(std::uint64_t(unpack(c)[0]));
+        n[std::size_t(3 * (rootLog - __builtin_ctzll(std::uint64_t(s))))] -= 8;
     }
     while (n.size() > 1 && n.back() == 0) n.pop_back();
     return n;

@@ -24,9 +24,15 @@
 /// the region (the cells `--mode voxels` splits) and its linear interpolation matches every grid
 /// within the tolerance at the lattice points in it and at the 31 points of barycentric grid
 /// step 1/4 that are not corners (one voxel cell: the trilinear field, so both are needed).
-/// Leaves are 32-byte records (packed corner keys) in flat arrays and the diamond centres an
-/// open-addressing hash set; the output is the same for any thread count. Values are read
-/// once into a dense float cache of the active box (the region grid's lattice).
+/// Where a cube's 8 sub-cubes are all split into their 6 Kuhn tets, their outer faces carry
+/// the diagonals an even-parity 5-split of each sub-cube has too, so the 48 tets are replaced by
+/// 40 (8 5-splits, central tet on the even corners) when those pass the same test; a one-voxel
+/// Kuhn tet that misses tries that before going below a voxel (the 5-split is exact along
+/// cell edges and misses by a quarter of a cell's twist, the Kuhn split by up to three quarters
+/// along the cell's diagonal). Leaves are 32-byte records (packed corner keys) in flat arrays
+/// and the diamond centres an open-addressing hash set; the output is the same for any thread
+/// count. Values are read once into a dense float cache of the active box (the region grid's
+/// lattice).
 #include <cstddef>
 #include <memory>
 #include <vector>
@@ -63,19 +69,23 @@ class BisectionMesh {
 
     /// Refinement stopped at the leaf limit, half done: build() and refine() are then errors.
     bool overLimit() const;
+    /// The tets build() makes.
     std::size_t size() const;
 
-    /// Points and tets; tet i is leaf i (the ids refine() takes).
+    /// Points and tets (ids for refine()).
     /// @throws ConversionError if overLimit().
     BisectionParts build() const;
 
-    /// Bisects the given leaves (ids as in build(); those already at the smallest size stay),
-    /// with the closure, then refines the new tets by the error test. Returns how many could be
-    /// bisected.
-    std::size_t refine(const std::vector<std::size_t>& leafIds);
+    /// Bisects the leaves behind the given tets of the last build (those already at the
+    /// smallest size stay; a 5-split cube goes back to its 48 Kuhn tets), with the closure, then
+    /// refines the new tets by the error test. Returns how many tets could be refined.
+    std::size_t refine(const std::vector<std::size_t>& tetIds);
 
-    /// Leaves per bisection depth: 0 = the root cubes' tets, 3 per halving of the cube edge
-    /// (3 * maxLevel = one-voxel cubes).
+    /// Cubes output as 8 5-splits (40 tets) instead of their 48 Kuhn tets.
+    std::size_t fiveSplitCubes() const;
+
+    /// Tets per bisection depth: 0 = the root cubes' tets, 3 per halving of the cube edge
+    /// (3 * maxLevel = one-voxel cubes; a 5-split cube's tets count at its cubes' depth).
     std::vector<std::size_t> leavesPerDepth() const;
 
   private:

@@ -617,6 +617,7 @@ TetMesh adaptiveCellsBisection(const VdbScalarGrid& region, const Region& r,
     rep.templatedTets = mesh.tets.size();
     rep.interiorPoints = mesh.points.size();
     rep.bisectionLeaves = tree->leavesPerDepth();
+    rep.fiveSplitCubes = tree->fiveSplitCubes();
     return mesh;
 }
 

@@ -103,6 +103,8 @@ struct VdbToTetReport {
     /// Tets per bisection depth (0 = the 6 tets of a 64-voxel root cube, 3 per halving of the
     /// cube, 18 = the 6 tets of a voxel cell; bisection scheme).
     std::vector<std::size_t> bisectionLeaves;
+    /// Cubes of 2 x 2 x 2 Kuhn-split cubes output as 8 5-splits instead (bisection scheme).
+    std::size_t fiveSplitCubes = 0;
     std::size_t tets = 0;
     std::size_t vertices = 0;
     double volume = 0.0;           ///< Sum of tet volumes, world units.
