@@ -3,10 +3,10 @@
 
 For each procedural fog volume (tetcast example-vdb) this runs the voxel split first and takes
 its measured max interpolation error E (against the VDB's trilinear interpolation, at random
-points inside every tet) as the adaptive run's --tolerance, then again at multiples of E.
-It compares tets, max/RMS error, conversion time and peak memory (each run is its own process,
-so the peak RSS is that run's). Medians of time and memory over --repeats runs; tets and errors
-are deterministic.
+points inside every tet) as the adaptive runs' --tolerance, then again at multiples of E, once
+per adaptive --scheme (octree, bisection) side by side. It compares tets, max/RMS error,
+conversion time and peak memory (each run is its own process, so the peak RSS is that run's).
+Medians of time and memory over --repeats runs; tets and errors are deterministic.
 
     /usr/bin/python3 bench/vdb2tet/run_bench.py --tool build/tools/tetcast/tetcast
 """
@@ -19,7 +19,8 @@ import sys
 import tempfile
 
 # kind:voxel size[:cloud edge]; radius 1 for all.
-DEFAULT_VOLUMES = "smoke:0.05,sphere:0.02,cloud:0.02:0.1,cloud:0.01:0.05"
+DEFAULT_VOLUMES = ("smoke:0.05,sphere:0.02,cloud:0.02:0.1,cloud:0.01:0.05,"
+                   "blobs:0.02,blobs:0.01,smoke:0.02")
 
 
 def run(cmd):
@@ -38,7 +39,10 @@ def convert(tool, vdb, out, repeats, extra):
             "max_error": first["max_error"], "rms_error": first["rms_error"],
             "tets_over_tolerance": first["tets_over_tolerance"],
             "volume": first["volume"], "capped": first["capped"],
-            "boundary": first.get("boundary", ""), "octree_leaves": first.get("octree_leaves"),
+            "boundary": first.get("boundary", ""), "scheme": first.get("scheme", ""),
+            "octree_leaves": first.get("octree_leaves"),
+            "bisection_leaves": first.get("bisection_leaves"),
+            "five_split_cubes": first.get("five_split_cubes"),
             "seconds": med("seconds"), "peak_rss_mib": med("peak_rss_bytes") / 2**20,
             "seconds_all": [r["seconds"] for r in runs]}
 
@@ -47,10 +51,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tool", required=True, help="path of the built tetcast")
     ap.add_argument("--volumes", default=DEFAULT_VOLUMES,
-                    help="comma-separated kind:voxel[:edge] (kinds smoke, cloud, sphere)")
+                    help="comma-separated kind:voxel[:edge] (kinds smoke, cloud, blobs, sphere)")
     ap.add_argument("--factors", default="1,4",
                     help="adaptive tolerances as multiples of the voxel split's max error")
     ap.add_argument("--boundary", default="auto", help="adaptive --boundary (auto, cells, surface)")
+    ap.add_argument("--schemes", default="octree,bisection",
+                    help="adaptive --scheme values to compare (octree, bisection)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json-out", help="write all results here")
     a = ap.parse_args()
@@ -71,22 +77,29 @@ def main():
                       grid + ["--mode", "voxels", "--max-tets", "50000000"])
         for f in a.factors.split(","):
             tol = f"{float(f) * vox['max_error']:.9g}"
-            ada = convert(a.tool, vdb, out, a.repeats,
-                          grid + ["--tolerance", tol, "--boundary", a.boundary,
-                                  "--max-tets", "50000000"])
-            rows.append({"volume": spec, "factor": float(f), "tolerance": float(tol),
-                         "voxels": vox, "adaptive": ada, "tet_ratio": vox["tets"] / ada["tets"]})
-    print("| volume | tolerance | mode | tets | max err | rms err | time s | peak RSS MiB |")
-    print("|---|---|---|---|---|---|---|---|")
+            for scheme in a.schemes.split(","):
+                ada = convert(a.tool, vdb, out, a.repeats,
+                              grid + ["--tolerance", tol, "--boundary", a.boundary,
+                                      "--scheme", scheme, "--max-tets", "50000000"])
+                rows.append({"volume": spec, "factor": float(f), "tolerance": float(tol),
+                             "scheme": scheme, "voxels": vox, "adaptive": ada,
+                             "tet_ratio": vox["tets"] / ada["tets"]})
+            print(f"done {spec} x{f}", file=sys.stderr, flush=True)
+    print("| volume | tolerance | mode | tets | voxels/this | max err | rms err | over tol "
+          "| time s | peak RSS MiB |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    shown = set()
     for r in rows:
-        for mode in ("voxels", "adaptive"):
-            if mode == "voxels" and r["factor"] != float(a.factors.split(",")[0]):
-                continue
-            m = r[mode]
-            tol = "-" if mode == "voxels" else f"{r['factor']:g} x = {r['tolerance']:.3g}"
-            print(f"| {r['volume']} | {tol} | {mode} | {m['tets']} | {m['max_error']:.4g} "
-                  f"| {m['rms_error']:.3g} | {m['seconds']:.2f} | {m['peak_rss_mib']:.0f} |")
-        print(f"| | | voxels/adaptive | **{r['tet_ratio']:.2f}x** | | | | |")
+        if r["volume"] not in shown:
+            shown.add(r["volume"])
+            m = r["voxels"]
+            print(f"| {r['volume']} | - | voxels | {m['tets']} | 1 | {m['max_error']:.4g} "
+                  f"| {m['rms_error']:.3g} | - | {m['seconds']:.2f} | {m['peak_rss_mib']:.0f} |")
+        m = r["adaptive"]
+        tol = f"{r['factor']:g} x = {r['tolerance']:.3g}"
+        print(f"| {r['volume']} | {tol} | {r['scheme']} | {m['tets']} "
+              f"| **{r['tet_ratio']:.2f}x** | {m['max_error']:.4g} | {m['rms_error']:.3g} "
+              f"| {m['tets_over_tolerance']} | {m['seconds']:.2f} | {m['peak_rss_mib']:.0f} |")
     if a.json_out:
         with open(a.json_out, "w") as f:
             json.dump(rows, f, indent=2)

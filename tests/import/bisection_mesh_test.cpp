@@ -129,17 +129,19 @@ TEST_F(Bisection, ConformingOnTheVoxelSplitsCellsWithinTheTolerance) {
                 << "tet " << t << " outside the voxel split's cells";
         }
 
-        // Vertices on the lattice carry the voxel's value; those below a voxel, the VDB's
-        // trilinear value there.
+        // Vertex values are the VDB's trilinear samples (bit for bit): on the lattice the
+        // voxel's value, below a voxel the trilinear value of the cell's corners.
         tetcast::VdbSampler s = g.sampler();
         const auto& values = m.findField("density")->values;
         std::size_t subVoxel = 0;
         for (std::size_t i = 0; i < m.points.size(); ++i) {
+            ASSERT_EQ(values[i], s.sample(m.points[i])) << "vertex " << i;
             const Vec3d x = g.worldToIndex(m.points[i]);
             const Vec3d r{std::round(x.x), std::round(x.y), std::round(x.z)};
             if (tetcast::length(x - r) < 1e-9) {
-                ASSERT_EQ(values[i],
-                          s.voxel({std::int32_t(r.x), std::int32_t(r.y), std::int32_t(r.z)}))
+                ASSERT_NEAR(values[i],
+                            s.voxel({std::int32_t(r.x), std::int32_t(r.y), std::int32_t(r.z)}),
+                            1e-6)
                     << "vertex " << i;
                 continue;
             }

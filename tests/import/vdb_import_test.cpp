@@ -340,10 +340,12 @@ TEST_F(VdbImport, CellsBoundaryIsTheVoxelSplitCoarsened) {
     // The voxel split's own error as the tolerance: no tet may do worse, and where the field
     // bends fast the tets are the voxel split's.
     o.mode = VdbToTetOptions::Mode::Adaptive;
+    o.scheme = VdbToTetOptions::Scheme::Octree;
     o.tolerance = vox.maxError * (1 + 1e-9);
     VdbToTetReport rep;
     const TetMesh m = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &rep);
     EXPECT_EQ(rep.boundary, "cells");
+    EXPECT_EQ(rep.scheme, "octree");
     EXPECT_EQ(rep.tetgenRuns, 0);
     EXPECT_EQ(rep.templatedTets, m.tets.size());
     EXPECT_LT(double(m.tets.size()), 0.9 * double(voxels.tets.size()));

@@ -33,7 +33,7 @@ struct Vdb2TetArgs {
     double adaptivity = 0.0;
     std::string mode = "adaptive";
     std::string boundary = "auto";
-    std::string scheme = "octree";
+    std::string scheme = "auto";
     int threads = 0;
     bool quiet = false;
     bool json = false;
@@ -95,7 +95,8 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
                  : a.boundary == "surface" ? VdbToTetOptions::Boundary::Surface
                                            : VdbToTetOptions::Boundary::Auto;
     o.scheme = a.scheme == "bisection" ? VdbToTetOptions::Scheme::Bisection
-                                       : VdbToTetOptions::Scheme::Octree;
+               : a.scheme == "octree"  ? VdbToTetOptions::Scheme::Octree
+                                       : VdbToTetOptions::Scheme::Auto;
     o.threads = a.threads;
     const bool showProgress = !a.quiet && isatty(STDERR_FILENO);
     if (showProgress)
@@ -120,8 +121,8 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
                 r.levelSet ? "phi <" : "value >", r.meshedIso, a.output.c_str());
     std::printf("  %zu tets, %zu vertices (%s", r.tets, r.vertices, a.mode.c_str());
     if (o.mode == VdbToTetOptions::Mode::Adaptive && r.boundary == "cells")
-        std::printf(", cells boundary, %s", r.scheme == "bisection" ? "bisection of Kuhn cubes"
-                                                                    : "lattice blocks only");
+        std::printf(", cells boundary, %s",
+                    r.scheme == "bisection" ? "bisection of Kuhn cubes" : "lattice blocks only");
     else if (o.mode == VdbToTetOptions::Mode::Adaptive)
         std::printf(
             ", %zu from lattice blocks, %zu boundary triangles, %zu interior + %zu repair points, "
@@ -167,10 +168,11 @@ void addVdb2TetCommand(CLI::App& app) {
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "cells", "surface"}));
     cmd->add_option("--scheme", a->scheme,
-                    "adaptive mode, cells boundary: octree (lattice blocks, 5 tets each, cones "
-                    "next to finer ones) or bisection (longest-edge bisection of Kuhn cubes)")
+                    "adaptive mode, cells boundary: bisection (longest-edge bisection of Kuhn "
+                    "cubes), octree (lattice blocks, 5 tets each, cones next to finer ones) or "
+                    "auto (bisection; the surface boundary always uses the octree)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"octree", "bisection"}));
+        ->check(CLI::IsMember({"auto", "octree", "bisection"}));
     cmd->add_option("--threads", a->threads, "Threads (0 = all cores)")->capture_default_str();
     cmd->add_flag("--quiet", a->quiet, "No progress and no summary");
     cmd->add_flag("--json", a->json, "Print the report as JSON");

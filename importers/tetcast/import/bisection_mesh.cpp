@@ -865,19 +865,11 @@ BisectionParts BisectionMesh::build() const {
     if (keys.size() > std::size_t(kMaxElements) || m.leaves.size() > std::size_t(kMaxElements))
         fail<ConversionError>("bisection mesh: more elements than a 32-bit index can address");
     out.points.resize(keys.size());
-    out.onLattice.assign(keys.size(), 0);
-    out.voxel.assign(keys.size(), VoxelCoord{});
     parallelFor(
         0, std::int64_t(keys.size()), 4096,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t i = b; i < e; ++i) {
                 const Pt p = unpack(keys[std::size_t(i)]);
-                if ((p[0] % m.unit) == 0 && (p[1] % m.unit) == 0 && (p[2] % m.unit) == 0) {
-                    out.onLattice[std::size_t(i)] = 1;
-                    out.voxel[std::size_t(i)] = {std::int32_t((p[0] - kBias) / m.unit),
-                                                 std::int32_t((p[1] - kBias) / m.unit),
-                                                 std::int32_t((p[2] - kBias) / m.unit)};
-                }
                 out.points[std::size_t(i)] = m.region.grid->indexToWorld(Vec3d(
                     double(p[0] - kBias) / double(m.unit), double(p[1] - kBias) / double(m.unit),
                     double(p[2] - kBias) / double(m.unit)));

@@ -47,9 +47,6 @@ namespace tetcast {
 struct BisectionParts {
     std::vector<Vec3d> points;
     std::vector<Tet> tets;
-    /// Per point: whether it is a voxel centre of the region grid, and which (else unset).
-    std::vector<char> onLattice;
-    std::vector<VoxelCoord> voxel;
 };
 
 class BisectionMesh {

@@ -588,22 +588,6 @@ TetMesh adaptiveCellsBisection(const VdbScalarGrid& region, const Region& r,
         mesh.tets = std::move(parts.tets);
         progress(0.3 + 0.5 * double(pass + 1) / double(o.repairPasses + 1));
         sampleFields(mesh, grids, bank, o.threads);
-        // Voxel centres get the voxel's own value, as in the voxel split (the sampler's
-        // world-to-index rounding can miss it by an ulp).
-        for (std::size_t g = 0; g < grids.size(); ++g) {
-            if (!grids[g]->sameLattice(region)) continue;
-            const std::string name = grids[g]->name().empty() ? "grid" : grids[g]->name();
-            std::vector<double>& v = mesh.findField(name)->values;
-            parallelFor(
-                0, std::int64_t(v.size()), 4096,
-                [&](std::int64_t b, std::int64_t e) {
-                    VdbSampler& s = bank.at(workerSlot(bank.threads()), g);
-                    for (std::int64_t i = b; i < e; ++i)
-                        if (parts.onLattice[std::size_t(i)])
-                            v[std::size_t(i)] = s.voxel(parts.voxel[std::size_t(i)]);
-                },
-                o.threads);
-        }
         if (pass >= o.repairPasses) break;
         const CombinedError err = measureAll(mesh, grids, bank, o);
         std::vector<std::size_t> split;
@@ -889,7 +873,7 @@ TetMesh vdbToTet(const std::string& vdbPath, const VdbToTetOptions& o, VdbToTetR
     } else if (cells) {
         rep.boundary = "cells";
         rep.meshedIso = r.iso;
-        if (o.scheme == VdbToTetOptions::Scheme::Bisection) {
+        if (o.scheme != VdbToTetOptions::Scheme::Octree) {
             rep.scheme = "bisection";
             mesh = adaptiveCellsBisection(region, r, o, grids, bank, progress, rep);
         } else {

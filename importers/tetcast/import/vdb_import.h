@@ -67,12 +67,12 @@ struct VdbToTetOptions {
     /// tets between it and the lattice blocks. Auto: cells for a fog volume at the default
     /// cutoff (its region is where the fog is at all), surface for a level set or a cutoff.
     enum class Boundary { Auto, Cells, Surface } boundary = Boundary::Auto;
-    /// How the adaptive mode meshes the cells boundary (the surface boundary always uses the
-    /// octree).
+    /// How the adaptive mode meshes the cells boundary (the surface boundary uses the octree).
     enum class Scheme {
+        Auto,      ///< Bisection for the cells boundary (fewer tets on every benchmark volume).
         Octree,    ///< Lattice octree blocks: 5-split, cones next to finer ones (lattice_mesh.h).
         Bisection  ///< Longest-edge bisection of Kuhn-split lattice cubes (bisection_mesh.h).
-    } scheme = Scheme::Octree;
+    } scheme = Scheme::Auto;
     /// Random interior points per tet for the error measurement.
     int errorSamplesPerTet = 8;
     /// Extra TetGen runs that add points where the measured error exceeds the tolerance.
