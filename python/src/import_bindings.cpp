@@ -102,12 +102,15 @@ nlohmann::json vdbReportJson(const VdbToTetReport& r, const std::string& input,
             {"tets", r.tets},
             {"vertices", r.vertices},
             {"boundary", r.boundary},
+            {"scheme", r.scheme},
             {"surface_triangles", r.surfaceTriangles},
             {"interior_points", r.interiorPoints},
             {"repair_points", r.repairPoints},
             {"templated_tets", r.templatedTets},
             {"demoted_blocks", r.demotedBlocks},
             {"octree_leaves", r.octreeLeaves},
+            {"bisection_leaves", r.bisectionLeaves},
+            {"five_split_cubes", r.fiveSplitCubes},
             {"volume", r.volume},
             {"max_error", r.maxError},
             {"rms_error", r.rmsError},
@@ -206,12 +209,15 @@ Raises:
            const std::optional<std::vector<std::string>>& sample, std::optional<double> iso,
            std::optional<double> cutoff, double tolerance, std::size_t maxTets, double adaptivity,
            const std::string& mode, int threads, const pyb::object& progress,
-           const std::string& boundary) {
+           const std::string& boundary, const std::string& scheme) {
             if (mode != "adaptive" && mode != "voxels")
                 fail<ValueError>("mode '", mode, "' (expected 'adaptive' or 'voxels')");
             if (boundary != "auto" && boundary != "cells" && boundary != "surface")
                 fail<ValueError>("boundary '", boundary,
                                  "' (expected 'auto', 'cells' or 'surface')");
+            if (scheme != "auto" && scheme != "bisection" && scheme != "octree")
+                fail<ValueError>("scheme '", scheme,
+                                 "' (expected 'auto', 'bisection' or 'octree')");
             if (!(tolerance > 0)) fail<ValueError>("tolerance must be positive, got ", tolerance);
             if (!(adaptivity >= 0 && adaptivity <= 1))
                 fail<ValueError>("adaptivity must be in [0, 1], got ", adaptivity);
@@ -229,6 +235,9 @@ Raises:
             o.boundary = boundary == "cells"     ? VdbToTetOptions::Boundary::Cells
                          : boundary == "surface" ? VdbToTetOptions::Boundary::Surface
                                                  : VdbToTetOptions::Boundary::Auto;
+            o.scheme = scheme == "bisection" ? VdbToTetOptions::Scheme::Bisection
+                       : scheme == "octree"  ? VdbToTetOptions::Scheme::Octree
+                                             : VdbToTetOptions::Scheme::Auto;
             // Called from this thread; a Python error in the callback stops further calls and is
             // raised once the conversion is done.
             std::optional<pyb::error_already_set> progressError;
@@ -261,6 +270,7 @@ Raises:
         pyb::arg("cutoff") = pyb::none(), pyb::arg("tolerance") = 0.01,
         pyb::arg("max_tets") = 2000000, pyb::arg("adaptivity") = 0.0, pyb::arg("mode") = "adaptive",
         pyb::arg("threads") = 0, pyb::arg("progress") = pyb::none(), pyb::arg("boundary") = "auto",
+        pyb::arg("scheme") = "auto",
         "vdb2tet for a .vdb file path (tetcast.vdb2tet also takes pyopenvdb grids).");
     m.def(
         "example_vdb",

@@ -43,7 +43,8 @@ if not HAVE_MESH2TET:
 if HAVE_VDB2TET:
 
     def vdb2tet(vdb, out=None, *, grid="", sample=None, iso=None, cutoff=None, tolerance=0.01,
-                max_tets=2_000_000, adaptivity=0.0, mode="adaptive", threads=0, progress=None):
+                max_tets=2_000_000, adaptivity=0.0, mode="adaptive", threads=0, progress=None,
+                scheme="auto"):
         """Converts one region of an OpenVDB volume to a tet grid, as `tetcast vdb2tet` does.
 
         Args:
@@ -62,6 +63,9 @@ if HAVE_VDB2TET:
             mode: 'adaptive' (TetGen, tets sized by the field) or 'voxels' (5 per voxel cell).
             threads: threads for sampling and error measurement (0 = all cores).
             progress: callable(fraction in [0, 1]) called as the conversion goes.
+            scheme: adaptive fog volumes at the default cutoff (the voxel split's cells):
+                'bisection' (longest-edge bisection of Kuhn-split lattice cubes), 'octree'
+                (lattice blocks) or 'auto' (bisection).
 
         Returns:
             The TetMesh; its conversion_report holds the summary `tetcast vdb2tet --json`
@@ -74,7 +78,8 @@ if HAVE_VDB2TET:
         """
         opts = dict(grid=grid, sample=None if sample is None else list(sample), iso=iso,
                     cutoff=cutoff, tolerance=tolerance, max_tets=max_tets,
-                    adaptivity=adaptivity, mode=mode, threads=threads, progress=progress)
+                    adaptivity=adaptivity, mode=mode, threads=threads, progress=progress,
+                    scheme=scheme)
         if isinstance(vdb, (str, bytes, _os.PathLike)):
             return _ext._vdb2tet_file(vdb, out, **opts)
         import pyopenvdb  # only needed for in-memory grids
