@@ -26,7 +26,8 @@ struct RunResult {
 
 std::string tmpPath(const std::string& name) {
     // Per process: ctest runs the tests of a suite as parallel processes.
-    return (fs::path(TETCAST_TEST_TMP) / ("vdb_tool_" + std::to_string(getpid()) + "_" + name)).string();
+    return (fs::path(TETCAST_TEST_TMP) / ("vdb_tool_" + std::to_string(getpid()) + "_" + name))
+        .string();
 }
 
 std::string slurp(const std::string& path) {
@@ -73,6 +74,16 @@ TEST(VdbTool, ExampleThenConvertWithJson) {
     ASSERT_NE(m.findField("density"), nullptr);
     ASSERT_NE(m.findField("temperature"), nullptr);
     EXPECT_EQ(r.err, "");  // not a terminal: no progress
+    EXPECT_EQ(j["boundary"], "cells");
+    EXPECT_EQ(j["scheme"], "bisection");  // the default for the cells boundary
+
+    // The octree scheme on request, on the same cells.
+    r = runTool("vdb2tet " + vdb + " " + vtu + " --scheme octree --json");
+    ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+    const auto o = nlohmann::json::parse(r.out);
+    EXPECT_EQ(o["scheme"], "octree");
+    EXPECT_NEAR(o["volume"].get<double>(), j["volume"].get<double>(),
+                1e-9 * j["volume"].get<double>());
 }
 
 TEST(VdbTool, SummaryVoxelModeAndLevelSet) {
@@ -108,6 +119,8 @@ TEST(VdbTool, ErrorsLeaveNoOutput) {
         {"vdb2tet " + vdb + " " + out + " --grid density --cutoff 5", "selects nothing"},
         {"vdb2tet " + vdb + " " + out + " --grid sdf --iso -3", "selects nothing"},
         {"vdb2tet " + vdb + " " + out + " --mode voxels --max-tets 100", "cap"},
+        {"vdb2tet " + vdb + " " + out + " --grid sdf --scheme bisection", "cells boundary"},
+        {"vdb2tet " + vdb + " " + out + " --scheme quadtree", "scheme"},
         {"vdb2tet " + vdb + " " + tmpPath("never.xyz"), "unknown output format"},
         {"example-vdb " + out + " --voxel-size 0", "positive"},
     };
