@@ -199,8 +199,8 @@ struct BisectionMesh::Impl {
         return v;
     }
 
-    /// Whether the cell whose lower corner is the voxel at fine point p (box-relative voxel
-    /// coordinates computed by the caller) touches the region.
+    /// Whether the cell with this lower corner (box-relative voxel coordinates) touches the
+    /// region.
     bool cellInside(std::int64_t x, std::int64_t y, std::int64_t z) const {
         return inBox(x, y, z) && cellIn[boxIndex(x, y, z)] != 0;
     }
