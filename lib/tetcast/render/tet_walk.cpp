@@ -268,7 +268,8 @@ namespace {
 struct RayState;
 }  // namespace
 
-struct ThreadScratch::Impl {
+// Aligned to a cache line: one per thread, written on every buffer lookup (LRU clock).
+struct alignas(64) ThreadScratch::Impl {
     // The hashed buffer: `sets` sets of `ways` slots; keys and ages apart from the records so
     // a lookup scans one short array.
     std::vector<FaceVdfi> slots;

@@ -132,7 +132,8 @@ struct View {
 };
 
 /// Counters one thread accumulates.
-struct WalkCounters {
+/// Aligned to a cache line: the threads' counters sit side by side in one array.
+struct alignas(64) WalkCounters {
     std::uint64_t rays = 0, crossings = 0, lostRays = 0, degenerateExits = 0, entries = 0;
     std::uint64_t insideStarts = 0, lookups = 0, hits = 0, nanPixels = 0;
     void add(const WalkCounters& o);
