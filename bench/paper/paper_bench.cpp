@@ -363,7 +363,8 @@ int main(int argc, char** argv) {
     app.add_option("--buffer", o.scalingSlots, "slots for scaling and memory")
         ->check(CLI::Range(1, 1024));
     app.add_option("--seed", o.seed, "random seed of the points");
-    app.add_option("--tile", o.tile, "tile (group) edge in pixels (0: auto)")->check(CLI::Range(0, 32));
+    app.add_option("--tile", o.tile, "tile (group) edge in pixels (0: auto)")
+        ->check(CLI::Range(0, 32));
     CLI11_PARSE(app, argc, argv);
     o.height = o.width;
     try {

@@ -93,32 +93,11 @@ SurfaceMesh surfaceFromArrays(const pyb::handle& points, const pyb::handle& tria
 #ifdef TETCAST_PY_HAVE_VDB2TET
 nlohmann::json vdbReportJson(const VdbToTetReport& r, const std::string& input,
                              const std::string& mode, double tolerance) {
-    return {{"input", input},
-            {"grid", r.gridName},
-            {"region", r.levelSet ? "level set" : "fog"},
-            {"meshed_iso", r.meshedIso},
-            {"mode", mode},
-            {"tolerance", tolerance},
-            {"tets", r.tets},
-            {"vertices", r.vertices},
-            {"boundary", r.boundary},
-            {"scheme", r.scheme},
-            {"surface_triangles", r.surfaceTriangles},
-            {"interior_points", r.interiorPoints},
-            {"repair_points", r.repairPoints},
-            {"templated_tets", r.templatedTets},
-            {"demoted_blocks", r.demotedBlocks},
-            {"octree_leaves", r.octreeLeaves},
-            {"bisection_leaves", r.bisectionLeaves},
-            {"five_split_cubes", r.fiveSplitCubes},
-            {"volume", r.volume},
-            {"max_error", r.maxError},
-            {"rms_error", r.rmsError},
-            {"error_samples", r.errorSamples},
-            {"tets_over_tolerance", r.tetsOverTolerance},
-            {"tetgen_runs", r.tetgenRuns},
-            {"capped", r.capped},
-            {"seconds", r.seconds}};
+    nlohmann::json j = r.toJson();
+    j["input"] = input;
+    j["mode"] = mode;
+    j["tolerance"] = tolerance;
+    return j;
 }
 #endif
 

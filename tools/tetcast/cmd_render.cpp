@@ -252,7 +252,8 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--slots", o->slots, "VDFI buffer slots per thread (1..1024)");
     cmd->add_option("--ways", o->ways,
                     "Slots per set of the buffer (1 = direct-mapped, as in the paper)");
-    cmd->add_option("--tile", o->tile, "Tile (group) edge in pixels (0: auto, about a tet edge on screen)");
+    cmd->add_option("--tile", o->tile,
+                    "Tile (group) edge in pixels (0: auto, about a tet edge on screen)");
     cmd->add_option("--integrator", o->integrator,
                     "exact, constant, preintegrated, sampled:N or reference");
     cmd->add_option("--termination", o->termination,

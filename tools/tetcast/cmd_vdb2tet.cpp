@@ -49,34 +49,13 @@ bool hasMeshExtension(const std::string& path) {
 }
 
 nlohmann::json toJson(const Vdb2TetArgs& a, const VdbToTetReport& r) {
-    return {{"input", a.input},
-            {"output", a.output},
-            {"grid", r.gridName},
-            {"region", r.levelSet ? "level set" : "fog"},
-            {"meshed_iso", r.meshedIso},
-            {"mode", a.mode},
-            {"boundary", r.boundary},
-            {"scheme", r.scheme},
-            {"tolerance", a.tolerance},
-            {"tets", r.tets},
-            {"vertices", r.vertices},
-            {"surface_triangles", r.surfaceTriangles},
-            {"interior_points", r.interiorPoints},
-            {"repair_points", r.repairPoints},
-            {"templated_tets", r.templatedTets},
-            {"demoted_blocks", r.demotedBlocks},
-            {"octree_leaves", r.octreeLeaves},
-            {"bisection_leaves", r.bisectionLeaves},
-            {"five_split_cubes", r.fiveSplitCubes},
-            {"volume", r.volume},
-            {"max_error", r.maxError},
-            {"rms_error", r.rmsError},
-            {"error_samples", r.errorSamples},
-            {"tets_over_tolerance", r.tetsOverTolerance},
-            {"tetgen_runs", r.tetgenRuns},
-            {"capped", r.capped},
-            {"seconds", r.seconds},
-            {"peak_rss_bytes", peakRssBytes()}};
+    nlohmann::json j = r.toJson();
+    j["input"] = a.input;
+    j["output"] = a.output;
+    j["mode"] = a.mode;
+    j["tolerance"] = a.tolerance;
+    j["peak_rss_bytes"] = peakRssBytes();
+    return j;
 }
 
 void runVdb2Tet(const Vdb2TetArgs& a) {

@@ -10,27 +10,16 @@
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
 
+#include "lattice_key.h"
+
 namespace tetcast {
 namespace {
 
-constexpr int kAxisBits = 21;
-constexpr std::int64_t kAxisLimit = std::int64_t(1) << kAxisBits;
-/// Added to fine-unit coordinates so that they are non-negative; a multiple of twice every cube
-/// size, so the mirroring of the cubes (by the parity of their position) is the same everywhere.
-constexpr std::int64_t kBias = std::int64_t(1) << 20;
-
-using Key = std::uint64_t;
-using Pt = std::array<std::int64_t, 3>;
-
-Key pack(const Pt& p) {
-    return (std::uint64_t(p[0]) << (2 * kAxisBits)) | (std::uint64_t(p[1]) << kAxisBits) |
-           std::uint64_t(p[2]);
-}
-Pt unpack(Key k) {
-    const std::uint64_t m = std::uint64_t(kAxisLimit - 1);
-    return {std::int64_t(k >> (2 * kAxisBits)), std::int64_t((k >> kAxisBits) & m),
-            std::int64_t(k & m)};
-}
+using lattice::kBias;
+using lattice::Key;
+using lattice::pack;
+using lattice::unpack;
+using Pt = lattice::Coord;
 
 std::int64_t floorDiv(std::int64_t v, std::int64_t d) {
     return v >= 0 ? v / d : -((-v + d - 1) / d);

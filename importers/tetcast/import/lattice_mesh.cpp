@@ -12,27 +12,17 @@
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
 
+#include "lattice_key.h"
+
 namespace tetcast {
 namespace {
 
-constexpr int kAxisBits = 21;
-constexpr std::int64_t kAxisLimit = std::int64_t(1) << kAxisBits;
-/// Added to voxel coordinates so that keys are non-negative; a multiple of every block size,
-/// so block parities are those of the voxel coordinates.
-constexpr std::int64_t kBias = std::int64_t(1) << 20;
-
-using Key = std::uint64_t;
-using Block = std::array<std::int64_t, 3>;
-
-Key pack(const Block& b) {
-    return (std::uint64_t(b[0]) << (2 * kAxisBits)) | (std::uint64_t(b[1]) << kAxisBits) |
-           std::uint64_t(b[2]);
-}
-Block unpack(Key k) {
-    const std::uint64_t m = std::uint64_t(kAxisLimit - 1);
-    return {std::int64_t(k >> (2 * kAxisBits)), std::int64_t((k >> kAxisBits) & m),
-            std::int64_t(k & m)};
-}
+using lattice::kAxisLimit;
+using lattice::kBias;
+using lattice::Key;
+using lattice::pack;
+using lattice::unpack;
+using Block = lattice::Coord;
 
 /// Per worker: a sampler of the region grid and one of each matched grid.
 struct WorkerSamplers {

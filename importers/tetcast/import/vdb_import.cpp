@@ -10,6 +10,8 @@
 #include <map>
 #include <optional>
 
+#include <nlohmann/json.hpp>
+
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/import/bisection_mesh.h>
@@ -18,6 +20,32 @@
 #include <tetcast/tetgen/tetgen_bridge.h>
 
 namespace tetcast {
+
+nlohmann::json VdbToTetReport::toJson() const {
+    return {{"grid", gridName},
+            {"region", levelSet ? "level set" : "fog"},
+            {"meshed_iso", meshedIso},
+            {"boundary", boundary},
+            {"scheme", scheme},
+            {"tets", tets},
+            {"vertices", vertices},
+            {"surface_triangles", surfaceTriangles},
+            {"interior_points", interiorPoints},
+            {"repair_points", repairPoints},
+            {"templated_tets", templatedTets},
+            {"demoted_blocks", demotedBlocks},
+            {"octree_leaves", octreeLeaves},
+            {"bisection_leaves", bisectionLeaves},
+            {"five_split_cubes", fiveSplitCubes},
+            {"volume", volume},
+            {"max_error", maxError},
+            {"rms_error", rmsError},
+            {"error_samples", errorSamples},
+            {"tets_over_tolerance", tetsOverTolerance},
+            {"tetgen_runs", tetgenRuns},
+            {"capped", capped},
+            {"seconds", seconds}};
+}
 namespace {
 
 /// splitmix64: a tiny, well-mixed generator; seeded per tet so results never depend on threads.

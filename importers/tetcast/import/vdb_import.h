@@ -33,6 +33,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <tetcast/import/vdb_example.h>
 #include <tetcast/tet/tet_mesh.h>
 
@@ -117,6 +119,9 @@ struct VdbToTetReport {
     /// The tet cap loosened the octree or stopped the repair before the tolerance was met.
     bool capped = false;
     double seconds = 0.0;
+
+    /// Every field above under the JSON keys the tool and the Python module report.
+    nlohmann::json toJson() const;
 };
 
 /// Converts one region of a VDB file into a tet grid with sampled point fields.

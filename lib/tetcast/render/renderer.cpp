@@ -107,7 +107,8 @@ constexpr double kFrontEdges = 0.5;
 // 4 and 16 0.85 (36.4 s) and 0.81 (35.3 s).
 int autoTile(const Bounds3d& bounds, double typicalEdge, const CameraFrame& cam, int height) {
     // World size of a pixel at the mesh's centre (perspective) or anywhere (orthographic).
-    const double depth = cam.orthographic ? 1.0 : std::max(length(bounds.center() - cam.eye), typicalEdge);
+    const double depth =
+        cam.orthographic ? 1.0 : std::max(length(bounds.center() - cam.eye), typicalEdge);
     const double pixel = 2.0 * cam.halfH * depth / std::max(1, height);
     const double px = pixel > 0 ? typicalEdge / pixel : 0;
     int tile = 4;
@@ -184,7 +185,8 @@ void Renderer::Impl::build() {
             meshVertexOf.push_back(v);
         }
     points.resize(meshVertexOf.size());
-    for (std::size_t i = 0; i < points.size(); ++i) points[i] = mesh.points[std::size_t(meshVertexOf[i])];
+    for (std::size_t i = 0; i < points.size(); ++i)
+        points[i] = mesh.points[std::size_t(meshVertexOf[i])];
 
     // Faces numbered by first use along the tet order.
     const std::size_t nf = topo.numFaces();
@@ -462,8 +464,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
             },
             threads);
         V.pointValues = I.pointValues.data();
-    }
-    else
+    } else
         V.cellValues = field->values.data();
     V.tile = s.options.tile > 0 ? s.options.tile : autoTile(I.bounds, I.typicalEdge, cam, s.height);
     V.tilesX = (s.width + V.tile - 1) / V.tile;

@@ -146,10 +146,14 @@ constexpr float kSideUlps = 6.0f * 0x1p-24f;
 // float evaluation's plus the coefficients' double rounding, View::sideSlack) gets its sign
 // from the exact predicate, so the ray's signs are those of a real line. The bound depends on
 // the edge's coefficients and the ray only: every face holding the edge decides alike.
+// The bound below which a float side's sign is not trusted: m is the sum of its terms' magnitudes.
+inline float sideBound(float m, float raySlack) {
+    return kSideUlps * m + raySlack;
+}
+
 inline bool sideSign(const View& V, const FaceVdfi& F, int edge, float s, float m, float X, float Y,
                      float raySlack) {
-    const float bound = kSideUlps * m + raySlack;
-    if (!(std::fabs(s) <= bound)) return s > 0.f;  // also NaN: negative
+    if (!(std::fabs(s) <= sideBound(m, raySlack))) return s > 0.f;  // also NaN: negative
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
     const Triangle& tri = V.faceVerts[F.face];
     return exactEdgeSign(V, V.points[tri[kEdge[edge][0]]], V.points[tri[kEdge[edge][1]]], X, Y) > 0;
@@ -170,9 +174,9 @@ inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y, floa
         s[k] = F.e[k][0] + xe + ye;
         m[k] = std::fabs(F.e[k][0]) + std::fabs(xe) + std::fabs(ye);
     }
-    const bool near = (std::fabs(s[0]) <= kSideUlps * m[0] + raySlack) |
-                      (std::fabs(s[1]) <= kSideUlps * m[1] + raySlack) |
-                      (std::fabs(s[2]) <= kSideUlps * m[2] + raySlack);
+    const bool near = (std::fabs(s[0]) <= sideBound(m[0], raySlack)) |
+                      (std::fabs(s[1]) <= sideBound(m[1], raySlack)) |
+                      (std::fabs(s[2]) <= sideBound(m[2], raySlack));
     bool p0, p1, p2;
     if (__builtin_expect(near, 0)) {
         p0 = sideSign(V, F, 0, s[0], m[0], X, Y, raySlack);
@@ -353,12 +357,12 @@ class HashStore {
     // of the oldest). Written without data-dependent branches: which way hits, and which is
     // oldest, are data the branch predictor cannot learn.
     template <int kWays>
-    static int probe(const Index* keys, const std::uint32_t* ages, int ways, Index f,
-                     int& victim) {
+    static int probe(const Index* keys, const std::uint32_t* ages, int ways, Index f, int& victim) {
 #if defined(__SSE4_1__)
         if constexpr (kWays == 4) {
             const __m128i k = _mm_loadu_si128(reinterpret_cast<const __m128i*>(keys));
-            const int hitMask = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(k, _mm_set1_epi32(f))));
+            const int hitMask =
+                _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(k, _mm_set1_epi32(f))));
             const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ages));
             __m128i m = _mm_min_epu32(a, _mm_shuffle_epi32(a, _MM_SHUFFLE(2, 3, 0, 1)));
             m = _mm_min_epu32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(1, 0, 3, 2)));
