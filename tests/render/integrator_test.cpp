@@ -229,9 +229,10 @@ TEST(TransferFunction, FastLookupMatchesUpperBound) {
 // ---------------------------------------------------------------- closed forms
 
 TEST(SegmentWeights, MatchLongDoubleQuadrature) {
-    const std::vector<double> depths = {0,   1e-12, 1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 0.1,
-                                        0.5, 0.99,  1,    1.01, 1.5,  2,    5,    10,
-                                        30,  100,   1e3,  1e4,  1e5,  1e6};
+    // Including both sides of the Gauss-Legendre tiers (5 nodes to 0.01, 6 to 0.1, 8 to 1).
+    const std::vector<double> depths = {0,   1e-12, 1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 0.0101, 0.05,
+                                        0.1, 0.101, 0.3,  0.5,  0.99, 1,    1.01, 1.5,    2,
+                                        5,   10,    30,   100,  1e3,  1e4,  1e5,  1e6};
     std::vector<std::pair<double, double>> pairs;
     for (double a : depths) {
         for (double b : depths) pairs.push_back({a, b});

@@ -22,23 +22,45 @@ constexpr double kMinTransmittance = 1e-300;
 constexpr double kSeriesDepth = 1e-3;
 constexpr int kMaxSamples = 65536;
 
+/// Number of control points <= v (TransferFunction::upperIndex), trying `hint` first: two
+/// comparisons where a ray's next segment starts in the interval its last one ended in.
+inline std::size_t upperIndexFrom(const TransferFunction& tf, double v, std::size_t hint) {
+    const double* x = tf.values().data();
+    const std::size_t n = tf.size();
+    if (hint <= n && (hint == 0 || x[hint - 1] <= v) && (hint == n || v < x[hint])) return hint;
+    return tf.upperIndex(v);
+}
+
 /// Calls piece(front sample, back sample, piece length) for each linear piece of the segment,
 /// front to back: the segment is split wherever the scalar crosses a control point strictly
-/// inside it. Allocates nothing; the control points are walked incrementally.
+/// inside it. Allocates nothing; the control points are walked incrementally. With a cursor,
+/// the front sample is taken from it where it holds vf in the same interval, and it is left
+/// holding the back sample.
 template <typename PieceFn>
 inline void forEachPiece(const TransferFunction& tf, double vf, double vb, double length,
-                         PieceFn&& piece) {
+                         TfCursor* cursor, PieceFn&& piece) {
     const double* v = tf.values().data();
     const TfSample* s = tf.samples().data();
     const std::size_t n = tf.size();
-    const std::size_t j = tf.upperIndex(vf);  // v[j-1] <= vf < v[j]
+    const bool cached = cursor && cursor->v == vf;
+    // v[j-1] <= vf < v[j]
+    const std::size_t j = cached ? upperIndexFrom(tf, vf, cursor->interval) : tf.upperIndex(vf);
+    auto frontAt = [&](std::size_t jf) {
+        return cached && cursor->interval == jf ? cursor->sample : tf.evalInterval(jf, vf);
+    };
+    auto backAt = [&](std::size_t jb) {
+        const TfSample out = tf.evalInterval(jb, vb);
+        if (cursor) *cursor = TfCursor{vb, jb, out};
+        return out;
+    };
     if (vb > vf) {
         if (j >= n || v[j] >= vb) {
-            piece(tf.evalInterval(j, vf), tf.evalInterval(j, vb), length);
+            const TfSample front = frontAt(j);
+            piece(front, backAt(j), length);
             return;
         }
         const double span = vb - vf;
-        TfSample front = tf.evalInterval(j, vf);
+        TfSample front = frontAt(j);
         double u0 = 0;
         std::size_t k = j;
         for (; k < n && v[k] < vb; ++k) {
@@ -48,16 +70,17 @@ inline void forEachPiece(const TransferFunction& tf, double vf, double vb, doubl
             front = s[k];
             u0 = u;
         }
-        piece(front, tf.evalInterval(k, vb), (1 - u0) * length);
+        piece(front, backAt(k), (1 - u0) * length);
     } else if (vb < vf) {
         // Interval j2 holds vf from below: v[j2-1] < vf <= v[j2].
         const std::size_t j2 = (j > 0 && v[j - 1] == vf) ? j - 1 : j;
         if (j2 == 0 || v[j2 - 1] <= vb) {
-            piece(tf.evalInterval(j2, vf), tf.evalInterval(j2, vb), length);
+            const TfSample front = frontAt(j2);
+            piece(front, backAt(j2), length);
             return;
         }
         const double span = vf - vb;
-        TfSample front = tf.evalInterval(j2, vf);
+        TfSample front = frontAt(j2);
         double u0 = 0;
         std::size_t k = j2;
         for (; k > 0 && v[k - 1] > vb; --k) {
@@ -67,9 +90,10 @@ inline void forEachPiece(const TransferFunction& tf, double vf, double vb, doubl
             front = s[k - 1];
             u0 = u;
         }
-        piece(front, tf.evalInterval(k, vb), (1 - u0) * length);
+        piece(front, backAt(k), (1 - u0) * length);
     } else {
-        const TfSample c = tf.evalInterval(j, vf);
+        const TfSample c = frontAt(j);
+        if (cursor) *cursor = TfCursor{vb, j, c};
         piece(c, c, length);
     }
 }
@@ -275,6 +299,16 @@ std::size_t SegmentIntegrator::memoryBytes() const {
 
 void SegmentIntegrator::integrate(double vFront, double vBack, double length,
                                   RayAccumulator& acc) const {
+    integrateImpl(vFront, vBack, length, acc, nullptr);
+}
+
+void SegmentIntegrator::integrate(double vFront, double vBack, double length, RayAccumulator& acc,
+                                  TfCursor& cursor) const {
+    integrateImpl(vFront, vBack, length, acc, &cursor);
+}
+
+void SegmentIntegrator::integrateImpl(double vFront, double vBack, double length,
+                                      RayAccumulator& acc, TfCursor* cursor) const {
     if (!(length > 0 && length <= DBL_MAX) || !std::isfinite(vFront) || !std::isfinite(vBack) ||
         !(acc.transmittance > 0)) {
         return;
@@ -282,7 +316,7 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length,
     const TransferFunction& tf = *mTf;
     switch (mSpec.kind) {
         case IntegratorKind::Exact:
-            forEachPiece(tf, vFront, vBack, length,
+            forEachPiece(tf, vFront, vBack, length, cursor,
                          [&acc](const TfSample& f, const TfSample& b, double len) {
                              if (len > 0) {
                                  compositeWeights(
@@ -295,7 +329,7 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length,
             return;
         case IntegratorKind::Preintegrated: {
             const PreintegrationTable& table = *mImpl->table;
-            forEachPiece(tf, vFront, vBack, length,
+            forEachPiece(tf, vFront, vBack, length, cursor,
                          [&acc, &table](const TfSample& f, const TfSample& b, double len) {
                              if (len > 0) {
                                  compositeWeights(
@@ -314,7 +348,7 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length,
             return;
         }
         case IntegratorKind::Reference:
-            forEachPiece(tf, vFront, vBack, length,
+            forEachPiece(tf, vFront, vBack, length, nullptr,
                          [&acc](const TfSample& f, const TfSample& b, double len) {
                              if (len > 0) referencePiece(f, b, len, acc);
                          });

@@ -8,8 +8,9 @@
 ///
 /// @details Per kind (IntegratorKind), on a segment (vFront, vBack, length):
 /// - Exact: the segment is split at every control point the scalar crosses strictly inside
-///   it; each linear piece uses segmentWeights (segment_weights.h): GL8 for depth <= 1,
-///   erfcx / Dawson above. Measured <= 1.1e-14 relative per piece (weights), any depth.
+///   it; each linear piece uses segmentWeights (segment_weights.h): Gauss-Legendre (5, 6 or 8 nodes
+///   by depth) for depth <= 1, erfcx / Dawson above. Measured <= 1.1e-14 relative per piece
+///   (weights), any depth.
 /// - Constant: the TF at the mean value, alpha = -expm1(-sigma L), C = c alpha.
 /// - Preintegrated: partial pre-integration, split as Exact, Psi from a bilinear
 ///   PreintegrationTable (preintegration_table.h, N x N floats over gamma = x/(1+x),
@@ -23,6 +24,7 @@
 /// Non-finite values or length, and length <= 0, leave the accumulator unchanged (a tet with
 /// a non-finite scalar is transparent). integrate allocates nothing and is thread-safe.
 #include <cstddef>
+#include <limits>
 #include <string>
 
 #include <tetcast/render/transfer_function.h>
@@ -49,6 +51,16 @@ struct IntegratorSpec {
     std::string toString() const;
 };
 
+/// The transfer-function sample at the scalar where a ray's last segment ended, kept by the
+/// caller between segments: the next segment starts at that scalar, so integrate reuses the
+/// sample instead of searching for its interval and interpolating again. A sample is a function
+/// of (value, interval) alone, so the result is the same bits with or without a cursor.
+struct TfCursor {
+    double v = std::numeric_limits<double>::quiet_NaN();  ///< scalar of `sample` (NaN: none)
+    std::size_t interval = 0;  ///< the interval it was evaluated in (evalInterval's j)
+    TfSample sample;
+};
+
 /// Front-to-back accumulation state of one ray.
 struct RayAccumulator {
     double r = 0, g = 0, b = 0;
@@ -66,6 +78,10 @@ class SegmentIntegrator {
 
     /// Composites a segment of `length` >= 0 whose scalar goes linearly from vFront to vBack.
     void integrate(double vFront, double vBack, double length, RayAccumulator& acc) const;
+    /// The same, reusing `cursor`'s sample where vFront is its scalar and leaving in it the
+    /// sample at vBack (exact and preintegrated kinds; the others ignore it).
+    void integrate(double vFront, double vBack, double length, RayAccumulator& acc,
+                   TfCursor& cursor) const;
     /// Composites a segment with a constant scalar (cell data).
     void integrateConstant(double v, double length, RayAccumulator& acc) const;
 
@@ -74,6 +90,8 @@ class SegmentIntegrator {
     std::size_t memoryBytes() const;
 
   private:
+    void integrateImpl(double vFront, double vBack, double length, RayAccumulator& acc,
+                       TfCursor* cursor) const;
     struct Impl;
     const TransferFunction* mTf;
     IntegratorSpec mSpec;

@@ -9,10 +9,12 @@
 /// transmittance, `T(u) = exp(-(a u + (b-a) u^2 / 2))` (numerics.md, section 1b).
 ///
 /// @details Evaluation, chosen for relative accuracy ~1e-15 everywhere:
-/// - max(a,b) <= 1: 8-point Gauss-Legendre applied to front = int (1-u) sigma L T du and
+/// - max(a,b) <= 1: Gauss-Legendre applied to front = int (1-u) sigma L T du and
 ///   back = int u sigma L T du directly. Both integrands are positive, so nothing cancels as
-///   the depth goes to 0; the integrand is entire and GL8 is exact to ~1e-20 here. The 8
-///   exponentials are a branch-free polynomial (the argument lies in [-1,0]) that vectorises.
+///   the depth goes to 0. The exponent is quadratic in u, so an N-point rule errs by about
+///   D^(N-1) relative at depth D = max(a,b): 5 nodes up to 0.01, 6 up to 0.1 and 8 up to 1
+///   keep it below 2.2e-15 (1e-14 at depth 1), with the exponentials as branch-free Taylor
+///   polynomials of the degree each range needs.
 /// - otherwise the closed form with erfcx (b > a) or Dawson's function (b < a), written so
 ///   that the exponential factor is exactly zeta (never exp of a difference of large
 ///   squares), and -expm1(-a)/a for b == a.

@@ -441,6 +441,7 @@ struct RayState {
     std::uint64_t steps;
     std::uint32_t crossings;
     RayAccumulator acc;
+    TfCursor tf;  // the transfer function's sample where the last segment ended
     float depth;
     bool lost;
 };
@@ -542,7 +543,7 @@ class Walker {
             const double len = (t1 - t0) * R.dscale;
             const double tBefore = R.acc.transmittance;
             if (V.pointValues)
-                V.integrator->integrate(v0, v1, len, R.acc);
+                V.integrator->integrate(v0, v1, len, R.acc, R.tf);
             else
                 V.integrator->integrateConstant(V.cellValues[T.meshTet], len, R.acc);
             if (V.wantDepth && R.depth < 0 && 1.0 - R.acc.transmittance >= V.depthThreshold)
@@ -650,6 +651,7 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             r.steps = 0;
             r.crossings = 0;
             r.acc = RayAccumulator{};
+            r.tf = TfCursor{};
             r.depth = -1.f;
             r.lost = false;
             r.entryPattern = 0;
