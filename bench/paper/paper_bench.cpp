@@ -68,6 +68,7 @@ struct Options {
     int threads = 2;
     int scalingSlots = 32;
     int tile = RenderOptions{}.tile;  // the renderer's default
+    int ways = RenderOptions{}.ways;
     unsigned seed = 2017;
 };
 
@@ -188,6 +189,7 @@ RenderSettings benchSettings(const Options& o, TraversalMethod m, int slots, int
     s.options.method = m;
     s.options.slots = slots;
     s.options.tile = o.tile;
+    s.options.ways = o.ways;
     s.options.threads = threads;
     s.options.integrator.kind = IntegratorKind::Exact;
     return s;
@@ -363,6 +365,8 @@ int main(int argc, char** argv) {
     app.add_option("--buffer", o.scalingSlots, "slots for scaling and memory")
         ->check(CLI::Range(1, 1024));
     app.add_option("--seed", o.seed, "random seed of the points");
+    app.add_option("--ways", o.ways, "slots per set of the buffers (LRU within a set)")
+        ->check(CLI::Range(1, 1024));
     app.add_option("--tile", o.tile, "tile (group) edge in pixels (0: auto)")
         ->check(CLI::Range(0, 32));
     CLI11_PARSE(app, argc, argv);

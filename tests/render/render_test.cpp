@@ -304,14 +304,19 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
     const Image base = render(p, s);
     struct Case {
         TraversalMethod m;
-        int slots, threads, tile, ways = 4;
+        int slots, threads, tile, ways = 16;
+        int usedWays = 0;  // what the stats report, where the slots are not a multiple
     };
     for (const Case& c :
          {Case{TraversalMethod::Bunyk, 32, 2, 8}, Case{TraversalMethod::Vf, 16, 2, 8},
           Case{TraversalMethod::Index, 1, 1, 8}, Case{TraversalMethod::Index, 7, 3, 5},
           Case{TraversalMethod::Group, 32, 2, 8}, Case{TraversalMethod::Group, 1024, 1, 16},
           Case{TraversalMethod::Group, 3, 4, 1}, Case{TraversalMethod::Group, 32, 2, 8, 1},
-          Case{TraversalMethod::Index, 64, 1, 4, 8}, Case{TraversalMethod::Vf, 24, 2, 8, 1}}) {
+          Case{TraversalMethod::Index, 64, 1, 4, 8}, Case{TraversalMethod::Vf, 24, 2, 8, 1},
+          Case{TraversalMethod::Group, 32, 2, 8, 4}, Case{TraversalMethod::Group, 32, 1, 8, 32},
+          Case{TraversalMethod::Group, 64, 2, 8, 32},
+          Case{TraversalMethod::Index, 24, 2, 8, 16, 12},
+          Case{TraversalMethod::Group, 7, 2, 8, 16, 7}}) {
         s.options.method = c.m;
         s.options.slots = c.slots;
         s.options.threads = c.threads;
@@ -326,6 +331,7 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
             << methodName(c.m) << " slots " << c.slots << " threads " << c.threads;
         if (c.m != TraversalMethod::Bunyk) {
             EXPECT_EQ(st.bufferSlots, c.slots);
+            EXPECT_EQ(st.bufferWays, c.usedWays ? c.usedWays : std::min(c.ways, c.slots));
             EXPECT_GT(st.bufferLookups, 0u);
             EXPECT_LE(st.bufferHits, st.bufferLookups);
             EXPECT_EQ(st.vdfiBytes, std::uint64_t(c.threads) * 88u *

@@ -30,7 +30,7 @@ struct BenchOptions {
     std::vector<std::string> methods{"bunyk", "group"};
     std::string integrator = "exact";
     std::string field;
-    int slots = 32, ways = 4, repeat = 3;
+    int slots = 32, ways = RenderOptions{}.ways, repeat = 3;
     std::string csv, json;
 };
 

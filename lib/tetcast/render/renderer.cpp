@@ -578,7 +578,8 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
                        integrator.memoryBytes() + st.vdfiBytes;
         st.peakRssBytes = peakRssBytes();
         st.bufferSlots = V.method == TraversalMethod::Bunyk ? 0 : V.slots;
-        st.bufferWays = V.method == TraversalMethod::Bunyk ? 0 : std::min(V.ways, V.slots);
+        st.bufferWays =
+            V.method == TraversalMethod::Bunyk ? 0 : walk::effectiveWays(V.slots, V.ways);
         st.tile = V.tile;
         st.bufferLookups = c.lookups;
         st.bufferHits = c.hits;

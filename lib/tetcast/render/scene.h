@@ -26,7 +26,9 @@ struct RenderOptions {
     TraversalMethod method = TraversalMethod::Group;
     int slots = 32;  ///< VDFI buffer slots per thread (1..1024)
     /// Slots per set of the buffer (LRU within a set); 1 = direct-mapped, as in the paper.
-    int ways = 4;
+    /// 16 by measurement: at 32 slots on d1 (3.77M tets) at 1024^2 the hit ratio is 0.902
+    /// against 0.889 with 4 ways and 0.898 with 8, at the same render time (bench/paper).
+    int ways = 16;
     /// Tile (group) edge in pixels; 0 = auto: the power of two (4..16) nearest to a typical
     /// tet edge's size on screen, so that the rays of a tile share tets (Renderer::autoTile).
     int tile = 0;

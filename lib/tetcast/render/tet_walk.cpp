@@ -53,7 +53,9 @@
 #include <cmath>
 #include <limits>
 
-#if defined(__SSE4_1__)
+#if defined(__AVX2__)
+#include <immintrin.h>
+#elif defined(__SSE4_1__)
 #include <smmintrin.h>
 #endif
 
@@ -300,10 +302,17 @@ ThreadScratch::ThreadScratch(ThreadScratch&& o) noexcept : mImpl(o.mImpl) {
     o.mImpl = nullptr;
 }
 
+int effectiveWays(int slots, int ways) {
+    slots = std::max(1, slots);
+    int w = std::clamp(ways, 1, slots);
+    while (slots % w != 0) --w;
+    return w;
+}
+
 void ThreadScratch::resetForView(int slots, int ways) {
     slots = std::max(1, slots);
     Impl& I = *mImpl;
-    I.ways = std::clamp(ways, 1, slots);
+    I.ways = effectiveWays(slots, ways);
     I.sets = std::uint32_t(slots / I.ways);
     const std::size_t n = std::size_t(I.sets) * std::size_t(I.ways);
     I.slots.assign(n, FaceVdfi{});
@@ -336,10 +345,26 @@ class HashStore {
         std::uint32_t* ages = mS.ages.data() + base;
         const std::uint32_t now = ++mS.clock;
         int victim = 0;
-        // The default 4 ways unrolled: a set is scanned without branches (which way hits, and
+        // The common way counts unrolled: a set is scanned without branches (which way hits, and
         // how old each way is, are data the branch predictor cannot learn).
-        const int w = mS.ways == 4 ? probe<4>(keys, ages, 4, f, victim)
-                                   : probe<0>(keys, ages, mS.ways, f, victim);
+        int w;
+        switch (mS.ways) {
+            case 4:
+                w = probe<4>(keys, ages, 4, f, victim);
+                break;
+            case 8:
+                w = probe<8>(keys, ages, 8, f, victim);
+                break;
+            case 16:
+                w = probe<16>(keys, ages, 16, f, victim);
+                break;
+            case 32:
+                w = probe<32>(keys, ages, 32, f, victim);
+                break;
+            default:
+                w = probe<0>(keys, ages, mS.ways, f, victim);
+                break;
+        }
         if (w >= 0) {
             ++mC.hits;
             ages[w] = now;
@@ -369,6 +394,34 @@ class HashStore {
             const int oldMask = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(a, m)));
             victim = __builtin_ctz(unsigned(oldMask));
             return hitMask ? __builtin_ctz(unsigned(hitMask)) : -1;
+        }
+#endif
+#if defined(__AVX2__)
+        if constexpr (kWays > 0 && kWays % 8 == 0) {
+            // Chunks of 8 ways: the hit by key compares, the victim by a min over the ages.
+            constexpr int kChunks = kWays / 8;
+            const __m256i key = _mm256_set1_epi32(f);
+            std::uint32_t hitMask = 0;
+            __m256i age[kChunks];
+            __m256i m = _mm256_set1_epi32(-1);
+            for (int c = 0; c < kChunks; ++c) {
+                const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(keys) + c);
+                hitMask |= std::uint32_t(
+                               _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(k, key))))
+                           << (8 * c);
+                age[c] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ages) + c);
+                m = _mm256_min_epu32(m, age[c]);
+            }
+            m = _mm256_min_epu32(m, _mm256_shuffle_epi32(m, _MM_SHUFFLE(2, 3, 0, 1)));
+            m = _mm256_min_epu32(m, _mm256_shuffle_epi32(m, _MM_SHUFFLE(1, 0, 3, 2)));
+            m = _mm256_min_epu32(m, _mm256_permute2x128_si256(m, m, 1));
+            std::uint32_t oldMask = 0;
+            for (int c = 0; c < kChunks; ++c)
+                oldMask |= std::uint32_t(_mm256_movemask_ps(
+                               _mm256_castsi256_ps(_mm256_cmpeq_epi32(age[c], m))))
+                           << (8 * c);
+            victim = __builtin_ctz(oldMask);
+            return hitMask ? __builtin_ctz(hitMask) : -1;
         }
 #endif
         const int n = kWays > 0 ? kWays : ways;

@@ -4,8 +4,8 @@
 ///
 /// Not installed as API; renderer.cpp builds a View per frame and calls castTile per tile.
 #include <atomic>
-#include <utility>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <tetcast/render/image.h>
@@ -157,6 +157,10 @@ class ThreadScratch {
 /// Casts every ray of tile `tileIndex` into `image`.
 void castTile(const View& view, int tileIndex, ThreadScratch& scratch, Image& image,
               WalkCounters& counters);
+
+/// The ways per set a buffer of `slots` slots uses when asked for `ways`: the largest divisor of
+/// `slots` not above `ways`, so that every slot is used.
+int effectiveWays(int slots, int ways);
 
 /// Bytes one thread's hashed buffer holds for `slots` slots (records, keys and ages).
 std::size_t hashedBufferBytes(int slots);
