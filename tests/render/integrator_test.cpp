@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -436,6 +437,39 @@ TEST(Integrator, ExactSplitsAreConsistent) {
         in.integrate(vf, vf + u * (vb - vf), u * len, parts);
         in.integrate(vf + u * (vb - vf), vb, (1 - u) * len, parts);
         ASSERT_LE(maxDiff(whole, parts), 1e-13) << vf << " " << vb << " " << len << " " << u;
+    }
+}
+
+TEST(Integrator, CursorGivesTheSameBits) {
+    // A ray's chain of segments, each starting where the last ended: the cursor must change
+    // nothing. Values land on control points exactly, repeat (constant segments), run up and
+    // down across several intervals, and leave the range; a segment now and then starts
+    // elsewhere (the walk clips a segment at the eye) or has no length.
+    for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
+        for (const char* kind : {"exact", "preintegrated"}) {
+            const SegmentIntegrator in(tf, spec(kind));
+            const std::vector<double>& cps = tf.values();
+            std::mt19937_64 rng(11);
+            std::uniform_real_distribution<double> uni(-0.3, 1.3), u01(0, 1);
+            RayAccumulator plain, cursored;
+            TfCursor cursor;
+            double v = 0.5;
+            for (int i = 0; i < 20000; ++i) {
+                const double r = u01(rng);
+                double next = r < 0.2   ? cps[std::size_t(rng() % cps.size())]
+                              : r < 0.3 ? v
+                                        : uni(rng);
+                double start = v;
+                if (r > 0.97) start = uni(rng);
+                const double len = r > 0.95 && r < 0.96 ? 0.0 : 0.02 * u01(rng);
+                in.integrate(start, next, len, plain);
+                in.integrate(start, next, len, cursored, cursor);
+                ASSERT_EQ(0, std::memcmp(&plain, &cursored, sizeof plain))
+                    << kind << " segment " << i << ": " << start << " -> " << next;
+                v = next;
+                if (plain.transmittance < 1e-3) plain = cursored = RayAccumulator{};
+            }
+        }
     }
 }
 
