@@ -192,6 +192,12 @@ def summary(d):
                     m, float(t1["total_s"]), float(t2["total_s"]),
                     ratio(float(t1["total_s"]), float(t2["total_s"])), tag))
         if grid == "d1":
+            ks = rows(os.path.join(d, "key_d1_scaling_1024.csv"))
+            t1, t2 = one(ks, method="group", threads=1), one(ks, method="group", threads=2)
+            if t1 and t2:
+                lines.append("| 2 threads vs 1, group (target >= 1.8x), later commit | - | %.2f s -> %.2f s: x%.2f | %s |" % (
+                    float(t1["total_s"]), float(t2["total_s"]),
+                    ratio(float(t1["total_s"]), float(t2["total_s"])), grid_title(ks)))
             ft = rows(os.path.join(d, "d1_fig3_tetgen.csv"))
             for m in ("bunyk", "group"):
                 t, mo = one(ft, method=m), one(f3, method=m, **({} if m == "bunyk" else {"slots": 32}))
