@@ -3,6 +3,7 @@
 /// @brief Internal: the data the traversal (tet_walk.cpp) shares with the renderer's setup.
 ///
 /// Not installed as API; renderer.cpp builds a View per frame and calls castTile per tile.
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <utility>
@@ -31,12 +32,11 @@ static_assert(sizeof(PackedTet) == 64, "PackedTet should be one cache line");
 inline constexpr std::uint32_t kFlatTet = 1u << 4;
 
 /// The ascending corners of face k of T (those other than corner k): faceVerts of T.face[k].
+/// Sorted with min and max, not swaps: which corner is lowest is data a branch cannot predict.
 inline Triangle faceCorners(const PackedTet& T, int k) {
-    Index a = T.v[(k + 1) & 3], b = T.v[(k + 2) & 3], c = T.v[(k + 3) & 3];
-    if (a > b) std::swap(a, b);
-    if (b > c) std::swap(b, c);
-    if (a > b) std::swap(a, b);
-    return {a, b, c};
+    const Index a = T.v[(k + 1) & 3], b = T.v[(k + 2) & 3], c = T.v[(k + 3) & 3];
+    const Index lo = std::min(a, b), hi = std::max(a, b);
+    return {std::min(lo, c), std::max(lo, std::min(hi, c)), std::max(hi, c)};
 }
 
 /// Direction of the symbolic eye shift (perspective) and, by its y, of the view tilt
