@@ -13,7 +13,7 @@ PKGS=(
   libcerf-dev libboost-dev libpng-dev       # erfcx and Dawson, exact predicates, PNG preview
   libgtest-dev libbenchmark-dev             # tests, micro-benchmarks
   pybind11-dev python3-dev python3-numpy python3-pytest python3-openvdb   # Python module
-  python3-matplotlib                        # benchmark plots
+  python3-matplotlib python3-mpmath         # benchmark plots, quadrature error tables
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -1,7 +1,6 @@
 // The bisection scheme of vdb2tet's cells boundary (bisection_mesh.h): conformity, the voxel
 // split's region, vertex values, the tolerance, determinism, the cap and the error paths. The
 // input volumes come from the library's example writer, so no OpenVDB header is needed here.
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -17,6 +16,8 @@
 #include <tetcast/import/vdb_volume.h>
 #include <tetcast/tet/topology.h>
 
+#include "volume_test_util.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -25,21 +26,11 @@ using tetcast::VdbToTetOptions;
 using tetcast::VdbToTetReport;
 using tetcast::Vec3d;
 
+using tetcast::test::meshVolume;
+using tetcast::test::tetVolume;
+
 std::string tmpPath(const std::string& name) {
-    return (fs::path(TETCAST_TEST_TMP) / ("bisection_" + std::to_string(getpid()) + "_" + name))
-        .string();
-}
-
-double tetVolume(const TetMesh& m, const tetcast::Tet& t) {
-    return tetcast::orient3dFast(m.points[std::size_t(t[0])], m.points[std::size_t(t[1])],
-                                 m.points[std::size_t(t[2])], m.points[std::size_t(t[3])]) /
-           6.0;
-}
-
-double meshVolume(const TetMesh& m) {
-    double v = 0.0;
-    for (const auto& t : m.tets) v += tetVolume(m, t);
-    return v;
+    return tetcast::test::processTmpPath("bisection", name);
 }
 
 /// Area of the faces with one tet; faces with more than two make buildTopology throw.

@@ -1,7 +1,6 @@
 // vdbToTet on procedurally made VDBs. This is the only test source that includes OpenVDB: it
 // writes every input volume, then checks volumes, sampled values, the error tolerance, the
 // voxel split's conformity and every error path.
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -22,6 +21,8 @@
 #include <tetcast/import/vdb_import.h>
 #include <tetcast/tet/topology.h>
 
+#include "volume_test_util.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -36,8 +37,7 @@ constexpr double kVoxel = 0.08;
 // Per process: ctest runs each test of this suite as its own process, in parallel, and each
 // process writes the suite's fixture files in SetUpTestSuite.
 std::string tmpPath(const std::string& name) {
-    return (fs::path(TETCAST_TEST_TMP) / ("vdb_import_" + std::to_string(getpid()) + "_" + name))
-        .string();
+    return tetcast::test::processTmpPath("vdb_import", name);
 }
 
 void writeGrids(const std::string& path, const openvdb::GridPtrVec& grids) {
@@ -53,14 +53,7 @@ openvdb::FloatGrid::Ptr sphereLevelSet(const std::string& name, double r = 1.0) 
     return g;
 }
 
-double meshVolume(const TetMesh& m) {
-    double v = 0.0;
-    for (const auto& t : m.tets)
-        v += tetcast::orient3dFast(m.points[std::size_t(t[0])], m.points[std::size_t(t[1])],
-                                   m.points[std::size_t(t[2])], m.points[std::size_t(t[3])]) /
-             6.0;
-    return v;
-}
+using tetcast::test::meshVolume;
 
 /// Writes all inputs once for the whole suite.
 class VdbImport : public ::testing::Test {

@@ -507,20 +507,29 @@ class RefineCriterion {
     bool mCapped = false;
 };
 
-/// Builds the lattice octree into `tree` and `parts`, doubling the blocks' tolerance (up to 12
-/// times, rep.capped set) while predictedTets(parts) is over the cap. False if still over.
+/// Calls underCap(tolerance) with `tolerance`, then with it doubled (up to 12 times, rep.capped
+/// set) until it returns true: how every scheme loosens itself to stay under the tet cap.
+/// False if it is still over.
+template <class BuildFn>
+bool loosenUnderCap(double tolerance, VdbToTetReport& rep, BuildFn&& underCap) {
+    for (int attempt = 0;; ++attempt, tolerance *= 2.0) {
+        if (underCap(tolerance)) return true;
+        rep.capped = true;
+        if (attempt == 12) return false;
+    }
+}
+
+/// Builds the lattice octree into `tree` and `parts`, loosening the blocks' tolerance while
+/// predictedTets(parts) is over the cap. False if still over.
 template <class PredictFn>
 bool buildUnderCap(const LatticeRegion& lattice, const std::vector<const VdbScalarGrid*>& grids,
                    const VdbToTetOptions& o, PredictFn&& predictedTets,
                    std::optional<LatticeOctree>& tree, LatticeParts& parts, VdbToTetReport& rep) {
-    double blockTolerance = kBlockFraction * o.tolerance;
-    for (int attempt = 0;; ++attempt, blockTolerance *= 2.0) {
+    return loosenUnderCap(kBlockFraction * o.tolerance, rep, [&](double blockTolerance) {
         tree.emplace(lattice, grids, blockTolerance, kLatticeLevels, o.threads);
         parts = tree->build();
-        if (predictedTets(parts) <= double(o.maxTets)) return true;
-        rep.capped = true;
-        if (attempt == 12) return false;
-    }
+        return predictedTets(parts) <= double(o.maxTets);
+    });
 }
 
 /// The cells that touch the region, as lattice blocks only (no TetGen): blocks that miss the
@@ -592,16 +601,13 @@ TetMesh adaptiveCellsBisection(const VdbScalarGrid& region, const Region& r,
     // Over the tet cap, loosen the test's tolerance (one-voxel cubes at the region's edge are
     // the floor).
     std::optional<BisectionMesh> tree;
-    double tolerance = kBisectionFraction * o.tolerance;
-    for (int attempt = 0;; ++attempt, tolerance *= 2.0) {
-        tree.emplace(lattice, grids, tolerance, o.maxTets, kLatticeLevels, kBisectionSubVoxelLevels,
-                     o.threads);
-        if (!tree->overLimit()) break;
-        rep.capped = true;
-        if (attempt == 12)
-            fail<ConversionError>(where, ": even the coarsest bisection makes more than ",
-                                  o.maxTets, " tets (the cap)");
-    }
+    if (!loosenUnderCap(kBisectionFraction * o.tolerance, rep, [&](double tolerance) {
+            tree.emplace(lattice, grids, tolerance, o.maxTets, kLatticeLevels,
+                         kBisectionSubVoxelLevels, o.threads);
+            return !tree->overLimit();
+        }))
+        fail<ConversionError>(where, ": even the coarsest bisection makes more than ", o.maxTets,
+                              " tets (the cap)");
     progress(0.3);
     TetMesh mesh, previous;
     for (int pass = 0;; ++pass) {

@@ -397,6 +397,19 @@ double smoothNoise(double x, double y, double z) {
            0.5 * std::sin(2.3 * x + 1.9 * y + 1.9) * std::sin(2.1 * z - 1.3 * x);
 }
 
+/// Calls fn(coord, x, y, z) for every voxel of spacing h whose centre lies inside the ball of
+/// `radius` about the origin, with (x, y, z) the centre in units of the radius (|.| < 1).
+template <class Fn>
+void forEachVoxelInBall(double radius, double h, Fn&& fn) {
+    const int n = int(std::ceil(radius / h)) + 1;
+    for (int i = -n; i <= n; ++i)
+        for (int j = -n; j <= n; ++j)
+            for (int k = -n; k <= n; ++k) {
+                const double x = i * h / radius, y = j * h / radius, z = k * h / radius;
+                if (x * x + y * y + z * z < 1.0) fn(openvdb::Coord(i, j, k), x, y, z);
+            }
+}
+
 openvdb::GridPtrVec makeSmoke(double radius, double h) {
     auto density = openvdb::FloatGrid::create(0.0f);
     auto temperature = openvdb::FloatGrid::create(0.0f);
@@ -405,23 +418,16 @@ openvdb::GridPtrVec makeSmoke(double radius, double h) {
     temperature->setTransform(xform->copy());
     auto da = density->getAccessor();
     auto ta = temperature->getAccessor();
-    const int n = int(std::ceil(radius / h)) + 1;
-    for (int i = -n; i <= n; ++i)
-        for (int j = -n; j <= n; ++j)
-            for (int k = -n; k <= n; ++k) {
-                const double x = i * h / radius, y = j * h / radius, z = k * h / radius;
-                const double r2 = x * x + y * y + z * z;
-                if (r2 >= 1.0) continue;
-                const double falloff = (1.0 - r2) * (1.0 - r2);
-                const double d = falloff * (0.7 + 0.3 * smoothNoise(x, y, z));
-                // Fades out with the density, so it too is continuous at the region's edge.
-                const double t =
-                    falloff *
-                    std::clamp(0.6 - 0.4 * y + 0.15 * std::sin(2.0 * x + 1.3 * z), 0.0, 1.0);
-                const openvdb::Coord c(i, j, k);
-                da.setValue(c, float(d));
-                ta.setValue(c, float(t));
-            }
+    forEachVoxelInBall(radius, h, [&](const openvdb::Coord& c, double x, double y, double z) {
+        const double r2 = x * x + y * y + z * z;
+        const double falloff = (1.0 - r2) * (1.0 - r2);
+        const double d = falloff * (0.7 + 0.3 * smoothNoise(x, y, z));
+        // Fades out with the density, so it too is continuous at the region's edge.
+        const double t =
+            falloff * std::clamp(0.6 - 0.4 * y + 0.15 * std::sin(2.0 * x + 1.3 * z), 0.0, 1.0);
+        da.setValue(c, float(d));
+        ta.setValue(c, float(t));
+    });
     density->setName("density");
     density->setGridClass(openvdb::GRID_FOG_VOLUME);
     temperature->setName("temperature");
@@ -434,23 +440,18 @@ openvdb::FloatGrid::Ptr makeCloud(double radius, double h, double edgeWidth) {
     density->setTransform(openvdb::math::Transform::createLinearTransform(h));
     auto acc = density->getAccessor();
     const double edge = edgeWidth / radius;  // in units of the radius
-    const int n = int(std::ceil(radius / h)) + 1;
-    for (int i = -n; i <= n; ++i)
-        for (int j = -n; j <= n; ++j)
-            for (int k = -n; k <= n; ++k) {
-                const double x = i * h / radius, y = j * h / radius, z = k * h / radius;
-                const double r = std::sqrt(x * x + y * y + z * z);
-                if (r >= 1.0) continue;
-                // The boundary radius depends on the direction only: a bumpy, star-shaped puff.
-                const double inv = r > 0 ? 1.0 / r : 0.0;
-                const double bound =
-                    0.92 + 0.08 / 1.5 * smoothNoise(1.3 * x * inv, 1.3 * y * inv, 1.3 * z * inv);
-                const double t = std::clamp((bound - r) / edge, 0.0, 1.0);
-                if (t <= 0.0) continue;
-                const double soft = t * t * t * (t * (6.0 * t - 15.0) + 10.0);
-                const double d = soft * (0.75 + 0.25 / 1.5 * smoothNoise(x, y, z));
-                acc.setValue(openvdb::Coord(i, j, k), float(d));
-            }
+    forEachVoxelInBall(radius, h, [&](const openvdb::Coord& c, double x, double y, double z) {
+        const double r = std::sqrt(x * x + y * y + z * z);
+        // The boundary radius depends on the direction only: a bumpy, star-shaped puff.
+        const double inv = r > 0 ? 1.0 / r : 0.0;
+        const double bound =
+            0.92 + 0.08 / 1.5 * smoothNoise(1.3 * x * inv, 1.3 * y * inv, 1.3 * z * inv);
+        const double t = std::clamp((bound - r) / edge, 0.0, 1.0);
+        if (t <= 0.0) return;
+        const double soft = t * t * t * (t * (6.0 * t - 15.0) + 10.0);
+        const double d = soft * (0.75 + 0.25 / 1.5 * smoothNoise(x, y, z));
+        acc.setValue(c, float(d));
+    });
     density->setName("density");
     density->setGridClass(openvdb::GRID_FOG_VOLUME);
     return density;
@@ -470,20 +471,14 @@ openvdb::FloatGrid::Ptr makeBlobs(double radius, double h) {
     auto density = openvdb::FloatGrid::create(0.0f);
     density->setTransform(openvdb::math::Transform::createLinearTransform(h));
     auto acc = density->getAccessor();
-    const int n = int(std::ceil(radius / h)) + 1;
-    for (int i = -n; i <= n; ++i)
-        for (int j = -n; j <= n; ++j)
-            for (int k = -n; k <= n; ++k) {
-                const double x = i * h / radius, y = j * h / radius, z = k * h / radius;
-                if (x * x + y * y + z * z >= 1.0) continue;
-                double d = -kShift;
-                for (const Blob& b : kBlobs) {
-                    const double r2 =
-                        (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y) + (z - b.z) * (z - b.z);
-                    d += b.peak * std::exp(-0.5 * r2 / (b.sigma * b.sigma));
-                }
-                if (d > 0.0) acc.setValue(openvdb::Coord(i, j, k), float(d));
-            }
+    forEachVoxelInBall(radius, h, [&](const openvdb::Coord& c, double x, double y, double z) {
+        double d = -kShift;
+        for (const Blob& b : kBlobs) {
+            const double r2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y) + (z - b.z) * (z - b.z);
+            d += b.peak * std::exp(-0.5 * r2 / (b.sigma * b.sigma));
+        }
+        if (d > 0.0) acc.setValue(c, float(d));
+    });
     density->setName("density");
     density->setGridClass(openvdb::GRID_FOG_VOLUME);
     return density;

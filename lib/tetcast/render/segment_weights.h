@@ -13,8 +13,9 @@
 ///   back = int u sigma L T du directly. Both integrands are positive, so nothing cancels as
 ///   the depth goes to 0. The exponent is quadratic in u, so an N-point rule errs by about
 ///   D^(N-1) relative at depth D = max(a,b): 5 nodes up to 0.01, 6 up to 0.1 and 8 up to 1
-///   keep it below 2.2e-15 (1e-14 at depth 1), with the exponentials as branch-free Taylor
-///   polynomials of the degree each range needs.
+///   keep it below 2.2e-15 (1e-14 at depth 1; bench/accuracy/gauss_legendre_error.py prints
+///   the table), with the exponentials as branch-free Taylor polynomials of the degree each
+///   range needs.
 /// - otherwise the closed form with erfcx (b > a) or Dawson's function (b < a), written so
 ///   that the exponential factor is exactly zeta (never exp of a difference of large
 ///   squares), and -expm1(-a)/a for b == a.
