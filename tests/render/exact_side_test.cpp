@@ -1,8 +1,11 @@
 // The exact side predicate the traversal falls back on (lib/tetcast/render/exact_side.h):
 // agreement with high-precision evaluation, antisymmetry, and the symbolic perturbation's
 // meaning (an exact zero takes the sign of the ray moved by eps along r, eps^2 along u).
+#include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <boost/multiprecision/cpp_bin_float.hpp>
@@ -109,6 +112,74 @@ TEST(ExactSide, ExactZerosTakeTheSignOfThePerturbedRay) {
         }
         EXPECT_GT(decided, 450);
     }
+}
+
+// The VDFI's edge coefficients (View::computeVdfi, from the corners in the view frame) are the
+// world edge functions (f, r, u) . (A x B) (perspective) or f . (A x B), (r, u) . (f x (B - A))
+// (orthographic) within the slack the side filter assumes (View::sideSlack, as the renderer
+// sets it) plus their float rounding: the filter's promise that a side beyond its bound has
+// the exact side's sign rests on it. Both handednesses, far from the origin, and an edge
+// through a perspective eye (its coefficients vanish; computeVdfi's perturbation stands in).
+TEST(Vdfi, CoefficientsAreTheEdgeFunctionsWithinTheFilterSlack) {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> uni(-1, 1);
+    int checked = 0, degenerate = 0;
+    for (bool ortho : {false, true})
+        for (double far : {0.0, 1e4})
+            for (bool mirrored : {true, false}) {
+                View V = camera(ortho, {0.1 + far, 0.2, -3});
+                if (!mirrored) V.u = -V.u;
+                V.setFrame();
+                std::vector<Vec3d> pts(200);
+                for (Vec3d& p : pts) p = Vec3d{far + uni(rng), uni(rng), uni(rng)};
+                pts[0] = V.O;  // edges through the eye
+                double reach = 0;
+                for (const Vec3d& p : pts) reach = std::max(reach, length(p - V.O));
+                const double span = 1 + 2 * reach;
+                const double slack = 16 * DBL_EPSILON * span * span;
+                V.points = pts.data();
+                const BigVec f = big(V.f), r = big(V.r), u = big(V.u);
+                std::uniform_int_distribution<int> pick(0, int(pts.size()) - 1);
+                for (int i = 0; i < 2000; ++i) {
+                    int c[3] = {i % 50 == 0 ? 0 : pick(rng), pick(rng), pick(rng)};
+                    std::sort(c, c + 3);
+                    if (c[0] == c[1] || c[1] == c[2]) continue;
+                    const Triangle tri{c[0], c[1], c[2]};
+                    FaceVdfi F;
+                    V.computeVdfi(7, tri, F);
+                    ASSERT_EQ(F.face, 7);
+                    static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+                    for (int k = 0; k < 3; ++k) {
+                        const BigVec a = big(pts[tri[kEdge[k][0]]] - V.O);
+                        const BigVec b = big(pts[tri[kEdge[k][1]]] - V.O);
+                        const BigVec ab = crossB(a, b);
+                        Big want[3];
+                        if (!ortho) {
+                            want[0] = dotB(f, ab), want[1] = dotB(r, ab), want[2] = dotB(u, ab);
+                        } else {
+                            const BigVec d = crossB(f, sub(b, a));
+                            want[0] = dotB(f, ab), want[1] = dotB(r, d), want[2] = dotB(u, d);
+                        }
+                        if (want[0] == 0 && want[1] == 0 && want[2] == 0) {
+                            // The perturbation: tiny, and not all zero.
+                            EXPECT_TRUE(F.e[k][0] != 0 || F.e[k][1] != 0 || F.e[k][2] != 0);
+                            ++degenerate;
+                            continue;
+                        }
+                        for (int q = 0; q < 3; ++q) {
+                            const Big err = abs(Big(F.e[k][q]) - want[q]);
+                            const Big bound = abs(want[q]) * Big(0x1p-24) + Big(slack) * 1.0001;
+                            EXPECT_LE(err, bound) << "edge " << k << " coefficient " << q
+                                                  << (ortho ? " ortho" : "") << " far " << far;
+                            ++checked;
+                        }
+                    }
+                    for (int k = 0; k < 3; ++k)
+                        EXPECT_EQ(F.z[k], dot(pts[tri[k]] - V.O, V.f));
+                }
+            }
+    EXPECT_GT(checked, 40000);
+    EXPECT_GT(degenerate, 10);
 }
 
 }  // namespace

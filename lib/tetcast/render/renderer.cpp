@@ -443,6 +443,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.f = cam.f;
     V.r = cam.r;
     V.u = cam.u;
+    V.setFrame();
     V.width = s.width;
     V.height = s.height;
     V.halfW = cam.halfW;
@@ -494,8 +495,10 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         V.zMax = zmax;
         // Float edge functions put a hit point within ~1e-7 of the view's extent.
         V.reentryTolerance = 1e-6 * (std::fabs(zmax) + std::fabs(zmin));
-        // Coefficients are sums of products of two corner offsets (each at most `reach` from
-        // the eye) or of one offset and an edge: 16 double ulps of the largest such product.
+        // Coefficients are cross products of corners in the view frame (View::computeVdfi):
+        // each component of a corner is a dot product with a unit vector (3 ulps of `reach`),
+        // the frame is orthonormal to a few ulps, so a coefficient errs by under 21 ulps of
+        // reach^2 (or of reach, orthographic). 16 ulps of (1 + 2 reach)^2 covers both, 3x over.
         const double span = 1 + 2 * reach;
         V.sideSlack = float(16 * DBL_EPSILON * span * span) * 1.001f;
     }

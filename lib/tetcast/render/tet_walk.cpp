@@ -78,40 +78,118 @@ inline void storeEdge(float* e, double e0, double ex, double ey) {
 }
 }  // namespace
 
-FaceVdfi View::computeVdfi(Index face, const Triangle& tri) const {
-    FaceVdfi out;
-    const Vec3d P[3] = {points[tri[0]] - O, points[tri[1]] - O, points[tri[2]] - O};
+namespace {
+// The function of an edge whose view-frame coefficients vanish identically (an edge through a
+// perspective eye, or parallel to an orthographic view): that of a shifted eye or tilted view,
+// from the corners' world offsets A, B from the eye.
+__attribute__((noinline)) void degenerateEdge(const View& V, const Vec3d& A, const Vec3d& B,
+                                              float* e) {
+    if (!V.ortho) {
+        const Vec3d S =
+            cross(B - A, kEyeShift) * (V.eyeShiftSign * kPerturbScale * (length(A) + length(B)));
+        storeEdge(e, dot(V.f, S), dot(V.r, S), dot(V.u, S));
+        return;
+    }
+    const Vec3d q = V.r + V.u * kEyeShift.y;  // tilt of the view direction
+    const Vec3d Dq = cross(q, B - A);
+    const double s = kPerturbScale;
+    storeEdge(e, s * dot(q, cross(A, B)), s * dot(V.r, Dq), s * dot(V.u, Dq));
+}
+}  // namespace
+
+void View::setFrame() {
+    for (int c = 0; c < 3; ++c) {
+        frame[c][0] = r[c];
+        frame[c][1] = u[c];
+        frame[c][2] = f[c];
+        frame[c][3] = 0;
+    }
+    frame[3][0] = O.x;
+    frame[3][1] = O.y;
+    frame[3][2] = O.z;
+    frame[3][3] = 0;
+    // (f, r, u) . (A x B) = -det(r, u, f) (B' x A'): the renderer's camera has det = -1.
+    handedness = dot(cross(r, u), f) < 0 ? 1.0 : -1.0;
+}
+
+// Corners in the view frame: the (r, u, f) components of their offsets from the eye. An edge's
+// world coefficients (f, r, u) . (A x B) are the components (z, x, y) of B' x A' in that frame
+// (times View::handedness, 1 for the renderer's mirrored frame, r x u = -f): a miss costs three
+// cross products, not nine dot products of world cross products. The AVX2 path computes the
+// same expressions in the same order as the scalar one (same bits).
+void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
-    for (int k = 0; k < 3; ++k) {
-        const Vec3d& A = P[kEdge[k][0]];
-        const Vec3d& B = P[kEdge[k][1]];
-        if (!ortho) {
-            Vec3d W = cross(A, B);
-            if (W.x == 0 && W.y == 0 && W.z == 0)
-                W = cross(B - A, kEyeShift) *
-                    (eyeShiftSign * kPerturbScale * (length(A) + length(B)));
-            storeEdge(out.e[k], dot(f, W), dot(r, W), dot(u, W));
-        } else {
-            const Vec3d AB = cross(A, B);
-            const Vec3d D = cross(f, B - A);
-            double e0 = dot(f, AB), ex = dot(r, D), ey = dot(u, D);
-            if (e0 == 0 && ex == 0 && ey == 0) {
-                const Vec3d q = r + u * kEyeShift.y;  // tilt of the view direction
-                const Vec3d Dq = cross(q, B - A);
-                const double s = kPerturbScale;
-                e0 = s * dot(q, AB);
-                ex = s * dot(r, Dq);
-                ey = s * dot(u, Dq);
-            }
-            storeEdge(out.e[k], e0, ex, ey);
+#if defined(__AVX2__)
+    if (!ortho) {
+        const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
+        const __m256d cx = _mm256_load_pd(frame[0]), cy = _mm256_load_pd(frame[1]),
+                      cz = _mm256_load_pd(frame[2]), o = _mm256_load_pd(frame[3]),
+                      hand = _mm256_set1_pd(handedness);
+        __m256d P[3], Pyzx[3], Pzxy[3];
+        for (int k = 0; k < 3; ++k) {
+            const __m256d d = _mm256_sub_pd(_mm256_maskload_pd(&points[tri[k]].x, xyz), o);
+            const __m256d p = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(_mm256_permute4x64_pd(d, 0x00), cx),
+                              _mm256_mul_pd(_mm256_permute4x64_pd(d, 0x55), cy)),
+                _mm256_mul_pd(_mm256_permute4x64_pd(d, 0xAA), cz));
+            P[k] = p;
+            Pyzx[k] = _mm256_permute4x64_pd(p, 0xC9);
+            Pzxy[k] = _mm256_permute4x64_pd(p, 0xD2);
         }
+        float e[4][4];
+        int zeros = 0;
+        for (int k = 0; k < 3; ++k) {
+            const int a = kEdge[k][0], b = kEdge[k][1];
+            const __m256d W = _mm256_mul_pd(
+                _mm256_sub_pd(_mm256_mul_pd(Pyzx[b], Pzxy[a]), _mm256_mul_pd(Pzxy[b], Pyzx[a])),
+                hand);
+            zeros |= int((_mm256_movemask_pd(_mm256_cmp_pd(W, _mm256_setzero_pd(), _CMP_EQ_OQ)) &
+                          7) == 7)
+                     << k;
+            const __m128 w = _mm256_cvtpd_ps(W);
+            _mm_storeu_ps(e[k], _mm_shuffle_ps(w, w, _MM_SHUFFLE(3, 1, 0, 2)));
+        }
+        for (int k = 0; k < 3; ++k)
+            for (int c = 0; c < 3; ++c) out.e[k][c] = e[k][c];
+        for (int k = 0; k < 3; ++k) {
+            out.z[k] = _mm_cvtsd_f64(_mm256_extractf128_pd(P[k], 1));
+            out.val[k] = pointValues ? float(pointValues[tri[k]]) : 0.f;
+        }
+        if (__builtin_expect(zeros != 0, 0))
+            for (int k = 0; k < 3; ++k)
+                if ((zeros >> k) & 1)
+                    degenerateEdge(*this, points[tri[kEdge[k][0]]] - O,
+                                   points[tri[kEdge[k][1]]] - O, out.e[k]);
+        out.face = face;
+        return;
+    }
+#endif
+    const Vec3d D[3] = {points[tri[0]] - O, points[tri[1]] - O, points[tri[2]] - O};
+    Vec3d P[3];
+    for (int k = 0; k < 3; ++k) P[k] = {dot(r, D[k]), dot(u, D[k]), dot(f, D[k])};
+    for (int k = 0; k < 3; ++k) {
+        const int a = kEdge[k][0], b = kEdge[k][1];
+        const Vec3d& A = P[a];
+        const Vec3d& B = P[b];
+        double e0, ex, ey;
+        if (!ortho) {
+            const Vec3d W = cross(B, A);
+            e0 = W.z * handedness, ex = W.x * handedness, ey = W.y * handedness;
+        } else {
+            e0 = (B.x * A.y - B.y * A.x) * handedness;
+            ex = (B.y - A.y) * handedness;
+            ey = (A.x - B.x) * handedness;
+        }
+        if (e0 == 0 && ex == 0 && ey == 0)
+            degenerateEdge(*this, D[a], D[b], out.e[k]);
+        else
+            storeEdge(out.e[k], e0, ex, ey);
     }
     for (int k = 0; k < 3; ++k) {
-        out.z[k] = dot(P[k], f);
+        out.z[k] = P[k].z;
         out.val[k] = pointValues ? float(pointValues[tri[k]]) : 0.f;
     }
     out.face = face;
-    return out;
 }
 
 void WalkCounters::add(const WalkCounters& o) {
@@ -242,11 +320,11 @@ class FullStore {
             return mView.fullVdfi[f];
         }
         if (s == 0 && st.compare_exchange_strong(s, 1, std::memory_order_acq_rel)) {
-            mView.fullVdfi[f] = mView.computeVdfi(f, faceCorners(T, k));
+            mView.computeVdfi(f, faceCorners(T, k), mView.fullVdfi[f]);
             st.store(2, std::memory_order_release);
             return mView.fullVdfi[f];
         }
-        mLocal = mView.computeVdfi(f, faceCorners(T, k));  // another thread is writing it
+        mView.computeVdfi(f, faceCorners(T, k), mLocal);  // another thread is writing it
         return mLocal;
     }
 
@@ -291,7 +369,7 @@ struct alignas(64) ThreadScratch::Impl {
     // A tile's rays and the live ones of its group, kept across tiles: a RayState array on
     // the stack would be initialised (its accumulators) for the largest tile on every call.
     std::vector<RayState> rays;
-    std::vector<int> active;
+    std::vector<int> active, stepping;
 };
 
 ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
@@ -337,7 +415,7 @@ class HashStore {
     HashStore(const View& v, ThreadScratch::Impl& s, WalkCounters& c) : mView(v), mS(s), mC(c) {
         mZScale = double(s.sets) / std::max(1e-300, v.zMax - v.zMin);
     }
-    const FaceVdfi& get(const PackedTet& T, int k) {
+    __attribute__((always_inline)) const FaceVdfi& get(const PackedTet& T, int k) {
         ++mC.lookups;
         const Index f = T.face[k];
         const std::size_t base = std::size_t(setOf(T, k)) * std::size_t(mS.ways);
@@ -365,19 +443,26 @@ class HashStore {
                 w = probe<0>(keys, ages, mS.ways, f, victim);
                 break;
         }
-        if (w >= 0) {
+        if (__builtin_expect(w >= 0, 1)) {
             ++mC.hits;
             ages[w] = now;
             return mS.slots[base + std::size_t(w)];
         }
-        keys[victim] = f;
-        ages[victim] = now;
-        FaceVdfi& slot = mS.slots[base + std::size_t(victim)];
-        slot = mView.computeVdfi(f, faceCorners(T, k));
-        return slot;
+        return miss(T, k, base + std::size_t(victim), now);
     }
 
   private:
+    // Out of line: the hit path above is inlined into the walk, the rare miss is not.
+    __attribute__((noinline)) const FaceVdfi& miss(const PackedTet& T, int k, std::size_t slot,
+                                                   std::uint32_t now) {
+        const Index f = T.face[k];
+        mS.keys[slot] = f;
+        mS.ages[slot] = now;
+        FaceVdfi& out = mS.slots[slot];
+        mView.computeVdfi(f, faceCorners(T, k), out);
+        return out;
+    }
+
     // The way of the set that holds f (-1: none) and the least recently used way (the first
     // of the oldest). Written without data-dependent branches: which way hits, and which is
     // oldest, are data the branch predictor cannot learn.
@@ -497,6 +582,7 @@ struct RayState {
     TfCursor tf;  // the transfer function's sample where the last segment ended
     float depth;
     bool lost;
+    bool alive;  // group traversal: still walking
 };
 
 template <class Store>
@@ -724,21 +810,37 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
 
     Walker<Store> walker(V, store, S.entries.data(), C);
     if (V.method == TraversalMethod::Group) {
-        // Breadth first: every live ray of the tile takes one step in turn.
+        // Breadth first: every live ray of the tile near the group's front takes one step in
+        // turn. Which rays are near the front and which finished are data a branch cannot
+        // predict, so the rounds select and compact their ray lists without branches.
         if (S.active.size() < std::size_t(n)) S.active.resize(std::size_t(n));
+        if (S.stepping.size() < std::size_t(n)) S.stepping.resize(std::size_t(n));
         int* act = S.active.data();
+        int* sel = S.stepping.data();
         int live = n;
-        for (int i = 0; i < n; ++i) act[i] = i;
+        double front = INFINITY;
+        for (int i = 0; i < n; ++i) {
+            act[i] = i;
+            R[i].alive = true;
+            front = std::min(front, R[i].t);
+        }
         while (live > 0) {
-            double front = INFINITY;
-            for (int a = 0; a < live; ++a) front = std::min(front, R[act[a]].t);
             // The ray at the front always steps, so every round makes progress.
             double limit = front + V.frontDepth;
             if (std::isnan(limit)) limit = INFINITY;  // -inf (ortho start) + inf
-            int w2 = 0;
+            int ns = 0;
             for (int a = 0; a < live; ++a) {
-                RayState& r = R[act[a]];
-                if (!(r.t <= limit) || walker.step(r)) act[w2++] = act[a];
+                sel[ns] = act[a];
+                ns += R[act[a]].t <= limit;
+            }
+            for (int s = 0; s < ns; ++s) R[sel[s]].alive = walker.step(R[sel[s]]);
+            int w2 = 0;
+            front = INFINITY;
+            for (int a = 0; a < live; ++a) {
+                const RayState& r = R[act[a]];
+                act[w2] = act[a];
+                w2 += r.alive;
+                front = r.alive ? std::min(front, r.t) : front;
             }
             live = w2;
         }

@@ -72,6 +72,11 @@ struct View {
     // (O + X r + Y u) + t f (orthographic); t is the view-axis parameter, world length = t |d|.
     bool ortho = false;
     Vec3d O, f, r, u;
+    /// Rows x, y, z: the x, y, z components of (r, u, f); row 3: the eye. Set by setFrame
+    /// whenever the camera vectors change; computeVdfi reads it.
+    alignas(32) double frame[4][4] = {};
+    double handedness = 1;  ///< -det(r, u, f), rounded to +-1; set by setFrame
+    void setFrame();
     int width = 0, height = 0;
     double halfW = 1, halfH = 1;
 
@@ -125,10 +130,14 @@ struct View {
     std::atomic<std::uint8_t>* fullState = nullptr;
 
     /// The VDFI of a face. The single function every method uses, so all give one image.
-    FaceVdfi computeVdfi(Index face) const { return computeVdfi(face, faceVerts[face]); }
-    /// The same, with the face's ascending corners given (the walk takes them from its tet,
-    /// which saves a dependent load of faceVerts on every miss).
-    FaceVdfi computeVdfi(Index face, const Triangle& corners) const;
+    FaceVdfi computeVdfi(Index face) const {
+        FaceVdfi out;
+        computeVdfi(face, faceVerts[face], out);
+        return out;
+    }
+    /// The same into `out` (a buffer slot), with the face's ascending corners given (the walk
+    /// takes them from its tet, which saves a dependent load of faceVerts on every miss).
+    void computeVdfi(Index face, const Triangle& corners, FaceVdfi& out) const;
 };
 
 /// Counters one thread accumulates.
