@@ -19,6 +19,7 @@ namespace tetcast {
 
 using walk::FaceVdfi;
 using walk::PackedTet;
+using walk::WalkVertex;
 
 RenderSettings RenderSettings::fromScene(const Scene& scene, int k) {
     RenderSettings s;
@@ -78,9 +79,8 @@ struct Renderer::Impl {
     // Vertices renumbered by first use along the tet order, with the walk's own copy of the
     // points (and, per render, of the field): the corners a computed VDFI loads are then near
     // each other in memory whatever order the mesh's vertices come in.
-    std::vector<Vec3d> points;
+    std::vector<WalkVertex> vertices;
     std::vector<Index> meshVertexOf;  ///< walk vertex id -> mesh vertex id
-    std::vector<double> pointValues;  ///< the rendered point field, in walk vertex order
     std::vector<std::array<Index, 2>> faceTets;
     std::vector<Index> boundaryFaces;
     Bounds3d bounds;
@@ -184,9 +184,9 @@ void Renderer::Impl::build() {
             walkVertexOf[std::size_t(v)] = Index(meshVertexOf.size());
             meshVertexOf.push_back(v);
         }
-    points.resize(meshVertexOf.size());
-    for (std::size_t i = 0; i < points.size(); ++i)
-        points[i] = mesh.points[std::size_t(meshVertexOf[i])];
+    vertices.resize(meshVertexOf.size());
+    for (std::size_t i = 0; i < vertices.size(); ++i)
+        vertices[i].p = mesh.points[std::size_t(meshVertexOf[i])];
 
     // Faces numbered by first use along the tet order.
     const std::size_t nf = topo.numFaces();
@@ -253,8 +253,8 @@ Renderer::~Renderer() = default;
 std::size_t Renderer::memoryBytes() const {
     const Impl& I = *mImpl;
     return I.tets.capacity() * sizeof(PackedTet) + I.tetOfMeshTet.capacity() * sizeof(Index) +
-           I.faceVerts.capacity() * sizeof(Triangle) + I.points.capacity() * sizeof(Vec3d) +
-           I.meshVertexOf.capacity() * sizeof(Index) + I.pointValues.capacity() * sizeof(double) +
+           I.faceVerts.capacity() * sizeof(Triangle) + I.vertices.capacity() * sizeof(WalkVertex) +
+           I.meshVertexOf.capacity() * sizeof(Index) +
            I.faceTets.capacity() * sizeof(I.faceTets[0]) +
            I.boundaryFaces.capacity() * sizeof(Index) +
            I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
@@ -278,7 +278,8 @@ void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int
             while (tets[std::size_t(tet)].face[k] != f) ++k;
             const Index* tv = tets[std::size_t(tet)].v;
             const int* c = kTetFaceCorners[k];
-            Vec3d P[3] = {points[tv[c[0]]] - V.O, points[tv[c[1]]] - V.O, points[tv[c[2]]] - V.O};
+            Vec3d P[3] = {vertices[tv[c[0]]].p - V.O, vertices[tv[c[1]]].p - V.O,
+                          vertices[tv[c[2]]].p - V.O};
             Vec3d n = cross(P[1] - P[0], P[2] - P[0]);
             const bool bit = ((tets[std::size_t(tet)].sortedOutward >> k) & 1u) != 0;
             if (bit != sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]))
@@ -450,23 +451,21 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.halfH = cam.halfH;
     V.tets = I.tets.data();
     V.numTets = I.tets.size();
-    V.points = I.points.data();
+    V.vertices = I.vertices.data();
     V.faceVerts = I.faceVerts.data();
     V.faceTets = I.faceTets.data();
     V.numFaces = I.faceVerts.size();
-    if (field->association == FieldAssociation::Point) {
-        I.pointValues.resize(I.meshVertexOf.size());
-        parallelFor(
-            0, std::int64_t(I.meshVertexOf.size()), 1 << 16,
-            [&](std::int64_t b, std::int64_t e) {
-                for (std::int64_t i = b; i < e; ++i)
-                    I.pointValues[std::size_t(i)] =
-                        field->values[std::size_t(I.meshVertexOf[std::size_t(i)])];
-            },
-            threads);
-        V.pointValues = I.pointValues.data();
-    } else
-        V.cellValues = field->values.data();
+    const bool pointField = field->association == FieldAssociation::Point;
+    parallelFor(
+        0, std::int64_t(I.meshVertexOf.size()), 1 << 16,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                I.vertices[std::size_t(i)].value =
+                    pointField ? field->values[std::size_t(I.meshVertexOf[std::size_t(i)])] : 0.0;
+        },
+        threads);
+    V.pointField = pointField;
+    if (!pointField) V.cellValues = field->values.data();
     V.tile = s.options.tile > 0 ? s.options.tile : autoTile(I.bounds, I.typicalEdge, cam, s.height);
     V.tilesX = (s.width + V.tile - 1) / V.tile;
     V.tilesY = (s.height + V.tile - 1) / V.tile;

@@ -121,13 +121,13 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
 #if defined(__AVX2__)
     if (!ortho) {
-        const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
         const __m256d cx = _mm256_load_pd(frame[0]), cy = _mm256_load_pd(frame[1]),
                       cz = _mm256_load_pd(frame[2]), o = _mm256_load_pd(frame[3]),
                       hand = _mm256_set1_pd(handedness);
         __m256d P[3], Pyzx[3], Pzxy[3];
         for (int k = 0; k < 3; ++k) {
-            const __m256d d = _mm256_sub_pd(_mm256_maskload_pd(&points[tri[k]].x, xyz), o);
+            // Lane 3 is the corner's value less 0: the frame's dot products ignore it.
+            const __m256d d = _mm256_sub_pd(_mm256_load_pd(&vertices[tri[k]].p.x), o);
             const __m256d p = _mm256_add_pd(
                 _mm256_add_pd(_mm256_mul_pd(_mm256_permute4x64_pd(d, 0x00), cx),
                               _mm256_mul_pd(_mm256_permute4x64_pd(d, 0x55), cy)),
@@ -153,18 +153,18 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
             for (int c = 0; c < 3; ++c) out.e[k][c] = e[k][c];
         for (int k = 0; k < 3; ++k) {
             out.z[k] = _mm_cvtsd_f64(_mm256_extractf128_pd(P[k], 1));
-            out.val[k] = pointValues ? float(pointValues[tri[k]]) : 0.f;
+            out.val[k] = float(vertices[tri[k]].value);
         }
         if (__builtin_expect(zeros != 0, 0))
             for (int k = 0; k < 3; ++k)
                 if ((zeros >> k) & 1)
-                    degenerateEdge(*this, points[tri[kEdge[k][0]]] - O,
-                                   points[tri[kEdge[k][1]]] - O, out.e[k]);
+                    degenerateEdge(*this, vertices[tri[kEdge[k][0]]].p - O,
+                                   vertices[tri[kEdge[k][1]]].p - O, out.e[k]);
         out.face = face;
         return;
     }
 #endif
-    const Vec3d D[3] = {points[tri[0]] - O, points[tri[1]] - O, points[tri[2]] - O};
+    const Vec3d D[3] = {vertices[tri[0]].p - O, vertices[tri[1]].p - O, vertices[tri[2]].p - O};
     Vec3d P[3];
     for (int k = 0; k < 3; ++k) P[k] = {dot(r, D[k]), dot(u, D[k]), dot(f, D[k])};
     for (int k = 0; k < 3; ++k) {
@@ -187,7 +187,7 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
     }
     for (int k = 0; k < 3; ++k) {
         out.z[k] = P[k].z;
-        out.val[k] = pointValues ? float(pointValues[tri[k]]) : 0.f;
+        out.val[k] = float(vertices[tri[k]].value);
     }
     out.face = face;
 }
@@ -236,7 +236,8 @@ inline bool sideSign(const View& V, const FaceVdfi& F, int edge, float s, float 
     if (!(std::fabs(s) <= sideBound(m, raySlack))) return s > 0.f;  // also NaN: negative
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
     const Triangle& tri = V.faceVerts[F.face];
-    return exactEdgeSign(V, V.points[tri[kEdge[edge][0]]], V.points[tri[kEdge[edge][1]]], X, Y) > 0;
+    return exactEdgeSign(V, V.vertices[tri[kEdge[edge][0]]].p, V.vertices[tri[kEdge[edge][1]]].p, X,
+                         Y) > 0;
 }
 
 // View::sideSlack scaled for the ray at (X, Y): the coefficients' error term of every side bound.
@@ -527,7 +528,8 @@ class HashStore {
             // VF-Ray's Z-hash: the set from the depth of the face's centroid in the view.
             const Triangle t = faceCorners(T, k);
             const Vec3d c =
-                (mView.points[t[0]] + mView.points[t[1]] + mView.points[t[2]]) * (1.0 / 3);
+                (mView.vertices[t[0]].p + mView.vertices[t[1]].p + mView.vertices[t[2]].p) *
+                (1.0 / 3);
             const double z = dot(c - mView.O, mView.f);
             const double s = std::floor((z - mView.zMin) * mZScale);
             return std::uint32_t(std::clamp(s, 0.0, double(mS.sets - 1)));
@@ -550,7 +552,8 @@ class HashStore {
 // precision.
 void preciseHit(const View& V, Index face, double X, double Y, int orient, double& t, double& v) {
     const Triangle& tri = V.faceVerts[face];
-    const Vec3d P[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O, V.points[tri[2]] - V.O};
+    const Vec3d P[3] = {V.vertices[tri[0]].p - V.O, V.vertices[tri[1]].p - V.O,
+                        V.vertices[tri[2]].p - V.O};
     const Vec3d D = V.f + V.r * X + V.u * Y;
     const Vec3d shift = V.r * X + V.u * Y;
     // Side of the ray against the directed edge i -> j.
@@ -560,8 +563,8 @@ void preciseHit(const View& V, Index face, double X, double Y, int orient, doubl
     };
     const HitWeights w = hitWeights(side(1, 2) * orient, side(2, 0) * orient, side(0, 1) * orient);
     t = (w.la * dot(P[0], V.f) + w.lb * dot(P[1], V.f) + w.lc * dot(P[2], V.f)) * w.inv;
-    v = V.pointValues ? (w.la * V.pointValues[tri[0]] + w.lb * V.pointValues[tri[1]] +
-                         w.lc * V.pointValues[tri[2]]) *
+    v = V.pointField ? (w.la * V.vertices[tri[0]].value + w.lb * V.vertices[tri[1]].value +
+                        w.lc * V.vertices[tri[2]].value) *
                             w.inv
                       : 0.0;
 }
@@ -673,15 +676,15 @@ class Walker {
 
         // Integrate [R.t, tExit]; nothing behind the ray origin counts.
         double t0 = R.t, v0 = R.v;
-        const double t1 = tExit, v1 = V.pointValues ? vExit : 0.0;
+        const double t1 = tExit, v1 = V.pointField ? vExit : 0.0;
         if (t1 > 0) {
             if (t0 < 0) {
-                if (V.pointValues) v0 = v0 + (v1 - v0) * (-t0 / (t1 - t0));
+                if (V.pointField) v0 = v0 + (v1 - v0) * (-t0 / (t1 - t0));
                 t0 = 0;
             }
             const double len = (t1 - t0) * R.dscale;
             const double tBefore = R.acc.transmittance;
-            if (V.pointValues)
+            if (V.pointField)
                 V.integrator->integrate(v0, v1, len, R.acc, R.tf);
             else
                 V.integrator->integrateConstant(V.cellValues[T.meshTet], len, R.acc);

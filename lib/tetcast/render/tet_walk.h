@@ -18,7 +18,7 @@ namespace tetcast::walk {
 
 /// A tet as the walk reads it: corners, neighbours and faces in one cache line. Tet and face
 /// ids here are the renderer's own (space-filling-curve order), and so are vertex ids (first use
-/// along the tet order; View::points is the renderer's copy).
+/// along the tet order; View::vertices is the renderer's copy).
 struct alignas(64) PackedTet {
     Index v[4];
     Index nb[4];    ///< across face k (opposite corner k), kNoIndex on the boundary
@@ -38,6 +38,14 @@ inline Triangle faceCorners(const PackedTet& T, int k) {
     const Index lo = std::min(a, b), hi = std::max(a, b);
     return {std::min(lo, c), std::max(lo, std::min(hi, c)), std::max(hi, c)};
 }
+
+/// A vertex as the walk reads it: its position and, per render, the point field's value (0 for
+/// cell data) in one aligned 32-byte record, so a VDFI miss loads each corner with one load.
+struct alignas(32) WalkVertex {
+    Vec3d p;
+    double value = 0;
+};
+static_assert(sizeof(WalkVertex) == 32, "WalkVertex layout");
 
 /// Direction of the symbolic eye shift (perspective) and, by its y, of the view tilt
 /// (orthographic) that give identically vanishing edge functions a sign: generic, so no mesh
@@ -83,11 +91,11 @@ struct View {
     // Mesh.
     const PackedTet* tets = nullptr;
     std::size_t numTets = 0;
-    const Vec3d* points = nullptr;
+    const WalkVertex* vertices = nullptr;
     const Triangle* faceVerts = nullptr;
     const std::array<Index, 2>* faceTets = nullptr;
     std::size_t numFaces = 0;
-    const double* pointValues = nullptr;  ///< one per vertex, or null for cell data
+    bool pointField = false;              ///< the field is point data (WalkVertex::value)
     const double* cellValues = nullptr;   ///< one per mesh tet (PackedTet::meshTet), or null
 
     // Boundary faces that can be entered, binned by screen tile.
