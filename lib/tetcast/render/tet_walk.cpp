@@ -588,15 +588,20 @@ struct RayState {
     bool alive;  // group traversal: still walking
 };
 
-template <class Store>
+// kHints: group traversal's exit hints (rule 6). Rays walked one by one gain nothing from them:
+// the last ray through a tet left it long ago (bunyk, measured: +2% instructions, +22% branch
+// mispredicts).
+template <class Store, bool kHints>
 class Walker {
   public:
     Walker(const View& v, Store& s, const Entry* entries, WalkCounters& c)
         : V(v), mStore(s), mEntries(entries), mC(c) {}
 
     // One crossing of ray R (taking its next boundary entry first if it is outside).
-    // Returns false once the ray is finished: left for good, terminated, or lost.
-    bool step(RayState& R) {
+    // Returns false once the ray is finished: left for good, terminated, or lost. Not inlined
+    // into the loops that call it (measured: inlined into the ray-by-ray loop, its branches
+    // mispredicted twice as often under callgrind).
+    __attribute__((noinline)) bool step(RayState& R) {
         if (R.tet == kNoIndex) {
             // Entries behind the point where the ray left are skipped, up to rounding: a
             // component touching the one just left starts at the same t, computed on another face.
@@ -630,12 +635,20 @@ class Walker {
         for (int k = 0; k < 4; ++k) entryK = T.face[k] == R.entryFace ? k : entryK;
         const std::int8_t* cand = kCandidates[entryK];
         const int numCand = entryK == 4 ? 4 : 3;
+        // Rule 6 (group traversal): the face the last ray through this tet left by, a neighbour
+        // of this one a moment ago, is tested first. A tet of nonzero volume has exactly one
+        // exit for a real line, so the order changes which faces are looked up (fewer, and
+        // fewer buffer misses), never which one is the exit. Flat tets keep the fixed order.
+        ExitHint& hint = mHints[std::uint32_t(R.tet) & (kHintSlots - 1)];
+        int hintK = kHints && hint.tet == R.tet ? hint.k : 4;
+        if ((T.sortedOutward & kFlatTet) || hintK == entryK) hintK = 4;
+        const std::int8_t* order = kHintOrder[entryK][hintK];
         auto wantOf = [&](int k) { return sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1); };
         int exitK = -1;
         double tExit = 0, vExit = 0;
         bool grazing = false;
         for (int i = 0; i < numCand; ++i) {
-            const int k = cand[i];
+            const int k = order[i];
             const FaceVdfi& F = mStore.get(T, k);
             const FaceHit h = testFace(V, F, R.X, R.Y, R.slack);
             const int want = wantOf(k);
@@ -660,6 +673,10 @@ class Walker {
             const FaceVdfi& F = mStore.get(T, exitK);
             grazing = !hitPoint(F, testFace(V, F, R.X, R.Y, R.slack), wantOf(exitK), tExit, vExit);
             ++mC.degenerateExits;
+        }
+        if constexpr (kHints) {
+            hint.tet = R.tet;
+            hint.k = std::int32_t(exitK);
         }
         const int exitWant = wantOf(exitK);
         // A ray in the exit face's plane: inside this tet it runs within that face, where this
@@ -720,10 +737,35 @@ class Walker {
         return t0 + (t1 - t0) * std::clamp((target - d0) / (d1 - d0), 0.0, 1.0);
     }
 
+    // Candidate order: the faces other than the entry face (4: none, started inside), with
+    // the hinted face (4: none) first and the rest ascending.
+    struct HintOrders {
+        std::int8_t order[5][5][4];
+        constexpr HintOrders() : order{} {
+            for (int e = 0; e < 5; ++e)
+                for (int h = 0; h < 5; ++h) {
+                    int n = 0;
+                    if (h != 4 && h != e) order[e][h][n++] = std::int8_t(h);
+                    for (int k = 0; k < 4; ++k)
+                        if (k != e && k != h) order[e][h][n++] = std::int8_t(k);
+                    while (n < 4) order[e][h][n++] = -1;
+                }
+        }
+    };
+    static constexpr HintOrders kHintOrders{};
+    static constexpr const std::int8_t (&kHintOrder)[5][5][4] = kHintOrders.order;
+
+    struct ExitHint {
+        Index tet = kNoIndex;
+        std::int32_t k = 4;
+    };
+    static constexpr std::uint32_t kHintSlots = 64;  // a tile's worth of tets, 512 bytes
+
     const View& V;
     Store& mStore;
     const Entry* mEntries;
     WalkCounters& mC;
+    ExitHint mHints[kHintSlots];
 };
 
 // Gathers, for every pixel of a tile, the boundary faces its ray enters through, sorted by
@@ -811,8 +853,8 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             }
         }
 
-    Walker<Store> walker(V, store, S.entries.data(), C);
     if (V.method == TraversalMethod::Group) {
+        Walker<Store, true> walker(V, store, S.entries.data(), C);
         // Breadth first: every live ray of the tile near the group's front takes one step in
         // turn. Which rays are near the front and which finished are data a branch cannot
         // predict, so the rounds select and compact their ray lists without branches.
@@ -848,6 +890,7 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             live = w2;
         }
     } else {
+        Walker<Store, false> walker(V, store, S.entries.data(), C);
         for (int i = 0; i < n; ++i)
             while (walker.step(R[i])) {
             }
