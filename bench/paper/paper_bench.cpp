@@ -68,6 +68,7 @@ struct Options {
     int threads = 2;
     int scalingSlots = 32;
     int tile = RenderOptions{}.tile;  // the renderer's default
+    bool exitHints = RenderOptions{}.exitHints;
     int ways = RenderOptions{}.ways;
     unsigned seed = 2017;
 };
@@ -190,6 +191,7 @@ RenderSettings benchSettings(const Options& o, TraversalMethod m, int slots, int
     s.options.slots = slots;
     s.options.tile = o.tile;
     s.options.ways = o.ways;
+    s.options.exitHints = o.exitHints;
     s.options.threads = threads;
     s.options.integrator.kind = IntegratorKind::Exact;
     return s;
@@ -258,7 +260,7 @@ class Bench {
         return "grid,order,points,tets,faces,width,height,experiment,method,slots,threads,runs,"
                "setup_s,cast_s,total_s,cast_min_s,warmup_total_s,rays,crossings,mcross_per_s,"
                "lookups,"
-               "hits,hit_ratio,vdfi_bytes,vdfi_bytes_full,degenerate_exits,lost_rays,cpu_s,tile\n";
+               "hits,hit_ratio,vdfi_bytes,vdfi_bytes_full,degenerate_exits,lost_rays,cpu_s,tile,exit_hints\n";
     }
 
     std::string csv(const Row& r) const {
@@ -266,7 +268,7 @@ class Bench {
         std::snprintf(
             buf, sizeof buf,
             "%s,%s,%zu,%zu,%zu,%d,%d,%s,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%llu,%llu,%.3f,%llu,"
-            "%llu,%.6f,%llu,%llu,%llu,%llu,%.6f,%d\n",
+            "%llu,%.6f,%llu,%llu,%llu,%llu,%.6f,%d,%d\n",
             mO.grid.c_str(), mO.order.c_str(), mG.mesh.points.size(), mG.mesh.tets.size(),
             std::size_t(mG.topology.numFaces()), mO.width, mO.height, r.experiment.c_str(),
             r.method.c_str(), r.slots, r.threads, r.runs, r.setup, r.cast, r.total, r.castMin,
@@ -275,7 +277,7 @@ class Bench {
             (unsigned long long)r.st.bufferLookups, (unsigned long long)r.st.bufferHits,
             r.st.hitRatio(), (unsigned long long)r.st.vdfiBytes,
             (unsigned long long)r.st.vdfiBytesFull, (unsigned long long)r.st.degenerateExits,
-            (unsigned long long)r.st.lostRays, r.cpu, r.st.tile);
+            (unsigned long long)r.st.lostRays, r.cpu, r.st.tile, int(mO.exitHints));
         return buf;
     }
 
@@ -367,6 +369,8 @@ int main(int argc, char** argv) {
     app.add_option("--seed", o.seed, "random seed of the points");
     app.add_option("--ways", o.ways, "slots per set of the buffers (LRU within a set)")
         ->check(CLI::Range(1, 1024));
+    app.add_option("--exit-hints", o.exitHints,
+                   "group tests the last exit through a tet first (1, default) or not (0)");
     app.add_option("--tile", o.tile, "tile (group) edge in pixels (0: auto)")
         ->check(CLI::Range(0, 32));
     CLI11_PARSE(app, argc, argv);

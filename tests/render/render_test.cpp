@@ -306,6 +306,7 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
         TraversalMethod m;
         int slots, threads, tile, ways = 16;
         int usedWays = 0;  // what the stats report, where the slots are not a multiple
+        bool hints = true;
     };
     for (const Case& c :
          {Case{TraversalMethod::Bunyk, 32, 2, 8}, Case{TraversalMethod::Vf, 16, 2, 8},
@@ -316,12 +317,15 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
           Case{TraversalMethod::Group, 32, 2, 8, 4}, Case{TraversalMethod::Group, 32, 1, 8, 32},
           Case{TraversalMethod::Group, 64, 2, 8, 32},
           Case{TraversalMethod::Index, 24, 2, 8, 16, 12},
-          Case{TraversalMethod::Group, 7, 2, 8, 16, 7}}) {
+          Case{TraversalMethod::Group, 7, 2, 8, 16, 7},
+          Case{TraversalMethod::Group, 32, 2, 8, 16, 0, false},
+          Case{TraversalMethod::Group, 4, 1, 16, 4, 0, false}}) {
         s.options.method = c.m;
         s.options.slots = c.slots;
         s.options.threads = c.threads;
         s.options.tile = c.tile;
         s.options.ways = c.ways;
+        s.options.exitHints = c.hints;
         RenderStats st;
         const Image img = render(p, s, &st);
         expectClean(st);
@@ -338,6 +342,29 @@ TEST(Render, EveryMethodSlotCountAndThreadCountGivesTheSameBits) {
                                         std::uint64_t(c.slots));  // record + key + age
         }
     }
+}
+
+TEST(Render, ExitHintsCutLookupsAndKeepTheImage) {
+    // Many rays per tet (a 6^3 grid at 96^2): neighbours in a tile leave a tet by the same
+    // face, so testing the last exit first saves most of the other faces' lookups.
+    TetMesh m = makeBoxGrid(6, 6, 6, {0, 0, 0}, {1, 1, 1}, CubeSplit::Five);
+    addPointField(m, "f", linearField);
+    Prepared p(std::move(m));
+    RenderSettings s = settings(perspective({2.2, -1.6, 1.4}, {0.5, 0.5, 0.5}), 96, 96, "f");
+    s.options.threads = 2;
+    ASSERT_TRUE(s.options.exitHints);  // the default
+    RenderStats on, off;
+    const Image a = render(p, s, &on);
+    s.options.exitHints = false;
+    const Image b = render(p, s, &off);
+    expectClean(on);
+    EXPECT_EQ(on.crossings, off.crossings);
+    EXPECT_EQ(0, std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)));
+    // Without hints a crossing looks up 2 faces on average (the exit is equally likely any of
+    // the 3 candidates); with them well under 1.5.
+    EXPECT_GT(double(off.bufferLookups), 1.8 * double(off.crossings));
+    EXPECT_LT(double(on.bufferLookups), 1.5 * double(on.crossings));
+    EXPECT_LE(on.bufferLookups - on.bufferHits, off.bufferLookups - off.bufferHits);
 }
 
 TEST(Render, AutoTileFollowsTheTetSizeOnScreenAndKeepsTheImage) {
@@ -427,6 +454,10 @@ TEST(Scene, ParsesAndRejectsBadScenes) {
     EXPECT_EQ(s.width, 64);
     EXPECT_EQ(s.render.method, TraversalMethod::Index);
     EXPECT_EQ(s.render.slots, 16);
+    EXPECT_TRUE(s.render.exitHints);
+    std::string noHints = good;
+    noHints.replace(noHints.find("\"slots\": 16"), 11, "\"slots\": 16, \"exit_hints\": false");
+    EXPECT_FALSE(parseScene(noHints, "good.json", "").render.exitHints);
     EXPECT_EQ(s.meshPath(1), "/data/m.vtu");
     auto expectError = [&](const std::string& text, const std::string& needle) {
         try {
@@ -448,6 +479,7 @@ TEST(Scene, ParsesAndRejectsBadScenes) {
     expectError(edit("\"width\": 64", "\"width\": 0"), "empty");
     expectError(edit("\"index\"", "\"fast\""), "unknown method 'fast'");
     expectError(edit("\"slots\": 16", "\"slots\": 5000"), "slots");
+    expectError(edit("\"slots\": 16", "\"slots\": 16, \"exit_hints\": 1"), "exit_hints");
     expectError(edit("\"exact\"", "\"sampled:x\""), "sampled:x");
     expectError("{\"mesh\": 1}", "mesh");
     expectError("{not json", "not valid JSON");

@@ -29,6 +29,7 @@ namespace {
 struct RenderCmdOptions {
     std::string scene, output, stats, preview;
     std::optional<int> width, height, threads, slots, ways, tile;
+    std::optional<bool> exitHints;
     std::optional<std::string> field, method, integrator, frames;
     std::optional<double> termination, fov, orthoHeight;
     std::vector<double> eye, target, up;
@@ -70,6 +71,7 @@ void applyOverrides(Scene& s, const RenderCmdOptions& o) {
     if (o.threads) s.render.threads = *o.threads;
     if (o.slots) s.render.slots = *o.slots;
     if (o.ways) s.render.ways = *o.ways;
+    if (o.exitHints) s.render.exitHints = *o.exitHints;
     if (o.tile) s.render.tile = *o.tile;
     if (o.method) s.render.method = parseMethod(*o.method);
     if (o.integrator) s.render.integrator = IntegratorSpec::parse(*o.integrator);
@@ -252,6 +254,8 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--slots", o->slots, "VDFI buffer slots per thread (1..1024)");
     cmd->add_option("--ways", o->ways,
                     "Slots per set of the buffer (1 = direct-mapped, as in the paper)");
+    cmd->add_option("--exit-hints", o->exitHints,
+                    "Group traversal tests the last exit through a tet first (true/false)");
     cmd->add_option("--tile", o->tile,
                     "Tile (group) edge in pixels (0: auto, about a tet edge on screen)");
     cmd->add_option("--integrator", o->integrator,

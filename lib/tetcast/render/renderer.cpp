@@ -472,6 +472,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.method = s.options.method;
     V.slots = s.options.slots;
     V.ways = s.options.ways;
+    V.exitHints = s.options.exitHints;
     V.integrator = &integrator;
     V.termination = s.termination;
     V.wantDepth = s.options.aovDepth;

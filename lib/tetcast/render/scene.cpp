@@ -177,6 +177,7 @@ RenderOptions parseRender(const json& j, const std::string& source) {
     }
     r.slots = o.integer("slots", r.slots);
     r.ways = o.integer("ways", r.ways);
+    r.exitHints = o.boolean("exit_hints", r.exitHints);
     r.tile = o.integer("tile", r.tile);
     r.threads = o.integer("threads", r.threads);
     if (const json* i = o.get("integrator")) {

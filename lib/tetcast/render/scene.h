@@ -29,6 +29,10 @@ struct RenderOptions {
     /// 16 by measurement: at 32 slots on d1 (3.77M tets) at 1024^2 the hit ratio is 0.902
     /// against 0.889 with 4 ways and 0.898 with 8, at the same render time (bench/paper).
     int ways = 16;
+    /// Group traversal tests first the face the last ray through a tet left by (rule 6 of
+    /// tet_walk.cpp): a third fewer lookups on d1 at 1024^2. Off: the paper's lookup stream,
+    /// for its hit-ratio figures. Never changes the image.
+    bool exitHints = true;
     /// Tile (group) edge in pixels; 0 = auto: the power of two (4..16) nearest to a typical
     /// tet edge's size on screen, so that the rays of a tile share tets (Renderer::autoTile).
     int tile = 0;

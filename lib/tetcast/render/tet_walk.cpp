@@ -853,8 +853,7 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             }
         }
 
-    if (V.method == TraversalMethod::Group) {
-        Walker<Store, true> walker(V, store, S.entries.data(), C);
+    auto walkGroup = [&](auto& walker) {
         // Breadth first: every live ray of the tile near the group's front takes one step in
         // turn. Which rays are near the front and which finished are data a branch cannot
         // predict, so the rounds select and compact their ray lists without branches.
@@ -889,6 +888,13 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             }
             live = w2;
         }
+    };
+    if (V.method == TraversalMethod::Group && V.exitHints) {
+        Walker<Store, true> walker(V, store, S.entries.data(), C);
+        walkGroup(walker);
+    } else if (V.method == TraversalMethod::Group) {
+        Walker<Store, false> walker(V, store, S.entries.data(), C);
+        walkGroup(walker);
     } else {
         Walker<Store, false> walker(V, store, S.entries.data(), C);
         for (int i = 0; i < n; ++i)

@@ -122,6 +122,7 @@ struct View {
     TraversalMethod method = TraversalMethod::Group;
     int slots = 32;
     int ways = 1;
+    bool exitHints = true;  ///< group traversal's exit hints (RenderOptions::exitHints)
     const SegmentIntegrator* integrator = nullptr;
     double termination = 0;
     bool wantDepth = false, wantCrossings = false;
