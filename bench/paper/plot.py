@@ -216,16 +216,24 @@ def summary(d):
     head = sorted(glob.glob(os.path.join(d, "key_*_fig3_*.csv")))
     if head:
         lines += ["", "## group (32 slots) vs bunyk with the renderer at a later commit (see machine.txt)", "",
-                  "| grid | size | group / bunyk wall (setup + cast) | group / bunyk process CPU | hit ratio group, bunyk |",
-                  "|---|---|---|---|---|"]
+                  "| grid | size | group / bunyk wall (setup + cast) | group / bunyk process CPU | hit ratio group, bunyk | group lookups, misses per crossing | bunyk misses per crossing |",
+                  "|---|---|---|---|---|---|---|"]
         for p in head:
             rs = rows(p)
             b, g = one(rs, method="bunyk"), one(rs, method="group", slots=32)
             if b and g:
-                lines.append("| %s | %s | %.2f / %.2f s = x%.2f | %.2f / %.2f s = x%.2f | %.3f, %.3f |" % (
-                    grid_title(rs) + (", tile %s" % g["tile"] if g.get("tile") else ""), b["width"], float(g["total_s"]), float(b["total_s"]),
+                def per_crossing(r):
+                    c = float(r["crossings"])
+                    return float(r["lookups"]) / c, (float(r["lookups"]) - float(r["hits"])) / c
+                gl, gm = per_crossing(g)
+                label = grid_title(rs) + (", tile %s" % g["tile"] if g.get("tile") else "")
+                if g.get("exit_hints") == "0":
+                    label += ", exit hints off"
+                lines.append("| %s | %s | %.2f / %.2f s = x%.2f | %.2f / %.2f s = x%.2f | %.3f, %.3f | %.2f, %.3f | %.3f |" % (
+                    label, b["width"], float(g["total_s"]), float(b["total_s"]),
                     ratio(float(g["total_s"]), float(b["total_s"])), float(g["cpu_s"]), float(b["cpu_s"]),
-                    ratio(float(g["cpu_s"]), float(b["cpu_s"])), float(g["hit_ratio"]), float(b["hit_ratio"])))
+                    ratio(float(g["cpu_s"]), float(b["cpu_s"])), float(g["hit_ratio"]), float(b["hit_ratio"]),
+                    gl, gm, per_crossing(b)[1]))
     lines += ["", "## Render times (median, seconds)", "",
               "| file | grid | size | method | slots | threads | setup | cast | total | CPU s | Mcrossings/s | hit ratio |",
               "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]

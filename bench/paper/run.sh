@@ -9,8 +9,8 @@
 #   --quick     a 20K-point grid at 128x128, few slot counts (a minute or two): checks the chain
 #   --no-large  skip the large grid (d2)
 #   --key       only group (32 slots) against bunyk, with process CPU time: d1 at 256, 512 and
-#               1024, group's thread scaling at 1024, d1 1024 with the old fixed 4x4 tile, d2 at
-#               256 (files key_*; about 15 minutes)
+#               1024, group's thread scaling at 1024, d1 1024 without exit hints, d2 at
+#               256 (files key_*; about 20 minutes)
 #   --force     redo every step (otherwise a step whose CSV exists is skipped, so an
 #               interrupted run resumes)
 # Environment: BUILD (build dir, default build-paper), BIN (the bench_paper to run), CACHE (grid cache, /tmp/tetcast-bench),
@@ -94,9 +94,10 @@ if ((KEY)); then
     # Thread scaling where the buffer matters most (1024^2: the target is 2 threads >= 1.8x one).
     step "$OUT/key_d1_scaling_1024.csv" --grid d1 --points "$D1_POINTS" --runs 1 --size 1024 \
         --experiment scaling --methods group
-    # The auto tile (8 at 1024^2 on d1) against the old fixed 4x4 tile.
-    step "$OUT/key_d1_fig3_1024_tile4.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 1024 \
-        --tile 4 --experiment fig3 --methods group --slots 32
+    # The paper's lookup stream: group without exit hints (the hit ratio the paper defines),
+    # against bunyk again in the same run.
+    step "$OUT/key_d1_fig3_1024_nohints.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 1024 \
+        --exit-hints 0 --experiment fig3 --methods bunyk,group --slots 32
     if ((LARGE)); then
         step "$OUT/key_d2_fig3_256.csv" --grid d2 --points "$D2_POINTS" --runs "$RUNS" --size 256 \
             --experiment fig3 --methods bunyk,group --slots 32
