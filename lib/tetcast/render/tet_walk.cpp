@@ -44,6 +44,12 @@
 // Zero-volume tets and slivers need nothing special: they are crossed with zero or tiny length.
 // 5. Group traversal keeps the rays of a tile within View::frontDepth of the group's smallest
 //    t, so they visit the same tets at about the same time and find their faces in the buffer.
+// 6. Group traversal tests first the face the last ray through a tet left by (exit hints).
+//    Rules 1-2 give a tet of nonzero volume exactly one exit for a real line, so the order of
+//    the tests changes which faces are looked up, never the exit; flat tets keep the fixed
+//    order, and so does rule 3's fallback.
+// A VDFI is computed from the corners' components in the view frame (three cross products);
+// its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
 // data the branch predictor cannot learn, so the set probe and the face test are branch-free;
 // the only branches per face are the rare exact-sign path and the exit found.
