@@ -861,8 +861,10 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
 
     auto walkGroup = [&](auto& walker) {
         // Breadth first: every live ray of the tile near the group's front takes one step in
-        // turn. Which rays are near the front and which finished are data a branch cannot
-        // predict, so the rounds select and compact their ray lists without branches.
+        // turn. Which rays are near the front is data a branch cannot predict, so a round
+        // selects them without branches, and takes the next front from the t of the rays it
+        // passed over and of those it stepped. The live list is compacted only in the rare
+        // rounds where a ray finished.
         if (S.active.size() < std::size_t(n)) S.active.resize(std::size_t(n));
         if (S.stepping.size() < std::size_t(n)) S.stepping.resize(std::size_t(n));
         int* act = S.active.data();
@@ -879,20 +881,30 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             double limit = front + V.frontDepth;
             if (std::isnan(limit)) limit = INFINITY;  // -inf (ortho start) + inf
             int ns = 0;
+            double next = INFINITY;  // the smallest t of the live rays after this round
             for (int a = 0; a < live; ++a) {
+                const double t = R[act[a]].t;
+                const bool steps = t <= limit;
                 sel[ns] = act[a];
-                ns += R[act[a]].t <= limit;
+                ns += steps;
+                next = std::min(next, steps ? INFINITY : t);
             }
-            for (int s = 0; s < ns; ++s) R[sel[s]].alive = walker.step(R[sel[s]]);
-            int w2 = 0;
-            front = INFINITY;
-            for (int a = 0; a < live; ++a) {
-                const RayState& r = R[act[a]];
-                act[w2] = act[a];
-                w2 += r.alive;
-                front = r.alive ? std::min(front, r.t) : front;
+            int finished = 0;
+            for (int s = 0; s < ns; ++s) {
+                RayState& r = R[sel[s]];
+                r.alive = walker.step(r);
+                finished += !r.alive;
+                next = r.alive ? std::min(next, r.t) : next;
             }
-            live = w2;
+            front = next;
+            if (finished) {
+                int w2 = 0;
+                for (int a = 0; a < live; ++a) {
+                    act[w2] = act[a];
+                    w2 += R[act[a]].alive;
+                }
+                live = w2;
+            }
         }
     };
     if (V.method == TraversalMethod::Group && V.exitHints) {
