@@ -260,7 +260,8 @@ class Bench {
         return "grid,order,points,tets,faces,width,height,experiment,method,slots,threads,runs,"
                "setup_s,cast_s,total_s,cast_min_s,warmup_total_s,rays,crossings,mcross_per_s,"
                "lookups,"
-               "hits,hit_ratio,vdfi_bytes,vdfi_bytes_full,degenerate_exits,lost_rays,cpu_s,tile,exit_hints\n";
+               "hits,hit_ratio,vdfi_bytes,vdfi_bytes_full,degenerate_exits,lost_rays,cpu_s,tile,"
+               "exit_hints\n";
     }
 
     std::string csv(const Row& r) const {

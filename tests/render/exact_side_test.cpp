@@ -176,8 +176,7 @@ TEST(Vdfi, CoefficientsAreTheEdgeFunctionsWithinTheFilterSlack) {
                             ++checked;
                         }
                     }
-                    for (int k = 0; k < 3; ++k)
-                        EXPECT_EQ(F.z[k], dot(pts[tri[k]] - V.O, V.f));
+                    for (int k = 0; k < 3; ++k) EXPECT_EQ(F.z[k], dot(pts[tri[k]] - V.O, V.f));
                 }
             }
     EXPECT_GT(checked, 40000);

@@ -134,10 +134,10 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
         for (int k = 0; k < 3; ++k) {
             // Lane 3 is the corner's value less 0: the frame's dot products ignore it.
             const __m256d d = _mm256_sub_pd(_mm256_load_pd(&vertices[tri[k]].p.x), o);
-            const __m256d p = _mm256_add_pd(
-                _mm256_add_pd(_mm256_mul_pd(_mm256_permute4x64_pd(d, 0x00), cx),
-                              _mm256_mul_pd(_mm256_permute4x64_pd(d, 0x55), cy)),
-                _mm256_mul_pd(_mm256_permute4x64_pd(d, 0xAA), cz));
+            const __m256d p =
+                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_permute4x64_pd(d, 0x00), cx),
+                                            _mm256_mul_pd(_mm256_permute4x64_pd(d, 0x55), cy)),
+                              _mm256_mul_pd(_mm256_permute4x64_pd(d, 0xAA), cz));
             P[k] = p;
             Pyzx[k] = _mm256_permute4x64_pd(p, 0xC9);
             Pzxy[k] = _mm256_permute4x64_pd(p, 0xD2);
@@ -571,8 +571,8 @@ void preciseHit(const View& V, Index face, double X, double Y, int orient, doubl
     t = (w.la * dot(P[0], V.f) + w.lb * dot(P[1], V.f) + w.lc * dot(P[2], V.f)) * w.inv;
     v = V.pointField ? (w.la * V.vertices[tri[0]].value + w.lb * V.vertices[tri[1]].value +
                         w.lc * V.vertices[tri[2]].value) *
-                            w.inv
-                      : 0.0;
+                           w.inv
+                     : 0.0;
 }
 
 struct RayState {

@@ -95,8 +95,8 @@ struct View {
     const Triangle* faceVerts = nullptr;
     const std::array<Index, 2>* faceTets = nullptr;
     std::size_t numFaces = 0;
-    bool pointField = false;              ///< the field is point data (WalkVertex::value)
-    const double* cellValues = nullptr;   ///< one per mesh tet (PackedTet::meshTet), or null
+    bool pointField = false;             ///< the field is point data (WalkVertex::value)
+    const double* cellValues = nullptr;  ///< one per mesh tet (PackedTet::meshTet), or null
 
     // Boundary faces that can be entered, binned by screen tile.
     int tile = 8, tilesX = 0, tilesY = 0;
