@@ -351,7 +351,7 @@ TEST(Render, ExitHintsCutLookupsAndKeepTheImage) {
     addPointField(m, "f", linearField);
     Prepared p(std::move(m));
     RenderSettings s = settings(perspective({2.2, -1.6, 1.4}, {0.5, 0.5, 0.5}), 96, 96, "f");
-    s.options.threads = 2;
+    s.options.threads = 1;  // one buffer sees every tile in order: the counts are deterministic
     ASSERT_TRUE(s.options.exitHints);  // the default
     RenderStats on, off;
     const Image a = render(p, s, &on);

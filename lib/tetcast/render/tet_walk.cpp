@@ -594,6 +594,24 @@ struct RayState {
     bool alive;  // group traversal: still walking
 };
 
+// The faces a ray may leave a tet by, in the order it tests them: order[e][h] lists the faces
+// other than the entry face e (4: none, the ray started inside), the hinted face h first (4: no
+// hint, the fixed ascending order), then the rest ascending; -1 pads.
+struct CandidateOrders {
+    std::int8_t order[5][5][4];
+    constexpr CandidateOrders() : order{} {
+        for (int e = 0; e < 5; ++e)
+            for (int h = 0; h < 5; ++h) {
+                int n = 0;
+                if (h != 4 && h != e) order[e][h][n++] = std::int8_t(h);
+                for (int k = 0; k < 4; ++k)
+                    if (k != e && k != h) order[e][h][n++] = std::int8_t(k);
+                while (n < 4) order[e][h][n++] = -1;
+            }
+    }
+};
+constexpr CandidateOrders kCandidateOrders{};
+
 // kHints: group traversal's exit hints (rule 6). Rays walked one by one gain nothing from them:
 // the last ray through a tet left it long ago (bunyk, measured: +2% instructions, +22% branch
 // mispredicts).
@@ -635,20 +653,23 @@ class Walker {
         // Find the exit face among the faces the ray did not come through (in ascending k; a
         // ray that started inside has all four). A store's record is only valid until its next
         // lookup, so the fallback looks its faces up again.
-        static constexpr std::int8_t kCandidates[5][4] = {
-            {1, 2, 3, -1}, {0, 2, 3, -1}, {0, 1, 3, -1}, {0, 1, 2, -1}, {0, 1, 2, 3}};
         int entryK = 4;
         for (int k = 0; k < 4; ++k) entryK = T.face[k] == R.entryFace ? k : entryK;
-        const std::int8_t* cand = kCandidates[entryK];
+        const std::int8_t* cand = kCandidateOrders.order[entryK][4];
         const int numCand = entryK == 4 ? 4 : 3;
         // Rule 6 (group traversal): the face the last ray through this tet left by, a neighbour
         // of this one a moment ago, is tested first. A tet of nonzero volume has exactly one
         // exit for a real line, so the order changes which faces are looked up (fewer, and
         // fewer buffer misses), never which one is the exit. Flat tets keep the fixed order.
-        ExitHint& hint = mHints[std::uint32_t(R.tet) & (kHintSlots - 1)];
-        int hintK = kHints && hint.tet == R.tet ? hint.k : 4;
-        if ((T.sortedOutward & kFlatTet) || hintK == entryK) hintK = 4;
-        const std::int8_t* order = kHintOrder[entryK][hintK];
+        ExitHint* hint = nullptr;
+        const std::int8_t* order = cand;
+        if constexpr (kHints) {
+            // Selected, not branched on: whether the hint holds is data a predictor cannot learn.
+            hint = &mHints[std::uint32_t(R.tet) & (kHintSlots - 1)];
+            int hintK = hint->tet == R.tet ? hint->k : 4;
+            hintK = (T.sortedOutward & kFlatTet) || hintK == entryK ? 4 : hintK;
+            order = kCandidateOrders.order[entryK][hintK];
+        }
         auto wantOf = [&](int k) { return sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1); };
         int exitK = -1;
         double tExit = 0, vExit = 0;
@@ -680,10 +701,7 @@ class Walker {
             grazing = !hitPoint(F, testFace(V, F, R.X, R.Y, R.slack), wantOf(exitK), tExit, vExit);
             ++mC.degenerateExits;
         }
-        if constexpr (kHints) {
-            hint.tet = R.tet;
-            hint.k = std::int32_t(exitK);
-        }
+        if constexpr (kHints) *hint = {R.tet, std::int32_t(exitK)};
         const int exitWant = wantOf(exitK);
         // A ray in the exit face's plane: inside this tet it runs within that face, where this
         // tet and the next interpolate alike, so it may cross right where it is.
@@ -743,24 +761,6 @@ class Walker {
         return t0 + (t1 - t0) * std::clamp((target - d0) / (d1 - d0), 0.0, 1.0);
     }
 
-    // Candidate order: the faces other than the entry face (4: none, started inside), with
-    // the hinted face (4: none) first and the rest ascending.
-    struct HintOrders {
-        std::int8_t order[5][5][4];
-        constexpr HintOrders() : order{} {
-            for (int e = 0; e < 5; ++e)
-                for (int h = 0; h < 5; ++h) {
-                    int n = 0;
-                    if (h != 4 && h != e) order[e][h][n++] = std::int8_t(h);
-                    for (int k = 0; k < 4; ++k)
-                        if (k != e && k != h) order[e][h][n++] = std::int8_t(k);
-                    while (n < 4) order[e][h][n++] = -1;
-                }
-        }
-    };
-    static constexpr HintOrders kHintOrders{};
-    static constexpr const std::int8_t (&kHintOrder)[5][5][4] = kHintOrders.order;
-
     struct ExitHint {
         Index tet = kNoIndex;
         std::int32_t k = 4;
@@ -771,7 +771,7 @@ class Walker {
     Store& mStore;
     const Entry* mEntries;
     WalkCounters& mC;
-    ExitHint mHints[kHintSlots];
+    ExitHint mHints[kHints ? kHintSlots : 1];
 };
 
 // Gathers, for every pixel of a tile, the boundary faces its ray enters through, sorted by
