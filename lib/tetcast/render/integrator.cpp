@@ -122,11 +122,25 @@ inline void compositeHomogeneous(const TfSample& c, double length, RayAccumulato
     composite(acc, c.r * alpha, c.g * alpha, c.b * alpha, zeta);
 }
 
+/// Whether a segment adds anything: a finite positive length, finite values, and light left.
+inline bool segmentCounts(double vFront, double vBack, double length, const RayAccumulator& acc) {
+    return length > 0 && length <= DBL_MAX && std::isfinite(vFront) && std::isfinite(vBack) &&
+           acc.transmittance > 0;
+}
+
 inline void compositeWeights(const TfSample& f, const TfSample& b, const SegmentWeights& w,
                              RayAccumulator& acc) {
     composite(acc, f.r * w.front + b.r * w.back, f.g * w.front + b.g * w.back,
               f.b * w.front + b.b * w.back, w.transmittance);
 }
+
+/// The exact kind's piece: closed-form weights (segment_weights.h), composited.
+struct ExactPiece {
+    RayAccumulator& acc;
+    void operator()(const TfSample& f, const TfSample& b, double len) const {
+        if (len > 0) compositeWeights(f, b, segmentWeights(f.sigma * len, b.sigma * len), acc);
+    }
+};
 
 /// W_b by the series of numerics.md 1b (relative error ~1e-15 for max(a,b) < 1e-3).
 inline double seriesBack(double a, double b) {
@@ -304,25 +318,33 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length,
 
 void SegmentIntegrator::integrate(double vFront, double vBack, double length, RayAccumulator& acc,
                                   TfCursor& cursor) const {
+    // The renderer's call. Most segments start where the last one ended (the cursor holds
+    // vFront) and stay in that interval of the transfer function: then the segment is one
+    // piece whose front sample is the cursor's, as forEachPiece would find it.
+    if (mSpec.kind == IntegratorKind::Exact) {
+        const double* bounds = mTf->intervalBounds();
+        const std::size_t j = cursor.interval;
+        const double lo = bounds[j], hi = bounds[j + 1];
+        if (cursor.v == vFront && lo <= vFront && vFront < hi && lo <= vBack && vBack <= hi &&
+            std::fabs(vBack) <= DBL_MAX && length > 0 && length <= DBL_MAX &&
+            acc.transmittance > 0) {
+            const TfSample back = mTf->evalInterval(j, vBack);
+            ExactPiece{acc}(cursor.sample, back, length);
+            cursor.v = vBack;
+            cursor.sample = back;
+            return;
+        }
+    }
     integrateImpl(vFront, vBack, length, acc, &cursor);
 }
 
 void SegmentIntegrator::integrateImpl(double vFront, double vBack, double length,
                                       RayAccumulator& acc, TfCursor* cursor) const {
-    if (!(length > 0 && length <= DBL_MAX) || !std::isfinite(vFront) || !std::isfinite(vBack) ||
-        !(acc.transmittance > 0)) {
-        return;
-    }
+    if (!segmentCounts(vFront, vBack, length, acc)) return;
     const TransferFunction& tf = *mTf;
     switch (mSpec.kind) {
         case IntegratorKind::Exact:
-            forEachPiece(tf, vFront, vBack, length, cursor,
-                         [&acc](const TfSample& f, const TfSample& b, double len) {
-                             if (len > 0) {
-                                 compositeWeights(
-                                     f, b, segmentWeights(f.sigma * len, b.sigma * len), acc);
-                             }
-                         });
+            forEachPiece(tf, vFront, vBack, length, cursor, ExactPiece{acc});
             return;
         case IntegratorKind::Constant:
             compositeHomogeneous(tf(0.5 * vFront + 0.5 * vBack), length, acc);

@@ -21,6 +21,16 @@
 ///   squares), and -expm1(-a)/a for b == a.
 /// Depths above 1e200 (and +inf) are clamped to 1e200: the result is then 0 transmittance
 /// and the front colour to within 1e-100. NaN or negative depths count as 0.
+///
+/// The Gauss-Legendre tiers are inline (they are most of the renderer's crossings, and a call
+/// costs them a fifth more instructions: measured); the closed form is out of line.
+#include <array>
+#include <cmath>
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 namespace tetcast {
 
 /// The weights of one linear piece: I = c_f * front + c_b * back, T *= transmittance.
@@ -30,8 +40,177 @@ struct SegmentWeights {
     double transmittance = 1;  ///< zeta = exp(-(a+b)/2)
 };
 
+namespace detail {
+
+/// N-point Gauss-Legendre on [0,1], premultiplied by the weights of the two integrals.
+template <int N>
+struct GlRule {
+    std::array<double, N> x{};      ///< nodes
+    std::array<double, N> front{};  ///< w_i (1 - x_i)
+    std::array<double, N> back{};   ///< w_i x_i
+};
+
+/// From Boost's tables, in segment_weights.cpp.
+extern const GlRule<5> kGl5;
+extern const GlRule<6> kGl6;
+extern const GlRule<8> kGl8;
+
+constexpr double kMaxDepth = 1e200;
+constexpr double kExpMinusHalf = 0.606530659712633423603799534991180;
+
+/// x * y + z, fused where the CPU has FMA (explicit, so -ffp-contract=off still holds
+/// everywhere else and the result is the same on every call).
+inline double mulAdd(double x, double y, double z) {
+#if defined(__FMA__)
+    return std::fma(x, y, z);
+#else
+    return x * y + z;
+#endif
+}
+
+#if defined(__AVX2__)
+/// Four doubles, one Gauss-Legendre node a lane: the same operations as on a double, lane by
+/// lane, so a node's value has the same bits in a lane as in scalar code.
+struct Lanes4 {
+    __m256d v;
+    Lanes4(double x) : v(_mm256_set1_pd(x)) {}  // NOLINT: a constant broadcasts
+    explicit Lanes4(__m256d x) : v(x) {}
+    static Lanes4 load(const double* p) { return Lanes4(_mm256_loadu_pd(p)); }
+    void store(double* p) const { _mm256_storeu_pd(p, v); }
+};
+inline Lanes4 operator+(Lanes4 x, Lanes4 y) {
+    return Lanes4(_mm256_add_pd(x.v, y.v));
+}
+inline Lanes4 operator-(Lanes4 x, Lanes4 y) {
+    return Lanes4(_mm256_sub_pd(x.v, y.v));
+}
+inline Lanes4 operator*(Lanes4 x, Lanes4 y) {
+    return Lanes4(_mm256_mul_pd(x.v, y.v));
+}
+inline Lanes4 mulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
+#if defined(__FMA__)
+    return Lanes4(_mm256_fmadd_pd(x.v, y.v, z.v));
+#else
+    return x * y + z;
+#endif
+}
+#endif
+
+/// exp(-e) for e in [0,1]: e^(-1/2) exp(y) with |y| <= 1/2, Taylor to degree 14 (truncation
+/// < 1e-16 relative) in Estrin's scheme (short dependency chains). Pure arithmetic, for a
+/// double or a Lanes4.
+struct ExpUnit {
+    template <typename T>
+    T operator()(T e) const {
+        constexpr double c[15] = {1.0,
+                                  1.0,
+                                  1.0 / 2,
+                                  1.0 / 6,
+                                  1.0 / 24,
+                                  1.0 / 120,
+                                  1.0 / 720,
+                                  1.0 / 5040,
+                                  1.0 / 40320,
+                                  1.0 / 362880,
+                                  1.0 / 3628800,
+                                  1.0 / 39916800,
+                                  1.0 / 479001600,
+                                  1.0 / 6227020800.0,
+                                  1.0 / 87178291200.0};
+        const T y = T(0.5) - e;
+        const T y2 = y * y, y4 = y2 * y2, y8 = y4 * y4;
+        const T q0 = mulAdd(T(c[1]), y, T(c[0])), q1 = mulAdd(T(c[3]), y, T(c[2]));
+        const T q2 = mulAdd(T(c[5]), y, T(c[4])), q3 = mulAdd(T(c[7]), y, T(c[6]));
+        const T q4 = mulAdd(T(c[9]), y, T(c[8])), q5 = mulAdd(T(c[11]), y, T(c[10]));
+        const T q6 = mulAdd(T(c[13]), y, T(c[12]));
+        const T r0 = mulAdd(q1, y2, q0), r1 = mulAdd(q3, y2, q2);
+        const T r2 = mulAdd(q5, y2, q4), r3 = mulAdd(T(c[14]), y2, q6);
+        const T s0 = mulAdd(r1, y4, r0), s1 = mulAdd(r3, y4, r2);
+        return T(kExpMinusHalf) * mulAdd(s1, y8, s0);
+    }
+};
+
+/// exp(-e) for e in [0, 0.01] by Taylor to degree 6 (truncation < 3e-18) and for e in [0, 0.1]
+/// to degree 9 (< 3e-17): the depths of most pieces, where the full polynomial is wasted.
+struct ExpSmall6 {
+    template <typename T>
+    T operator()(T e) const {
+        const T y = T(0.0) - e;
+        const T y2 = y * y;
+        const T q0 = mulAdd(T(1.0), y, T(1.0)), q1 = mulAdd(T(1.0 / 6), y, T(0.5));
+        const T q2 = mulAdd(T(1.0 / 120), y, T(1.0 / 24));
+        return mulAdd(mulAdd(mulAdd(T(1.0 / 720), y2, q2), y2, q1), y2, q0);
+    }
+};
+struct ExpSmall9 {
+    template <typename T>
+    T operator()(T e) const {
+        const T y = T(0.0) - e;
+        const T y2 = y * y, y4 = y2 * y2;
+        const T q0 = mulAdd(T(1.0), y, T(1.0)), q1 = mulAdd(T(1.0 / 6), y, T(0.5));
+        const T q2 = mulAdd(T(1.0 / 120), y, T(1.0 / 24)),
+                q3 = mulAdd(T(1.0 / 5040), y, T(1.0 / 720));
+        const T q4 = mulAdd(T(1.0 / 362880), y, T(1.0 / 40320));
+        return mulAdd(mulAdd(q4, y4, mulAdd(q3, y2, q2)), y4, mulAdd(q1, y2, q0));
+    }
+};
+
+/// The weights of a piece of depth <= 1 by N-point Gauss-Legendre on the two integrands, with
+/// exp(-tau) from `expFn` (exact to 1e-16 over the piece's depths). The nodes go four to a
+/// register where there is AVX2; the sums add them in node order either way.
+template <int N, typename ExpFn>
+inline SegmentWeights glWeights(const GlRule<N>& g, double a, double b, ExpFn expFn) {
+    const double d = b - a;
+    const double halfD = 0.5 * d;
+    double f[N], k[N];
+    int i = 0;
+#if defined(__AVX2__)
+    for (; i + 4 <= N; i += 4) {
+        const Lanes4 x = Lanes4::load(&g.x[std::size_t(i)]);
+        const Lanes4 p = (Lanes4(a) + Lanes4(d) * x) * expFn((Lanes4(a) + Lanes4(halfD) * x) * x);
+        (Lanes4::load(&g.front[std::size_t(i)]) * p).store(f + i);
+        (Lanes4::load(&g.back[std::size_t(i)]) * p).store(k + i);
+    }
+#endif
+    for (; i < N; ++i) {
+        const double x = g.x[std::size_t(i)];
+        const double p = (a + d * x) * expFn((a + halfD * x) * x);
+        f[i] = g.front[std::size_t(i)] * p;
+        k[i] = g.back[std::size_t(i)] * p;
+    }
+    double sf = 0, sk = 0;
+    for (int j = 0; j < N; ++j) {
+        sf += f[j];
+        sk += k[j];
+    }
+    SegmentWeights w;
+    w.front = sf;
+    w.back = sk;
+    // front + back = 1 - zeta, both accurate to ~1e-15 relative: rounding 1 - sum is then
+    // as good as a correctly rounded exp, costs nothing, and conserves energy exactly.
+    w.transmittance = 1 - (w.front + w.back);
+    return w;
+}
+
+inline double clampDepth(double x) {
+    return x > 0 ? (x < kMaxDepth ? x : kMaxDepth) : 0;  // NaN -> 0
+}
+
+/// The 6- and 8-node tiers and the closed form, for clamped depths with max(a, b) > 0.01.
+SegmentWeights deepWeights(double a, double b);
+
+}  // namespace detail
+
 /// Weights of a linear piece with front and back optical depths a and b (see file doc).
-SegmentWeights segmentWeights(double a, double b);
+/// Gauss-Legendre with N nodes errs by ~D^(N-1) relative for depth D = max(a, b) (the exponent
+/// of a quadratic), so the rule shrinks with the depth at <= 2.2e-15 relative: 5 nodes to 0.01
+/// (inline: most pieces), 6 to 0.1, 8 to 1.
+inline SegmentWeights segmentWeights(double a, double b) {
+    a = detail::clampDepth(a);
+    b = detail::clampDepth(b);
+    if ((a > b ? a : b) <= 0.01) return detail::glWeights(detail::kGl5, a, b, detail::ExpSmall6{});
+    return detail::deepWeights(a, b);
+}
 
 /// Psi(a,b) by the closed form alone (erfcx / Dawson / expm1), for any a, b >= 0. Loses
 /// relative accuracy in 1 - Psi as the depth goes to 0; segmentWeights avoids that.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <tetcast/core/error.h>
 
@@ -54,6 +55,9 @@ TransferFunction::TransferFunction(std::vector<double> values, std::vector<TfSam
 
 void TransferFunction::buildLookup() {
     const std::size_t n = mValues.size();
+    mBounds.assign(1, -std::numeric_limits<double>::infinity());
+    mBounds.insert(mBounds.end(), mValues.begin(), mValues.end());
+    mBounds.push_back(std::numeric_limits<double>::infinity());
     mInvWidth.assign(n > 1 ? n - 1 : 0, 0.0);
     for (std::size_t j = 1; j < n; ++j) {
         // A width that underflows to 0 or overflows makes 1/w non-finite: those intervals

@@ -44,12 +44,16 @@ class TransferFunction {
     /// The sample at v, v known to lie in interval `j` (between control points j-1 and j;
     /// 0 and size() are the clamped ends): no search.
     TfSample evalInterval(std::size_t j, double v) const;
+    /// The ends of the intervals, size() + 2 values: interval j is [bounds[j], bounds[j+1]),
+    /// with -inf and +inf for the clamped ends.
+    const double* intervalBounds() const { return mBounds.data(); }
 
   private:
     void buildLookup();
 
     std::vector<double> mValues;
     std::vector<TfSample> mSamples;
+    std::vector<double> mBounds;          ///< -inf, the values, +inf
     std::vector<double> mInvWidth;        ///< 1 / (v_j - v_{j-1}) for interval j (index j-1)
     std::vector<std::uint32_t> mBuckets;  ///< upper index of each bucket's start value
     double mBucketScale = 0;              ///< buckets per unit of v; 0: use binary search
