@@ -164,12 +164,13 @@ TEST(Vdfi, CoefficientsAreTheEdgeFunctionsWithinTheFilterSlack) {
                         }
                         if (want[0] == 0 && want[1] == 0 && want[2] == 0) {
                             // The perturbation: tiny, and not all zero.
-                            EXPECT_TRUE(F.e[k][0] != 0 || F.e[k][1] != 0 || F.e[k][2] != 0);
+                            EXPECT_TRUE(F.coef[0][k] != 0 || F.coef[1][k] != 0 ||
+                                        F.coef[2][k] != 0);
                             ++degenerate;
                             continue;
                         }
                         for (int q = 0; q < 3; ++q) {
-                            const Big err = abs(Big(F.e[k][q]) - want[q]);
+                            const Big err = abs(Big(F.coef[q][k]) - want[q]);
                             const Big bound = abs(want[q]) * Big(0x1p-24) + Big(slack) * 1.0001;
                             EXPECT_LE(err, bound) << "edge " << k << " coefficient " << q
                                                   << (ortho ? " ortho" : "") << " far " << far;

@@ -63,6 +63,8 @@
 #include <immintrin.h>
 #elif defined(__SSE4_1__)
 #include <smmintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
 #endif
 
 #include "exact_side.h"
@@ -77,10 +79,10 @@ namespace {
 // zero edge functions: far below any real side.
 constexpr double kPerturbScale = 1e-9;
 
-inline void storeEdge(float* e, double e0, double ex, double ey) {
-    e[0] = float(e0);
-    e[1] = float(ex);
-    e[2] = float(ey);
+inline void storeEdge(FaceVdfi& out, int k, double e0, double ex, double ey) {
+    out.coef[0][k] = float(e0);
+    out.coef[1][k] = float(ex);
+    out.coef[2][k] = float(ey);
 }
 }  // namespace
 
@@ -89,17 +91,17 @@ namespace {
 // perspective eye, or parallel to an orthographic view): that of a shifted eye or tilted view,
 // from the corners' world offsets A, B from the eye.
 __attribute__((noinline)) void degenerateEdge(const View& V, const Vec3d& A, const Vec3d& B,
-                                              float* e) {
+                                              FaceVdfi& out, int k) {
     if (!V.ortho) {
         const Vec3d S =
             cross(B - A, kEyeShift) * (V.eyeShiftSign * kPerturbScale * (length(A) + length(B)));
-        storeEdge(e, dot(V.f, S), dot(V.r, S), dot(V.u, S));
+        storeEdge(out, k, dot(V.f, S), dot(V.r, S), dot(V.u, S));
         return;
     }
     const Vec3d q = V.r + V.u * kEyeShift.y;  // tilt of the view direction
     const Vec3d Dq = cross(q, B - A);
     const double s = kPerturbScale;
-    storeEdge(e, s * dot(q, cross(A, B)), s * dot(V.r, Dq), s * dot(V.u, Dq));
+    storeEdge(out, k, s * dot(q, cross(A, B)), s * dot(V.r, Dq), s * dot(V.u, Dq));
 }
 }  // namespace
 
@@ -156,7 +158,7 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
             _mm_storeu_ps(e[k], _mm_shuffle_ps(w, w, _MM_SHUFFLE(3, 1, 0, 2)));
         }
         for (int k = 0; k < 3; ++k)
-            for (int c = 0; c < 3; ++c) out.e[k][c] = e[k][c];
+            for (int c = 0; c < 3; ++c) out.coef[c][k] = e[k][c];
         for (int k = 0; k < 3; ++k) {
             out.z[k] = _mm_cvtsd_f64(_mm256_extractf128_pd(P[k], 1));
             out.val[k] = float(vertices[tri[k]].value);
@@ -165,7 +167,7 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
             for (int k = 0; k < 3; ++k)
                 if ((zeros >> k) & 1)
                     degenerateEdge(*this, vertices[tri[kEdge[k][0]]].p - O,
-                                   vertices[tri[kEdge[k][1]]].p - O, out.e[k]);
+                                   vertices[tri[kEdge[k][1]]].p - O, out, k);
         out.face = face;
         return;
     }
@@ -187,9 +189,9 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
             ey = (A.x - B.x) * handedness;
         }
         if (e0 == 0 && ex == 0 && ey == 0)
-            degenerateEdge(*this, D[a], D[b], out.e[k]);
+            degenerateEdge(*this, D[a], D[b], out, k);
         else
-            storeEdge(out.e[k], e0, ex, ey);
+            storeEdge(out, k, e0, ex, ey);
     }
     for (int k = 0; k < 3; ++k) {
         out.z[k] = P[k].z;
@@ -252,33 +254,53 @@ inline float raySlack(const View& V, float X, float Y) {
 }
 
 // raySlack: raySlack(V, X, Y), computed once per ray. Branch-free unless a side is within its
-// rounding bound of zero (rare: then rule 2 decides it exactly).
+// rounding bound of zero (rare: then rule 2 decides it exactly). The three edges go in the lanes
+// of one SSE register (lane 3 is ignored): each lane does the scalar expression's operations in
+// its order, so the sides and bounds are the same bits as one edge at a time.
 inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y, float raySlack) {
     FaceHit h;
-    float s[3], m[3];
+    float s[4], m[4];
+    int nearMask, posMask;
+#if defined(__SSE2__)
+    {
+        // The loads read one float past each row: within the record (the next row, or the
+        // padding before z).
+        const __m128 e0 = _mm_loadu_ps(F.coef[0]), ex = _mm_loadu_ps(F.coef[1]),
+                     ey = _mm_loadu_ps(F.coef[2]);
+        const __m128 abs = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+        const __m128 xe = _mm_mul_ps(_mm_set1_ps(X), ex), ye = _mm_mul_ps(_mm_set1_ps(Y), ey);
+        const __m128 sv = _mm_add_ps(_mm_add_ps(e0, xe), ye);
+        const __m128 mv =
+            _mm_add_ps(_mm_add_ps(_mm_and_ps(e0, abs), _mm_and_ps(xe, abs)), _mm_and_ps(ye, abs));
+        const __m128 bound =
+            _mm_add_ps(_mm_mul_ps(_mm_set1_ps(kSideUlps), mv), _mm_set1_ps(raySlack));
+        nearMask = _mm_movemask_ps(_mm_cmple_ps(_mm_and_ps(sv, abs), bound)) & 7;
+        posMask = _mm_movemask_ps(_mm_cmpgt_ps(sv, _mm_setzero_ps())) & 7;  // NaN: negative
+        _mm_storeu_ps(s, sv);
+        _mm_storeu_ps(m, mv);
+    }
+#else
+    nearMask = posMask = 0;
     for (int k = 0; k < 3; ++k) {
-        const float xe = X * F.e[k][1], ye = Y * F.e[k][2];
-        s[k] = F.e[k][0] + xe + ye;
-        m[k] = std::fabs(F.e[k][0]) + std::fabs(xe) + std::fabs(ye);
+        const float xe = X * F.coef[1][k], ye = Y * F.coef[2][k];
+        s[k] = F.coef[0][k] + xe + ye;
+        m[k] = std::fabs(F.coef[0][k]) + std::fabs(xe) + std::fabs(ye);
+        nearMask |= int(std::fabs(s[k]) <= sideBound(m[k], raySlack)) << k;
+        posMask |= int(s[k] > 0.f) << k;  // NaN: negative, as sideSign
     }
-    const bool near = (std::fabs(s[0]) <= sideBound(m[0], raySlack)) |
-                      (std::fabs(s[1]) <= sideBound(m[1], raySlack)) |
-                      (std::fabs(s[2]) <= sideBound(m[2], raySlack));
-    bool p0, p1, p2;
-    if (__builtin_expect(near, 0)) {
-        p0 = sideSign(V, F, 0, s[0], m[0], X, Y, raySlack);
-        p1 = sideSign(V, F, 1, s[1], m[1], X, Y, raySlack);
-        p2 = !sideSign(V, F, 2, s[2], m[2], X, Y, raySlack);  // (c,a) reversed
-    } else {
-        p0 = s[0] > 0.f;  // NaN: negative, as sideSign
-        p1 = s[1] > 0.f;
-        p2 = !(s[2] > 0.f);
+#endif
+    if (__builtin_expect(nearMask != 0, 0)) {
+        posMask = int(sideSign(V, F, 0, s[0], m[0], X, Y, raySlack)) |
+                  int(sideSign(V, F, 1, s[1], m[1], X, Y, raySlack)) << 1 |
+                  int(sideSign(V, F, 2, s[2], m[2], X, Y, raySlack)) << 2;
     }
+    // The oriented sides (a,b), (b,c), (c,a): the last edge is stored as (a,c), reversed.
+    const int cycle = posMask ^ 4;
     h.m = m[0] + m[1] + m[2];
     h.s[0] = s[0];
     h.s[1] = s[1];
     h.s[2] = -s[2];
-    h.pattern = int(p0 & p1 & p2) - int(!(p0 | p1 | p2));
+    h.pattern = int(cycle == 7) - int(cycle == 0);
     return h;
 }
 

@@ -53,15 +53,16 @@ static_assert(sizeof(WalkVertex) == 32, "WalkVertex layout");
 inline constexpr Vec3d kEyeShift{1.0, 0.3183098861837907, 0.1591549430918953};
 
 /// View-dependent face information: what a ray needs to test a face and to interpolate on it.
-/// For the face's ascending vertices a < b < c, e[0], e[1], e[2] are the edge functions of the
-/// canonical edges (a,b), (b,c), (a,c): at screen point (X, Y) the value e0 + X ex + Y ey is
-/// the Pluecker side of the ray against the edge. Depths are double: float depths lose
-/// accuracy at high extinction.
+/// For the face's ascending vertices a < b < c, edge k = 0, 1, 2 is the canonical edge (a,b),
+/// (b,c), (a,c) and its function is coef[0][k] + X coef[1][k] + Y coef[2][k]: at screen point
+/// (X, Y), the Pluecker side of the ray against the edge. Stored by coefficient, so a face test
+/// takes its three edges in one SIMD register. Depths are double: float depths lose accuracy
+/// at high extinction.
 struct FaceVdfi {
-    float e[3][3];
-    double z[3];   ///< ray parameter of a, b, c along the view axis (t of the plane through it)
-    float val[3];  ///< field at a, b, c (point data)
-    Index face;    ///< which face this is
+    float coef[3][3];  ///< [e0, ex, ey][edge]
+    double z[3];       ///< ray parameter of a, b, c along the view axis (t of the plane through it)
+    float val[3];      ///< field at a, b, c (point data)
+    Index face;        ///< which face this is
 };
 static_assert(sizeof(FaceVdfi) == 80, "FaceVdfi layout");
 
