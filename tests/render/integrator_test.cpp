@@ -269,6 +269,54 @@ TEST(SegmentWeights, MatchLongDoubleQuadrature) {
                 worstPsi, worstFront, worstBack, worstZeta);
 }
 
+namespace {
+// The Gauss-Legendre tiers one node at a time in doubles, in node order: what the vector lanes
+// must reproduce.
+template <int N, typename ExpFn>
+SegmentWeights scalarGl(const detail::GlRule<N>& g, double a, double b, ExpFn expFn) {
+    const double d = b - a, halfD = 0.5 * d;
+    double sf = 0, sk = 0;
+    for (int i = 0; i < N; ++i) {
+        const double x = g.x[std::size_t(i)];
+        const double p = (a + d * x) * expFn((a + halfD * x) * x);
+        sf += g.front[std::size_t(i)] * p;
+        sk += g.back[std::size_t(i)] * p;
+    }
+    SegmentWeights w;
+    w.front = sf;
+    w.back = sk;
+    w.transmittance = 1 - (sf + sk);
+    return w;
+}
+}  // namespace
+
+TEST(SegmentWeights, VectorTiersAreTheScalarFormulaBitForBit) {
+    // The nodes go four to an AVX2 register where there is one; each lane must do the scalar
+    // operations in their order, so a build's images do not depend on its SIMD width.
+    std::mt19937_64 rng(17);
+    int checked[3] = {0, 0, 0};
+    for (int i = 0; i < 30000; ++i) {
+        const double top = i % 3 == 0 ? 0.01 : i % 3 == 1 ? 0.1 : 1.0;
+        std::uniform_real_distribution<double> depth(0, top);
+        const double a = depth(rng), b = i % 7 == 0 ? a : depth(rng);
+        const double D = std::max(a, b);
+        SegmentWeights want;
+        if (D <= 0.01) {
+            want = scalarGl(detail::kGl5, a, b, detail::ExpSmall6{});
+            ++checked[0];
+        } else if (D <= 0.1) {
+            want = scalarGl(detail::kGl6, a, b, detail::ExpSmall9{});
+            ++checked[1];
+        } else {
+            want = scalarGl(detail::kGl8, a, b, detail::ExpUnit{});
+            ++checked[2];
+        }
+        const SegmentWeights got = segmentWeights(a, b);
+        ASSERT_EQ(0, std::memcmp(&want, &got, sizeof want)) << "a " << a << " b " << b;
+    }
+    for (int n : checked) EXPECT_GT(n, 5000);
+}
+
 TEST(SegmentWeights, ClosedFormAccurateWhereUsed) {
     // The erfcx / Dawson branch (max depth > 1), including b ~ a and extreme ratios.
     for (double a : {0.0, 0.3, 1.0, 1.2, 3.0, 50.0, 1e3, 1e6}) {
