@@ -4,17 +4,20 @@
 #
 # Usage: bench/paper/run.sh [--quick | --full] [--no-large] [--force]
 #   (default)   d1 (560K points, 3.77M tets) and d2 (3M points, ~20M tets) at 256x256, fewer
-#               slot counts and methods: what a loaded 2-core machine does in about 40 minutes
+#               slot counts and methods, and d3's memory (6.2M points, 41.9M tets): what a
+#               loaded 2-core machine does in about 45 minutes
 #   --full      the paper's configuration: 1024x1024, all 11 slot counts, d2 swept as d1
 #   --quick     a 20K-point grid at 128x128, few slot counts (a minute or two): checks the chain
-#   --no-large  skip the large grid (d2)
+#   --no-large  skip the large grids (d2, d3)
 #   --key       only group (32 slots) against bunyk, with process CPU time: d1 at 256, 512 and
-#               1024, group's thread scaling at 1024, d1 1024 without exit hints, d2 at
-#               256 (files key_*; about 20 minutes)
+#               1024, group's thread scaling at 1024, d1 1024 without exit hints, d2 and d3
+#               (6.2M points, 41.9M tets) at 256 (files key_*; about 20 minutes, 4 more the
+#               first time for d3's TetGen run)
 #   --force     redo every step (otherwise a step whose CSV exists is skipped, so an
 #               interrupted run resumes)
 # Environment: BUILD (build dir, default build-paper), BIN (the bench_paper to run), CACHE (grid cache, /tmp/tetcast-bench),
-#   OUT (default docs/paper), D1_POINTS (560000), D2_POINTS (3000000), SIZE (256; 1024 with --full), RUNS (3).
+#   OUT (default docs/paper), D1_POINTS (560000), D2_POINTS (3000000), D3_POINTS (6200000),
+#   SIZE (256; 1024 with --full), RUNS (3).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${BUILD:-$ROOT/build-paper}
@@ -62,6 +65,7 @@ else
     D2_SLOTS=32
 fi
 D2_POINTS=${D2_POINTS:-3000000}
+D3_POINTS=${D3_POINTS:-6200000}
 mkdir -p "$OUT"
 
 # step CSV ARGS...: runs bench_paper ARGS --csv CSV unless CSV exists (and no --force).
@@ -100,6 +104,9 @@ if ((KEY)); then
         --exit-hints 0 --experiment fig3 --methods bunyk,group --slots 32
     if ((LARGE)); then
         step "$OUT/key_d2_fig3_256.csv" --grid d2 --points "$D2_POINTS" --runs "$RUNS" --size 256 \
+            --experiment fig3 --methods bunyk,group --slots 32
+        # The paper's dataset 2 at full size (41.9M tets; TetGen about 90 s, 14.4 GiB peak).
+        step "$OUT/key_d3_fig3_256.csv" --grid d3 --points "$D3_POINTS" --runs "$RUNS" --size 256 \
             --experiment fig3 --methods bunyk,group --slots 32
     fi
     /usr/bin/python3 "$ROOT/bench/paper/plot.py" "$OUT"
@@ -141,6 +148,11 @@ if ((LARGE)); then
     fi
     for m in bunyk group; do
         step "$OUT/d2_memory_$m.csv" "${D2[@]}" --experiment memory --only "$m"
+    done
+    # Grid d3: the paper's dataset 2 at full size, memory only (its render times are a key step).
+    for m in bunyk group; do
+        step "$OUT/d3_memory_$m.csv" --grid d3 --points "$D3_POINTS" --runs "$RUNS" --size "$SIZE" \
+            --experiment memory --only "$m"
     done
 fi
 
