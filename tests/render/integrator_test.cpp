@@ -521,6 +521,26 @@ TEST(Integrator, CursorGivesTheSameBits) {
     }
 }
 
+TEST(Integrator, CursorFromElsewhereIsIgnored) {
+    // A cursor naming an interval this transfer function lacks, or holding another value,
+    // changes nothing.
+    const TransferFunction tf = smoothTf(3);
+    const SegmentIntegrator in(tf, spec("exact"));
+    // 0.5 lies in interval 3, [0.45, 0.7): there the cursor's (here bogus) sample is used.
+    for (std::size_t interval :
+         {std::size_t(3), std::size_t(2), tf.size(), tf.size() + 1, std::size_t(1) << 40}) {
+        RayAccumulator plain, cursored;
+        TfCursor cursor;
+        cursor.v = 0.5;
+        cursor.interval = interval;
+        cursor.sample = TfSample{9, 9, 9, 9};
+        in.integrate(0.5, 0.52, 0.1, plain);
+        in.integrate(0.5, 0.52, 0.1, cursored, cursor);
+        const bool same = std::memcmp(&plain, &cursored, sizeof plain) == 0;
+        EXPECT_EQ(interval != 3, same) << "interval " << interval;
+    }
+}
+
 TEST(Integrator, ExtremeSegments) {
     const TransferFunction tf = smoothTf(1);
     const SegmentIntegrator exact(tf, spec("exact"));

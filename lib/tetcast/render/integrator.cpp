@@ -321,9 +321,11 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length, Ra
     // The renderer's call. Most segments start where the last one ended (the cursor holds
     // vFront) and stay in that interval of the transfer function: then the segment is one
     // piece whose front sample is the cursor's, as forEachPiece would find it.
-    if (mSpec.kind == IntegratorKind::Exact) {
+    // A cursor is only meaningful to the integrator that wrote it; the bound check keeps one
+    // kept across transfer functions from reading past this one's intervals.
+    const std::size_t j = cursor.interval;
+    if (mSpec.kind == IntegratorKind::Exact && j <= mTf->size()) {
         const double* bounds = mTf->intervalBounds();
-        const std::size_t j = cursor.interval;
         const double lo = bounds[j], hi = bounds[j + 1];
         if (cursor.v == vFront && lo <= vFront && vFront < hi && lo <= vBack && vBack <= hi &&
             std::fabs(vBack) <= DBL_MAX && length > 0 && length <= DBL_MAX &&
