@@ -274,7 +274,7 @@ struct SegmentIntegrator::Impl {
 };
 
 SegmentIntegrator::SegmentIntegrator(const TransferFunction& tf, const IntegratorSpec& spec)
-    : mTf(&tf), mSpec(spec) {
+    : mTf(&tf), mTfSize(tf.size()), mSpec(spec) {
     if (tf.size() == 0) fail<ValueError>("integrator: the transfer function has no control points");
     if (spec.kind == IntegratorKind::Sampled && (spec.samples < 1 || spec.samples > kMaxSamples)) {
         fail<ValueError>("integrator: sample count ", spec.samples, " is outside [1, ", kMaxSamples,
@@ -292,7 +292,7 @@ SegmentIntegrator::~SegmentIntegrator() {
 }
 
 SegmentIntegrator::SegmentIntegrator(SegmentIntegrator&& other) noexcept
-    : mTf(other.mTf), mSpec(other.mSpec), mImpl(other.mImpl) {
+    : mTf(other.mTf), mTfSize(other.mTfSize), mSpec(other.mSpec), mImpl(other.mImpl) {
     other.mImpl = nullptr;
 }
 
@@ -300,6 +300,7 @@ SegmentIntegrator& SegmentIntegrator::operator=(SegmentIntegrator&& other) noexc
     if (this != &other) {
         delete mImpl;
         mTf = other.mTf;
+        mTfSize = other.mTfSize;
         mSpec = other.mSpec;
         mImpl = other.mImpl;
         other.mImpl = nullptr;
@@ -324,7 +325,7 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length, Ra
     // A cursor is only meaningful to the integrator that wrote it; the bound check keeps one
     // kept across transfer functions from reading past this one's intervals.
     const std::size_t j = cursor.interval;
-    if (mSpec.kind == IntegratorKind::Exact && j <= mTf->size()) {
+    if (mSpec.kind == IntegratorKind::Exact && j <= mTfSize) {
         const double* bounds = mTf->intervalBounds();
         const double lo = bounds[j], hi = bounds[j + 1];
         if (cursor.v == vFront && lo <= vFront && vFront < hi && lo <= vBack && vBack <= hi &&

@@ -94,6 +94,7 @@ class SegmentIntegrator {
                        TfCursor* cursor) const;
     struct Impl;
     const TransferFunction* mTf;
+    std::size_t mTfSize;  ///< mTf->size(), read on every segment
     IntegratorSpec mSpec;
     Impl* mImpl = nullptr;
 };
