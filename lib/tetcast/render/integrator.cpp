@@ -274,7 +274,7 @@ struct SegmentIntegrator::Impl {
 };
 
 SegmentIntegrator::SegmentIntegrator(const TransferFunction& tf, const IntegratorSpec& spec)
-    : mTf(&tf), mTfSize(tf.size()), mSpec(spec) {
+    : mTf(&tf), mSpec(spec) {
     if (tf.size() == 0) fail<ValueError>("integrator: the transfer function has no control points");
     if (spec.kind == IntegratorKind::Sampled && (spec.samples < 1 || spec.samples > kMaxSamples)) {
         fail<ValueError>("integrator: sample count ", spec.samples, " is outside [1, ", kMaxSamples,
@@ -292,7 +292,7 @@ SegmentIntegrator::~SegmentIntegrator() {
 }
 
 SegmentIntegrator::SegmentIntegrator(SegmentIntegrator&& other) noexcept
-    : mTf(other.mTf), mTfSize(other.mTfSize), mSpec(other.mSpec), mImpl(other.mImpl) {
+    : mTf(other.mTf), mSpec(other.mSpec), mImpl(other.mImpl) {
     other.mImpl = nullptr;
 }
 
@@ -300,7 +300,6 @@ SegmentIntegrator& SegmentIntegrator::operator=(SegmentIntegrator&& other) noexc
     if (this != &other) {
         delete mImpl;
         mTf = other.mTf;
-        mTfSize = other.mTfSize;
         mSpec = other.mSpec;
         mImpl = other.mImpl;
         other.mImpl = nullptr;
@@ -321,11 +320,13 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length, Ra
                                   TfCursor& cursor) const {
     // The renderer's call. Most segments start where the last one ended (the cursor holds
     // vFront) and stay in that interval of the transfer function: then the segment is one
-    // piece whose front sample is the cursor's, as forEachPiece would find it.
-    // A cursor is only meaningful to the integrator that wrote it; the bound check keeps one
-    // kept across transfer functions from reading past this one's intervals.
+    // piece whose front sample is the cursor's, as forEachPiece would find it. Here and not in
+    // forEachPiece: there GCC no longer inlines the weights into it (callgrind, group: 6.52G
+    // against 6.25G instructions). A cursor is only meaningful to the integrator that wrote it;
+    // the bound check keeps one kept across transfer functions from reading past this one's
+    // intervals.
     const std::size_t j = cursor.interval;
-    if (mSpec.kind == IntegratorKind::Exact && j <= mTfSize) {
+    if (mSpec.kind == IntegratorKind::Exact && j <= mTf->size()) {
         const double* bounds = mTf->intervalBounds();
         const double lo = bounds[j], hi = bounds[j + 1];
         if (cursor.v == vFront && lo <= vFront && vFront < hi && lo <= vBack && vBack <= hi &&

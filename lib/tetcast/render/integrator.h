@@ -94,7 +94,6 @@ class SegmentIntegrator {
                        TfCursor* cursor) const;
     struct Impl;
     const TransferFunction* mTf;
-    std::size_t mTfSize;  ///< mTf->size(), read on every segment
     IntegratorSpec mSpec;
     Impl* mImpl = nullptr;
 };

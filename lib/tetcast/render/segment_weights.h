@@ -22,8 +22,8 @@
 /// Depths above 1e200 (and +inf) are clamped to 1e200: the result is then 0 transmittance
 /// and the front colour to within 1e-100. NaN or negative depths count as 0.
 ///
-/// The Gauss-Legendre tiers are inline (they are most of the renderer's crossings, and a call
-/// costs them a fifth more instructions: measured); the closed form is out of line.
+/// The 5-node tier (most of the renderer's pieces) is inline; the 6- and 8-node tiers and the
+/// closed form are out of line (deepWeights).
 #include <array>
 #include <cmath>
 
@@ -135,7 +135,7 @@ struct ExpUnit {
 struct ExpSmall6 {
     template <typename T>
     T operator()(T e) const {
-        const T y = T(0.0) - e;
+        const T y = T(0.0) - e;  // -e (Lanes4 has no unary minus; same value, zero's sign aside)
         const T y2 = y * y;
         const T q0 = mulAdd(T(1.0), y, T(1.0)), q1 = mulAdd(T(1.0 / 6), y, T(0.5));
         const T q2 = mulAdd(T(1.0 / 120), y, T(1.0 / 24));

@@ -391,7 +391,6 @@ struct alignas(64) ThreadScratch::Impl {
     int ways = 1;
     std::uint32_t clock = 0;  // LRU ages; persists across the tiles of a frame
     FastMod setOf;
-    std::uint32_t setMask = 0;  // sets - 1 where sets is a power of two above 1, else 0
     std::uint32_t sets = 1;
     std::vector<Entry> entries;
     std::vector<std::uint32_t> entryCount;
@@ -427,7 +426,6 @@ void ThreadScratch::resetForView(int slots, int ways) {
     I.keys.assign(n, kNoIndex);
     I.ages.assign(n, 0);
     I.setOf = FastMod(I.sets);
-    I.setMask = I.sets > 1 && (I.sets & (I.sets - 1)) == 0 ? I.sets - 1 : 0;
     I.clock = 0;
 }
 
@@ -564,9 +562,7 @@ class HashStore {
             const double s = std::floor((z - mView.zMin) * mZScale);
             return std::uint32_t(std::clamp(s, 0.0, double(mS.sets - 1)));
         } else {
-            // The same set as the modulo where the count is a power of two (the default).
-            const std::uint32_t f = std::uint32_t(T.face[k]);
-            return mS.setMask != 0 ? f & mS.setMask : mS.setOf(f);
+            return mS.setOf(std::uint32_t(T.face[k]));
         }
     }
     const View& mView;

@@ -5,6 +5,7 @@
 /// Not installed as API; renderer.cpp builds a View per frame and calls castTile per tile.
 #include <algorithm>
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -65,6 +66,8 @@ struct FaceVdfi {
     Index face;        ///< which face this is
 };
 static_assert(sizeof(FaceVdfi) == 80, "FaceVdfi layout");
+// The face test loads each coefficient row as four floats: the last row's fourth is padding.
+static_assert(offsetof(FaceVdfi, z) >= 10 * sizeof(float), "FaceVdfi: padding after coef");
 
 /// A boundary face a ray enters through, at parameter t with field value v.
 struct Entry {
