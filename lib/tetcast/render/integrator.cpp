@@ -6,6 +6,10 @@
 
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 #include <tetcast/core/error.h>
 #include <tetcast/render/preintegration_table.h>
 #include <tetcast/render/segment_weights.h>
@@ -130,8 +134,21 @@ inline bool segmentCounts(double vFront, double vBack, double length, const RayA
 
 inline void compositeWeights(const TfSample& f, const TfSample& b, const SegmentWeights& w,
                              RayAccumulator& acc) {
+#if defined(__AVX2__)
+    // composite's operations with the channels a lane each (the same bits); lane 3 of the sum
+    // is sigma's, replaced by the transmittance.
+    static_assert(sizeof(RayAccumulator) == 4 * sizeof(double), "RayAccumulator layout");
+    const __m256d c = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(&f.r), _mm256_set1_pd(w.front)),
+                                    _mm256_mul_pd(_mm256_loadu_pd(&b.r), _mm256_set1_pd(w.back)));
+    const double t = acc.transmittance;
+    const __m256d sum = _mm256_add_pd(_mm256_loadu_pd(&acc.r), _mm256_mul_pd(_mm256_set1_pd(t), c));
+    const double next = t * w.transmittance;
+    const __m256d T = _mm256_set1_pd(next >= kMinTransmittance ? next : 0);
+    _mm256_storeu_pd(&acc.r, _mm256_blend_pd(sum, T, 8));
+#else
     composite(acc, f.r * w.front + b.r * w.back, f.g * w.front + b.g * w.back,
               f.b * w.front + b.b * w.back, w.transmittance);
+#endif
 }
 
 /// The exact kind's piece: closed-form weights (segment_weights.h), composited.
@@ -199,6 +216,22 @@ void referencePiece(const TfSample& f, const TfSample& bk, double length, RayAcc
     };
     composite(acc, channel(f.r, bk.r), channel(f.g, bk.g), channel(f.b, bk.b),
               std::exp(-0.5 * (a + b)));
+}
+
+/// Whether a counting segment is one piece in the interval of the cursor's sample, which holds
+/// vFront. A cursor is only meaningful to the integrator that wrote it; the bound check keeps
+/// one kept across transfer functions from reading past this one's intervals.
+inline bool continuesInInterval(const TransferFunction& tf, const TfCursor& cursor, double vFront,
+                                double vBack, double length, const RayAccumulator& acc) {
+    const std::size_t j = cursor.interval;
+    if (j > tf.size()) return false;
+    const double* bounds = tf.intervalBounds();
+    const double lo = bounds[j], hi = bounds[j + 1];
+    // One branch: all the comparisons are evaluated (cursor.v is finite or NaN, so equality
+    // makes vFront finite).
+    return bool(int(cursor.v == vFront) & int(lo <= vFront) & int(vFront < hi) &
+                int(lo <= vBack) & int(vBack <= hi) & int(std::fabs(vBack) <= DBL_MAX) &
+                int(length > 0) & int(length <= DBL_MAX) & int(acc.transmittance > 0));
 }
 
 bool parseCount(const std::string& digits, int& out) {
@@ -322,24 +355,102 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length, Ra
     // vFront) and stay in that interval of the transfer function: then the segment is one
     // piece whose front sample is the cursor's, as forEachPiece would find it. Here and not in
     // forEachPiece: there GCC no longer inlines the weights into it (callgrind, group: 6.52G
-    // against 6.25G instructions). A cursor is only meaningful to the integrator that wrote it;
-    // the bound check keeps one kept across transfer functions from reading past this one's
-    // intervals.
-    const std::size_t j = cursor.interval;
-    if (mSpec.kind == IntegratorKind::Exact && j <= mTf->size()) {
-        const double* bounds = mTf->intervalBounds();
-        const double lo = bounds[j], hi = bounds[j + 1];
-        if (cursor.v == vFront && lo <= vFront && vFront < hi && lo <= vBack && vBack <= hi &&
-            std::fabs(vBack) <= DBL_MAX && length > 0 && length <= DBL_MAX &&
-            acc.transmittance > 0) {
-            const TfSample back = mTf->evalInterval(j, vBack);
-            ExactPiece{acc}(cursor.sample, back, length);
-            cursor.v = vBack;
-            cursor.sample = back;
-            return;
-        }
+    // against 6.25G instructions).
+    if (mSpec.kind == IntegratorKind::Exact &&
+        continuesInInterval(*mTf, cursor, vFront, vBack, length, acc)) {
+        const TfSample back = mTf->evalInterval(cursor.interval, vBack);
+        ExactPiece{acc}(cursor.sample, back, length);
+        cursor.v = vBack;
+        cursor.sample = back;
+        return;
     }
     integrateImpl(vFront, vBack, length, acc, &cursor);
+}
+
+#if defined(__AVX2__)
+namespace {
+/// Pieces of one Gauss-Legendre tier held back until four are ready, then weighted one piece a
+/// lane (glWeights4: the bits of glWeights) and composited.
+template <int N, typename ExpFn>
+class HeldPieces {
+  public:
+    explicit HeldPieces(const detail::GlRule<N>& rule) : mRule(rule) {}
+    void push(RayAccumulator& acc, const TfSample& front, const TfSample& back, double a,
+              double b) {
+        mHeld[mCount] = {&acc, front, back};
+        mA[mCount] = a;
+        mB[mCount] = b;
+        if (++mCount == 4) flush();
+    }
+    void flush() {
+        if (mCount == 0) return;
+        for (int i = mCount; i < 4; ++i) mA[i] = mB[i] = 0;
+        detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
+        detail::glWeights4(mRule, detail::Lanes4::load(mA), detail::Lanes4::load(mB), ExpFn{},
+                           wf, wb, wt);
+        alignas(32) double front[4], back[4], zeta[4];
+        wf.store(front);
+        wb.store(back);
+        wt.store(zeta);
+        for (int i = 0; i < mCount; ++i) {
+            compositeWeights(mHeld[i].front, mHeld[i].back,
+                             SegmentWeights{front[i], back[i], zeta[i]}, *mHeld[i].acc);
+        }
+        mCount = 0;
+    }
+
+  private:
+    struct Held {
+        RayAccumulator* acc;
+        TfSample front, back;
+    };
+    const detail::GlRule<N>& mRule;
+    Held mHeld[4];
+    alignas(32) double mA[4], mB[4];
+    int mCount = 0;
+};
+}  // namespace
+#endif
+
+void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) const {
+#if defined(__AVX2__)
+    if (mSpec.kind == IntegratorKind::Exact) {
+        // integrate's fast path, with segmentWeights' tiers apart: the Gauss-Legendre pieces
+        // wait for their lanes, the closed form (depth > 1) is scalar. The rays are distinct, so
+        // the order in which their pieces are composited does not matter.
+        HeldPieces<5, detail::ExpSmall6> tier5(detail::kGl5);
+        HeldPieces<6, detail::ExpSmall9> tier6(detail::kGl6);
+        HeldPieces<8, detail::ExpUnit> tier8(detail::kGl8);
+        for (std::size_t i = 0; i < n; ++i) {
+            const SegmentJob& job = jobs[i];
+            TfCursor& cursor = *job.cursor;
+            if (!continuesInInterval(*mTf, cursor, job.vFront, job.vBack, job.length, *job.acc)) {
+                integrateImpl(job.vFront, job.vBack, job.length, *job.acc, &cursor);
+                continue;
+            }
+            const TfSample back = mTf->evalInterval(cursor.interval, job.vBack);
+            const double a = detail::clampDepth(cursor.sample.sigma * job.length);
+            const double b = detail::clampDepth(back.sigma * job.length);
+            const double depth = a > b ? a : b;
+            if (depth <= detail::kGl5Depth)
+                tier5.push(*job.acc, cursor.sample, back, a, b);
+            else if (depth <= detail::kGl6Depth)
+                tier6.push(*job.acc, cursor.sample, back, a, b);
+            else if (depth <= detail::kGl8Depth)
+                tier8.push(*job.acc, cursor.sample, back, a, b);
+            else
+                compositeWeights(cursor.sample, back, detail::deepWeights(a, b), *job.acc);
+            cursor.v = job.vBack;
+            cursor.sample = back;
+        }
+        tier5.flush();
+        tier6.flush();
+        tier8.flush();
+        return;
+    }
+#endif
+    for (std::size_t i = 0; i < n; ++i)
+        integrate(jobs[i].vFront, jobs[i].vBack, jobs[i].length, *jobs[i].acc, *jobs[i].cursor);
 }
 
 void SegmentIntegrator::integrateImpl(double vFront, double vBack, double length,

@@ -67,6 +67,13 @@ struct RayAccumulator {
     double transmittance = 1;
 };
 
+/// One ray's segment for SegmentIntegrator::integrateBatch.
+struct SegmentJob {
+    double vFront, vBack, length;
+    RayAccumulator* acc;
+    TfCursor* cursor;
+};
+
 class SegmentIntegrator {
   public:
     /// Keeps a pointer to `tf`, which must outlive the integrator.
@@ -82,6 +89,10 @@ class SegmentIntegrator {
     /// sample at vBack (exact and preintegrated kinds; the others ignore it).
     void integrate(double vFront, double vBack, double length, RayAccumulator& acc,
                    TfCursor& cursor) const;
+    /// Each job as integrate(vFront, vBack, length, *acc, *cursor), the same bits, for jobs of
+    /// distinct rays (no two share an accumulator or a cursor). The common pieces (one interval
+    /// of the transfer function, depth <= 0.01) go four to a register, one job a lane.
+    void integrateBatch(const SegmentJob* jobs, std::size_t n) const;
     /// Composites a segment with a constant scalar (cell data).
     void integrateConstant(double v, double length, RayAccumulator& acc) const;
 

@@ -63,8 +63,8 @@ const GlRule<8> kGl8 = makeGl<8>();
 
 SegmentWeights deepWeights(double a, double b) {
     const double D = a > b ? a : b;
-    if (D <= 0.1) return glWeights(kGl6, a, b, ExpSmall9{});
-    if (D <= 1) return glWeights(kGl8, a, b, ExpUnit{});
+    if (D <= kGl6Depth) return glWeights(kGl6, a, b, ExpSmall9{});
+    if (D <= kGl8Depth) return glWeights(kGl8, a, b, ExpUnit{});
     SegmentWeights w;
     const double zeta = std::exp(-0.5 * (a + b));
     // Psi lies in [zeta, 1] (T decreases from 1 to zeta); clamp away rounding.

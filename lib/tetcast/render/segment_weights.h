@@ -56,6 +56,9 @@ extern const GlRule<6> kGl6;
 extern const GlRule<8> kGl8;
 
 constexpr double kMaxDepth = 1e200;
+/// The largest depth max(a, b) of each Gauss-Legendre tier (5, 6 and 8 nodes); beyond the last,
+/// the closed form.
+constexpr double kGl5Depth = 0.01, kGl6Depth = 0.1, kGl8Depth = 1;
 constexpr double kExpMinusHalf = 0.606530659712633423603799534991180;
 
 /// x * y + z, fused where the CPU has FMA (explicit, so -ffp-contract=off still holds
@@ -192,6 +195,27 @@ inline SegmentWeights glWeights(const GlRule<N>& g, double a, double b, ExpFn ex
     return w;
 }
 
+#if defined(__AVX2__)
+/// glWeights for four pieces, one a lane: lane i holds the bits of glWeights(g, a[i], b[i],
+/// expFn), node by node the same operations, and the sums in node order.
+template <int N, typename ExpFn>
+inline void glWeights4(const GlRule<N>& g, Lanes4 a, Lanes4 b, ExpFn expFn, Lanes4& front,
+                       Lanes4& back, Lanes4& transmittance) {
+    const Lanes4 d = b - a;
+    const Lanes4 halfD = Lanes4(0.5) * d;
+    Lanes4 sf(0.0), sk(0.0);
+    for (int i = 0; i < N; ++i) {
+        const Lanes4 x(g.x[std::size_t(i)]);
+        const Lanes4 p = (a + d * x) * expFn((a + halfD * x) * x);
+        sf = sf + Lanes4(g.front[std::size_t(i)]) * p;
+        sk = sk + Lanes4(g.back[std::size_t(i)]) * p;
+    }
+    front = sf;
+    back = sk;
+    transmittance = Lanes4(1.0) - (sf + sk);
+}
+#endif
+
 inline double clampDepth(double x) {
     return x > 0 ? (x < kMaxDepth ? x : kMaxDepth) : 0;  // NaN -> 0
 }
@@ -208,7 +232,7 @@ SegmentWeights deepWeights(double a, double b);
 inline SegmentWeights segmentWeights(double a, double b) {
     a = detail::clampDepth(a);
     b = detail::clampDepth(b);
-    if ((a > b ? a : b) <= 0.01) return detail::glWeights(detail::kGl5, a, b, detail::ExpSmall6{});
+    if ((a > b ? a : b) <= detail::kGl5Depth) return detail::glWeights(detail::kGl5, a, b, detail::ExpSmall6{});
     return detail::deepWeights(a, b);
 }
 

@@ -324,7 +324,8 @@ inline HitWeights hitWeights(double la, double lb, double lc) {
 // (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face.
 // Returns false if the barycentrics are rounding noise: the ray lies in the face's plane (up to
 // rounding), where any point of its chord over the face is a right crossing point.
-inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient, double& t, double& v) {
+__attribute__((always_inline)) inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient,
+                                                   double& t, double& v) {
     const HitWeights w =
         hitWeights(double(h.s[1]) * orient, double(h.s[2]) * orient, double(h.s[0]) * orient);
     t = (w.la * F.z[0] + w.lb * F.z[1] + w.lc * F.z[2]) * w.inv;
@@ -379,6 +380,7 @@ struct FastMod {
 
 namespace {
 struct RayState;
+struct PendingSegment;
 }  // namespace
 
 // Aligned to a cache line: one per thread, written on every buffer lookup (LRU clock).
@@ -399,6 +401,9 @@ struct alignas(64) ThreadScratch::Impl {
     // the stack would be initialised (its accumulators) for the largest tile on every call.
     std::vector<RayState> rays;
     std::vector<int> active, stepping;
+    // Group traversal's segments of a round, integrated together (Walker's kDeferred).
+    std::vector<SegmentJob> jobs;
+    std::vector<PendingSegment> pending;
 };
 
 ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
@@ -616,6 +621,12 @@ struct RayState {
     bool alive;  // group traversal: still walking
 };
 
+// A queued segment's part of the walk's state (kDeferred): what the depth channel needs.
+struct PendingSegment {
+    RayState* ray;
+    double t0, t1, tBefore;
+};
+
 // The faces a ray may leave a tet by, in the order it tests them: order[e][h] lists the faces
 // other than the entry face e (4: none, the ray started inside), the hinted face h first (4: no
 // hint, the fixed ascending order), then the rest ascending; -1 pads.
@@ -637,11 +648,17 @@ constexpr CandidateOrders kCandidateOrders{};
 // kHints: group traversal's exit hints (rule 6). Rays walked one by one gain nothing from them:
 // the last ray through a tet left it long ago (bunyk, measured: +2% instructions, +22% branch
 // mispredicts).
-template <class Store, bool kHints>
+// kDeferred (group traversal): step queues its segment of point data instead of integrating it,
+// and finishRound integrates the round's segments together (one ray each, so four go to a SIMD
+// register) and then applies what depends on the result: the depth channel and early ray
+// termination. The walk never reads the accumulated colour, so the image is the same bits.
+template <class Store, bool kHints, bool kDeferred = false>
 class Walker {
   public:
-    Walker(const View& v, Store& s, const Entry* entries, WalkCounters& c)
-        : V(v), mStore(s), mEntries(entries), mC(c) {}
+    /// kDeferred: `jobs` and `pending` hold a segment for every ray of the tile.
+    Walker(const View& v, Store& s, const Entry* entries, WalkCounters& c,
+           SegmentJob* jobs = nullptr, PendingSegment* pending = nullptr)
+        : V(v), mStore(s), mEntries(entries), mC(c), mJobs(jobs), mPending(pending) {}
 
     // One crossing of ray R (taking its next boundary entry first if it is outside).
     // Returns false once the ray is finished: left for good, terminated, or lost. Not inlined
@@ -747,12 +764,16 @@ class Walker {
             }
             const double len = (t1 - t0) * R.dscale;
             const double tBefore = R.acc.transmittance;
-            if (V.pointField)
-                V.integrator->integrate(v0, v1, len, R.acc, R.tf);
-            else
-                V.integrator->integrateConstant(V.cellValues[T.meshTet], len, R.acc);
-            if (V.wantDepth && R.depth < 0 && 1.0 - R.acc.transmittance >= V.depthThreshold)
-                R.depth = float(depthInSegment(t0, t1, tBefore, R.acc.transmittance) * R.dscale);
+            if (kDeferred && V.pointField) {
+                mJobs[mQueued] = {v0, v1, len, &R.acc, &R.tf};
+                mPending[mQueued++] = {&R, t0, t1, tBefore};
+            } else {
+                if (V.pointField)
+                    V.integrator->integrate(v0, v1, len, R.acc, R.tf);
+                else
+                    V.integrator->integrateConstant(V.cellValues[T.meshTet], len, R.acc);
+                updateDepth(R, t0, t1, tBefore);
+            }
         }
         ++R.crossings;
         ++mC.crossings;
@@ -766,7 +787,7 @@ class Walker {
         // Group traversal comes back to this ray after the other rays of its tile have stepped:
         // the next tet's cache line is in by then.
         if (R.tet != kNoIndex) __builtin_prefetch(V.tets + R.tet);
-        if (V.termination > 0 && R.acc.transmittance < V.termination) return false;
+        if (!kDeferred && terminated(R)) return false;
         if (++R.steps > V.maxSteps) {
             R.lost = true;
             return false;
@@ -774,7 +795,37 @@ class Walker {
         return true;
     }
 
+    // kDeferred: integrates the segments the steps of a round queued, then ends the rays
+    // `stepped` (the round's, with their step's result in RayState::alive) that terminate,
+    // as step would have right after its segment.
+    void finishRound(RayState* rays, const int* stepped, int n) {
+        if constexpr (kDeferred) {
+            V.integrator->integrateBatch(mJobs, std::size_t(mQueued));
+            for (int i = 0; i < mQueued; ++i) {
+                const PendingSegment& p = mPending[i];
+                updateDepth(*p.ray, p.t0, p.t1, p.tBefore);
+            }
+            mQueued = 0;
+            for (int s = 0; s < n; ++s) {
+                RayState& R = rays[stepped[s]];
+                // Termination comes before the step count: such a ray is not lost.
+                if (terminated(R)) {
+                    R.alive = false;
+                    R.lost = false;
+                }
+            }
+        }
+    }
+
   private:
+    bool terminated(const RayState& R) const {
+        return V.termination > 0 && R.acc.transmittance < V.termination;
+    }
+    void updateDepth(RayState& R, double t0, double t1, double tBefore) const {
+        if (V.wantDepth && R.depth < 0 && 1.0 - R.acc.transmittance >= V.depthThreshold)
+            R.depth = float(depthInSegment(t0, t1, tBefore, R.acc.transmittance) * R.dscale);
+    }
+
     // Where inside [t0, t1] alpha reaches the threshold, with optical depth linear in t.
     double depthInSegment(double t0, double t1, double T0, double T1) const {
         const double target = -std::log(1.0 - V.depthThreshold);
@@ -794,6 +845,9 @@ class Walker {
     const Entry* mEntries;
     WalkCounters& mC;
     ExitHint mHints[kHints ? kHintSlots : 1];
+    SegmentJob* mJobs;
+    PendingSegment* mPending;
+    int mQueued = 0;
 };
 
 // Gathers, for every pixel of a tile, the boundary faces its ray enters through, sorted by
@@ -847,7 +901,11 @@ template <class Store>
 void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadScratch::Impl& S,
               const std::vector<std::uint32_t>& offsets, Image& image, WalkCounters& C) {
     const int n = w * h;
-    if (S.rays.size() < std::size_t(n)) S.rays.resize(std::size_t(n));
+    if (S.rays.size() < std::size_t(n)) {
+        S.rays.resize(std::size_t(n));
+        S.jobs.resize(std::size_t(n));
+        S.pending.resize(std::size_t(n));
+    }
     RayState* R = S.rays.data();
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
@@ -911,10 +969,14 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
                 ns += steps;
                 next = std::min(next, steps ? INFINITY : t);
             }
-            int finished = 0;
             for (int s = 0; s < ns; ++s) {
                 RayState& r = R[sel[s]];
                 r.alive = walker.step(r);
+            }
+            walker.finishRound(R, sel, ns);
+            int finished = 0;
+            for (int s = 0; s < ns; ++s) {
+                const RayState& r = R[sel[s]];
                 finished += !r.alive;
                 next = r.alive ? std::min(next, r.t) : next;
             }
@@ -930,10 +992,12 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
         }
     };
     if (V.method == TraversalMethod::Group && V.exitHints) {
-        Walker<Store, true> walker(V, store, S.entries.data(), C);
+        Walker<Store, true, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
+                                         S.pending.data());
         walkGroup(walker);
     } else if (V.method == TraversalMethod::Group) {
-        Walker<Store, false> walker(V, store, S.entries.data(), C);
+        Walker<Store, false, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
+                                          S.pending.data());
         walkGroup(walker);
     } else {
         Walker<Store, false> walker(V, store, S.entries.data(), C);

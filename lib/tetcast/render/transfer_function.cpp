@@ -58,13 +58,20 @@ void TransferFunction::buildLookup() {
     mBounds.assign(1, -std::numeric_limits<double>::infinity());
     mBounds.insert(mBounds.end(), mValues.begin(), mValues.end());
     mBounds.push_back(std::numeric_limits<double>::infinity());
-    mInvWidth.assign(n > 1 ? n - 1 : 0, 0.0);
+    mIntervals.assign(n + 1, Interval{});
+    mIntervals[0].base = mSamples[0];
+    mIntervals[n].base = mSamples[n - 1];
     for (std::size_t j = 1; j < n; ++j) {
+        Interval& I = mIntervals[j];
+        const TfSample &s0 = mSamples[j - 1], &s1 = mSamples[j];
+        I.base = s0;
+        I.slope = {s1.r - s0.r, s1.g - s0.g, s1.b - s0.b, s1.sigma - s0.sigma};
+        I.start = mValues[j - 1];
         // A width that underflows to 0 or overflows makes 1/w non-finite: those intervals
         // are then evaluated at their ends only (clamped t), still within the samples.
         const double w = mValues[j] - mValues[j - 1];
         const double inv = 1.0 / w;
-        mInvWidth[j - 1] = std::isfinite(inv) ? inv : 0.0;
+        I.invWidth = std::isfinite(inv) ? inv : 0.0;
     }
     mBuckets.clear();
     mBucketScale = 0;

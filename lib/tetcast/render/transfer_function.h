@@ -12,12 +12,18 @@
 #include <cstdint>
 #include <vector>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 namespace tetcast {
 
+/// Four doubles in this order: evalInterval and the integrator read them as one SIMD register.
 struct TfSample {
     double r = 0, g = 0, b = 0;  ///< linear colour, >= 0
     double sigma = 0;            ///< extinction per world unit, >= 0
 };
+static_assert(sizeof(TfSample) == 4 * sizeof(double), "TfSample layout");
 
 class TransferFunction {
   public:
@@ -53,8 +59,16 @@ class TransferFunction {
 
     std::vector<double> mValues;
     std::vector<TfSample> mSamples;
+    /// Interval j as evalInterval reads it: the sample at `start` plus t times `slope`, with
+    /// t = (v - start) * invWidth clamped to [0, 1]; the clamped ends have a zero slope.
+    struct Interval {
+        TfSample base;   ///< sample j-1 (the end's own sample at the ends)
+        TfSample slope;  ///< sample j - sample j-1, channel by channel
+        double start = 0;
+        double invWidth = 0;  ///< 1 / (v_j - v_{j-1}), 0 where that is not finite
+    };
     std::vector<double> mBounds;          ///< -inf, the values, +inf
-    std::vector<double> mInvWidth;        ///< 1 / (v_j - v_{j-1}) for interval j (index j-1)
+    std::vector<Interval> mIntervals;     ///< size() + 1
     std::vector<std::uint32_t> mBuckets;  ///< upper index of each bucket's start value
     double mBucketScale = 0;              ///< buckets per unit of v; 0: use binary search
 };
@@ -76,19 +90,23 @@ inline std::size_t TransferFunction::upperIndex(double v) const {
 }
 
 inline TfSample TransferFunction::evalInterval(std::size_t j, double v) const {
-    const std::size_t n = mSamples.size();
-    if (n == 0) return {};
-    if (j == 0) return mSamples[0];
-    if (j >= n) return mSamples[n - 1];
-    const TfSample& s0 = mSamples[j - 1];
-    const TfSample& s1 = mSamples[j];
-    double t = (v - mValues[j - 1]) * mInvWidth[j - 1];
+    if (mIntervals.empty()) return {};
+    const Interval& I = mIntervals[std::min(j, mIntervals.size() - 1)];
+    double t = (v - I.start) * I.invWidth;
     t = t > 0 ? (t < 1 ? t : 1) : 0;  // also maps NaN to 0
     TfSample out;
-    out.r = s0.r + t * (s1.r - s0.r);
-    out.g = s0.g + t * (s1.g - s0.g);
-    out.b = s0.b + t * (s1.b - s0.b);
-    out.sigma = std::max(0.0, s0.sigma + t * (s1.sigma - s0.sigma));
+#if defined(__AVX2__)
+    // The four channels a lane each, the scalar operations: the same bits. Colours cannot go
+    // below 0 (t is in [0, 1] and both ends are >= 0), so the clamp of sigma may take them all.
+    const __m256d x = _mm256_add_pd(_mm256_loadu_pd(&I.base.r),
+                                    _mm256_mul_pd(_mm256_set1_pd(t), _mm256_loadu_pd(&I.slope.r)));
+    _mm256_storeu_pd(&out.r, _mm256_max_pd(x, _mm256_setzero_pd()));
+#else
+    out.r = I.base.r + t * I.slope.r;
+    out.g = I.base.g + t * I.slope.g;
+    out.b = I.base.b + t * I.slope.b;
+    out.sigma = std::max(0.0, I.base.sigma + t * I.slope.sigma);
+#endif
     return out;
 }
 
