@@ -198,6 +198,36 @@ TEST(TransferFunction, EvaluatesWithClamping) {
     EXPECT_DOUBLE_EQ(one(1e300).g, 0.3);
 }
 
+TEST(TransferFunction, IntervalSampleIsTheLerpBitForBit) {
+    // evalInterval keeps per-interval slopes and evaluates the channels in one register: the
+    // bits must be those of the textbook lerp between the interval's two control points.
+    const TransferFunction tf = makeTf({{-1, 0.3, 1.0, 0.2, 0},
+                                        {-0.2, 0.0, 0.7, 1e-300, 5},
+                                        {0.3, 1e300, 0.1, 0.0, 1e-12},
+                                        {0.3 + 1e-12, 0.25, 0.5, 0.75, 2},
+                                        {4, 1.0, 0.0, 0.0, 0.5}});
+    const std::vector<double>& x = tf.values();
+    const std::vector<TfSample>& c = tf.samples();
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> uni(-2, 5);
+    for (int i = 0; i < 20000; ++i) {
+        const double v = i % 10 == 0 ? x[std::size_t(rng() % x.size())] : uni(rng);
+        const std::size_t j = tf.upperIndex(v);
+        TfSample want;
+        if (j == 0 || j >= x.size()) {
+            want = c[j == 0 ? 0 : x.size() - 1];
+        } else {
+            double t = (v - x[j - 1]) * (1.0 / (x[j] - x[j - 1]));
+            t = t > 0 ? (t < 1 ? t : 1) : 0;
+            const TfSample &s0 = c[j - 1], &s1 = c[j];
+            want = {s0.r + t * (s1.r - s0.r), s0.g + t * (s1.g - s0.g), s0.b + t * (s1.b - s0.b),
+                    std::max(0.0, s0.sigma + t * (s1.sigma - s0.sigma))};
+        }
+        const TfSample got = tf.evalInterval(j, v);
+        ASSERT_EQ(0, std::memcmp(&want, &got, sizeof want)) << "v = " << v;
+    }
+}
+
 TEST(TransferFunction, FastLookupMatchesUpperBound) {
     for (int seed = 0; seed < 40; ++seed) {
         std::mt19937_64 rng(seed);
@@ -516,6 +546,53 @@ TEST(Integrator, CursorGivesTheSameBits) {
                     << kind << " segment " << i << ": " << start << " -> " << next;
                 v = next;
                 if (plain.transmittance < 1e-3) plain = cursored = RayAccumulator{};
+            }
+        }
+    }
+}
+
+TEST(Integrator, BatchGivesTheSameBits) {
+    // Rays of a group: each round a random subset of seven rays takes one segment of its
+    // chain (seven, so the last lanes of a batch are often empty), integrated in one batch;
+    // the same segments one by one, with and without a cursor, must give the same bits. The
+    // depths span every tier (5, 6 and 8 Gauss-Legendre nodes, the closed form); values land
+    // on control points, repeat, leave the range, jump, or are NaN; some lengths are 0.
+    constexpr int kRays = 7;
+    for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
+        for (const char* kind : {"exact", "preintegrated", "constant"}) {
+            const SegmentIntegrator in(tf, spec(kind));
+            const std::vector<double>& cps = tf.values();
+            std::mt19937_64 rng(23);
+            std::uniform_real_distribution<double> uni(-0.3, 1.3), u01(0, 1), decades(-4, 2);
+            RayAccumulator single[kRays], batched[kRays], plain[kRays];
+            TfCursor singleCursor[kRays], batchCursor[kRays];
+            double v[kRays];
+            std::fill(v, v + kRays, 0.5);
+            for (int round = 0; round < 6000; ++round) {
+                std::vector<SegmentJob> jobs;
+                for (int ray = 0; ray < kRays; ++ray) {
+                    const double r = u01(rng);
+                    if (r < 0.3) continue;  // not stepped this round
+                    const double next = r < 0.4    ? cps[std::size_t(rng() % cps.size())]
+                                        : r < 0.5  ? v[ray]
+                                        : r < 0.51 ? kNan
+                                                   : uni(rng);
+                    const double start = r > 0.98 ? uni(rng) : v[ray];
+                    const double len = r > 0.96 && r < 0.97 ? 0.0 : std::pow(10.0, decades(rng));
+                    in.integrate(start, next, len, single[ray], singleCursor[ray]);
+                    in.integrate(start, next, len, plain[ray]);
+                    jobs.push_back({start, next, len, &batched[ray], &batchCursor[ray]});
+                    v[ray] = std::isnan(next) ? 0.5 : next;
+                }
+                in.integrateBatch(jobs.data(), jobs.size());
+                for (int ray = 0; ray < kRays; ++ray) {
+                    ASSERT_EQ(0, std::memcmp(&single[ray], &batched[ray], sizeof single[ray]))
+                        << kind << " round " << round << " ray " << ray;
+                    ASSERT_EQ(0, std::memcmp(&plain[ray], &batched[ray], sizeof plain[ray]))
+                        << kind << " round " << round << " ray " << ray;
+                    if (batched[ray].transmittance < 1e-3)
+                        single[ray] = batched[ray] = plain[ray] = RayAccumulator{};
+                }
             }
         }
     }

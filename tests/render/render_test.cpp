@@ -392,6 +392,55 @@ TEST(Render, AutoTileFollowsTheTetSizeOnScreenAndKeepsTheImage) {
     EXPECT_EQ(given.tile, 5);
 }
 
+TEST(Render, EveryMethodGivesTheSameBitsWithTerminationAndAovs) {
+    // Group traversal integrates a round's segments after its steps, then applies depth and
+    // early termination: rays must still end at the same crossing as walked one by one, with
+    // the same depth, crossing count and colour. Point and cell data, hints on and off.
+    TetMesh m = voxelTorus(12);
+    addPointField(m, "f", [](const Vec3d& q) { return 0.5 + 0.3 * q.x - 0.2 * q.y * q.z; });
+    addCellField(m, "cell", [](const Vec3d& q) { return 0.5 + 0.4 * q.x; });
+    Prepared p(std::move(m));
+    for (const char* field : {"f", "cell"}) {
+        RenderSettings s =
+            settings(perspective({2.0, 1.1, 1.3}, {0, 0, 0}), 48, 40, field, rampTf(40.0));
+        s.termination = 0.3;
+        s.options.aovDepth = true;
+        s.options.aovCrossings = true;
+        s.options.depthThreshold = 0.4;
+        s.options.threads = 2;
+        s.options.method = TraversalMethod::Bunyk;
+        RenderStats baseStats;
+        const Image base = render(p, s, &baseStats);
+        expectClean(baseStats);
+        for (TraversalMethod method :
+             {TraversalMethod::Group, TraversalMethod::Index, TraversalMethod::Vf}) {
+            for (bool hints : {true, false}) {
+                s.options.method = method;
+                s.options.exitHints = hints;
+                RenderStats st;
+                const Image img = render(p, s, &st);
+                expectClean(st);
+                const std::string what = std::string(field) + " " + methodName(method);
+                EXPECT_EQ(st.crossings, baseStats.crossings) << what;
+                EXPECT_EQ(0, std::memcmp(img.rgba.data(), base.rgba.data(),
+                                         base.rgba.size() * sizeof(float)))
+                    << what;
+                for (const char* aov : {"Z", "crossings"}) {
+                    ASSERT_TRUE(img.extra.count(aov)) << aov;
+                    EXPECT_EQ(0, std::memcmp(img.extra.at(aov).data(), base.extra.at(aov).data(),
+                                             base.extra.at(aov).size() * sizeof(float)))
+                        << what << " " << aov;
+                }
+            }
+        }
+        // Termination must have cut rays short here, or the test shows nothing.
+        s.termination = 0;
+        RenderStats full;
+        render(p, s, &full);
+        EXPECT_LT(baseStats.crossings, full.crossings * 9 / 10) << field;
+    }
+}
+
 TEST(Render, EarlyTerminationErrorIsBounded) {
     TetMesh m = makeBoxGrid(6, 6, 6, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
     addPointField(m, "f", linearField);

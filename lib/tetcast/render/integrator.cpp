@@ -229,9 +229,9 @@ inline bool continuesInInterval(const TransferFunction& tf, const TfCursor& curs
     const double lo = bounds[j], hi = bounds[j + 1];
     // One branch: all the comparisons are evaluated (cursor.v is finite or NaN, so equality
     // makes vFront finite).
-    return bool(int(cursor.v == vFront) & int(lo <= vFront) & int(vFront < hi) &
-                int(lo <= vBack) & int(vBack <= hi) & int(std::fabs(vBack) <= DBL_MAX) &
-                int(length > 0) & int(length <= DBL_MAX) & int(acc.transmittance > 0));
+    return bool(int(cursor.v == vFront) & int(lo <= vFront) & int(vFront < hi) & int(lo <= vBack) &
+                int(vBack <= hi) & int(std::fabs(vBack) <= DBL_MAX) & int(length > 0) &
+                int(length <= DBL_MAX) & int(acc.transmittance > 0));
 }
 
 bool parseCount(const std::string& digits, int& out) {
@@ -386,8 +386,8 @@ class HeldPieces {
         if (mCount == 0) return;
         for (int i = mCount; i < 4; ++i) mA[i] = mB[i] = 0;
         detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
-        detail::glWeights4(mRule, detail::Lanes4::load(mA), detail::Lanes4::load(mB), ExpFn{},
-                           wf, wb, wt);
+        detail::glWeights4(mRule, detail::Lanes4::load(mA), detail::Lanes4::load(mB), ExpFn{}, wf,
+                           wb, wt);
         alignas(32) double front[4], back[4], zeta[4];
         wf.store(front);
         wb.store(back);

@@ -232,7 +232,8 @@ SegmentWeights deepWeights(double a, double b);
 inline SegmentWeights segmentWeights(double a, double b) {
     a = detail::clampDepth(a);
     b = detail::clampDepth(b);
-    if ((a > b ? a : b) <= detail::kGl5Depth) return detail::glWeights(detail::kGl5, a, b, detail::ExpSmall6{});
+    if ((a > b ? a : b) <= detail::kGl5Depth)
+        return detail::glWeights(detail::kGl5, a, b, detail::ExpSmall6{});
     return detail::deepWeights(a, b);
 }
 

@@ -325,7 +325,7 @@ inline HitWeights hitWeights(double la, double lb, double lc) {
 // Returns false if the barycentrics are rounding noise: the ray lies in the face's plane (up to
 // rounding), where any point of its chord over the face is a right crossing point.
 __attribute__((always_inline)) inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient,
-                                                   double& t, double& v) {
+                                                    double& t, double& v) {
     const HitWeights w =
         hitWeights(double(h.s[1]) * orient, double(h.s[2]) * orient, double(h.s[0]) * orient);
     t = (w.la * F.z[0] + w.lb * F.z[1] + w.lc * F.z[2]) * w.inv;
@@ -795,10 +795,9 @@ class Walker {
         return true;
     }
 
-    // kDeferred: integrates the segments the steps of a round queued, then ends the rays
-    // `stepped` (the round's, with their step's result in RayState::alive) that terminate,
-    // as step would have right after its segment.
-    void finishRound(RayState* rays, const int* stepped, int n) {
+    // kDeferred: integrates the segments the steps of a round queued and updates their rays'
+    // depth. Then endOfRound tells for each ray stepped whether it goes on.
+    void finishRound() {
         if constexpr (kDeferred) {
             V.integrator->integrateBatch(mJobs, std::size_t(mQueued));
             for (int i = 0; i < mQueued; ++i) {
@@ -806,15 +805,17 @@ class Walker {
                 updateDepth(*p.ray, p.t0, p.t1, p.tBefore);
             }
             mQueued = 0;
-            for (int s = 0; s < n; ++s) {
-                RayState& R = rays[stepped[s]];
-                // Termination comes before the step count: such a ray is not lost.
-                if (terminated(R)) {
-                    R.alive = false;
-                    R.lost = false;
-                }
-            }
         }
+    }
+    // Whether ray R, stepped this round (step's result in R.alive), goes on: with kDeferred, a
+    // ray that terminated ends here, as step would have ended it right after its segment
+    // (termination comes before the step count: such a ray is not lost).
+    bool endOfRound(RayState& R) const {
+        if (kDeferred && terminated(R)) {
+            R.alive = false;
+            R.lost = false;
+        }
+        return R.alive;
     }
 
   private:
@@ -973,12 +974,13 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
                 RayState& r = R[sel[s]];
                 r.alive = walker.step(r);
             }
-            walker.finishRound(R, sel, ns);
+            walker.finishRound();
             int finished = 0;
             for (int s = 0; s < ns; ++s) {
-                const RayState& r = R[sel[s]];
-                finished += !r.alive;
-                next = r.alive ? std::min(next, r.t) : next;
+                RayState& r = R[sel[s]];
+                const bool alive = walker.endOfRound(r);
+                finished += !alive;
+                next = alive ? std::min(next, r.t) : next;
             }
             front = next;
             if (finished) {
