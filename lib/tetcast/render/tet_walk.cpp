@@ -48,6 +48,10 @@
 //    Rules 1-2 give a tet of nonzero volume exactly one exit for a real line, so the order of
 //    the tests changes which faces are looked up, never the exit; flat tets keep the fixed
 //    order, and so does rule 3's fallback.
+// 7. Group traversal integrates a round's segments after all its steps, four to a SIMD register
+//    (SegmentIntegrator::integrateBatch, the bits of integrate). The walk reads nothing the
+//    integral gives, and a ray's depth and early termination are settled before its next step,
+//    so a ray ends at the same crossing with the same pixel as walked alone.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
