@@ -90,8 +90,9 @@ class SegmentIntegrator {
     void integrate(double vFront, double vBack, double length, RayAccumulator& acc,
                    TfCursor& cursor) const;
     /// Each job as integrate(vFront, vBack, length, *acc, *cursor), the same bits, for jobs of
-    /// distinct rays (no two share an accumulator or a cursor). The common pieces (one interval
-    /// of the transfer function, depth <= 0.01) go four to a register, one job a lane.
+    /// distinct rays (no two share an accumulator or a cursor). Exact kind: the pieces that take
+    /// integrate's fast path with a Gauss-Legendre tier (depth <= 1) go four to a register, one
+    /// job a lane; the others take integrate's path.
     void integrateBatch(const SegmentJob* jobs, std::size_t n) const;
     /// Composites a segment with a constant scalar (cell data).
     void integrateConstant(double v, double length, RayAccumulator& acc) const;

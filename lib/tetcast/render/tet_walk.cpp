@@ -652,10 +652,10 @@ constexpr CandidateOrders kCandidateOrders{};
 // kHints: group traversal's exit hints (rule 6). Rays walked one by one gain nothing from them:
 // the last ray through a tet left it long ago (bunyk, measured: +2% instructions, +22% branch
 // mispredicts).
-// kDeferred (group traversal): step queues its segment of point data instead of integrating it,
-// and finishRound integrates the round's segments together (one ray each, so four go to a SIMD
-// register) and then applies what depends on the result: the depth channel and early ray
-// termination. The walk never reads the accumulated colour, so the image is the same bits.
+// kDeferred (group traversal): step queues its segment of point data instead of integrating it;
+// finishRound integrates the round's segments together (one ray each, so four go to a SIMD
+// register) and sets the depth channel, and endOfRound applies early ray termination. The walk
+// never reads the accumulated colour, so the image is the same bits (rule 7).
 template <class Store, bool kHints, bool kDeferred = false>
 class Walker {
   public:
