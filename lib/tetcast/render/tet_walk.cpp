@@ -625,7 +625,8 @@ struct RayState {
     bool alive;  // group traversal: still walking
 };
 
-// A queued segment's part of the walk's state (kDeferred): what the depth channel needs.
+// A queued segment's part of the walk's state (kDeferred): what the depth channel needs (queued
+// only when it is wanted).
 struct PendingSegment {
     RayState* ray;
     double t0, t1, tBefore;
@@ -769,8 +770,8 @@ class Walker {
             const double len = (t1 - t0) * R.dscale;
             const double tBefore = R.acc.transmittance;
             if (kDeferred && V.pointField) {
-                mJobs[mQueued] = {v0, v1, len, &R.acc, &R.tf};
-                mPending[mQueued++] = {&R, t0, t1, tBefore};
+                if (V.wantDepth) mPending[mQueued] = {&R, t0, t1, tBefore};
+                mJobs[mQueued++] = {v0, v1, len, &R.acc, &R.tf};
             } else {
                 if (V.pointField)
                     V.integrator->integrate(v0, v1, len, R.acc, R.tf);
@@ -804,7 +805,7 @@ class Walker {
     void finishRound() {
         if constexpr (kDeferred) {
             V.integrator->integrateBatch(mJobs, std::size_t(mQueued));
-            for (int i = 0; i < mQueued; ++i) {
+            for (int i = 0; V.wantDepth && i < mQueued; ++i) {
                 const PendingSegment& p = mPending[i];
                 updateDepth(*p.ray, p.t0, p.t1, p.tBefore);
             }
