@@ -225,8 +225,7 @@ inline bool continuesInInterval(const TransferFunction& tf, const TfCursor& curs
                                 double vBack, double length, const RayAccumulator& acc) {
     const std::size_t j = cursor.interval;
     if (j > tf.size()) return false;
-    const double* bounds = tf.intervalBounds();
-    const double lo = bounds[j], hi = bounds[j + 1];
+    const double lo = tf.intervalLo(j), hi = tf.intervalHi(j);
     // One branch: all the comparisons are evaluated (cursor.v is finite or NaN, so equality
     // makes vFront finite).
     return bool(int(cursor.v == vFront) & int(lo <= vFront) & int(vFront < hi) & int(lo <= vBack) &

@@ -55,18 +55,21 @@ TransferFunction::TransferFunction(std::vector<double> values, std::vector<TfSam
 
 void TransferFunction::buildLookup() {
     const std::size_t n = mValues.size();
-    mBounds.assign(1, -std::numeric_limits<double>::infinity());
-    mBounds.insert(mBounds.end(), mValues.begin(), mValues.end());
-    mBounds.push_back(std::numeric_limits<double>::infinity());
+    constexpr double kInf = std::numeric_limits<double>::infinity();
     mIntervals.assign(n + 1, Interval{});
     mIntervals[0].base = mSamples[0];
+    mIntervals[0].lo = -kInf;
+    mIntervals[0].hi = mValues[0];
     mIntervals[n].base = mSamples[n - 1];
+    mIntervals[n].lo = mValues[n - 1];
+    mIntervals[n].hi = kInf;
     for (std::size_t j = 1; j < n; ++j) {
         Interval& I = mIntervals[j];
         const TfSample &s0 = mSamples[j - 1], &s1 = mSamples[j];
         I.base = s0;
         I.slope = {s1.r - s0.r, s1.g - s0.g, s1.b - s0.b, s1.sigma - s0.sigma};
-        I.start = mValues[j - 1];
+        I.lo = mValues[j - 1];
+        I.hi = mValues[j];
         // A width that underflows to 0 or overflows makes 1/w non-finite: those intervals
         // are then evaluated at their ends only (clamped t), still within the samples.
         const double w = mValues[j] - mValues[j - 1];

@@ -50,24 +50,24 @@ class TransferFunction {
     /// The sample at v, v known to lie in interval `j` (between control points j-1 and j;
     /// 0 and size() are the clamped ends): no search.
     TfSample evalInterval(std::size_t j, double v) const;
-    /// The ends of the intervals, size() + 2 values: interval j is [bounds[j], bounds[j+1]),
-    /// with -inf and +inf for the clamped ends.
-    const double* intervalBounds() const { return mBounds.data(); }
+    /// The ends [lo, hi) of interval j <= size(): -inf and +inf at the clamped ends.
+    double intervalLo(std::size_t j) const { return mIntervals[j].lo; }
+    double intervalHi(std::size_t j) const { return mIntervals[j].hi; }
 
   private:
     void buildLookup();
 
     std::vector<double> mValues;
     std::vector<TfSample> mSamples;
-    /// Interval j as evalInterval reads it: the sample at `start` plus t times `slope`, with
-    /// t = (v - start) * invWidth clamped to [0, 1]; the clamped ends have a zero slope.
+    /// Interval j, [lo, hi), as evalInterval reads it: `base` plus t times `slope`, with
+    /// t = (v - lo) * invWidth clamped to [0, 1]. The clamped ends have a zero slope and
+    /// invWidth (their t is 0, or NaN for the infinite lo, which the clamp maps to 0).
     struct Interval {
-        TfSample base;   ///< sample j-1 (the end's own sample at the ends)
-        TfSample slope;  ///< sample j - sample j-1, channel by channel
-        double start = 0;
-        double invWidth = 0;  ///< 1 / (v_j - v_{j-1}), 0 where that is not finite
+        TfSample base;          ///< sample j-1 (the end's own sample at the ends)
+        TfSample slope;         ///< sample j - sample j-1, channel by channel
+        double lo = 0, hi = 0;  ///< v_{j-1} and v_j; -inf and +inf at the ends
+        double invWidth = 0;    ///< 1 / (v_j - v_{j-1}), 0 where that is not finite
     };
-    std::vector<double> mBounds;          ///< -inf, the values, +inf
     std::vector<Interval> mIntervals;     ///< size() + 1
     std::vector<std::uint32_t> mBuckets;  ///< upper index of each bucket's start value
     double mBucketScale = 0;              ///< buckets per unit of v; 0: use binary search
@@ -92,7 +92,7 @@ inline std::size_t TransferFunction::upperIndex(double v) const {
 inline TfSample TransferFunction::evalInterval(std::size_t j, double v) const {
     if (mIntervals.empty()) return {};
     const Interval& I = mIntervals[std::min(j, mIntervals.size() - 1)];
-    double t = (v - I.start) * I.invWidth;
+    double t = (v - I.lo) * I.invWidth;
     t = t > 0 ? (t < 1 ? t : 1) : 0;  // also maps NaN to 0
     TfSample out;
 #if defined(__AVX2__)
