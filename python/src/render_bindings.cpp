@@ -85,10 +85,9 @@ auto runInterruptible(Work&& work) -> decltype(work(std::function<bool()>())) {
     return std::move(*result);
 }
 
-/// A validated copy of a mesh with its topology and renderer. One render at a time.
+/// A validated copy of a mesh and its renderer. One render at a time.
 struct RenderState {
     TetMesh mesh;
-    Topology topology;
     std::unique_ptr<Renderer> renderer;
     std::mutex busy;
 };
@@ -99,8 +98,10 @@ std::shared_ptr<RenderState> prepareState(TetMesh mesh, const std::string& name,
     ValidationOptions vo;
     vo.name = name;
     vo.threads = threads;
-    validateMesh(st->mesh, vo, &st->topology);
-    st->renderer = std::make_unique<Renderer>(st->mesh, st->topology);
+    // The topology is freed once the renderer has its own connectivity.
+    Topology topology;
+    validateMesh(st->mesh, vo, &topology);
+    st->renderer = std::make_unique<Renderer>(st->mesh, topology);
     return st;
 }
 
@@ -275,10 +276,10 @@ Raises:
         .def_property_readonly(
             "memory_bytes",
             [](const RenderState& st) {
-                return st.mesh.memoryBytes() + st.topology.memoryBytes() +
+                return st.mesh.memoryBytes() +
                        st.renderer->memoryBytes();
             },
-            "Bytes held: mesh copy, topology and the renderer's own data.");
+            "Bytes held: mesh copy and the renderer's own data.");
 
     m.def(
         "write_exr",

@@ -116,11 +116,10 @@ std::string cameraText(const Camera& c) {
     return os.str();
 }
 
-// The mesh, validated, with its topology; reloaded only when the path changes.
+// The mesh, validated, and its renderer; reloaded only when the path changes.
 struct LoadedMesh {
     std::string path;
     TetMesh mesh;
-    Topology topology;
     std::unique_ptr<Renderer> renderer;
 };
 
@@ -132,8 +131,10 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     ValidationOptions vo;
     vo.name = path;
     vo.threads = threads;
-    validateMesh(lm.mesh, vo, &lm.topology);
-    lm.renderer = std::make_unique<Renderer>(lm.mesh, lm.topology);
+    // The topology is freed once the renderer has its own connectivity.
+    Topology topology;
+    validateMesh(lm.mesh, vo, &topology);
+    lm.renderer = std::make_unique<Renderer>(lm.mesh, topology);
     lm.path = path;
 }
 

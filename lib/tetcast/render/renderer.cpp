@@ -69,28 +69,27 @@ nlohmann::json RenderStats::toJson() const {
 
 struct Renderer::Impl {
     const TetMesh& mesh;
-    const Topology& topo;
     // The walk's own copy of the connectivity, tets in Morton order of their centroids and
     // faces numbered by first use along it: neighbouring rays then touch nearby memory, and
     // the faces a tile needs have nearby ids, which the index hash spreads over distinct slots.
+    // Faces are derived from the tets: a face is a tet and a corner (its id, corners and
+    // orientation are in the packed tet), so no per-face array is kept.
     std::vector<PackedTet> tets;
-    std::vector<Index> tetOfMeshTet;
-    std::vector<Triangle> faceVerts;
+    std::size_t numFaces = 0;
     // Vertices renumbered by first use along the tet order, with the walk's own copy of the
     // points (and, per render, of the field): the corners a computed VDFI loads are then near
     // each other in memory whatever order the mesh's vertices come in.
     std::vector<WalkVertex> vertices;
     std::vector<Index> meshVertexOf;  ///< walk vertex id -> mesh vertex id
-    std::vector<std::array<Index, 2>> faceTets;
-    std::vector<Index> boundaryFaces;
+    std::vector<walk::BoundaryFace> boundary;  ///< by ascending face id
     Bounds3d bounds;
     double typicalEdge = 0;  ///< edge of a regular tet of the mean volume
     std::vector<FaceVdfi> fullVdfi;
     std::unique_ptr<std::atomic<std::uint8_t>[]> fullState;
     std::vector<walk::ThreadScratch> scratch;
 
-    Impl(const TetMesh& m, const Topology& t) : mesh(m), topo(t) {}
-    void build();
+    explicit Impl(const TetMesh& m) : mesh(m) {}
+    void build(const Topology& topo);
     void binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const;
     void locateEye(walk::View& V, const ScalarField* field, int threads) const;
 };
@@ -140,7 +139,7 @@ std::uint64_t mortonCode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
 }
 }  // namespace
 
-void Renderer::Impl::build() {
+void Renderer::Impl::build(const Topology& topo) {
     const std::size_t n = mesh.numTets();
     if (n == 0) fail<ValueError>("renderer: the mesh has no tets");
     if (topo.tetFaces.size() != n || topo.tetNeighbors.size() != n)
@@ -173,13 +172,19 @@ void Renderer::Impl::build() {
         }
     });
     std::sort(keys.begin(), keys.end());
-    tetOfMeshTet.assign(n, kNoIndex);
-    for (std::size_t i = 0; i < n; ++i) tetOfMeshTet[std::size_t(keys[i].second)] = Index(i);
+    // The build's temporaries are freed as soon as they are used: they coexist with the packed
+    // tets and the caller's topology, and the peak is what a large mesh runs out of.
+    std::vector<Index> meshTetOf(n), tetOfMeshTet(n);  // walk tet <-> mesh tet
+    for (std::size_t i = 0; i < n; ++i) {
+        meshTetOf[i] = keys[i].second;
+        tetOfMeshTet[std::size_t(keys[i].second)] = Index(i);
+    }
+    std::vector<std::pair<std::uint64_t, Index>>().swap(keys);
 
     std::vector<Index> walkVertexOf(mesh.points.size(), kNoIndex);
     meshVertexOf.clear();
     for (std::size_t i = 0; i < n; ++i)
-        for (Index v : mesh.tets[std::size_t(keys[i].second)]) {
+        for (Index v : mesh.tets[std::size_t(meshTetOf[i])]) {
             if (walkVertexOf[std::size_t(v)] != kNoIndex) continue;
             walkVertexOf[std::size_t(v)] = Index(meshVertexOf.size());
             meshVertexOf.push_back(v);
@@ -189,37 +194,17 @@ void Renderer::Impl::build() {
         vertices[i].p = mesh.points[std::size_t(meshVertexOf[i])];
 
     // Faces numbered by first use along the tet order.
-    const std::size_t nf = topo.numFaces();
-    std::vector<Index> faceOfMeshFace(nf, kNoIndex);
-    faceVerts.resize(nf);
-    faceTets.resize(nf);
+    numFaces = topo.numFaces();
+    std::vector<Index> faceOfMeshFace(numFaces, kNoIndex);
     Index nextFace = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t old = std::size_t(keys[i].second);
-        for (int k = 0; k < 4; ++k) {
-            const Index f = topo.tetFaces[old][k];
-            if (faceOfMeshFace[std::size_t(f)] != kNoIndex) continue;
-            faceOfMeshFace[std::size_t(f)] = nextFace;
-            const Triangle& mf = topo.faceVertices[std::size_t(f)];
-            Triangle wf{walkVertexOf[std::size_t(mf[0])], walkVertexOf[std::size_t(mf[1])],
-                        walkVertexOf[std::size_t(mf[2])]};
-            std::sort(wf.begin(), wf.end());
-            faceVerts[std::size_t(nextFace)] = wf;
-            const auto& ft = topo.faceTets[std::size_t(f)];
-            faceTets[std::size_t(nextFace)] = {
-                tetOfMeshTet[std::size_t(ft[0])],
-                ft[1] == kNoIndex ? kNoIndex : tetOfMeshTet[std::size_t(ft[1])]};
-            ++nextFace;
-        }
-    }
-    boundaryFaces.clear();
-    for (Index f : topo.boundaryFaces) boundaryFaces.push_back(faceOfMeshFace[std::size_t(f)]);
-    std::sort(boundaryFaces.begin(), boundaryFaces.end());
+    for (std::size_t i = 0; i < n; ++i)
+        for (Index f : topo.tetFaces[std::size_t(meshTetOf[i])])
+            if (faceOfMeshFace[std::size_t(f)] == kNoIndex) faceOfMeshFace[std::size_t(f)] = nextFace++;
 
     tets.resize(n);
     parallelFor(0, std::int64_t(n), 1 << 14, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t t = b; t < e; ++t) {
-            const std::size_t old = std::size_t(keys[std::size_t(t)].second);
+            const std::size_t old = std::size_t(meshTetOf[std::size_t(t)]);
             const Tet& tv = mesh.tets[old];
             PackedTet& p = tets[std::size_t(t)];
             const int orientation = orient3dSign(mesh.points[tv[0]], mesh.points[tv[1]],
@@ -241,22 +226,33 @@ void Renderer::Impl::build() {
             }
         }
     });
+
+    boundary.clear();
+    boundary.reserve(topo.boundaryFaces.size());
+    for (Index f : topo.boundaryFaces) {
+        const Index old = topo.faceTets[std::size_t(f)][0];
+        int k = 0;
+        while (topo.tetFaces[std::size_t(old)][k] != f) ++k;
+        boundary.push_back({tetOfMeshTet[std::size_t(old)], k});
+    }
+    std::sort(boundary.begin(), boundary.end(),
+              [&](const walk::BoundaryFace& a, const walk::BoundaryFace& b) {
+                  return tets[std::size_t(a.tet)].face[a.k] < tets[std::size_t(b.tet)].face[b.k];
+              });
 }
 
 Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
-    : mImpl(std::make_unique<Impl>(mesh, topology)) {
-    mImpl->build();
+    : mImpl(std::make_unique<Impl>(mesh)) {
+    mImpl->build(topology);
 }
 
 Renderer::~Renderer() = default;
 
 std::size_t Renderer::memoryBytes() const {
     const Impl& I = *mImpl;
-    return I.tets.capacity() * sizeof(PackedTet) + I.tetOfMeshTet.capacity() * sizeof(Index) +
-           I.faceVerts.capacity() * sizeof(Triangle) + I.vertices.capacity() * sizeof(WalkVertex) +
+    return I.tets.capacity() * sizeof(PackedTet) + I.vertices.capacity() * sizeof(WalkVertex) +
            I.meshVertexOf.capacity() * sizeof(Index) +
-           I.faceTets.capacity() * sizeof(I.faceTets[0]) +
-           I.boundaryFaces.capacity() * sizeof(Index) +
+           I.boundary.capacity() * sizeof(walk::BoundaryFace) +
            I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
 }
 
@@ -264,7 +260,7 @@ std::size_t Renderer::memoryBytes() const {
 // tolerance, the exact test is per ray), projected after clipping to the half-space in front
 // of a perspective eye, bounding box widened by a pixel.
 void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const {
-    const std::vector<Index>& bf = boundaryFaces;
+    const std::vector<walk::BoundaryFace>& bf = boundary;
     const std::size_t nb = bf.size();
     std::vector<std::array<int, 4>> box(nb);
     const double scale =
@@ -272,10 +268,8 @@ void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int
     const double wEps = 1e-12 * scale;
     parallelFor(0, std::int64_t(nb), 4096, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t i = b; i < e; ++i) {
-            const Index f = bf[std::size_t(i)];
-            const Index tet = faceTets[std::size_t(f)][0];
-            int k = 0;
-            while (tets[std::size_t(tet)].face[k] != f) ++k;
+            const Index tet = bf[std::size_t(i)].tet;
+            const int k = bf[std::size_t(i)].k;
             const Index* tv = tets[std::size_t(tet)].v;
             const int* c = kTetFaceCorners[k];
             Vec3d P[3] = {vertices[tv[c[0]]].p - V.O, vertices[tv[c[1]]].p - V.O,
@@ -398,7 +392,16 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
         if (t >= std::int64_t(mesh.numTets())) return;
         V.eyeShiftSign = -1.0;
     }
-    V.startTet = tetOfMeshTet[std::size_t(t)];
+    // The walk's id of mesh tet t: the packed tets remember theirs (no inverse map is kept).
+    std::atomic<std::int64_t> walkTet{0};
+    parallelFor(
+        0, std::int64_t(tets.size()), 1 << 16,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                if (tets[std::size_t(i)].meshTet == Index(t)) walkTet.store(i);
+        },
+        threads);
+    V.startTet = Index(walkTet.load());
     if (field && field->association == FieldAssociation::Point) {
         const Tet& tv = mesh.tets[std::size_t(t)];
         const Vec3d* P = mesh.points.data();
@@ -452,9 +455,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.tets = I.tets.data();
     V.numTets = I.tets.size();
     V.vertices = I.vertices.data();
-    V.faceVerts = I.faceVerts.data();
-    V.faceTets = I.faceTets.data();
-    V.numFaces = I.faceVerts.size();
+    V.numFaces = I.numFaces;
     const bool pointField = field->association == FieldAssociation::Point;
     parallelFor(
         0, std::int64_t(I.meshVertexOf.size()), 1 << 16,

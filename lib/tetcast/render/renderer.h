@@ -66,7 +66,8 @@ struct RenderStats {
 
 class Renderer {
   public:
-    /// Keeps references to mesh and topology; both must outlive the renderer.
+    /// Keeps a reference to the mesh, which must outlive the renderer. The topology is read
+    /// here only: the renderer keeps its own connectivity, so the caller may free it.
     /// @throws ValueError if the mesh is empty.
     Renderer(const TetMesh& mesh, const Topology& topology);
     ~Renderer();

@@ -243,11 +243,10 @@ inline float sideBound(float m, float raySlack) {
     return kSideUlps * m + raySlack;
 }
 
-inline bool sideSign(const View& V, const FaceVdfi& F, int edge, float s, float m, float X, float Y,
-                     float raySlack) {
+inline bool sideSign(const View& V, const Triangle& tri, int edge, float s, float m, float X,
+                     float Y, float raySlack) {
     if (!(std::fabs(s) <= sideBound(m, raySlack))) return s > 0.f;  // also NaN: negative
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
-    const Triangle& tri = V.faceVerts[F.face];
     return exactEdgeSign(V, V.vertices[tri[kEdge[edge][0]]].p, V.vertices[tri[kEdge[edge][1]]].p, X,
                          Y) > 0;
 }
@@ -257,11 +256,13 @@ inline float raySlack(const View& V, float X, float Y) {
     return V.sideSlack * (1 + std::fabs(X) + std::fabs(Y));
 }
 
-// raySlack: raySlack(V, X, Y), computed once per ray. Branch-free unless a side is within its
-// rounding bound of zero (rare: then rule 2 decides it exactly). The three edges go in the lanes
-// of one SSE register (lane 3 is ignored): each lane does the scalar expression's operations in
-// its order, so the sides and bounds are the same bits as one edge at a time.
-inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y, float raySlack) {
+// F: the VDFI of face k of T. raySlack: raySlack(V, X, Y), computed once per ray. Branch-free
+// unless a side is within its rounding bound of zero (rare: then rule 2 decides it exactly, from
+// the corners T gives). The three edges go in the lanes of one SSE register (lane 3 is ignored):
+// each lane does the scalar expression's operations in its order, so the sides and bounds are
+// the same bits as one edge at a time.
+inline FaceHit testFace(const View& V, const FaceVdfi& F, const PackedTet& T, int k, float X,
+                        float Y, float raySlack) {
     FaceHit h;
     float s[4], m[4];
     int nearMask, posMask;
@@ -285,18 +286,19 @@ inline FaceHit testFace(const View& V, const FaceVdfi& F, float X, float Y, floa
     }
 #else
     nearMask = posMask = 0;
-    for (int k = 0; k < 3; ++k) {
-        const float xe = X * F.coef[1][k], ye = Y * F.coef[2][k];
-        s[k] = F.coef[0][k] + xe + ye;
-        m[k] = std::fabs(F.coef[0][k]) + std::fabs(xe) + std::fabs(ye);
-        nearMask |= int(std::fabs(s[k]) <= sideBound(m[k], raySlack)) << k;
-        posMask |= int(s[k] > 0.f) << k;  // NaN: negative, as sideSign
+    for (int e = 0; e < 3; ++e) {
+        const float xe = X * F.coef[1][e], ye = Y * F.coef[2][e];
+        s[e] = F.coef[0][e] + xe + ye;
+        m[e] = std::fabs(F.coef[0][e]) + std::fabs(xe) + std::fabs(ye);
+        nearMask |= int(std::fabs(s[e]) <= sideBound(m[e], raySlack)) << e;
+        posMask |= int(s[e] > 0.f) << e;  // NaN: negative, as sideSign
     }
 #endif
     if (__builtin_expect(nearMask != 0, 0)) {
-        posMask = int(sideSign(V, F, 0, s[0], m[0], X, Y, raySlack)) |
-                  int(sideSign(V, F, 1, s[1], m[1], X, Y, raySlack)) << 1 |
-                  int(sideSign(V, F, 2, s[2], m[2], X, Y, raySlack)) << 2;
+        const Triangle tri = faceCorners(T, k);
+        posMask = int(sideSign(V, tri, 0, s[0], m[0], X, Y, raySlack)) |
+                  int(sideSign(V, tri, 1, s[1], m[1], X, Y, raySlack)) << 1 |
+                  int(sideSign(V, tri, 2, s[2], m[2], X, Y, raySlack)) << 2;
     }
     // The oriented sides (a,b), (b,c), (c,a): the last edge is stored as (a,c), reversed.
     const int cycle = posMask ^ 4;
@@ -587,8 +589,8 @@ class HashStore {
 // silhouette) leaves the float sides few correct digits of its barycentrics, and at high extinction
 // the entry value is what the pixel shows; entries are once per ray, so they get the full
 // precision.
-void preciseHit(const View& V, Index face, double X, double Y, int orient, double& t, double& v) {
-    const Triangle& tri = V.faceVerts[face];
+void preciseHit(const View& V, const Triangle& tri, double X, double Y, int orient, double& t,
+                double& v) {
     const Vec3d P[3] = {V.vertices[tri[0]].p - V.O, V.vertices[tri[1]].p - V.O,
                         V.vertices[tri[2]].p - V.O};
     const Vec3d D = V.f + V.r * X + V.u * Y;
@@ -677,7 +679,7 @@ class Walker {
                 ++R.nextEntry;
             if (R.nextEntry >= R.endEntry) return false;
             const Entry& e = mEntries[R.nextEntry++];
-            R.tet = V.faceTets[e.face][0];
+            R.tet = e.tet;
             R.entryFace = e.face;
             R.t = std::max(e.t, R.t);
             R.v = e.v;
@@ -721,7 +723,7 @@ class Walker {
         for (int i = 0; i < numCand; ++i) {
             const int k = order[i];
             const FaceVdfi& F = mStore.get(T, k);
-            const FaceHit h = testFace(V, F, R.X, R.Y, R.slack);
+            const FaceHit h = testFace(V, F, T, k, R.X, R.Y, R.slack);
             const int want = wantOf(k);
             if (h.pattern == want) {
                 exitK = k;
@@ -733,7 +735,7 @@ class Walker {
             float bestScore = -std::numeric_limits<float>::infinity();
             for (int i = 0; i < numCand; ++i) {
                 const int k = cand[i];
-                const FaceHit h = testFace(V, mStore.get(T, k), R.X, R.Y, R.slack);
+                const FaceHit h = testFace(V, mStore.get(T, k), T, k, R.X, R.Y, R.slack);
                 const float w = float(wantOf(k));
                 const float score = std::min(std::min(h.s[0] * w, h.s[1] * w), h.s[2] * w);
                 if (score > bestScore || exitK < 0) {
@@ -742,7 +744,8 @@ class Walker {
                 }
             }
             const FaceVdfi& F = mStore.get(T, exitK);
-            grazing = !hitPoint(F, testFace(V, F, R.X, R.Y, R.slack), wantOf(exitK), tExit, vExit);
+            grazing = !hitPoint(F, testFace(V, F, T, exitK, R.X, R.Y, R.slack), wantOf(exitK),
+                                tExit, vExit);
             ++mC.degenerateExits;
         }
         if constexpr (kHints) *hint = {R.tet, std::int32_t(exitK)};
@@ -755,7 +758,7 @@ class Walker {
         } else if (T.nb[exitK] == kNoIndex) {
             // Leaving the mesh: as the entries, in double. A thin corner's chord at high
             // extinction shows its float rounding (interior exits telescope, these do not).
-            preciseHit(V, T.face[exitK], R.Xd, R.Yd, exitWant, tExit, vExit);
+            preciseHit(V, faceCorners(T, exitK), R.Xd, R.Yd, exitWant, tExit, vExit);
         }
         if (!(tExit >= R.t)) tExit = R.t;  // also catches NaN
 
@@ -862,8 +865,12 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
                    ThreadScratch::Impl& S, std::vector<std::uint32_t>& offsets) {
     const int bin = ty * V.tilesX + tx;
     const std::uint32_t b0 = V.binStart[std::size_t(bin)], b1 = V.binStart[std::size_t(bin) + 1];
-    S.tileFaces.clear();
-    for (std::uint32_t i = b0; i < b1; ++i) S.tileFaces.push_back(V.computeVdfi(V.binFaces[i]));
+    S.tileFaces.resize(b1 - b0);
+    for (std::uint32_t i = b0; i < b1; ++i) {
+        const BoundaryFace& bf = V.binFaces[i];
+        const PackedTet& T = V.tets[bf.tet];
+        V.computeVdfi(T.face[bf.k], faceCorners(T, bf.k), S.tileFaces[i - b0]);
+    }
     const int n = w * h;
     S.entryCount.assign(std::size_t(n), 0);
     S.entries.clear();
@@ -877,19 +884,19 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
             const float X = float(Xd);
             const float slack = raySlack(V, X, Y);
             const std::size_t begin = S.entries.size();
-            for (const FaceVdfi& F : S.tileFaces) {
-                const FaceHit hit = testFace(V, F, X, Y, slack);
+            for (std::uint32_t q = 0; q < b1 - b0; ++q) {
+                const FaceVdfi& F = S.tileFaces[q];
+                const BoundaryFace& bf = V.binFaces[b0 + q];
+                const PackedTet& T = V.tets[bf.tet];
+                const FaceHit hit = testFace(V, F, T, bf.k, X, Y, slack);
                 if (hit.pattern == 0) continue;
-                const Index f = F.face;
-                const Index tet = V.faceTets[f][0];
-                int k = 0;
-                while (V.tets[tet].face[k] != f) ++k;
                 // Entering: the pattern opposite to the outward orientation from its tet.
-                const int outward = ((V.tets[tet].sortedOutward >> k) & 1u) ? 1 : -1;
+                const int outward = ((T.sortedOutward >> bf.k) & 1u) ? 1 : -1;
                 if (hit.pattern != -outward) continue;
                 Entry e;
-                preciseHit(V, f, Xd, Yd, -outward, e.t, e.v);
-                e.face = f;
+                preciseHit(V, faceCorners(T, bf.k), Xd, Yd, -outward, e.t, e.v);
+                e.face = F.face;
+                e.tet = bf.tet;
                 e.pattern = hit.pattern;
                 if (!V.ortho && e.t < 0) continue;  // behind a perspective eye
                 S.entries.push_back(e);

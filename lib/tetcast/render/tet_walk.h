@@ -32,7 +32,8 @@ struct alignas(64) PackedTet {
 static_assert(sizeof(PackedTet) == 64, "PackedTet should be one cache line");
 inline constexpr std::uint32_t kFlatTet = 1u << 4;
 
-/// The ascending corners of face k of T (those other than corner k): faceVerts of T.face[k].
+/// The ascending corners of face k of T (those other than corner k), as every tet of the face
+/// gives them (walk vertex ids).
 /// Sorted with min and max, not swaps: which corner is lowest is data a branch cannot predict.
 inline Triangle faceCorners(const PackedTet& T, int k) {
     const Index a = T.v[(k + 1) & 3], b = T.v[(k + 2) & 3], c = T.v[(k + 3) & 3];
@@ -74,7 +75,15 @@ struct Entry {
     double t;
     double v;
     Index face;
+    Index tet;    ///< the tet it enters
     int pattern;  ///< crossing pattern of the face for this ray
+};
+
+/// A boundary face as its tet and the tet's corner opposite it: the walk derives the face's id,
+/// corners and orientation from the tet, so no per-face arrays are kept.
+struct BoundaryFace {
+    Index tet;
+    std::int32_t k;
 };
 
 /// Everything the rays of one frame share. Built by the renderer, read-only during casting
@@ -96,8 +105,6 @@ struct View {
     const PackedTet* tets = nullptr;
     std::size_t numTets = 0;
     const WalkVertex* vertices = nullptr;
-    const Triangle* faceVerts = nullptr;
-    const std::array<Index, 2>* faceTets = nullptr;
     std::size_t numFaces = 0;
     bool pointField = false;             ///< the field is point data (WalkVertex::value)
     const double* cellValues = nullptr;  ///< one per mesh tet (PackedTet::meshTet), or null
@@ -105,7 +112,7 @@ struct View {
     // Boundary faces that can be entered, binned by screen tile.
     int tile = 8, tilesX = 0, tilesY = 0;
     std::vector<std::uint32_t> binStart;  ///< tilesX*tilesY+1 offsets into binFaces
-    std::vector<Index> binFaces;
+    std::vector<BoundaryFace> binFaces;
 
     // A perspective eye inside the mesh: every ray starts in this tet at t = 0.
     Index startTet = kNoIndex;
@@ -142,14 +149,9 @@ struct View {
     FaceVdfi* fullVdfi = nullptr;
     std::atomic<std::uint8_t>* fullState = nullptr;
 
-    /// The VDFI of a face. The single function every method uses, so all give one image.
-    FaceVdfi computeVdfi(Index face) const {
-        FaceVdfi out;
-        computeVdfi(face, faceVerts[face], out);
-        return out;
-    }
-    /// The same into `out` (a buffer slot), with the face's ascending corners given (the walk
-    /// takes them from its tet, which saves a dependent load of faceVerts on every miss).
+    /// The VDFI of face `face` into `out` (a buffer slot), from its ascending corners (the walk
+    /// takes them from a tet of the face: faceCorners). The single function every method uses,
+    /// so all give one image.
     void computeVdfi(Index face, const Triangle& corners, FaceVdfi& out) const;
 };
 
