@@ -15,6 +15,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include <pybind11/stl.h>
 
@@ -101,7 +102,7 @@ std::shared_ptr<RenderState> prepareState(TetMesh mesh, const std::string& name,
     // The topology is freed once the renderer has its own connectivity.
     Topology topology;
     validateMesh(st->mesh, vo, &topology);
-    st->renderer = std::make_unique<Renderer>(st->mesh, topology);
+    st->renderer = std::make_unique<Renderer>(st->mesh, std::move(topology));
     return st;
 }
 

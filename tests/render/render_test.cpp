@@ -441,6 +441,46 @@ TEST(Render, EveryMethodGivesTheSameBitsWithTerminationAndAovs) {
     }
 }
 
+TEST(Render, RendererThatConsumesItsTopologyGivesTheSameBits) {
+    // Renderer(mesh, Topology&&) frees the topology while it builds: it must read everything it
+    // needs first. Re-entry (torus), an eye inside and cell data cover the boundary list, the
+    // eye's tet and the tet ids.
+    TetMesh m = voxelTorus(10);
+    addPointField(m, "f", [](const Vec3d& q) { return 0.5 + 0.3 * q.x - 0.2 * q.y * q.z; });
+    addCellField(m, "cell", [](const Vec3d& q) { return 0.5 + 0.4 * q.y; });
+    Prepared p(std::move(m));
+    Topology copy = p.topo;
+    Renderer kept(p.mesh, p.topo), consumed(p.mesh, std::move(copy));
+    EXPECT_EQ(copy.numFaces(), 0u);
+    EXPECT_TRUE(copy.tetNeighbors.empty() && copy.tetFaces.empty() && copy.boundaryFaces.empty());
+    const Bounds3d bb = p.mesh.bounds();
+    // An eye inside the torus's tube (the ring of radius 0.6 about the origin, as voxelTorus).
+    const Vec3d inTube = p.mesh.points[std::size_t(p.mesh.tets[0][0])] * 0.25 +
+                         p.mesh.points[std::size_t(p.mesh.tets[0][1])] * 0.25 +
+                         p.mesh.points[std::size_t(p.mesh.tets[0][2])] * 0.25 +
+                         p.mesh.points[std::size_t(p.mesh.tets[0][3])] * 0.25;
+    const Camera cams[] = {perspective({1.9, 1.2, 1.4}, bb.center()),
+                           perspective(inTube, bb.center() + Vec3d{0.1, 0.2, 0.05})};
+    for (int c = 0; c < 2; ++c)
+        for (const char* field : {"f", "cell"}) {
+            RenderSettings s = settings(cams[c], 40, 36, field, rampTf(8.0));
+            for (TraversalMethod method : {TraversalMethod::Group, TraversalMethod::Bunyk}) {
+                s.options.method = method;
+                RenderStats a, b;
+                const Image ia = kept.render(s, &a), ib = consumed.render(s, &b);
+                expectClean(b);
+                EXPECT_GT(b.crossings, 0u);
+                EXPECT_EQ(a.crossings, b.crossings);
+                EXPECT_EQ(a.entries, b.entries);
+                EXPECT_EQ(a.insideStarts, b.insideStarts);
+                EXPECT_EQ(b.insideStarts > 0, c == 1);
+                EXPECT_EQ(0, std::memcmp(ia.rgba.data(), ib.rgba.data(),
+                                         ia.rgba.size() * sizeof(float)))
+                    << field << " " << methodName(method);
+            }
+        }
+}
+
 TEST(Render, EarlyTerminationErrorIsBounded) {
     TetMesh m = makeBoxGrid(6, 6, 6, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
     addPointField(m, "f", linearField);

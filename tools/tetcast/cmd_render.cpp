@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include <unistd.h>
 
@@ -134,7 +135,7 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     // The topology is freed once the renderer has its own connectivity.
     Topology topology;
     validateMesh(lm.mesh, vo, &topology);
-    lm.renderer = std::make_unique<Renderer>(lm.mesh, topology);
+    lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(topology));
     lm.path = path;
 }
 

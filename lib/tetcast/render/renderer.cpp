@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -89,7 +91,7 @@ struct Renderer::Impl {
     std::vector<walk::ThreadScratch> scratch;
 
     explicit Impl(const TetMesh& m) : mesh(m) {}
-    void build(const Topology& topo);
+    void build(const Topology& topo, Topology* consumed);
     void binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const;
     void locateEye(walk::View& V, const ScalarField* field, int threads) const;
 };
@@ -139,12 +141,29 @@ std::uint64_t mortonCode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
 }
 }  // namespace
 
-void Renderer::Impl::build(const Topology& topo) {
+// consumed: the same topology, whose arrays are freed as soon as the build has read them (the
+// build's peak memory is its packed tets plus what of the topology is still held).
+void Renderer::Impl::build(const Topology& topo, Topology* consumed) {
     const std::size_t n = mesh.numTets();
     if (n == 0) fail<ValueError>("renderer: the mesh has no tets");
     if (topo.tetFaces.size() != n || topo.tetNeighbors.size() != n)
         fail<ValueError>("renderer: topology does not match the mesh (", topo.tetFaces.size(),
                          " tets vs ", n, ")");
+    auto release = [](auto& v) { std::remove_reference_t<decltype(v)>().swap(v); };
+    numFaces = topo.numFaces();
+    boundary.clear();
+    boundary.reserve(topo.boundaryFaces.size());
+    for (Index f : topo.boundaryFaces) {
+        const Index old = topo.faceTets[std::size_t(f)][0];
+        int k = 0;
+        while (topo.tetFaces[std::size_t(old)][k] != f) ++k;
+        boundary.push_back({old, k});  // mesh tet ids until the tets are ordered
+    }
+    if (consumed) {
+        release(consumed->faceVertices);
+        release(consumed->faceTets);
+        release(consumed->boundaryFaces);
+    }
     bounds = mesh.bounds();
     {
         double sixVolume = 0;
@@ -179,7 +198,7 @@ void Renderer::Impl::build(const Topology& topo) {
         meshTetOf[i] = keys[i].second;
         tetOfMeshTet[std::size_t(keys[i].second)] = Index(i);
     }
-    std::vector<std::pair<std::uint64_t, Index>>().swap(keys);
+    release(keys);
 
     std::vector<Index> walkVertexOf(mesh.points.size(), kNoIndex);
     meshVertexOf.clear();
@@ -194,7 +213,6 @@ void Renderer::Impl::build(const Topology& topo) {
         vertices[i].p = mesh.points[std::size_t(meshVertexOf[i])];
 
     // Faces numbered by first use along the tet order.
-    numFaces = topo.numFaces();
     std::vector<Index> faceOfMeshFace(numFaces, kNoIndex);
     Index nextFace = 0;
     for (std::size_t i = 0; i < n; ++i)
@@ -227,14 +245,11 @@ void Renderer::Impl::build(const Topology& topo) {
         }
     });
 
-    boundary.clear();
-    boundary.reserve(topo.boundaryFaces.size());
-    for (Index f : topo.boundaryFaces) {
-        const Index old = topo.faceTets[std::size_t(f)][0];
-        int k = 0;
-        while (topo.tetFaces[std::size_t(old)][k] != f) ++k;
-        boundary.push_back({tetOfMeshTet[std::size_t(old)], k});
+    if (consumed) {
+        release(consumed->tetFaces);
+        release(consumed->tetNeighbors);
     }
+    for (walk::BoundaryFace& b : boundary) b.tet = tetOfMeshTet[std::size_t(b.tet)];
     std::sort(boundary.begin(), boundary.end(),
               [&](const walk::BoundaryFace& a, const walk::BoundaryFace& b) {
                   return tets[std::size_t(a.tet)].face[a.k] < tets[std::size_t(b.tet)].face[b.k];
@@ -243,7 +258,13 @@ void Renderer::Impl::build(const Topology& topo) {
 
 Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
     : mImpl(std::make_unique<Impl>(mesh)) {
-    mImpl->build(topology);
+    mImpl->build(topology, nullptr);
+}
+
+Renderer::Renderer(const TetMesh& mesh, Topology&& topology)
+    : mImpl(std::make_unique<Impl>(mesh)) {
+    mImpl->build(topology, &topology);
+    topology = Topology{};
 }
 
 Renderer::~Renderer() = default;

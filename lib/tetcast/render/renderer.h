@@ -70,6 +70,9 @@ class Renderer {
     /// here only: the renderer keeps its own connectivity, so the caller may free it.
     /// @throws ValueError if the mesh is empty.
     Renderer(const TetMesh& mesh, const Topology& topology);
+    /// The same, freeing the topology's arrays as soon as they are read (it is left empty):
+    /// a lower peak, for callers that need the topology no more.
+    Renderer(const TetMesh& mesh, Topology&& topology);
     ~Renderer();
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
