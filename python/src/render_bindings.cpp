@@ -277,8 +277,7 @@ Raises:
         .def_property_readonly(
             "memory_bytes",
             [](const RenderState& st) {
-                return st.mesh.memoryBytes() +
-                       st.renderer->memoryBytes();
+                return st.mesh.memoryBytes() + st.renderer->memoryBytes();
             },
             "Bytes held: mesh copy and the renderer's own data.");
 

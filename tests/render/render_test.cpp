@@ -474,8 +474,8 @@ TEST(Render, RendererThatConsumesItsTopologyGivesTheSameBits) {
                 EXPECT_EQ(a.entries, b.entries);
                 EXPECT_EQ(a.insideStarts, b.insideStarts);
                 EXPECT_EQ(b.insideStarts > 0, c == 1);
-                EXPECT_EQ(0, std::memcmp(ia.rgba.data(), ib.rgba.data(),
-                                         ia.rgba.size() * sizeof(float)))
+                EXPECT_EQ(
+                    0, std::memcmp(ia.rgba.data(), ib.rgba.data(), ia.rgba.size() * sizeof(float)))
                     << field << " " << methodName(method);
             }
         }

@@ -82,7 +82,7 @@ struct Renderer::Impl {
     // points (and, per render, of the field): the corners a computed VDFI loads are then near
     // each other in memory whatever order the mesh's vertices come in.
     std::vector<WalkVertex> vertices;
-    std::vector<Index> meshVertexOf;  ///< walk vertex id -> mesh vertex id
+    std::vector<Index> meshVertexOf;           ///< walk vertex id -> mesh vertex id
     std::vector<walk::BoundaryFace> boundary;  ///< by ascending face id
     Bounds3d bounds;
     double typicalEdge = 0;  ///< edge of a regular tet of the mean volume
@@ -217,7 +217,8 @@ void Renderer::Impl::build(const Topology& topo, Topology* consumed) {
     Index nextFace = 0;
     for (std::size_t i = 0; i < n; ++i)
         for (Index f : topo.tetFaces[std::size_t(meshTetOf[i])])
-            if (faceOfMeshFace[std::size_t(f)] == kNoIndex) faceOfMeshFace[std::size_t(f)] = nextFace++;
+            if (faceOfMeshFace[std::size_t(f)] == kNoIndex)
+                faceOfMeshFace[std::size_t(f)] = nextFace++;
 
     tets.resize(n);
     parallelFor(0, std::int64_t(n), 1 << 14, [&](std::int64_t b, std::int64_t e) {
@@ -261,8 +262,7 @@ Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
     mImpl->build(topology, nullptr);
 }
 
-Renderer::Renderer(const TetMesh& mesh, Topology&& topology)
-    : mImpl(std::make_unique<Impl>(mesh)) {
+Renderer::Renderer(const TetMesh& mesh, Topology&& topology) : mImpl(std::make_unique<Impl>(mesh)) {
     mImpl->build(topology, &topology);
     topology = Topology{};
 }

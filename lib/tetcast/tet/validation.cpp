@@ -144,7 +144,8 @@ std::pair<std::int64_t, std::int64_t> firstDuplicate(const TetMesh& mesh, int th
 
 }  // namespace
 
-ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, Topology* topology) {
+ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, Topology* topology,
+                              TetAdjacency* adjacency) {
     const std::string name = options.name.empty() ? std::string("mesh") : options.name;
     const int threads = options.threads;
     const std::int64_t nv = std::int64_t(mesh.points.size());
@@ -269,10 +270,13 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
     }
 
     // Faces shared by more than two tets come out of the topology build.
-    if (topology || options.checkFaces) {
+    if (topology || adjacency || options.checkFaces) {
         try {
-            Topology topo = buildTopology(mesh, threads);
-            if (topology) *topology = std::move(topo);
+            if (topology) *topology = buildTopology(mesh, threads);
+            if (adjacency || !topology) {
+                TetAdjacency adj = buildAdjacency(mesh, threads);
+                if (adjacency) *adjacency = std::move(adj);
+            }
         } catch (const ValueError& e) {
             std::string what = e.what();
             const std::string prefix = "topology: ";

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/tet_mesh.h>
 #include <tetcast/tet/topology.h>
 
@@ -50,11 +51,12 @@ struct ValidationReport {
     std::vector<Index> zeroVolumeTets;  ///< The first few zero-volume tets (at most 16).
 };
 
-/// Validates `mesh` in place (see the file comment). When `topology` is given it receives the
-/// topology of the fixed mesh (so it is built once), and the face check is done regardless
-/// of `options.checkFaces`.
+/// Validates `mesh` in place (see the file comment). When `topology` or `adjacency` is given
+/// it receives that connectivity of the fixed mesh (so it is built once), and the face check is
+/// done regardless of `options.checkFaces`. Without a topology the check builds the adjacency
+/// only (16 bytes per tet instead of about 70).
 /// @throws ValueError naming the file, the element and the problem.
 ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options = {},
-                              Topology* topology = nullptr);
+                              Topology* topology = nullptr, TetAdjacency* adjacency = nullptr);
 
 }  // namespace tetcast
