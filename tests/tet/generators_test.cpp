@@ -1,4 +1,5 @@
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/tet_adjacency.h>
 
 #include <cmath>
 #include <map>
@@ -137,6 +138,24 @@ TEST(MortonOrder, KeepsGeometryAndFieldsAndOrientation) {
     };
     EXPECT_LT(meanStep(m), 0.25 * meanStep(before));
     EXPECT_EQ(buildTopology(m).numFaces(), std::size_t(test::boxFaces(9, 7, 5, 5)));
+}
+
+TEST(MortonOrder, RenumbersTheAdjacencyAlong) {
+    // The adjacency carried through the order equals the one built on the ordered mesh.
+    TetMesh m = makeBoxGrid(8, 6, 5, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+    test::shuffleTets(m, 11);
+    addCellField(m, "cell", [](const Vec3d& p) { return p.x - 3 * p.y + 7 * p.z; });
+    TetMesh plain = m;
+    TetAdjacency adj = buildAdjacency(m);
+    mortonOrder(m, &adj, 2);
+    mortonOrder(plain);
+    EXPECT_EQ(m.tets, plain.tets);
+    EXPECT_EQ(m.points, plain.points);
+    EXPECT_EQ(m.fields.at(0).values, plain.fields.at(0).values);
+    const TetAdjacency rebuilt = buildAdjacency(m);
+    EXPECT_EQ(adj.across, rebuilt.across);
+    TetAdjacency wrong = buildAdjacency(makeBoxGrid(1, 1, 1, {0, 0, 0}, {1, 1, 1}));
+    EXPECT_THROW(mortonOrder(m, &wrong), ValueError);
 }
 
 TEST(MortonOrder, BadFieldLeavesMeshUntouched) {

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include <tetcast/core/error.h>
+#include <tetcast/core/parallel.h>
 
 namespace tetcast {
 
@@ -42,9 +43,8 @@ TetMesh makeBoxGrid(int nx, int ny, int nz, const Vec3d& lo, const Vec3d& hi, Cu
                 auto coord = [](double a, double b, int q, int n) {
                     return q == n ? b : a + (b - a) * (double(q) / double(n));
                 };
-                m.points[std::size_t(vid(i, j, k))] = {coord(lo.x, hi.x, i, nx),
-                                                       coord(lo.y, hi.y, j, ny),
-                                                       coord(lo.z, hi.z, k, nz)};
+                m.points[std::size_t(vid(i, j, k))] = {
+                    coord(lo.x, hi.x, i, nx), coord(lo.y, hi.y, j, ny), coord(lo.z, hi.z, k, nz)};
             }
     m.tets.reserve(std::size_t(nt));
     for (int k = 0; k < nz; ++k)
@@ -52,7 +52,8 @@ TetMesh makeBoxGrid(int nx, int ny, int nz, const Vec3d& lo, const Vec3d& hi, Cu
             for (int i = 0; i < nx; ++i) {
                 // Cube corners c[b] with bit 0 = x, bit 1 = y, bit 2 = z.
                 Index c[8];
-                for (int b = 0; b < 8; ++b) c[b] = vid(i + (b & 1), j + ((b >> 1) & 1), k + ((b >> 2) & 1));
+                for (int b = 0; b < 8; ++b)
+                    c[b] = vid(i + (b & 1), j + ((b >> 1) & 1), k + ((b >> 2) & 1));
                 if (split == CubeSplit::Six) {
                     // Kuhn: the six monotone paths from corner 0 to corner 7.
                     static const int paths[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7},
@@ -148,8 +149,10 @@ std::uint64_t spreadBits(std::uint64_t x) {
 }
 }  // namespace
 
-void mortonOrder(TetMesh& mesh) {
+void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
     const std::size_t nt = mesh.tets.size(), nv = mesh.points.size();
+    if (std::int64_t(nt) > TetAdjacency::kMaxTets)
+        fail<ValueError>("morton order: ", nt, " tets, more than ", TetAdjacency::kMaxTets);
     for (std::size_t t = 0; t < nt; ++t)
         for (Index v : mesh.tets[t])
             if (v < 0 || std::size_t(v) >= nv)
@@ -162,64 +165,110 @@ void mortonOrder(TetMesh& mesh) {
             fail<ValueError>("morton order: field '", f.name, "' has ", f.values.size(),
                              " values, expected ", expected);
     }
-    // Tets by the Morton code of their centroid on a 2^21 lattice over the finite bounds.
+    if (adjacency && adjacency->across.size() != nt)
+        fail<ValueError>("morton order: the adjacency has ", adjacency->across.size(),
+                         " tets, the mesh ", nt);
+    // One 64-bit word per tet does all the work, so the order costs 8 bytes per tet: first the
+    // sort key (the centroid's Morton code on a 2^21 lattice over the finite bounds, its top 32
+    // bits, then the old id: ties keep the old order), then the old id at each new position
+    // (bits 0-29), the new id of each old tet (bits 32-61) and two done marks (62, 63).
     Bounds3d box;
     for (const auto& p : mesh.points)
         if (isFinite(p)) box.extend(p);
     const Vec3d extent = box.empty() ? Vec3d{1, 1, 1} : box.diagonal();
-    std::vector<std::pair<std::uint64_t, Index>> order(nt);
-    for (std::size_t t = 0; t < nt; ++t) {
-        Vec3d c{};
-        for (Index v : mesh.tets[t]) c += mesh.points[std::size_t(v)];
-        c = c * 0.25;
-        std::uint64_t code = 0;
-        for (int a = 0; a < 3; ++a) {
-            const auto ax = std::size_t(a);
-            const double rel = extent[ax] > 0 ? (c[ax] - box.lo[ax]) / extent[ax] : 0.0;
-            // NaN and out-of-range centroids clamp to the lattice.
-            const double q = std::isnan(rel) ? 0.0 : std::clamp(rel, 0.0, 1.0) * 2097151.0;
-            code |= spreadBits(std::uint64_t(q)) << a;
-        }
-        order[t] = {code, Index(t)};
-    }
-    std::sort(order.begin(), order.end());
+    std::vector<std::uint64_t> word(nt);
+    parallelFor(
+        0, std::int64_t(nt), 1 << 15,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t t = b; t < e; ++t) {
+                Vec3d c{};
+                for (Index v : mesh.tets[std::size_t(t)]) c += mesh.points[std::size_t(v)];
+                c = c * 0.25;
+                std::uint64_t code = 0;
+                for (int a = 0; a < 3; ++a) {
+                    const auto ax = std::size_t(a);
+                    const double rel = extent[ax] > 0 ? (c[ax] - box.lo[ax]) / extent[ax] : 0.0;
+                    // NaN and out-of-range centroids clamp to the lattice.
+                    const double q = std::isnan(rel) ? 0.0 : std::clamp(rel, 0.0, 1.0) * 2097151.0;
+                    code |= spreadBits(std::uint64_t(q)) << a;
+                }
+                word[std::size_t(t)] = (code >> 31) << 32 | std::uint64_t(t);
+            }
+        },
+        threads);
+    std::sort(word.begin(), word.end());
+    constexpr std::uint64_t kId = (std::uint64_t(1) << 30) - 1;
+    constexpr std::uint64_t kTetsDone = std::uint64_t(1) << 62, kAdjDone = std::uint64_t(1) << 63;
+    auto oldAt = [&](std::size_t i) { return std::size_t(word[i] & kId); };
+    for (std::size_t i = 0; i < nt; ++i) word[i] &= 0xffffffffu;
+    for (std::size_t i = 0; i < nt; ++i) word[oldAt(i)] |= std::uint64_t(i) << 32;
+    auto newOf = [&](std::size_t old) { return std::uint32_t((word[old] >> 32) & kId); };
 
     // Vertices in order of first use.
     std::vector<Index> newId(nv, kNoIndex);
     std::vector<Index> oldOf;
     oldOf.reserve(nv);
-    std::vector<Tet> tets(nt);
-    for (std::size_t i = 0; i < nt; ++i) {
-        Tet t = mesh.tets[std::size_t(order[i].second)];
-        for (Index& v : t) {
+    for (std::size_t i = 0; i < nt; ++i)
+        for (Index v : mesh.tets[oldAt(i)])
             if (newId[std::size_t(v)] == kNoIndex) {
                 newId[std::size_t(v)] = Index(oldOf.size());
                 oldOf.push_back(v);
             }
-            v = newId[std::size_t(v)];
-        }
-        tets[i] = t;
-    }
     for (std::size_t v = 0; v < nv; ++v)
         if (newId[v] == kNoIndex) {
             newId[v] = Index(oldOf.size());
             oldOf.push_back(Index(v));
         }
+
+    // Tets (and adjacency rows) move in place, cycle by cycle: new[i] = old[oldAt(i)].
+    auto permute = [&](auto& rows, std::uint64_t done, auto&& move) {
+        for (std::size_t i = 0; i < nt; ++i) {
+            if (word[i] & done) continue;
+            auto first = move(rows[i]);
+            std::size_t j = i;
+            for (;;) {
+                word[j] |= done;
+                const std::size_t k = oldAt(j);
+                if (k == i) {
+                    rows[j] = first;
+                    break;
+                }
+                rows[j] = move(rows[k]);
+                j = k;
+            }
+        }
+    };
+    permute(mesh.tets, kTetsDone, [&](const Tet& t) {
+        return Tet{newId[std::size_t(t[0])], newId[std::size_t(t[1])], newId[std::size_t(t[2])],
+                   newId[std::size_t(t[3])]};
+    });
+    if (adjacency) {
+        permute(adjacency->across, kAdjDone, [&](const std::array<std::uint32_t, 4>& row) {
+            std::array<std::uint32_t, 4> out;
+            for (int k = 0; k < 4; ++k) {
+                const std::uint32_t h = row[std::size_t(k)];
+                out[std::size_t(k)] =
+                    h == TetAdjacency::kBoundary ? h : newOf(std::size_t(h >> 2)) * 4u + (h & 3u);
+            }
+            return out;
+        });
+    }
     std::vector<Vec3d> points(nv);
     for (std::size_t i = 0; i < nv; ++i) points[i] = mesh.points[std::size_t(oldOf[i])];
+    mesh.points = std::move(points);
     for (auto& f : mesh.fields) {
         std::vector<double> values(f.values.size());
         if (f.association == FieldAssociation::Point) {
             for (std::size_t i = 0; i < nv; ++i) values[i] = f.values[std::size_t(oldOf[i])];
-        } else if (f.association == FieldAssociation::Cell && f.values.size() == nt) {
-            for (std::size_t i = 0; i < nt; ++i) values[i] = f.values[std::size_t(order[i].second)];
         } else {
-            for (std::size_t i = 0; i < nt; ++i) values[i] = f.values[std::size_t(order[i].second)];
+            for (std::size_t i = 0; i < nt; ++i) values[i] = f.values[oldAt(i)];
         }
         f.values = std::move(values);
     }
-    mesh.points = std::move(points);
-    mesh.tets = std::move(tets);
+}
+
+void mortonOrder(TetMesh& mesh) {
+    mortonOrder(mesh, nullptr);
 }
 
 }  // namespace tetcast

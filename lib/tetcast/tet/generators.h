@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/tet_mesh.h>
 
 namespace tetcast {
@@ -44,8 +45,13 @@ TetMesh makeBall(int n, double radius = 1.0, const Vec3d& center = {0, 0, 0});
 
 /// Reorders the tets along a Morton (Z-order) curve of their centroids, then the vertices in
 /// order of first use by the reordered tets (unused vertices last, in their old order).
-/// Fields follow their elements. Deterministic; ties keep the old order.
+/// Fields follow their elements. Deterministic; ties keep the old order. Scratch: 8 bytes per
+/// tet and per vertex, plus copies of the point arrays; the tets move in place.
 /// @throws ValueError if a tet has a vertex out of range.
 void mortonOrder(TetMesh& mesh);
+/// The same, and `adjacency` (of this mesh, or null) is renumbered along, in place: validation
+/// can build it with the file's ids in its messages, and the order need not rebuild it.
+/// @throws ValueError also if the adjacency has another number of tets.
+void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads = 0);
 
 }  // namespace tetcast
