@@ -100,7 +100,7 @@ std::string cachePath(const Options& o, const std::string& order) {
 
 struct Grid {
     TetMesh mesh;
-    Topology topology;
+    TetAdjacency adjacency;
     double loadSeconds = 0, generateSeconds = 0, mortonSeconds = 0, validateSeconds = 0;
     bool cached = false;
 };
@@ -148,14 +148,14 @@ Grid loadGrid(const Options& o, bool log = true) {
     ValidationOptions vo;
     vo.name = path;
     vo.threads = o.threads;
-    const ValidationReport rep = validateMesh(g.mesh, vo, &g.topology);
+    const ValidationReport rep = validateMesh(g.mesh, vo, nullptr, &g.adjacency);
     g.validateSeconds = seconds(v0, Clock::now());
     if (log)
         std::fprintf(stderr,
                      "[bench_paper] %s: %zu points, %zu tets, %zu faces (%s order); load %.1f s, "
-                     "validate+topology %.1f s; inverted fixed %zu, zero volume %zu\n",
+                     "validate+adjacency %.1f s; inverted fixed %zu, zero volume %zu\n",
                      path.c_str(), g.mesh.points.size(), g.mesh.tets.size(),
-                     std::size_t(g.topology.numFaces()), o.order.c_str(), g.loadSeconds,
+                     g.adjacency.numFaces, o.order.c_str(), g.loadSeconds,
                      g.validateSeconds, rep.invertedFixed, rep.zeroVolume);
     return g;
 }
@@ -208,7 +208,7 @@ struct Row {
 
 class Bench {
   public:
-    Bench(const Options& o, const Grid& g) : mO(o), mG(g), mR(g.mesh, g.topology) {}
+    Bench(const Options& o, const Grid& g) : mO(o), mG(g), mR(g.mesh, g.adjacency) {}
 
     Row measure(const std::string& experiment, TraversalMethod m, int slots, int threads, int runs,
                 bool warmup) {
@@ -271,7 +271,7 @@ class Bench {
             "%s,%s,%zu,%zu,%zu,%d,%d,%s,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%llu,%llu,%.3f,%llu,"
             "%llu,%.6f,%llu,%llu,%llu,%llu,%.6f,%d,%d\n",
             mO.grid.c_str(), mO.order.c_str(), mG.mesh.points.size(), mG.mesh.tets.size(),
-            std::size_t(mG.topology.numFaces()), mO.width, mO.height, r.experiment.c_str(),
+            mG.adjacency.numFaces, mO.width, mO.height, r.experiment.c_str(),
             r.method.c_str(), r.slots, r.threads, r.runs, r.setup, r.cast, r.total, r.castMin,
             r.warmupTotal, (unsigned long long)r.st.rays, (unsigned long long)r.st.crossings,
             r.cast > 0 ? double(r.st.crossings) / r.cast * 1e-6 : 0.0,
@@ -311,7 +311,7 @@ void memoryExperiment(const Options& o) {
     const std::uint64_t rss0 = currentRssBytes();
     const Grid g = loadGrid(o, false);
     const std::uint64_t rssLoaded = currentRssBytes(), peakLoaded = peakRssBytes();
-    Renderer r(g.mesh, g.topology);
+    Renderer r(g.mesh, g.adjacency);
     const std::uint64_t rssPrepared = currentRssBytes(), peakPrepared = peakRssBytes();
     RenderStats st;
     double cast = 0;
@@ -326,7 +326,7 @@ void memoryExperiment(const Options& o) {
            "full,"
            "view_bytes,cast_s\n";
     out << o.grid << ',' << o.order << ',' << g.mesh.points.size() << ',' << g.mesh.tets.size()
-        << ',' << g.topology.numFaces() << ',' << o.width << ',' << o.height << ',' << o.only << ','
+        << ',' << g.adjacency.numFaces << ',' << o.width << ',' << o.height << ',' << o.only << ','
         << (o.only == "none" || o.only == "bunyk" ? 0 : o.scalingSlots) << ',' << o.threads << ','
         << rss0 << ',' << rssLoaded << ',' << peakLoaded << ',' << rssPrepared << ','
         << peakPrepared << ',' << peakRssBytes() << ',' << r.memoryBytes() << ',' << st.vdfiBytes
@@ -391,7 +391,7 @@ int main(int argc, char** argv) {
             char line[512];
             std::snprintf(line, sizeof line, "%s,%s,%zu,%zu,%zu,%d,%.3f,%.3f,%.3f,%.3f,%llu,%llu\n",
                           o.grid.c_str(), o.order.c_str(), g.mesh.points.size(), g.mesh.tets.size(),
-                          std::size_t(g.topology.numFaces()), int(g.cached), g.generateSeconds,
+                          g.adjacency.numFaces, int(g.cached), g.generateSeconds,
                           g.mortonSeconds, g.loadSeconds, g.validateSeconds,
                           (unsigned long long)std::filesystem::file_size(cachePath(o, o.order)),
                           (unsigned long long)peakRssBytes());

@@ -24,7 +24,8 @@
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/render/scene.h>
-#include <tetcast/tet/topology.h>
+#include <tetcast/tet/generators.h>
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
 
 #include "bindings.h"
@@ -99,10 +100,12 @@ std::shared_ptr<RenderState> prepareState(TetMesh mesh, const std::string& name,
     ValidationOptions vo;
     vo.name = name;
     vo.threads = threads;
-    // The topology is freed once the renderer has its own connectivity.
-    Topology topology;
-    validateMesh(st->mesh, vo, &topology);
-    st->renderer = std::make_unique<Renderer>(st->mesh, std::move(topology));
+    // Errors name the mesh's elements, so the order comes after validation (and renumbers the
+    // adjacency validation built); the renderer walks the copy in that order.
+    TetAdjacency adjacency;
+    validateMesh(st->mesh, vo, nullptr, &adjacency);
+    mortonOrder(st->mesh, &adjacency, threads);
+    st->renderer = std::make_unique<Renderer>(st->mesh, std::move(adjacency));
     return st;
 }
 
@@ -242,12 +245,13 @@ Raises:
 )doc");
 
     pyb::class_<RenderState, std::shared_ptr<RenderState>>(m, "Renderer", R"doc(
-A mesh prepared once for many renders: a validated copy of the mesh, its topology and the
-renderer's view-independent data. Later changes to the TetMesh do not affect it.
+A mesh prepared once for many renders: a validated copy of the mesh (in Morton order, which
+the walk follows), its adjacency and the renderer's view-independent data. Later changes to
+the TetMesh do not affect it.
 
 Args:
     mesh: the TetMesh to render.
-    threads: threads for validation and topology (0 = all cores).
+    threads: threads for validation and adjacency (0 = all cores).
 
 Raises:
     tetcast.ValueError: if the mesh is invalid (naming the element) or empty.

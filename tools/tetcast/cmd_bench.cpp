@@ -13,7 +13,7 @@
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
-#include <tetcast/tet/topology.h>
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
 
 #include "commands.h"
@@ -37,7 +37,7 @@ struct BenchOptions {
 struct Grid {
     std::string name;
     TetMesh mesh;
-    Topology topo;
+    TetAdjacency adjacency;
 };
 
 // A box grid of about n tets (Kuhn split) with a smooth field "f" in [0, 1].
@@ -92,9 +92,10 @@ void run(const BenchOptions& o) {
         make(g);
         ValidationOptions vo;
         vo.name = g.name;
-        validateMesh(g.mesh, vo, &g.topo);
+        validateMesh(g.mesh, vo, nullptr, &g.adjacency);
+        mortonOrder(g.mesh, &g.adjacency);
         const std::string field = o.field.empty() ? g.mesh.fields.at(0).name : o.field;
-        Renderer renderer(g.mesh, g.topo);
+        Renderer renderer(g.mesh, std::move(g.adjacency));
         const Bounds3d bb = g.mesh.bounds();
         const Vec3d c = bb.center();
         const double r = length(bb.diagonal());

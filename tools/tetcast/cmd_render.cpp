@@ -18,7 +18,8 @@
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
-#include <tetcast/tet/topology.h>
+#include <tetcast/tet/generators.h>
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
 
 #include "commands.h"
@@ -132,10 +133,12 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     ValidationOptions vo;
     vo.name = path;
     vo.threads = threads;
-    // The topology is freed once the renderer has its own connectivity.
-    Topology topology;
-    validateMesh(lm.mesh, vo, &topology);
-    lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(topology));
+    // Errors name the file's elements, so the order comes after validation (and renumbers the
+    // adjacency validation built); the renderer walks the mesh in that order.
+    TetAdjacency adjacency;
+    validateMesh(lm.mesh, vo, nullptr, &adjacency);
+    mortonOrder(lm.mesh, &adjacency, threads);
+    lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(adjacency));
     lm.path = path;
 }
 

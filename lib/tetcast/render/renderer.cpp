@@ -20,7 +20,6 @@
 namespace tetcast {
 
 using walk::FaceVdfi;
-using walk::PackedTet;
 using walk::WalkVertex;
 
 RenderSettings RenderSettings::fromScene(const Scene& scene, int k) {
@@ -71,29 +70,35 @@ nlohmann::json RenderStats::toJson() const {
 
 struct Renderer::Impl {
     const TetMesh& mesh;
-    // The walk's own copy of the connectivity, tets in Morton order of their centroids and
-    // faces numbered by first use along it: neighbouring rays then touch nearby memory, and
-    // the faces a tile needs have nearby ids, which the index hash spreads over distinct slots.
-    // Faces are derived from the tets: a face is a tet and a corner (its id, corners and
-    // orientation are in the packed tet), so no per-face array is kept.
-    std::vector<PackedTet> tets;
-    std::size_t numFaces = 0;
-    // Vertices renumbered by first use along the tet order, with the walk's own copy of the
-    // points (and, per render, of the field): the corners a computed VDFI loads are then near
-    // each other in memory whatever order the mesh's vertices come in.
+    // The walk reads the mesh's tets in place, with the adjacency and one byte of orientation
+    // bits per tet: 33 bytes a tet in all, and no copy. A mesh in a space-filling order
+    // (mortonOrder, as the tools load it) is walked in that order, so neighbouring rays touch
+    // nearby memory and the faces a tile needs have nearby ids (half-face codes), which the
+    // index hash spreads over distinct slots.
+    TetAdjacency adjacency;
+    std::vector<std::uint8_t> flags;  ///< walk::WalkTet::sortedOutward
+    // The points with, per render, the point field's value: one 32-byte load per corner.
     std::vector<WalkVertex> vertices;
-    std::vector<Index> meshVertexOf;           ///< walk vertex id -> mesh vertex id
     std::vector<walk::BoundaryFace> boundary;  ///< by ascending face id
     Bounds3d bounds;
     double typicalEdge = 0;  ///< edge of a regular tet of the mean volume
+    // bunyk: a dense slot per face, built on its first render.
+    std::vector<Index> faceSlot;
     std::vector<FaceVdfi> fullVdfi;
     std::unique_ptr<std::atomic<std::uint8_t>[]> fullState;
     std::vector<walk::ThreadScratch> scratch;
 
     explicit Impl(const TetMesh& m) : mesh(m) {}
-    void build(const Topology& topo, Topology* consumed);
+    void build(TetAdjacency adj);
     void binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const;
     void locateEye(walk::View& V, const ScalarField* field, int threads) const;
+    walk::WalkTet tet(Index t) const {
+        walk::View V;
+        V.tetCorners = mesh.tets.data();
+        V.across = adjacency.across.data();
+        V.tetFlags = flags.data();
+        return V.tet(t);
+    }
 };
 
 namespace {
@@ -126,44 +131,45 @@ bool sortedMatchesCycle(Index p, Index q, Index r) {
 }  // namespace
 
 namespace {
-// Interleaves the low 21 bits of x, y, z.
-std::uint64_t mortonCode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    auto spread = [](std::uint64_t v) {
-        v &= 0x1fffff;
-        v = (v | v << 32) & 0x1f00000000ffffULL;
-        v = (v | v << 16) & 0x1f0000ff0000ffULL;
-        v = (v | v << 8) & 0x100f00f00f00f00fULL;
-        v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-        v = (v | v << 2) & 0x1249249249249249ULL;
-        return v;
-    };
-    return spread(x) | spread(y) << 1 | spread(z) << 2;
-}
-}  // namespace
-
-// consumed: the same topology, whose arrays are freed as soon as the build has read them (the
-// build's peak memory is its packed tets plus what of the topology is still held).
-void Renderer::Impl::build(const Topology& topo, Topology* consumed) {
-    const std::size_t n = mesh.numTets();
-    if (n == 0) fail<ValueError>("renderer: the mesh has no tets");
+// The adjacency a topology describes: the neighbour's corner of each face is the one whose face
+// there is the same face.
+TetAdjacency adjacencyOf(const Topology& topo, std::size_t n, int threads) {
     if (topo.tetFaces.size() != n || topo.tetNeighbors.size() != n)
         fail<ValueError>("renderer: topology does not match the mesh (", topo.tetFaces.size(),
                          " tets vs ", n, ")");
-    auto release = [](auto& v) { std::remove_reference_t<decltype(v)>().swap(v); };
-    numFaces = topo.numFaces();
-    boundary.clear();
-    boundary.reserve(topo.boundaryFaces.size());
-    for (Index f : topo.boundaryFaces) {
-        const Index old = topo.faceTets[std::size_t(f)][0];
-        int k = 0;
-        while (topo.tetFaces[std::size_t(old)][k] != f) ++k;
-        boundary.push_back({old, k});  // mesh tet ids until the tets are ordered
-    }
-    if (consumed) {
-        release(consumed->faceVertices);
-        release(consumed->faceTets);
-        release(consumed->boundaryFaces);
-    }
+    TetAdjacency adj;
+    adj.across.resize(n);
+    adj.numFaces = topo.numFaces();
+    adj.numBoundaryFaces = topo.boundaryFaces.size();
+    parallelFor(
+        0, std::int64_t(n), 1 << 14,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t t = b; t < e; ++t)
+                for (int k = 0; k < 4; ++k) {
+                    const Index nb = topo.tetNeighbors[std::size_t(t)][std::size_t(k)];
+                    std::uint32_t o = TetAdjacency::kBoundary;
+                    if (nb != kNoIndex)
+                        for (int q = 0; q < 4; ++q)
+                            if (topo.tetFaces[std::size_t(nb)][std::size_t(q)] ==
+                                topo.tetFaces[std::size_t(t)][std::size_t(k)])
+                                o = TetAdjacency::code(nb, q);
+                    adj.across[std::size_t(t)][std::size_t(k)] = o;
+                }
+        },
+        threads);
+    return adj;
+}
+}  // namespace
+
+void Renderer::Impl::build(TetAdjacency adj) {
+    const std::size_t n = mesh.numTets();
+    if (n == 0) fail<ValueError>("renderer: the mesh has no tets");
+    if (std::int64_t(n) > walk::kMaxWalkTets)
+        fail<ValueError>("renderer: ", n, " tets, more than ", walk::kMaxWalkTets);
+    if (adj.across.size() != n)
+        fail<ValueError>("renderer: the adjacency does not match the mesh (", adj.across.size(),
+                         " tets vs ", n, ")");
+    adjacency = std::move(adj);
     bounds = mesh.bounds();
     {
         double sixVolume = 0;
@@ -174,107 +180,59 @@ void Renderer::Impl::build(const Topology& topo, Topology* consumed) {
         // A regular tet of edge a has volume a^3 / (6 sqrt 2).
         typicalEdge = std::cbrt(std::sqrt(2.0) * sixVolume / double(n));
     }
+    vertices.resize(mesh.points.size());
+    for (std::size_t i = 0; i < vertices.size(); ++i) vertices[i].p = mesh.points[i];
 
-    // Order tets along a Morton curve (ties by id, so the order is deterministic).
-    std::vector<std::pair<std::uint64_t, Index>> keys(n);
-    const Vec3d lo = bounds.lo, ext = bounds.diagonal();
-    const double sx = ext.x > 0 ? 2097151.0 / ext.x : 0, sy = ext.y > 0 ? 2097151.0 / ext.y : 0,
-                 sz = ext.z > 0 ? 2097151.0 / ext.z : 0;
-    parallelFor(0, std::int64_t(n), 1 << 15, [&](std::int64_t b, std::int64_t e) {
-        for (std::int64_t t = b; t < e; ++t) {
-            const Tet& tv = mesh.tets[std::size_t(t)];
-            Vec3d c{};
-            for (Index i : tv) c += mesh.points[std::size_t(i)];
-            c = c * 0.25 - lo;
-            auto q = [](double v) { return std::uint32_t(std::clamp(v, 0.0, 2097151.0)); };
-            keys[std::size_t(t)] = {mortonCode(q(c.x * sx), q(c.y * sy), q(c.z * sz)), Index(t)};
-        }
-    });
-    std::sort(keys.begin(), keys.end());
-    // The build's temporaries are freed as soon as they are used: they coexist with the packed
-    // tets and the caller's topology, and the peak is what a large mesh runs out of.
-    std::vector<Index> meshTetOf(n), tetOfMeshTet(n);  // walk tet <-> mesh tet
-    for (std::size_t i = 0; i < n; ++i) {
-        meshTetOf[i] = keys[i].second;
-        tetOfMeshTet[std::size_t(keys[i].second)] = Index(i);
-    }
-    release(keys);
-
-    std::vector<Index> walkVertexOf(mesh.points.size(), kNoIndex);
-    meshVertexOf.clear();
-    for (std::size_t i = 0; i < n; ++i)
-        for (Index v : mesh.tets[std::size_t(meshTetOf[i])]) {
-            if (walkVertexOf[std::size_t(v)] != kNoIndex) continue;
-            walkVertexOf[std::size_t(v)] = Index(meshVertexOf.size());
-            meshVertexOf.push_back(v);
-        }
-    vertices.resize(meshVertexOf.size());
-    for (std::size_t i = 0; i < vertices.size(); ++i)
-        vertices[i].p = mesh.points[std::size_t(meshVertexOf[i])];
-
-    // Faces numbered by first use along the tet order.
-    std::vector<Index> faceOfMeshFace(numFaces, kNoIndex);
-    Index nextFace = 0;
-    for (std::size_t i = 0; i < n; ++i)
-        for (Index f : topo.tetFaces[std::size_t(meshTetOf[i])])
-            if (faceOfMeshFace[std::size_t(f)] == kNoIndex)
-                faceOfMeshFace[std::size_t(f)] = nextFace++;
-
-    tets.resize(n);
+    flags.resize(n);
     parallelFor(0, std::int64_t(n), 1 << 14, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t t = b; t < e; ++t) {
-            const std::size_t old = std::size_t(meshTetOf[std::size_t(t)]);
-            const Tet& tv = mesh.tets[old];
-            PackedTet& p = tets[std::size_t(t)];
+            const Tet& tv = mesh.tets[std::size_t(t)];
             const int orientation = orient3dSign(mesh.points[tv[0]], mesh.points[tv[1]],
                                                  mesh.points[tv[2]], mesh.points[tv[3]]);
-            const bool negative = orientation < 0;
-            p.sortedOutward = orientation == 0 ? walk::kFlatTet : 0;
-            p.meshTet = Index(old);
-            Tet wv;
-            for (int k = 0; k < 4; ++k) wv[k] = walkVertexOf[std::size_t(tv[k])];
+            std::uint8_t bits = orientation == 0 ? std::uint8_t(walk::kFlatTet) : 0;
             for (int k = 0; k < 4; ++k) {
-                p.v[k] = wv[k];
-                const Index nb = topo.tetNeighbors[old][k];
-                p.nb[k] = nb == kNoIndex ? kNoIndex : tetOfMeshTet[std::size_t(nb)];
-                p.face[k] = faceOfMeshFace[std::size_t(topo.tetFaces[old][k])];
                 const int* c = kTetFaceCorners[k];
-                bool match = sortedMatchesCycle(wv[c[0]], wv[c[1]], wv[c[2]]);
-                if (negative) match = !match;  // outward is the other way round
-                if (match) p.sortedOutward |= 1u << k;
+                bool match = sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]);
+                if (orientation < 0) match = !match;  // outward is the other way round
+                if (match) bits |= std::uint8_t(1u << k);
             }
+            flags[std::size_t(t)] = bits;
         }
     });
 
-    if (consumed) {
-        release(consumed->tetFaces);
-        release(consumed->tetNeighbors);
-    }
-    for (walk::BoundaryFace& b : boundary) b.tet = tetOfMeshTet[std::size_t(b.tet)];
-    std::sort(boundary.begin(), boundary.end(),
-              [&](const walk::BoundaryFace& a, const walk::BoundaryFace& b) {
-                  return tets[std::size_t(a.tet)].face[a.k] < tets[std::size_t(b.tet)].face[b.k];
-              });
+    // Boundary half-faces in code order, which is face-id order.
+    boundary.clear();
+    boundary.reserve(adjacency.numBoundaryFaces);
+    for (std::size_t t = 0; t < n; ++t)
+        for (int k = 0; k < 4; ++k)
+            if (adjacency.across[t][std::size_t(k)] == TetAdjacency::kBoundary)
+                boundary.push_back({Index(t), k});
 }
 
 Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
     : mImpl(std::make_unique<Impl>(mesh)) {
-    mImpl->build(topology, nullptr);
+    mImpl->build(adjacencyOf(topology, mesh.numTets(), 0));
 }
 
 Renderer::Renderer(const TetMesh& mesh, Topology&& topology) : mImpl(std::make_unique<Impl>(mesh)) {
-    mImpl->build(topology, &topology);
+    TetAdjacency adj = adjacencyOf(topology, mesh.numTets(), 0);
     topology = Topology{};
+    mImpl->build(std::move(adj));
+}
+
+Renderer::Renderer(const TetMesh& mesh, TetAdjacency adjacency)
+    : mImpl(std::make_unique<Impl>(mesh)) {
+    mImpl->build(std::move(adjacency));
 }
 
 Renderer::~Renderer() = default;
 
 std::size_t Renderer::memoryBytes() const {
     const Impl& I = *mImpl;
-    return I.tets.capacity() * sizeof(PackedTet) + I.vertices.capacity() * sizeof(WalkVertex) +
-           I.meshVertexOf.capacity() * sizeof(Index) +
+    return I.adjacency.memoryBytes() + I.flags.capacity() +
+           I.vertices.capacity() * sizeof(WalkVertex) +
            I.boundary.capacity() * sizeof(walk::BoundaryFace) +
-           I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
+           I.faceSlot.capacity() * sizeof(Index) + I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
 }
 
 // Bins the boundary faces a ray can enter through by screen tile: front-facing faces (with a
@@ -291,12 +249,12 @@ void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int
         for (std::int64_t i = b; i < e; ++i) {
             const Index tet = bf[std::size_t(i)].tet;
             const int k = bf[std::size_t(i)].k;
-            const Index* tv = tets[std::size_t(tet)].v;
+            const Tet& tv = mesh.tets[std::size_t(tet)];
             const int* c = kTetFaceCorners[k];
             Vec3d P[3] = {vertices[tv[c[0]]].p - V.O, vertices[tv[c[1]]].p - V.O,
                           vertices[tv[c[2]]].p - V.O};
             Vec3d n = cross(P[1] - P[0], P[2] - P[0]);
-            const bool bit = ((tets[std::size_t(tet)].sortedOutward >> k) & 1u) != 0;
+            const bool bit = ((flags[std::size_t(tet)] >> k) & 1u) != 0;
             if (bit != sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]))
                 n = -n;  // an inverted tet: its outward normal is the other way round
             const double facing = V.ortho ? dot(n, V.f) : dot(n, P[0]);
@@ -413,16 +371,7 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
         if (t >= std::int64_t(mesh.numTets())) return;
         V.eyeShiftSign = -1.0;
     }
-    // The walk's id of mesh tet t: the packed tets remember theirs (no inverse map is kept).
-    std::atomic<std::int64_t> walkTet{0};
-    parallelFor(
-        0, std::int64_t(tets.size()), 1 << 16,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i)
-                if (tets[std::size_t(i)].meshTet == Index(t)) walkTet.store(i);
-        },
-        threads);
-    V.startTet = Index(walkTet.load());
+    V.startTet = Index(t);
     if (field && field->association == FieldAssociation::Point) {
         const Tet& tv = mesh.tets[std::size_t(t)];
         const Vec3d* P = mesh.points.data();
@@ -473,17 +422,18 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.height = s.height;
     V.halfW = cam.halfW;
     V.halfH = cam.halfH;
-    V.tets = I.tets.data();
-    V.numTets = I.tets.size();
+    V.tetCorners = I.mesh.tets.data();
+    V.across = I.adjacency.across.data();
+    V.tetFlags = I.flags.data();
+    V.numTets = I.mesh.tets.size();
     V.vertices = I.vertices.data();
-    V.numFaces = I.numFaces;
+    V.numFaces = I.adjacency.numFaces;
     const bool pointField = field->association == FieldAssociation::Point;
     parallelFor(
-        0, std::int64_t(I.meshVertexOf.size()), 1 << 16,
+        0, std::int64_t(I.vertices.size()), 1 << 16,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t i = b; i < e; ++i)
-                I.vertices[std::size_t(i)].value =
-                    pointField ? field->values[std::size_t(I.meshVertexOf[std::size_t(i)])] : 0.0;
+                I.vertices[std::size_t(i)].value = pointField ? field->values[std::size_t(i)] : 0.0;
         },
         threads);
     V.pointField = pointField;
@@ -529,6 +479,17 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     if (!V.ortho) I.locateEye(V, field, threads);
 
     if (V.method == TraversalMethod::Bunyk) {
+        if (I.faceSlot.empty()) {
+            // Face ids are half-face codes, sparse in [0, 4 n): a dense slot per face.
+            I.faceSlot.assign(4 * V.numTets, kNoIndex);
+            Index next = 0;
+            for (std::size_t t = 0; t < V.numTets; ++t)
+                for (int k = 0; k < 4; ++k) {
+                    const std::uint32_t f = I.adjacency.faceId(Index(t), k);
+                    if (I.faceSlot[f] == kNoIndex) I.faceSlot[f] = next++;
+                }
+        }
+        V.faceSlot = I.faceSlot.data();
         if (I.fullVdfi.size() != V.numFaces) {
             I.fullVdfi.assign(V.numFaces, FaceVdfi{});
             I.fullState.reset(new std::atomic<std::uint8_t>[V.numFaces]);
@@ -545,6 +506,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     } else {
         // The full array is only for bunyk; don't hold its memory during other methods.
         std::vector<FaceVdfi>().swap(I.fullVdfi);
+        std::vector<Index>().swap(I.faceSlot);
         I.fullState.reset();
     }
     if (I.scratch.size() < std::size_t(threads)) I.scratch.resize(std::size_t(threads));

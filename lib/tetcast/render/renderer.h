@@ -18,6 +18,7 @@
 #include <tetcast/render/camera.h>
 #include <tetcast/render/image.h>
 #include <tetcast/render/scene.h>
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/tet_mesh.h>
 #include <tetcast/tet/topology.h>
 
@@ -66,13 +67,17 @@ struct RenderStats {
 
 class Renderer {
   public:
-    /// Keeps a reference to the mesh, which must outlive the renderer. The topology is read
-    /// here only: the renderer keeps its own connectivity, so the caller may free it.
-    /// @throws ValueError if the mesh is empty.
+    /// Keeps a reference to the mesh, which must outlive the renderer (and not change). The
+    /// topology is read here only: the renderer keeps its adjacency (16 bytes per tet).
+    /// @throws ValueError if the mesh is empty or has more than walk::kMaxWalkTets tets.
     Renderer(const TetMesh& mesh, const Topology& topology);
-    /// The same, freeing the topology's arrays as soon as they are read (it is left empty):
-    /// a lower peak, for callers that need the topology no more.
+    /// The same, freeing the topology once its adjacency is read (it is left empty).
     Renderer(const TetMesh& mesh, Topology&& topology);
+    /// From the mesh's adjacency (validateMesh can give it), the lean way: the renderer keeps
+    /// it and one byte per tet, and walks the mesh's own arrays in their order. Put the mesh in
+    /// a space-filling order first (mortonOrder, which renumbers the adjacency along): an
+    /// unordered mesh renders the same image, more slowly.
+    Renderer(const TetMesh& mesh, TetAdjacency adjacency);
     ~Renderer();
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
@@ -80,7 +85,8 @@ class Renderer {
     /// Renders one frame. @throws ValueError (missing field, bad settings), InterruptedError.
     Image render(const RenderSettings& settings, RenderStats* stats = nullptr);
 
-    /// Bytes of view-independent data the renderer built (packed tets, vertices).
+    /// Bytes of data the renderer holds beyond the mesh (adjacency, orientation bits, vertices,
+    /// and bunyk's full VDFI while it is the method).
     std::size_t memoryBytes() const;
 
   private:

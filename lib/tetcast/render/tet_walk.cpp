@@ -261,7 +261,7 @@ inline float raySlack(const View& V, float X, float Y) {
 // the corners T gives). The three edges go in the lanes of one SSE register (lane 3 is ignored):
 // each lane does the scalar expression's operations in its order, so the sides and bounds are
 // the same bits as one edge at a time.
-inline FaceHit testFace(const View& V, const FaceVdfi& F, const PackedTet& T, int k, float X,
+inline FaceHit testFace(const View& V, const FaceVdfi& F, const WalkTet& T, int k, float X,
                         float Y, float raySlack) {
     FaceHit h;
     float s[4], m[4];
@@ -346,19 +346,19 @@ __attribute__((always_inline)) inline bool hitPoint(const FaceVdfi& F, const Fac
 class FullStore {
   public:
     FullStore(const View& v, WalkCounters& c) : mView(v), mC(c) {}
-    const FaceVdfi& get(const PackedTet& T, int k) {
+    const FaceVdfi& get(const WalkTet& T, int k) {
         ++mC.lookups;
-        const Index f = T.face[k];
-        std::atomic<std::uint8_t>& st = mView.fullState[f];
+        const Index f = T.face[k], slot = mView.faceSlot[f];
+        std::atomic<std::uint8_t>& st = mView.fullState[slot];
         std::uint8_t s = st.load(std::memory_order_acquire);
         if (s == 2) {
             ++mC.hits;
-            return mView.fullVdfi[f];
+            return mView.fullVdfi[slot];
         }
         if (s == 0 && st.compare_exchange_strong(s, 1, std::memory_order_acq_rel)) {
-            mView.computeVdfi(f, faceCorners(T, k), mView.fullVdfi[f]);
+            mView.computeVdfi(f, faceCorners(T, k), mView.fullVdfi[slot]);
             st.store(2, std::memory_order_release);
-            return mView.fullVdfi[f];
+            return mView.fullVdfi[slot];
         }
         mView.computeVdfi(f, faceCorners(T, k), mLocal);  // another thread is writing it
         return mLocal;
@@ -455,7 +455,7 @@ class HashStore {
     HashStore(const View& v, ThreadScratch::Impl& s, WalkCounters& c) : mView(v), mS(s), mC(c) {
         mZScale = double(s.sets) / std::max(1e-300, v.zMax - v.zMin);
     }
-    __attribute__((always_inline)) const FaceVdfi& get(const PackedTet& T, int k) {
+    __attribute__((always_inline)) const FaceVdfi& get(const WalkTet& T, int k) {
         ++mC.lookups;
         const Index f = T.face[k];
         const std::size_t base = std::size_t(setOf(T, k)) * std::size_t(mS.ways);
@@ -493,7 +493,7 @@ class HashStore {
 
   private:
     // Out of line: the hit path above is inlined into the walk, the rare miss is not.
-    __attribute__((noinline)) const FaceVdfi& miss(const PackedTet& T, int k, std::size_t slot,
+    __attribute__((noinline)) const FaceVdfi& miss(const WalkTet& T, int k, std::size_t slot,
                                                    std::uint32_t now) {
         const Index f = T.face[k];
         mS.keys[slot] = f;
@@ -562,7 +562,7 @@ class HashStore {
         return hit;
     }
 
-    std::uint32_t setOf(const PackedTet& T, int k) const {
+    std::uint32_t setOf(const WalkTet& T, int k) const {
         if constexpr (kDepthHash) {
             // VF-Ray's Z-hash: the set from the depth of the face's centroid in the view.
             const Triangle t = faceCorners(T, k);
@@ -686,7 +686,7 @@ class Walker {
             R.entryPattern = e.pattern;
             ++mC.entries;
         }
-        const PackedTet& T = V.tets[R.tet];
+        const WalkTet T = V.tet(R.tet);
         // Orientation of a flat (zero-volume) tet is not geometry's to say: the ray leaves it
         // going the way it came in, so the entry face's pattern fixes which way is "out".
         int sigma = 1;
@@ -779,7 +779,7 @@ class Walker {
                 if (V.pointField)
                     V.integrator->integrate(v0, v1, len, R.acc, R.tf);
                 else
-                    V.integrator->integrateConstant(V.cellValues[T.meshTet], len, R.acc);
+                    V.integrator->integrateConstant(V.cellValues[T.id], len, R.acc);
                 updateDepth(R, t0, t1, tBefore);
             }
         }
@@ -794,7 +794,7 @@ class Walker {
         R.tet = T.nb[exitK];
         // Group traversal comes back to this ray after the other rays of its tile have stepped:
         // the next tet's cache line is in by then.
-        if (R.tet != kNoIndex) __builtin_prefetch(V.tets + R.tet);
+        if (R.tet != kNoIndex) V.prefetchTet(R.tet);
         if (!kDeferred && terminated(R)) return false;
         if (++R.steps > V.maxSteps) {
             R.lost = true;
@@ -868,7 +868,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
     S.tileFaces.resize(b1 - b0);
     for (std::uint32_t i = b0; i < b1; ++i) {
         const BoundaryFace& bf = V.binFaces[i];
-        const PackedTet& T = V.tets[bf.tet];
+        const WalkTet T = V.tet(bf.tet);
         V.computeVdfi(T.face[bf.k], faceCorners(T, bf.k), S.tileFaces[i - b0]);
     }
     const int n = w * h;
@@ -887,7 +887,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
             for (std::uint32_t q = 0; q < b1 - b0; ++q) {
                 const FaceVdfi& F = S.tileFaces[q];
                 const BoundaryFace& bf = V.binFaces[b0 + q];
-                const PackedTet& T = V.tets[bf.tet];
+                const WalkTet T = V.tet(bf.tet);
                 const FaceHit hit = testFace(V, F, T, bf.k, X, Y, slack);
                 if (hit.pattern == 0) continue;
                 // Entering: the pattern opposite to the outward orientation from its tet.

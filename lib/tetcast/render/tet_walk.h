@@ -4,6 +4,7 @@
 ///
 /// Not installed as API; renderer.cpp builds a View per frame and calls castTile per tile.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -17,25 +18,26 @@
 
 namespace tetcast::walk {
 
-/// A tet as the walk reads it: corners, neighbours and faces in one cache line. Tet and face
-/// ids here are the renderer's own (space-filling-curve order), and so are vertex ids (first use
-/// along the tet order; View::vertices is the renderer's copy).
-struct alignas(64) PackedTet {
+/// A tet as the walk reads it, gathered per step from the mesh's corners (16 bytes), the
+/// adjacency (16) and the renderer's orientation bits (1): no per-tet copy of the mesh is made,
+/// so a mesh in a space-filling order (mortonOrder) is walked in that order. Ids are the mesh's.
+struct WalkTet {
     Index v[4];
     Index nb[4];    ///< across face k (opposite corner k), kNoIndex on the boundary
-    Index face[4];  ///< face opposite corner k
+    Index face[4];  ///< id of face k: TetAdjacency::faceId, the same from both its tets
     /// Bit k set: seen from outside this tet, face k's ascending vertex order (a,b,c) runs
     /// counter-clockwise, i.e. the cycle a->b->c is the outward orientation.
     std::uint32_t sortedOutward;  ///< bits 0-3 as above; kFlatTet: exactly zero volume
-    Index meshTet;                ///< id of this tet in the mesh (cell data)
+    Index id;
 };
-static_assert(sizeof(PackedTet) == 64, "PackedTet should be one cache line");
 inline constexpr std::uint32_t kFlatTet = 1u << 4;
+/// Most tets the walk addresses: face ids (half-face codes) stay non-negative Index values.
+inline constexpr std::int64_t kMaxWalkTets = (std::int64_t(1) << 29) - 1;
 
 /// The ascending corners of face k of T (those other than corner k), as every tet of the face
-/// gives them (walk vertex ids).
-/// Sorted with min and max, not swaps: which corner is lowest is data a branch cannot predict.
-inline Triangle faceCorners(const PackedTet& T, int k) {
+/// gives them. Sorted with min and max, not swaps: which corner is lowest is data a branch
+/// cannot predict.
+inline Triangle faceCorners(const WalkTet& T, int k) {
     const Index a = T.v[(k + 1) & 3], b = T.v[(k + 2) & 3], c = T.v[(k + 3) & 3];
     const Index lo = std::min(a, b), hi = std::max(a, b);
     return {std::min(lo, c), std::max(lo, std::min(hi, c)), std::max(hi, c)};
@@ -102,8 +104,30 @@ struct View {
     double halfW = 1, halfH = 1;
 
     // Mesh.
-    const PackedTet* tets = nullptr;
+    const Tet* tetCorners = nullptr;                       ///< the mesh's tets
+    const std::array<std::uint32_t, 4>* across = nullptr;  ///< TetAdjacency::across
+    const std::uint8_t* tetFlags = nullptr;                ///< WalkTet::sortedOutward, per tet
     std::size_t numTets = 0;
+    /// Tet t as the walk reads it.
+    WalkTet tet(Index t) const {
+        WalkTet T;
+        const Tet& c = tetCorners[t];
+        const std::array<std::uint32_t, 4>& a = across[t];
+        for (int k = 0; k < 4; ++k) {
+            const std::uint32_t h = std::uint32_t(t) * 4u + std::uint32_t(k), o = a[std::size_t(k)];
+            T.v[k] = c[std::size_t(k)];
+            T.nb[k] = o == 0xffffffffu ? kNoIndex : Index(o >> 2);
+            T.face[k] = Index(o < h ? o : h);
+        }
+        T.sortedOutward = tetFlags[t];
+        T.id = t;
+        return T;
+    }
+    /// Starts loading tet t.
+    void prefetchTet(Index t) const {
+        __builtin_prefetch(tetCorners + t);
+        __builtin_prefetch(across + t);
+    }
     const WalkVertex* vertices = nullptr;
     std::size_t numFaces = 0;
     bool pointField = false;             ///< the field is point data (WalkVertex::value)
@@ -145,7 +169,9 @@ struct View {
     /// smallest t), so the rays of a tile stay among the same tets and share faces.
     double frontDepth = INFINITY;
 
-    // Full VDFI (bunyk): one record per face and a claim state (0 empty, 1 busy, 2 ready).
+    // Full VDFI (bunyk): one record per face and a claim state (0 empty, 1 busy, 2 ready), at
+    // faceSlot[face id] (face ids are sparse in [0, 4 numTets)).
+    const Index* faceSlot = nullptr;
     FaceVdfi* fullVdfi = nullptr;
     std::atomic<std::uint8_t>* fullState = nullptr;
 
