@@ -154,9 +154,9 @@ Grid loadGrid(const Options& o, bool log = true) {
         std::fprintf(stderr,
                      "[bench_paper] %s: %zu points, %zu tets, %zu faces (%s order); load %.1f s, "
                      "validate+adjacency %.1f s; inverted fixed %zu, zero volume %zu\n",
-                     path.c_str(), g.mesh.points.size(), g.mesh.tets.size(),
-                     g.adjacency.numFaces, o.order.c_str(), g.loadSeconds,
-                     g.validateSeconds, rep.invertedFixed, rep.zeroVolume);
+                     path.c_str(), g.mesh.points.size(), g.mesh.tets.size(), g.adjacency.numFaces,
+                     o.order.c_str(), g.loadSeconds, g.validateSeconds, rep.invertedFixed,
+                     rep.zeroVolume);
     return g;
 }
 
@@ -271,9 +271,9 @@ class Bench {
             "%s,%s,%zu,%zu,%zu,%d,%d,%s,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%llu,%llu,%.3f,%llu,"
             "%llu,%.6f,%llu,%llu,%llu,%llu,%.6f,%d,%d\n",
             mO.grid.c_str(), mO.order.c_str(), mG.mesh.points.size(), mG.mesh.tets.size(),
-            mG.adjacency.numFaces, mO.width, mO.height, r.experiment.c_str(),
-            r.method.c_str(), r.slots, r.threads, r.runs, r.setup, r.cast, r.total, r.castMin,
-            r.warmupTotal, (unsigned long long)r.st.rays, (unsigned long long)r.st.crossings,
+            mG.adjacency.numFaces, mO.width, mO.height, r.experiment.c_str(), r.method.c_str(),
+            r.slots, r.threads, r.runs, r.setup, r.cast, r.total, r.castMin, r.warmupTotal,
+            (unsigned long long)r.st.rays, (unsigned long long)r.st.crossings,
             r.cast > 0 ? double(r.st.crossings) / r.cast * 1e-6 : 0.0,
             (unsigned long long)r.st.bufferLookups, (unsigned long long)r.st.bufferHits,
             r.st.hitRatio(), (unsigned long long)r.st.vdfiBytes,
@@ -391,8 +391,8 @@ int main(int argc, char** argv) {
             char line[512];
             std::snprintf(line, sizeof line, "%s,%s,%zu,%zu,%zu,%d,%.3f,%.3f,%.3f,%.3f,%llu,%llu\n",
                           o.grid.c_str(), o.order.c_str(), g.mesh.points.size(), g.mesh.tets.size(),
-                          g.adjacency.numFaces, int(g.cached), g.generateSeconds,
-                          g.mortonSeconds, g.loadSeconds, g.validateSeconds,
+                          g.adjacency.numFaces, int(g.cached), g.generateSeconds, g.mortonSeconds,
+                          g.loadSeconds, g.validateSeconds,
                           (unsigned long long)std::filesystem::file_size(cachePath(o, o.order)),
                           (unsigned long long)peakRssBytes());
             emit(o, std::string("grid,order,points,tets,faces,cached,generate_s,morton_s,load_s,"

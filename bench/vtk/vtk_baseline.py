@@ -11,7 +11,7 @@ Per run and mode it reports the render's wall time (VTK: the mapper's own TimeTo
 is the ray cast without the window's blit), crossings per second (the crossings are tetcast's
 count for the same rays: a property of the grid and the view), and render-time memory: the
 peak RSS during the renders minus the RSS once the grid is loaded and VTK's window is up. VTK's
-face tables and pre-integration table, and tetcast's topology, packed tets and buffers, all
+face tables and pre-integration table, and tetcast's adjacency, orientation bits and buffers, all
 count as render-time; the copy of the grid that tetcast.Renderer keeps does not.
 
 Needs Debian's python3-vtk9 and xvfb (VTK 9.1 opens an X window even off screen), and the

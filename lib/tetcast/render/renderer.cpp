@@ -561,7 +561,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         st.vdfiBytes = V.method == TraversalMethod::Bunyk
                            ? std::uint64_t(V.numFaces) * (sizeof(FaceVdfi) + 1)
                            : std::uint64_t(threads) * walk::hashedBufferBytes(V.slots);
-        st.viewBytes = V.binFaces.size() * sizeof(Index) + V.binStart.size() * 4 +
+        st.viewBytes = V.binFaces.size() * sizeof(walk::BoundaryFace) + V.binStart.size() * 4 +
                        integrator.memoryBytes() + st.vdfiBytes;
         st.peakRssBytes = peakRssBytes();
         st.bufferSlots = V.method == TraversalMethod::Bunyk ? 0 : V.slots;

@@ -261,8 +261,8 @@ inline float raySlack(const View& V, float X, float Y) {
 // the corners T gives). The three edges go in the lanes of one SSE register (lane 3 is ignored):
 // each lane does the scalar expression's operations in its order, so the sides and bounds are
 // the same bits as one edge at a time.
-inline FaceHit testFace(const View& V, const FaceVdfi& F, const WalkTet& T, int k, float X,
-                        float Y, float raySlack) {
+inline FaceHit testFace(const View& V, const FaceVdfi& F, const WalkTet& T, int k, float X, float Y,
+                        float raySlack) {
     FaceHit h;
     float s[4], m[4];
     int nearMask, posMask;
@@ -614,9 +614,10 @@ struct RayState {
     float slack;       // raySlack(V, X, Y)
     double dscale;     // world length per unit of t
     Index tet;         // current tet, kNoIndex while outside the mesh
-    Index entryFace;   // face the ray came in through (kNoIndex: started inside)
+    int entryK;        // corner of the current tet opposite the face the ray came in through
+                       // (4: it started inside)
     double t, v;       // parameter and field value where the current segment starts
-    int entryPattern;  // crossing pattern of entryFace for this ray (0: unknown)
+    int entryPattern;  // crossing pattern of the entry face for this ray (0: unknown)
     std::uint32_t nextEntry, endEntry;
     std::uint64_t steps;
     std::uint32_t crossings;
@@ -680,7 +681,7 @@ class Walker {
             if (R.nextEntry >= R.endEntry) return false;
             const Entry& e = mEntries[R.nextEntry++];
             R.tet = e.tet;
-            R.entryFace = e.face;
+            R.entryK = e.k;
             R.t = std::max(e.t, R.t);
             R.v = e.v;
             R.entryPattern = e.pattern;
@@ -690,17 +691,13 @@ class Walker {
         // Orientation of a flat (zero-volume) tet is not geometry's to say: the ray leaves it
         // going the way it came in, so the entry face's pattern fixes which way is "out".
         int sigma = 1;
-        if ((T.sortedOutward & kFlatTet) && R.entryPattern != 0) {
-            for (int k = 0; k < 4; ++k)
-                if (T.face[k] == R.entryFace)
-                    sigma = -R.entryPattern * (((T.sortedOutward >> k) & 1u) ? 1 : -1);
-        }
+        if ((T.sortedOutward & kFlatTet) && R.entryPattern != 0 && R.entryK != 4)
+            sigma = -R.entryPattern * (((T.sortedOutward >> R.entryK) & 1u) ? 1 : -1);
 
         // Find the exit face among the faces the ray did not come through (in ascending k; a
         // ray that started inside has all four). A store's record is only valid until its next
         // lookup, so the fallback looks its faces up again.
-        int entryK = 4;
-        for (int k = 0; k < 4; ++k) entryK = T.face[k] == R.entryFace ? k : entryK;
+        const int entryK = R.entryK;
         const std::int8_t* cand = kCandidateOrders.order[entryK][4];
         const int numCand = entryK == 4 ? 4 : 3;
         // Rule 6 (group traversal): the face the last ray through this tet left by, a neighbour
@@ -789,7 +786,7 @@ class Walker {
         // Move on.
         R.t = t1;
         R.v = v1;
-        R.entryFace = T.face[exitK];
+        R.entryK = int(T.across[exitK] & 3u);  // on the boundary: unused (outside)
         R.entryPattern = exitWant;
         R.tet = T.nb[exitK];
         // Group traversal comes back to this ray after the other rays of its tile have stepped:
@@ -897,6 +894,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
                 preciseHit(V, faceCorners(T, bf.k), Xd, Yd, -outward, e.t, e.v);
                 e.face = F.face;
                 e.tet = bf.tet;
+                e.k = bf.k;
                 e.pattern = hit.pattern;
                 if (!V.ortho && e.t < 0) continue;  // behind a perspective eye
                 S.entries.push_back(e);
@@ -940,13 +938,13 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             r.entryPattern = 0;
             if (V.startTet != kNoIndex) {
                 r.tet = V.startTet;
-                r.entryFace = kNoIndex;
+                r.entryK = 4;
                 r.t = 0;
                 r.v = V.startValue;
                 ++C.insideStarts;
             } else {
                 r.tet = kNoIndex;
-                r.entryFace = kNoIndex;
+                r.entryK = 4;
                 r.t = V.ortho ? -std::numeric_limits<double>::infinity() : 0.0;
                 r.v = 0;
             }

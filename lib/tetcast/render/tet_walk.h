@@ -11,6 +11,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
+
 #include <tetcast/render/image.h>
 #include <tetcast/render/integrator.h>
 #include <tetcast/render/scene.h>
@@ -23,8 +27,9 @@ namespace tetcast::walk {
 /// so a mesh in a space-filling order (mortonOrder) is walked in that order. Ids are the mesh's.
 struct WalkTet {
     Index v[4];
-    Index nb[4];    ///< across face k (opposite corner k), kNoIndex on the boundary
-    Index face[4];  ///< id of face k: TetAdjacency::faceId, the same from both its tets
+    Index nb[4];              ///< across face k (opposite corner k), kNoIndex on the boundary
+    Index face[4];            ///< id of face k: TetAdjacency::faceId, the same from both its tets
+    std::uint32_t across[4];  ///< TetAdjacency::across: the neighbour's corner of face k too
     /// Bit k set: seen from outside this tet, face k's ascending vertex order (a,b,c) runs
     /// counter-clockwise, i.e. the cycle a->b->c is the outward orientation.
     std::uint32_t sortedOutward;  ///< bits 0-3 as above; kFlatTet: exactly zero volume
@@ -78,6 +83,7 @@ struct Entry {
     double v;
     Index face;
     Index tet;    ///< the tet it enters
+    int k;        ///< the corner of that tet opposite the face
     int pattern;  ///< crossing pattern of the face for this ray
 };
 
@@ -108,9 +114,22 @@ struct View {
     const std::array<std::uint32_t, 4>* across = nullptr;  ///< TetAdjacency::across
     const std::uint8_t* tetFlags = nullptr;                ///< WalkTet::sortedOutward, per tet
     std::size_t numTets = 0;
-    /// Tet t as the walk reads it.
+    /// Tet t as the walk reads it (the four faces in the lanes of one SSE register).
     WalkTet tet(Index t) const {
         WalkTet T;
+#if defined(__SSE4_1__)
+        const __m128i o = _mm_loadu_si128(reinterpret_cast<const __m128i*>(across + t));
+        const __m128i code =
+            _mm_add_epi32(_mm_set1_epi32(int(std::uint32_t(t) * 4u)), _mm_setr_epi32(0, 1, 2, 3));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(T.v),
+                         _mm_loadu_si128(reinterpret_cast<const __m128i*>(tetCorners + t)));
+        // Boundary (all ones): the shifted value or'd with the all-ones compare is kNoIndex.
+        _mm_storeu_si128(
+            reinterpret_cast<__m128i*>(T.nb),
+            _mm_or_si128(_mm_srli_epi32(o, 2), _mm_cmpeq_epi32(o, _mm_set1_epi32(-1))));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(T.face), _mm_min_epu32(o, code));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(T.across), o);
+#else
         const Tet& c = tetCorners[t];
         const std::array<std::uint32_t, 4>& a = across[t];
         for (int k = 0; k < 4; ++k) {
@@ -118,7 +137,9 @@ struct View {
             T.v[k] = c[std::size_t(k)];
             T.nb[k] = o == 0xffffffffu ? kNoIndex : Index(o >> 2);
             T.face[k] = Index(o < h ? o : h);
+            T.across[k] = o;
         }
+#endif
         T.sortedOutward = tetFlags[t];
         T.id = t;
         return T;
@@ -131,7 +152,7 @@ struct View {
     const WalkVertex* vertices = nullptr;
     std::size_t numFaces = 0;
     bool pointField = false;             ///< the field is point data (WalkVertex::value)
-    const double* cellValues = nullptr;  ///< one per mesh tet (PackedTet::meshTet), or null
+    const double* cellValues = nullptr;  ///< one per tet, or null
 
     // Boundary faces that can be entered, binned by screen tile.
     int tile = 8, tilesX = 0, tilesY = 0;
