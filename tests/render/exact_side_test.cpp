@@ -137,9 +137,7 @@ TEST(Vdfi, CoefficientsAreTheEdgeFunctionsWithinTheFilterSlack) {
                 for (const Vec3d& p : pts) reach = std::max(reach, length(p - V.O));
                 const double span = 1 + 2 * reach;
                 const double slack = 16 * DBL_EPSILON * span * span;
-                std::vector<WalkVertex> verts(pts.size());
-                for (std::size_t i = 0; i < pts.size(); ++i) verts[i].p = pts[i];
-                V.vertices = verts.data();
+                V.points = pts.data();
                 const BigVec f = big(V.f), r = big(V.r), u = big(V.u);
                 std::uniform_int_distribution<int> pick(0, int(pts.size()) - 1);
                 for (int i = 0; i < 2000; ++i) {

@@ -3,6 +3,10 @@
 #include <cstdio>
 #include <cstring>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace tetcast {
 
 namespace {
@@ -28,6 +32,11 @@ std::uint64_t peakRssBytes() {
 }
 std::uint64_t currentRssBytes() {
     return statusField("VmRSS:");
+}
+void releaseFreedMemory() {
+#if defined(__GLIBC__)
+    malloc_trim(0);
+#endif
 }
 
 }  // namespace tetcast

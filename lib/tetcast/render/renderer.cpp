@@ -20,7 +20,6 @@
 namespace tetcast {
 
 using walk::FaceVdfi;
-using walk::WalkVertex;
 
 RenderSettings RenderSettings::fromScene(const Scene& scene, int k) {
     RenderSettings s;
@@ -76,9 +75,7 @@ struct Renderer::Impl {
     // nearby memory and the faces a tile needs have nearby ids (half-face codes), which the
     // index hash spreads over distinct slots.
     TetAdjacency adjacency;
-    std::vector<std::uint8_t> flags;  ///< walk::WalkTet::sortedOutward
-    // The points with, per render, the point field's value: one 32-byte load per corner.
-    std::vector<WalkVertex> vertices;
+    std::vector<std::uint8_t> flags;           ///< walk::WalkTet::sortedOutward
     std::vector<walk::BoundaryFace> boundary;  ///< by ascending face id
     Bounds3d bounds;
     double typicalEdge = 0;  ///< edge of a regular tet of the mean volume
@@ -180,8 +177,6 @@ void Renderer::Impl::build(TetAdjacency adj) {
         // A regular tet of edge a has volume a^3 / (6 sqrt 2).
         typicalEdge = std::cbrt(std::sqrt(2.0) * sixVolume / double(n));
     }
-    vertices.resize(mesh.points.size());
-    for (std::size_t i = 0; i < vertices.size(); ++i) vertices[i].p = mesh.points[i];
 
     flags.resize(n);
     parallelFor(0, std::int64_t(n), 1 << 14, [&](std::int64_t b, std::int64_t e) {
@@ -207,6 +202,9 @@ void Renderer::Impl::build(TetAdjacency adj) {
         for (int k = 0; k < 4; ++k)
             if (adjacency.across[t][std::size_t(k)] == TetAdjacency::kBoundary)
                 boundary.push_back({Index(t), k});
+    // Validation, the adjacency and the mesh's order freed their scratch before this: without
+    // this call glibc would keep about 30 MiB of it (4M tets) for the rest of the process.
+    releaseFreedMemory();
 }
 
 Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
@@ -230,7 +228,6 @@ Renderer::~Renderer() = default;
 std::size_t Renderer::memoryBytes() const {
     const Impl& I = *mImpl;
     return I.adjacency.memoryBytes() + I.flags.capacity() +
-           I.vertices.capacity() * sizeof(WalkVertex) +
            I.boundary.capacity() * sizeof(walk::BoundaryFace) +
            I.faceSlot.capacity() * sizeof(Index) + I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
 }
@@ -251,8 +248,8 @@ void Renderer::Impl::binBoundaryFaces(walk::View& V, const CameraFrame& cam, int
             const int k = bf[std::size_t(i)].k;
             const Tet& tv = mesh.tets[std::size_t(tet)];
             const int* c = kTetFaceCorners[k];
-            Vec3d P[3] = {vertices[tv[c[0]]].p - V.O, vertices[tv[c[1]]].p - V.O,
-                          vertices[tv[c[2]]].p - V.O};
+            const Vec3d* pts = mesh.points.data();
+            Vec3d P[3] = {pts[tv[c[0]]] - V.O, pts[tv[c[1]]] - V.O, pts[tv[c[2]]] - V.O};
             Vec3d n = cross(P[1] - P[0], P[2] - P[0]);
             const bool bit = ((flags[std::size_t(tet)] >> k) & 1u) != 0;
             if (bit != sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]))
@@ -426,16 +423,10 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.across = I.adjacency.across.data();
     V.tetFlags = I.flags.data();
     V.numTets = I.mesh.tets.size();
-    V.vertices = I.vertices.data();
+    V.points = I.mesh.points.data();
     V.numFaces = I.adjacency.numFaces;
     const bool pointField = field->association == FieldAssociation::Point;
-    parallelFor(
-        0, std::int64_t(I.vertices.size()), 1 << 16,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i)
-                I.vertices[std::size_t(i)].value = pointField ? field->values[std::size_t(i)] : 0.0;
-        },
-        threads);
+    V.pointValues = pointField ? field->values.data() : nullptr;
     V.pointField = pointField;
     if (!pointField) V.cellValues = field->values.data();
     V.tile = s.options.tile > 0 ? s.options.tile : autoTile(I.bounds, I.typicalEdge, cam, s.height);

@@ -138,8 +138,9 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
                       hand = _mm256_set1_pd(handedness);
         __m256d P[3], Pyzx[3], Pzxy[3];
         for (int k = 0; k < 3; ++k) {
-            // Lane 3 is the corner's value less 0: the frame's dot products ignore it.
-            const __m256d d = _mm256_sub_pd(_mm256_load_pd(&vertices[tri[k]].p.x), o);
+            // Lane 3 is not loaded (0): the frame's dot products ignore it.
+            const __m256d d = _mm256_sub_pd(
+                _mm256_maskload_pd(&points[tri[k]].x, _mm256_setr_epi64x(-1, -1, -1, 0)), o);
             const __m256d p =
                 _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_permute4x64_pd(d, 0x00), cx),
                                             _mm256_mul_pd(_mm256_permute4x64_pd(d, 0x55), cy)),
@@ -165,18 +166,18 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
             for (int c = 0; c < 3; ++c) out.coef[c][k] = e[k][c];
         for (int k = 0; k < 3; ++k) {
             out.z[k] = _mm_cvtsd_f64(_mm256_extractf128_pd(P[k], 1));
-            out.val[k] = float(vertices[tri[k]].value);
+            out.val[k] = float(valueAt(tri[k]));
         }
         if (__builtin_expect(zeros != 0, 0))
             for (int k = 0; k < 3; ++k)
                 if ((zeros >> k) & 1)
-                    degenerateEdge(*this, vertices[tri[kEdge[k][0]]].p - O,
-                                   vertices[tri[kEdge[k][1]]].p - O, out, k);
+                    degenerateEdge(*this, points[tri[kEdge[k][0]]] - O,
+                                   points[tri[kEdge[k][1]]] - O, out, k);
         out.face = face;
         return;
     }
 #endif
-    const Vec3d D[3] = {vertices[tri[0]].p - O, vertices[tri[1]].p - O, vertices[tri[2]].p - O};
+    const Vec3d D[3] = {points[tri[0]] - O, points[tri[1]] - O, points[tri[2]] - O};
     Vec3d P[3];
     for (int k = 0; k < 3; ++k) P[k] = {dot(r, D[k]), dot(u, D[k]), dot(f, D[k])};
     for (int k = 0; k < 3; ++k) {
@@ -199,7 +200,7 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
     }
     for (int k = 0; k < 3; ++k) {
         out.z[k] = P[k].z;
-        out.val[k] = float(vertices[tri[k]].value);
+        out.val[k] = float(valueAt(tri[k]));
     }
     out.face = face;
 }
@@ -247,8 +248,7 @@ inline bool sideSign(const View& V, const Triangle& tri, int edge, float s, floa
                      float Y, float raySlack) {
     if (!(std::fabs(s) <= sideBound(m, raySlack))) return s > 0.f;  // also NaN: negative
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
-    return exactEdgeSign(V, V.vertices[tri[kEdge[edge][0]]].p, V.vertices[tri[kEdge[edge][1]]].p, X,
-                         Y) > 0;
+    return exactEdgeSign(V, V.points[tri[kEdge[edge][0]]], V.points[tri[kEdge[edge][1]]], X, Y) > 0;
 }
 
 // View::sideSlack scaled for the ray at (X, Y): the coefficients' error term of every side bound.
@@ -567,8 +567,7 @@ class HashStore {
             // VF-Ray's Z-hash: the set from the depth of the face's centroid in the view.
             const Triangle t = faceCorners(T, k);
             const Vec3d c =
-                (mView.vertices[t[0]].p + mView.vertices[t[1]].p + mView.vertices[t[2]].p) *
-                (1.0 / 3);
+                (mView.points[t[0]] + mView.points[t[1]] + mView.points[t[2]]) * (1.0 / 3);
             const double z = dot(c - mView.O, mView.f);
             const double s = std::floor((z - mView.zMin) * mZScale);
             return std::uint32_t(std::clamp(s, 0.0, double(mS.sets - 1)));
@@ -591,8 +590,7 @@ class HashStore {
 // precision.
 void preciseHit(const View& V, const Triangle& tri, double X, double Y, int orient, double& t,
                 double& v) {
-    const Vec3d P[3] = {V.vertices[tri[0]].p - V.O, V.vertices[tri[1]].p - V.O,
-                        V.vertices[tri[2]].p - V.O};
+    const Vec3d P[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O, V.points[tri[2]] - V.O};
     const Vec3d D = V.f + V.r * X + V.u * Y;
     const Vec3d shift = V.r * X + V.u * Y;
     // Side of the ray against the directed edge i -> j.
@@ -602,10 +600,10 @@ void preciseHit(const View& V, const Triangle& tri, double X, double Y, int orie
     };
     const HitWeights w = hitWeights(side(1, 2) * orient, side(2, 0) * orient, side(0, 1) * orient);
     t = (w.la * dot(P[0], V.f) + w.lb * dot(P[1], V.f) + w.lc * dot(P[2], V.f)) * w.inv;
-    v = V.pointField ? (w.la * V.vertices[tri[0]].value + w.lb * V.vertices[tri[1]].value +
-                        w.lc * V.vertices[tri[2]].value) *
-                           w.inv
-                     : 0.0;
+    v = V.pointField
+            ? (w.la * V.valueAt(tri[0]) + w.lb * V.valueAt(tri[1]) + w.lc * V.valueAt(tri[2])) *
+                  w.inv
+            : 0.0;
 }
 
 struct RayState {

@@ -48,14 +48,6 @@ inline Triangle faceCorners(const WalkTet& T, int k) {
     return {std::min(lo, c), std::max(lo, std::min(hi, c)), std::max(hi, c)};
 }
 
-/// A vertex as the walk reads it: its position and, per render, the point field's value (0 for
-/// cell data) in one aligned 32-byte record, so a VDFI miss loads each corner with one load.
-struct alignas(32) WalkVertex {
-    Vec3d p;
-    double value = 0;
-};
-static_assert(sizeof(WalkVertex) == 32, "WalkVertex layout");
-
 /// Direction of the symbolic eye shift (perspective) and, by its y, of the view tilt
 /// (orthographic) that give identically vanishing edge functions a sign: generic, so no mesh
 /// edge is parallel to it. View::computeVdfi and exactEdgeSign both use it.
@@ -149,9 +141,14 @@ struct View {
         __builtin_prefetch(tetCorners + t);
         __builtin_prefetch(across + t);
     }
-    const WalkVertex* vertices = nullptr;
+    const Vec3d* points = nullptr;        ///< the mesh's
+    const double* pointValues = nullptr;  ///< the point field's values, or null (cell data)
+    /// Vertex i's field value (0 for cell data).
+    double valueAt(Index i) const {
+        return pointValues ? pointValues[i] : 0.0;
+    }
     std::size_t numFaces = 0;
-    bool pointField = false;             ///< the field is point data (WalkVertex::value)
+    bool pointField = false;             ///< the field is point data (pointValues)
     const double* cellValues = nullptr;  ///< one per tet, or null
 
     // Boundary faces that can be entered, binned by screen tile.
