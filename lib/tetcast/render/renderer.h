@@ -4,7 +4,10 @@
 /// of Bunyk (full VDFI) and of Kim 2017 (per-thread hashed VDFI buffers, group traversal).
 ///
 /// @code
-///   tetcast::Renderer r(mesh, topology);          // view-independent data, built once
+///   tetcast::TetAdjacency adj;
+///   tetcast::validateMesh(mesh, options, nullptr, &adj);  // errors name the file's elements
+///   tetcast::mortonOrder(mesh, &adj);                      // locality for the walk
+///   tetcast::Renderer r(mesh, std::move(adj));            // built once, 17 bytes a tet
 ///   tetcast::RenderStats stats;
 ///   tetcast::Image img = r.render(settings, &stats);
 /// @endcode
