@@ -253,16 +253,21 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
             return out;
         });
     }
+    // Cell fields need the permutation word; it is freed before the point arrays are copied.
+    for (auto& f : mesh.fields) {
+        if (f.association == FieldAssociation::Point) continue;
+        std::vector<double> values(nt);
+        for (std::size_t i = 0; i < nt; ++i) values[i] = f.values[oldAt(i)];
+        f.values = std::move(values);
+    }
+    std::vector<std::uint64_t>().swap(word);
     std::vector<Vec3d> points(nv);
     for (std::size_t i = 0; i < nv; ++i) points[i] = mesh.points[std::size_t(oldOf[i])];
     mesh.points = std::move(points);
     for (auto& f : mesh.fields) {
-        std::vector<double> values(f.values.size());
-        if (f.association == FieldAssociation::Point) {
-            for (std::size_t i = 0; i < nv; ++i) values[i] = f.values[std::size_t(oldOf[i])];
-        } else {
-            for (std::size_t i = 0; i < nt; ++i) values[i] = f.values[oldAt(i)];
-        }
+        if (f.association != FieldAssociation::Point) continue;
+        std::vector<double> values(nv);
+        for (std::size_t i = 0; i < nv; ++i) values[i] = f.values[std::size_t(oldOf[i])];
         f.values = std::move(values);
     }
 }

@@ -114,23 +114,29 @@ TetAdjacency buildAdjacency(const TetMesh& mesh, int threads, std::int64_t slice
     const std::int64_t budget =
         sliceHalfFaces > 0 ? sliceHalfFaces
                            : std::max<std::int64_t>((std::int64_t(32) << 20) / 16, total / 32);
-    std::vector<HalfFace> slice;
-    std::atomic<std::int64_t> faces{0}, boundaryFaces{0};
-
+    // The slices [cuts[i], cuts[i+1]): whole buckets, at least one each; the scratch is sized
+    // once, for the largest.
+    std::vector<std::int64_t> cuts{0};
+    std::size_t largest = 0;
     for (std::int64_t v0 = 0; v0 < nv;) {
-        // The slice [v0, v1): whole buckets, at least one.
         std::int64_t v1 = v0 + 1;
         while (v1 < nv &&
                std::int64_t(start[std::size_t(v1 + 1)]) - std::int64_t(start[std::size_t(v0)]) <=
                    budget)
             ++v1;
+        largest = std::max<std::size_t>(largest, start[std::size_t(v1)] - start[std::size_t(v0)]);
+        cuts.push_back(v1);
+        v0 = v1;
+    }
+    std::vector<HalfFace> slice;
+    detail::allocateHuge(slice, largest);
+    std::atomic<std::int64_t> faces{0}, boundaryFaces{0};
+
+    for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+        const std::int64_t v0 = cuts[c], v1 = cuts[c + 1];
         const std::uint32_t base = start[std::size_t(v0)];
         const std::size_t n = std::size_t(start[std::size_t(v1)] - base);
-        if (n == 0) {
-            v0 = v1;
-            continue;
-        }
-        if (slice.size() < n) detail::allocateHuge(slice, n);
+        if (n == 0) continue;
         parallelFor(
             v0, v1, kBlock,
             [&](std::int64_t b, std::int64_t e) {
@@ -207,7 +213,6 @@ TetAdjacency buildAdjacency(const TetMesh& mesh, int threads, std::int64_t slice
                 g = ge;
             }
         }
-        v0 = v1;
     }
     adj.numFaces = std::size_t(faces.load());
     adj.numBoundaryFaces = std::size_t(boundaryFaces.load());
