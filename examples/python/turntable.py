@@ -102,7 +102,7 @@ def main(argv=None):
     with open(out("turntable.json"), "w") as f:
         json.dump(scene, f, indent=2)
 
-    # 4. Render every frame from one Renderer (topology built once), written atomically.
+    # 4. Render every frame from one Renderer (validation and adjacency once), written atomically.
     renderer = tetcast.Renderer(mesh, threads=args.threads)
     t1 = time.monotonic()
     first = scene.get("first_frame", 1)
