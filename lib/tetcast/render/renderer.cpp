@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <type_traits>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -89,13 +88,6 @@ struct Renderer::Impl {
     void build(TetAdjacency adj);
     void binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const;
     void locateEye(walk::View& V, const ScalarField* field, int threads) const;
-    walk::WalkTet tet(Index t) const {
-        walk::View V;
-        V.tetCorners = mesh.tets.data();
-        V.across = adjacency.across.data();
-        V.tetFlags = flags.data();
-        return V.tet(t);
-    }
 };
 
 namespace {
@@ -203,7 +195,7 @@ void Renderer::Impl::build(TetAdjacency adj) {
             if (adjacency.across[t][std::size_t(k)] == TetAdjacency::kBoundary)
                 boundary.push_back({Index(t), k});
     // Validation, the adjacency and the mesh's order freed their scratch before this: without
-    // this call glibc would keep about 30 MiB of it (4M tets) for the rest of the process.
+    // this call glibc kept 48 MiB of it (Python Renderer, 3.95M-tet box) for the process's life.
     releaseFreedMemory();
 }
 
@@ -427,7 +419,6 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.numFaces = I.adjacency.numFaces;
     const bool pointField = field->association == FieldAssociation::Point;
     V.pointValues = pointField ? field->values.data() : nullptr;
-    V.pointField = pointField;
     if (!pointField) V.cellValues = field->values.data();
     V.tile = s.options.tile > 0 ? s.options.tile : autoTile(I.bounds, I.typicalEdge, cam, s.height);
     V.tilesX = (s.width + V.tile - 1) / V.tile;

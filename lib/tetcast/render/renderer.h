@@ -88,8 +88,8 @@ class Renderer {
     /// Renders one frame. @throws ValueError (missing field, bad settings), InterruptedError.
     Image render(const RenderSettings& settings, RenderStats* stats = nullptr);
 
-    /// Bytes of data the renderer holds beyond the mesh (adjacency, orientation bits, vertices,
-    /// and bunyk's full VDFI while it is the method).
+    /// Bytes of data the renderer holds beyond the mesh (adjacency, orientation bits, boundary
+    /// list, and bunyk's face slots and full VDFI while it is the method).
     std::size_t memoryBytes() const;
 
   private:

@@ -403,6 +403,7 @@ struct alignas(64) ThreadScratch::Impl {
     std::vector<Entry> entries;
     std::vector<std::uint32_t> entryCount;
     std::vector<FaceVdfi> tileFaces;
+    std::vector<WalkTet> tileTets;  // the tet of each of tileFaces
     // A tile's rays and the live ones of its group, kept across tiles: a RayState array on
     // the stack would be initialised (its accumulators) for the largest tile on every call.
     std::vector<RayState> rays;
@@ -600,7 +601,7 @@ void preciseHit(const View& V, const Triangle& tri, double X, double Y, int orie
     };
     const HitWeights w = hitWeights(side(1, 2) * orient, side(2, 0) * orient, side(0, 1) * orient);
     t = (w.la * dot(P[0], V.f) + w.lb * dot(P[1], V.f) + w.lc * dot(P[2], V.f)) * w.inv;
-    v = V.pointField
+    v = V.pointField()
             ? (w.la * V.valueAt(tri[0]) + w.lb * V.valueAt(tri[1]) + w.lc * V.valueAt(tri[2])) *
                   w.inv
             : 0.0;
@@ -759,19 +760,19 @@ class Walker {
 
         // Integrate [R.t, tExit]; nothing behind the ray origin counts.
         double t0 = R.t, v0 = R.v;
-        const double t1 = tExit, v1 = V.pointField ? vExit : 0.0;
+        const double t1 = tExit, v1 = V.pointField() ? vExit : 0.0;
         if (t1 > 0) {
             if (t0 < 0) {
-                if (V.pointField) v0 = v0 + (v1 - v0) * (-t0 / (t1 - t0));
+                if (V.pointField()) v0 = v0 + (v1 - v0) * (-t0 / (t1 - t0));
                 t0 = 0;
             }
             const double len = (t1 - t0) * R.dscale;
             const double tBefore = R.acc.transmittance;
-            if (kDeferred && V.pointField) {
+            if (kDeferred && V.pointField()) {
                 if (V.wantDepth) mPending[mQueued] = {&R, t0, t1, tBefore};
                 mJobs[mQueued++] = {v0, v1, len, &R.acc, &R.tf};
             } else {
-                if (V.pointField)
+                if (V.pointField())
                     V.integrator->integrate(v0, v1, len, R.acc, R.tf);
                 else
                     V.integrator->integrateConstant(V.cellValues[T.id], len, R.acc);
@@ -784,7 +785,7 @@ class Walker {
         // Move on.
         R.t = t1;
         R.v = v1;
-        R.entryK = int(T.across[exitK] & 3u);  // on the boundary: unused (outside)
+        R.entryK = TetAdjacency::cornerOf(T.across[exitK]);  // on the boundary: unused
         R.entryPattern = exitWant;
         R.tet = T.nb[exitK];
         // Group traversal comes back to this ray after the other rays of its tile have stepped:
@@ -861,9 +862,10 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
     const int bin = ty * V.tilesX + tx;
     const std::uint32_t b0 = V.binStart[std::size_t(bin)], b1 = V.binStart[std::size_t(bin) + 1];
     S.tileFaces.resize(b1 - b0);
+    S.tileTets.resize(b1 - b0);
     for (std::uint32_t i = b0; i < b1; ++i) {
         const BoundaryFace& bf = V.binFaces[i];
-        const WalkTet T = V.tet(bf.tet);
+        const WalkTet& T = S.tileTets[i - b0] = V.tet(bf.tet);
         V.computeVdfi(T.face[bf.k], faceCorners(T, bf.k), S.tileFaces[i - b0]);
     }
     const int n = w * h;
@@ -882,7 +884,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
             for (std::uint32_t q = 0; q < b1 - b0; ++q) {
                 const FaceVdfi& F = S.tileFaces[q];
                 const BoundaryFace& bf = V.binFaces[b0 + q];
-                const WalkTet T = V.tet(bf.tet);
+                const WalkTet& T = S.tileTets[q];
                 const FaceHit hit = testFace(V, F, T, bf.k, X, Y, slack);
                 if (hit.pattern == 0) continue;
                 // Entering: the pattern opposite to the outward orientation from its tet.

@@ -18,6 +18,7 @@
 #include <tetcast/render/image.h>
 #include <tetcast/render/integrator.h>
 #include <tetcast/render/scene.h>
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/tet_mesh.h>
 
 namespace tetcast::walk {
@@ -106,7 +107,8 @@ struct View {
     const std::array<std::uint32_t, 4>* across = nullptr;  ///< TetAdjacency::across
     const std::uint8_t* tetFlags = nullptr;                ///< WalkTet::sortedOutward, per tet
     std::size_t numTets = 0;
-    /// Tet t as the walk reads it (the four faces in the lanes of one SSE register).
+    /// Tet t as the walk reads it: TetAdjacency's tetOf and faceId of its four faces, in the
+    /// lanes of one SSE register.
     WalkTet tet(Index t) const {
         WalkTet T;
 #if defined(__SSE4_1__)
@@ -115,20 +117,18 @@ struct View {
             _mm_add_epi32(_mm_set1_epi32(int(std::uint32_t(t) * 4u)), _mm_setr_epi32(0, 1, 2, 3));
         _mm_storeu_si128(reinterpret_cast<__m128i*>(T.v),
                          _mm_loadu_si128(reinterpret_cast<const __m128i*>(tetCorners + t)));
-        // Boundary (all ones): the shifted value or'd with the all-ones compare is kNoIndex.
+        // kBoundary (all ones): the shifted value or'd with the all-ones compare is kNoIndex.
         _mm_storeu_si128(
             reinterpret_cast<__m128i*>(T.nb),
             _mm_or_si128(_mm_srli_epi32(o, 2), _mm_cmpeq_epi32(o, _mm_set1_epi32(-1))));
         _mm_storeu_si128(reinterpret_cast<__m128i*>(T.face), _mm_min_epu32(o, code));
         _mm_storeu_si128(reinterpret_cast<__m128i*>(T.across), o);
 #else
-        const Tet& c = tetCorners[t];
-        const std::array<std::uint32_t, 4>& a = across[t];
         for (int k = 0; k < 4; ++k) {
-            const std::uint32_t h = std::uint32_t(t) * 4u + std::uint32_t(k), o = a[std::size_t(k)];
-            T.v[k] = c[std::size_t(k)];
-            T.nb[k] = o == 0xffffffffu ? kNoIndex : Index(o >> 2);
-            T.face[k] = Index(o < h ? o : h);
+            const std::uint32_t o = across[t][std::size_t(k)];
+            T.v[k] = tetCorners[t][std::size_t(k)];
+            T.nb[k] = o == TetAdjacency::kBoundary ? kNoIndex : TetAdjacency::tetOf(o);
+            T.face[k] = Index(std::min(o, TetAdjacency::code(t, k)));
             T.across[k] = o;
         }
 #endif
@@ -148,7 +148,10 @@ struct View {
         return pointValues ? pointValues[i] : 0.0;
     }
     std::size_t numFaces = 0;
-    bool pointField = false;             ///< the field is point data (pointValues)
+    /// The field is point data (else cellValues holds it).
+    bool pointField() const {
+        return pointValues != nullptr;
+    }
     const double* cellValues = nullptr;  ///< one per tet, or null
 
     // Boundary faces that can be entered, binned by screen tile.
