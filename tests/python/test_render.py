@@ -69,7 +69,7 @@ def test_same_image_as_the_tool_bit_for_bit(tmp_path, box):
     assert tool[..., 3].max() > 0.5
 
 
-@pytest.mark.parametrize("method", ["bunyk", "vf", "index", "group"])
+@pytest.mark.parametrize("method", ["bunyk", "vf", "index", "group", "lanes"])
 def test_threads_and_methods_agree(box, method):
     one, _ = tetcast.render(box_scene(method=method, threads=1), mesh=box)
     two, stats = tetcast.render(box_scene(method=method, threads=2), mesh=box)

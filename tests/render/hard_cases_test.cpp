@@ -33,7 +33,8 @@ namespace {
 
 constexpr double kExactTol = 1e-5;  // the exact integrator's promise on float output
 constexpr TraversalMethod kMethods[] = {TraversalMethod::Bunyk, TraversalMethod::Vf,
-                                        TraversalMethod::Index, TraversalMethod::Group};
+                                        TraversalMethod::Index, TraversalMethod::Group,
+                                        TraversalMethod::Lanes};
 
 struct Prepared {
     TetMesh mesh;
@@ -90,12 +91,29 @@ std::string worstPixel(const Image& a, const Image& b) {
     return os.str();
 }
 
-/// Renders with every traversal method; expects clean statistics and identical bits, and
-/// returns the image (stats of the last method in `stats`).
+/// How far the lanes walk may be from the others: it takes the same crossings (the exact
+/// signs), and its hit points differ by float rounding only.
+constexpr double kLanesTol = 1e-6;
+
+/// Renders with every traversal method; expects clean statistics and identical bits (lanes:
+/// within kLanesTol), and returns the image (stats of the last method in `stats`).
 Image renderAllMethods(const Prepared& p, RenderSettings s, RenderStats* stats = nullptr) {
     Renderer r(p.mesh, p.topo);
     Image first;
     for (TraversalMethod m : kMethods) {
+        if (m == TraversalMethod::Lanes) {
+            s.options.method = m;
+            RenderStats st;
+            const Image img = r.render(s, &st);
+            EXPECT_EQ(st.lostRays, 0u) << "lanes";
+            EXPECT_EQ(st.nanPixels, 0u) << "lanes";
+            double worst = 0;
+            for (std::size_t i = 0; i < img.rgba.size(); ++i)
+                worst = std::max(worst, std::fabs(double(img.rgba[i]) - first.rgba[i]));
+            EXPECT_LE(worst, kLanesTol)
+                << "lanes against " << methodName(kMethods[0]) << ": " << worstPixel(img, first);
+            continue;
+        }
         s.options.method = m;
         RenderStats st;
         Image img = r.render(s, &st);

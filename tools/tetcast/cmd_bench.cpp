@@ -161,7 +161,8 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("--tets", o->tets, "Sizes of the generated box grids")->delimiter(',');
     cmd->add_option("--sizes", o->sizes, "Image edges in pixels")->delimiter(',');
     cmd->add_option("--threads", o->threads, "Thread counts")->delimiter(',');
-    cmd->add_option("--methods", o->methods, "Methods: bunyk, vf, index, group")->delimiter(',');
+    cmd->add_option("--methods", o->methods, "Methods: bunyk, vf, index, group, lanes")
+        ->delimiter(',');
     cmd->add_option("--slots", o->slots, "Buffer slots for the buffered methods");
     cmd->add_option("--ways", o->ways, "Slots per set of the buffer (1 = direct-mapped)");
     cmd->add_option("--integrator", o->integrator, "Integrator");

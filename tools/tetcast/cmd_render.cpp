@@ -255,7 +255,7 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--height", o->height, "Image height");
     cmd->add_option("--field", o->field, "Point- or cell-data field to render");
     cmd->add_option("--threads", o->threads, "Threads (0 = all cores)");
-    cmd->add_option("--method", o->method, "Traversal: bunyk, vf, index or group");
+    cmd->add_option("--method", o->method, "Traversal: bunyk, vf, index, group or lanes");
     cmd->add_option("--slots", o->slots, "VDFI buffer slots per thread (1..1024)");
     cmd->add_option("--ways", o->ways,
                     "Slots per set of the buffer (1 = direct-mapped, as in the paper)");

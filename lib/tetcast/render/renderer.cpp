@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -53,6 +54,7 @@ nlohmann::json RenderStats::toJson() const {
         {"view_bytes", viewBytes},
         {"peak_rss_bytes", peakRssBytes},
     };
+    if (method == "lanes") j["lane_steps"] = laneSteps;
     if (method != "bunyk") {
         j["buffer_slots"] = bufferSlots;
         j["buffer_ways"] = bufferWays;
@@ -83,11 +85,15 @@ struct Renderer::Impl {
     std::vector<FaceVdfi> fullVdfi;
     std::unique_ptr<std::atomic<std::uint8_t>[]> fullState;
     std::vector<walk::ThreadScratch> scratch;
+    // lanes: the view's projection of every vertex, rebuilt per frame.
+    std::vector<float> vertexScreen;
+    std::vector<double> vertexDepth;
 
     explicit Impl(const TetMesh& m) : mesh(m) {}
     void build(TetAdjacency adj);
     void binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const;
     void locateEye(walk::View& V, const ScalarField* field, int threads) const;
+    void projectVertices(walk::View& V, int threads);
 };
 
 namespace {
@@ -170,7 +176,8 @@ void Renderer::Impl::build(TetAdjacency adj) {
         typicalEdge = std::cbrt(std::sqrt(2.0) * sixVolume / double(n));
     }
 
-    flags.resize(n);
+    // Three bytes of padding: the lanes walk gathers a tet's byte as a 4-byte word.
+    flags.resize(n + 3);
     parallelFor(0, std::int64_t(n), 1 << 14, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t t = b; t < e; ++t) {
             const Tet& tv = mesh.tets[std::size_t(t)];
@@ -221,7 +228,8 @@ std::size_t Renderer::memoryBytes() const {
     const Impl& I = *mImpl;
     return I.adjacency.memoryBytes() + I.flags.capacity() +
            I.boundary.capacity() * sizeof(walk::BoundaryFace) +
-           I.faceSlot.capacity() * sizeof(Index) + I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1);
+           I.faceSlot.capacity() * sizeof(Index) + I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1) +
+           I.vertexScreen.capacity() * sizeof(float) + I.vertexDepth.capacity() * sizeof(double);
 }
 
 // Bins the boundary faces a ray can enter through by screen tile: front-facing faces (with a
@@ -376,6 +384,50 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
     }
 }
 
+// lanes: each vertex's screen point (X, Y) and, in double, the two quantities the walk
+// interpolates linearly in screen-space barycentrics: perspective 1/z and v/z (perspective-correct
+// interpolation: t = 1 / sum(b 1/z), v = sum(b v/z) / sum(b 1/z)), orthographic z and v. A vertex
+// at or behind a perspective eye gets NaN: every lane test with it fails, and group's step decides.
+void Renderer::Impl::projectVertices(walk::View& V, int threads) {
+    const std::size_t n = mesh.points.size();
+    if (std::int64_t(n) >= walk::kMaxLaneVertices) {
+        V.vertexScreen = nullptr;
+        V.vertexDepth = nullptr;
+        return;
+    }
+    vertexScreen.resize(2 * n);
+    vertexDepth.resize(2 * n);
+    parallelFor(
+        0, std::int64_t(n), 1 << 14,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i) {
+                const Vec3d d = mesh.points[std::size_t(i)] - V.O;
+                const double x = dot(V.r, d), y = dot(V.u, d), z = dot(V.f, d);
+                const double v = V.valueAt(Index(i));
+                float* sp = &vertexScreen[2 * std::size_t(i)];
+                double* dp = &vertexDepth[2 * std::size_t(i)];
+                if (V.ortho) {
+                    sp[0] = float(x);
+                    sp[1] = float(y);
+                    dp[0] = z;
+                    dp[1] = v;
+                } else if (z > 0 && std::isfinite(z)) {
+                    const double w = 1.0 / z;
+                    sp[0] = float(x * w);
+                    sp[1] = float(y * w);
+                    dp[0] = w;
+                    dp[1] = v * w;
+                } else {
+                    sp[0] = sp[1] = std::numeric_limits<float>::quiet_NaN();
+                    dp[0] = dp[1] = std::numeric_limits<double>::quiet_NaN();
+                }
+            }
+        },
+        threads);
+    V.vertexScreen = vertexScreen.data();
+    V.vertexDepth = vertexDepth.data();
+}
+
 Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
@@ -491,6 +543,12 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         std::vector<Index>().swap(I.faceSlot);
         I.fullState.reset();
     }
+    if (V.method == TraversalMethod::Lanes) {
+        I.projectVertices(V, threads);
+    } else {
+        std::vector<float>().swap(I.vertexScreen);
+        std::vector<double>().swap(I.vertexDepth);
+    }
     if (I.scratch.size() < std::size_t(threads)) I.scratch.resize(std::size_t(threads));
     for (auto& sc : I.scratch) sc.resetForView(V.slots, V.ways);
 
@@ -544,7 +602,9 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
                            ? std::uint64_t(V.numFaces) * (sizeof(FaceVdfi) + 1)
                            : std::uint64_t(threads) * walk::hashedBufferBytes(V.slots);
         st.viewBytes = V.binFaces.size() * sizeof(walk::BoundaryFace) + V.binStart.size() * 4 +
-                       integrator.memoryBytes() + st.vdfiBytes;
+                       integrator.memoryBytes() + st.vdfiBytes +
+                       I.vertexScreen.capacity() * sizeof(float) +
+                       I.vertexDepth.capacity() * sizeof(double);
         st.peakRssBytes = peakRssBytes();
         st.bufferSlots = V.method == TraversalMethod::Bunyk ? 0 : V.slots;
         st.bufferWays =
@@ -552,6 +612,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         st.tile = V.tile;
         st.bufferLookups = c.lookups;
         st.bufferHits = c.hits;
+        st.laneSteps = c.laneSteps;
     }
     return image;
 }

@@ -61,6 +61,8 @@ struct RenderStats {
     int bufferWays = 0;
     int tile = 0;  ///< tile (group) edge used, pixels
     std::uint64_t bufferLookups = 0, bufferHits = 0;
+    /// lanes: crossings taken in SIMD lanes; the others took group's step (and its buffer).
+    std::uint64_t laneSteps = 0;
     double hitRatio() const {
         return bufferLookups ? double(bufferHits) / double(bufferLookups) : 0.0;
     }

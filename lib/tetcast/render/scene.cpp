@@ -18,7 +18,8 @@ TraversalMethod parseMethod(const std::string& text) {
     if (text == "vf") return TraversalMethod::Vf;
     if (text == "index") return TraversalMethod::Index;
     if (text == "group") return TraversalMethod::Group;
-    fail<ValueError>("unknown method '", text, "' (expected bunyk, vf, index or group)");
+    if (text == "lanes") return TraversalMethod::Lanes;
+    fail<ValueError>("unknown method '", text, "' (expected bunyk, vf, index, group or lanes)");
 }
 
 const char* methodName(TraversalMethod m) {
@@ -31,6 +32,8 @@ const char* methodName(TraversalMethod m) {
             return "index";
         case TraversalMethod::Group:
             return "group";
+        case TraversalMethod::Lanes:
+            return "lanes";
     }
     return "?";
 }

@@ -17,6 +17,11 @@ enum class TraversalMethod {
     Vf,     ///< per-thread hashed buffer, depth hash (Z-hash), ray by ray
     Index,  ///< per-thread hashed buffer, index hash, ray by ray
     Group,  ///< index hash + group traversal of a pixel tile (default)
+    /// Group traversal with eight rays of a tile in the lanes of one AVX2 register: edge tests
+    /// on the fly against the view's per-vertex screen projections, no VDFI; a lane whose
+    /// signs are too close to call (or that enters, leaves or meets a flat tet) takes group's
+    /// step. Exact like group, not the same bits.
+    Lanes,
 };
 TraversalMethod parseMethod(const std::string& text);  ///< @throws ValueError
 const char* methodName(TraversalMethod m);

@@ -214,6 +214,7 @@ void WalkCounters::add(const WalkCounters& o) {
     insideStarts += o.insideStarts;
     lookups += o.lookups;
     hits += o.hits;
+    laneSteps += o.laneSteps;
     nanPixels += o.nanPixels;
 }
 
@@ -634,6 +635,157 @@ struct PendingSegment {
     double t0, t1, tBefore;
 };
 
+// ---------------------------------------------------------------------------------------------
+// The lanes walk (method lanes): eight rays, one step each, in the lanes of AVX2 registers.
+//
+// A lane's ray is in tet T, which it entered through face entryK. Its four corners' screen
+// points p_c (View::vertexScreen) give, against the ray's screen point (X, Y), the six edge
+// functions o(i, j) = (p_i - X) x (p_j - X): with a shared eye the Pluecker side of the ray
+// against edge (i, j) is z_i z_j o(i, j), so o's sign is the side's. o(j, i) = -o(i, j) exactly
+// (plain multiplies and a subtraction, no FMA), so every tet of an edge sees the same sign.
+// A face other than the entry face is the exit if the ray's point is inside its projection: the
+// three o's around it have one sign. A lane is taken only if all six o's clear their rounding
+// bound (so each sign is the exact sign for the real line, as group's rule 2 gives it), exactly
+// one face qualifies, T is not flat and the exit is not on the boundary. Any other lane (a ray
+// close to an edge or vertex, a tet seen edge-on, a corner at or behind the eye: NaN) takes
+// group's step instead, which decides from the same exact signs: the two never disagree on a
+// crossing, they differ only in the rounding of the hit point.
+// The hit point: screen barycentrics b from the o's of the exit face; perspective depth and value
+// are perspective-correct, t = 1 / sum(b / z) and v = t sum(b v / z), in double (interior
+// crossings telescope, so float barycentrics only move the split between two tets).
+
+// The o bound: |o - o_exact| for float screen points rounded from double, with n = |dx| + |dy|
+// and m = |px| + |py| (+ 2^-20 for the double projection's own rounding) of each corner, is under
+// 3 u (n_i n_j) + u (m_i n_j + m_j n_i) (u = 2^-24); the factor 8 covers the bound's own
+// rounding with room.
+constexpr float kLaneUlps = 8.0f * 0x1p-24f;
+
+struct LaneResult {
+    alignas(32) double t[8], v[8];
+    alignas(32) std::int32_t across[8], want[8];
+    int ok = 0;  // bit i: lane i's step is valid
+};
+
+#if defined(__AVX2__)
+void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entryIn,
+              const float* xIn, const float* yIn, LaneResult& out) {
+    const __m256i tet = _mm256_load_si256(reinterpret_cast<const __m256i*>(tetIn));
+    const __m256i entryK = _mm256_load_si256(reinterpret_cast<const __m256i*>(entryIn));
+    const __m256i t4 = _mm256_slli_epi32(tet, 2);
+    const __m256 X = _mm256_load_ps(xIn), Y = _mm256_load_ps(yIn);
+    const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 signBit = _mm256_castsi256_ps(_mm256_set1_epi32(int(0x80000000u)));
+    const int* corners = reinterpret_cast<const int*>(V.tetCorners);
+    __m256i v2[4];
+    __m256 dx[4], dy[4], n[4], m[4];
+    for (int c = 0; c < 4; ++c) {
+        const __m256i vi =
+            _mm256_i32gather_epi32(corners, _mm256_add_epi32(t4, _mm256_set1_epi32(c)), 4);
+        v2[c] = _mm256_slli_epi32(vi, 1);
+        const __m256 px = _mm256_i32gather_ps(V.vertexScreen, v2[c], 4);
+        const __m256 py = _mm256_i32gather_ps(V.vertexScreen + 1, v2[c], 4);
+        dx[c] = _mm256_sub_ps(px, X);
+        dy[c] = _mm256_sub_ps(py, Y);
+        n[c] = _mm256_add_ps(_mm256_and_ps(dx[c], absMask), _mm256_and_ps(dy[c], absMask));
+        m[c] = _mm256_add_ps(_mm256_add_ps(_mm256_and_ps(px, absMask), _mm256_and_ps(py, absMask)),
+                             _mm256_set1_ps(0x1p-20f));
+    }
+    __m256 trusted = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    // o(i, j), its sign (all ones: positive) and whether it clears the bound (false on NaN).
+    auto edge = [&](int i, int j, __m256& positive) {
+        const __m256 o = _mm256_sub_ps(_mm256_mul_ps(dx[i], dy[j]), _mm256_mul_ps(dy[i], dx[j]));
+        const __m256 bound = _mm256_mul_ps(
+            _mm256_set1_ps(kLaneUlps),
+            _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(n[i], n[j]), _mm256_mul_ps(m[i], n[j])),
+                          _mm256_mul_ps(m[j], n[i])));
+        trusted =
+            _mm256_and_ps(trusted, _mm256_cmp_ps(_mm256_and_ps(o, absMask), bound, _CMP_GT_OQ));
+        positive = _mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ);
+        return o;
+    };
+    __m256 s01, s02, s03, s12, s13, s23;
+    const __m256 o01 = edge(0, 1, s01), o02 = edge(0, 2, s02), o03 = edge(0, 3, s03);
+    const __m256 o12 = edge(1, 2, s12), o13 = edge(1, 3, s13), o23 = edge(2, 3, s23);
+    // Face k holds the ray's point when the o's of its cycle agree: face 0 = (1, 2, 3) has
+    // o12, o23, o31 = -o13; face 1 = (0, 2, 3): o02, o23, -o03; face 2 = (0, 1, 3): o01, o13,
+    // -o03; face 3 = (0, 1, 2): o01, o12, -o02.
+    __m256 in[4] = {
+        _mm256_andnot_ps(_mm256_xor_ps(s12, s23), _mm256_xor_ps(s23, s13)),
+        _mm256_andnot_ps(_mm256_xor_ps(s02, s23), _mm256_xor_ps(s23, s03)),
+        _mm256_andnot_ps(_mm256_xor_ps(s01, s13), _mm256_xor_ps(s13, s03)),
+        _mm256_andnot_ps(_mm256_xor_ps(s01, s12), _mm256_xor_ps(s12, s02)),
+    };
+    __m256i count = _mm256_setzero_si256(), exitK = _mm256_setzero_si256();
+    for (int k = 0; k < 4; ++k) {
+        const __m256i notEntry = _mm256_cmpeq_epi32(entryK, _mm256_set1_epi32(k));
+        in[k] = _mm256_andnot_ps(_mm256_castsi256_ps(notEntry), in[k]);
+        const __m256i ik = _mm256_castps_si256(in[k]);
+        count = _mm256_sub_epi32(count, ik);
+        exitK = _mm256_or_si256(exitK, _mm256_and_si256(ik, _mm256_set1_epi32(k)));
+    }
+    __m256i ok = _mm256_and_si256(_mm256_castps_si256(trusted),
+                                  _mm256_cmpeq_epi32(count, _mm256_set1_epi32(1)));
+    const __m256i across = _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
+                                                  _mm256_add_epi32(t4, exitK), 4);
+    const __m256i flags =
+        _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(V.tetFlags), tet, 1),
+                         _mm256_set1_epi32(0xff));
+    ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1)), ok);
+    ok = _mm256_and_si256(
+        ok, _mm256_cmpeq_epi32(_mm256_and_si256(flags, _mm256_set1_epi32(int(kFlatTet))),
+                               _mm256_setzero_si256()));
+    out.ok = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
+    if (out.ok == 0) return;
+    const __m256i bit = _mm256_and_si256(_mm256_srlv_epi32(flags, exitK), _mm256_set1_epi32(1));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.want),
+                       _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.across), across);
+
+    // Barycentrics on the exit face (the cycles above; the exit corner's is 0).
+    auto pick = [](__m256 mask, __m256 v) { return _mm256_and_ps(mask, v); };
+    const __m256 n03 = _mm256_xor_ps(o03, signBit), n02 = _mm256_xor_ps(o02, signBit),
+                 n13 = _mm256_xor_ps(o13, signBit);
+    const __m256 b[4] = {
+        _mm256_or_ps(_mm256_or_ps(pick(in[1], o23), pick(in[2], o13)), pick(in[3], o12)),
+        _mm256_or_ps(_mm256_or_ps(pick(in[0], o23), pick(in[2], n03)), pick(in[3], n02)),
+        _mm256_or_ps(_mm256_or_ps(pick(in[0], n13), pick(in[1], n03)), pick(in[3], o01)),
+        _mm256_or_ps(_mm256_or_ps(pick(in[0], o12), pick(in[1], o02)), pick(in[2], o01)),
+    };
+    for (int h = 0; h < 2; ++h) {
+        __m256d S = _mm256_setzero_pd(), SA = _mm256_setzero_pd(), SV = _mm256_setzero_pd();
+        for (int c = 0; c < 4; ++c) {
+            const __m128i idx =
+                h ? _mm256_extracti128_si256(v2[c], 1) : _mm256_castsi256_si128(v2[c]);
+            const __m256d bc =
+                _mm256_cvtps_pd(h ? _mm256_extractf128_ps(b[c], 1) : _mm256_castps256_ps128(b[c]));
+            // The exit corner's terms are dropped, not multiplied by 0: its value may be NaN or
+            // infinite (a tet with a non-finite scalar is transparent, its neighbours are not).
+            const __m128i inc = _mm_castps_si128(h ? _mm256_extractf128_ps(in[c], 1)
+                                                   : _mm256_castps256_ps128(in[c]));
+            const __m256d exitCorner = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(inc));
+            // The masked form: GCC 12's unmasked one reads an undefined source
+            // (-Wmaybe-uninitialized).
+            const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+            const __m256d a =
+                _mm256_mask_i32gather_pd(_mm256_setzero_pd(), V.vertexDepth, idx, all, 8);
+            const __m256d w =
+                _mm256_mask_i32gather_pd(_mm256_setzero_pd(), V.vertexDepth + 1, idx, all, 8);
+            S = _mm256_add_pd(S, bc);
+            SA = _mm256_add_pd(SA, _mm256_andnot_pd(exitCorner, _mm256_mul_pd(bc, a)));
+            SV = _mm256_add_pd(SV, _mm256_andnot_pd(exitCorner, _mm256_mul_pd(bc, w)));
+        }
+        const __m256d den = V.ortho ? S : SA;
+        _mm256_store_pd(out.t + 4 * h, V.ortho ? _mm256_div_pd(SA, S) : _mm256_div_pd(S, SA));
+        _mm256_store_pd(out.v + 4 * h, _mm256_div_pd(SV, den));
+    }
+}
+#else
+void laneStep(const View&, const std::int32_t*, const std::int32_t*, const float*, const float*,
+              LaneResult& out) {
+    out.ok = 0;  // without AVX2 every ray takes group's step
+}
+#endif
+
 // The faces a ray may leave a tet by, in the order it tests them: order[e][h] lists the faces
 // other than the entry face e (4: none, the ray started inside), the hinted face h first (4: no
 // hint, the fixed ascending order), then the rest ascending; -1 pads.
@@ -756,6 +908,60 @@ class Walker {
             // extinction shows its float rounding (interior exits telescope, these do not).
             preciseHit(V, faceCorners(T, exitK), R.Xd, R.Yd, exitWant, tExit, vExit);
         }
+        return advance(R, T.id, T.across[exitK], exitWant, tExit, vExit);
+    }
+
+    // The lanes walk: the rays sel[0..ns) of R each take one step, eight at a time in the lanes
+    // of laneStep; a ray outside the mesh, just started inside, or whose lane declined takes
+    // step. Each ray's result goes to its `alive`.
+    void stepLanes(RayState* R, const int* sel, int ns) {
+        alignas(32) std::int32_t tet[8], entryK[8];
+        alignas(32) float X[8], Y[8];
+        int idx[8];
+        int nl = 0;
+        auto flush = [&] {
+            for (int i = nl; i < 8; ++i) {  // idle lanes repeat lane 0 (their result is unused)
+                tet[i] = tet[0];
+                entryK[i] = entryK[0];
+                X[i] = X[0];
+                Y[i] = Y[0];
+            }
+            LaneResult L;
+            laneStep(V, tet, entryK, X, Y, L);
+            for (int i = 0; i < nl; ++i) {
+                RayState& r = R[idx[i]];
+                if ((L.ok >> i) & 1) {
+                    ++mC.laneSteps;
+                    r.alive =
+                        advance(r, tet[i], std::uint32_t(L.across[i]), L.want[i], L.t[i], L.v[i]);
+                } else {
+                    r.alive = step(r);
+                }
+            }
+            nl = 0;
+        };
+        for (int s = 0; s < ns; ++s) {
+            RayState& r = R[sel[s]];
+            if (r.tet == kNoIndex || r.entryK == 4 || !V.vertexScreen) {
+                r.alive = step(r);
+                continue;
+            }
+            idx[nl] = sel[s];
+            tet[nl] = r.tet;
+            entryK[nl] = r.entryK;
+            X[nl] = r.X;
+            Y[nl] = r.Y;
+            if (++nl == 8) flush();
+        }
+        if (nl) flush();
+    }
+
+  private:
+    // The rest of a step once the exit is known: integrates [R.t, tExit] (queues it, kDeferred),
+    // moves the ray across face `across` (TetAdjacency::across of the exit face of `tet`) and
+    // tells whether it goes on.
+    __attribute__((always_inline)) bool advance(RayState& R, Index tet, std::uint32_t across,
+                                                int exitWant, double tExit, double vExit) {
         if (!(tExit >= R.t)) tExit = R.t;  // also catches NaN
 
         // Integrate [R.t, tExit]; nothing behind the ray origin counts.
@@ -775,7 +981,7 @@ class Walker {
                 if (V.pointField())
                     V.integrator->integrate(v0, v1, len, R.acc, R.tf);
                 else
-                    V.integrator->integrateConstant(V.cellValues[T.id], len, R.acc);
+                    V.integrator->integrateConstant(V.cellValues[tet], len, R.acc);
                 updateDepth(R, t0, t1, tBefore);
             }
         }
@@ -785,9 +991,9 @@ class Walker {
         // Move on.
         R.t = t1;
         R.v = v1;
-        R.entryK = TetAdjacency::cornerOf(T.across[exitK]);  // on the boundary: unused
+        R.entryK = TetAdjacency::cornerOf(across);  // on the boundary: unused
         R.entryPattern = exitWant;
-        R.tet = T.nb[exitK];
+        R.tet = across == TetAdjacency::kBoundary ? kNoIndex : TetAdjacency::tetOf(across);
         // Group traversal comes back to this ray after the other rays of its tile have stepped:
         // the next tet's cache line is in by then.
         if (R.tet != kNoIndex) V.prefetchTet(R.tet);
@@ -799,6 +1005,7 @@ class Walker {
         return true;
     }
 
+  public:
     // kDeferred: integrates the segments the steps of a round queued and updates their rays'
     // depth. Then endOfRound tells for each ray stepped whether it goes on.
     void finishRound() {
@@ -980,9 +1187,13 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
                 ns += steps;
                 next = std::min(next, steps ? INFINITY : t);
             }
-            for (int s = 0; s < ns; ++s) {
-                RayState& r = R[sel[s]];
-                r.alive = walker.step(r);
+            if (V.method == TraversalMethod::Lanes) {
+                walker.stepLanes(R, sel, ns);
+            } else {
+                for (int s = 0; s < ns; ++s) {
+                    RayState& r = R[sel[s]];
+                    r.alive = walker.step(r);
+                }
             }
             walker.finishRound();
             int finished = 0;
@@ -1003,11 +1214,12 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             }
         }
     };
-    if (V.method == TraversalMethod::Group && V.exitHints) {
+    const bool grouped = V.method == TraversalMethod::Group || V.method == TraversalMethod::Lanes;
+    if (grouped && V.exitHints) {
         Walker<Store, true, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
                                          S.pending.data());
         walkGroup(walker);
-    } else if (V.method == TraversalMethod::Group) {
+    } else if (grouped) {
         Walker<Store, false, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
                                           S.pending.data());
         walkGroup(walker);
@@ -1059,7 +1271,8 @@ void castTile(const View& V, int tileIndex, ThreadScratch& scratch, Image& image
             break;
         }
         case TraversalMethod::Index:
-        case TraversalMethod::Group: {
+        case TraversalMethod::Group:
+        case TraversalMethod::Lanes: {
             HashStore<false> store(V, S, C);
             castRays(V, store, x0, y0, w, h, S, offsets, image, C);
             break;

@@ -39,6 +39,8 @@ struct WalkTet {
 inline constexpr std::uint32_t kFlatTet = 1u << 4;
 /// Most tets the walk addresses: face ids (half-face codes) stay non-negative Index values.
 inline constexpr std::int64_t kMaxWalkTets = (std::int64_t(1) << 29) - 1;
+/// The lanes walk gathers vertex data at offset 2 * vertex in 32-bit lanes.
+inline constexpr std::int64_t kMaxLaneVertices = std::int64_t(1) << 30;
 
 /// The ascending corners of face k of T (those other than corner k), as every tet of the face
 /// gives them. Sorted with min and max, not swaps: which corner is lowest is data a branch
@@ -153,6 +155,11 @@ struct View {
         return pointValues != nullptr;
     }
     const double* cellValues = nullptr;  ///< one per tet, or null
+    /// lanes: per vertex, its screen point (X, Y) as floats, and in double the pair the walk
+    /// interpolates (perspective 1/z and v/z; orthographic z and v); NaN for a vertex at or
+    /// behind a perspective eye. Null: the lanes walk takes group's step for every ray.
+    const float* vertexScreen = nullptr;
+    const double* vertexDepth = nullptr;
 
     // Boundary faces that can be entered, binned by screen tile.
     int tile = 8, tilesX = 0, tilesY = 0;
@@ -207,6 +214,7 @@ struct View {
 struct alignas(64) WalkCounters {
     std::uint64_t rays = 0, crossings = 0, lostRays = 0, degenerateExits = 0, entries = 0;
     std::uint64_t insideStarts = 0, lookups = 0, hits = 0, nanPixels = 0;
+    std::uint64_t laneSteps = 0;  ///< lanes: crossings its SIMD lanes took (the rest: group's step)
     void add(const WalkCounters& o);
 };
 
