@@ -86,8 +86,7 @@ struct Renderer::Impl {
     std::unique_ptr<std::atomic<std::uint8_t>[]> fullState;
     std::vector<walk::ThreadScratch> scratch;
     // lanes: the view's projection of every vertex, rebuilt per frame.
-    std::vector<float> vertexScreen;
-    std::vector<double> vertexDepth;
+    std::vector<walk::LaneVertex> laneVertices;
 
     explicit Impl(const TetMesh& m) : mesh(m) {}
     void build(TetAdjacency adj);
@@ -229,7 +228,7 @@ std::size_t Renderer::memoryBytes() const {
     return I.adjacency.memoryBytes() + I.flags.capacity() +
            I.boundary.capacity() * sizeof(walk::BoundaryFace) +
            I.faceSlot.capacity() * sizeof(Index) + I.fullVdfi.capacity() * (sizeof(FaceVdfi) + 1) +
-           I.vertexScreen.capacity() * sizeof(float) + I.vertexDepth.capacity() * sizeof(double);
+           I.laneVertices.capacity() * sizeof(walk::LaneVertex);
 }
 
 // Bins the boundary faces a ray can enter through by screen tile: front-facing faces (with a
@@ -391,41 +390,32 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
 void Renderer::Impl::projectVertices(walk::View& V, int threads) {
     const std::size_t n = mesh.points.size();
     if (std::int64_t(n) >= walk::kMaxLaneVertices) {
-        V.vertexScreen = nullptr;
-        V.vertexDepth = nullptr;
+        V.laneVertices = nullptr;
         return;
     }
-    vertexScreen.resize(2 * n);
-    vertexDepth.resize(2 * n);
+    laneVertices.resize(n);
     parallelFor(
         0, std::int64_t(n), 1 << 14,
         [&](std::int64_t b, std::int64_t e) {
+            constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
             for (std::int64_t i = b; i < e; ++i) {
                 const Vec3d d = mesh.points[std::size_t(i)] - V.O;
                 const double x = dot(V.r, d), y = dot(V.u, d), z = dot(V.f, d);
                 const double v = V.valueAt(Index(i));
-                float* sp = &vertexScreen[2 * std::size_t(i)];
-                double* dp = &vertexDepth[2 * std::size_t(i)];
+                walk::LaneVertex& L = laneVertices[std::size_t(i)];
                 if (V.ortho) {
-                    sp[0] = float(x);
-                    sp[1] = float(y);
-                    dp[0] = z;
-                    dp[1] = v;
+                    L = {float(x), float(y), 0, 0, z, v};
                 } else if (z > 0 && std::isfinite(z)) {
                     const double w = 1.0 / z;
-                    sp[0] = float(x * w);
-                    sp[1] = float(y * w);
-                    dp[0] = w;
-                    dp[1] = v * w;
+                    L = {float(x * w), float(y * w), 0, 0, w, v * w};
                 } else {
-                    sp[0] = sp[1] = std::numeric_limits<float>::quiet_NaN();
-                    dp[0] = dp[1] = std::numeric_limits<double>::quiet_NaN();
+                    L = {kNaN, kNaN, kNaN, 0, double(kNaN), double(kNaN)};
                 }
+                if (L.x == L.x) L.m = std::fabs(L.x) + std::fabs(L.y) + 0x1p-20f;
             }
         },
         threads);
-    V.vertexScreen = vertexScreen.data();
-    V.vertexDepth = vertexDepth.data();
+    V.laneVertices = laneVertices.data();
 }
 
 Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
@@ -546,8 +536,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     if (V.method == TraversalMethod::Lanes) {
         I.projectVertices(V, threads);
     } else {
-        std::vector<float>().swap(I.vertexScreen);
-        std::vector<double>().swap(I.vertexDepth);
+        std::vector<walk::LaneVertex>().swap(I.laneVertices);
     }
     if (I.scratch.size() < std::size_t(threads)) I.scratch.resize(std::size_t(threads));
     for (auto& sc : I.scratch) sc.resetForView(V.slots, V.ways);
@@ -603,8 +592,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
                            : std::uint64_t(threads) * walk::hashedBufferBytes(V.slots);
         st.viewBytes = V.binFaces.size() * sizeof(walk::BoundaryFace) + V.binStart.size() * 4 +
                        integrator.memoryBytes() + st.vdfiBytes +
-                       I.vertexScreen.capacity() * sizeof(float) +
-                       I.vertexDepth.capacity() * sizeof(double);
+                       I.laneVertices.capacity() * sizeof(walk::LaneVertex);
         st.peakRssBytes = peakRssBytes();
         st.bufferSlots = V.method == TraversalMethod::Bunyk ? 0 : V.slots;
         st.bufferWays =

@@ -639,7 +639,7 @@ struct PendingSegment {
 // The lanes walk (method lanes): eight rays, one step each, in the lanes of AVX2 registers.
 //
 // A lane's ray is in tet T, which it entered through face entryK. Its four corners' screen
-// points p_c (View::vertexScreen) give, against the ray's screen point (X, Y), the six edge
+// points p_c (View::laneVertices) give, against the ray's screen point (X, Y), the six edge
 // functions o(i, j) = (p_i - X) x (p_j - X): with a shared eye the Pluecker side of the ray
 // against edge (i, j) is z_i z_j o(i, j), so o's sign is the side's. o(j, i) = -o(i, j) exactly
 // (plain multiplies and a subtraction, no FMA), so every tet of an edge sees the same sign.
@@ -675,20 +675,38 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     const __m256 X = _mm256_load_ps(xIn), Y = _mm256_load_ps(yIn);
     const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     const __m256 signBit = _mm256_castsi256_ps(_mm256_set1_epi32(int(0x80000000u)));
-    const int* corners = reinterpret_cast<const int*>(V.tetCorners);
-    __m256i v2[4];
+    // Each corner's records, eight lanes at a time: loads and a transpose, not gathers (on Zen 3
+    // a gather costs about as much as its eight loads, the transpose much less).
+    const LaneVertex* rec[4][8];
+    for (int i = 0; i < 8; ++i)
+        for (int c = 0; c < 4; ++c)
+            rec[c][i] = V.laneVertices + V.tetCorners[tetIn[i]][std::size_t(c)];
     __m256 dx[4], dy[4], n[4], m[4];
+    __m256d depthA[4][2], depthW[4][2];
     for (int c = 0; c < 4; ++c) {
-        const __m256i vi =
-            _mm256_i32gather_epi32(corners, _mm256_add_epi32(t4, _mm256_set1_epi32(c)), 4);
-        v2[c] = _mm256_slli_epi32(vi, 1);
-        const __m256 px = _mm256_i32gather_ps(V.vertexScreen, v2[c], 4);
-        const __m256 py = _mm256_i32gather_ps(V.vertexScreen + 1, v2[c], 4);
+        const LaneVertex* const* p = rec[c];
+        auto pair = [&](int i) {  // the floats of lanes i and i + 4
+            return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&p[i]->x)),
+                                        _mm_load_ps(&p[i + 4]->x), 1);
+        };
+        const __m256 r0 = pair(0), r1 = pair(1), r2 = pair(2), r3 = pair(3);
+        const __m256 lo01 = _mm256_unpacklo_ps(r0, r1), lo23 = _mm256_unpacklo_ps(r2, r3);
+        const __m256 hi01 = _mm256_unpackhi_ps(r0, r1), hi23 = _mm256_unpackhi_ps(r2, r3);
+        const __m256 px = _mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(1, 0, 1, 0));
+        const __m256 py = _mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(3, 2, 3, 2));
+        m[c] = _mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(1, 0, 1, 0));
         dx[c] = _mm256_sub_ps(px, X);
         dy[c] = _mm256_sub_ps(py, Y);
         n[c] = _mm256_add_ps(_mm256_and_ps(dx[c], absMask), _mm256_and_ps(dy[c], absMask));
-        m[c] = _mm256_add_ps(_mm256_add_ps(_mm256_and_ps(px, absMask), _mm256_and_ps(py, absMask)),
-                             _mm256_set1_ps(0x1p-20f));
+        for (int h = 0; h < 2; ++h) {
+            auto dpair = [&](int i) {  // (a, w) of lanes i and i + 2
+                return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(&p[i]->a)),
+                                            _mm_load_pd(&p[i + 2]->a), 1);
+            };
+            const __m256d d0 = dpair(4 * h), d1 = dpair(4 * h + 1);
+            depthA[c][h] = _mm256_unpacklo_pd(d0, d1);
+            depthW[c][h] = _mm256_unpackhi_pd(d0, d1);
+        }
     }
     __m256 trusted = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
     // o(i, j), its sign (all ones: positive) and whether it clears the bound (false on NaN).
@@ -754,8 +772,6 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     for (int h = 0; h < 2; ++h) {
         __m256d S = _mm256_setzero_pd(), SA = _mm256_setzero_pd(), SV = _mm256_setzero_pd();
         for (int c = 0; c < 4; ++c) {
-            const __m128i idx =
-                h ? _mm256_extracti128_si256(v2[c], 1) : _mm256_castsi256_si128(v2[c]);
             const __m256d bc =
                 _mm256_cvtps_pd(h ? _mm256_extractf128_ps(b[c], 1) : _mm256_castps256_ps128(b[c]));
             // The exit corner's terms are dropped, not multiplied by 0: its value may be NaN or
@@ -763,13 +779,7 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
             const __m128i inc = _mm_castps_si128(h ? _mm256_extractf128_ps(in[c], 1)
                                                    : _mm256_castps256_ps128(in[c]));
             const __m256d exitCorner = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(inc));
-            // The masked form: GCC 12's unmasked one reads an undefined source
-            // (-Wmaybe-uninitialized).
-            const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-            const __m256d a =
-                _mm256_mask_i32gather_pd(_mm256_setzero_pd(), V.vertexDepth, idx, all, 8);
-            const __m256d w =
-                _mm256_mask_i32gather_pd(_mm256_setzero_pd(), V.vertexDepth + 1, idx, all, 8);
+            const __m256d a = depthA[c][h], w = depthW[c][h];
             S = _mm256_add_pd(S, bc);
             SA = _mm256_add_pd(SA, _mm256_andnot_pd(exitCorner, _mm256_mul_pd(bc, a)));
             SV = _mm256_add_pd(SV, _mm256_andnot_pd(exitCorner, _mm256_mul_pd(bc, w)));
@@ -942,7 +952,7 @@ class Walker {
         };
         for (int s = 0; s < ns; ++s) {
             RayState& r = R[sel[s]];
-            if (r.tet == kNoIndex || r.entryK == 4 || !V.vertexScreen) {
+            if (r.tet == kNoIndex || r.entryK == 4 || !V.laneVertices) {
                 r.alive = step(r);
                 continue;
             }
@@ -1174,20 +1184,28 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             R[i].alive = true;
             front = std::min(front, R[i].t);
         }
+        // The lanes walk keeps no buffer to share, so it needs no front: every live ray steps
+        // every round (measured: 4% faster than with the front, box 500K at 1024^2).
+        const bool lanes = V.method == TraversalMethod::Lanes;
         while (live > 0) {
             // The ray at the front always steps, so every round makes progress.
             double limit = front + V.frontDepth;
             if (std::isnan(limit)) limit = INFINITY;  // -inf (ortho start) + inf
             int ns = 0;
             double next = INFINITY;  // the smallest t of the live rays after this round
-            for (int a = 0; a < live; ++a) {
-                const double t = R[act[a]].t;
-                const bool steps = t <= limit;
-                sel[ns] = act[a];
-                ns += steps;
-                next = std::min(next, steps ? INFINITY : t);
+            if (lanes) {
+                sel = act;
+                ns = live;
+            } else {
+                for (int a = 0; a < live; ++a) {
+                    const double t = R[act[a]].t;
+                    const bool steps = t <= limit;
+                    sel[ns] = act[a];
+                    ns += steps;
+                    next = std::min(next, steps ? INFINITY : t);
+                }
             }
-            if (V.method == TraversalMethod::Lanes) {
+            if (lanes) {
                 walker.stepLanes(R, sel, ns);
             } else {
                 for (int s = 0; s < ns; ++s) {

@@ -72,6 +72,16 @@ static_assert(sizeof(FaceVdfi) == 80, "FaceVdfi layout");
 // The face test loads each coefficient row as four floats: the last row's fourth is padding.
 static_assert(offsetof(FaceVdfi, z) >= 10 * sizeof(float), "FaceVdfi: padding after coef");
 
+/// A vertex as the lanes walk reads it, one 32-byte record per vertex per view: its screen
+/// point and, in double, what the walk interpolates in screen-space barycentrics (perspective
+/// 1/z and v/z; orthographic z and v).
+struct alignas(32) LaneVertex {
+    float x, y;
+    float m;  ///< |x| + |y| + 2^-20: the point's part of the edge tests' rounding bound
+    float pad;
+    double a, w;
+};
+
 /// A boundary face a ray enters through, at parameter t with field value v.
 struct Entry {
     double t;
@@ -155,11 +165,9 @@ struct View {
         return pointValues != nullptr;
     }
     const double* cellValues = nullptr;  ///< one per tet, or null
-    /// lanes: per vertex, its screen point (X, Y) as floats, and in double the pair the walk
-    /// interpolates (perspective 1/z and v/z; orthographic z and v); NaN for a vertex at or
-    /// behind a perspective eye. Null: the lanes walk takes group's step for every ray.
-    const float* vertexScreen = nullptr;
-    const double* vertexDepth = nullptr;
+    /// lanes: the view's projection of each vertex (NaN for one at or behind a perspective
+    /// eye). Null: the lanes walk takes group's step for every ray.
+    const LaneVertex* laneVertices = nullptr;
 
     // Boundary faces that can be entered, binned by screen tile.
     int tile = 8, tilesX = 0, tilesY = 0;
