@@ -1,5 +1,6 @@
 #include <tetcast/render/integrator.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <memory>
@@ -368,83 +369,85 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length, Ra
 
 #if defined(__AVX2__)
 namespace {
-/// Pieces of one Gauss-Legendre tier held back until four are ready, then weighted one piece a
-/// lane (glWeights4: the bits of glWeights) and composited.
+/// A piece of a batch waiting for its tier's lanes.
+struct HeldPiece {
+    RayAccumulator* acc;
+    TfSample front, back;
+};
+/// Storage for one, left uninitialised (TfSample's members have initialisers: an array of 256
+/// pieces zeroed on every batch cost 23 instructions a segment).
+union HeldSlot {
+    HeldPiece piece;
+    HeldSlot() {}  // NOLINT: deliberately no initialisation
+};
+
+/// The pieces of one Gauss-Legendre tier, four to a register, one piece a lane (glWeights4: the
+/// bits of glWeights), composited. a and b have room for three lanes of padding.
 template <int N, typename ExpFn>
-class HeldPieces {
-  public:
-    explicit HeldPieces(const detail::GlRule<N>& rule) : mRule(rule) {}
-    void push(RayAccumulator& acc, const TfSample& front, const TfSample& back, double a,
-              double b) {
-        mHeld[mCount] = {&acc, front, back};
-        mA[mCount] = a;
-        mB[mCount] = b;
-        if (++mCount == 4) flush();
-    }
-    void flush() {
-        if (mCount == 0) return;
-        for (int i = mCount; i < 4; ++i) mA[i] = mB[i] = 0;
+void weighTier(const detail::GlRule<N>& rule, const HeldSlot* held, double* a, double* b,
+               int count) {
+    for (int i = count; i < count + 3; ++i) a[i] = b[i] = 0;
+    for (int k = 0; k < count; k += 4) {
         detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
-        detail::glWeights4(mRule, detail::Lanes4::load(mA), detail::Lanes4::load(mB), ExpFn{}, wf,
-                           wb, wt);
+        detail::glWeights4(rule, detail::Lanes4::load(a + k), detail::Lanes4::load(b + k), ExpFn{},
+                           wf, wb, wt);
         alignas(32) double front[4], back[4], zeta[4];
         wf.store(front);
         wb.store(back);
         wt.store(zeta);
-        for (int i = 0; i < mCount; ++i) {
-            compositeWeights(mHeld[i].front, mHeld[i].back,
-                             SegmentWeights{front[i], back[i], zeta[i]}, *mHeld[i].acc);
+        for (int i = 0; i < 4 && k + i < count; ++i) {
+            const HeldPiece& h = held[k + i].piece;
+            compositeWeights(h.front, h.back, SegmentWeights{front[i], back[i], zeta[i]}, *h.acc);
         }
-        mCount = 0;
     }
-
-  private:
-    struct Held {
-        RayAccumulator* acc;
-        TfSample front, back;
-    };
-    const detail::GlRule<N>& mRule;
-    Held mHeld[4];
-    alignas(32) double mA[4], mB[4];
-    int mCount = 0;
-};
+}
 }  // namespace
 #endif
 
 void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) const {
 #if defined(__AVX2__)
     if (mSpec.kind == IntegratorKind::Exact) {
-        // integrate's fast path, with segmentWeights' tiers apart: the Gauss-Legendre pieces
-        // wait for their lanes, the closed form (depth > 1) is scalar. The rays are distinct, so
-        // the order in which their pieces are composited does not matter.
-        HeldPieces<5, detail::ExpSmall6> tier5(detail::kGl5);
-        HeldPieces<6, detail::ExpSmall9> tier6(detail::kGl6);
-        HeldPieces<8, detail::ExpUnit> tier8(detail::kGl8);
-        for (std::size_t i = 0; i < n; ++i) {
-            const SegmentJob& job = jobs[i];
-            TfCursor& cursor = *job.cursor;
-            if (!continuesInInterval(*mTf, cursor, job.vFront, job.vBack, job.length, *job.acc)) {
-                integrateImpl(job.vFront, job.vBack, job.length, *job.acc, &cursor);
-                continue;
+        // integrate's fast path in two passes over chunks of the batch. The first evaluates each
+        // job's piece and files it under its segmentWeights tier (by arithmetic, not branches:
+        // which tier a piece needs is data a predictor cannot learn); the second weighs each
+        // tier's pieces four to a register (the closed form, depth > 1, one by one). The rays are
+        // distinct, so the order in which their pieces are composited does not matter.
+        constexpr int kChunk = 64;
+        HeldSlot held[4][kChunk];
+        alignas(32) double depthA[4][kChunk + 4], depthB[4][kChunk + 4];
+        for (std::size_t base = 0; base < n; base += kChunk) {
+            const std::size_t end = std::min(n, base + kChunk);
+            int count[4] = {0, 0, 0, 0};
+            for (std::size_t i = base; i < end; ++i) {
+                const SegmentJob& job = jobs[i];
+                TfCursor& cursor = *job.cursor;
+                if (!continuesInInterval(*mTf, cursor, job.vFront, job.vBack, job.length,
+                                         *job.acc)) {
+                    integrateImpl(job.vFront, job.vBack, job.length, *job.acc, &cursor);
+                    continue;
+                }
+                const TfSample back = mTf->evalInterval(cursor.interval, job.vBack);
+                const double a = detail::clampDepth(cursor.sample.sigma * job.length);
+                const double b = detail::clampDepth(back.sigma * job.length);
+                const double depth = a > b ? a : b;
+                const int tier = int(depth > detail::kGl5Depth) + int(depth > detail::kGl6Depth) +
+                                 int(depth > detail::kGl8Depth);
+                const int k = count[tier]++;
+                held[tier][k].piece = {job.acc, cursor.sample, back};
+                depthA[tier][k] = a;
+                depthB[tier][k] = b;
+                cursor.v = job.vBack;
+                cursor.sample = back;
             }
-            const TfSample back = mTf->evalInterval(cursor.interval, job.vBack);
-            const double a = detail::clampDepth(cursor.sample.sigma * job.length);
-            const double b = detail::clampDepth(back.sigma * job.length);
-            const double depth = a > b ? a : b;
-            if (depth <= detail::kGl5Depth)
-                tier5.push(*job.acc, cursor.sample, back, a, b);
-            else if (depth <= detail::kGl6Depth)
-                tier6.push(*job.acc, cursor.sample, back, a, b);
-            else if (depth <= detail::kGl8Depth)
-                tier8.push(*job.acc, cursor.sample, back, a, b);
-            else
-                compositeWeights(cursor.sample, back, detail::deepWeights(a, b), *job.acc);
-            cursor.v = job.vBack;
-            cursor.sample = back;
+            weighTier<5, detail::ExpSmall6>(detail::kGl5, held[0], depthA[0], depthB[0], count[0]);
+            weighTier<6, detail::ExpSmall9>(detail::kGl6, held[1], depthA[1], depthB[1], count[1]);
+            weighTier<8, detail::ExpUnit>(detail::kGl8, held[2], depthA[2], depthB[2], count[2]);
+            for (int k = 0; k < count[3]; ++k) {
+                const HeldPiece& h = held[3][k].piece;
+                compositeWeights(h.front, h.back, detail::deepWeights(depthA[3][k], depthB[3][k]),
+                                 *h.acc);
+            }
         }
-        tier5.flush();
-        tier6.flush();
-        tier8.flush();
         return;
     }
 #endif
