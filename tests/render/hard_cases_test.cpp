@@ -96,10 +96,12 @@ std::string worstPixel(const Image& a, const Image& b) {
 constexpr double kLanesTol = 1e-6;
 
 /// Renders with every traversal method; expects clean statistics and identical bits (lanes:
-/// within kLanesTol), and returns the image (stats of the last method in `stats`).
+/// the same crossings, colours within kLanesTol), and returns the image (stats of the last
+/// method in `stats`).
 Image renderAllMethods(const Prepared& p, RenderSettings s, RenderStats* stats = nullptr) {
     Renderer r(p.mesh, p.topo);
     Image first;
+    std::uint64_t firstCrossings = 0;
     for (TraversalMethod m : kMethods) {
         if (m == TraversalMethod::Lanes) {
             s.options.method = m;
@@ -107,6 +109,7 @@ Image renderAllMethods(const Prepared& p, RenderSettings s, RenderStats* stats =
             const Image img = r.render(s, &st);
             EXPECT_EQ(st.lostRays, 0u) << "lanes";
             EXPECT_EQ(st.nanPixels, 0u) << "lanes";
+            EXPECT_EQ(st.crossings, firstCrossings) << "lanes";
             double worst = 0;
             for (std::size_t i = 0; i < img.rgba.size(); ++i)
                 worst = std::max(worst, std::fabs(double(img.rgba[i]) - first.rgba[i]));
@@ -121,6 +124,7 @@ Image renderAllMethods(const Prepared& p, RenderSettings s, RenderStats* stats =
         EXPECT_EQ(st.nanPixels, 0u) << methodName(m);
         if (first.rgba.empty()) {
             first = std::move(img);
+            firstCrossings = st.crossings;
         } else {
             EXPECT_EQ(0, std::memcmp(img.rgba.data(), first.rgba.data(),
                                      first.rgba.size() * sizeof(float)))

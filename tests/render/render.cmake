@@ -7,3 +7,6 @@ endif()
 tetcast_add_gtest(test_exact_side
     SOURCES exact_side_test.cpp
     LIBS tetcast_render tetcast_core Boost::headers)
+tetcast_add_gtest(test_lanes
+    SOURCES lanes_test.cpp reference.cpp
+    LIBS tetcast_render tetcast_core Boost::headers)

@@ -654,10 +654,11 @@ struct PendingSegment {
 // are perspective-correct, t = 1 / sum(b / z) and v = t sum(b v / z), in double (interior
 // crossings telescope, so float barycentrics only move the split between two tets).
 
-// The o bound: |o - o_exact| for float screen points rounded from double, with n = |dx| + |dy|
-// and m = |px| + |py| (+ 2^-20 for the double projection's own rounding) of each corner, is under
-// 3 u (n_i n_j) + u (m_i n_j + m_j n_i) (u = 2^-24); the factor 8 covers the bound's own
-// rounding with room.
+// The o bound. A float screen point is within u m of the exact projection (u = 2^-24; m = |px| +
+// |py| + 2^-20, the 2^-20 for the double projection's own rounding), and the float o of the
+// rounded points within 4 u n_i n_j of their exact o (n = |dx| + |dy|). So |o - o_exact| <=
+// u (4 n_i n_j + m_i n_j + m_j n_i + 2 u m_i m_j), the last term the product of two point errors;
+// the factor 8 on the sum covers the bound's own rounding with room.
 constexpr float kLaneUlps = 8.0f * 0x1p-24f;
 
 struct LaneResult {
@@ -712,10 +713,11 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     // o(i, j), its sign (all ones: positive) and whether it clears the bound (false on NaN).
     auto edge = [&](int i, int j, __m256& positive) {
         const __m256 o = _mm256_sub_ps(_mm256_mul_ps(dx[i], dy[j]), _mm256_mul_ps(dy[i], dx[j]));
+        const __m256 mm = _mm256_mul_ps(_mm256_set1_ps(0x1p-24f), _mm256_mul_ps(m[i], m[j]));
         const __m256 bound = _mm256_mul_ps(
             _mm256_set1_ps(kLaneUlps),
             _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(n[i], n[j]), _mm256_mul_ps(m[i], n[j])),
-                          _mm256_mul_ps(m[j], n[i])));
+                          _mm256_add_ps(_mm256_mul_ps(m[j], n[i]), mm)));
         trusted =
             _mm256_and_ps(trusted, _mm256_cmp_ps(_mm256_and_ps(o, absMask), bound, _CMP_GT_OQ));
         positive = _mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ);
@@ -950,9 +952,11 @@ class Walker {
             }
             nl = 0;
         };
+        const bool noLanes = !V.laneVertices;
         for (int s = 0; s < ns; ++s) {
             RayState& r = R[sel[s]];
-            if (r.tet == kNoIndex || r.entryK == 4 || !V.laneVertices) {
+            // One branch: outside the mesh, just started inside, or no lanes at all.
+            if (int(r.tet == kNoIndex) | int(r.entryK == 4) | int(noLanes)) {
                 r.alive = step(r);
                 continue;
             }

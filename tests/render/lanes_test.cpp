@@ -1,0 +1,168 @@
+// The lanes walk against group's: the same crossings (both decide from the exact signs), colours
+// within float rounding of the hit points, and most crossings taken in the SIMD lanes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include <tetcast/render/renderer.h>
+#include <tetcast/tet/generators.h>
+#include <tetcast/tet/topology.h>
+#include <tetcast/tet/validation.h>
+
+#include "reference.h"
+
+using namespace tetcast;
+using tetcast::reftest::ortho;
+using tetcast::reftest::perspective;
+
+namespace {
+
+constexpr double kLanesTol = 1e-6;  // lanes against group where faces are well shaped
+constexpr double kExactTol = 1e-5;  // any method against the reference
+
+struct Prepared {
+    TetMesh mesh;
+    Topology topo;
+    ValidationReport report;
+    explicit Prepared(TetMesh m) : mesh(std::move(m)) { report = validateMesh(mesh, {}, &topo); }
+};
+
+RenderSettings settings(const Camera& cam, int w, int h, const std::string& field) {
+    RenderSettings s;
+    s.camera = cam;
+    s.width = w;
+    s.height = h;
+    s.field = field;
+    s.transferFunction = TransferFunction(
+        {0.0, 0.4, 1.0}, {{0.1, 0.2, 0.9, 1.0}, {0.9, 0.6, 0.2, 3.0}, {1.0, 1.0, 0.3, 1.6}});
+    s.options.threads = 2;
+    return s;
+}
+
+struct Comparison {
+    double maxDiff = 0;
+    std::uint64_t groupCrossings = 0, lanesCrossings = 0, laneSteps = 0, lost = 0;
+    double laneShare() const {
+        return lanesCrossings ? double(laneSteps) / double(lanesCrossings) : 0.0;
+    }
+};
+
+Comparison compare(Renderer& r, RenderSettings s) {
+    Comparison c;
+    RenderStats gs, ls;
+    s.options.method = TraversalMethod::Group;
+    const Image g = r.render(s, &gs);
+    s.options.method = TraversalMethod::Lanes;
+    const Image l = r.render(s, &ls);
+    for (std::size_t i = 0; i < g.rgba.size(); ++i) {
+        const double d = std::fabs(double(g.rgba[i]) - l.rgba[i]);
+        c.maxDiff = std::max(c.maxDiff, std::isnan(d) ? INFINITY : d);
+    }
+    c.groupCrossings = gs.crossings;
+    c.lanesCrossings = ls.crossings;
+    c.laneSteps = ls.laneSteps;
+    c.lost = gs.lostRays + ls.lostRays + ls.nanPixels;
+    return c;
+}
+
+std::string describe(const Comparison& c) {
+    std::ostringstream os;
+    os << "max diff " << c.maxDiff << ", crossings group " << c.groupCrossings << " lanes "
+       << c.lanesCrossings << ", in lanes " << c.laneShare() << ", lost/NaN " << c.lost;
+    return os.str();
+}
+
+}  // namespace
+
+TEST(Lanes, TakesMostCrossingsInItsLanes) {
+    // A generic view of a box grid, perspective and orthographic, point and cell data: the
+    // fallback is for entries, exits and rays within rounding of an edge, a few percent.
+    Prepared p(makeBoxGrid(10, 9, 8, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Five));
+    addPointField(p.mesh, "f",
+                  [](const Vec3d& q) { return 0.5 + 0.4 * std::sin(3 * q.x + 2 * q.y * q.z); });
+    addCellField(p.mesh, "c", [](const Vec3d& q) { return 0.5 + 0.4 * q.x * q.y; });
+    Renderer r(p.mesh, p.topo);
+    const Camera cams[] = {perspective({3.1, -2.3, 2.2}, {0.05, 0.02, -0.03}, {0, 0, 1}, 35),
+                           ortho({2.9, 2.1, -1.7}, {0, 0, 0}, 3.2, {0, 0, 1})};
+    for (const Camera& cam : cams)
+        for (const char* field : {"f", "c"}) {
+            const Comparison c = compare(r, settings(cam, 90, 70, field));
+            SCOPED_TRACE(std::string(field) + (cam.orthographic ? " ortho" : " perspective"));
+            EXPECT_EQ(c.lost, 0u) << describe(c);
+            EXPECT_EQ(c.lanesCrossings, c.groupCrossings) << describe(c);
+            EXPECT_LE(c.maxDiff, kLanesTol) << describe(c);
+            EXPECT_GT(c.laneShare(), 0.8) << describe(c);
+        }
+}
+
+TEST(Lanes, NearlyAxisAlignedViewsCrossLikeGroup) {
+    // An axis-aligned orthographic view of a regular grid puts rays through its vertices and
+    // edges (41 pixels over 2.05 units: a pixel centre every 0.05, a grid line every 0.5). Turned
+    // by 2e-8 to 3e-7 radians, the rays pass within a few float ulps of them instead, where
+    // rounding can flip a float sign: a lane must then hand the ray to group's step (crossings
+    // equal). A perspective view of the same grid for the generic case.
+    Prepared p(makeBoxGrid(4, 4, 4, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Six));
+    addPointField(p.mesh, "f",
+                  [](const Vec3d& q) { return 0.5 + 0.3 * q.x - 0.2 * q.y + 0.1 * q.z; });
+    Renderer r(p.mesh, p.topo);
+    for (double angle : {0.0, 1e-9, 2e-8, 5e-8, 1e-7, 3e-7, 1e-5})
+        for (bool orthographic : {true, false}) {
+            const Vec3d eye{4 * std::sin(angle), 4 * std::sin(0.7 * angle), 4};
+            const Camera cam = orthographic ? ortho(eye, {0, 0, 0}, 2.05, {0, 1, 0})
+                                            : perspective(eye, {0, 0, 0}, {0, 1, 0}, 30);
+            const Comparison c = compare(r, settings(cam, 41, 41, "f"));
+            SCOPED_TRACE("angle " + std::to_string(angle) + (orthographic ? " ortho" : " persp"));
+            EXPECT_EQ(c.lost, 0u) << describe(c);
+            EXPECT_EQ(c.lanesCrossings, c.groupCrossings) << describe(c);
+            EXPECT_LE(c.maxDiff, kLanesTol) << describe(c);
+        }
+}
+
+TEST(Lanes, SeededRandomBallsAndCamerasAgreeWithGroup) {
+    // Jittered balls (slivers included) seen from random eyes: outside and inside the mesh,
+    // perspective and orthographic, near and far.
+    std::mt19937_64 rng(2026);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int round = 0; round < 12; ++round) {
+        const TetMesh ball = makeBall(3 + round % 3, 1.0, {u(rng) * 10, u(rng) * 10, u(rng) * 10});
+        const Vec3d centre = ball.bounds().center();
+        // Interior vertices jittered, as far as the mesh stays unfolded (no tet turns inside
+        // out): tets go thin, and rays meet edges at every angle.
+        std::unique_ptr<Prepared> pp;
+        for (double amp = 0.03;; amp *= 0.5) {
+            TetMesh m = ball;
+            for (Vec3d& q : m.points)
+                if (length(q - centre) < 0.8) q = q + Vec3d{u(rng), u(rng), u(rng)} * amp;
+            addPointField(
+                m, "f", [](const Vec3d& q) { return 0.5 + 0.45 * std::sin(q.x + 2 * q.y - q.z); });
+            pp = std::make_unique<Prepared>(std::move(m));
+            if (pp->report.invertedFixed == 0) break;
+        }
+        const Prepared& p = *pp;
+        Renderer r(p.mesh, p.topo);
+        const Vec3d dir = normalize(Vec3d{u(rng), u(rng), u(rng)});
+        const double dist = round % 4 == 0 ? 0.3 : 2 + 30 * std::fabs(u(rng));  // 0.3: inside
+        const Camera cam = round % 3 == 2
+                               ? ortho(centre + dir * dist, centre, 2.4, {0, 0, 1})
+                               : perspective(centre + dir * dist, centre, {0, 0, 1},
+                                             dist < 1 ? 90 : 2 * std::atan(1.3 / dist) * 57.3);
+        RenderSettings s = settings(cam, 48, 36, "f");
+        const Comparison c = compare(r, s);
+        SCOPED_TRACE("round " + std::to_string(round));
+        EXPECT_EQ(c.lost, 0u) << describe(c);
+        EXPECT_EQ(c.lanesCrossings, c.groupCrossings) << describe(c);
+        EXPECT_GT(c.laneShare(), 0.5) << describe(c);
+        // Thin faces seen at a slant leave float barycentrics few digits: here the two walks'
+        // hit points differ most, so each is held to the model's promise against the reference.
+        const Image ref = reftest::referenceImage(p.mesh, s);
+        s.options.method = TraversalMethod::Lanes;
+        const double lanesErr = reftest::maxAbsDiff(r.render(s), ref);
+        s.options.method = TraversalMethod::Group;
+        const double groupErr = reftest::maxAbsDiff(r.render(s), ref);
+        EXPECT_LE(lanesErr, kExactTol) << describe(c) << "; group's error " << groupErr;
+        EXPECT_LE(groupErr, kExactTol) << describe(c);
+    }
+}
