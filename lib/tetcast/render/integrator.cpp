@@ -369,84 +369,183 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length, Ra
 
 #if defined(__AVX2__)
 namespace {
-/// A piece of a batch waiting for its tier's lanes.
-struct HeldPiece {
-    RayAccumulator* acc;
-    TfSample front, back;
-};
-/// Storage for one, left uninitialised (TfSample's members have initialisers: an array of 256
-/// pieces zeroed on every batch cost 23 instructions a segment).
-union HeldSlot {
-    HeldPiece piece;
-    HeldSlot() {}  // NOLINT: deliberately no initialisation
-};
+/// Rows a, b, c, d of four doubles become columns (and back: the transpose is its own inverse).
+inline void transpose4(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
+    const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+    const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
+    a = _mm256_permute2f128_pd(t0, t2, 0x20);
+    b = _mm256_permute2f128_pd(t1, t3, 0x20);
+    c = _mm256_permute2f128_pd(t0, t2, 0x31);
+    d = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
 
-/// The pieces of one Gauss-Legendre tier, four to a register, one piece a lane (glWeights4: the
-/// bits of glWeights), composited. a and b have room for three lanes of padding.
-template <int N, typename ExpFn>
-void weighTier(const detail::GlRule<N>& rule, const HeldSlot* held, double* a, double* b,
-               int count) {
-    for (int i = count; i < count + 3; ++i) a[i] = b[i] = 0;
-    for (int k = 0; k < count; k += 4) {
-        detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
-        detail::glWeights4(rule, detail::Lanes4::load(a + k), detail::Lanes4::load(b + k), ExpFn{},
-                           wf, wb, wt);
-        alignas(32) double front[4], back[4], zeta[4];
-        wf.store(front);
-        wb.store(back);
-        wt.store(zeta);
-        for (int i = 0; i < 4 && k + i < count; ++i) {
-            const HeldPiece& h = held[k + i].piece;
-            compositeWeights(h.front, h.back, SegmentWeights{front[i], back[i], zeta[i]}, *h.acc);
-        }
-    }
+inline __m256d select(__m256d mask, __m256d yes, __m256d no) {
+    return _mm256_blendv_pd(no, yes, mask);
+}
+
+/// x > 0 ? (x < hi ? x : hi) : 0, lane by lane (NaN: 0): clampDepth's and evalInterval's clamps.
+inline __m256d clampTo(__m256d x, double hi) {
+    const __m256d h = _mm256_set1_pd(hi);
+    return select(_mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_GT_OQ),
+                  select(_mm256_cmp_pd(x, h, _CMP_LT_OQ), x, h), _mm256_setzero_pd());
 }
 }  // namespace
 #endif
 
+// Exact kind with AVX2: four jobs at a time, one a lane, each lane doing integrate's fast path
+// with the scalar operations in their order (so the same bits): the interval check, the back
+// sample, the depths, the Gauss-Legendre tier (each tier present among the four is computed
+// for all four and kept where it applies; the closed form, depth > 1, lane by lane) and the
+// compositing. A job that leaves the cursor's interval (or is empty, or has no light left)
+// takes integrate's general path instead. Per-ray data (accumulator, cursor sample, interval)
+// are four doubles each: loaded a ray a row and transposed, channels to registers.
 void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) const {
 #if defined(__AVX2__)
     if (mSpec.kind == IntegratorKind::Exact) {
-        // integrate's fast path in two passes over chunks of the batch. The first evaluates each
-        // job's piece and files it under its segmentWeights tier (by arithmetic, not branches:
-        // which tier a piece needs is data a predictor cannot learn); the second weighs each
-        // tier's pieces four to a register (the closed form, depth > 1, one by one). The rays are
-        // distinct, so the order in which their pieces are composited does not matter.
-        constexpr int kChunk = 64;
-        HeldSlot held[4][kChunk];
-        alignas(32) double depthA[4][kChunk + 4], depthB[4][kChunk + 4];
-        for (std::size_t base = 0; base < n; base += kChunk) {
-            const std::size_t end = std::min(n, base + kChunk);
-            int count[4] = {0, 0, 0, 0};
-            for (std::size_t i = base; i < end; ++i) {
-                const SegmentJob& job = jobs[i];
-                TfCursor& cursor = *job.cursor;
-                if (!continuesInInterval(*mTf, cursor, job.vFront, job.vBack, job.length,
-                                         *job.acc)) {
-                    integrateImpl(job.vFront, job.vBack, job.length, *job.acc, &cursor);
-                    continue;
+        const TransferFunction& tf = *mTf;
+        const std::size_t nIntervals = tf.size();  // interval indices 0..size()
+        RayAccumulator spareAcc{0, 0, 0, 0};       // fills the lanes past the end (never stored)
+        TfCursor spareCursor;
+        const SegmentJob spare{0, 0, 0, &spareAcc, &spareCursor};
+        const __m256d zero = _mm256_setzero_pd();
+        const __m256d absMask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
+        for (std::size_t i0 = 0; i0 < n; i0 += 4) {
+            const SegmentJob* J[4];
+            const TransferFunction::Interval* I[4];
+            alignas(32) double vF[4], vB[4], len[4], cv[4], lo[4], hi[4], inv[4];
+            int laneOk = 0;
+            for (int k = 0; k < 4; ++k) {
+                J[k] = i0 + std::size_t(k) < n ? &jobs[i0 + std::size_t(k)] : &spare;
+                const TfCursor& c = *J[k]->cursor;
+                const bool inRange = c.interval <= nIntervals;
+                laneOk |= int(inRange && J[k] != &spare) << k;
+                I[k] = &tf.mIntervals[inRange ? c.interval : 0];
+                vF[k] = J[k]->vFront;
+                vB[k] = J[k]->vBack;
+                len[k] = J[k]->length;
+                cv[k] = c.v;
+                lo[k] = I[k]->lo;
+                hi[k] = I[k]->hi;
+                inv[k] = I[k]->invWidth;
+            }
+            __m256d R = _mm256_loadu_pd(&J[0]->acc->r), G = _mm256_loadu_pd(&J[1]->acc->r),
+                    B = _mm256_loadu_pd(&J[2]->acc->r), T = _mm256_loadu_pd(&J[3]->acc->r);
+            transpose4(R, G, B, T);
+            const __m256d VF = _mm256_load_pd(vF), VB = _mm256_load_pd(vB), L = _mm256_load_pd(len),
+                          LO = _mm256_load_pd(lo), HI = _mm256_load_pd(hi);
+            // continuesInInterval, lane by lane.
+            __m256d cont = _mm256_cmp_pd(_mm256_load_pd(cv), VF, _CMP_EQ_OQ);
+            cont = _mm256_and_pd(cont, _mm256_cmp_pd(LO, VF, _CMP_LE_OQ));
+            cont = _mm256_and_pd(cont, _mm256_cmp_pd(VF, HI, _CMP_LT_OQ));
+            cont = _mm256_and_pd(cont, _mm256_cmp_pd(LO, VB, _CMP_LE_OQ));
+            cont = _mm256_and_pd(cont, _mm256_cmp_pd(VB, HI, _CMP_LE_OQ));
+            cont = _mm256_and_pd(cont, _mm256_cmp_pd(_mm256_and_pd(VB, absMask),
+                                                     _mm256_set1_pd(DBL_MAX), _CMP_LE_OQ));
+            cont = _mm256_and_pd(cont, _mm256_cmp_pd(L, zero, _CMP_GT_OQ));
+            cont = _mm256_and_pd(cont, _mm256_cmp_pd(L, _mm256_set1_pd(DBL_MAX), _CMP_LE_OQ));
+            cont = _mm256_and_pd(cont, _mm256_cmp_pd(T, zero, _CMP_GT_OQ));
+            const int fast = _mm256_movemask_pd(cont) & laneOk;
+            if (fast) {
+                __m256d FR = _mm256_loadu_pd(&J[0]->cursor->sample.r),
+                        FG = _mm256_loadu_pd(&J[1]->cursor->sample.r),
+                        FB = _mm256_loadu_pd(&J[2]->cursor->sample.r),
+                        FS = _mm256_loadu_pd(&J[3]->cursor->sample.r);
+                transpose4(FR, FG, FB, FS);
+                __m256d BR = _mm256_loadu_pd(&I[0]->base.r), BG = _mm256_loadu_pd(&I[1]->base.r),
+                        BB = _mm256_loadu_pd(&I[2]->base.r), BS = _mm256_loadu_pd(&I[3]->base.r);
+                transpose4(BR, BG, BB, BS);
+                __m256d SR = _mm256_loadu_pd(&I[0]->slope.r), SG = _mm256_loadu_pd(&I[1]->slope.r),
+                        SB = _mm256_loadu_pd(&I[2]->slope.r), SS = _mm256_loadu_pd(&I[3]->slope.r);
+                transpose4(SR, SG, SB, SS);
+                // evalInterval(interval, vBack).
+                const __m256d t =
+                    clampTo(_mm256_mul_pd(_mm256_sub_pd(VB, LO), _mm256_load_pd(inv)), 1.0);
+                BR = _mm256_max_pd(_mm256_add_pd(BR, _mm256_mul_pd(t, SR)), zero);
+                BG = _mm256_max_pd(_mm256_add_pd(BG, _mm256_mul_pd(t, SG)), zero);
+                BB = _mm256_max_pd(_mm256_add_pd(BB, _mm256_mul_pd(t, SB)), zero);
+                BS = _mm256_max_pd(_mm256_add_pd(BS, _mm256_mul_pd(t, SS)), zero);
+                // segmentWeights' depths and tier.
+                const __m256d a = clampTo(_mm256_mul_pd(FS, L), detail::kMaxDepth);
+                const __m256d b = clampTo(_mm256_mul_pd(BS, L), detail::kMaxDepth);
+                const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
+                const __m256d le5 =
+                    _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl5Depth), _CMP_LE_OQ);
+                const __m256d le6 =
+                    _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ);
+                const __m256d le8 =
+                    _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
+                const int m5 = _mm256_movemask_pd(le5) & fast;
+                const int m6 = _mm256_movemask_pd(_mm256_andnot_pd(le5, le6)) & fast;
+                const int m8 = _mm256_movemask_pd(_mm256_andnot_pd(le6, le8)) & fast;
+                const int mDeep = fast & ~(m5 | m6 | m8);
+                detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
+                const detail::Lanes4 A(a), Bd(b);
+                auto keep = [&](int mask, __m256d m, const detail::Lanes4& f,
+                                const detail::Lanes4& k, const detail::Lanes4& z) {
+                    if (!mask) return;
+                    wf = detail::Lanes4(select(m, f.v, wf.v));
+                    wb = detail::Lanes4(select(m, k.v, wb.v));
+                    wt = detail::Lanes4(select(m, z.v, wt.v));
+                };
+                if (m5) {
+                    detail::Lanes4 f(0.0), k(0.0), z(0.0);
+                    detail::glWeights4(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
+                    keep(m5, le5, f, k, z);
                 }
-                const TfSample back = mTf->evalInterval(cursor.interval, job.vBack);
-                const double a = detail::clampDepth(cursor.sample.sigma * job.length);
-                const double b = detail::clampDepth(back.sigma * job.length);
-                const double depth = a > b ? a : b;
-                const int tier = int(depth > detail::kGl5Depth) + int(depth > detail::kGl6Depth) +
-                                 int(depth > detail::kGl8Depth);
-                const int k = count[tier]++;
-                held[tier][k].piece = {job.acc, cursor.sample, back};
-                depthA[tier][k] = a;
-                depthB[tier][k] = b;
-                cursor.v = job.vBack;
-                cursor.sample = back;
+                if (m6) {
+                    detail::Lanes4 f(0.0), k(0.0), z(0.0);
+                    detail::glWeights4(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
+                    keep(m6, _mm256_andnot_pd(le5, le6), f, k, z);
+                }
+                if (m8) {
+                    detail::Lanes4 f(0.0), k(0.0), z(0.0);
+                    detail::glWeights4(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
+                    keep(m8, _mm256_andnot_pd(le6, le8), f, k, z);
+                }
+                if (mDeep) {
+                    alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
+                    _mm256_store_pd(fa, a);
+                    _mm256_store_pd(fb, b);
+                    wf.store(ff);
+                    wb.store(fk);
+                    wt.store(fz);
+                    for (int k = 0; k < 4; ++k)
+                        if ((mDeep >> k) & 1) {
+                            const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
+                            ff[k] = w.front;
+                            fk[k] = w.back;
+                            fz[k] = w.transmittance;
+                        }
+                    wf = detail::Lanes4::load(ff);
+                    wb = detail::Lanes4::load(fk);
+                    wt = detail::Lanes4::load(fz);
+                }
+                // compositeWeights, lane by lane.
+                auto channel = [&](__m256d acc, __m256d f, __m256d bk) {
+                    const __m256d c =
+                        _mm256_add_pd(_mm256_mul_pd(f, wf.v), _mm256_mul_pd(bk, wb.v));
+                    return _mm256_add_pd(acc, _mm256_mul_pd(T, c));
+                };
+                R = channel(R, FR, BR);
+                G = channel(G, FG, BG);
+                B = channel(B, FB, BB);
+                const __m256d next = _mm256_mul_pd(T, wt.v);
+                T = select(_mm256_cmp_pd(next, _mm256_set1_pd(kMinTransmittance), _CMP_GE_OQ), next,
+                           zero);
+                transpose4(R, G, B, T);
+                transpose4(BR, BG, BB, BS);
+                const __m256d rows[4] = {R, G, B, T}, backs[4] = {BR, BG, BB, BS};
+                for (int k = 0; k < 4; ++k)
+                    if ((fast >> k) & 1) {
+                        _mm256_storeu_pd(&J[k]->acc->r, rows[k]);
+                        _mm256_storeu_pd(&J[k]->cursor->sample.r, backs[k]);
+                        J[k]->cursor->v = vB[k];
+                    }
             }
-            weighTier<5, detail::ExpSmall6>(detail::kGl5, held[0], depthA[0], depthB[0], count[0]);
-            weighTier<6, detail::ExpSmall9>(detail::kGl6, held[1], depthA[1], depthB[1], count[1]);
-            weighTier<8, detail::ExpUnit>(detail::kGl8, held[2], depthA[2], depthB[2], count[2]);
-            for (int k = 0; k < count[3]; ++k) {
-                const HeldPiece& h = held[3][k].piece;
-                compositeWeights(h.front, h.back, detail::deepWeights(depthA[3][k], depthB[3][k]),
-                                 *h.acc);
-            }
+            for (int k = 0; k < 4; ++k)
+                if (J[k] != &spare && !((fast >> k) & 1))
+                    integrateImpl(J[k]->vFront, J[k]->vBack, J[k]->length, *J[k]->acc,
+                                  J[k]->cursor);
         }
         return;
     }

@@ -55,6 +55,7 @@ class TransferFunction {
     double intervalHi(std::size_t j) const { return mIntervals[j].hi; }
 
   private:
+    friend class SegmentIntegrator;  // integrateBatch reads the intervals four at a time
     void buildLookup();
 
     std::vector<double> mValues;
