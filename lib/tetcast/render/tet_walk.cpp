@@ -412,6 +412,11 @@ struct alignas(64) ThreadScratch::Impl {
     // Group traversal's segments of a round, integrated together (Walker's kDeferred).
     std::vector<SegmentJob> jobs;
     std::vector<PendingSegment> pending;
+    // The lanes walk's hot ray state, lane by lane (Walker::walkLanes).
+    std::vector<std::int32_t> laneInt;
+    std::vector<float> laneFloat;
+    std::vector<double> laneDouble;
+    std::vector<int> groupAlive;
 };
 
 ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
@@ -670,10 +675,10 @@ struct LaneResult {
 #if defined(__AVX2__)
 void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entryIn,
               const float* xIn, const float* yIn, LaneResult& out) {
-    const __m256i tet = _mm256_load_si256(reinterpret_cast<const __m256i*>(tetIn));
-    const __m256i entryK = _mm256_load_si256(reinterpret_cast<const __m256i*>(entryIn));
+    const __m256i tet = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tetIn));
+    const __m256i entryK = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(entryIn));
     const __m256i t4 = _mm256_slli_epi32(tet, 2);
-    const __m256 X = _mm256_load_ps(xIn), Y = _mm256_load_ps(yIn);
+    const __m256 X = _mm256_loadu_ps(xIn), Y = _mm256_loadu_ps(yIn);
     const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     const __m256 signBit = _mm256_castsi256_ps(_mm256_set1_epi32(int(0x80000000u)));
     // Each corner's records, eight lanes at a time: loads and a transpose, not gathers (on Zen 3
@@ -797,6 +802,30 @@ void laneStep(const View&, const std::int32_t*, const std::int32_t*, const float
     out.ok = 0;  // without AVX2 every ray takes group's step
 }
 #endif
+
+// The lanes of eight rays (their tets and entry corners) that laneStep may take: inside the mesh
+// and entered through a face. tIn and kIn get their tet and corner, 0 elsewhere.
+inline int eligibleLanes(const std::int32_t* tet, const std::int32_t* entryK, std::int32_t* tIn,
+                         std::int32_t* kIn) {
+#if defined(__AVX2__)
+    const __m256i t = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tet));
+    const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(entryK));
+    const __m256i bad = _mm256_or_si256(_mm256_cmpeq_epi32(t, _mm256_set1_epi32(-1)),
+                                        _mm256_cmpeq_epi32(k, _mm256_set1_epi32(4)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(tIn), _mm256_andnot_si256(bad, t));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(kIn), _mm256_andnot_si256(bad, k));
+    return ~_mm256_movemask_ps(_mm256_castsi256_ps(bad)) & 0xff;
+#else
+    int mask = 0;
+    for (int i = 0; i < 8; ++i) {
+        const bool e = tet[i] != kNoIndex && entryK[i] != 4;
+        mask |= int(e) << i;
+        tIn[i] = e ? tet[i] : 0;
+        kIn[i] = e ? entryK[i] : 0;
+    }
+    return mask;
+#endif
+}
 
 // The faces a ray may leave a tet by, in the order it tests them: order[e][h] lists the faces
 // other than the entry face e (4: none, the ray started inside), the hinted face h first (4: no
@@ -923,54 +952,173 @@ class Walker {
         return advance(R, T.id, T.across[exitK], exitWant, tExit, vExit);
     }
 
-    // The lanes walk: the rays sel[0..ns) of R each take one step, eight at a time in the lanes
-    // of laneStep; a ray outside the mesh, just started inside, or whose lane declined takes
-    // step. Each ray's result goes to its `alive`.
-    void stepLanes(RayState* R, const int* sel, int ns) {
-        alignas(32) std::int32_t tet[8], entryK[8];
-        alignas(32) float X[8], Y[8];
-        int idx[8];
-        int nl = 0;
-        auto flush = [&] {
-            for (int i = nl; i < 8; ++i) {  // idle lanes repeat lane 0 (their result is unused)
-                tet[i] = tet[0];
-                entryK[i] = entryK[0];
-                X[i] = X[0];
-                Y[i] = Y[0];
-            }
-            LaneResult L;
-            laneStep(V, tet, entryK, X, Y, L);
-            for (int i = 0; i < nl; ++i) {
-                RayState& r = R[idx[i]];
-                if ((L.ok >> i) & 1) {
-                    ++mC.laneSteps;
-                    r.alive =
-                        advance(r, tet[i], std::uint32_t(L.across[i]), L.want[i], L.t[i], L.v[i]);
-                } else {
-                    r.alive = step(r);
-                }
-            }
-            nl = 0;
+    // The lanes walk of a tile: ray i is lane i % 8 of group i / 8 for the whole walk, its hot
+    // state (tet, entry corner and pattern, t, v) in lane arrays, so a group's step reads and
+    // writes it in registers. Each round every group with a live ray takes one laneStep; a lane
+    // it declines, or a ray outside the mesh or just started inside, takes step on its RayState
+    // (the hot state synced both ways). Segments are queued and integrated as group's; the ray's
+    // accumulator, crossings and steps stay in its RayState.
+    void walkLanes(RayState* R, int n, ThreadScratch::Impl& S) {
+        const int groups = (n + 7) / 8, n8 = 8 * groups;
+        S.laneInt.resize(3 * std::size_t(n8));
+        S.laneFloat.resize(2 * std::size_t(n8));
+        S.laneDouble.resize(3 * std::size_t(n8));
+        S.groupAlive.assign(std::size_t(groups), 0);
+        std::int32_t *tet = S.laneInt.data(), *entryK = tet + n8, *pattern = entryK + n8;
+        float *X = S.laneFloat.data(), *Y = X + n8;
+        double *T = S.laneDouble.data(), *Val = T + n8, *scale = Val + n8;
+        auto fromRay = [&](int i) {
+            const RayState& r = R[i];
+            tet[i] = r.tet;
+            entryK[i] = r.entryK;
+            pattern[i] = r.entryPattern;
+            T[i] = r.t;
+            Val[i] = r.v;
         };
-        const bool noLanes = !V.laneVertices;
-        for (int s = 0; s < ns; ++s) {
-            RayState& r = R[sel[s]];
-            // One branch: outside the mesh, just started inside, or no lanes at all.
-            if (int(r.tet == kNoIndex) | int(r.entryK == 4) | int(noLanes)) {
-                r.alive = step(r);
-                continue;
+        auto toRay = [&](int i) {
+            RayState& r = R[i];
+            r.tet = tet[i];
+            r.entryK = entryK[i];
+            r.entryPattern = pattern[i];
+            r.t = T[i];
+            r.v = Val[i];
+        };
+        for (int i = 0; i < n8; ++i) {
+            if (i < n) {
+                fromRay(i);
+                X[i] = R[i].X;
+                Y[i] = R[i].Y;
+                scale[i] = R[i].dscale;
+                S.groupAlive[std::size_t(i / 8)] |= 1 << (i % 8);
+            } else {
+                tet[i] = kNoIndex;
+                entryK[i] = 4;
+                pattern[i] = 0;
+                X[i] = Y[i] = 0;
+                T[i] = Val[i] = 0;
+                scale[i] = 1;
             }
-            idx[nl] = sel[s];
-            tet[nl] = r.tet;
-            entryK[nl] = r.entryK;
-            X[nl] = r.X;
-            Y[nl] = r.Y;
-            if (++nl == 8) flush();
         }
-        if (nl) flush();
+        const bool noLanes = !V.laneVertices;
+        bool any = n > 0;
+        while (any) {
+            any = false;
+            for (int g = 0; g < groups; ++g) {
+                int alive = S.groupAlive[std::size_t(g)];
+                if (!alive) continue;
+                const int base = 8 * g;
+                // Lanes the SIMD step may take (live, inside the mesh, entered through a face);
+                // the others get tet 0 and corner 0, and their result is unused.
+                alignas(32) std::int32_t tIn[8], kIn[8];
+                const int eligible = alive & eligibleLanes(tet + base, entryK + base, tIn, kIn);
+                LaneResult L;
+                if (eligible && !noLanes) laneStep(V, tIn, kIn, X + base, Y + base, L);
+                const int ok = L.ok & eligible;
+                for (int m = alive & ~ok; m; m &= m - 1) {
+                    const int k = __builtin_ctz(unsigned(m)), i = base + k;
+                    toRay(i);
+                    if (!step(R[i])) alive &= ~(1 << k);
+                    fromRay(i);
+                }
+                if (ok)
+                    alive &= commitLanes(R, base, ok, L, tIn, tet, entryK, pattern, T, Val, scale);
+                S.groupAlive[std::size_t(g)] = alive;
+                any |= alive != 0;
+            }
+            finishRound();
+            if (V.termination > 0)
+                for (int g = 0; g < groups; ++g)
+                    for (int m = S.groupAlive[std::size_t(g)]; m; m &= m - 1) {
+                        const int k = __builtin_ctz(unsigned(m));
+                        RayState& r = R[8 * g + k];
+                        r.alive = true;
+                        if (!endOfRound(r)) S.groupAlive[std::size_t(g)] &= ~(1 << k);
+                    }
+        }
+        // As endOfRound rules for group: a ray whose last segment took it below the
+        // termination threshold ended there, and is not lost however many steps it took.
+        for (int i = 0; i < n; ++i)
+            if (R[i].lost && terminated(R[i])) R[i].lost = false;
     }
 
   private:
+    // advance for the lanes in `ok` of group `base` (their tets in tIn), the arithmetic in
+    // registers, four lanes a register: the same operations, so the same bits. Returns the
+    // lanes that go on.
+    int commitLanes(RayState* R, int base, int ok, const LaneResult& L, const std::int32_t* tIn,
+                    std::int32_t* tet, std::int32_t* entryK, std::int32_t* pattern, double* T,
+                    double* Val, const double* scale) {
+#if defined(__AVX2__)
+        alignas(32) double t0s[8], t1s[8], v0s[8], v1s[8], lens[8];
+        const __m256d zero = _mm256_setzero_pd();
+        for (int h = 0; h < 2; ++h) {
+            const int o = base + 4 * h;
+            const __m256d t0 = _mm256_loadu_pd(T + o), v0 = _mm256_loadu_pd(Val + o);
+            __m256d t1 = _mm256_load_pd(L.t + 4 * h);
+            const __m256d v1 = V.pointField() ? _mm256_load_pd(L.v + 4 * h) : zero;
+            t1 = _mm256_blendv_pd(t0, t1, _mm256_cmp_pd(t1, t0, _CMP_GE_OQ));  // also NaN
+            // Nothing behind the ray origin counts.
+            const __m256d clip = _mm256_cmp_pd(t0, zero, _CMP_LT_OQ);
+            const __m256d frac = _mm256_div_pd(_mm256_sub_pd(zero, t0), _mm256_sub_pd(t1, t0));
+            const __m256d v0c =
+                V.pointField()
+                    ? _mm256_blendv_pd(
+                          v0, _mm256_add_pd(v0, _mm256_mul_pd(_mm256_sub_pd(v1, v0), frac)), clip)
+                    : v0;
+            const __m256d t0c = _mm256_blendv_pd(t0, zero, clip);
+            _mm256_store_pd(lens + 4 * h,
+                            _mm256_mul_pd(_mm256_sub_pd(t1, t0c), _mm256_loadu_pd(scale + o)));
+            _mm256_store_pd(t0s + 4 * h, t0c);
+            _mm256_store_pd(t1s + 4 * h, t1);
+            _mm256_store_pd(v0s + 4 * h, v0c);
+            _mm256_store_pd(v1s + 4 * h, v1);
+        }
+#else
+        double t0s[8], t1s[8], v0s[8], v1s[8], lens[8];
+#endif
+        int goesOn = ~0;
+        for (int m = ok; m; m &= m - 1) {
+            const int k = __builtin_ctz(unsigned(m)), i = base + k;
+            RayState& r = R[i];
+#if !defined(__AVX2__)
+            double t1 = L.t[k] >= T[i] ? L.t[k] : T[i];
+            double t0 = T[i], v0 = Val[i];
+            const double v1 = V.pointField() ? L.v[k] : 0.0;
+            if (t1 > 0 && t0 < 0) {
+                if (V.pointField()) v0 = v0 + (v1 - v0) * (-t0 / (t1 - t0));
+                t0 = 0;
+            }
+            t0s[k] = t0, t1s[k] = t1, v0s[k] = v0, v1s[k] = v1, lens[k] = (t1 - t0) * scale[i];
+#endif
+            if (t1s[k] > 0) {
+                const double tBefore = r.acc.transmittance;
+                if (V.pointField()) {
+                    if (V.wantDepth) mPending[mQueued] = {&r, t0s[k], t1s[k], tBefore};
+                    mJobs[mQueued++] = {v0s[k], v1s[k], lens[k], &r.acc, &r.tf};
+                } else {
+                    V.integrator->integrateConstant(V.cellValues[tIn[k]], lens[k], r.acc);
+                    updateDepth(r, t0s[k], t1s[k], tBefore);
+                }
+            }
+            ++r.crossings;
+            T[i] = t1s[k];
+            Val[i] = v1s[k];
+            const std::uint32_t across = std::uint32_t(L.across[k]);
+            tet[i] = TetAdjacency::tetOf(across);
+            entryK[i] = TetAdjacency::cornerOf(across);
+            pattern[i] = L.want[k];
+            V.prefetchTet(tet[i]);
+            if (++r.steps > V.maxSteps) {
+                r.lost = true;
+                goesOn &= ~(1 << k);
+            }
+        }
+        const int count = __builtin_popcount(unsigned(ok));
+        mC.crossings += std::uint64_t(count);
+        mC.laneSteps += std::uint64_t(count);
+        return goesOn;
+    }
+
     // The rest of a step once the exit is known: integrates [R.t, tExit] (queues it, kDeferred),
     // moves the ray across face `across` (TetAdjacency::across of the exit face of `tet`) and
     // tells whether it goes on.
@@ -1188,34 +1336,22 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             R[i].alive = true;
             front = std::min(front, R[i].t);
         }
-        // The lanes walk keeps no buffer to share, so it needs no front: every live ray steps
-        // every round (measured: 4% faster than with the front, box 500K at 1024^2).
-        const bool lanes = V.method == TraversalMethod::Lanes;
         while (live > 0) {
             // The ray at the front always steps, so every round makes progress.
             double limit = front + V.frontDepth;
             if (std::isnan(limit)) limit = INFINITY;  // -inf (ortho start) + inf
             int ns = 0;
             double next = INFINITY;  // the smallest t of the live rays after this round
-            if (lanes) {
-                sel = act;
-                ns = live;
-            } else {
-                for (int a = 0; a < live; ++a) {
-                    const double t = R[act[a]].t;
-                    const bool steps = t <= limit;
-                    sel[ns] = act[a];
-                    ns += steps;
-                    next = std::min(next, steps ? INFINITY : t);
-                }
+            for (int a = 0; a < live; ++a) {
+                const double t = R[act[a]].t;
+                const bool steps = t <= limit;
+                sel[ns] = act[a];
+                ns += steps;
+                next = std::min(next, steps ? INFINITY : t);
             }
-            if (lanes) {
-                walker.stepLanes(R, sel, ns);
-            } else {
-                for (int s = 0; s < ns; ++s) {
-                    RayState& r = R[sel[s]];
-                    r.alive = walker.step(r);
-                }
+            for (int s = 0; s < ns; ++s) {
+                RayState& r = R[sel[s]];
+                r.alive = walker.step(r);
             }
             walker.finishRound();
             int finished = 0;
@@ -1236,8 +1372,18 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
             }
         }
     };
+    // The lanes walk keeps no buffer to share, so it needs no group front: every live ray
+    // steps every round.
     const bool grouped = V.method == TraversalMethod::Group || V.method == TraversalMethod::Lanes;
-    if (grouped && V.exitHints) {
+    if (V.method == TraversalMethod::Lanes && V.exitHints) {
+        Walker<Store, true, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
+                                         S.pending.data());
+        walker.walkLanes(R, n, S);
+    } else if (V.method == TraversalMethod::Lanes) {
+        Walker<Store, false, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
+                                          S.pending.data());
+        walker.walkLanes(R, n, S);
+    } else if (grouped && V.exitHints) {
         Walker<Store, true, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
                                          S.pending.data());
         walkGroup(walker);
