@@ -412,29 +412,31 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
         for (std::size_t i0 = 0; i0 < n; i0 += 4) {
             const SegmentJob* J[4];
             const TransferFunction::Interval* I[4];
-            alignas(32) double vF[4], vB[4], len[4], cv[4], lo[4], hi[4], inv[4];
             int laneOk = 0;
             for (int k = 0; k < 4; ++k) {
                 J[k] = i0 + std::size_t(k) < n ? &jobs[i0 + std::size_t(k)] : &spare;
-                const TfCursor& c = *J[k]->cursor;
-                const bool inRange = c.interval <= nIntervals;
+                const std::size_t j = J[k]->cursor->interval;
+                const bool inRange = j <= nIntervals;
                 laneOk |= int(inRange && J[k] != &spare) << k;
-                I[k] = &tf.mIntervals[inRange ? c.interval : 0];
-                vF[k] = J[k]->vFront;
-                vB[k] = J[k]->vBack;
-                len[k] = J[k]->length;
-                cv[k] = c.v;
-                lo[k] = I[k]->lo;
-                hi[k] = I[k]->hi;
-                inv[k] = I[k]->invWidth;
+                I[k] = &tf.mIntervals[inRange ? j : 0];
             }
+            // Built in registers (set), not stored a double at a time and loaded as a vector:
+            // that load would wait for the four stores to retire (no store forwarding).
+            auto lanes = [&](auto field) {
+                return _mm256_setr_pd(field(0), field(1), field(2), field(3));
+            };
+            const __m256d VF = lanes([&](int k) { return J[k]->vFront; });
+            const __m256d VB = lanes([&](int k) { return J[k]->vBack; });
+            const __m256d L = lanes([&](int k) { return J[k]->length; });
+            const __m256d CV = lanes([&](int k) { return J[k]->cursor->v; });
+            const __m256d LO = lanes([&](int k) { return I[k]->lo; });
+            const __m256d HI = lanes([&](int k) { return I[k]->hi; });
+            const __m256d INV = lanes([&](int k) { return I[k]->invWidth; });
             __m256d R = _mm256_loadu_pd(&J[0]->acc->r), G = _mm256_loadu_pd(&J[1]->acc->r),
                     B = _mm256_loadu_pd(&J[2]->acc->r), T = _mm256_loadu_pd(&J[3]->acc->r);
             transpose4(R, G, B, T);
-            const __m256d VF = _mm256_load_pd(vF), VB = _mm256_load_pd(vB), L = _mm256_load_pd(len),
-                          LO = _mm256_load_pd(lo), HI = _mm256_load_pd(hi);
             // continuesInInterval, lane by lane.
-            __m256d cont = _mm256_cmp_pd(_mm256_load_pd(cv), VF, _CMP_EQ_OQ);
+            __m256d cont = _mm256_cmp_pd(CV, VF, _CMP_EQ_OQ);
             cont = _mm256_and_pd(cont, _mm256_cmp_pd(LO, VF, _CMP_LE_OQ));
             cont = _mm256_and_pd(cont, _mm256_cmp_pd(VF, HI, _CMP_LT_OQ));
             cont = _mm256_and_pd(cont, _mm256_cmp_pd(LO, VB, _CMP_LE_OQ));
@@ -458,8 +460,7 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
                         SB = _mm256_loadu_pd(&I[2]->slope.r), SS = _mm256_loadu_pd(&I[3]->slope.r);
                 transpose4(SR, SG, SB, SS);
                 // evalInterval(interval, vBack).
-                const __m256d t =
-                    clampTo(_mm256_mul_pd(_mm256_sub_pd(VB, LO), _mm256_load_pd(inv)), 1.0);
+                const __m256d t = clampTo(_mm256_mul_pd(_mm256_sub_pd(VB, LO), INV), 1.0);
                 BR = _mm256_max_pd(_mm256_add_pd(BR, _mm256_mul_pd(t, SR)), zero);
                 BG = _mm256_max_pd(_mm256_add_pd(BG, _mm256_mul_pd(t, SG)), zero);
                 BB = _mm256_max_pd(_mm256_add_pd(BB, _mm256_mul_pd(t, SB)), zero);
@@ -539,7 +540,7 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
                     if ((fast >> k) & 1) {
                         _mm256_storeu_pd(&J[k]->acc->r, rows[k]);
                         _mm256_storeu_pd(&J[k]->cursor->sample.r, backs[k]);
-                        J[k]->cursor->v = vB[k];
+                        J[k]->cursor->v = J[k]->vBack;
                     }
             }
             for (int k = 0; k < 4; ++k)

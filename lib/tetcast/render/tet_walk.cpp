@@ -1072,6 +1072,27 @@ class Walker {
             _mm256_store_pd(t1s + 4 * h, t1);
             _mm256_store_pd(v0s + 4 * h, v0c);
             _mm256_store_pd(v1s + 4 * h, v1);
+            // The lane arrays are written as vectors: the next round loads them as vectors,
+            // which scalar stores would stall (no store forwarding from several stores).
+            const __m256d okd = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
+                _mm256_and_si256(_mm256_set1_epi64x(ok >> (4 * h)), _mm256_setr_epi64x(1, 2, 4, 8)),
+                _mm256_setr_epi64x(1, 2, 4, 8)));
+            _mm256_storeu_pd(T + o, _mm256_blendv_pd(t0, t1, okd));
+            _mm256_storeu_pd(Val + o, _mm256_blendv_pd(v0, v1, okd));
+        }
+        {
+            const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+            const __m256i ok32 =
+                _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(ok), bit), bit);
+            const __m256i across = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.across));
+            auto update = [&](std::int32_t* p, __m256i value) {
+                const __m256i old = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + base));
+                _mm256_storeu_si256(reinterpret_cast<__m256i*>(p + base),
+                                    _mm256_blendv_epi8(old, value, ok32));
+            };
+            update(tet, _mm256_srli_epi32(across, 2));                       // TetAdjacency::tetOf
+            update(entryK, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
+            update(pattern, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
         }
 #else
         double t0s[8], t1s[8], v0s[8], v1s[8], lens[8];
@@ -1101,13 +1122,15 @@ class Walker {
                 }
             }
             ++r.crossings;
+            const std::uint32_t across = std::uint32_t(L.across[k]);
+#if !defined(__AVX2__)
             T[i] = t1s[k];
             Val[i] = v1s[k];
-            const std::uint32_t across = std::uint32_t(L.across[k]);
             tet[i] = TetAdjacency::tetOf(across);
             entryK[i] = TetAdjacency::cornerOf(across);
             pattern[i] = L.want[k];
-            V.prefetchTet(tet[i]);
+#endif
+            V.prefetchTet(TetAdjacency::tetOf(across));
             if (++r.steps > V.maxSteps) {
                 r.lost = true;
                 goesOn &= ~(1 << k);
