@@ -33,7 +33,7 @@ cat > "$out/smoke.json" <<'JSON'
                                      [0.60, 1.0, 0.9, 0.7, 4.0],
                                      [1.00, 1.0, 1.0, 1.0, 8.0] ] },
   "termination": 0.001,
-  "render": { "method": "group", "integrator": "exact" }
+  "render": { "method": "lanes", "integrator": "exact" }
 }
 JSON
 "$tetcast" render "$out/smoke.json" -o "$out/smoke.exr" --preview "$out/smoke.png" --stats "$out/stats.json"

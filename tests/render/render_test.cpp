@@ -352,7 +352,8 @@ TEST(Render, ExitHintsCutLookupsAndKeepTheImage) {
     Prepared p(std::move(m));
     RenderSettings s = settings(perspective({2.2, -1.6, 1.4}, {0.5, 0.5, 0.5}), 96, 96, "f");
     s.options.threads = 1;  // one buffer sees every tile in order: the counts are deterministic
-    ASSERT_TRUE(s.options.exitHints);  // the default
+    s.options.method = TraversalMethod::Group;  // the hints are group traversal's
+    ASSERT_TRUE(s.options.exitHints);           // the default
     RenderStats on, off;
     const Image a = render(p, s, &on);
     s.options.exitHints = false;

@@ -28,7 +28,7 @@ const char* methodName(TraversalMethod m);
 
 /// Tetcast's own options, under "render" in the scene.
 struct RenderOptions {
-    TraversalMethod method = TraversalMethod::Group;
+    TraversalMethod method = TraversalMethod::Lanes;
     int slots = 32;  ///< VDFI buffer slots per thread (1..1024)
     /// Slots per set of the buffer (LRU within a set); 1 = direct-mapped, as in the paper.
     /// 16 by measurement: at 32 slots on d1 (3.77M tets) at 1024^2 the hit ratio is 0.902
