@@ -329,7 +329,8 @@ int main(int argc, char** argv) {
             "reference",          "exact",     "constant",   "preintegrated",
             "preintegrated:1024", "sampled:4", "sampled:16", "sampled:64"};
         const TraversalMethod methods[] = {TraversalMethod::Bunyk, TraversalMethod::Vf,
-                                           TraversalMethod::Index, TraversalMethod::Group};
+                                           TraversalMethod::Index, TraversalMethod::Group,
+                                           TraversalMethod::Lanes};
         std::filesystem::create_directories(o.out);
         std::vector<BenchScene> scenes = makeScenes(o);
         std::vector<Row> rows;
@@ -431,7 +432,7 @@ int main(int argc, char** argv) {
               "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
         for (const Row& r : rows)
             md << "| " << r.scene << " | " << r.integrator << " | " << r.method
-               << (r.bitsEqualGroup ? "" : " (bits differ!)") << " | " << fmt("%.1f", r.medianMs)
+               << (r.bitsEqualGroup || r.method == "lanes" ? "" : " (bits differ!)") << " | " << fmt("%.1f", r.medianMs)
                << " | " << fmt("%.1f", r.nsPerCrossing) << " | " << fmt("%.2e", r.m.maxAbs) << " | "
                << fmt("%.2e", r.m.rmse) << " | " << fmt("%.1f", r.m.psnr) << " | "
                << fmt("%.2e", r.m.p999) << " | " << r.lost << " | " << r.nan << " |\n";
@@ -443,25 +444,29 @@ int main(int argc, char** argv) {
               "pixel "
               "may match either one-sided limit, rays offset by 1e-7 of the screen)."
               " Time ratios: median wall time of render() and of its cast part.\n\n"
-              "| scene | exact max abs | vs brute force | <= 1e-5 | exact / constant | cast only "
-              "|\n"
-              "|---|---:|---:|---|---:|---:|\n";
+              " The lanes column is the default method's error against the same reference (its"
+              " traversal rounds hit points differently from group's).\n\n"
+              "| scene | exact max abs | vs brute force | <= 1e-5 | lanes max abs | exact / constant "
+              "| cast only |\n"
+              "|---|---:|---:|---|---:|---:|---:|\n";
         double worstRatio = 0, worstErr = 0;
         for (std::size_t si = 0; si < scenes.size(); ++si) {
             const BenchScene& sc = scenes[si];
-            const Row *ex = nullptr, *co = nullptr;
-            for (const Row& r : rows)
+            const Row *ex = nullptr, *co = nullptr, *ln = nullptr;
+            for (const Row& r : rows) {
                 if (r.scene == sc.name && r.method == "group") {
                     if (r.integrator == "exact") ex = &r;
                     if (r.integrator == "constant") co = &r;
                 }
+                if (r.scene == sc.name && r.method == "lanes") ln = &r;
+            }
             const double ratio = ex->medianMs / co->medianMs;
             const double err = std::max(ex->m.maxAbs, bruteErr[si]);
             worstRatio = std::max(worstRatio, ratio);
             worstErr = std::max(worstErr, err);
             md << "| " << sc.name << " | " << fmt("%.2e", ex->m.maxAbs) << " | "
                << fmt("%.2e", bruteErr[si]) << " | " << (err <= 1e-5 ? "yes" : "**no**") << " | "
-               << fmt("%.2f", ratio) << " | " << fmt("%.2f", ex->castMs / co->castMs) << " |\n";
+               << (ln ? fmt("%.2e", ln->m.maxAbs) : std::string("-")) << " | " << fmt("%.2f", ratio) << " | " << fmt("%.2f", ex->castMs / co->castMs) << " |\n";
         }
         md << "\nWorst exact max abs error " << fmt("%.2e", worstErr)
            << "; worst exact/constant frame-time ratio " << fmt("%.2f", worstRatio) << ".\n";

@@ -16,6 +16,9 @@
 // by the face id; `group` steps the rays of a tile together, one crossing each in turn, so a
 // ray finds in the buffer the faces its neighbour just computed. All methods compute a VDFI
 // with the same function (View::computeVdfi), so they give the same image bit for bit.
+// `lanes` (the default) keeps no VDFI: it steps the rays of a tile eight at a time in the lanes
+// of AVX2 registers, testing the six edges of each lane's tet on the fly against the view's
+// per-vertex screen projections (rule 8); a lane whose signs it cannot trust takes group's step.
 //
 // Invariants and robustness rules.
 // 1. Watertight: an edge's side is computed from the edge alone (canonical orientation, the same
@@ -52,6 +55,11 @@
 //    (SegmentIntegrator::integrateBatch, the bits of integrate). The walk reads nothing the
 //    integral gives, and a ray's depth and early termination are settled before its next step,
 //    so a ray ends at the same crossing with the same pixel as walked alone.
+// 8. The lanes walk takes a crossing only where all six float edge signs clear their rounding
+//    bound, so they are the exact signs of rule 2, and its exit is the one group's step would
+//    find; anything else (a sign too close to call, a flat tet, an exit from the mesh, an entry)
+//    goes to group's step. The two take the same crossings (tested); their hit points differ by
+//    rounding, so lanes' images are within 1e-6 of group's, not the same bits.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
