@@ -27,7 +27,7 @@ struct BenchOptions {
     std::vector<long> tets{50000, 500000, 4000000};
     std::vector<int> sizes{512, 1024};
     std::vector<int> threads{1, 2};
-    std::vector<std::string> methods{"bunyk", "group"};
+    std::vector<std::string> methods{"bunyk", "group", "lanes"};
     std::string integrator = "exact";
     std::string field;
     int slots = 32, ways = RenderOptions{}.ways, repeat = 3;

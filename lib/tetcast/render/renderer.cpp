@@ -397,21 +397,20 @@ void Renderer::Impl::projectVertices(walk::View& V, int threads) {
     parallelFor(
         0, std::int64_t(n), 1 << 14,
         [&](std::int64_t b, std::int64_t e) {
-            constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+            constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
             for (std::int64_t i = b; i < e; ++i) {
                 const Vec3d d = mesh.points[std::size_t(i)] - V.O;
                 const double x = dot(V.r, d), y = dot(V.u, d), z = dot(V.f, d);
                 const double v = V.valueAt(Index(i));
                 walk::LaneVertex& L = laneVertices[std::size_t(i)];
                 if (V.ortho) {
-                    L = {float(x), float(y), 0, 0, z, v};
+                    L = {x, y, z, v};
                 } else if (z > 0 && std::isfinite(z)) {
                     const double w = 1.0 / z;
-                    L = {float(x * w), float(y * w), 0, 0, w, v * w};
+                    L = {x * w, y * w, w, v * w};
                 } else {
-                    L = {kNaN, kNaN, kNaN, 0, double(kNaN), double(kNaN)};
+                    L = {kNaN, kNaN, kNaN, kNaN};
                 }
-                if (L.x == L.x) L.m = std::fabs(L.x) + std::fabs(L.y) + 0x1p-20f;
             }
         },
         threads);

@@ -681,50 +681,57 @@ struct LaneResult {
 };
 
 #if defined(__AVX2__)
+// Rows a, b, c, d of four doubles become columns.
+inline void transpose4(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
+    const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+    const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
+    a = _mm256_permute2f128_pd(t0, t2, 0x20);
+    b = _mm256_permute2f128_pd(t1, t3, 0x20);
+    c = _mm256_permute2f128_pd(t0, t2, 0x31);
+    d = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
 void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entryIn,
-              const float* xIn, const float* yIn, LaneResult& out) {
+              const float* xIn, const float* yIn, const double* xdIn, const double* ydIn,
+              LaneResult& out) {
     const __m256i tet = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tetIn));
     const __m256i entryK = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(entryIn));
     const __m256i t4 = _mm256_slli_epi32(tet, 2);
     const __m256 X = _mm256_loadu_ps(xIn), Y = _mm256_loadu_ps(yIn);
     const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-    const __m256 signBit = _mm256_castsi256_ps(_mm256_set1_epi32(int(0x80000000u)));
-    // Each corner's records, eight lanes at a time: loads and a transpose, not gathers (on Zen 3
-    // a gather costs about as much as its eight loads, the transpose much less).
+    // Each corner's records, four lanes at a time: loads and a transpose, not gathers (on Zen 3
+    // a gather costs about as much as its loads, the transpose much less).
     const LaneVertex* rec[4][8];
     for (int i = 0; i < 8; ++i)
         for (int c = 0; c < 4; ++c)
             rec[c][i] = V.laneVertices + V.tetCorners[tetIn[i]][std::size_t(c)];
+    // Per corner and half (lanes 0-3, 4-7), the record's four doubles as registers: x, y, a, w.
+    __m256d cx[4][2], cy[4][2], ca[4][2], cw[4][2];
     __m256 dx[4], dy[4], n[4], m[4];
-    __m256d depthA[4][2], depthW[4][2];
     for (int c = 0; c < 4; ++c) {
-        const LaneVertex* const* p = rec[c];
-        auto pair = [&](int i) {  // the floats of lanes i and i + 4
-            return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&p[i]->x)),
-                                        _mm_load_ps(&p[i + 4]->x), 1);
-        };
-        const __m256 r0 = pair(0), r1 = pair(1), r2 = pair(2), r3 = pair(3);
-        const __m256 lo01 = _mm256_unpacklo_ps(r0, r1), lo23 = _mm256_unpacklo_ps(r2, r3);
-        const __m256 hi01 = _mm256_unpackhi_ps(r0, r1), hi23 = _mm256_unpackhi_ps(r2, r3);
-        const __m256 px = _mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(1, 0, 1, 0));
-        const __m256 py = _mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(3, 2, 3, 2));
-        m[c] = _mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(1, 0, 1, 0));
+        for (int h = 0; h < 2; ++h) {
+            const LaneVertex* const* p = rec[c] + 4 * h;
+            __m256d r0 = _mm256_load_pd(&p[0]->x), r1 = _mm256_load_pd(&p[1]->x),
+                    r2 = _mm256_load_pd(&p[2]->x), r3 = _mm256_load_pd(&p[3]->x);
+            transpose4(r0, r1, r2, r3);
+            cx[c][h] = r0;
+            cy[c][h] = r1;
+            ca[c][h] = r2;
+            cw[c][h] = r3;
+        }
+        // The float screen point: the double one rounded (once) to float.
+        const __m256 px = _mm256_set_m128(_mm256_cvtpd_ps(cx[c][1]), _mm256_cvtpd_ps(cx[c][0]));
+        const __m256 py = _mm256_set_m128(_mm256_cvtpd_ps(cy[c][1]), _mm256_cvtpd_ps(cy[c][0]));
+        m[c] = _mm256_add_ps(_mm256_add_ps(_mm256_and_ps(px, absMask), _mm256_and_ps(py, absMask)),
+                             _mm256_set1_ps(0x1p-20f));
         dx[c] = _mm256_sub_ps(px, X);
         dy[c] = _mm256_sub_ps(py, Y);
         n[c] = _mm256_add_ps(_mm256_and_ps(dx[c], absMask), _mm256_and_ps(dy[c], absMask));
-        for (int h = 0; h < 2; ++h) {
-            auto dpair = [&](int i) {  // (a, w) of lanes i and i + 2
-                return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(&p[i]->a)),
-                                            _mm_load_pd(&p[i + 2]->a), 1);
-            };
-            const __m256d d0 = dpair(4 * h), d1 = dpair(4 * h + 1);
-            depthA[c][h] = _mm256_unpacklo_pd(d0, d1);
-            depthW[c][h] = _mm256_unpackhi_pd(d0, d1);
-        }
     }
     __m256 trusted = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-    // o(i, j), its sign (all ones: positive) and whether it clears the bound (false on NaN).
-    auto edge = [&](int i, int j, __m256& positive) {
+    // The sign of o(i, j) (all ones: positive); `trusted` keeps whether it clears its bound
+    // (false on NaN).
+    auto edge = [&](int i, int j) {
         const __m256 o = _mm256_sub_ps(_mm256_mul_ps(dx[i], dy[j]), _mm256_mul_ps(dy[i], dx[j]));
         const __m256 mm = _mm256_mul_ps(_mm256_set1_ps(0x1p-24f), _mm256_mul_ps(m[i], m[j]));
         const __m256 bound = _mm256_mul_ps(
@@ -733,12 +740,10 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
                           _mm256_add_ps(_mm256_mul_ps(m[j], n[i]), mm)));
         trusted =
             _mm256_and_ps(trusted, _mm256_cmp_ps(_mm256_and_ps(o, absMask), bound, _CMP_GT_OQ));
-        positive = _mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ);
-        return o;
+        return _mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ);
     };
-    __m256 s01, s02, s03, s12, s13, s23;
-    const __m256 o01 = edge(0, 1, s01), o02 = edge(0, 2, s02), o03 = edge(0, 3, s03);
-    const __m256 o12 = edge(1, 2, s12), o13 = edge(1, 3, s13), o23 = edge(2, 3, s23);
+    const __m256 s01 = edge(0, 1), s02 = edge(0, 2), s03 = edge(0, 3);
+    const __m256 s12 = edge(1, 2), s13 = edge(1, 3), s23 = edge(2, 3);
     // Face k holds the ray's point when the o's of its cycle agree: face 0 = (1, 2, 3) has
     // o12, o23, o31 = -o13; face 1 = (0, 2, 3): o02, o23, -o03; face 2 = (0, 1, 3): o01, o13,
     // -o03; face 3 = (0, 1, 2): o01, o12, -o02.
@@ -774,30 +779,46 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
                        _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
     _mm256_store_si256(reinterpret_cast<__m256i*>(out.across), across);
 
-    // Barycentrics on the exit face (the cycles above; the exit corner's is 0).
-    auto pick = [](__m256 mask, __m256 v) { return _mm256_and_ps(mask, v); };
-    const __m256 n03 = _mm256_xor_ps(o03, signBit), n02 = _mm256_xor_ps(o02, signBit),
-                 n13 = _mm256_xor_ps(o13, signBit);
-    const __m256 b[4] = {
-        _mm256_or_ps(_mm256_or_ps(pick(in[1], o23), pick(in[2], o13)), pick(in[3], o12)),
-        _mm256_or_ps(_mm256_or_ps(pick(in[0], o23), pick(in[2], n03)), pick(in[3], n02)),
-        _mm256_or_ps(_mm256_or_ps(pick(in[0], n13), pick(in[1], n03)), pick(in[3], o01)),
-        _mm256_or_ps(_mm256_or_ps(pick(in[0], o12), pick(in[1], o02)), pick(in[2], o01)),
-    };
+    // The exit point: the o's of the exit face recomputed in double, from the double screen
+    // points and the pixel centre's exact screen point (the float o's above only decide signs;
+    // rounding the corners and the ray to float would move the point by up to ~1e-7 of the
+    // view's extent, which a narrow transfer-function spike turns into 1e-5 of colour). The
+    // exit corner's terms are dropped, not multiplied by 0: its value may be NaN or infinite (a
+    // tet with a non-finite scalar is transparent, its neighbours are not).
     for (int h = 0; h < 2; ++h) {
+        auto halfMask = [h](__m256 v) {
+            const __m128i q =
+                _mm_castps_si128(h ? _mm256_extractf128_ps(v, 1) : _mm256_castps256_ps128(v));
+            return _mm256_castsi256_pd(_mm256_cvtepi32_epi64(q));
+        };
+        const __m256d Xd = _mm256_loadu_pd(xdIn + 4 * h), Yd = _mm256_loadu_pd(ydIn + 4 * h);
+        __m256d ex[4], ey[4], in4[4];
+        for (int c = 0; c < 4; ++c) {
+            ex[c] = _mm256_sub_pd(cx[c][h], Xd);
+            ey[c] = _mm256_sub_pd(cy[c][h], Yd);
+            in4[c] = halfMask(in[c]);
+        }
+        auto od = [&](int i, int j) {
+            return _mm256_sub_pd(_mm256_mul_pd(ex[i], ey[j]), _mm256_mul_pd(ey[i], ex[j]));
+        };
+        const __m256d d01 = od(0, 1), d02 = od(0, 2), d03 = od(0, 3), d12 = od(1, 2),
+                      d13 = od(1, 3), d23 = od(2, 3);
+        const __m256d sign = _mm256_set1_pd(-0.0);
+        const __m256d n03 = _mm256_xor_pd(d03, sign), n02 = _mm256_xor_pd(d02, sign),
+                      n13 = _mm256_xor_pd(d13, sign);
+        auto pick = [](__m256d mask, __m256d v) { return _mm256_and_pd(mask, v); };
+        // Barycentrics on the exit face (the cycles above; the exit corner's is 0).
+        const __m256d b[4] = {
+            _mm256_or_pd(_mm256_or_pd(pick(in4[1], d23), pick(in4[2], d13)), pick(in4[3], d12)),
+            _mm256_or_pd(_mm256_or_pd(pick(in4[0], d23), pick(in4[2], n03)), pick(in4[3], n02)),
+            _mm256_or_pd(_mm256_or_pd(pick(in4[0], n13), pick(in4[1], n03)), pick(in4[3], d01)),
+            _mm256_or_pd(_mm256_or_pd(pick(in4[0], d12), pick(in4[1], d02)), pick(in4[2], d01)),
+        };
         __m256d S = _mm256_setzero_pd(), SA = _mm256_setzero_pd(), SV = _mm256_setzero_pd();
         for (int c = 0; c < 4; ++c) {
-            const __m256d bc =
-                _mm256_cvtps_pd(h ? _mm256_extractf128_ps(b[c], 1) : _mm256_castps256_ps128(b[c]));
-            // The exit corner's terms are dropped, not multiplied by 0: its value may be NaN or
-            // infinite (a tet with a non-finite scalar is transparent, its neighbours are not).
-            const __m128i inc = _mm_castps_si128(h ? _mm256_extractf128_ps(in[c], 1)
-                                                   : _mm256_castps256_ps128(in[c]));
-            const __m256d exitCorner = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(inc));
-            const __m256d a = depthA[c][h], w = depthW[c][h];
-            S = _mm256_add_pd(S, bc);
-            SA = _mm256_add_pd(SA, _mm256_andnot_pd(exitCorner, _mm256_mul_pd(bc, a)));
-            SV = _mm256_add_pd(SV, _mm256_andnot_pd(exitCorner, _mm256_mul_pd(bc, w)));
+            S = _mm256_add_pd(S, b[c]);
+            SA = _mm256_add_pd(SA, _mm256_andnot_pd(in4[c], _mm256_mul_pd(b[c], ca[c][h])));
+            SV = _mm256_add_pd(SV, _mm256_andnot_pd(in4[c], _mm256_mul_pd(b[c], cw[c][h])));
         }
         const __m256d den = V.ortho ? S : SA;
         _mm256_store_pd(out.t + 4 * h, V.ortho ? _mm256_div_pd(SA, S) : _mm256_div_pd(S, SA));
@@ -806,7 +827,7 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
 }
 #else
 void laneStep(const View&, const std::int32_t*, const std::int32_t*, const float*, const float*,
-              LaneResult& out) {
+              const double*, const double*, LaneResult& out) {
     out.ok = 0;  // without AVX2 every ray takes group's step
 }
 #endif
@@ -970,11 +991,12 @@ class Walker {
         const int groups = (n + 7) / 8, n8 = 8 * groups;
         S.laneInt.resize(3 * std::size_t(n8));
         S.laneFloat.resize(2 * std::size_t(n8));
-        S.laneDouble.resize(3 * std::size_t(n8));
+        S.laneDouble.resize(5 * std::size_t(n8));
         S.groupAlive.assign(std::size_t(groups), 0);
         std::int32_t *tet = S.laneInt.data(), *entryK = tet + n8, *pattern = entryK + n8;
         float *X = S.laneFloat.data(), *Y = X + n8;
-        double *T = S.laneDouble.data(), *Val = T + n8, *scale = Val + n8;
+        double *T = S.laneDouble.data(), *Val = T + n8, *scale = Val + n8, *Xd = scale + n8,
+               *Yd = Xd + n8;
         auto fromRay = [&](int i) {
             const RayState& r = R[i];
             tet[i] = r.tet;
@@ -996,6 +1018,8 @@ class Walker {
                 fromRay(i);
                 X[i] = R[i].X;
                 Y[i] = R[i].Y;
+                Xd[i] = R[i].Xd;
+                Yd[i] = R[i].Yd;
                 scale[i] = R[i].dscale;
                 S.groupAlive[std::size_t(i / 8)] |= 1 << (i % 8);
             } else {
@@ -1003,6 +1027,7 @@ class Walker {
                 entryK[i] = 4;
                 pattern[i] = 0;
                 X[i] = Y[i] = 0;
+                Xd[i] = Yd[i] = 0;
                 T[i] = Val[i] = 0;
                 scale[i] = 1;
             }
@@ -1020,7 +1045,8 @@ class Walker {
                 alignas(32) std::int32_t tIn[8], kIn[8];
                 const int eligible = alive & eligibleLanes(tet + base, entryK + base, tIn, kIn);
                 LaneResult L;
-                if (eligible && !noLanes) laneStep(V, tIn, kIn, X + base, Y + base, L);
+                if (eligible && !noLanes)
+                    laneStep(V, tIn, kIn, X + base, Y + base, Xd + base, Yd + base, L);
                 const int ok = L.ok & eligible;
                 for (int m = alive & ~ok; m; m &= m - 1) {
                     const int k = __builtin_ctz(unsigned(m)), i = base + k;

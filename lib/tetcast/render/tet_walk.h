@@ -73,12 +73,10 @@ static_assert(sizeof(FaceVdfi) == 80, "FaceVdfi layout");
 static_assert(offsetof(FaceVdfi, z) >= 10 * sizeof(float), "FaceVdfi: padding after coef");
 
 /// A vertex as the lanes walk reads it, one 32-byte record per vertex per view: its screen
-/// point and, in double, what the walk interpolates in screen-space barycentrics (perspective
-/// 1/z and v/z; orthographic z and v).
+/// point (the edge tests round it to float, the exit point uses it as is) and what the walk
+/// interpolates in screen-space barycentrics (perspective 1/z and v/z; orthographic z and v).
 struct alignas(32) LaneVertex {
-    float x, y;
-    float m;  ///< |x| + |y| + 2^-20: the point's part of the edge tests' rounding bound
-    float pad;
+    double x, y;
     double a, w;
 };
 
