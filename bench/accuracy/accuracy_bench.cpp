@@ -10,6 +10,7 @@
 // the largest possible value of a premultiplied channel under these TFs' colours <= 1), and the
 // 99.9th percentile of the abs error. Writes DIR/accuracy.csv and DIR/accuracy.md.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <tetcast/core/atomic_file.h>
@@ -227,43 +229,52 @@ Metrics compare(const Image& a, const Image& ref) {
 /// each ray against every tet, no traversal, double precision) on every `stride`-th pixel in
 /// each direction: catches errors of the traversal and of the float view geometry that the
 /// renderer's `reference` integrator shares with the others.
-double bruteForceMaxAbs(const TetMesh& mesh, const RenderSettings& s, const Image& img, int stride,
-                        int threads) {
+double bruteForceMaxAbs(const TetMesh& mesh, const RenderSettings& s,
+                        const std::vector<const Image*>& imgs,
+                        const std::vector<std::pair<int, int>>& pixels, int threads,
+                        std::vector<double>& worstOut) {
     const CameraFrame cam(s.camera, s.width, s.height);
     const ScalarField* field = mesh.findField(s.field);
-    const int rows = (s.height + stride - 1) / stride;
-    std::vector<double> worst(std::size_t(rows), 0.0);
+    const std::size_t nImg = imgs.size();
+    std::vector<double> worst(pixels.size() * nImg, 0.0);
     parallelFor(
-        0, rows, 1,
+        0, std::int64_t(pixels.size()), 4,
         [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t r = b; r < e; ++r) {
-                const int j = int(r) * stride;
-                for (int i = 0; i < s.width; i += stride) {
-                    const float* px = img.pixel(i, j);
+            for (std::int64_t q = b; q < e; ++q) {
+                const int i = pixels[std::size_t(q)].first, j = pixels[std::size_t(q)].second;
+                std::array<double, 4> want[3];
+                for (int k = -1; k <= 1; ++k) {
+                    const double X = cam.screenX(i) + k * 1e-7 * cam.halfH;
+                    const double Y = cam.screenY(j) + k * 1e-7 * cam.halfH;
+                    want[k + 1] = reftest::integrateIntervals(
+                        reftest::clipRay(mesh, *field, cam.origin(X, Y),
+                                         normalize(cam.rawDirection(X, Y))),
+                        s.transferFunction);
+                }
+                for (std::size_t m = 0; m < nImg; ++m) {
+                    const float* px = imgs[m]->pixel(i, j);
                     // The ray and two rays offset diagonally by 1e-7 of the screen: a ray in a face
                     // plane may match either one-sided limit.
                     double best = INFINITY;
-                    for (int k = -1; k <= 1; ++k) {
-                        const double X = cam.screenX(i) + k * 1e-7 * cam.halfH;
-                        const double Y = cam.screenY(j) + k * 1e-7 * cam.halfH;
-                        const auto want = reftest::integrateIntervals(
-                            reftest::clipRay(mesh, *field, cam.origin(X, Y),
-                                             normalize(cam.rawDirection(X, Y))),
-                            s.transferFunction);
+                    for (int k = 0; k < 3; ++k) {
                         double err = 0;
                         for (int c = 0; c < 4; ++c) {
-                            double d = std::fabs(double(px[c]) - want[std::size_t(c)]);
+                            double d = std::fabs(double(px[c]) - want[k][std::size_t(c)]);
                             if (std::isnan(d)) d = INFINITY;
                             err = std::max(err, d);
                         }
                         best = std::min(best, err);
                     }
-                    worst[std::size_t(r)] = std::max(worst[std::size_t(r)], best);
+                    worst[std::size_t(q) * nImg + m] = best;
                 }
             }
         },
         threads);
-    return *std::max_element(worst.begin(), worst.end());
+    worstOut.assign(nImg, 0.0);
+    for (std::size_t q = 0; q < pixels.size(); ++q)
+        for (std::size_t m = 0; m < nImg; ++m)
+            worstOut[m] = std::max(worstOut[m], worst[q * nImg + m]);
+    return *std::max_element(worstOut.begin(), worstOut.end());
 }
 
 struct Row {
@@ -334,7 +345,7 @@ int main(int argc, char** argv) {
         std::filesystem::create_directories(o.out);
         std::vector<BenchScene> scenes = makeScenes(o);
         std::vector<Row> rows;
-        std::vector<double> bruteErr;
+        std::vector<double> bruteErr, bruteErrLanes;
         const int bruteStride = 8;
         for (BenchScene& sc : scenes) {
             std::fprintf(stderr, "scene %s: %zu tets\n", sc.name.c_str(), sc.mesh.numTets());
@@ -369,11 +380,31 @@ int main(int argc, char** argv) {
                         stats[c] = st;
                     }
                 }
-            std::size_t groupExact = 1;
-            bruteErr.push_back(
-                bruteForceMaxAbs(sc.mesh, sc.settings, images[groupExact], bruteStride, o.threads));
-            std::fprintf(stderr, "  exact vs brute-force reference (1/%d pixels): max %.3g\n",
-                         bruteStride * bruteStride, bruteErr.back());
+            std::size_t groupExact = 1, lanesExact = 0;
+            for (std::size_t c = 0; c < configs.size(); ++c)
+                if (configs[c].method == TraversalMethod::Lanes) lanesExact = c;
+            // The brute-force reference on every bruteStride-th pixel, and on every pixel where
+            // group and lanes differ by more than 2e-6: there the image is sensitive to where a
+            // ray crosses a face (a narrow transfer-function feature), which a sparse sample
+            // misses.
+            std::vector<std::pair<int, int>> pixels;
+            const Image& gi = images[groupExact];
+            const Image& li = images[lanesExact];
+            for (int j = 0; j < gi.height; ++j)
+                for (int i = 0; i < gi.width; ++i) {
+                    double d = 0;
+                    for (int c = 0; c < 4; ++c)
+                        d = std::max(d, std::fabs(double(gi.pixel(i, j)[c]) - li.pixel(i, j)[c]));
+                    if ((i % bruteStride == 0 && j % bruteStride == 0) || d > 2e-6)
+                        pixels.emplace_back(i, j);
+                }
+            std::vector<double> worstPer;
+            bruteForceMaxAbs(sc.mesh, sc.settings, {&gi, &li}, pixels, o.threads, worstPer);
+            bruteErr.push_back(worstPer[0]);
+            bruteErrLanes.push_back(worstPer[1]);
+            std::fprintf(stderr,
+                         "  exact vs brute-force reference (%zu pixels): group %.3g, lanes %.3g\n",
+                         pixels.size(), worstPer[0], worstPer[1]);
             for (std::size_t c = 0; c < configs.size(); ++c) {
                 Row r;
                 r.scene = sc.name;
@@ -432,44 +463,48 @@ int main(int argc, char** argv) {
               "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
         for (const Row& r : rows)
             md << "| " << r.scene << " | " << r.integrator << " | " << r.method
-               << (r.bitsEqualGroup || r.method == "lanes" ? "" : " (bits differ!)") << " | " << fmt("%.1f", r.medianMs)
-               << " | " << fmt("%.1f", r.nsPerCrossing) << " | " << fmt("%.2e", r.m.maxAbs) << " | "
-               << fmt("%.2e", r.m.rmse) << " | " << fmt("%.1f", r.m.psnr) << " | "
-               << fmt("%.2e", r.m.p999) << " | " << r.lost << " | " << r.nan << " |\n";
+               << (r.bitsEqualGroup || r.method == "lanes" ? "" : " (bits differ!)") << " | "
+               << fmt("%.1f", r.medianMs) << " | " << fmt("%.1f", r.nsPerCrossing) << " | "
+               << fmt("%.2e", r.m.maxAbs) << " | " << fmt("%.2e", r.m.rmse) << " | "
+               << fmt("%.1f", r.m.psnr) << " | " << fmt("%.2e", r.m.p999) << " | " << r.lost
+               << " | " << r.nan << " |\n";
         md << "\n## Targets\n\nexact: max abs error against the `reference` integrator (all "
               "pixels, same "
-              "traversal) and against the brute-force reference of tests/render/reference.h (every "
+              "traversal as group) and against the brute-force reference of "
+              "tests/render/reference.h "
+              "(every "
            << bruteStride
-           << "th pixel in x and y; clips each ray against every tet in double, no traversal; a "
-              "pixel "
-              "may match either one-sided limit, rays offset by 1e-7 of the screen)."
-              " Time ratios: median wall time of render() and of its cast part.\n\n"
-              " The lanes column is the default method's error against the same reference (its"
-              " traversal rounds hit points differently from group's).\n\n"
-              "| scene | exact max abs | vs brute force | <= 1e-5 | lanes max abs | exact / constant "
-              "| cast only |\n"
-              "|---|---:|---:|---|---:|---:|---:|\n";
-        double worstRatio = 0, worstErr = 0;
+           << "th pixel in x and y, and every pixel where group and lanes differ by more than 2e-6;"
+              " clips each ray against every tet in double, no traversal; a pixel may match either"
+              " one-sided limit, rays offset by 1e-7 of the screen), for group and for lanes (the"
+              " default method)."
+              " Time ratios: median wall time of render() and of its cast part (group).\n\n"
+              "| scene | exact max abs (group) | group vs brute force | lanes vs brute force | "
+              "<= 1e-5 (group, lanes) | exact / constant | cast only |\n"
+              "|---|---:|---:|---:|---|---:|---:|\n";
+        double worstRatio = 0, worstErr = 0, worstLanes = 0;
         for (std::size_t si = 0; si < scenes.size(); ++si) {
             const BenchScene& sc = scenes[si];
-            const Row *ex = nullptr, *co = nullptr, *ln = nullptr;
-            for (const Row& r : rows) {
+            const Row *ex = nullptr, *co = nullptr;
+            for (const Row& r : rows)
                 if (r.scene == sc.name && r.method == "group") {
                     if (r.integrator == "exact") ex = &r;
                     if (r.integrator == "constant") co = &r;
                 }
-                if (r.scene == sc.name && r.method == "lanes") ln = &r;
-            }
             const double ratio = ex->medianMs / co->medianMs;
             const double err = std::max(ex->m.maxAbs, bruteErr[si]);
             worstRatio = std::max(worstRatio, ratio);
             worstErr = std::max(worstErr, err);
+            worstLanes = std::max(worstLanes, bruteErrLanes[si]);
+            auto verdict = [](double e) { return e <= 1e-5 ? std::string("yes") : "**no**"; };
             md << "| " << sc.name << " | " << fmt("%.2e", ex->m.maxAbs) << " | "
-               << fmt("%.2e", bruteErr[si]) << " | " << (err <= 1e-5 ? "yes" : "**no**") << " | "
-               << (ln ? fmt("%.2e", ln->m.maxAbs) : std::string("-")) << " | " << fmt("%.2f", ratio) << " | " << fmt("%.2f", ex->castMs / co->castMs) << " |\n";
+               << fmt("%.2e", bruteErr[si]) << " | " << fmt("%.2e", bruteErrLanes[si]) << " | "
+               << verdict(err) << ", " << verdict(bruteErrLanes[si]) << " | " << fmt("%.2f", ratio)
+               << " | " << fmt("%.2f", ex->castMs / co->castMs) << " |\n";
         }
-        md << "\nWorst exact max abs error " << fmt("%.2e", worstErr)
-           << "; worst exact/constant frame-time ratio " << fmt("%.2f", worstRatio) << ".\n";
+        md << "\nWorst exact max abs error: group " << fmt("%.2e", worstErr) << ", lanes "
+           << fmt("%.2e", worstLanes) << "; worst exact/constant frame-time ratio "
+           << fmt("%.2f", worstRatio) << ".\n";
 
         writeBytesAtomically(o.out + "/accuracy.csv", csv.str());
         writeBytesAtomically(o.out + "/accuracy.md", md.str());

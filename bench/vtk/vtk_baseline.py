@@ -214,7 +214,8 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--runs", type=int, default=3, help="alternating runs of every mode")
     ap.add_argument("--repeat", type=int, default=1, help="timed frames per run, after one")
-    ap.add_argument("--modes", default="vtk-default,tetcast-group,tetcast-bunyk")
+    ap.add_argument("--modes", default="vtk-default,tetcast-lanes,tetcast-group",
+                    help="comma-separated: vtk-default, vtk-preintegration, ..., tetcast-METHOD")
     ap.add_argument("--vtk-integrator", default="default",
                     choices=["default", "preintegration", "partial", "linear"])
     ap.add_argument("--grid", help="use this .vtu (field 'f') instead of generating one")
