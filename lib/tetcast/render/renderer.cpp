@@ -383,16 +383,13 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
     }
 }
 
-// lanes: each vertex's screen point (X, Y) and, in double, the two quantities the walk
-// interpolates linearly in screen-space barycentrics: perspective 1/z and v/z (perspective-correct
-// interpolation: t = 1 / sum(b 1/z), v = sum(b v/z) / sum(b 1/z)), orthographic z and v. A vertex
-// at or behind a perspective eye gets NaN: every lane test with it fails, and group's step decides.
+// lanes: each vertex's screen point (X, Y) and the two quantities the walk interpolates linearly
+// in screen-space barycentrics: perspective 1/z and v/z (perspective-correct interpolation:
+// t = 1 / sum(b 1/z), v = sum(b v/z) / sum(b 1/z)), orthographic z and v; all double (the edge
+// tests round the point to float). A vertex at or behind a perspective eye gets NaN: every lane
+// test with it fails, and group's step decides.
 void Renderer::Impl::projectVertices(walk::View& V, int threads) {
     const std::size_t n = mesh.points.size();
-    if (std::int64_t(n) >= walk::kMaxLaneVertices) {
-        V.laneVertices = nullptr;
-        return;
-    }
     laneVertices.resize(n);
     parallelFor(
         0, std::int64_t(n), 1 << 14,

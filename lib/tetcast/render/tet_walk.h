@@ -39,8 +39,6 @@ struct WalkTet {
 inline constexpr std::uint32_t kFlatTet = 1u << 4;
 /// Most tets the walk addresses: face ids (half-face codes) stay non-negative Index values.
 inline constexpr std::int64_t kMaxWalkTets = (std::int64_t(1) << 29) - 1;
-/// The lanes walk gathers vertex data at offset 2 * vertex in 32-bit lanes.
-inline constexpr std::int64_t kMaxLaneVertices = std::int64_t(1) << 30;
 
 /// The ascending corners of face k of T (those other than corner k), as every tet of the face
 /// gives them. Sorted with min and max, not swaps: which corner is lowest is data a branch
