@@ -14,6 +14,7 @@
 #include <tetcast/core/error.h>
 #include <tetcast/render/preintegration_table.h>
 #include <tetcast/render/segment_weights.h>
+#include <tetcast/render/simd_transpose.h>
 
 namespace tetcast {
 
@@ -369,16 +370,6 @@ void SegmentIntegrator::integrate(double vFront, double vBack, double length, Ra
 
 #if defined(__AVX2__)
 namespace {
-/// Rows a, b, c, d of four doubles become columns (and back: the transpose is its own inverse).
-inline void transpose4(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
-    const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
-    const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
-    a = _mm256_permute2f128_pd(t0, t2, 0x20);
-    b = _mm256_permute2f128_pd(t1, t3, 0x20);
-    c = _mm256_permute2f128_pd(t0, t2, 0x31);
-    d = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
 inline __m256d select(__m256d mask, __m256d yes, __m256d no) {
     return _mm256_blendv_pd(no, yes, mask);
 }
@@ -434,7 +425,7 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
             const __m256d INV = lanes([&](int k) { return I[k]->invWidth; });
             __m256d R = _mm256_loadu_pd(&J[0]->acc->r), G = _mm256_loadu_pd(&J[1]->acc->r),
                     B = _mm256_loadu_pd(&J[2]->acc->r), T = _mm256_loadu_pd(&J[3]->acc->r);
-            transpose4(R, G, B, T);
+            simd::transpose4(R, G, B, T);
             // continuesInInterval, lane by lane.
             __m256d cont = _mm256_cmp_pd(CV, VF, _CMP_EQ_OQ);
             cont = _mm256_and_pd(cont, _mm256_cmp_pd(LO, VF, _CMP_LE_OQ));
@@ -452,13 +443,13 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
                         FG = _mm256_loadu_pd(&J[1]->cursor->sample.r),
                         FB = _mm256_loadu_pd(&J[2]->cursor->sample.r),
                         FS = _mm256_loadu_pd(&J[3]->cursor->sample.r);
-                transpose4(FR, FG, FB, FS);
+                simd::transpose4(FR, FG, FB, FS);
                 __m256d BR = _mm256_loadu_pd(&I[0]->base.r), BG = _mm256_loadu_pd(&I[1]->base.r),
                         BB = _mm256_loadu_pd(&I[2]->base.r), BS = _mm256_loadu_pd(&I[3]->base.r);
-                transpose4(BR, BG, BB, BS);
+                simd::transpose4(BR, BG, BB, BS);
                 __m256d SR = _mm256_loadu_pd(&I[0]->slope.r), SG = _mm256_loadu_pd(&I[1]->slope.r),
                         SB = _mm256_loadu_pd(&I[2]->slope.r), SS = _mm256_loadu_pd(&I[3]->slope.r);
-                transpose4(SR, SG, SB, SS);
+                simd::transpose4(SR, SG, SB, SS);
                 // evalInterval(interval, vBack).
                 const __m256d t = clampTo(_mm256_mul_pd(_mm256_sub_pd(VB, LO), INV), 1.0);
                 BR = _mm256_max_pd(_mm256_add_pd(BR, _mm256_mul_pd(t, SR)), zero);
@@ -533,8 +524,8 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
                 const __m256d next = _mm256_mul_pd(T, wt.v);
                 T = select(_mm256_cmp_pd(next, _mm256_set1_pd(kMinTransmittance), _CMP_GE_OQ), next,
                            zero);
-                transpose4(R, G, B, T);
-                transpose4(BR, BG, BB, BS);
+                simd::transpose4(R, G, B, T);
+                simd::transpose4(BR, BG, BB, BS);
                 const __m256d rows[4] = {R, G, B, T}, backs[4] = {BR, BG, BB, BS};
                 for (int k = 0; k < 4; ++k)
                     if ((fast >> k) & 1) {

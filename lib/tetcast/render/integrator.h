@@ -90,9 +90,10 @@ class SegmentIntegrator {
     void integrate(double vFront, double vBack, double length, RayAccumulator& acc,
                    TfCursor& cursor) const;
     /// Each job as integrate(vFront, vBack, length, *acc, *cursor), the same bits, for jobs of
-    /// distinct rays (no two share an accumulator or a cursor). Exact kind: the pieces that take
-    /// integrate's fast path with a Gauss-Legendre tier (depth <= 1) go four to a register, one
-    /// job a lane; the others take integrate's path.
+    /// distinct rays (no two share an accumulator or a cursor). Exact kind with AVX2: jobs that
+    /// take integrate's fast path (one piece in the cursor's interval) go four to a register,
+    /// one job a lane, the closed form (depth > 1) lane by lane; the others take integrate's
+    /// general path.
     void integrateBatch(const SegmentJob* jobs, std::size_t n) const;
     /// Composites a segment with a constant scalar (cell data).
     void integrateConstant(double v, double length, RayAccumulator& acc) const;

@@ -58,8 +58,10 @@
 // 8. The lanes walk takes a crossing only where all six float edge signs clear their rounding
 //    bound, so they are the exact signs of rule 2, and its exit is the one group's step would
 //    find; anything else (a sign too close to call, a flat tet, an exit from the mesh, an entry)
-//    goes to group's step. The two take the same crossings (tested); their hit points differ by
-//    rounding, so lanes' images are within 1e-6 of group's, not the same bits.
+//    goes to group's step. The two take the same crossings (tested). Lanes computes its exit
+//    points in double for the pixel centre's exact ray, group from float edge functions, so the
+//    images differ (within 1e-6 where the transfer function is smooth), lanes' the closer to
+//    the double reference.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
@@ -80,6 +82,7 @@
 #endif
 
 #include "exact_side.h"
+#include "simd_transpose.h"
 
 namespace tetcast::walk {
 
@@ -662,10 +665,10 @@ struct PendingSegment {
 // one face qualifies, T is not flat and the exit is not on the boundary. Any other lane (a ray
 // close to an edge or vertex, a tet seen edge-on, a corner at or behind the eye: NaN) takes
 // group's step instead, which decides from the same exact signs: the two never disagree on a
-// crossing, they differ only in the rounding of the hit point.
-// The hit point: screen barycentrics b from the o's of the exit face; perspective depth and value
-// are perspective-correct, t = 1 / sum(b / z) and v = t sum(b v / z), in double (interior
-// crossings telescope, so float barycentrics only move the split between two tets).
+// crossing, they differ only in how the hit point is computed.
+// The hit point: screen barycentrics b from the exit face's o's recomputed in double (double
+// screen points, the exact pixel centre); depth and value are perspective-correct,
+// t = 1 / sum(b / z) and v = t sum(b v / z).
 
 // The o bound. A float screen point is within u m of the exact projection (u = 2^-24; m = |px| +
 // |py| + 2^-20, the 2^-20 for the double projection's own rounding), and the float o of the
@@ -681,16 +684,6 @@ struct LaneResult {
 };
 
 #if defined(__AVX2__)
-// Rows a, b, c, d of four doubles become columns.
-inline void transpose4(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
-    const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
-    const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
-    a = _mm256_permute2f128_pd(t0, t2, 0x20);
-    b = _mm256_permute2f128_pd(t1, t3, 0x20);
-    c = _mm256_permute2f128_pd(t0, t2, 0x31);
-    d = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
 void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entryIn,
               const float* xIn, const float* yIn, const double* xdIn, const double* ydIn,
               LaneResult& out) {
@@ -713,7 +706,7 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
             const LaneVertex* const* p = rec[c] + 4 * h;
             __m256d r0 = _mm256_load_pd(&p[0]->x), r1 = _mm256_load_pd(&p[1]->x),
                     r2 = _mm256_load_pd(&p[2]->x), r3 = _mm256_load_pd(&p[3]->x);
-            transpose4(r0, r1, r2, r3);
+            simd::transpose4(r0, r1, r2, r3);
             cx[c][h] = r0;
             cy[c][h] = r1;
             ca[c][h] = r2;
