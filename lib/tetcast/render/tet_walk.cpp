@@ -17,8 +17,9 @@
 // ray finds in the buffer the faces its neighbour just computed. All methods compute a VDFI
 // with the same function (View::computeVdfi), so they give the same image bit for bit.
 // `lanes` (the default) keeps no VDFI: it steps the rays of a tile eight at a time in the lanes
-// of AVX2 registers, testing the six edges of each lane's tet on the fly against the view's
-// per-vertex screen projections (rule 8); a lane whose signs it cannot trust takes group's step.
+// of AVX2 registers, testing each lane's tet on the fly against the view's per-vertex screen
+// projections: the three edges to the corner opposite the entry face, the entry face's own from
+// the step before (rule 8); a lane whose signs it cannot trust takes group's step.
 //
 // Invariants and robustness rules.
 // 1. Watertight: an edge's side is computed from the edge alone (canonical orientation, the same
@@ -56,12 +57,12 @@
 //    integral gives, and a ray's depth and early termination are settled before its next step,
 //    so a ray ends at the same crossing with the same pixel as walked alone.
 // 8. The lanes walk takes a crossing only where all six float edge signs clear their rounding
-//    bound, so they are the exact signs of rule 2, and its exit is the one group's step would
-//    find; anything else (a sign too close to call, a flat tet, an exit from the mesh, an entry)
-//    goes to group's step. The two take the same crossings (tested). Lanes computes its exit
-//    points in double for the pixel centre's exact ray, group from float edge functions, so the
-//    images differ (within 1e-6 where the transfer function is smooth), lanes' the closer to
-//    the double reference.
+//    bound (the entry face's three were tested when the ray came in), so they are the exact
+//    signs of rule 2, and its exit is the one group's step would find; anything else (a sign too
+//    close to call, a flat tet, an exit from the mesh, an entry) goes to group's step. The two take
+//    the same crossings (tested). Lanes computes its exit points in double for the pixel centre's
+//    exact ray, group from float edge functions, so the images differ (within 1e-6 where the
+//    transfer function is smooth), lanes' the closer to the double reference.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
@@ -427,7 +428,7 @@ struct alignas(64) ThreadScratch::Impl {
     std::vector<std::int32_t> laneInt;
     std::vector<float> laneFloat;
     std::vector<double> laneDouble;
-    std::vector<int> groupAlive;
+    std::vector<int> groupAlive, groupFace;
 };
 
 ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
@@ -654,18 +655,26 @@ struct PendingSegment {
 // ---------------------------------------------------------------------------------------------
 // The lanes walk (method lanes): eight rays, one step each, in the lanes of AVX2 registers.
 //
-// A lane's ray is in tet T, which it entered through face entryK. Its four corners' screen
-// points p_c (View::laneVertices) give, against the ray's screen point (X, Y), the six edge
-// functions o(i, j) = (p_i - X) x (p_j - X): with a shared eye the Pluecker side of the ray
-// against edge (i, j) is z_i z_j o(i, j), so o's sign is the side's. o(j, i) = -o(i, j) exactly
-// (plain multiplies and a subtraction, no FMA), so every tet of an edge sees the same sign.
-// A face other than the entry face is the exit if the ray's point is inside its projection: the
-// three o's around it have one sign. A lane is taken only if all six o's clear their rounding
-// bound (so each sign is the exact sign for the real line, as group's rule 2 gives it), exactly
-// one face qualifies, T is not flat and the exit is not on the boundary. Any other lane (a ray
-// close to an edge or vertex, a tet seen edge-on, a corner at or behind the eye: NaN) takes
-// group's step instead, which decides from the same exact signs: the two never disagree on a
-// crossing, they differ only in how the hit point is computed.
+// A lane's ray is in tet T, which it entered through face F = (a, b, c). Each corner's screen
+// point p (View::laneVertices) gives, against the ray's screen point (X, Y), the edge functions
+// o(i, j) = (p_i - X) x (p_j - X): with a shared eye the Pluecker side of the ray against edge
+// (i, j) is z_i z_j o(i, j), so o's sign is the side's. o(j, i) = -o(i, j) exactly (plain
+// multiplies and a subtraction, no FMA), so every tet of an edge sees the same sign.
+// The lane keeps F's corners in cycle order with o(a, b), o(b, c), o(c, a) all positive (the
+// ray's point is inside F's projection): the exit face of the tet it came from. Only the three
+// edges to the new corner d are tested. The exit is the face other than F whose projection holds
+// the ray's point, i.e. whose three o's are positive in its cycle: (a, b, d) if o(b, d) > 0 and
+// o(d, a) > 0, (d, b, c) if o(c, d) > 0 and o(d, b) > 0, (a, d, c) if o(a, d) > 0 and
+// o(d, c) > 0. Each is F with one corner replaced by d, in the same cycle order, so it is the next
+// tet's entry face as the lane keeps it. This is the six-edge test with the entry face's three o's
+// taken from the step before (the same bits: the same points and ray).
+// A lane is taken only if its face is known (its last step was a lane step, or the face's three
+// o's cleared their bound when group's step left the ray there), the three new o's clear their
+// rounding bound (so every sign is the exact sign for the real line, as group's rule 2 gives
+// it), exactly one face qualifies, T is not flat and the exit is not on the boundary. Any other
+// lane (a ray close to an edge or vertex, a tet seen edge-on, a corner at or behind the eye: NaN)
+// takes group's step instead, which decides from the same exact signs: the two never disagree
+// on a crossing, they differ only in how the hit point is computed.
 // The hit point: screen barycentrics b from the exit face's o's recomputed in double (double
 // screen points, the exact pixel centre); depth and value are perspective-correct,
 // t = 1 / sum(b / z) and v = t sum(b v / z).
@@ -683,35 +692,122 @@ struct LaneResult {
     int ok = 0;  // bit i: lane i's step is valid
 };
 
+// The entry faces of a tile's lanes: corner j's vertex id at id[j * stride + lane] and its
+// LaneVertex fields (x, y, a, w) at d[(4 * j + field) * stride + lane].
+struct LaneFaces {
+    double* d = nullptr;
+    std::int32_t* id = nullptr;
+    std::size_t stride = 0;
+};
+
+// A corner as the float edge tests see it.
+struct LaneCorner {
+    float dx, dy, n, m;
+};
+inline LaneCorner laneCorner(const LaneVertex& p, float X, float Y) {
+    const float px = float(p.x), py = float(p.y);
+    const float dx = px - X, dy = py - Y;
+    return {dx, dy, std::fabs(dx) + std::fabs(dy), (std::fabs(px) + std::fabs(py)) + 0x1p-20f};
+}
+// o(i, j) when it clears its bound, else 0 (also for NaN): the lanes' expression, one lane.
+inline float trustedEdge(const LaneCorner& i, const LaneCorner& j) {
+    const float o = i.dx * j.dy - i.dy * j.dx;
+    const float mm = 0x1p-24f * (i.m * j.m);
+    const float bound = kLaneUlps * ((i.n * j.n + i.m * j.n) + (j.m * i.n + mm));
+    return std::fabs(o) > bound ? o : 0.0f;
+}
+
+// Lane `lane` of `faces` takes face k of tet t as the face its ray entered by, if the ray's point
+// (X, Y) is inside its projection with all three o's clearing their bound. Returns whether it did.
+// Where group's step leaves a ray: the next lane step starts from this face.
+inline bool setLaneFace(const View& V, const LaneFaces& faces, int lane, Index t, int k, float X,
+                        float Y) {
+    if (t == kNoIndex || k < 0 || k > 3 || !V.laneVertices) return false;
+    Index c[3];
+    for (int j = 0, i = 0; i < 4; ++i)
+        if (i != k) c[j++] = V.tetCorners[t][std::size_t(i)];
+    LaneCorner p[3];
+    for (int j = 0; j < 3; ++j) p[j] = laneCorner(V.laneVertices[c[j]], X, Y);
+    const float o01 = trustedEdge(p[0], p[1]), o12 = trustedEdge(p[1], p[2]),
+                o20 = trustedEdge(p[2], p[0]);
+    if (o01 > 0 && o12 > 0 && o20 > 0) {
+    } else if (o01 < 0 && o12 < 0 && o20 < 0) {
+        std::swap(c[1], c[2]);  // the cycle (a, c, b) is positive
+    } else {
+        return false;
+    }
+    const std::size_t s = faces.stride, l = std::size_t(lane);
+    for (int j = 0; j < 3; ++j) {
+        const LaneVertex& q = V.laneVertices[c[j]];
+        faces.id[std::size_t(j) * s + l] = c[j];
+        double* d = faces.d + std::size_t(4 * j) * s + l;
+        d[0] = q.x;
+        d[s] = q.y;
+        d[2 * s] = q.a;
+        d[3 * s] = q.w;
+    }
+    return true;
+}
+
 #if defined(__AVX2__)
+// One step of the eight lanes of a group (tets tetIn, entered through the faces in `faces` at
+// lanes 0-7, opposite corners entryIn). Writes every lane's next entry face back to `faces`
+// (meaningful for the lanes of out.ok only).
 void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entryIn,
               const float* xIn, const float* yIn, const double* xdIn, const double* ydIn,
-              LaneResult& out) {
+              const LaneFaces& faces, LaneResult& out) {
+    const std::size_t s = faces.stride;
     const __m256i tet = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tetIn));
     const __m256i entryK = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(entryIn));
-    const __m256i t4 = _mm256_slli_epi32(tet, 2);
     const __m256 X = _mm256_loadu_ps(xIn), Y = _mm256_loadu_ps(yIn);
     const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-    // Each corner's records, four lanes at a time: loads and a transpose, not gathers (on Zen 3
-    // a gather costs about as much as its loads, the transpose much less).
-    const LaneVertex* rec[4][8];
-    for (int i = 0; i < 8; ++i)
-        for (int c = 0; c < 4; ++c)
-            rec[c][i] = V.laneVertices + V.tetCorners[tetIn[i]][std::size_t(c)];
-    // Per corner and half (lanes 0-3, 4-7), the record's four doubles as registers: x, y, a, w.
+    // The tets' corner ids, corner by corner (a 4 x 8 transpose of their rows), and the new
+    // corner d, opposite the entry face.
+    __m256i corner[4];
+    {
+        __m128i row[8];
+        for (int i = 0; i < 8; ++i)
+            row[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(V.tetCorners + tetIn[i]));
+        __m256i q[4];
+        for (int i = 0; i < 4; ++i) q[i] = _mm256_set_m128i(row[i + 4], row[i]);
+        const __m256i lo01 = _mm256_unpacklo_epi32(q[0], q[1]),
+                      hi01 = _mm256_unpackhi_epi32(q[0], q[1]);
+        const __m256i lo23 = _mm256_unpacklo_epi32(q[2], q[3]),
+                      hi23 = _mm256_unpackhi_epi32(q[2], q[3]);
+        corner[0] = _mm256_unpacklo_epi64(lo01, lo23);
+        corner[1] = _mm256_unpackhi_epi64(lo01, lo23);
+        corner[2] = _mm256_unpacklo_epi64(hi01, hi23);
+        corner[3] = _mm256_unpackhi_epi64(hi01, hi23);
+    }
+    __m256i dId = corner[0];
+    for (int k = 1; k < 4; ++k)
+        dId = _mm256_blendv_epi8(dId, corner[k], _mm256_cmpeq_epi32(entryK, _mm256_set1_epi32(k)));
+    alignas(32) std::int32_t dIds[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(dIds), dId);
+
+    // Corner data per half (lanes 0-3, 4-7): the face's three from `faces`, d's from its record
+    // (loads and a transpose, not gathers: on Zen 3 a gather costs about as much as its loads).
     __m256d cx[4][2], cy[4][2], ca[4][2], cw[4][2];
+    for (int h = 0; h < 2; ++h) {
+        for (int j = 0; j < 3; ++j) {
+            const double* d = faces.d + std::size_t(4 * j) * s + std::size_t(4 * h);
+            cx[j][h] = _mm256_loadu_pd(d);
+            cy[j][h] = _mm256_loadu_pd(d + s);
+            ca[j][h] = _mm256_loadu_pd(d + 2 * s);
+            cw[j][h] = _mm256_loadu_pd(d + 3 * s);
+        }
+        __m256d r0 = _mm256_load_pd(&V.laneVertices[dIds[4 * h]].x),
+                r1 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 1]].x),
+                r2 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 2]].x),
+                r3 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 3]].x);
+        simd::transpose4(r0, r1, r2, r3);
+        cx[3][h] = r0;
+        cy[3][h] = r1;
+        ca[3][h] = r2;
+        cw[3][h] = r3;
+    }
     __m256 dx[4], dy[4], n[4], m[4];
     for (int c = 0; c < 4; ++c) {
-        for (int h = 0; h < 2; ++h) {
-            const LaneVertex* const* p = rec[c] + 4 * h;
-            __m256d r0 = _mm256_load_pd(&p[0]->x), r1 = _mm256_load_pd(&p[1]->x),
-                    r2 = _mm256_load_pd(&p[2]->x), r3 = _mm256_load_pd(&p[3]->x);
-            simd::transpose4(r0, r1, r2, r3);
-            cx[c][h] = r0;
-            cy[c][h] = r1;
-            ca[c][h] = r2;
-            cw[c][h] = r3;
-        }
         // The float screen point: the double one rounded (once) to float.
         const __m256 px = _mm256_set_m128(_mm256_cvtpd_ps(cx[c][1]), _mm256_cvtpd_ps(cx[c][0]));
         const __m256 py = _mm256_set_m128(_mm256_cvtpd_ps(cy[c][1]), _mm256_cvtpd_ps(cy[c][0]));
@@ -722,42 +818,41 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
         n[c] = _mm256_add_ps(_mm256_and_ps(dx[c], absMask), _mm256_and_ps(dy[c], absMask));
     }
     __m256 trusted = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-    // The sign of o(i, j) (all ones: positive); `trusted` keeps whether it clears its bound
-    // (false on NaN).
-    auto edge = [&](int i, int j) {
-        const __m256 o = _mm256_sub_ps(_mm256_mul_ps(dx[i], dy[j]), _mm256_mul_ps(dy[i], dx[j]));
-        const __m256 mm = _mm256_mul_ps(_mm256_set1_ps(0x1p-24f), _mm256_mul_ps(m[i], m[j]));
+    // Whether o(j, d) > 0 (all ones); `trusted` keeps whether it clears its bound (false on NaN).
+    auto edge = [&](int j) {
+        const int i = 3;
+        const __m256 o = _mm256_sub_ps(_mm256_mul_ps(dx[j], dy[i]), _mm256_mul_ps(dy[j], dx[i]));
+        const __m256 mm = _mm256_mul_ps(_mm256_set1_ps(0x1p-24f), _mm256_mul_ps(m[j], m[i]));
         const __m256 bound = _mm256_mul_ps(
             _mm256_set1_ps(kLaneUlps),
-            _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(n[i], n[j]), _mm256_mul_ps(m[i], n[j])),
-                          _mm256_add_ps(_mm256_mul_ps(m[j], n[i]), mm)));
+            _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(n[j], n[i]), _mm256_mul_ps(m[j], n[i])),
+                          _mm256_add_ps(_mm256_mul_ps(m[i], n[j]), mm)));
         trusted =
             _mm256_and_ps(trusted, _mm256_cmp_ps(_mm256_and_ps(o, absMask), bound, _CMP_GT_OQ));
-        return _mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ);
+        return _mm256_castps_si256(_mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ));
     };
-    const __m256 s01 = edge(0, 1), s02 = edge(0, 2), s03 = edge(0, 3);
-    const __m256 s12 = edge(1, 2), s13 = edge(1, 3), s23 = edge(2, 3);
-    // Face k holds the ray's point when the o's of its cycle agree: face 0 = (1, 2, 3) has
-    // o12, o23, o31 = -o13; face 1 = (0, 2, 3): o02, o23, -o03; face 2 = (0, 1, 3): o01, o13,
-    // -o03; face 3 = (0, 1, 2): o01, o12, -o02.
-    __m256 in[4] = {
-        _mm256_andnot_ps(_mm256_xor_ps(s12, s23), _mm256_xor_ps(s23, s13)),
-        _mm256_andnot_ps(_mm256_xor_ps(s02, s23), _mm256_xor_ps(s23, s03)),
-        _mm256_andnot_ps(_mm256_xor_ps(s01, s13), _mm256_xor_ps(s13, s03)),
-        _mm256_andnot_ps(_mm256_xor_ps(s01, s12), _mm256_xor_ps(s12, s02)),
-    };
-    __m256i count = _mm256_setzero_si256(), exitK = _mm256_setzero_si256();
-    for (int k = 0; k < 4; ++k) {
-        const __m256i notEntry = _mm256_cmpeq_epi32(entryK, _mm256_set1_epi32(k));
-        in[k] = _mm256_andnot_ps(_mm256_castsi256_ps(notEntry), in[k]);
-        const __m256i ik = _mm256_castps_si256(in[k]);
-        count = _mm256_sub_epi32(count, ik);
-        exitK = _mm256_or_si256(exitK, _mm256_and_si256(ik, _mm256_set1_epi32(k)));
-    }
+    const __m256i Q = edge(0), P = edge(1), R = edge(2);  // o(a, d), o(b, d), o(c, d) > 0
+    // Which corner d replaces: c for (a, b, d), a for (d, b, c), b for (a, d, c).
+    const __m256i repl[3] = {_mm256_andnot_si256(P, R), _mm256_andnot_si256(R, Q),
+                             _mm256_andnot_si256(Q, P)};
+    const __m256i count = _mm256_sub_epi32(
+        _mm256_setzero_si256(), _mm256_add_epi32(_mm256_add_epi32(repl[0], repl[1]), repl[2]));
     __m256i ok = _mm256_and_si256(_mm256_castps_si256(trusted),
                                   _mm256_cmpeq_epi32(count, _mm256_set1_epi32(1)));
-    const __m256i across = _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
-                                                  _mm256_add_epi32(t4, exitK), 4);
+    // The exit face is opposite the replaced corner: its position among T's corners.
+    __m256i ids[3], dropped = _mm256_setzero_si256();
+    for (int j = 0; j < 3; ++j) {
+        ids[j] =
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(faces.id + std::size_t(j) * s));
+        dropped = _mm256_or_si256(dropped, _mm256_and_si256(repl[j], ids[j]));
+    }
+    __m256i exitK = _mm256_setzero_si256();
+    for (int k = 1; k < 4; ++k)
+        exitK = _mm256_or_si256(
+            exitK, _mm256_and_si256(_mm256_cmpeq_epi32(corner[k], dropped), _mm256_set1_epi32(k)));
+    const __m256i across =
+        _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
+                               _mm256_add_epi32(_mm256_slli_epi32(tet, 2), exitK), 4);
     const __m256i flags =
         _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(V.tetFlags), tet, 1),
                          _mm256_set1_epi32(0xff));
@@ -771,48 +866,46 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     _mm256_store_si256(reinterpret_cast<__m256i*>(out.want),
                        _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
     _mm256_store_si256(reinterpret_cast<__m256i*>(out.across), across);
+    for (int j = 0; j < 3; ++j)
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(faces.id + std::size_t(j) * s),
+                            _mm256_blendv_epi8(ids[j], dId, repl[j]));
 
-    // The exit point: the o's of the exit face recomputed in double, from the double screen
-    // points and the pixel centre's exact screen point (the float o's above only decide signs;
-    // rounding the corners and the ray to float would move the point by up to ~1e-7 of the
-    // view's extent, which a narrow transfer-function spike turns into 1e-5 of colour). The
-    // exit corner's terms are dropped, not multiplied by 0: its value may be NaN or infinite (a
-    // tet with a non-finite scalar is transparent, its neighbours are not).
+    // The exit point: the exit face's o's recomputed in double, from the double screen points and
+    // the pixel centre's exact screen point (the float o's above only decide signs; rounding the
+    // corners and the ray to float would move the point by up to ~1e-7 of the view's extent,
+    // which a narrow transfer-function spike turns into 1e-5 of colour). The replaced corner
+    // takes no part: its value may be NaN or infinite (a tet with a non-finite scalar is
+    // transparent, its neighbours are not).
     for (int h = 0; h < 2; ++h) {
-        auto halfMask = [h](__m256 v) {
-            const __m128i q =
-                _mm_castps_si128(h ? _mm256_extractf128_ps(v, 1) : _mm256_castps256_ps128(v));
-            return _mm256_castsi256_pd(_mm256_cvtepi32_epi64(q));
-        };
         const __m256d Xd = _mm256_loadu_pd(xdIn + 4 * h), Yd = _mm256_loadu_pd(ydIn + 4 * h);
-        __m256d ex[4], ey[4], in4[4];
-        for (int c = 0; c < 4; ++c) {
-            ex[c] = _mm256_sub_pd(cx[c][h], Xd);
-            ey[c] = _mm256_sub_pd(cy[c][h], Yd);
-            in4[c] = halfMask(in[c]);
+        __m256d ex[3], ey[3], fa[3], fw[3];
+        for (int j = 0; j < 3; ++j) {
+            const __m256d r = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(
+                h ? _mm256_extracti128_si256(repl[j], 1) : _mm256_castsi256_si128(repl[j])));
+            const __m256d x = _mm256_blendv_pd(cx[j][h], cx[3][h], r);
+            const __m256d y = _mm256_blendv_pd(cy[j][h], cy[3][h], r);
+            fa[j] = _mm256_blendv_pd(ca[j][h], ca[3][h], r);
+            fw[j] = _mm256_blendv_pd(cw[j][h], cw[3][h], r);
+            double* d = faces.d + std::size_t(4 * j) * s + std::size_t(4 * h);
+            _mm256_storeu_pd(d, x);
+            _mm256_storeu_pd(d + s, y);
+            _mm256_storeu_pd(d + 2 * s, fa[j]);
+            _mm256_storeu_pd(d + 3 * s, fw[j]);
+            ex[j] = _mm256_sub_pd(x, Xd);
+            ey[j] = _mm256_sub_pd(y, Yd);
         }
         auto od = [&](int i, int j) {
             return _mm256_sub_pd(_mm256_mul_pd(ex[i], ey[j]), _mm256_mul_pd(ey[i], ex[j]));
         };
-        const __m256d d01 = od(0, 1), d02 = od(0, 2), d03 = od(0, 3), d12 = od(1, 2),
-                      d13 = od(1, 3), d23 = od(2, 3);
-        const __m256d sign = _mm256_set1_pd(-0.0);
-        const __m256d n03 = _mm256_xor_pd(d03, sign), n02 = _mm256_xor_pd(d02, sign),
-                      n13 = _mm256_xor_pd(d13, sign);
-        auto pick = [](__m256d mask, __m256d v) { return _mm256_and_pd(mask, v); };
-        // Barycentrics on the exit face (the cycles above; the exit corner's is 0).
-        const __m256d b[4] = {
-            _mm256_or_pd(_mm256_or_pd(pick(in4[1], d23), pick(in4[2], d13)), pick(in4[3], d12)),
-            _mm256_or_pd(_mm256_or_pd(pick(in4[0], d23), pick(in4[2], n03)), pick(in4[3], n02)),
-            _mm256_or_pd(_mm256_or_pd(pick(in4[0], n13), pick(in4[1], n03)), pick(in4[3], d01)),
-            _mm256_or_pd(_mm256_or_pd(pick(in4[0], d12), pick(in4[1], d02)), pick(in4[2], d01)),
-        };
-        __m256d S = _mm256_setzero_pd(), SA = _mm256_setzero_pd(), SV = _mm256_setzero_pd();
-        for (int c = 0; c < 4; ++c) {
-            S = _mm256_add_pd(S, b[c]);
-            SA = _mm256_add_pd(SA, _mm256_andnot_pd(in4[c], _mm256_mul_pd(b[c], ca[c][h])));
-            SV = _mm256_add_pd(SV, _mm256_andnot_pd(in4[c], _mm256_mul_pd(b[c], cw[c][h])));
-        }
+        // Barycentrics on the exit face (p, q, r): b_p = o(q, r), b_q = o(r, p), b_r = o(p, q).
+        const __m256d b[3] = {od(1, 2), od(2, 0), od(0, 1)};
+        const __m256d S = _mm256_add_pd(_mm256_add_pd(b[0], b[1]), b[2]);
+        const __m256d SA =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b[0], fa[0]), _mm256_mul_pd(b[1], fa[1])),
+                          _mm256_mul_pd(b[2], fa[2]));
+        const __m256d SV =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b[0], fw[0]), _mm256_mul_pd(b[1], fw[1])),
+                          _mm256_mul_pd(b[2], fw[2]));
         const __m256d den = V.ortho ? S : SA;
         _mm256_store_pd(out.t + 4 * h, V.ortho ? _mm256_div_pd(SA, S) : _mm256_div_pd(S, SA));
         _mm256_store_pd(out.v + 4 * h, _mm256_div_pd(SV, den));
@@ -820,11 +913,10 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
 }
 #else
 void laneStep(const View&, const std::int32_t*, const std::int32_t*, const float*, const float*,
-              const double*, const double*, LaneResult& out) {
+              const double*, const double*, const LaneFaces&, LaneResult& out) {
     out.ok = 0;  // without AVX2 every ray takes group's step
 }
 #endif
-
 // The lanes of eight rays (their tets and entry corners) that laneStep may take: inside the mesh
 // and entered through a face. tIn and kIn get their tet and corner, 0 elsewhere.
 inline int eligibleLanes(const std::int32_t* tet, const std::int32_t* entryK, std::int32_t* tIn,
@@ -982,14 +1074,20 @@ class Walker {
     // accumulator, crossings and steps stay in its RayState.
     void walkLanes(RayState* R, int n, ThreadScratch::Impl& S) {
         const int groups = (n + 7) / 8, n8 = 8 * groups;
-        S.laneInt.resize(3 * std::size_t(n8));
+        S.laneInt.resize(6 * std::size_t(n8));
         S.laneFloat.resize(2 * std::size_t(n8));
-        S.laneDouble.resize(5 * std::size_t(n8));
+        S.laneDouble.resize(17 * std::size_t(n8));
         S.groupAlive.assign(std::size_t(groups), 0);
+        S.groupFace.assign(std::size_t(groups), 0);
         std::int32_t *tet = S.laneInt.data(), *entryK = tet + n8, *pattern = entryK + n8;
         float *X = S.laneFloat.data(), *Y = X + n8;
         double *T = S.laneDouble.data(), *Val = T + n8, *scale = Val + n8, *Xd = scale + n8,
                *Yd = Xd + n8;
+        // Each lane's entry face (laneStep): the lanes whose face is known in groupFace.
+        const LaneFaces faces{Yd + n8, pattern + n8, std::size_t(n8)};
+        auto groupFaces = [&](int base) {
+            return LaneFaces{faces.d + base, faces.id + base, faces.stride};
+        };
         auto fromRay = [&](int i) {
             const RayState& r = R[i];
             tet[i] = r.tet;
@@ -1033,23 +1131,29 @@ class Walker {
                 int alive = S.groupAlive[std::size_t(g)];
                 if (!alive) continue;
                 const int base = 8 * g;
-                // Lanes the SIMD step may take (live, inside the mesh, entered through a face);
-                // the others get tet 0 and corner 0, and their result is unused.
+                // Lanes the SIMD step may take (live, inside the mesh, entered through a face
+                // they know); the others get tet 0 and corner 0, and their result is unused.
                 alignas(32) std::int32_t tIn[8], kIn[8];
-                const int eligible = alive & eligibleLanes(tet + base, entryK + base, tIn, kIn);
+                const int eligible = alive & S.groupFace[std::size_t(g)] &
+                                     eligibleLanes(tet + base, entryK + base, tIn, kIn);
                 LaneResult L;
                 if (eligible && !noLanes)
-                    laneStep(V, tIn, kIn, X + base, Y + base, Xd + base, Yd + base, L);
+                    laneStep(V, tIn, kIn, X + base, Y + base, Xd + base, Yd + base,
+                             groupFaces(base), L);
                 const int ok = L.ok & eligible;
+                int known = ok;
                 for (int m = alive & ~ok; m; m &= m - 1) {
                     const int k = __builtin_ctz(unsigned(m)), i = base + k;
                     toRay(i);
                     if (!step(R[i])) alive &= ~(1 << k);
                     fromRay(i);
+                    if (!noLanes && setLaneFace(V, faces, i, tet[i], entryK[i], X[i], Y[i]))
+                        known |= 1 << k;
                 }
                 if (ok)
                     alive &= commitLanes(R, base, ok, L, tIn, tet, entryK, pattern, T, Val, scale);
                 S.groupAlive[std::size_t(g)] = alive;
+                S.groupFace[std::size_t(g)] = known;
                 any |= alive != 0;
             }
             finishRound();
