@@ -380,16 +380,124 @@ inline __m256d clampTo(__m256d x, double hi) {
     return select(_mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_GT_OQ),
                   select(_mm256_cmp_pd(x, h, _CMP_LT_OQ), x, h), _mm256_setzero_pd());
 }
+
+/// All ones in the lanes of the low four bits of `mask`.
+inline __m256d laneMask(int mask) {
+    const __m256i bits = _mm256_setr_epi64x(1, 2, 4, 8);
+    return _mm256_castsi256_pd(
+        _mm256_cmpeq_epi64(_mm256_and_si256(_mm256_set1_epi64x(mask), bits), bits));
+}
+
+/// Four rays' segments, one a lane, channels in registers: the segment (vFront, vBack, length),
+/// the ray's accumulator (r, g, b, t) and cursor (v and sample), and the cursor interval's lo,
+/// hi, invWidth, base and slope.
+struct Batch4 {
+    __m256d vf, vb, len;
+    __m256d r, g, b, t;
+    __m256d cv, fr, fg, fb, fs;
+    __m256d lo, hi, inv;
+    __m256d br, bg, bb, bs;  ///< the interval's base; on return, the sample at vBack
+    __m256d sr, sg, sb, ss;
+};
+
+// integrate's fast path, lane by lane, with the scalar operations in their order (so the same
+// bits): the interval check (continuesInInterval), the back sample, the depths, the
+// Gauss-Legendre tier (each tier present among the four is computed for all four and kept where
+// it applies; the closed form, depth > 1, lane by lane) and the compositing. Returns the lanes
+// of `candidates` that took it; their accumulators (r, g, b, t) and back samples (br..bs) are
+// updated. The others must take integrateImpl.
+__attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d absMask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
+    __m256d cont = _mm256_cmp_pd(q.cv, q.vf, _CMP_EQ_OQ);
+    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.lo, q.vf, _CMP_LE_OQ));
+    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.vf, q.hi, _CMP_LT_OQ));
+    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.lo, q.vb, _CMP_LE_OQ));
+    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.vb, q.hi, _CMP_LE_OQ));
+    cont = _mm256_and_pd(
+        cont, _mm256_cmp_pd(_mm256_and_pd(q.vb, absMask), _mm256_set1_pd(DBL_MAX), _CMP_LE_OQ));
+    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.len, zero, _CMP_GT_OQ));
+    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.len, _mm256_set1_pd(DBL_MAX), _CMP_LE_OQ));
+    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.t, zero, _CMP_GT_OQ));
+    const int fast = _mm256_movemask_pd(cont) & candidates;
+    if (!fast) return 0;
+    // evalInterval(interval, vBack).
+    const __m256d u = clampTo(_mm256_mul_pd(_mm256_sub_pd(q.vb, q.lo), q.inv), 1.0);
+    q.br = _mm256_max_pd(_mm256_add_pd(q.br, _mm256_mul_pd(u, q.sr)), zero);
+    q.bg = _mm256_max_pd(_mm256_add_pd(q.bg, _mm256_mul_pd(u, q.sg)), zero);
+    q.bb = _mm256_max_pd(_mm256_add_pd(q.bb, _mm256_mul_pd(u, q.sb)), zero);
+    q.bs = _mm256_max_pd(_mm256_add_pd(q.bs, _mm256_mul_pd(u, q.ss)), zero);
+    // segmentWeights' depths and tier.
+    const __m256d a = clampTo(_mm256_mul_pd(q.fs, q.len), detail::kMaxDepth);
+    const __m256d b = clampTo(_mm256_mul_pd(q.bs, q.len), detail::kMaxDepth);
+    const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
+    const __m256d le5 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl5Depth), _CMP_LE_OQ);
+    const __m256d le6 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ);
+    const __m256d le8 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
+    const int m5 = _mm256_movemask_pd(le5) & fast;
+    const int m6 = _mm256_movemask_pd(_mm256_andnot_pd(le5, le6)) & fast;
+    const int m8 = _mm256_movemask_pd(_mm256_andnot_pd(le6, le8)) & fast;
+    const int mDeep = fast & ~(m5 | m6 | m8);
+    detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
+    const detail::Lanes4 A(a), Bd(b);
+    auto keep = [&](__m256d m, const detail::Lanes4& f, const detail::Lanes4& k,
+                    const detail::Lanes4& z) {
+        wf = detail::Lanes4(select(m, f.v, wf.v));
+        wb = detail::Lanes4(select(m, k.v, wb.v));
+        wt = detail::Lanes4(select(m, z.v, wt.v));
+    };
+    if (m5) {
+        detail::Lanes4 f(0.0), k(0.0), z(0.0);
+        detail::glWeights4(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
+        keep(le5, f, k, z);
+    }
+    if (m6) {
+        detail::Lanes4 f(0.0), k(0.0), z(0.0);
+        detail::glWeights4(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
+        keep(_mm256_andnot_pd(le5, le6), f, k, z);
+    }
+    if (m8) {
+        detail::Lanes4 f(0.0), k(0.0), z(0.0);
+        detail::glWeights4(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
+        keep(_mm256_andnot_pd(le6, le8), f, k, z);
+    }
+    if (mDeep) {
+        alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
+        _mm256_store_pd(fa, a);
+        _mm256_store_pd(fb, b);
+        wf.store(ff);
+        wb.store(fk);
+        wt.store(fz);
+        for (int k = 0; k < 4; ++k)
+            if ((mDeep >> k) & 1) {
+                const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
+                ff[k] = w.front;
+                fk[k] = w.back;
+                fz[k] = w.transmittance;
+            }
+        wf = detail::Lanes4::load(ff);
+        wb = detail::Lanes4::load(fk);
+        wt = detail::Lanes4::load(fz);
+    }
+    // compositeWeights, lane by lane.
+    auto channel = [&](__m256d acc, __m256d f, __m256d bk) {
+        const __m256d c = _mm256_add_pd(_mm256_mul_pd(f, wf.v), _mm256_mul_pd(bk, wb.v));
+        return _mm256_add_pd(acc, _mm256_mul_pd(q.t, c));
+    };
+    q.r = channel(q.r, q.fr, q.br);
+    q.g = channel(q.g, q.fg, q.bg);
+    q.b = channel(q.b, q.fb, q.bb);
+    const __m256d next = _mm256_mul_pd(q.t, wt.v);
+    q.t = select(_mm256_cmp_pd(next, _mm256_set1_pd(kMinTransmittance), _CMP_GE_OQ), next, zero);
+    return fast;
+}
 }  // namespace
 #endif
 
-// Exact kind with AVX2: four jobs at a time, one a lane, each lane doing integrate's fast path
-// with the scalar operations in their order (so the same bits): the interval check, the back
-// sample, the depths, the Gauss-Legendre tier (each tier present among the four is computed
-// for all four and kept where it applies; the closed form, depth > 1, lane by lane) and the
-// compositing. A job that leaves the cursor's interval (or is empty, or has no light left)
-// takes integrate's general path instead. Per-ray data (accumulator, cursor sample, interval)
-// are four doubles each: loaded a ray a row and transposed, channels to registers.
+// Exact kind with AVX2: four jobs at a time, one a lane, through fastPath4. A job that leaves the
+// cursor's interval (or is empty, or has no light left) takes integrate's general path instead.
+// Per-ray data (accumulator, cursor sample, interval) are four doubles each: loaded a ray a row
+// and transposed, channels to registers.
 void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) const {
 #if defined(__AVX2__)
     if (mSpec.kind == IntegratorKind::Exact) {
@@ -398,8 +506,6 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
         RayAccumulator spareAcc{0, 0, 0, 0};       // fills the lanes past the end (never stored)
         TfCursor spareCursor;
         const SegmentJob spare{0, 0, 0, &spareAcc, &spareCursor};
-        const __m256d zero = _mm256_setzero_pd();
-        const __m256d absMask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
         for (std::size_t i0 = 0; i0 < n; i0 += 4) {
             const SegmentJob* J[4];
             const TransferFunction::Interval* I[4];
@@ -416,117 +522,33 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
             auto lanes = [&](auto field) {
                 return _mm256_setr_pd(field(0), field(1), field(2), field(3));
             };
-            const __m256d VF = lanes([&](int k) { return J[k]->vFront; });
-            const __m256d VB = lanes([&](int k) { return J[k]->vBack; });
-            const __m256d L = lanes([&](int k) { return J[k]->length; });
-            const __m256d CV = lanes([&](int k) { return J[k]->cursor->v; });
-            const __m256d LO = lanes([&](int k) { return I[k]->lo; });
-            const __m256d HI = lanes([&](int k) { return I[k]->hi; });
-            const __m256d INV = lanes([&](int k) { return I[k]->invWidth; });
-            __m256d R = _mm256_loadu_pd(&J[0]->acc->r), G = _mm256_loadu_pd(&J[1]->acc->r),
-                    B = _mm256_loadu_pd(&J[2]->acc->r), T = _mm256_loadu_pd(&J[3]->acc->r);
-            simd::transpose4(R, G, B, T);
-            // continuesInInterval, lane by lane.
-            __m256d cont = _mm256_cmp_pd(CV, VF, _CMP_EQ_OQ);
-            cont = _mm256_and_pd(cont, _mm256_cmp_pd(LO, VF, _CMP_LE_OQ));
-            cont = _mm256_and_pd(cont, _mm256_cmp_pd(VF, HI, _CMP_LT_OQ));
-            cont = _mm256_and_pd(cont, _mm256_cmp_pd(LO, VB, _CMP_LE_OQ));
-            cont = _mm256_and_pd(cont, _mm256_cmp_pd(VB, HI, _CMP_LE_OQ));
-            cont = _mm256_and_pd(cont, _mm256_cmp_pd(_mm256_and_pd(VB, absMask),
-                                                     _mm256_set1_pd(DBL_MAX), _CMP_LE_OQ));
-            cont = _mm256_and_pd(cont, _mm256_cmp_pd(L, zero, _CMP_GT_OQ));
-            cont = _mm256_and_pd(cont, _mm256_cmp_pd(L, _mm256_set1_pd(DBL_MAX), _CMP_LE_OQ));
-            cont = _mm256_and_pd(cont, _mm256_cmp_pd(T, zero, _CMP_GT_OQ));
-            const int fast = _mm256_movemask_pd(cont) & laneOk;
+            Batch4 q;
+            q.vf = lanes([&](int k) { return J[k]->vFront; });
+            q.vb = lanes([&](int k) { return J[k]->vBack; });
+            q.len = lanes([&](int k) { return J[k]->length; });
+            q.cv = lanes([&](int k) { return J[k]->cursor->v; });
+            q.lo = lanes([&](int k) { return I[k]->lo; });
+            q.hi = lanes([&](int k) { return I[k]->hi; });
+            q.inv = lanes([&](int k) { return I[k]->invWidth; });
+            q.r = _mm256_loadu_pd(&J[0]->acc->r), q.g = _mm256_loadu_pd(&J[1]->acc->r),
+            q.b = _mm256_loadu_pd(&J[2]->acc->r), q.t = _mm256_loadu_pd(&J[3]->acc->r);
+            simd::transpose4(q.r, q.g, q.b, q.t);
+            q.fr = _mm256_loadu_pd(&J[0]->cursor->sample.r);
+            q.fg = _mm256_loadu_pd(&J[1]->cursor->sample.r);
+            q.fb = _mm256_loadu_pd(&J[2]->cursor->sample.r);
+            q.fs = _mm256_loadu_pd(&J[3]->cursor->sample.r);
+            simd::transpose4(q.fr, q.fg, q.fb, q.fs);
+            q.br = _mm256_loadu_pd(&I[0]->base.r), q.bg = _mm256_loadu_pd(&I[1]->base.r);
+            q.bb = _mm256_loadu_pd(&I[2]->base.r), q.bs = _mm256_loadu_pd(&I[3]->base.r);
+            simd::transpose4(q.br, q.bg, q.bb, q.bs);
+            q.sr = _mm256_loadu_pd(&I[0]->slope.r), q.sg = _mm256_loadu_pd(&I[1]->slope.r);
+            q.sb = _mm256_loadu_pd(&I[2]->slope.r), q.ss = _mm256_loadu_pd(&I[3]->slope.r);
+            simd::transpose4(q.sr, q.sg, q.sb, q.ss);
+            const int fast = fastPath4(q, laneOk);
             if (fast) {
-                __m256d FR = _mm256_loadu_pd(&J[0]->cursor->sample.r),
-                        FG = _mm256_loadu_pd(&J[1]->cursor->sample.r),
-                        FB = _mm256_loadu_pd(&J[2]->cursor->sample.r),
-                        FS = _mm256_loadu_pd(&J[3]->cursor->sample.r);
-                simd::transpose4(FR, FG, FB, FS);
-                __m256d BR = _mm256_loadu_pd(&I[0]->base.r), BG = _mm256_loadu_pd(&I[1]->base.r),
-                        BB = _mm256_loadu_pd(&I[2]->base.r), BS = _mm256_loadu_pd(&I[3]->base.r);
-                simd::transpose4(BR, BG, BB, BS);
-                __m256d SR = _mm256_loadu_pd(&I[0]->slope.r), SG = _mm256_loadu_pd(&I[1]->slope.r),
-                        SB = _mm256_loadu_pd(&I[2]->slope.r), SS = _mm256_loadu_pd(&I[3]->slope.r);
-                simd::transpose4(SR, SG, SB, SS);
-                // evalInterval(interval, vBack).
-                const __m256d t = clampTo(_mm256_mul_pd(_mm256_sub_pd(VB, LO), INV), 1.0);
-                BR = _mm256_max_pd(_mm256_add_pd(BR, _mm256_mul_pd(t, SR)), zero);
-                BG = _mm256_max_pd(_mm256_add_pd(BG, _mm256_mul_pd(t, SG)), zero);
-                BB = _mm256_max_pd(_mm256_add_pd(BB, _mm256_mul_pd(t, SB)), zero);
-                BS = _mm256_max_pd(_mm256_add_pd(BS, _mm256_mul_pd(t, SS)), zero);
-                // segmentWeights' depths and tier.
-                const __m256d a = clampTo(_mm256_mul_pd(FS, L), detail::kMaxDepth);
-                const __m256d b = clampTo(_mm256_mul_pd(BS, L), detail::kMaxDepth);
-                const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
-                const __m256d le5 =
-                    _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl5Depth), _CMP_LE_OQ);
-                const __m256d le6 =
-                    _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ);
-                const __m256d le8 =
-                    _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
-                const int m5 = _mm256_movemask_pd(le5) & fast;
-                const int m6 = _mm256_movemask_pd(_mm256_andnot_pd(le5, le6)) & fast;
-                const int m8 = _mm256_movemask_pd(_mm256_andnot_pd(le6, le8)) & fast;
-                const int mDeep = fast & ~(m5 | m6 | m8);
-                detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
-                const detail::Lanes4 A(a), Bd(b);
-                auto keep = [&](int mask, __m256d m, const detail::Lanes4& f,
-                                const detail::Lanes4& k, const detail::Lanes4& z) {
-                    if (!mask) return;
-                    wf = detail::Lanes4(select(m, f.v, wf.v));
-                    wb = detail::Lanes4(select(m, k.v, wb.v));
-                    wt = detail::Lanes4(select(m, z.v, wt.v));
-                };
-                if (m5) {
-                    detail::Lanes4 f(0.0), k(0.0), z(0.0);
-                    detail::glWeights4(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
-                    keep(m5, le5, f, k, z);
-                }
-                if (m6) {
-                    detail::Lanes4 f(0.0), k(0.0), z(0.0);
-                    detail::glWeights4(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
-                    keep(m6, _mm256_andnot_pd(le5, le6), f, k, z);
-                }
-                if (m8) {
-                    detail::Lanes4 f(0.0), k(0.0), z(0.0);
-                    detail::glWeights4(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
-                    keep(m8, _mm256_andnot_pd(le6, le8), f, k, z);
-                }
-                if (mDeep) {
-                    alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
-                    _mm256_store_pd(fa, a);
-                    _mm256_store_pd(fb, b);
-                    wf.store(ff);
-                    wb.store(fk);
-                    wt.store(fz);
-                    for (int k = 0; k < 4; ++k)
-                        if ((mDeep >> k) & 1) {
-                            const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
-                            ff[k] = w.front;
-                            fk[k] = w.back;
-                            fz[k] = w.transmittance;
-                        }
-                    wf = detail::Lanes4::load(ff);
-                    wb = detail::Lanes4::load(fk);
-                    wt = detail::Lanes4::load(fz);
-                }
-                // compositeWeights, lane by lane.
-                auto channel = [&](__m256d acc, __m256d f, __m256d bk) {
-                    const __m256d c =
-                        _mm256_add_pd(_mm256_mul_pd(f, wf.v), _mm256_mul_pd(bk, wb.v));
-                    return _mm256_add_pd(acc, _mm256_mul_pd(T, c));
-                };
-                R = channel(R, FR, BR);
-                G = channel(G, FG, BG);
-                B = channel(B, FB, BB);
-                const __m256d next = _mm256_mul_pd(T, wt.v);
-                T = select(_mm256_cmp_pd(next, _mm256_set1_pd(kMinTransmittance), _CMP_GE_OQ), next,
-                           zero);
-                simd::transpose4(R, G, B, T);
-                simd::transpose4(BR, BG, BB, BS);
-                const __m256d rows[4] = {R, G, B, T}, backs[4] = {BR, BG, BB, BS};
+                simd::transpose4(q.r, q.g, q.b, q.t);
+                simd::transpose4(q.br, q.bg, q.bb, q.bs);
+                const __m256d rows[4] = {q.r, q.g, q.b, q.t}, backs[4] = {q.br, q.bg, q.bb, q.bs};
                 for (int k = 0; k < 4; ++k)
                     if ((fast >> k) & 1) {
                         _mm256_storeu_pd(&J[k]->acc->r, rows[k]);
@@ -544,6 +566,115 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
 #endif
     for (std::size_t i = 0; i < n; ++i)
         integrate(jobs[i].vFront, jobs[i].vBack, jobs[i].length, *jobs[i].acc, *jobs[i].cursor);
+}
+
+void SegmentIntegrator::loadLane(const LaneIntegrals& s, std::size_t i, const RayAccumulator& acc,
+                                 const TfCursor& cursor) const {
+    auto put = [&](int field, double x) { s.at(field, i) = x; };
+    put(LaneIntegrals::R, acc.r);
+    put(LaneIntegrals::G, acc.g);
+    put(LaneIntegrals::B, acc.b);
+    put(LaneIntegrals::T, acc.transmittance);
+    put(LaneIntegrals::CursorV, cursor.v);
+    put(LaneIntegrals::CursorInterval, double(cursor.interval));
+    put(LaneIntegrals::CursorR, cursor.sample.r);
+    put(LaneIntegrals::CursorG, cursor.sample.g);
+    put(LaneIntegrals::CursorB, cursor.sample.b);
+    put(LaneIntegrals::CursorSigma, cursor.sample.sigma);
+    // The cursor's interval, as fastPath4 reads it; one out of range fails its check (NaN lo).
+    const TransferFunction& tf = *mTf;
+    const bool inRange = cursor.interval <= tf.size();
+    const TransferFunction::Interval& I = tf.mIntervals[inRange ? cursor.interval : 0];
+    put(LaneIntegrals::Lo, inRange ? I.lo : std::numeric_limits<double>::quiet_NaN());
+    put(LaneIntegrals::Hi, I.hi);
+    put(LaneIntegrals::InvWidth, I.invWidth);
+    const double* base = &I.base.r;
+    const double* slope = &I.slope.r;
+    for (int c = 0; c < 4; ++c) {
+        put(LaneIntegrals::BaseR + c, base[c]);
+        put(LaneIntegrals::SlopeR + c, slope[c]);
+    }
+}
+
+void SegmentIntegrator::storeLane(const LaneIntegrals& s, std::size_t i, RayAccumulator& acc,
+                                  TfCursor& cursor) const {
+    auto get = [&](int field) { return s.at(field, i); };
+    acc.r = get(LaneIntegrals::R);
+    acc.g = get(LaneIntegrals::G);
+    acc.b = get(LaneIntegrals::B);
+    acc.transmittance = get(LaneIntegrals::T);
+    cursor.v = get(LaneIntegrals::CursorV);
+    cursor.interval = std::size_t(get(LaneIntegrals::CursorInterval));
+    cursor.sample.r = get(LaneIntegrals::CursorR);
+    cursor.sample.g = get(LaneIntegrals::CursorG);
+    cursor.sample.b = get(LaneIntegrals::CursorB);
+    cursor.sample.sigma = get(LaneIntegrals::CursorSigma);
+}
+
+// Exact kind with AVX2: each half of a group's eight lanes through fastPath4, the state loaded
+// and stored as vectors (no transposes, no pointers); a lane that leaves its interval takes
+// integrate on its unpacked state.
+void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const double* vFront,
+                                       const double* vBack, const double* length, const int* masks,
+                                       std::size_t groups) const {
+    for (std::size_t g = 0; g < groups; ++g) {
+        double* block = s.data + g * LaneIntegrals::kFields * 8;
+        const int mask = masks[g] & 0xff;
+        if (!mask) continue;
+        int slow = mask;
+#if defined(__AVX2__)
+        if (mSpec.kind == IntegratorKind::Exact) {
+            for (int h = 0; h < 2; ++h) {
+                const int candidates = (mask >> (4 * h)) & 15;
+                if (!candidates) continue;
+                const std::size_t o = 8 * g + std::size_t(4 * h);
+                double* d = block + 4 * h;
+                auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
+                Batch4 q;
+                q.vf = _mm256_loadu_pd(vFront + o);
+                q.vb = _mm256_loadu_pd(vBack + o);
+                q.len = _mm256_loadu_pd(length + o);
+                q.r = load(LaneIntegrals::R), q.g = load(LaneIntegrals::G);
+                q.b = load(LaneIntegrals::B), q.t = load(LaneIntegrals::T);
+                q.cv = load(LaneIntegrals::CursorV);
+                q.fr = load(LaneIntegrals::CursorR), q.fg = load(LaneIntegrals::CursorG);
+                q.fb = load(LaneIntegrals::CursorB), q.fs = load(LaneIntegrals::CursorSigma);
+                q.lo = load(LaneIntegrals::Lo), q.hi = load(LaneIntegrals::Hi);
+                q.inv = load(LaneIntegrals::InvWidth);
+                q.br = load(LaneIntegrals::BaseR), q.bg = load(LaneIntegrals::BaseG);
+                q.bb = load(LaneIntegrals::BaseB), q.bs = load(LaneIntegrals::BaseSigma);
+                q.sr = load(LaneIntegrals::SlopeR), q.sg = load(LaneIntegrals::SlopeG);
+                q.sb = load(LaneIntegrals::SlopeB), q.ss = load(LaneIntegrals::SlopeSigma);
+                const __m256d r0 = q.r, g0 = q.g, b0 = q.b, t0 = q.t, fr0 = q.fr, fg0 = q.fg,
+                              fb0 = q.fb, fs0 = q.fs, cv0 = q.cv;
+                const int fast = fastPath4(q, candidates);
+                if (!fast) continue;
+                slow &= ~(fast << (4 * h));
+                const __m256d m = laneMask(fast);
+                auto store = [&](int f, __m256d now, __m256d before) {
+                    _mm256_storeu_pd(d + 8 * f, select(m, now, before));
+                };
+                store(LaneIntegrals::R, q.r, r0);
+                store(LaneIntegrals::G, q.g, g0);
+                store(LaneIntegrals::B, q.b, b0);
+                store(LaneIntegrals::T, q.t, t0);
+                store(LaneIntegrals::CursorV, q.vb, cv0);
+                store(LaneIntegrals::CursorR, q.br, fr0);
+                store(LaneIntegrals::CursorG, q.bg, fg0);
+                store(LaneIntegrals::CursorB, q.bb, fb0);
+                store(LaneIntegrals::CursorSigma, q.bs, fs0);
+            }
+        }
+#endif
+        for (; slow; slow &= slow - 1) {
+            const std::size_t i = 8 * g + std::size_t(__builtin_ctz(unsigned(slow)));
+            RayAccumulator acc;
+            TfCursor cursor;
+            storeLane(s, i, acc, cursor);
+            integrate(vFront[i], vBack[i], length[i], acc, cursor);
+            loadLane(s, i, acc, cursor);
+        }
+    }
 }
 
 void SegmentIntegrator::integrateImpl(double vFront, double vBack, double length,

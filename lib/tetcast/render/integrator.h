@@ -74,6 +74,45 @@ struct SegmentJob {
     TfCursor* cursor;
 };
 
+/// The accumulators and cursors of rays kept lane by lane, for a walk that steps rays eight to a
+/// group in SIMD lanes: group g's state is a block of kFields rows of eight doubles (lane k of
+/// row f at data[(g * kFields + f) * 8 + k]), so a group's state is contiguous and every row a
+/// vector. Besides the accumulator and the cursor it caches the cursor interval's coefficients.
+/// Filled and read by SegmentIntegrator::loadLane and storeLane; the walk reads field T
+/// (transmittance) directly.
+struct LaneIntegrals {
+    enum Field {
+        R,
+        G,
+        B,
+        T,
+        CursorV,
+        CursorInterval,
+        CursorR,
+        CursorG,
+        CursorB,
+        CursorSigma,
+        Lo,
+        Hi,
+        InvWidth,
+        BaseR,
+        BaseG,
+        BaseB,
+        BaseSigma,
+        SlopeR,
+        SlopeG,
+        SlopeB,
+        SlopeSigma,
+        kFields
+    };
+    double* data = nullptr;
+    /// Doubles for `lanes` lanes (a multiple of 8).
+    static std::size_t size(std::size_t lanes) { return lanes * kFields; }
+    double& at(int field, std::size_t lane) const {
+        return data[((lane / 8) * kFields + std::size_t(field)) * 8 + lane % 8];
+    }
+};
+
 class SegmentIntegrator {
   public:
     /// Keeps a pointer to `tf`, which must outlive the integrator.
@@ -95,6 +134,19 @@ class SegmentIntegrator {
     /// one job a lane, the closed form (depth > 1) lane by lane; the others take integrate's
     /// general path.
     void integrateBatch(const SegmentJob* jobs, std::size_t n) const;
+    /// Lane i of `s` takes a ray's accumulator and cursor (the cursor's interval must be one of
+    /// this integrator's transfer function, or out of range).
+    void loadLane(const LaneIntegrals& s, std::size_t i, const RayAccumulator& acc,
+                  const TfCursor& cursor) const;
+    /// Lane i of `s` as an accumulator and a cursor.
+    void storeLane(const LaneIntegrals& s, std::size_t i, RayAccumulator& acc,
+                   TfCursor& cursor) const;
+    /// For each lane i = 8 g + k of `s` (g < groups) where bit k of masks[g] is set:
+    /// integrate(vFront[i], vBack[i], length[i], acc, cursor) on the lane's accumulator and
+    /// cursor, the same bits. Exact kind with AVX2: four lanes a register, as integrateBatch,
+    /// without its gathers and transposes.
+    void integrateLanes(const LaneIntegrals& s, const double* vFront, const double* vBack,
+                        const double* length, const int* masks, std::size_t groups) const;
     /// Composites a segment with a constant scalar (cell data).
     void integrateConstant(double v, double length, RayAccumulator& acc) const;
 

@@ -429,6 +429,9 @@ struct alignas(64) ThreadScratch::Impl {
     std::vector<float> laneFloat;
     std::vector<double> laneDouble;
     std::vector<int> groupAlive, groupFace;
+    std::vector<double> laneIntegrals;  // the rays' accumulators and cursors (LaneIntegrals)
+    std::vector<int> fellBack;          // the lanes that took group's step this round
+    std::vector<int> groupSegments;     // LaneSegments::mask
 };
 
 ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
@@ -698,6 +701,14 @@ struct LaneFaces {
     double* d = nullptr;
     std::int32_t* id = nullptr;
     std::size_t stride = 0;
+};
+
+// The segments a round of lane steps took, lane by lane (lane i at [i]): mask[g] has bit k for
+// lane 8 g + k when it has one (point data).
+struct LaneSegments {
+    double *v0, *v1, *len, *t0, *t1;
+    double* before;  // the lane's transmittance before its segment (the depth channel's)
+    int* mask;
 };
 
 // A corner as the float edge tests see it.
@@ -1076,7 +1087,7 @@ class Walker {
         const int groups = (n + 7) / 8, n8 = 8 * groups;
         S.laneInt.resize(6 * std::size_t(n8));
         S.laneFloat.resize(2 * std::size_t(n8));
-        S.laneDouble.resize(17 * std::size_t(n8));
+        S.laneDouble.resize(23 * std::size_t(n8));
         S.groupAlive.assign(std::size_t(groups), 0);
         S.groupFace.assign(std::size_t(groups), 0);
         std::int32_t *tet = S.laneInt.data(), *entryK = tet + n8, *pattern = entryK + n8;
@@ -1087,6 +1098,38 @@ class Walker {
         const LaneFaces faces{Yd + n8, pattern + n8, std::size_t(n8)};
         auto groupFaces = [&](int base) {
             return LaneFaces{faces.d + base, faces.id + base, faces.stride};
+        };
+        // Each ray's accumulator and cursor, lane by lane; its RayState holds them only while
+        // group's step works on it.
+        const SegmentIntegrator& I = *V.integrator;
+        S.laneIntegrals.resize(LaneIntegrals::size(std::size_t(n8)));
+        S.fellBack.resize(std::size_t(n8));
+        const LaneIntegrals integ{S.laneIntegrals.data()};
+        auto transmittance = [&](int i) { return integ.at(LaneIntegrals::T, std::size_t(i)); };
+        S.groupSegments.assign(std::size_t(groups), 0);
+        double* segBase = faces.d + 12 * n8;
+        const LaneSegments seg{
+            segBase,          segBase + n8,     segBase + 2 * n8,      segBase + 3 * n8,
+            segBase + 4 * n8, segBase + 5 * n8, S.groupSegments.data()};
+        // A round's lane segments, integrated together (a tight loop, four lanes a register);
+        // then their rays' depth.
+        auto integrateSegments = [&] {
+            if (!V.pointField()) return;
+            if (V.wantDepth)
+                for (int g = 0; g < groups; ++g)
+                    for (int m = seg.mask[g]; m; m &= m - 1) {
+                        const int i = 8 * g + __builtin_ctz(unsigned(m));
+                        seg.before[i] = transmittance(i);
+                    }
+            I.integrateLanes(integ, seg.v0, seg.v1, seg.len, seg.mask, std::size_t(groups));
+            for (int g = 0; g < groups; ++g) {
+                if (V.wantDepth)
+                    for (int m = seg.mask[g]; m; m &= m - 1) {
+                        const int i = 8 * g + __builtin_ctz(unsigned(m));
+                        updateDepth(R[i], seg.t0[i], seg.t1[i], seg.before[i], transmittance(i));
+                    }
+                seg.mask[g] = 0;
+            }
         };
         auto fromRay = [&](int i) {
             const RayState& r = R[i];
@@ -1107,6 +1150,7 @@ class Walker {
         for (int i = 0; i < n8; ++i) {
             if (i < n) {
                 fromRay(i);
+                I.loadLane(integ, std::size_t(i), R[i].acc, R[i].tf);
                 X[i] = R[i].X;
                 Y[i] = R[i].Y;
                 Xd[i] = R[i].Xd;
@@ -1121,12 +1165,14 @@ class Walker {
                 Xd[i] = Yd[i] = 0;
                 T[i] = Val[i] = 0;
                 scale[i] = 1;
+                I.loadLane(integ, std::size_t(i), RayAccumulator{}, TfCursor{});
             }
         }
         const bool noLanes = !V.laneVertices;
         bool any = n > 0;
         while (any) {
             any = false;
+            int fell = 0;
             for (int g = 0; g < groups; ++g) {
                 int alive = S.groupAlive[std::size_t(g)];
                 if (!alive) continue;
@@ -1145,27 +1191,38 @@ class Walker {
                 for (int m = alive & ~ok; m; m &= m - 1) {
                     const int k = __builtin_ctz(unsigned(m)), i = base + k;
                     toRay(i);
+                    I.storeLane(integ, std::size_t(i), R[i].acc, R[i].tf);
                     if (!step(R[i])) alive &= ~(1 << k);
                     fromRay(i);
+                    S.fellBack[std::size_t(fell++)] = i;
                     if (!noLanes && setLaneFace(V, faces, i, tet[i], entryK[i], X[i], Y[i]))
                         known |= 1 << k;
                 }
                 if (ok)
-                    alive &= commitLanes(R, base, ok, L, tIn, tet, entryK, pattern, T, Val, scale);
+                    alive &= commitLanes(R, base, ok, L, tIn, tet, entryK, pattern, T, Val, scale,
+                                         integ, seg);
                 S.groupAlive[std::size_t(g)] = alive;
                 S.groupFace[std::size_t(g)] = known;
                 any |= alive != 0;
             }
-            finishRound();
+            integrateSegments();
+            finishRound();  // group's steps' segments, then their rays' lanes take them back
+            for (int f = 0; f < fell; ++f) {
+                const int i = S.fellBack[std::size_t(f)];
+                I.loadLane(integ, std::size_t(i), R[i].acc, R[i].tf);
+            }
+            // endOfRound's rule: a ray whose segment took it below the threshold ends here.
             if (V.termination > 0)
                 for (int g = 0; g < groups; ++g)
                     for (int m = S.groupAlive[std::size_t(g)]; m; m &= m - 1) {
-                        const int k = __builtin_ctz(unsigned(m));
-                        RayState& r = R[8 * g + k];
-                        r.alive = true;
-                        if (!endOfRound(r)) S.groupAlive[std::size_t(g)] &= ~(1 << k);
+                        const int k = __builtin_ctz(unsigned(m)), i = 8 * g + k;
+                        if (transmittance(i) < V.termination) {
+                            R[i].lost = false;
+                            S.groupAlive[std::size_t(g)] &= ~(1 << k);
+                        }
                     }
         }
+        for (int i = 0; i < n; ++i) I.storeLane(integ, std::size_t(i), R[i].acc, R[i].tf);
         // As endOfRound rules for group: a ray whose last segment took it below the
         // termination threshold ended there, and is not lost however many steps it took.
         for (int i = 0; i < n; ++i)
@@ -1178,9 +1235,11 @@ class Walker {
     // lanes that go on.
     int commitLanes(RayState* R, int base, int ok, const LaneResult& L, const std::int32_t* tIn,
                     std::int32_t* tet, std::int32_t* entryK, std::int32_t* pattern, double* T,
-                    double* Val, const double* scale) {
+                    double* Val, const double* scale, const LaneIntegrals& integ,
+                    const LaneSegments& seg) {
+        double *t0s = seg.t0 + base, *t1s = seg.t1 + base, *v0s = seg.v0 + base,
+               *v1s = seg.v1 + base, *lens = seg.len + base;
 #if defined(__AVX2__)
-        alignas(32) double t0s[8], t1s[8], v0s[8], v1s[8], lens[8];
         const __m256d zero = _mm256_setzero_pd();
         for (int h = 0; h < 2; ++h) {
             const int o = base + 4 * h;
@@ -1197,12 +1256,12 @@ class Walker {
                           v0, _mm256_add_pd(v0, _mm256_mul_pd(_mm256_sub_pd(v1, v0), frac)), clip)
                     : v0;
             const __m256d t0c = _mm256_blendv_pd(t0, zero, clip);
-            _mm256_store_pd(lens + 4 * h,
-                            _mm256_mul_pd(_mm256_sub_pd(t1, t0c), _mm256_loadu_pd(scale + o)));
-            _mm256_store_pd(t0s + 4 * h, t0c);
-            _mm256_store_pd(t1s + 4 * h, t1);
-            _mm256_store_pd(v0s + 4 * h, v0c);
-            _mm256_store_pd(v1s + 4 * h, v1);
+            _mm256_storeu_pd(lens + 4 * h,
+                             _mm256_mul_pd(_mm256_sub_pd(t1, t0c), _mm256_loadu_pd(scale + o)));
+            _mm256_storeu_pd(t0s + 4 * h, t0c);
+            _mm256_storeu_pd(t1s + 4 * h, t1);
+            _mm256_storeu_pd(v0s + 4 * h, v0c);
+            _mm256_storeu_pd(v1s + 4 * h, v1);
             // The lane arrays are written as vectors: the next round loads them as vectors,
             // which scalar stores would stall (no store forwarding from several stores).
             const __m256d okd = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
@@ -1225,10 +1284,8 @@ class Walker {
             update(entryK, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
             update(pattern, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
         }
-#else
-        double t0s[8], t1s[8], v0s[8], v1s[8], lens[8];
 #endif
-        int goesOn = ~0;
+        int goesOn = ~0, segments = 0;
         for (int m = ok; m; m &= m - 1) {
             const int k = __builtin_ctz(unsigned(m)), i = base + k;
             RayState& r = R[i];
@@ -1242,16 +1299,7 @@ class Walker {
             }
             t0s[k] = t0, t1s[k] = t1, v0s[k] = v0, v1s[k] = v1, lens[k] = (t1 - t0) * scale[i];
 #endif
-            if (t1s[k] > 0) {
-                const double tBefore = r.acc.transmittance;
-                if (V.pointField()) {
-                    if (V.wantDepth) mPending[mQueued] = {&r, t0s[k], t1s[k], tBefore};
-                    mJobs[mQueued++] = {v0s[k], v1s[k], lens[k], &r.acc, &r.tf};
-                } else {
-                    V.integrator->integrateConstant(V.cellValues[tIn[k]], lens[k], r.acc);
-                    updateDepth(r, t0s[k], t1s[k], tBefore);
-                }
-            }
+            segments |= int(t1s[k] > 0) << k;
             ++r.crossings;
             const std::uint32_t across = std::uint32_t(L.across[k]);
 #if !defined(__AVX2__)
@@ -1265,6 +1313,24 @@ class Walker {
             if (++r.steps > V.maxSteps) {
                 r.lost = true;
                 goesOn &= ~(1 << k);
+            }
+        }
+        // Point data: integrated with the round's other lanes (integrateLaneSegments).
+        if (V.pointField()) {
+            seg.mask[base / 8] = segments;
+        } else if (segments) {
+            for (int m = segments; m; m &= m - 1) {
+                const int k = __builtin_ctz(unsigned(m));
+                const std::size_t i = std::size_t(base + k);
+                RayAccumulator acc{integ.at(LaneIntegrals::R, i), integ.at(LaneIntegrals::G, i),
+                                   integ.at(LaneIntegrals::B, i), integ.at(LaneIntegrals::T, i)};
+                const double before = acc.transmittance;
+                V.integrator->integrateConstant(V.cellValues[tIn[k]], lens[k], acc);
+                integ.at(LaneIntegrals::R, i) = acc.r;
+                integ.at(LaneIntegrals::G, i) = acc.g;
+                integ.at(LaneIntegrals::B, i) = acc.b;
+                integ.at(LaneIntegrals::T, i) = acc.transmittance;
+                updateDepth(R[i], t0s[k], t1s[k], before, acc.transmittance);
             }
         }
         const int count = __builtin_popcount(unsigned(ok));
@@ -1350,8 +1416,11 @@ class Walker {
         return V.termination > 0 && R.acc.transmittance < V.termination;
     }
     void updateDepth(RayState& R, double t0, double t1, double tBefore) const {
-        if (V.wantDepth && R.depth < 0 && 1.0 - R.acc.transmittance >= V.depthThreshold)
-            R.depth = float(depthInSegment(t0, t1, tBefore, R.acc.transmittance) * R.dscale);
+        updateDepth(R, t0, t1, tBefore, R.acc.transmittance);
+    }
+    void updateDepth(RayState& R, double t0, double t1, double tBefore, double tAfter) const {
+        if (V.wantDepth && R.depth < 0 && 1.0 - tAfter >= V.depthThreshold)
+            R.depth = float(depthInSegment(t0, t1, tBefore, tAfter) * R.dscale);
     }
 
     // Where inside [t0, t1] alpha reaches the threshold, with optical depth linear in t.
