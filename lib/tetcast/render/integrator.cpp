@@ -614,8 +614,7 @@ void SegmentIntegrator::storeLane(const LaneIntegrals& s, std::size_t i, RayAccu
 // Exact kind with AVX2: each half of a group's eight lanes through fastPath4, the state loaded
 // and stored as vectors (no transposes, no pointers); a lane that leaves its interval takes
 // integrate on its unpacked state.
-void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const double* vFront,
-                                       const double* vBack, const double* length, const int* masks,
+void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
                                        std::size_t groups) const {
     for (std::size_t g = 0; g < groups; ++g) {
         double* block = s.data + g * LaneIntegrals::kFields * 8;
@@ -627,13 +626,12 @@ void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const double* vFr
             for (int h = 0; h < 2; ++h) {
                 const int candidates = (mask >> (4 * h)) & 15;
                 if (!candidates) continue;
-                const std::size_t o = 8 * g + std::size_t(4 * h);
                 double* d = block + 4 * h;
                 auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
                 Batch4 q;
-                q.vf = _mm256_loadu_pd(vFront + o);
-                q.vb = _mm256_loadu_pd(vBack + o);
-                q.len = _mm256_loadu_pd(length + o);
+                q.vf = load(LaneIntegrals::SegFront);
+                q.vb = load(LaneIntegrals::SegBack);
+                q.len = load(LaneIntegrals::SegLength);
                 q.r = load(LaneIntegrals::R), q.g = load(LaneIntegrals::G);
                 q.b = load(LaneIntegrals::B), q.t = load(LaneIntegrals::T);
                 q.cv = load(LaneIntegrals::CursorV);
@@ -671,7 +669,8 @@ void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const double* vFr
             RayAccumulator acc;
             TfCursor cursor;
             storeLane(s, i, acc, cursor);
-            integrate(vFront[i], vBack[i], length[i], acc, cursor);
+            integrate(s.at(LaneIntegrals::SegFront, i), s.at(LaneIntegrals::SegBack, i),
+                      s.at(LaneIntegrals::SegLength, i), acc, cursor);
             loadLane(s, i, acc, cursor);
         }
     }

@@ -77,11 +77,15 @@ struct SegmentJob {
 /// The accumulators and cursors of rays kept lane by lane, for a walk that steps rays eight to a
 /// group in SIMD lanes: group g's state is a block of kFields rows of eight doubles (lane k of
 /// row f at data[(g * kFields + f) * 8 + k]), so a group's state is contiguous and every row a
-/// vector. Besides the accumulator and the cursor it caches the cursor interval's coefficients.
-/// Filled and read by SegmentIntegrator::loadLane and storeLane; the walk reads field T
-/// (transmittance) directly.
+/// vector. Besides the accumulator and the cursor it caches the cursor interval's coefficients,
+/// and holds the lane's next segment (SegFront, SegBack, SegLength: the walk writes them).
+/// The rest is filled and read by SegmentIntegrator::loadLane and storeLane; the walk reads
+/// field T (transmittance) directly.
 struct LaneIntegrals {
     enum Field {
+        SegFront,
+        SegBack,
+        SegLength,
         R,
         G,
         B,
@@ -141,12 +145,11 @@ class SegmentIntegrator {
     /// Lane i of `s` as an accumulator and a cursor.
     void storeLane(const LaneIntegrals& s, std::size_t i, RayAccumulator& acc,
                    TfCursor& cursor) const;
-    /// For each lane i = 8 g + k of `s` (g < groups) where bit k of masks[g] is set:
-    /// integrate(vFront[i], vBack[i], length[i], acc, cursor) on the lane's accumulator and
-    /// cursor, the same bits. Exact kind with AVX2: four lanes a register, as integrateBatch,
-    /// without its gathers and transposes.
-    void integrateLanes(const LaneIntegrals& s, const double* vFront, const double* vBack,
-                        const double* length, const int* masks, std::size_t groups) const;
+    /// For each lane i = 8 g + k of `s` (g < groups) where bit k of masks[g] is set: integrate(
+    /// its SegFront, SegBack, SegLength) on the lane's accumulator and cursor, the same bits.
+    /// Exact kind with AVX2: four lanes a register, as integrateBatch, without its pointer loads
+    /// and transposes.
+    void integrateLanes(const LaneIntegrals& s, const int* masks, std::size_t groups) const;
     /// Composites a segment with a constant scalar (cell data).
     void integrateConstant(double v, double length, RayAccumulator& acc) const;
 

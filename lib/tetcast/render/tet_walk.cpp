@@ -399,6 +399,18 @@ struct FastMod {
 
 namespace {
 struct RayState;
+
+// A group's eight lanes of the lanes walk (Walker::walkLanes): its rays' hot state, a row of
+// eight per field, contiguous, so a step loads and stores each row as a vector.
+struct alignas(64) LaneGroup {
+    std::int32_t tet[8], entryK[8], pattern[8];  // as RayState's
+    std::int32_t faceId[3][8];                   // the entry face (LaneFaces)
+    alignas(32) float X[8], Y[8];
+    alignas(32) double t[8], v[8], scale[8], Xd[8], Yd[8];  // RayState's t, v, dscale, Xd, Yd
+    double face[12][8];                                     // the entry face (LaneFaces)
+    double t0[8], t1[8], before[8];                         // the round's segment (depth)
+    int alive = 0, faceKnown = 0;  // the lanes walking; those whose entry face is known
+};
 struct PendingSegment;
 }  // namespace
 
@@ -424,14 +436,11 @@ struct alignas(64) ThreadScratch::Impl {
     // Group traversal's segments of a round, integrated together (Walker's kDeferred).
     std::vector<SegmentJob> jobs;
     std::vector<PendingSegment> pending;
-    // The lanes walk's hot ray state, lane by lane (Walker::walkLanes).
-    std::vector<std::int32_t> laneInt;
-    std::vector<float> laneFloat;
-    std::vector<double> laneDouble;
-    std::vector<int> groupAlive, groupFace;
+    // The lanes walk's ray state, lane by lane (Walker::walkLanes).
+    std::vector<LaneGroup> laneGroups;
     std::vector<double> laneIntegrals;  // the rays' accumulators and cursors (LaneIntegrals)
+    std::vector<int> groupSegments;     // the lanes with a segment to integrate, per group
     std::vector<int> fellBack;          // the lanes that took group's step this round
-    std::vector<int> groupSegments;     // LaneSegments::mask
 };
 
 ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
@@ -701,14 +710,6 @@ struct LaneFaces {
     double* d = nullptr;
     std::int32_t* id = nullptr;
     std::size_t stride = 0;
-};
-
-// The segments a round of lane steps took, lane by lane (lane i at [i]): mask[g] has bit k for
-// lane 8 g + k when it has one (point data).
-struct LaneSegments {
-    double *v0, *v1, *len, *t0, *t1;
-    double* before;  // the lane's transmittance before its segment (the depth channel's)
-    int* mask;
 };
 
 // A corner as the float edge tests see it.
@@ -1078,93 +1079,89 @@ class Walker {
     }
 
     // The lanes walk of a tile: ray i is lane i % 8 of group i / 8 for the whole walk, its hot
-    // state (tet, entry corner and pattern, t, v) in lane arrays, so a group's step reads and
-    // writes it in registers. Each round every group with a live ray takes one laneStep; a lane
-    // it declines, or a ray outside the mesh or just started inside, takes step on its RayState
-    // (the hot state synced both ways). Segments are queued and integrated as group's; the ray's
-    // accumulator, crossings and steps stay in its RayState.
+    // state (tet, entry corner and pattern, t, v, entry face) in its LaneGroup, and its
+    // accumulator and cursor in LaneIntegrals, so a group's step reads and writes them as
+    // vectors. Each round every group with a live ray takes one laneStep; a lane it declines, or
+    // a ray outside the mesh or just started inside, takes step on its RayState (the state
+    // synced both ways). The round's lane segments are integrated together, group's steps'
+    // segments as group's; the ray's crossings and steps stay in its RayState.
     void walkLanes(RayState* R, int n, ThreadScratch::Impl& S) {
         const int groups = (n + 7) / 8, n8 = 8 * groups;
-        S.laneInt.resize(6 * std::size_t(n8));
-        S.laneFloat.resize(2 * std::size_t(n8));
-        S.laneDouble.resize(23 * std::size_t(n8));
-        S.groupAlive.assign(std::size_t(groups), 0);
-        S.groupFace.assign(std::size_t(groups), 0);
-        std::int32_t *tet = S.laneInt.data(), *entryK = tet + n8, *pattern = entryK + n8;
-        float *X = S.laneFloat.data(), *Y = X + n8;
-        double *T = S.laneDouble.data(), *Val = T + n8, *scale = Val + n8, *Xd = scale + n8,
-               *Yd = Xd + n8;
-        // Each lane's entry face (laneStep): the lanes whose face is known in groupFace.
-        const LaneFaces faces{Yd + n8, pattern + n8, std::size_t(n8)};
-        auto groupFaces = [&](int base) {
-            return LaneFaces{faces.d + base, faces.id + base, faces.stride};
-        };
+        S.laneGroups.resize(std::size_t(groups));
+        S.groupSegments.assign(std::size_t(groups), 0);
+        S.fellBack.resize(std::size_t(n8));
+        S.laneIntegrals.resize(LaneIntegrals::size(std::size_t(n8)));
+        LaneGroup* G = S.laneGroups.data();
+        int* segments = S.groupSegments.data();
         // Each ray's accumulator and cursor, lane by lane; its RayState holds them only while
         // group's step works on it.
         const SegmentIntegrator& I = *V.integrator;
-        S.laneIntegrals.resize(LaneIntegrals::size(std::size_t(n8)));
-        S.fellBack.resize(std::size_t(n8));
         const LaneIntegrals integ{S.laneIntegrals.data()};
         auto transmittance = [&](int i) { return integ.at(LaneIntegrals::T, std::size_t(i)); };
-        S.groupSegments.assign(std::size_t(groups), 0);
-        double* segBase = faces.d + 12 * n8;
-        const LaneSegments seg{
-            segBase,          segBase + n8,     segBase + 2 * n8,      segBase + 3 * n8,
-            segBase + 4 * n8, segBase + 5 * n8, S.groupSegments.data()};
         // A round's lane segments, integrated together (a tight loop, four lanes a register);
         // then their rays' depth.
         auto integrateSegments = [&] {
             if (!V.pointField()) return;
             if (V.wantDepth)
                 for (int g = 0; g < groups; ++g)
-                    for (int m = seg.mask[g]; m; m &= m - 1) {
-                        const int i = 8 * g + __builtin_ctz(unsigned(m));
-                        seg.before[i] = transmittance(i);
+                    for (int m = segments[g]; m; m &= m - 1) {
+                        const int k = __builtin_ctz(unsigned(m));
+                        G[g].before[k] = transmittance(8 * g + k);
                     }
-            I.integrateLanes(integ, seg.v0, seg.v1, seg.len, seg.mask, std::size_t(groups));
+            I.integrateLanes(integ, segments, std::size_t(groups));
             for (int g = 0; g < groups; ++g) {
                 if (V.wantDepth)
-                    for (int m = seg.mask[g]; m; m &= m - 1) {
-                        const int i = 8 * g + __builtin_ctz(unsigned(m));
-                        updateDepth(R[i], seg.t0[i], seg.t1[i], seg.before[i], transmittance(i));
+                    for (int m = segments[g]; m; m &= m - 1) {
+                        const int k = __builtin_ctz(unsigned(m)), i = 8 * g + k;
+                        updateDepth(R[i], G[g].t0[k], G[g].t1[k], G[g].before[k], transmittance(i));
                     }
-                seg.mask[g] = 0;
+                segments[g] = 0;
             }
         };
         auto fromRay = [&](int i) {
             const RayState& r = R[i];
-            tet[i] = r.tet;
-            entryK[i] = r.entryK;
-            pattern[i] = r.entryPattern;
-            T[i] = r.t;
-            Val[i] = r.v;
+            LaneGroup& q = G[i / 8];
+            const int k = i % 8;
+            q.tet[k] = r.tet;
+            q.entryK[k] = r.entryK;
+            q.pattern[k] = r.entryPattern;
+            q.t[k] = r.t;
+            q.v[k] = r.v;
         };
         auto toRay = [&](int i) {
             RayState& r = R[i];
-            r.tet = tet[i];
-            r.entryK = entryK[i];
-            r.entryPattern = pattern[i];
-            r.t = T[i];
-            r.v = Val[i];
+            const LaneGroup& q = G[i / 8];
+            const int k = i % 8;
+            r.tet = q.tet[k];
+            r.entryK = q.entryK[k];
+            r.entryPattern = q.pattern[k];
+            r.t = q.t[k];
+            r.v = q.v[k];
         };
+        for (int g = 0; g < groups; ++g) {
+            G[g].alive = 0;
+            G[g].faceKnown = 0;
+        }
         for (int i = 0; i < n8; ++i) {
+            LaneGroup& q = G[i / 8];
+            const int k = i % 8;
             if (i < n) {
                 fromRay(i);
                 I.loadLane(integ, std::size_t(i), R[i].acc, R[i].tf);
-                X[i] = R[i].X;
-                Y[i] = R[i].Y;
-                Xd[i] = R[i].Xd;
-                Yd[i] = R[i].Yd;
-                scale[i] = R[i].dscale;
-                S.groupAlive[std::size_t(i / 8)] |= 1 << (i % 8);
+                q.X[k] = R[i].X;
+                q.Y[k] = R[i].Y;
+                q.Xd[k] = R[i].Xd;
+                q.Yd[k] = R[i].Yd;
+                q.scale[k] = R[i].dscale;
+                q.alive |= 1 << k;
             } else {
-                tet[i] = kNoIndex;
-                entryK[i] = 4;
-                pattern[i] = 0;
-                X[i] = Y[i] = 0;
-                Xd[i] = Yd[i] = 0;
-                T[i] = Val[i] = 0;
-                scale[i] = 1;
+                q.tet[k] = kNoIndex;
+                q.entryK[k] = 4;
+                q.pattern[k] = 0;
+                q.X[k] = q.Y[k] = 0;
+                q.Xd[k] = q.Yd[k] = 0;
+                q.t[k] = q.v[k] = 0;
+                q.scale[k] = 1;
                 I.loadLane(integ, std::size_t(i), RayAccumulator{}, TfCursor{});
             }
         }
@@ -1174,18 +1171,17 @@ class Walker {
             any = false;
             int fell = 0;
             for (int g = 0; g < groups; ++g) {
-                int alive = S.groupAlive[std::size_t(g)];
+                LaneGroup& q = G[g];
+                int alive = q.alive;
                 if (!alive) continue;
                 const int base = 8 * g;
+                const LaneFaces faces{&q.face[0][0], &q.faceId[0][0], 8};
                 // Lanes the SIMD step may take (live, inside the mesh, entered through a face
                 // they know); the others get tet 0 and corner 0, and their result is unused.
                 alignas(32) std::int32_t tIn[8], kIn[8];
-                const int eligible = alive & S.groupFace[std::size_t(g)] &
-                                     eligibleLanes(tet + base, entryK + base, tIn, kIn);
+                const int eligible = alive & q.faceKnown & eligibleLanes(q.tet, q.entryK, tIn, kIn);
                 LaneResult L;
-                if (eligible && !noLanes)
-                    laneStep(V, tIn, kIn, X + base, Y + base, Xd + base, Yd + base,
-                             groupFaces(base), L);
+                if (eligible && !noLanes) laneStep(V, tIn, kIn, q.X, q.Y, q.Xd, q.Yd, faces, L);
                 const int ok = L.ok & eligible;
                 int known = ok;
                 for (int m = alive & ~ok; m; m &= m - 1) {
@@ -1195,14 +1191,12 @@ class Walker {
                     if (!step(R[i])) alive &= ~(1 << k);
                     fromRay(i);
                     S.fellBack[std::size_t(fell++)] = i;
-                    if (!noLanes && setLaneFace(V, faces, i, tet[i], entryK[i], X[i], Y[i]))
+                    if (!noLanes && setLaneFace(V, faces, k, q.tet[k], q.entryK[k], q.X[k], q.Y[k]))
                         known |= 1 << k;
                 }
-                if (ok)
-                    alive &= commitLanes(R, base, ok, L, tIn, tet, entryK, pattern, T, Val, scale,
-                                         integ, seg);
-                S.groupAlive[std::size_t(g)] = alive;
-                S.groupFace[std::size_t(g)] = known;
+                if (ok) alive &= commitLanes(R, base, ok, L, tIn, q, integ, segments[g]);
+                q.alive = alive;
+                q.faceKnown = known;
                 any |= alive != 0;
             }
             integrateSegments();
@@ -1214,11 +1208,11 @@ class Walker {
             // endOfRound's rule: a ray whose segment took it below the threshold ends here.
             if (V.termination > 0)
                 for (int g = 0; g < groups; ++g)
-                    for (int m = S.groupAlive[std::size_t(g)]; m; m &= m - 1) {
+                    for (int m = G[g].alive; m; m &= m - 1) {
                         const int k = __builtin_ctz(unsigned(m)), i = 8 * g + k;
                         if (transmittance(i) < V.termination) {
                             R[i].lost = false;
-                            S.groupAlive[std::size_t(g)] &= ~(1 << k);
+                            G[g].alive &= ~(1 << k);
                         }
                     }
         }
@@ -1230,22 +1224,22 @@ class Walker {
     }
 
   private:
-    // advance for the lanes in `ok` of group `base` (their tets in tIn), the arithmetic in
-    // registers, four lanes a register: the same operations, so the same bits. Returns the
-    // lanes that go on.
+    // advance for the lanes in `ok` of group q (rays base..base+7, their tets in tIn), the
+    // arithmetic in registers, four lanes a register: the same operations, so the same bits.
+    // Point data: the segments go to the lanes' SegFront, SegBack, SegLength, their lanes to
+    // `segments`, for the round's integrateLanes. Returns the lanes that go on.
     int commitLanes(RayState* R, int base, int ok, const LaneResult& L, const std::int32_t* tIn,
-                    std::int32_t* tet, std::int32_t* entryK, std::int32_t* pattern, double* T,
-                    double* Val, const double* scale, const LaneIntegrals& integ,
-                    const LaneSegments& seg) {
-        double *t0s = seg.t0 + base, *t1s = seg.t1 + base, *v0s = seg.v0 + base,
-               *v1s = seg.v1 + base, *lens = seg.len + base;
+                    LaneGroup& q, const LaneIntegrals& integ, int& segments) {
+        double* row = integ.data + std::size_t(base) * LaneIntegrals::kFields;
+        double *v0s = row + 8 * LaneIntegrals::SegFront, *v1s = row + 8 * LaneIntegrals::SegBack,
+               *lens = row + 8 * LaneIntegrals::SegLength, *t0s = q.t0, *t1s = q.t1;
 #if defined(__AVX2__)
         const __m256d zero = _mm256_setzero_pd();
         for (int h = 0; h < 2; ++h) {
-            const int o = base + 4 * h;
-            const __m256d t0 = _mm256_loadu_pd(T + o), v0 = _mm256_loadu_pd(Val + o);
-            __m256d t1 = _mm256_load_pd(L.t + 4 * h);
-            const __m256d v1 = V.pointField() ? _mm256_load_pd(L.v + 4 * h) : zero;
+            const int o = 4 * h;
+            const __m256d t0 = _mm256_load_pd(q.t + o), v0 = _mm256_load_pd(q.v + o);
+            __m256d t1 = _mm256_load_pd(L.t + o);
+            const __m256d v1 = V.pointField() ? _mm256_load_pd(L.v + o) : zero;
             t1 = _mm256_blendv_pd(t0, t1, _mm256_cmp_pd(t1, t0, _CMP_GE_OQ));  // also NaN
             // Nothing behind the ray origin counts.
             const __m256d clip = _mm256_cmp_pd(t0, zero, _CMP_LT_OQ);
@@ -1256,19 +1250,19 @@ class Walker {
                           v0, _mm256_add_pd(v0, _mm256_mul_pd(_mm256_sub_pd(v1, v0), frac)), clip)
                     : v0;
             const __m256d t0c = _mm256_blendv_pd(t0, zero, clip);
-            _mm256_storeu_pd(lens + 4 * h,
-                             _mm256_mul_pd(_mm256_sub_pd(t1, t0c), _mm256_loadu_pd(scale + o)));
-            _mm256_storeu_pd(t0s + 4 * h, t0c);
-            _mm256_storeu_pd(t1s + 4 * h, t1);
-            _mm256_storeu_pd(v0s + 4 * h, v0c);
-            _mm256_storeu_pd(v1s + 4 * h, v1);
-            // The lane arrays are written as vectors: the next round loads them as vectors,
+            _mm256_storeu_pd(lens + o,
+                             _mm256_mul_pd(_mm256_sub_pd(t1, t0c), _mm256_load_pd(q.scale + o)));
+            _mm256_store_pd(t0s + o, t0c);
+            _mm256_store_pd(t1s + o, t1);
+            _mm256_storeu_pd(v0s + o, v0c);
+            _mm256_storeu_pd(v1s + o, v1);
+            // The lane rows are written as vectors: the next round loads them as vectors,
             // which scalar stores would stall (no store forwarding from several stores).
             const __m256d okd = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
-                _mm256_and_si256(_mm256_set1_epi64x(ok >> (4 * h)), _mm256_setr_epi64x(1, 2, 4, 8)),
+                _mm256_and_si256(_mm256_set1_epi64x(ok >> o), _mm256_setr_epi64x(1, 2, 4, 8)),
                 _mm256_setr_epi64x(1, 2, 4, 8)));
-            _mm256_storeu_pd(T + o, _mm256_blendv_pd(t0, t1, okd));
-            _mm256_storeu_pd(Val + o, _mm256_blendv_pd(v0, v1, okd));
+            _mm256_store_pd(q.t + o, _mm256_blendv_pd(t0, t1, okd));
+            _mm256_store_pd(q.v + o, _mm256_blendv_pd(v0, v1, okd));
         }
         {
             const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
@@ -1276,38 +1270,38 @@ class Walker {
                 _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(ok), bit), bit);
             const __m256i across = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.across));
             auto update = [&](std::int32_t* p, __m256i value) {
-                const __m256i old = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + base));
-                _mm256_storeu_si256(reinterpret_cast<__m256i*>(p + base),
-                                    _mm256_blendv_epi8(old, value, ok32));
+                const __m256i old = _mm256_load_si256(reinterpret_cast<const __m256i*>(p));
+                _mm256_store_si256(reinterpret_cast<__m256i*>(p),
+                                   _mm256_blendv_epi8(old, value, ok32));
             };
-            update(tet, _mm256_srli_epi32(across, 2));                       // TetAdjacency::tetOf
-            update(entryK, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
-            update(pattern, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
+            update(q.tet, _mm256_srli_epi32(across, 2));                       // tetOf
+            update(q.entryK, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
+            update(q.pattern, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
         }
 #endif
-        int goesOn = ~0, segments = 0;
+        int goesOn = ~0, mask = 0;
         for (int m = ok; m; m &= m - 1) {
             const int k = __builtin_ctz(unsigned(m)), i = base + k;
             RayState& r = R[i];
 #if !defined(__AVX2__)
-            double t1 = L.t[k] >= T[i] ? L.t[k] : T[i];
-            double t0 = T[i], v0 = Val[i];
+            double t1 = L.t[k] >= q.t[k] ? L.t[k] : q.t[k];
+            double t0 = q.t[k], v0 = q.v[k];
             const double v1 = V.pointField() ? L.v[k] : 0.0;
             if (t1 > 0 && t0 < 0) {
                 if (V.pointField()) v0 = v0 + (v1 - v0) * (-t0 / (t1 - t0));
                 t0 = 0;
             }
-            t0s[k] = t0, t1s[k] = t1, v0s[k] = v0, v1s[k] = v1, lens[k] = (t1 - t0) * scale[i];
+            t0s[k] = t0, t1s[k] = t1, v0s[k] = v0, v1s[k] = v1, lens[k] = (t1 - t0) * q.scale[k];
 #endif
-            segments |= int(t1s[k] > 0) << k;
+            mask |= int(t1s[k] > 0) << k;
             ++r.crossings;
             const std::uint32_t across = std::uint32_t(L.across[k]);
 #if !defined(__AVX2__)
-            T[i] = t1s[k];
-            Val[i] = v1s[k];
-            tet[i] = TetAdjacency::tetOf(across);
-            entryK[i] = TetAdjacency::cornerOf(across);
-            pattern[i] = L.want[k];
+            q.t[k] = t1s[k];
+            q.v[k] = v1s[k];
+            q.tet[k] = TetAdjacency::tetOf(across);
+            q.entryK[k] = TetAdjacency::cornerOf(across);
+            q.pattern[k] = L.want[k];
 #endif
             V.prefetchTet(TetAdjacency::tetOf(across));
             if (++r.steps > V.maxSteps) {
@@ -1315,11 +1309,10 @@ class Walker {
                 goesOn &= ~(1 << k);
             }
         }
-        // Point data: integrated with the round's other lanes (integrateLaneSegments).
         if (V.pointField()) {
-            seg.mask[base / 8] = segments;
-        } else if (segments) {
-            for (int m = segments; m; m &= m - 1) {
+            segments = mask;
+        } else {
+            for (int m = mask; m; m &= m - 1) {
                 const int k = __builtin_ctz(unsigned(m));
                 const std::size_t i = std::size_t(base + k);
                 RayAccumulator acc{integ.at(LaneIntegrals::R, i), integ.at(LaneIntegrals::G, i),
