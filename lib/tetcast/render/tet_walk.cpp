@@ -409,6 +409,8 @@ struct alignas(64) LaneGroup {
     alignas(32) double t[8], v[8], scale[8], Xd[8], Yd[8];  // RayState's t, v, dscale, Xd, Yd
     double face[12][8];                                     // the entry face (LaneFaces)
     double t0[8], t1[8], before[8];                         // the round's segment (depth)
+    std::uint64_t steps[8];                                 // as RayState's
+    std::uint32_t crossings[8];                             // as RayState's
     int alive = 0, faceKnown = 0;  // the lanes walking; those whose entry face is known
 };
 struct PendingSegment;
@@ -1127,6 +1129,8 @@ class Walker {
             q.pattern[k] = r.entryPattern;
             q.t[k] = r.t;
             q.v[k] = r.v;
+            q.steps[k] = r.steps;
+            q.crossings[k] = r.crossings;
         };
         auto toRay = [&](int i) {
             RayState& r = R[i];
@@ -1137,6 +1141,8 @@ class Walker {
             r.entryPattern = q.pattern[k];
             r.t = q.t[k];
             r.v = q.v[k];
+            r.steps = q.steps[k];
+            r.crossings = q.crossings[k];
         };
         for (int g = 0; g < groups; ++g) {
             G[g].alive = 0;
@@ -1162,6 +1168,8 @@ class Walker {
                 q.Xd[k] = q.Yd[k] = 0;
                 q.t[k] = q.v[k] = 0;
                 q.scale[k] = 1;
+                q.steps[k] = 0;
+                q.crossings[k] = 0;
                 I.loadLane(integ, std::size_t(i), RayAccumulator{}, TfCursor{});
             }
         }
@@ -1216,7 +1224,10 @@ class Walker {
                         }
                     }
         }
-        for (int i = 0; i < n; ++i) I.storeLane(integ, std::size_t(i), R[i].acc, R[i].tf);
+        for (int i = 0; i < n; ++i) {
+            I.storeLane(integ, std::size_t(i), R[i].acc, R[i].tf);
+            toRay(i);
+        }
         // As endOfRound rules for group: a ray whose last segment took it below the
         // termination threshold ended there, and is not lost however many steps it took.
         for (int i = 0; i < n; ++i)
@@ -1233,6 +1244,7 @@ class Walker {
         double* row = integ.data + std::size_t(base) * LaneIntegrals::kFields;
         double *v0s = row + 8 * LaneIntegrals::SegFront, *v1s = row + 8 * LaneIntegrals::SegBack,
                *lens = row + 8 * LaneIntegrals::SegLength, *t0s = q.t0, *t1s = q.t1;
+        int mask = 0, lost = 0;  // the lanes with a segment (t1 > 0); those past maxSteps
 #if defined(__AVX2__)
         const __m256d zero = _mm256_setzero_pd();
         for (int h = 0; h < 2; ++h) {
@@ -1243,13 +1255,14 @@ class Walker {
             t1 = _mm256_blendv_pd(t0, t1, _mm256_cmp_pd(t1, t0, _CMP_GE_OQ));  // also NaN
             // Nothing behind the ray origin counts.
             const __m256d clip = _mm256_cmp_pd(t0, zero, _CMP_LT_OQ);
-            const __m256d frac = _mm256_div_pd(_mm256_sub_pd(zero, t0), _mm256_sub_pd(t1, t0));
-            const __m256d v0c =
-                V.pointField()
-                    ? _mm256_blendv_pd(
-                          v0, _mm256_add_pd(v0, _mm256_mul_pd(_mm256_sub_pd(v1, v0), frac)), clip)
-                    : v0;
+            __m256d v0c = v0;
+            if (V.pointField() && _mm256_movemask_pd(clip)) {  // rare: the divide costs
+                const __m256d frac = _mm256_div_pd(_mm256_sub_pd(zero, t0), _mm256_sub_pd(t1, t0));
+                v0c = _mm256_blendv_pd(
+                    v0, _mm256_add_pd(v0, _mm256_mul_pd(_mm256_sub_pd(v1, v0), frac)), clip);
+            }
             const __m256d t0c = _mm256_blendv_pd(t0, zero, clip);
+            mask |= (_mm256_movemask_pd(_mm256_cmp_pd(t1, zero, _CMP_GT_OQ)) << o) & ok;
             _mm256_storeu_pd(lens + o,
                              _mm256_mul_pd(_mm256_sub_pd(t1, t0c), _mm256_load_pd(q.scale + o)));
             _mm256_store_pd(t0s + o, t0c);
@@ -1277,12 +1290,25 @@ class Walker {
             update(q.tet, _mm256_srli_epi32(across, 2));                       // tetOf
             update(q.entryK, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
             update(q.pattern, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
+            // One crossing and one step more for each lane taken; a lane past maxSteps is lost.
+            __m256i* crossings = reinterpret_cast<__m256i*>(q.crossings);
+            _mm256_storeu_si256(crossings, _mm256_sub_epi32(_mm256_loadu_si256(crossings), ok32));
+            for (int h = 0; h < 2; ++h) {
+                __m256i* steps = reinterpret_cast<__m256i*>(q.steps + 4 * h);
+                const __m256i okh = _mm256_cvtepi32_epi64(h ? _mm256_extracti128_si256(ok32, 1)
+                                                            : _mm256_castsi256_si128(ok32));
+                const __m256i now = _mm256_sub_epi64(_mm256_loadu_si256(steps), okh);
+                _mm256_storeu_si256(steps, now);
+                const __m256i over = _mm256_and_si256(
+                    okh, _mm256_cmpgt_epi64(now, _mm256_set1_epi64x(std::int64_t(V.maxSteps))));
+                lost |= _mm256_movemask_pd(_mm256_castsi256_pd(over)) << (4 * h);
+            }
         }
 #endif
-        int goesOn = ~0, mask = 0;
+        int goesOn = ~lost;
+        for (int m = lost; m; m &= m - 1) R[base + __builtin_ctz(unsigned(m))].lost = true;
         for (int m = ok; m; m &= m - 1) {
-            const int k = __builtin_ctz(unsigned(m)), i = base + k;
-            RayState& r = R[i];
+            const int k = __builtin_ctz(unsigned(m));
 #if !defined(__AVX2__)
             double t1 = L.t[k] >= q.t[k] ? L.t[k] : q.t[k];
             double t0 = q.t[k], v0 = q.v[k];
@@ -1293,21 +1319,21 @@ class Walker {
             }
             t0s[k] = t0, t1s[k] = t1, v0s[k] = v0, v1s[k] = v1, lens[k] = (t1 - t0) * q.scale[k];
 #endif
-            mask |= int(t1s[k] > 0) << k;
-            ++r.crossings;
             const std::uint32_t across = std::uint32_t(L.across[k]);
 #if !defined(__AVX2__)
+            mask |= int(t1s[k] > 0) << k;
             q.t[k] = t1s[k];
             q.v[k] = v1s[k];
             q.tet[k] = TetAdjacency::tetOf(across);
             q.entryK[k] = TetAdjacency::cornerOf(across);
             q.pattern[k] = L.want[k];
-#endif
-            V.prefetchTet(TetAdjacency::tetOf(across));
-            if (++r.steps > V.maxSteps) {
-                r.lost = true;
+            ++q.crossings[k];
+            if (++q.steps[k] > V.maxSteps) {
+                R[base + k].lost = true;
                 goesOn &= ~(1 << k);
             }
+#endif
+            V.prefetchTet(TetAdjacency::tetOf(across));
         }
         if (V.pointField()) {
             segments = mask;
