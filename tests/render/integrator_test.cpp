@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -594,6 +595,84 @@ TEST(Integrator, BatchGivesTheSameBits) {
                         single[ray] = batched[ray] = plain[ray] = RayAccumulator{};
                 }
             }
+        }
+    }
+}
+
+// Relative distance of two accumulators, channel by channel (0 where both are 0).
+double relativeGap(const RayAccumulator& x, const RayAccumulator& y) {
+    auto gap = [](double a, double b) {
+        const double m = std::max(std::fabs(a), std::fabs(b));
+        return m > 0 ? std::fabs(a - b) / m : 0.0;
+    };
+    return std::max(
+        {gap(x.r, y.r), gap(x.g, y.g), gap(x.b, y.b), gap(x.transmittance, y.transmittance)});
+}
+
+TEST(Integrator, LanesAgreeWithIntegrate) {
+    // The lanes walk's integrator: two groups of eight lanes, each round a random subset takes
+    // one segment of its chain (the same chains as BatchGivesTheSameBits), against integrate
+    // segment by segment. The cursor must be the same bits (the walk's interval logic), the
+    // accumulator within 1e-13 relative: the lanes compute one Gauss-Legendre tier per four
+    // lanes (the deepest they need) with fused multiply-adds, not integrate's bits. A lane given
+    // a rule too coarse for its depth (5 nodes at depth 0.1 err by ~1e-11) fails.
+    constexpr int kLanes = 16;
+    for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
+        for (const char* kind : {"exact", "preintegrated", "constant"}) {
+            const SegmentIntegrator in(tf, spec(kind));
+            const std::vector<double>& cps = tf.values();
+            std::mt19937_64 rng(29);
+            std::uniform_real_distribution<double> uni(-0.3, 1.3), u01(0, 1), decades(-4, 2);
+            std::vector<double> store(LaneIntegrals::size(kLanes));
+            const LaneIntegrals lanes{store.data()};
+            RayAccumulator single[kLanes];
+            TfCursor singleCursor[kLanes];
+            double v[kLanes];
+            std::fill(v, v + kLanes, 0.5);
+            for (int i = 0; i < kLanes; ++i)
+                in.loadLane(lanes, std::size_t(i), RayAccumulator{}, TfCursor{});
+            double worst = 0;
+            for (int round = 0; round < 4000; ++round) {
+                int masks[2] = {0, 0};
+                for (int i = 0; i < kLanes; ++i) {
+                    const double r = u01(rng);
+                    if (r < 0.3) continue;  // not stepped this round
+                    const double next = r < 0.4    ? cps[std::size_t(rng() % cps.size())]
+                                        : r < 0.5  ? v[i]
+                                        : r < 0.51 ? kNan
+                                                   : uni(rng);
+                    const double start = r > 0.98 ? uni(rng) : v[i];
+                    const double len = r > 0.96 && r < 0.97 ? 0.0 : std::pow(10.0, decades(rng));
+                    in.integrate(start, next, len, single[i], singleCursor[i]);
+                    lanes.at(LaneIntegrals::SegFront, std::size_t(i)) = start;
+                    lanes.at(LaneIntegrals::SegBack, std::size_t(i)) = next;
+                    lanes.at(LaneIntegrals::SegLength, std::size_t(i)) = len;
+                    masks[i / 8] |= 1 << (i % 8);
+                    v[i] = std::isnan(next) ? 0.5 : next;
+                }
+                in.integrateLanes(lanes, masks, 2);
+                for (int i = 0; i < kLanes; ++i) {
+                    RayAccumulator acc;
+                    TfCursor cursor;
+                    in.storeLane(lanes, std::size_t(i), acc, cursor);
+                    ASSERT_EQ(0, std::memcmp(&cursor.sample, &singleCursor[i].sample,
+                                             sizeof cursor.sample))
+                        << kind << " round " << round << " lane " << i;
+                    ASSERT_EQ(cursor.interval, singleCursor[i].interval);
+                    ASSERT_TRUE(cursor.v == singleCursor[i].v ||
+                                (std::isnan(cursor.v) && std::isnan(singleCursor[i].v)));
+                    const double gap = relativeGap(acc, single[i]);
+                    worst = std::max(worst, gap);
+                    ASSERT_LE(gap, 1e-13) << kind << " round " << round << " lane " << i;
+                    if (acc.transmittance < 1e-3) {
+                        single[i] = RayAccumulator{};
+                        in.loadLane(lanes, std::size_t(i), RayAccumulator{}, cursor);
+                    }
+                }
+            }
+            char text[32];
+            std::snprintf(text, sizeof text, "%.3g", worst);
+            RecordProperty(std::string("worst_relative_gap_") + kind, text);
         }
     }
 }

@@ -400,12 +400,17 @@ struct Batch4 {
     __m256d sr, sg, sb, ss;
 };
 
-// integrate's fast path, lane by lane, with the scalar operations in their order (so the same
-// bits): the interval check (continuesInInterval), the back sample, the depths, the
-// Gauss-Legendre tier (each tier present among the four is computed for all four and kept where
-// it applies; the closed form, depth > 1, lane by lane) and the compositing. Returns the lanes
-// of `candidates` that took it; their accumulators (r, g, b, t) and back samples (br..bs) are
-// updated. The others must take integrateImpl.
+// integrate's fast path, lane by lane: the interval check (continuesInInterval), the back sample,
+// the depths, the Gauss-Legendre tier (the closed form, depth > 1, lane by lane) and the
+// compositing. Returns the lanes of `candidates` that took it; their accumulators (r, g, b, t)
+// and back samples (br..bs) are updated. The others must take integrateImpl.
+// kSameBits (integrateBatch): the scalar operations in their order, so integrate's bits; each
+// tier present among the four is computed for all four and kept where it applies. Otherwise
+// (integrateLanes): the deepest tier present is computed for all four, with fused
+// multiply-adds. A tier is exact to its depth bound and beyond it for shallower pieces, so the
+// accuracy is the same (Integrator.LanesAgreeWithIntegrate: within 1e-13 relative), for about
+// half the arithmetic where tiers mix; the interval logic and back sample are integrate's bits.
+template <bool kSameBits>
 __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
     const __m256d zero = _mm256_setzero_pd();
     const __m256d absMask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
@@ -446,20 +451,28 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
         wb = detail::Lanes4(select(m, k.v, wb.v));
         wt = detail::Lanes4(select(m, z.v, wt.v));
     };
-    if (m5) {
-        detail::Lanes4 f(0.0), k(0.0), z(0.0);
-        detail::glWeights4(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
-        keep(le5, f, k, z);
-    }
-    if (m6) {
-        detail::Lanes4 f(0.0), k(0.0), z(0.0);
-        detail::glWeights4(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
-        keep(_mm256_andnot_pd(le5, le6), f, k, z);
-    }
-    if (m8) {
-        detail::Lanes4 f(0.0), k(0.0), z(0.0);
-        detail::glWeights4(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
-        keep(_mm256_andnot_pd(le6, le8), f, k, z);
+    if constexpr (kSameBits) {
+        if (m5) {
+            detail::Lanes4 f(0.0), k(0.0), z(0.0);
+            detail::glWeights4(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
+            keep(le5, f, k, z);
+        }
+        if (m6) {
+            detail::Lanes4 f(0.0), k(0.0), z(0.0);
+            detail::glWeights4(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
+            keep(_mm256_andnot_pd(le5, le6), f, k, z);
+        }
+        if (m8) {
+            detail::Lanes4 f(0.0), k(0.0), z(0.0);
+            detail::glWeights4(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
+            keep(_mm256_andnot_pd(le6, le8), f, k, z);
+        }
+    } else if (m8) {
+        detail::glWeights4Fused(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
+    } else if (m6) {
+        detail::glWeights4Fused(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
+    } else if (m5) {
+        detail::glWeights4Fused(detail::kGl5, A, Bd, detail::ExpSmall6{}, wf, wb, wt);
     }
     if (mDeep) {
         alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
@@ -544,7 +557,7 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
             q.sr = _mm256_loadu_pd(&I[0]->slope.r), q.sg = _mm256_loadu_pd(&I[1]->slope.r);
             q.sb = _mm256_loadu_pd(&I[2]->slope.r), q.ss = _mm256_loadu_pd(&I[3]->slope.r);
             simd::transpose4(q.sr, q.sg, q.sb, q.ss);
-            const int fast = fastPath4(q, laneOk);
+            const int fast = fastPath4<true>(q, laneOk);
             if (fast) {
                 simd::transpose4(q.r, q.g, q.b, q.t);
                 simd::transpose4(q.br, q.bg, q.bb, q.bs);
@@ -645,7 +658,7 @@ void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
                 q.sb = load(LaneIntegrals::SlopeB), q.ss = load(LaneIntegrals::SlopeSigma);
                 const __m256d r0 = q.r, g0 = q.g, b0 = q.b, t0 = q.t, fr0 = q.fr, fg0 = q.fg,
                               fb0 = q.fb, fs0 = q.fs, cv0 = q.cv;
-                const int fast = fastPath4(q, candidates);
+                const int fast = fastPath4<false>(q, candidates);
                 if (!fast) continue;
                 slow &= ~(fast << (4 * h));
                 const __m256d m = laneMask(fast);

@@ -146,9 +146,12 @@ class SegmentIntegrator {
     void storeLane(const LaneIntegrals& s, std::size_t i, RayAccumulator& acc,
                    TfCursor& cursor) const;
     /// For each lane i = 8 g + k of `s` (g < groups) where bit k of masks[g] is set: integrate(
-    /// its SegFront, SegBack, SegLength) on the lane's accumulator and cursor, the same bits.
-    /// Exact kind with AVX2: four lanes a register, as integrateBatch, without its pointer loads
-    /// and transposes.
+    /// its SegFront, SegBack, SegLength) on the lane's accumulator and cursor. Exact kind with
+    /// AVX2: four lanes a register, as integrateBatch without its pointer loads and transposes,
+    /// one Gauss-Legendre tier per register (the deepest its lanes need) with fused
+    /// multiply-adds: the cursor has integrate's bits, the accumulator is within 1e-13 relative
+    /// of integrate's. Deterministic: a lane's result depends on the lanes it shares a register
+    /// with, never on the threads.
     void integrateLanes(const LaneIntegrals& s, const int* masks, std::size_t groups) const;
     /// Composites a segment with a constant scalar (cell data).
     void integrateConstant(double v, double length, RayAccumulator& acc) const;

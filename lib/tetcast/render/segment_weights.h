@@ -214,6 +214,25 @@ inline void glWeights4(const GlRule<N>& g, Lanes4 a, Lanes4 b, ExpFn expFn, Lane
     back = sk;
     transmittance = Lanes4(1.0) - (sf + sk);
 }
+
+/// glWeights4 with fused multiply-adds throughout: the same rule and accuracy, fewer operations,
+/// not glWeights' bits (the lanes walk's integrator, SegmentIntegrator::integrateLanes).
+template <int N, typename ExpFn>
+inline void glWeights4Fused(const GlRule<N>& g, Lanes4 a, Lanes4 b, ExpFn expFn, Lanes4& front,
+                            Lanes4& back, Lanes4& transmittance) {
+    const Lanes4 d = b - a;
+    const Lanes4 halfD = Lanes4(0.5) * d;
+    Lanes4 sf(0.0), sk(0.0);
+    for (int i = 0; i < N; ++i) {
+        const Lanes4 x(g.x[std::size_t(i)]);
+        const Lanes4 p = mulAdd(d, x, a) * expFn(mulAdd(halfD, x, a) * x);
+        sf = mulAdd(Lanes4(g.front[std::size_t(i)]), p, sf);
+        sk = mulAdd(Lanes4(g.back[std::size_t(i)]), p, sk);
+    }
+    front = sf;
+    back = sk;
+    transmittance = Lanes4(1.0) - (sf + sk);
+}
 #endif
 
 inline double clampDepth(double x) {
