@@ -30,7 +30,7 @@ struct BenchOptions {
     std::vector<std::string> methods{"bunyk", "group", "lanes"};
     std::string integrator = "exact";
     std::string field;
-    int slots = 32, ways = RenderOptions{}.ways, repeat = 3;
+    int slots = 32, ways = RenderOptions{}.ways, repeat = 3, tile = 0;
     std::string csv, json;
 };
 
@@ -113,6 +113,7 @@ void run(const BenchOptions& o) {
                     s.options.method = parseMethod(m);
                     s.options.slots = o.slots;
                     s.options.ways = o.ways;
+                    s.options.tile = o.tile;
                     s.options.threads = th;
                     s.options.integrator = IntegratorSpec::parse(o.integrator);
                     RenderStats st;
@@ -165,6 +166,7 @@ void addBenchCommand(CLI::App& app) {
         ->delimiter(',');
     cmd->add_option("--slots", o->slots, "Buffer slots for the buffered methods");
     cmd->add_option("--ways", o->ways, "Slots per set of the buffer (1 = direct-mapped)");
+    cmd->add_option("--tile", o->tile, "Tile (group) edge in pixels (0: auto)");
     cmd->add_option("--integrator", o->integrator, "Integrator");
     cmd->add_option("--field", o->field, "Field to render (default: the first)");
     cmd->add_option("--repeat", o->repeat,

@@ -799,32 +799,33 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     alignas(32) std::int32_t dIds[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(dIds), dId);
 
-    // Corner data per half (lanes 0-3, 4-7): the face's three from `faces`, d's from its record
-    // (loads and a transpose, not gathers: on Zen 3 a gather costs about as much as its loads).
-    __m256d cx[4][2], cy[4][2], ca[4][2], cw[4][2];
+    // d's record, by field (x, y, a, w) and lane: loads and a transpose, not gathers (on Zen 3 a
+    // gather costs about as much as its loads). The corners' rows are read from memory where
+    // they are needed (L1), not kept in registers across the function (they spilled).
+    alignas(32) double dRec[4][8];
     for (int h = 0; h < 2; ++h) {
-        for (int j = 0; j < 3; ++j) {
-            const double* d = faces.d + std::size_t(4 * j) * s + std::size_t(4 * h);
-            cx[j][h] = _mm256_loadu_pd(d);
-            cy[j][h] = _mm256_loadu_pd(d + s);
-            ca[j][h] = _mm256_loadu_pd(d + 2 * s);
-            cw[j][h] = _mm256_loadu_pd(d + 3 * s);
-        }
         __m256d r0 = _mm256_load_pd(&V.laneVertices[dIds[4 * h]].x),
                 r1 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 1]].x),
                 r2 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 2]].x),
                 r3 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 3]].x);
         simd::transpose4(r0, r1, r2, r3);
-        cx[3][h] = r0;
-        cy[3][h] = r1;
-        ca[3][h] = r2;
-        cw[3][h] = r3;
+        _mm256_store_pd(dRec[0] + 4 * h, r0);
+        _mm256_store_pd(dRec[1] + 4 * h, r1);
+        _mm256_store_pd(dRec[2] + 4 * h, r2);
+        _mm256_store_pd(dRec[3] + 4 * h, r3);
     }
+    // Field f of corner c (0-2: the entry face's, 3: d), lanes 4h..4h+3.
+    auto field = [&](int c, int f, int h) {
+        return _mm256_load_pd(c < 3 ? faces.d + std::size_t(4 * c + f) * s + std::size_t(4 * h)
+                                    : dRec[f] + 4 * h);
+    };
     __m256 dx[4], dy[4], n[4], m[4];
     for (int c = 0; c < 4; ++c) {
         // The float screen point: the double one rounded (once) to float.
-        const __m256 px = _mm256_set_m128(_mm256_cvtpd_ps(cx[c][1]), _mm256_cvtpd_ps(cx[c][0]));
-        const __m256 py = _mm256_set_m128(_mm256_cvtpd_ps(cy[c][1]), _mm256_cvtpd_ps(cy[c][0]));
+        const __m256 px =
+            _mm256_set_m128(_mm256_cvtpd_ps(field(c, 0, 1)), _mm256_cvtpd_ps(field(c, 0, 0)));
+        const __m256 py =
+            _mm256_set_m128(_mm256_cvtpd_ps(field(c, 1, 1)), _mm256_cvtpd_ps(field(c, 1, 0)));
         m[c] = _mm256_add_ps(_mm256_add_ps(_mm256_and_ps(px, absMask), _mm256_and_ps(py, absMask)),
                              _mm256_set1_ps(0x1p-20f));
         dx[c] = _mm256_sub_ps(px, X);
@@ -896,10 +897,10 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
         for (int j = 0; j < 3; ++j) {
             const __m256d r = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(
                 h ? _mm256_extracti128_si256(repl[j], 1) : _mm256_castsi256_si128(repl[j])));
-            const __m256d x = _mm256_blendv_pd(cx[j][h], cx[3][h], r);
-            const __m256d y = _mm256_blendv_pd(cy[j][h], cy[3][h], r);
-            fa[j] = _mm256_blendv_pd(ca[j][h], ca[3][h], r);
-            fw[j] = _mm256_blendv_pd(cw[j][h], cw[3][h], r);
+            const __m256d x = _mm256_blendv_pd(field(j, 0, h), field(3, 0, h), r);
+            const __m256d y = _mm256_blendv_pd(field(j, 1, h), field(3, 1, h), r);
+            fa[j] = _mm256_blendv_pd(field(j, 2, h), field(3, 2, h), r);
+            fw[j] = _mm256_blendv_pd(field(j, 3, h), field(3, 3, h), r);
             double* d = faces.d + std::size_t(4 * j) * s + std::size_t(4 * h);
             _mm256_storeu_pd(d, x);
             _mm256_storeu_pd(d + s, y);
