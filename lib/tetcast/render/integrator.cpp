@@ -656,24 +656,24 @@ void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
                 q.bb = load(LaneIntegrals::BaseB), q.bs = load(LaneIntegrals::BaseSigma);
                 q.sr = load(LaneIntegrals::SlopeR), q.sg = load(LaneIntegrals::SlopeG);
                 q.sb = load(LaneIntegrals::SlopeB), q.ss = load(LaneIntegrals::SlopeSigma);
-                const __m256d r0 = q.r, g0 = q.g, b0 = q.b, t0 = q.t, fr0 = q.fr, fg0 = q.fg,
-                              fb0 = q.fb, fs0 = q.fs, cv0 = q.cv;
                 const int fast = fastPath4<false>(q, candidates);
                 if (!fast) continue;
                 slow &= ~(fast << (4 * h));
+                // The lanes it took get their new state; the others keep theirs (reloaded
+                // here, not held in registers across fastPath4: they spilled).
                 const __m256d m = laneMask(fast);
-                auto store = [&](int f, __m256d now, __m256d before) {
-                    _mm256_storeu_pd(d + 8 * f, select(m, now, before));
+                auto store = [&](int f, __m256d now) {
+                    _mm256_storeu_pd(d + 8 * f, fast == 15 ? now : select(m, now, load(f)));
                 };
-                store(LaneIntegrals::R, q.r, r0);
-                store(LaneIntegrals::G, q.g, g0);
-                store(LaneIntegrals::B, q.b, b0);
-                store(LaneIntegrals::T, q.t, t0);
-                store(LaneIntegrals::CursorV, q.vb, cv0);
-                store(LaneIntegrals::CursorR, q.br, fr0);
-                store(LaneIntegrals::CursorG, q.bg, fg0);
-                store(LaneIntegrals::CursorB, q.bb, fb0);
-                store(LaneIntegrals::CursorSigma, q.bs, fs0);
+                store(LaneIntegrals::R, q.r);
+                store(LaneIntegrals::G, q.g);
+                store(LaneIntegrals::B, q.b);
+                store(LaneIntegrals::T, q.t);
+                store(LaneIntegrals::CursorV, q.vb);
+                store(LaneIntegrals::CursorR, q.br);
+                store(LaneIntegrals::CursorG, q.bg);
+                store(LaneIntegrals::CursorB, q.bb);
+                store(LaneIntegrals::CursorSigma, q.bs);
             }
         }
 #endif
