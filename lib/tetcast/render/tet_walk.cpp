@@ -62,7 +62,11 @@
 //    close to call, a flat tet, an exit from the mesh, an entry) goes to group's step. The two take
 //    the same crossings (tested). Lanes computes its exit points in double for the pixel centre's
 //    exact ray, group from float edge functions, so the images differ (within 1e-6 where the
-//    transfer function is smooth), lanes' the closer to the double reference.
+//    transfer function is smooth), lanes' the closer to the double reference. Lanes integrates
+//    its round's lane segments as rule 7 says, with SegmentIntegrator::integrateLanes (one
+//    Gauss-Legendre tier per register, within 1e-13 relative of integrate, not its bits).
+//    A lane's state (hot ray state, entry face, accumulator, cursor) lives in its group's
+//    blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the ray.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
