@@ -630,12 +630,12 @@ void SegmentIntegrator::storeLane(const LaneIntegrals& s, std::size_t i, RayAccu
 void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
                                        std::size_t groups) const {
     for (std::size_t g = 0; g < groups; ++g) {
-        double* block = s.data + g * LaneIntegrals::kFields * 8;
         const int mask = masks[g] & 0xff;
         if (!mask) continue;
         int slow = mask;
 #if defined(__AVX2__)
         if (mSpec.kind == IntegratorKind::Exact) {
+            double* block = s.data + g * LaneIntegrals::kFields * 8;
             for (int h = 0; h < 2; ++h) {
                 const int candidates = (mask >> (4 * h)) & 15;
                 if (!candidates) continue;

@@ -748,12 +748,9 @@ inline bool setLaneFace(const View& V, const LaneFaces& faces, int lane, Index t
     for (int j = 0; j < 3; ++j) p[j] = laneCorner(V.laneVertices[c[j]], X, Y);
     const float o01 = trustedEdge(p[0], p[1]), o12 = trustedEdge(p[1], p[2]),
                 o20 = trustedEdge(p[2], p[0]);
-    if (o01 > 0 && o12 > 0 && o20 > 0) {
-    } else if (o01 < 0 && o12 < 0 && o20 < 0) {
-        std::swap(c[1], c[2]);  // the cycle (a, c, b) is positive
-    } else {
-        return false;
-    }
+    const bool positive = o01 > 0 && o12 > 0 && o20 > 0;
+    if (!positive && !(o01 < 0 && o12 < 0 && o20 < 0)) return false;
+    if (!positive) std::swap(c[1], c[2]);  // the cycle (a, c, b) is positive
     const std::size_t s = faces.stride, l = std::size_t(lane);
     for (int j = 0; j < 3; ++j) {
         const LaneVertex& q = V.laneVertices[c[j]];
