@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -552,19 +553,42 @@ TEST(Integrator, CursorGivesTheSameBits) {
     }
 }
 
+// Random segment chains of rays stepped in rounds: a ray's next segment starts where its last
+// ended (mostly), and its values land on control points, repeat, leave the range, jump, or are
+// NaN; some lengths are 0, and the depths span every Gauss-Legendre tier and the closed form.
+class SegmentChains {
+  public:
+    SegmentChains(const TransferFunction& tf, std::uint64_t seed) : mCps(tf.values()), mRng(seed) {}
+    // The next segment of the chain now at v (v moves on), or false: not stepped this round.
+    bool step(double& v, double& start, double& next, double& len) {
+        const double r = mU01(mRng);
+        if (r < 0.3) return false;
+        next = r < 0.4    ? mCps[std::size_t(mRng() % mCps.size())]
+               : r < 0.5  ? v
+               : r < 0.51 ? kNan
+                          : mUni(mRng);
+        start = r > 0.98 ? mUni(mRng) : v;
+        len = r > 0.96 && r < 0.97 ? 0.0 : std::pow(10.0, mDecades(mRng));
+        v = std::isnan(next) ? 0.5 : next;
+        return true;
+    }
+
+  private:
+    const std::vector<double>& mCps;
+    std::mt19937_64 mRng;
+    std::uniform_real_distribution<double> mUni{-0.3, 1.3}, mU01{0, 1}, mDecades{-4, 2};
+};
+
 TEST(Integrator, BatchGivesTheSameBits) {
     // Rays of a group: each round a random subset of seven rays takes one segment of its
     // chain (seven, so the last lanes of a batch are often empty), integrated in one batch;
-    // the same segments one by one, with and without a cursor, must give the same bits. The
-    // depths span every tier (5, 6 and 8 Gauss-Legendre nodes, the closed form); values land
-    // on control points, repeat, leave the range, jump, or are NaN; some lengths are 0.
+    // the same segments one by one, with and without a cursor, must give the same bits
+    // (SegmentChains: every tier, control points, NaN, zero lengths).
     constexpr int kRays = 7;
     for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
         for (const char* kind : {"exact", "preintegrated", "constant"}) {
             const SegmentIntegrator in(tf, spec(kind));
-            const std::vector<double>& cps = tf.values();
-            std::mt19937_64 rng(23);
-            std::uniform_real_distribution<double> uni(-0.3, 1.3), u01(0, 1), decades(-4, 2);
+            SegmentChains chains(tf, 23);
             RayAccumulator single[kRays], batched[kRays], plain[kRays];
             TfCursor singleCursor[kRays], batchCursor[kRays];
             double v[kRays];
@@ -572,18 +596,11 @@ TEST(Integrator, BatchGivesTheSameBits) {
             for (int round = 0; round < 6000; ++round) {
                 std::vector<SegmentJob> jobs;
                 for (int ray = 0; ray < kRays; ++ray) {
-                    const double r = u01(rng);
-                    if (r < 0.3) continue;  // not stepped this round
-                    const double next = r < 0.4    ? cps[std::size_t(rng() % cps.size())]
-                                        : r < 0.5  ? v[ray]
-                                        : r < 0.51 ? kNan
-                                                   : uni(rng);
-                    const double start = r > 0.98 ? uni(rng) : v[ray];
-                    const double len = r > 0.96 && r < 0.97 ? 0.0 : std::pow(10.0, decades(rng));
+                    double start, next, len;
+                    if (!chains.step(v[ray], start, next, len)) continue;
                     in.integrate(start, next, len, single[ray], singleCursor[ray]);
                     in.integrate(start, next, len, plain[ray]);
                     jobs.push_back({start, next, len, &batched[ray], &batchCursor[ray]});
-                    v[ray] = std::isnan(next) ? 0.5 : next;
                 }
                 in.integrateBatch(jobs.data(), jobs.size());
                 for (int ray = 0; ray < kRays; ++ray) {
@@ -620,9 +637,7 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
     for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
         for (const char* kind : {"exact", "preintegrated", "constant"}) {
             const SegmentIntegrator in(tf, spec(kind));
-            const std::vector<double>& cps = tf.values();
-            std::mt19937_64 rng(29);
-            std::uniform_real_distribution<double> uni(-0.3, 1.3), u01(0, 1), decades(-4, 2);
+            SegmentChains chains(tf, 29);
             std::vector<double> store(LaneIntegrals::size(kLanes));
             const LaneIntegrals lanes{store.data()};
             RayAccumulator single[kLanes];
@@ -635,20 +650,13 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
             for (int round = 0; round < 4000; ++round) {
                 int masks[2] = {0, 0};
                 for (int i = 0; i < kLanes; ++i) {
-                    const double r = u01(rng);
-                    if (r < 0.3) continue;  // not stepped this round
-                    const double next = r < 0.4    ? cps[std::size_t(rng() % cps.size())]
-                                        : r < 0.5  ? v[i]
-                                        : r < 0.51 ? kNan
-                                                   : uni(rng);
-                    const double start = r > 0.98 ? uni(rng) : v[i];
-                    const double len = r > 0.96 && r < 0.97 ? 0.0 : std::pow(10.0, decades(rng));
+                    double start, next, len;
+                    if (!chains.step(v[i], start, next, len)) continue;
                     in.integrate(start, next, len, single[i], singleCursor[i]);
                     lanes.at(LaneIntegrals::SegFront, std::size_t(i)) = start;
                     lanes.at(LaneIntegrals::SegBack, std::size_t(i)) = next;
                     lanes.at(LaneIntegrals::SegLength, std::size_t(i)) = len;
                     masks[i / 8] |= 1 << (i % 8);
-                    v[i] = std::isnan(next) ? 0.5 : next;
                 }
                 in.integrateLanes(lanes, masks, 2);
                 for (int i = 0; i < kLanes; ++i) {

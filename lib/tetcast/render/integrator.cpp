@@ -454,25 +454,25 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
     if constexpr (kSameBits) {
         if (m5) {
             detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeights4(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
+            detail::glWeights4<false>(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
             keep(le5, f, k, z);
         }
         if (m6) {
             detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeights4(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
+            detail::glWeights4<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
             keep(_mm256_andnot_pd(le5, le6), f, k, z);
         }
         if (m8) {
             detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeights4(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
+            detail::glWeights4<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
             keep(_mm256_andnot_pd(le6, le8), f, k, z);
         }
     } else if (m8) {
-        detail::glWeights4Fused(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
+        detail::glWeights4<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
     } else if (m6) {
-        detail::glWeights4Fused(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
+        detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
     } else if (m5) {
-        detail::glWeights4Fused(detail::kGl5, A, Bd, detail::ExpSmall6{}, wf, wb, wt);
+        detail::glWeights4<true>(detail::kGl5, A, Bd, detail::ExpSmall6{}, wf, wb, wt);
     }
     if (mDeep) {
         alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
