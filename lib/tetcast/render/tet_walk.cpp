@@ -408,10 +408,10 @@ struct RayState;
 // eight per field, contiguous, so a step loads and stores each row as a vector.
 struct alignas(64) LaneGroup {
     std::int32_t tet[8], entryK[8], pattern[8];  // as RayState's
-    std::int32_t faceId[3][8];                   // the entry face (LaneFaces)
+    std::int32_t faceId[3][8];                   // the entry face (laneStep)
     alignas(32) float X[8], Y[8];
     alignas(32) double t[8], v[8], scale[8], Xd[8], Yd[8];  // RayState's t, v, dscale, Xd, Yd
-    double face[12][8];                                     // the entry face (LaneFaces)
+    double face[12][8];                                     // the entry face (laneStep)
     double t0[8], t1[8], before[8];                         // the round's segment (depth)
     std::uint64_t steps[8];                                 // as RayState's
     std::uint32_t crossings[8];                             // as RayState's
@@ -710,14 +710,6 @@ struct LaneResult {
     int ok = 0;  // bit i: lane i's step is valid
 };
 
-// The entry faces of a tile's lanes: corner j's vertex id at id[j * stride + lane] and its
-// LaneVertex fields (x, y, a, w) at d[(4 * j + field) * stride + lane].
-struct LaneFaces {
-    double* d = nullptr;
-    std::int32_t* id = nullptr;
-    std::size_t stride = 0;
-};
-
 // A corner as the float edge tests see it.
 struct LaneCorner {
     float dx, dy, n, m;
@@ -735,11 +727,11 @@ inline float trustedEdge(const LaneCorner& i, const LaneCorner& j) {
     return std::fabs(o) > bound ? o : 0.0f;
 }
 
-// Lane `lane` of `faces` takes face k of tet t as the face its ray entered by, if the ray's point
-// (X, Y) is inside its projection with all three o's clearing their bound. Returns whether it did.
-// Where group's step leaves a ray: the next lane step starts from this face.
-inline bool setLaneFace(const View& V, const LaneFaces& faces, int lane, Index t, int k, float X,
-                        float Y) {
+// Lane `lane` of q takes face k of tet t as the face its ray entered by, if the ray's point is
+// inside its projection with all three o's clearing their bound. Returns whether it did. Where
+// group's step leaves a ray: the next lane step starts from this face.
+inline bool setLaneFace(const View& V, LaneGroup& q, int lane, Index t, int k) {
+    const float X = q.X[lane], Y = q.Y[lane];
     if (t == kNoIndex || k < 0 || k > 3 || !V.laneVertices) return false;
     Index c[3];
     for (int j = 0, i = 0; i < 4; ++i)
@@ -751,30 +743,26 @@ inline bool setLaneFace(const View& V, const LaneFaces& faces, int lane, Index t
     const bool positive = o01 > 0 && o12 > 0 && o20 > 0;
     if (!positive && !(o01 < 0 && o12 < 0 && o20 < 0)) return false;
     if (!positive) std::swap(c[1], c[2]);  // the cycle (a, c, b) is positive
-    const std::size_t s = faces.stride, l = std::size_t(lane);
     for (int j = 0; j < 3; ++j) {
-        const LaneVertex& q = V.laneVertices[c[j]];
-        faces.id[std::size_t(j) * s + l] = c[j];
-        double* d = faces.d + std::size_t(4 * j) * s + l;
-        d[0] = q.x;
-        d[s] = q.y;
-        d[2 * s] = q.a;
-        d[3 * s] = q.w;
+        const LaneVertex& r = V.laneVertices[c[j]];
+        q.faceId[j][lane] = c[j];
+        q.face[4 * j][lane] = r.x;
+        q.face[4 * j + 1][lane] = r.y;
+        q.face[4 * j + 2][lane] = r.a;
+        q.face[4 * j + 3][lane] = r.w;
     }
     return true;
 }
 
 #if defined(__AVX2__)
-// One step of the eight lanes of a group (tets tetIn, entered through the faces in `faces` at
-// lanes 0-7, opposite corners entryIn). Writes every lane's next entry face back to `faces`
-// (meaningful for the lanes of out.ok only).
-void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entryIn,
-              const float* xIn, const float* yIn, const double* xdIn, const double* ydIn,
-              const LaneFaces& faces, LaneResult& out) {
-    const std::size_t s = faces.stride;
+// One step of the eight lanes of group q (tets tetIn, entered through q's faces, opposite
+// corners entryIn). Writes every lane's next entry face back to q (meaningful for the lanes of
+// out.ok only).
+void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entryIn, LaneGroup& q,
+              LaneResult& out) {
     const __m256i tet = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tetIn));
     const __m256i entryK = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(entryIn));
-    const __m256 X = _mm256_loadu_ps(xIn), Y = _mm256_loadu_ps(yIn);
+    const __m256 X = _mm256_load_ps(q.X), Y = _mm256_load_ps(q.Y);
     const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     // The tets' corner ids, corner by corner (a 4 x 8 transpose of their rows), and the new
     // corner d, opposite the entry face.
@@ -783,12 +771,12 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
         __m128i row[8];
         for (int i = 0; i < 8; ++i)
             row[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(V.tetCorners + tetIn[i]));
-        __m256i q[4];
-        for (int i = 0; i < 4; ++i) q[i] = _mm256_set_m128i(row[i + 4], row[i]);
-        const __m256i lo01 = _mm256_unpacklo_epi32(q[0], q[1]),
-                      hi01 = _mm256_unpackhi_epi32(q[0], q[1]);
-        const __m256i lo23 = _mm256_unpacklo_epi32(q[2], q[3]),
-                      hi23 = _mm256_unpackhi_epi32(q[2], q[3]);
+        __m256i pair[4];  // rows i and i + 4
+        for (int i = 0; i < 4; ++i) pair[i] = _mm256_set_m128i(row[i + 4], row[i]);
+        const __m256i lo01 = _mm256_unpacklo_epi32(pair[0], pair[1]),
+                      hi01 = _mm256_unpackhi_epi32(pair[0], pair[1]);
+        const __m256i lo23 = _mm256_unpacklo_epi32(pair[2], pair[3]),
+                      hi23 = _mm256_unpackhi_epi32(pair[2], pair[3]);
         corner[0] = _mm256_unpacklo_epi64(lo01, lo23);
         corner[1] = _mm256_unpackhi_epi64(lo01, lo23);
         corner[2] = _mm256_unpacklo_epi64(hi01, hi23);
@@ -817,8 +805,7 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     }
     // Field f of corner c (0-2: the entry face's, 3: d), lanes 4h..4h+3.
     auto field = [&](int c, int f, int h) {
-        return _mm256_load_pd(c < 3 ? faces.d + std::size_t(4 * c + f) * s + std::size_t(4 * h)
-                                    : dRec[f] + 4 * h);
+        return _mm256_load_pd((c < 3 ? q.face[4 * c + f] : dRec[f]) + 4 * h);
     };
     __m256 dx[4], dy[4], n[4], m[4];
     for (int c = 0; c < 4; ++c) {
@@ -858,8 +845,7 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     // The exit face is opposite the replaced corner: its position among T's corners.
     __m256i ids[3], dropped = _mm256_setzero_si256();
     for (int j = 0; j < 3; ++j) {
-        ids[j] =
-            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(faces.id + std::size_t(j) * s));
+        ids[j] = _mm256_load_si256(reinterpret_cast<const __m256i*>(q.faceId[j]));
         dropped = _mm256_or_si256(dropped, _mm256_and_si256(repl[j], ids[j]));
     }
     __m256i exitK = _mm256_setzero_si256();
@@ -883,8 +869,8 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
                        _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
     _mm256_store_si256(reinterpret_cast<__m256i*>(out.across), across);
     for (int j = 0; j < 3; ++j)
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(faces.id + std::size_t(j) * s),
-                            _mm256_blendv_epi8(ids[j], dId, repl[j]));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(q.faceId[j]),
+                           _mm256_blendv_epi8(ids[j], dId, repl[j]));
 
     // The exit point: the exit face's o's recomputed in double, from the double screen points and
     // the pixel centre's exact screen point (the float o's above only decide signs; rounding the
@@ -893,7 +879,7 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     // takes no part: its value may be NaN or infinite (a tet with a non-finite scalar is
     // transparent, its neighbours are not).
     for (int h = 0; h < 2; ++h) {
-        const __m256d Xd = _mm256_loadu_pd(xdIn + 4 * h), Yd = _mm256_loadu_pd(ydIn + 4 * h);
+        const __m256d Xd = _mm256_load_pd(q.Xd + 4 * h), Yd = _mm256_load_pd(q.Yd + 4 * h);
         __m256d ex[3], ey[3], fa[3], fw[3];
         for (int j = 0; j < 3; ++j) {
             const __m256d r = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(
@@ -902,11 +888,10 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
             const __m256d y = _mm256_blendv_pd(field(j, 1, h), field(3, 1, h), r);
             fa[j] = _mm256_blendv_pd(field(j, 2, h), field(3, 2, h), r);
             fw[j] = _mm256_blendv_pd(field(j, 3, h), field(3, 3, h), r);
-            double* d = faces.d + std::size_t(4 * j) * s + std::size_t(4 * h);
-            _mm256_storeu_pd(d, x);
-            _mm256_storeu_pd(d + s, y);
-            _mm256_storeu_pd(d + 2 * s, fa[j]);
-            _mm256_storeu_pd(d + 3 * s, fw[j]);
+            _mm256_store_pd(q.face[4 * j] + 4 * h, x);
+            _mm256_store_pd(q.face[4 * j + 1] + 4 * h, y);
+            _mm256_store_pd(q.face[4 * j + 2] + 4 * h, fa[j]);
+            _mm256_store_pd(q.face[4 * j + 3] + 4 * h, fw[j]);
             ex[j] = _mm256_sub_pd(x, Xd);
             ey[j] = _mm256_sub_pd(y, Yd);
         }
@@ -928,8 +913,7 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     }
 }
 #else
-void laneStep(const View&, const std::int32_t*, const std::int32_t*, const float*, const float*,
-              const double*, const double*, const LaneFaces&, LaneResult& out) {
+void laneStep(const View&, const std::int32_t*, const std::int32_t*, LaneGroup&, LaneResult& out) {
     out.ok = 0;  // without AVX2 every ray takes group's step
 }
 #endif
@@ -1185,13 +1169,12 @@ class Walker {
                 int alive = q.alive;
                 if (!alive) continue;
                 const int base = 8 * g;
-                const LaneFaces faces{&q.face[0][0], &q.faceId[0][0], 8};
                 // Lanes the SIMD step may take (live, inside the mesh, entered through a face
                 // they know); the others get tet 0 and corner 0, and their result is unused.
                 alignas(32) std::int32_t tIn[8], kIn[8];
                 const int eligible = alive & q.faceKnown & eligibleLanes(q.tet, q.entryK, tIn, kIn);
                 LaneResult L;
-                if (eligible && !noLanes) laneStep(V, tIn, kIn, q.X, q.Y, q.Xd, q.Yd, faces, L);
+                if (eligible && !noLanes) laneStep(V, tIn, kIn, q, L);
                 const int ok = L.ok & eligible;
                 int known = ok;
                 for (int m = alive & ~ok; m; m &= m - 1) {
@@ -1201,8 +1184,7 @@ class Walker {
                     if (!step(R[i])) alive &= ~(1 << k);
                     fromRay(i);
                     S.fellBack[std::size_t(fell++)] = i;
-                    if (!noLanes && setLaneFace(V, faces, k, q.tet[k], q.entryK[k], q.X[k], q.Y[k]))
-                        known |= 1 << k;
+                    if (!noLanes && setLaneFace(V, q, k, q.tet[k], q.entryK[k])) known |= 1 << k;
                 }
                 if (ok) alive &= commitLanes(R, base, ok, L, tIn, q, integ, segments[g]);
                 q.alive = alive;
