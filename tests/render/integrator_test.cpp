@@ -632,7 +632,7 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
     // segment by segment. The cursor must be the same bits (the walk's interval logic), the
     // accumulator within 1e-13 relative: the lanes compute one Gauss-Legendre tier per four
     // lanes (the deepest they need) with fused multiply-adds, not integrate's bits. A lane given
-    // a rule too coarse for its depth (5 nodes at depth 0.1 err by ~1e-11) fails.
+    // a rule too coarse for its depth fails (tried: the shallowest tier present gives 1.2e-9).
     constexpr int kLanes = 16;
     for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
         for (const char* kind : {"exact", "preintegrated", "constant"}) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <tetcast/render/renderer.h>
+#include <tetcast/render/tet_walk.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
@@ -94,7 +95,9 @@ TEST(Lanes, TakesMostCrossingsInItsLanes) {
             EXPECT_EQ(c.lost, 0u) << describe(c);
             EXPECT_EQ(c.lanesCrossings, c.groupCrossings) << describe(c);
             EXPECT_LE(c.maxDiff, kLanesTol) << describe(c);
-            EXPECT_GT(c.laneShare(), 0.8) << describe(c);
+            if (walk::laneStepsCompiled()) {
+                EXPECT_GT(c.laneShare(), 0.8) << describe(c);
+            }
         }
 }
 
@@ -154,7 +157,9 @@ TEST(Lanes, SeededRandomBallsAndCamerasAgreeWithGroup) {
         SCOPED_TRACE("round " + std::to_string(round));
         EXPECT_EQ(c.lost, 0u) << describe(c);
         EXPECT_EQ(c.lanesCrossings, c.groupCrossings) << describe(c);
-        EXPECT_GT(c.laneShare(), 0.5) << describe(c);
+        if (walk::laneStepsCompiled()) {
+            EXPECT_GT(c.laneShare(), 0.5) << describe(c);
+        }
         // Thin faces seen at a slant leave float barycentrics few digits: here the two walks'
         // hit points differ most, so each is held to the model's promise against the reference.
         const Image ref = reftest::referenceImage(p.mesh, s);

@@ -529,7 +529,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         std::vector<Index>().swap(I.faceSlot);
         I.fullState.reset();
     }
-    if (V.method == TraversalMethod::Lanes) {
+    if (V.method == TraversalMethod::Lanes && walk::laneStepsCompiled()) {
         I.projectVertices(V, threads);
     } else {
         std::vector<walk::LaneVertex>().swap(I.laneVertices);

@@ -16,11 +16,12 @@ enum class TraversalMethod {
     Bunyk,  ///< full VDFI: one record per face, computed lazily per view
     Vf,     ///< per-thread hashed buffer, depth hash (Z-hash), ray by ray
     Index,  ///< per-thread hashed buffer, index hash, ray by ray
-    Group,  ///< index hash + group traversal of a pixel tile (default)
-    /// Group traversal with eight rays of a tile in the lanes of one AVX2 register: edge tests
-    /// on the fly against the view's per-vertex screen projections, no VDFI; a lane whose
-    /// signs are too close to call (or that enters, leaves or meets a flat tet) takes group's
-    /// step. Exact like group, not the same bits.
+    Group,  ///< index hash + group traversal of a pixel tile
+    /// The default: group traversal with eight rays of a tile in the lanes of AVX2 registers:
+    /// edge tests on the fly (the three edges to the corner opposite the entry face) against
+    /// the view's per-vertex screen projections, no VDFI; a lane whose signs are too close to
+    /// call (or that enters, leaves or meets a flat tet) takes group's step. Exact like group,
+    /// not the same bits.
     Lanes,
 };
 TraversalMethod parseMethod(const std::string& text);  ///< @throws ValueError

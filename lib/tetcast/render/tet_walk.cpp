@@ -477,6 +477,14 @@ void ThreadScratch::resetForView(int slots, int ways) {
     I.clock = 0;
 }
 
+bool laneStepsCompiled() {
+#if defined(__AVX2__)
+    return true;
+#else
+    return false;
+#endif
+}
+
 std::size_t hashedBufferBytes(int slots) {
     return std::size_t(std::max(1, slots)) *
            (sizeof(FaceVdfi) + sizeof(Index) + sizeof(std::uint32_t));

@@ -248,4 +248,8 @@ int effectiveWays(int slots, int ways);
 /// Bytes one thread's hashed buffer holds for `slots` slots (records, keys and ages).
 std::size_t hashedBufferBytes(int slots);
 
+/// Whether the lanes walk has its SIMD step (AVX2 at compile time). Without it every lanes
+/// crossing is group's step, and View::laneVertices need not be built.
+bool laneStepsCompiled();
+
 }  // namespace tetcast::walk

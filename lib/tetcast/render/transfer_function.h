@@ -55,7 +55,7 @@ class TransferFunction {
     double intervalHi(std::size_t j) const { return mIntervals[j].hi; }
 
   private:
-    friend class SegmentIntegrator;  // integrateBatch reads the intervals four at a time
+    friend class SegmentIntegrator;  // integrateBatch and loadLane read the intervals directly
     void buildLookup();
 
     std::vector<double> mValues;
