@@ -349,6 +349,47 @@ TEST(SegmentWeights, VectorTiersAreTheScalarFormulaBitForBit) {
     for (int n : checked) EXPECT_GT(n, 5000);
 }
 
+TEST(SegmentWeights, SeriesMatchesLongDoubleQuadrature) {
+    // The lanes integrator's series tier (mean depth s <= kSeriesDepth), scalar and in AVX2
+    // lanes (the same arithmetic): front, back and transmittance against the defining
+    // integrals. Pairs cover b = 0, a = 0, a = b, b - a tiny, s at its bound and far below it.
+    const double top = 2 * detail::kSeriesDepth;  // a + b <= top
+    std::vector<std::pair<double, double>> pairs = {{0, 0}, {0, top}, {top, 0}, {top / 2, top / 2},
+                                                    {1e-300, 0}, {0, 1e-12}};
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<double> unit(0, 1), ex(-12, 0);
+    for (int i = 0; i < 400; ++i) {
+        const double sum = i % 2 ? top * unit(rng) : top * std::pow(10, ex(rng));
+        const double share = i % 5 == 0 ? 0.5 : i % 5 == 1 ? 0.5 * (1 + 1e-9) : unit(rng);
+        pairs.push_back({sum * share, sum * (1 - share)});
+    }
+    double worst[3] = {0, 0, 0};
+    for (auto [a, b] : pairs) {
+        const RefWeights r = refWeights(a, b);
+        const Real zeta = std::exp(-(Real(a) + b) / 2);
+        double f, k, z;
+        detail::SeriesWeights{}(a, b, f, k, z);
+        const double err[3] = {relErr(f, r.front), relErr(k, r.back), relErr(z, zeta)};
+        for (int j = 0; j < 3; ++j) {
+            worst[j] = std::max(worst[j], err[j]);
+            ASSERT_LE(err[j], 4e-15) << "a " << a << " b " << b << " weight " << j;
+        }
+        // Energy: what is emitted and what passes add up to 1 within rounding.
+        EXPECT_LE(std::fabs((f + k) + z - 1), 2.3e-16) << a << " " << b;
+#if defined(__AVX2__)
+        detail::Lanes4 lf(0.0), lk(0.0), lz(0.0);
+        detail::SeriesWeights{}(detail::Lanes4(a), detail::Lanes4(b), lf, lk, lz);
+        alignas(32) double v[3][4];
+        lf.store(v[0]), lk.store(v[1]), lz.store(v[2]);
+        EXPECT_EQ(v[0][2], f);
+        EXPECT_EQ(v[1][2], k);
+        EXPECT_EQ(v[2][2], z);
+#endif
+    }
+    std::printf("series worst relative error: front %.2e back %.2e zeta %.2e\n", worst[0],
+                worst[1], worst[2]);
+}
+
 TEST(SegmentWeights, ClosedFormAccurateWhereUsed) {
     // The erfcx / Dawson branch (max depth > 1), including b ~ a and extreme ratios.
     for (double a : {0.0, 0.3, 1.0, 1.2, 3.0, 50.0, 1e3, 1e6}) {
@@ -630,9 +671,10 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
     // The lanes walk's integrator: two groups of eight lanes, each round a random subset takes
     // one segment of its chain (the same chains as BatchGivesTheSameBits), against integrate
     // segment by segment. The cursor must be the same bits (the walk's interval logic), the
-    // accumulator within 1e-13 relative: the lanes compute one Gauss-Legendre tier per four
-    // lanes (the deepest they need) with fused multiply-adds, not integrate's bits. A lane given
-    // a rule too coarse for its depth fails (tried: the shallowest tier present gives 1.2e-9).
+    // accumulator within 1e-13 relative: the lanes compute one rule per four lanes (the series
+    // where all are shallow, else the deepest Gauss-Legendre tier they need) with fused
+    // multiply-adds, not integrate's bits. A lane given a rule too coarse for its depth fails
+    // (tried: the shallowest tier present gives 1.2e-9).
     constexpr int kLanes = 16;
     for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
         for (const char* kind : {"exact", "preintegrated", "constant"}) {

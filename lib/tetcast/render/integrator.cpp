@@ -406,10 +406,12 @@ struct Batch4 {
 // and back samples (br..bs) are updated. The others must take integrateImpl.
 // kSameBits (integrateBatch): the scalar operations in their order, so integrate's bits; each
 // tier present among the four is computed for all four and kept where it applies. Otherwise
-// (integrateLanes): the deepest tier present is computed for all four, with fused
-// multiply-adds. A tier is exact to its depth bound and beyond it for shallower pieces, so the
-// accuracy is the same (Integrator.LanesAgreeWithIntegrate: within 1e-13 relative), for about
-// half the arithmetic where tiers mix; the interval logic and back sample are integrate's bits.
+// (integrateLanes): one rule for all four, with fused multiply-adds: the series
+// (detail::SeriesWeights, no exponential per node) where every lane's mean depth is at most
+// kSeriesDepth (at 4M tets, 99.7% of registers), else the deepest Gauss-Legendre tier present.
+// A tier is exact to its depth bound and beyond it for shallower pieces, so the accuracy is the
+// same (Integrator.LanesAgreeWithIntegrate: within 1e-13 relative); the interval logic and back
+// sample are integrate's bits.
 template <bool kSameBits>
 __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
     const __m256d zero = _mm256_setzero_pd();
@@ -469,10 +471,14 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
         }
     } else if (m8) {
         detail::glWeights4<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
-    } else if (m6) {
-        detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
-    } else if (m5) {
-        detail::glWeights4<true>(detail::kGl5, A, Bd, detail::ExpSmall6{}, wf, wb, wt);
+    } else if (m6 | m5) {
+        // The series where every lane's mean depth allows it, else the 6-node tier.
+        const __m256d shallow = _mm256_cmp_pd(_mm256_add_pd(a, b),
+                                              _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
+        if ((_mm256_movemask_pd(shallow) & fast) == fast)
+            detail::SeriesWeights{}(A, Bd, wf, wb, wt);
+        else
+            detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
     }
     if (mDeep) {
         alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];

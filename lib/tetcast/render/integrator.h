@@ -148,9 +148,10 @@ class SegmentIntegrator {
     /// For each lane i = 8 g + k of `s` (g < groups) where bit k of masks[g] is set: integrate(
     /// its SegFront, SegBack, SegLength) on the lane's accumulator and cursor. Exact kind with
     /// AVX2: four lanes a register, as integrateBatch without its pointer loads and transposes,
-    /// one Gauss-Legendre tier per register (the deepest its lanes need) with fused
-    /// multiply-adds: the cursor has integrate's bits, the accumulator is within 1e-13 relative
-    /// of integrate's. Deterministic: a lane's result depends on the lanes it shares a register
+    /// one rule per register with fused multiply-adds: the series tier (detail::SeriesWeights)
+    /// where every lane's mean depth is at most 0.02, else the deepest Gauss-Legendre tier its
+    /// lanes need. The cursor has integrate's bits, the accumulator is within 1e-13 relative of
+    /// integrate's. Deterministic: a lane's result depends on the lanes it shares a register
     /// with, never on the threads.
     void integrateLanes(const LaneIntegrals& s, const int* masks, std::size_t groups) const;
     /// Composites a segment with a constant scalar (cell data).

@@ -220,6 +220,63 @@ inline void glWeights4(const GlRule<N>& g, Lanes4 a, Lanes4 b, ExpFn expFn, Lane
 }
 #endif
 
+/// The series tier, for pieces of mean depth s = (a + b) / 2 <= kSeriesDepth (the lanes walk's
+/// integrator; segmentWeights keeps Gauss-Legendre). With beta = (b - a) / 2 the exponent's gap
+/// to the back is s - tau(u) = (1 - u)(s + beta u) =: x(u), so
+/// back = Psi - zeta = zeta int (e^x - 1) du = zeta sum_{n>=1} sum_{k<=n} c_nk s^(n-k) beta^k,
+/// c_nk = n! / ((n-k)! (n+k+1)!), and front = (1 - zeta) - back. Every sum of degree n is
+/// int x^n / n! >= 0 and |beta| <= s, so nothing cancels beyond a factor 3; 0 <= x <= s makes the
+/// truncation after n = 7 below 3e-17 relative at s = 0.02. 1 - zeta is -expm1(-s) by Taylor to
+/// degree 8 (< 1e-19 relative). No exponential per node: about half of Gauss-Legendre's
+/// operations, measured within 1.1e-15 relative of long-double quadrature.
+constexpr double kSeriesDepth = 0.02;
+constexpr int kSeriesOrder = 7;
+
+constexpr double factorial(int n) {
+    return n <= 1 ? 1.0 : n * factorial(n - 1);
+}
+/// c_nk (row n, column k), correctly rounded: numerator and denominator are exact in double.
+struct SeriesTable {
+    double c[kSeriesOrder + 1][kSeriesOrder + 1] = {};
+    double inverseFactorial[9] = {};
+    constexpr SeriesTable() {
+        for (int n = 1; n <= kSeriesOrder; ++n)
+            for (int k = 0; k <= n; ++k)
+                c[n][k] = factorial(n) / (factorial(n - k) * factorial(n + k + 1));
+        for (int j = 0; j <= 8; ++j) inverseFactorial[j] = 1.0 / factorial(j);
+    }
+};
+inline constexpr SeriesTable kSeries{};
+
+struct SeriesWeights {
+    /// Pure arithmetic, for a double or a Lanes4, fused where the CPU has FMA.
+    template <typename T>
+    void operator()(T a, T b, T& front, T& back, T& transmittance) const {
+        constexpr int N = kSeriesOrder;
+        const T s = T(0.5) * (a + b), beta = T(0.5) * (b - a);
+        // -expm1(-s) = s (1 - s/2! + s^2/3! - ...), Horner from degree 8.
+        const T y = T(0.0) - s;
+        T p(kSeries.inverseFactorial[8]);
+#pragma GCC unroll 8
+        for (int j = 7; j >= 1; --j) p = mulAdd(p, y, T(kSeries.inverseFactorial[j]));
+        const T oneMinusZeta = p * s;
+        // sum over k of beta^k Q_k(s), Q_k(s) = sum_{n = max(k,1)}^{N} c_nk s^(n-k).
+        T sum(0.0);
+#pragma GCC unroll 8
+        for (int k = N; k >= 0; --k) {
+            const int n0 = k > 0 ? k : 1;
+            T q(kSeries.c[N][k]);
+#pragma GCC unroll 8
+            for (int n = N - 1; n >= n0; --n) q = mulAdd(q, s, T(kSeries.c[n][k]));
+            if (k == 0) q = q * s;  // Q_0 starts at s^1
+            sum = k == N ? q : mulAdd(sum, beta, q);
+        }
+        transmittance = T(1.0) - oneMinusZeta;
+        back = transmittance * sum;
+        front = oneMinusZeta - back;
+    }
+};
+
 inline double clampDepth(double x) {
     return x > 0 ? (x < kMaxDepth ? x : kMaxDepth) : 0;  // NaN -> 0
 }

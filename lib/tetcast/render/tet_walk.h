@@ -148,6 +148,7 @@ struct View {
     void prefetchTet(Index t) const {
         __builtin_prefetch(tetCorners + t);
         __builtin_prefetch(across + t);
+        __builtin_prefetch(tetFlags + t);
     }
     const Vec3d* points = nullptr;        ///< the mesh's
     const double* pointValues = nullptr;  ///< the point field's values, or null (cell data)
