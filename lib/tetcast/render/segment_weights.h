@@ -26,6 +26,7 @@
 /// closed form are out of line (deepWeights).
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #if defined(__AVX2__)
 #include <immintrin.h>
@@ -248,29 +249,50 @@ struct SeriesTable {
 };
 inline constexpr SeriesTable kSeries{};
 
+/// sum_{i<=D} c(i) x^i in Estrin's scheme (depth log2 D, not D as in Horner's), from the powers
+/// x, x^2, x^4 (x4 unused below degree 4). c(i) gives a coefficient as a T.
+template <int D, typename T, typename Coef>
+inline T estrin(const Coef& c, T x, T x2, T x4) {
+    if constexpr (D == 0) {
+        return c(0);
+    } else if constexpr (D == 1) {
+        return mulAdd(c(1), x, c(0));
+    } else {
+        constexpr int m = D >= 4 ? 4 : 2;
+        const T low = estrin<m - 1>(c, x, x2, x4);
+        const T high = estrin<D - m>([&](int i) { return c(i + m); }, x, x2, x4);
+        return mulAdd(high, m == 4 ? x4 : x2, low);
+    }
+}
+
 struct SeriesWeights {
     /// Pure arithmetic, for a double or a Lanes4, fused where the CPU has FMA.
     template <typename T>
     void operator()(T a, T b, T& front, T& back, T& transmittance) const {
         constexpr int N = kSeriesOrder;
+        static_assert(N == 7, "the Estrin shapes below assume order 7");
         const T s = T(0.5) * (a + b), beta = T(0.5) * (b - a);
-        // -expm1(-s) = s (1 - s/2! + s^2/3! - ...), Horner from degree 8.
+        const T s2 = s * s, s4 = s2 * s2, b2 = beta * beta, b4 = b2 * b2;
+        // -expm1(-s) = s sum_{j<8} (-s)^j / (j+1)!: in -s, whose even powers are s's.
         const T y = T(0.0) - s;
-        T p(kSeries.inverseFactorial[8]);
-#pragma GCC unroll 8
-        for (int j = 7; j >= 1; --j) p = mulAdd(p, y, T(kSeries.inverseFactorial[j]));
-        const T oneMinusZeta = p * s;
-        // sum over k of beta^k Q_k(s), Q_k(s) = sum_{n = max(k,1)}^{N} c_nk s^(n-k).
-        T sum(0.0);
-#pragma GCC unroll 8
-        for (int k = N; k >= 0; --k) {
-            const int n0 = k > 0 ? k : 1;
-            T q(kSeries.c[N][k]);
-#pragma GCC unroll 8
-            for (int n = N - 1; n >= n0; --n) q = mulAdd(q, s, T(kSeries.c[n][k]));
-            if (k == 0) q = q * s;  // Q_0 starts at s^1
-            sum = k == N ? q : mulAdd(sum, beta, q);
-        }
+        const T oneMinusZeta =
+            s * estrin<7>([](int j) { return T(kSeries.inverseFactorial[j + 1]); }, y, s2, s4);
+        // sum_k beta^k Q_k(s), Q_k(s) = sum_{n = max(k,1)}^{N} c_nk s^(n-k) (Q_0 from s^1).
+        T q[N + 1] = {T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
+        auto row = [&](auto kTag) {
+            constexpr int k = decltype(kTag)::value, n0 = k > 0 ? k : 1;
+            q[k] = estrin<N - n0>([](int i) { return T(kSeries.c[n0 + i][k]); }, s, s2, s4);
+        };
+        row(std::integral_constant<int, 0>{});
+        row(std::integral_constant<int, 1>{});
+        row(std::integral_constant<int, 2>{});
+        row(std::integral_constant<int, 3>{});
+        row(std::integral_constant<int, 4>{});
+        row(std::integral_constant<int, 5>{});
+        row(std::integral_constant<int, 6>{});
+        row(std::integral_constant<int, 7>{});
+        q[0] = q[0] * s;
+        const T sum = estrin<N>([&](int k) { return q[k]; }, beta, b2, b4);
         transmittance = T(1.0) - oneMinusZeta;
         back = transmittance * sum;
         front = oneMinusZeta - back;
