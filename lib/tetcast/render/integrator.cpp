@@ -435,68 +435,74 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
     q.bb = _mm256_max_pd(_mm256_add_pd(q.bb, _mm256_mul_pd(u, q.sb)), zero);
     q.bs = _mm256_max_pd(_mm256_add_pd(q.bs, _mm256_mul_pd(u, q.ss)), zero);
     // segmentWeights' depths and tier.
-    const __m256d a = clampTo(_mm256_mul_pd(q.fs, q.len), detail::kMaxDepth);
-    const __m256d b = clampTo(_mm256_mul_pd(q.bs, q.len), detail::kMaxDepth);
-    const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
-    const __m256d le5 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl5Depth), _CMP_LE_OQ);
-    const __m256d le6 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ);
-    const __m256d le8 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
-    const int m5 = _mm256_movemask_pd(le5) & fast;
-    const int m6 = _mm256_movemask_pd(_mm256_andnot_pd(le5, le6)) & fast;
-    const int m8 = _mm256_movemask_pd(_mm256_andnot_pd(le6, le8)) & fast;
-    const int mDeep = fast & ~(m5 | m6 | m8);
+    const __m256d aRaw = _mm256_mul_pd(q.fs, q.len), bRaw = _mm256_mul_pd(q.bs, q.len);
     detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
-    const detail::Lanes4 A(a), Bd(b);
-    auto keep = [&](__m256d m, const detail::Lanes4& f, const detail::Lanes4& k,
-                    const detail::Lanes4& z) {
-        wf = detail::Lanes4(select(m, f.v, wf.v));
-        wb = detail::Lanes4(select(m, k.v, wb.v));
-        wt = detail::Lanes4(select(m, z.v, wt.v));
-    };
-    if constexpr (kSameBits) {
-        if (m5) {
-            detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeights4<false>(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
-            keep(le5, f, k, z);
-        }
-        if (m6) {
-            detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeights4<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
-            keep(_mm256_andnot_pd(le5, le6), f, k, z);
-        }
-        if (m8) {
-            detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeights4<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
-            keep(_mm256_andnot_pd(le6, le8), f, k, z);
-        }
-    } else if (m8) {
-        detail::glWeights4<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
-    } else if (m6 | m5) {
-        // The series where every lane's mean depth allows it, else the 6-node tier.
-        const __m256d shallow = _mm256_cmp_pd(_mm256_add_pd(a, b),
+    // The lanes' common case first: every lane shallow enough for the series. Their depths are
+    // then finite and >= 0 (the samples' sigma >= 0, 0 < length <= DBL_MAX), so the clamps and
+    // the tier masks below would change nothing.
+    bool series = false;
+    if constexpr (!kSameBits) {
+        const __m256d shallow = _mm256_cmp_pd(_mm256_add_pd(aRaw, bRaw),
                                               _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
-        if ((_mm256_movemask_pd(shallow) & fast) == fast)
-            detail::SeriesWeights{}(A, Bd, wf, wb, wt);
-        else
-            detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
+        series = (_mm256_movemask_pd(shallow) & fast) == fast;
+        if (series) detail::SeriesWeights{}(detail::Lanes4(aRaw), detail::Lanes4(bRaw), wf, wb, wt);
     }
-    if (mDeep) {
-        alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
-        _mm256_store_pd(fa, a);
-        _mm256_store_pd(fb, b);
-        wf.store(ff);
-        wb.store(fk);
-        wt.store(fz);
-        for (int k = 0; k < 4; ++k)
-            if ((mDeep >> k) & 1) {
-                const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
-                ff[k] = w.front;
-                fk[k] = w.back;
-                fz[k] = w.transmittance;
+    if (!series) {
+        const __m256d a = clampTo(aRaw, detail::kMaxDepth), b = clampTo(bRaw, detail::kMaxDepth);
+        const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
+        const __m256d le5 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl5Depth), _CMP_LE_OQ);
+        const __m256d le6 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ);
+        const __m256d le8 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
+        const int m5 = _mm256_movemask_pd(le5) & fast;
+        const int m6 = _mm256_movemask_pd(_mm256_andnot_pd(le5, le6)) & fast;
+        const int m8 = _mm256_movemask_pd(_mm256_andnot_pd(le6, le8)) & fast;
+        const int mDeep = fast & ~(m5 | m6 | m8);
+        const detail::Lanes4 A(a), Bd(b);
+        auto keep = [&](__m256d m, const detail::Lanes4& f, const detail::Lanes4& k,
+                        const detail::Lanes4& z) {
+            wf = detail::Lanes4(select(m, f.v, wf.v));
+            wb = detail::Lanes4(select(m, k.v, wb.v));
+            wt = detail::Lanes4(select(m, z.v, wt.v));
+        };
+        if constexpr (kSameBits) {
+            if (m5) {
+                detail::Lanes4 f(0.0), k(0.0), z(0.0);
+                detail::glWeights4<false>(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
+                keep(le5, f, k, z);
             }
-        wf = detail::Lanes4::load(ff);
-        wb = detail::Lanes4::load(fk);
-        wt = detail::Lanes4::load(fz);
+            if (m6) {
+                detail::Lanes4 f(0.0), k(0.0), z(0.0);
+                detail::glWeights4<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
+                keep(_mm256_andnot_pd(le5, le6), f, k, z);
+            }
+            if (m8) {
+                detail::Lanes4 f(0.0), k(0.0), z(0.0);
+                detail::glWeights4<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
+                keep(_mm256_andnot_pd(le6, le8), f, k, z);
+            }
+        } else if (m8) {
+            detail::glWeights4<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
+        } else if (m6 | m5) {
+            detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
+        }
+        if (mDeep) {
+            alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
+            _mm256_store_pd(fa, a);
+            _mm256_store_pd(fb, b);
+            wf.store(ff);
+            wb.store(fk);
+            wt.store(fz);
+            for (int k = 0; k < 4; ++k)
+                if ((mDeep >> k) & 1) {
+                    const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
+                    ff[k] = w.front;
+                    fk[k] = w.back;
+                    fz[k] = w.transmittance;
+                }
+            wf = detail::Lanes4::load(ff);
+            wb = detail::Lanes4::load(fk);
+            wt = detail::Lanes4::load(fz);
+        }
     }
     // compositeWeights, lane by lane.
     auto channel = [&](__m256d acc, __m256d f, __m256d bk) {
