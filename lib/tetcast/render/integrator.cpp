@@ -375,10 +375,10 @@ inline __m256d select(__m256d mask, __m256d yes, __m256d no) {
 }
 
 /// x > 0 ? (x < hi ? x : hi) : 0, lane by lane (NaN: 0): clampDepth's and evalInterval's clamps.
+/// max_pd(x, 0) is x > 0 ? x : 0 (0 for NaN) and min_pd(y, hi) is y < hi ? y : hi, so the two
+/// give those bits.
 inline __m256d clampTo(__m256d x, double hi) {
-    const __m256d h = _mm256_set1_pd(hi);
-    return select(_mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_GT_OQ),
-                  select(_mm256_cmp_pd(x, h, _CMP_LT_OQ), x, h), _mm256_setzero_pd());
+    return _mm256_min_pd(_mm256_max_pd(x, _mm256_setzero_pd()), _mm256_set1_pd(hi));
 }
 
 /// All ones in the lanes of the low four bits of `mask`.
