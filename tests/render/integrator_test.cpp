@@ -262,8 +262,9 @@ TEST(TransferFunction, FastLookupMatchesUpperBound) {
 // ---------------------------------------------------------------- closed forms
 
 TEST(SegmentWeights, MatchLongDoubleQuadrature) {
-    // Including both sides of the Gauss-Legendre tiers (5 nodes to 0.01, 6 to 0.1, 8 to 1).
-    const std::vector<double> depths = {0,   1e-12, 1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 0.0101, 0.05,
+    // Including both sides of the tiers (the series to mean depth 0.02, Gauss-Legendre with 6
+    // nodes to 0.1 and 8 to 1).
+    const std::vector<double> depths = {0,   1e-12, 1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 0.0201, 0.05,
                                         0.1, 0.101, 0.3,  0.5,  0.99, 1,    1.01, 1.5,    2,
                                         5,   10,    30,   100,  1e3,  1e4,  1e5,  1e6};
     std::vector<std::pair<double, double>> pairs;
@@ -324,17 +325,18 @@ SegmentWeights scalarGl(const detail::GlRule<N>& g, double a, double b, ExpFn ex
 
 TEST(SegmentWeights, VectorTiersAreTheScalarFormulaBitForBit) {
     // The nodes go four to an AVX2 register where there is one; each lane must do the scalar
-    // operations in their order, so a build's images do not depend on its SIMD width.
+    // operations in their order, so a build's images do not depend on its SIMD width. Pieces of
+    // mean depth <= 0.02 take the series (no nodes), the others Gauss-Legendre by max depth.
     std::mt19937_64 rng(17);
     int checked[3] = {0, 0, 0};
     for (int i = 0; i < 30000; ++i) {
-        const double top = i % 3 == 0 ? 0.01 : i % 3 == 1 ? 0.1 : 1.0;
+        const double top = i % 3 == 0 ? 0.04 : i % 3 == 1 ? 0.1 : 1.0;
         std::uniform_real_distribution<double> depth(0, top);
         const double a = depth(rng), b = i % 7 == 0 ? a : depth(rng);
         const double D = std::max(a, b);
         SegmentWeights want;
-        if (D <= 0.01) {
-            want = scalarGl(detail::kGl5, a, b, detail::ExpSmall6{});
+        if (a + b <= 2 * detail::kSeriesDepth) {
+            detail::SeriesWeights{}(a, b, want.front, want.back, want.transmittance);
             ++checked[0];
         } else if (D <= 0.1) {
             want = scalarGl(detail::kGl6, a, b, detail::ExpSmall9{});

@@ -450,13 +450,17 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
     if (!series) {
         const __m256d a = clampTo(aRaw, detail::kMaxDepth), b = clampTo(bRaw, detail::kMaxDepth);
         const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
-        const __m256d le5 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl5Depth), _CMP_LE_OQ);
-        const __m256d le6 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ);
+        // segmentWeights' tiers: the series by mean depth, then Gauss-Legendre by max depth.
+        const __m256d inSeries = _mm256_cmp_pd(_mm256_add_pd(a, b),
+                                               _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
+        const __m256d le6 = _mm256_andnot_pd(
+            inSeries, _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ));
         const __m256d le8 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
-        const int m5 = _mm256_movemask_pd(le5) & fast;
-        const int m6 = _mm256_movemask_pd(_mm256_andnot_pd(le5, le6)) & fast;
-        const int m8 = _mm256_movemask_pd(_mm256_andnot_pd(le6, le8)) & fast;
-        const int mDeep = fast & ~(m5 | m6 | m8);
+        const __m256d in8 = _mm256_andnot_pd(_mm256_or_pd(inSeries, le6), le8);
+        const int mSeries = _mm256_movemask_pd(inSeries) & fast;
+        const int m6 = _mm256_movemask_pd(le6) & fast;
+        const int m8 = _mm256_movemask_pd(in8) & fast;
+        const int mDeep = fast & ~(mSeries | m6 | m8);
         const detail::Lanes4 A(a), Bd(b);
         auto keep = [&](__m256d m, const detail::Lanes4& f, const detail::Lanes4& k,
                         const detail::Lanes4& z) {
@@ -465,24 +469,24 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
             wt = detail::Lanes4(select(m, z.v, wt.v));
         };
         if constexpr (kSameBits) {
-            if (m5) {
+            if (mSeries) {
                 detail::Lanes4 f(0.0), k(0.0), z(0.0);
-                detail::glWeights4<false>(detail::kGl5, A, Bd, detail::ExpSmall6{}, f, k, z);
-                keep(le5, f, k, z);
+                detail::SeriesWeights{}(A, Bd, f, k, z);
+                keep(inSeries, f, k, z);
             }
             if (m6) {
                 detail::Lanes4 f(0.0), k(0.0), z(0.0);
                 detail::glWeights4<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
-                keep(_mm256_andnot_pd(le5, le6), f, k, z);
+                keep(le6, f, k, z);
             }
             if (m8) {
                 detail::Lanes4 f(0.0), k(0.0), z(0.0);
                 detail::glWeights4<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
-                keep(_mm256_andnot_pd(le6, le8), f, k, z);
+                keep(in8, f, k, z);
             }
         } else if (m8) {
             detail::glWeights4<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
-        } else if (m6 | m5) {
+        } else if (m6 | mSeries) {
             detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
         }
         if (mDeep) {

@@ -57,7 +57,6 @@ double psiClosed(double a, double b, double zeta) {
 
 namespace detail {
 
-const GlRule<5> kGl5 = makeGl<5>();
 const GlRule<6> kGl6 = makeGl<6>();
 const GlRule<8> kGl8 = makeGl<8>();
 

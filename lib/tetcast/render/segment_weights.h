@@ -9,21 +9,23 @@
 /// transmittance, `T(u) = exp(-(a u + (b-a) u^2 / 2))` (numerics.md, section 1b).
 ///
 /// @details Evaluation, chosen for relative accuracy ~1e-15 everywhere:
+/// - mean depth s = (a+b)/2 <= 0.02 (most of the renderer's pieces): a series in s and
+///   (b-a)/2 with no exponential per node (SeriesWeights), within 7.1e-16 relative of long-double
+///   quadrature.
 /// - max(a,b) <= 1: Gauss-Legendre applied to front = int (1-u) sigma L T du and
 ///   back = int u sigma L T du directly. Both integrands are positive, so nothing cancels as
 ///   the depth goes to 0. The exponent is quadratic in u, so an N-point rule errs by about
-///   D^(N-1) relative at depth D = max(a,b): 5 nodes up to 0.01, 6 up to 0.1 and 8 up to 1
-///   keep it below 2.2e-15 (1e-14 at depth 1; bench/accuracy/gauss_legendre_error.py prints
-///   the table), with the exponentials as branch-free Taylor polynomials of the degree each
-///   range needs.
+///   D^(N-1) relative at depth D = max(a,b): 6 nodes up to 0.1 and 8 up to 1 keep it below
+///   2.2e-15 (1e-14 at depth 1; bench/accuracy/gauss_legendre_error.py prints the table), with
+///   the exponentials as branch-free Taylor polynomials of the degree each range needs.
 /// - otherwise the closed form with erfcx (b > a) or Dawson's function (b < a), written so
 ///   that the exponential factor is exactly zeta (never exp of a difference of large
 ///   squares), and -expm1(-a)/a for b == a.
 /// Depths above 1e200 (and +inf) are clamped to 1e200: the result is then 0 transmittance
 /// and the front colour to within 1e-100. NaN or negative depths count as 0.
 ///
-/// The 5-node tier (most of the renderer's pieces) is inline; the 6- and 8-node tiers and the
-/// closed form are out of line (deepWeights).
+/// The series is inline; the Gauss-Legendre tiers and the closed form are out of line
+/// (deepWeights).
 #include <array>
 #include <cmath>
 #include <type_traits>
@@ -52,14 +54,13 @@ struct GlRule {
 };
 
 /// From Boost's tables, in segment_weights.cpp.
-extern const GlRule<5> kGl5;
 extern const GlRule<6> kGl6;
 extern const GlRule<8> kGl8;
 
 constexpr double kMaxDepth = 1e200;
-/// The largest depth max(a, b) of each Gauss-Legendre tier (5, 6 and 8 nodes); beyond the last,
+/// The largest depth max(a, b) of each Gauss-Legendre tier (6 and 8 nodes); beyond the last,
 /// the closed form.
-constexpr double kGl5Depth = 0.01, kGl6Depth = 0.1, kGl8Depth = 1;
+constexpr double kGl6Depth = 0.1, kGl8Depth = 1;
 constexpr double kExpMinusHalf = 0.606530659712633423603799534991180;
 
 /// x * y + z, fused where the CPU has FMA (explicit, so -ffp-contract=off still holds
@@ -134,18 +135,8 @@ struct ExpUnit {
     }
 };
 
-/// exp(-e) for e in [0, 0.01] by Taylor to degree 6 (truncation < 3e-18) and for e in [0, 0.1]
-/// to degree 9 (< 3e-17): the depths of most pieces, where the full polynomial is wasted.
-struct ExpSmall6 {
-    template <typename T>
-    T operator()(T e) const {
-        const T y = T(0.0) - e;  // -e (Lanes4 has no unary minus; same value, zero's sign aside)
-        const T y2 = y * y;
-        const T q0 = mulAdd(T(1.0), y, T(1.0)), q1 = mulAdd(T(1.0 / 6), y, T(0.5));
-        const T q2 = mulAdd(T(1.0 / 120), y, T(1.0 / 24));
-        return mulAdd(mulAdd(mulAdd(T(1.0 / 720), y2, q2), y2, q1), y2, q0);
-    }
-};
+/// exp(-e) for e in [0, 0.1] by Taylor to degree 9 (truncation < 3e-17): the 6-node tier's
+/// depths, where the full polynomial is wasted.
 struct ExpSmall9 {
     template <typename T>
     T operator()(T e) const {
@@ -221,15 +212,14 @@ inline void glWeights4(const GlRule<N>& g, Lanes4 a, Lanes4 b, ExpFn expFn, Lane
 }
 #endif
 
-/// The series tier, for pieces of mean depth s = (a + b) / 2 <= kSeriesDepth (the lanes walk's
-/// integrator; segmentWeights keeps Gauss-Legendre). With beta = (b - a) / 2 the exponent's gap
+/// The series tier, for pieces of mean depth s = (a + b) / 2 <= kSeriesDepth. With beta = (b - a) / 2 the exponent's gap
 /// to the back is s - tau(u) = (1 - u)(s + beta u) =: x(u), so
 /// back = Psi - zeta = zeta int (e^x - 1) du = zeta sum_{n>=1} sum_{k<=n} c_nk s^(n-k) beta^k,
 /// c_nk = n! / ((n-k)! (n+k+1)!), and front = (1 - zeta) - back. Every sum of degree n is
 /// int x^n / n! >= 0 and |beta| <= s, so nothing cancels beyond a factor 3; 0 <= x <= s makes the
 /// truncation after n = 7 below 3e-17 relative at s = 0.02. 1 - zeta is -expm1(-s) by Taylor to
 /// degree 8 (< 1e-19 relative). No exponential per node: about half of Gauss-Legendre's
-/// operations, measured within 1.1e-15 relative of long-double quadrature.
+/// operations, measured within 7.1e-16 relative of long-double quadrature (with FMA).
 constexpr double kSeriesDepth = 0.02;
 constexpr int kSeriesOrder = 7;
 
@@ -303,20 +293,23 @@ inline double clampDepth(double x) {
     return x > 0 ? (x < kMaxDepth ? x : kMaxDepth) : 0;  // NaN -> 0
 }
 
-/// The 6- and 8-node tiers and the closed form, for clamped depths with max(a, b) > 0.01.
+/// The 6- and 8-node tiers and the closed form, for clamped depths of mean above kSeriesDepth.
 SegmentWeights deepWeights(double a, double b);
 
 }  // namespace detail
 
-/// Weights of a linear piece with front and back optical depths a and b (see file doc).
-/// Gauss-Legendre with N nodes errs by ~D^(N-1) relative for depth D = max(a, b) (the exponent
-/// of a quadratic), so the rule shrinks with the depth at <= 2.2e-15 relative: 5 nodes to 0.01
-/// (inline: most pieces), 6 to 0.1, 8 to 1.
+/// Weights of a linear piece with front and back optical depths a and b (see file doc): the
+/// series to mean depth 0.02 (inline: most pieces), then Gauss-Legendre, whose N-node rule errs
+/// by ~D^(N-1) relative at depth D = max(a, b) (the exponent of a quadratic): 6 nodes to 0.1, 8
+/// to 1, <= 2.2e-15 relative, then the closed form.
 inline SegmentWeights segmentWeights(double a, double b) {
     a = detail::clampDepth(a);
     b = detail::clampDepth(b);
-    if ((a > b ? a : b) <= detail::kGl5Depth)
-        return detail::glWeights(detail::kGl5, a, b, detail::ExpSmall6{});
+    if (a + b <= 2 * detail::kSeriesDepth) {
+        SegmentWeights w;
+        detail::SeriesWeights{}(a, b, w.front, w.back, w.transmittance);
+        return w;
+    }
     return detail::deepWeights(a, b);
 }
 
