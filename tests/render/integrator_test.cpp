@@ -356,8 +356,8 @@ TEST(SegmentWeights, SeriesMatchesLongDoubleQuadrature) {
     // lanes (the same arithmetic): front, back and transmittance against the defining
     // integrals. Pairs cover b = 0, a = 0, a = b, b - a tiny, s at its bound and far below it.
     const double top = 2 * detail::kSeriesDepth;  // a + b <= top
-    std::vector<std::pair<double, double>> pairs = {{0, 0}, {0, top}, {top, 0}, {top / 2, top / 2},
-                                                    {1e-300, 0}, {0, 1e-12}};
+    std::vector<std::pair<double, double>> pairs = {
+        {0, 0}, {0, top}, {top, 0}, {top / 2, top / 2}, {1e-300, 0}, {0, 1e-12}};
     std::mt19937_64 rng(23);
     std::uniform_real_distribution<double> unit(0, 1), ex(-12, 0);
     for (int i = 0; i < 400; ++i) {
@@ -388,8 +388,8 @@ TEST(SegmentWeights, SeriesMatchesLongDoubleQuadrature) {
         EXPECT_EQ(v[2][2], z);
 #endif
     }
-    std::printf("series worst relative error: front %.2e back %.2e zeta %.2e\n", worst[0],
-                worst[1], worst[2]);
+    std::printf("series worst relative error: front %.2e back %.2e zeta %.2e\n", worst[0], worst[1],
+                worst[2]);
 }
 
 TEST(SegmentWeights, ClosedFormAccurateWhereUsed) {

@@ -451,8 +451,8 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
         const __m256d a = clampTo(aRaw, detail::kMaxDepth), b = clampTo(bRaw, detail::kMaxDepth);
         const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
         // segmentWeights' tiers: the series by mean depth, then Gauss-Legendre by max depth.
-        const __m256d inSeries = _mm256_cmp_pd(_mm256_add_pd(a, b),
-                                               _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
+        const __m256d inSeries = _mm256_cmp_pd(
+            _mm256_add_pd(a, b), _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
         const __m256d le6 = _mm256_andnot_pd(
             inSeries, _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ));
         const __m256d le8 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);

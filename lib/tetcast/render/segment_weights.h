@@ -212,14 +212,16 @@ inline void glWeights4(const GlRule<N>& g, Lanes4 a, Lanes4 b, ExpFn expFn, Lane
 }
 #endif
 
-/// The series tier, for pieces of mean depth s = (a + b) / 2 <= kSeriesDepth. With beta = (b - a) / 2 the exponent's gap
-/// to the back is s - tau(u) = (1 - u)(s + beta u) =: x(u), so
-/// back = Psi - zeta = zeta int (e^x - 1) du = zeta sum_{n>=1} sum_{k<=n} c_nk s^(n-k) beta^k,
-/// c_nk = n! / ((n-k)! (n+k+1)!), and front = (1 - zeta) - back. Every sum of degree n is
-/// int x^n / n! >= 0 and |beta| <= s, so nothing cancels beyond a factor 3; 0 <= x <= s makes the
-/// truncation after n = 7 below 3e-17 relative at s = 0.02. 1 - zeta is -expm1(-s) by Taylor to
-/// degree 8 (< 1e-19 relative). No exponential per node: about half of Gauss-Legendre's
-/// operations, measured within 7.1e-16 relative of long-double quadrature (with FMA).
+/// The series tier, for pieces of mean depth s = (a + b) / 2 <= kSeriesDepth. With
+/// beta = (b - a) / 2, the depth still ahead of point u is s - tau(u) = (1 - u)(s + beta u), x(u):
+///   back = Psi - zeta = zeta int (e^x - 1) du
+///        = zeta sum_{n>=1} sum_{k<=n} c_nk s^(n-k) beta^k,  c_nk = n! / ((n-k)! (n+k+1)!),
+///   front = (1 - zeta) - back.
+/// Every sum of degree n is int x^n / n! >= 0 and |beta| <= s, so nothing cancels beyond a
+/// factor 3; 0 <= x <= s makes the truncation after n = 7 below 3e-17 relative at s = 0.02.
+/// 1 - zeta is -expm1(-s) by Taylor to degree 8 (< 1e-19 relative). No exponential per node:
+/// about half of Gauss-Legendre's operations, measured within 7.1e-16 relative of long-double
+/// quadrature (with FMA).
 constexpr double kSeriesDepth = 0.02;
 constexpr int kSeriesOrder = 7;
 

@@ -64,7 +64,8 @@
 //    exact ray, group from float edge functions, so the images differ (within 1e-6 where the
 //    transfer function is smooth), lanes' the closer to the double reference. Lanes integrates
 //    its round's lane segments as rule 7 says, with SegmentIntegrator::integrateLanes (one
-//    Gauss-Legendre tier per register, within 1e-13 relative of integrate, not its bits).
+//    rule per register, the series or a Gauss-Legendre tier, within 1e-13 relative of
+//    integrate, not always its bits).
 //    A lane's state (hot ray state, entry face, accumulator, cursor) lives in its group's
 //    blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the ray.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
