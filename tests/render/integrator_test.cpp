@@ -676,7 +676,7 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
     // accumulator within 1e-13 relative: the lanes compute one rule per four lanes (the series
     // where all are shallow, else the deepest Gauss-Legendre tier they need) with fused
     // multiply-adds, not integrate's bits. A lane given a rule too coarse for its depth fails
-    // (tried: the shallowest tier present gives 1.2e-9).
+    // (tried, before the series: the shallowest Gauss-Legendre tier present gave 1.2e-9).
     constexpr int kLanes = 16;
     for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
         for (const char* kind : {"exact", "preintegrated", "constant"}) {
