@@ -408,7 +408,8 @@ struct Batch4 {
 // tier present among the four is computed for all four and kept where it applies. Otherwise
 // (integrateLanes): one rule for all four, with fused multiply-adds: the series
 // (detail::SeriesWeights, no exponential per node) where every lane's mean depth is at most
-// kSeriesDepth (at 4M tets, 99.7% of registers), else the deepest Gauss-Legendre tier present.
+// kSeriesDepth (99.7% of registers on the 4M-tet bench box, a throwaway build's count), else the
+// deepest Gauss-Legendre tier present.
 // A tier is exact to its depth bound and beyond it for shallower pieces, so the accuracy is the
 // same (Integrator.LanesAgreeWithIntegrate: within 1e-13 relative); the interval logic and back
 // sample are integrate's bits.
