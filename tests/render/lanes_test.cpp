@@ -51,7 +51,10 @@ struct Comparison {
     }
 };
 
-Comparison compare(Renderer& r, RenderSettings s) {
+// With `ref`, a pixel counts toward maxDiff only where lanes is farther than group from the
+// double reference: near edges seen edge-on group's float hit points lose digits, lanes' double
+// ones do not.
+Comparison compare(Renderer& r, RenderSettings s, const Image* ref = nullptr) {
     Comparison c;
     RenderStats gs, ls;
     s.options.method = TraversalMethod::Group;
@@ -60,6 +63,9 @@ Comparison compare(Renderer& r, RenderSettings s) {
     const Image l = r.render(s, &ls);
     for (std::size_t i = 0; i < g.rgba.size(); ++i) {
         const double d = std::fabs(double(g.rgba[i]) - l.rgba[i]);
+        if (ref && std::fabs(double(l.rgba[i]) - ref->rgba[i]) <=
+                       std::fabs(double(g.rgba[i]) - ref->rgba[i]))
+            continue;
         c.maxDiff = std::max(c.maxDiff, std::isnan(d) ? INFINITY : d);
     }
     c.groupCrossings = gs.crossings;
@@ -106,7 +112,9 @@ TEST(Lanes, NearlyAxisAlignedViewsCrossLikeGroup) {
     // edges (41 pixels over 2.05 units: a pixel centre every 0.05, a grid line every 0.5). Turned
     // by 2e-8 to 3e-7 radians, the rays pass within a few float ulps of them instead, where
     // rounding can flip a float sign: a lane must then hand the ray to group's step (crossings
-    // equal). A perspective view of the same grid for the generic case.
+    // equal). Where lanes does decide such a ray its exit point is the closer to the reference
+    // (its double barycentrics against group's float ones). A perspective view of the same grid
+    // for the generic case.
     Prepared p(makeBoxGrid(4, 4, 4, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Six));
     addPointField(p.mesh, "f",
                   [](const Vec3d& q) { return 0.5 + 0.3 * q.x - 0.2 * q.y + 0.1 * q.z; });
@@ -116,7 +124,9 @@ TEST(Lanes, NearlyAxisAlignedViewsCrossLikeGroup) {
             const Vec3d eye{4 * std::sin(angle), 4 * std::sin(0.7 * angle), 4};
             const Camera cam = orthographic ? ortho(eye, {0, 0, 0}, 2.05, {0, 1, 0})
                                             : perspective(eye, {0, 0, 0}, {0, 1, 0}, 30);
-            const Comparison c = compare(r, settings(cam, 41, 41, "f"));
+            const RenderSettings s = settings(cam, 41, 41, "f");
+            const Image ref = reftest::referenceImage(p.mesh, s);
+            const Comparison c = compare(r, s, &ref);
             SCOPED_TRACE("angle " + std::to_string(angle) + (orthographic ? " ortho" : " persp"));
             EXPECT_EQ(c.lost, 0u) << describe(c);
             EXPECT_EQ(c.lanesCrossings, c.groupCrossings) << describe(c);

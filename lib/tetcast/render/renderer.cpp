@@ -386,7 +386,8 @@ void Renderer::Impl::locateEye(walk::View& V, const ScalarField* field, int thre
 // lanes: each vertex's screen point (X, Y) and the two quantities the walk interpolates linearly
 // in screen-space barycentrics: perspective 1/z and v/z (perspective-correct interpolation:
 // t = 1 / sum(b 1/z), v = sum(b v/z) / sum(b 1/z)), orthographic z and v; all double (the edge
-// tests round the point to float). A vertex at or behind a perspective eye gets NaN: every lane
+// tests round its offset from the ray to float). A vertex at or behind a perspective eye, or
+// projected beyond View::kLaneReach (the lanes' error bound assumes less), gets NaN: every lane
 // test with it fails, and group's step decides.
 void Renderer::Impl::projectVertices(walk::View& V, int threads) {
     const std::size_t n = mesh.points.size();
@@ -402,7 +403,9 @@ void Renderer::Impl::projectVertices(walk::View& V, int threads) {
                 walk::LaneVertex& L = laneVertices[std::size_t(i)];
                 if (V.ortho) {
                     L = {x, y, z, v};
-                } else if (z > 0 && std::isfinite(z)) {
+                } else if (z > 0 && std::isfinite(z) &&
+                           std::fabs(x * (1.0 / z)) + std::fabs(y * (1.0 / z)) <=
+                               walk::View::kLaneReach) {
                     const double w = 1.0 / z;
                     L = {x * w, y * w, w, v * w};
                 } else {
@@ -493,6 +496,13 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         // reach^2 (or of reach, orthographic). 16 ulps of (1 + 2 reach)^2 covers both, 3x over.
         const double span = 1 + 2 * reach;
         V.sideSlack = float(16 * DBL_EPSILON * span * span) * 1.001f;
+        // The lanes' projections: each coordinate is a dot product with a unit vector over
+        // another (3 ulps of |d| each, a frame orthonormal to a few ulps: under 2^-48 |d| / z in
+        // all, counting 16 ulps) and a division. Perspective, with |X| + |Y| <= 8 (so
+        // |d| / z <= 9): x / z errs by under 2^-48 81 <= 2^-41.6 per coordinate; the two in
+        // units of 2^-24 make 2^-16.6. Orthographic: 2^-48 reach per coordinate, 2^-23 reach
+        // for both. Each is taken 3-4x over.
+        V.laneSlack = V.ortho ? float(0x1p-21 * reach) * 1.001f : 0x1p-15f;
     }
 
     I.binBoundaryFaces(V, cam, threads);

@@ -410,13 +410,15 @@ struct RayState;
 struct alignas(64) LaneGroup {
     std::int32_t tet[8], entryK[8], pattern[8];  // as RayState's
     std::int32_t faceId[3][8];                   // the entry face (laneStep)
-    alignas(32) float X[8], Y[8];
-    alignas(32) double t[8], v[8], scale[8], Xd[8], Yd[8];  // RayState's t, v, dscale, Xd, Yd
-    double face[12][8];                                     // the entry face (laneStep)
-    double t0[8], t1[8], before[8];                         // the round's segment (depth)
-    std::uint64_t steps[8];                                 // as RayState's
-    std::uint32_t crossings[8];                             // as RayState's
-    int alive = 0, faceKnown = 0;  // the lanes walking; those whose entry face is known
+    alignas(32) float rel[9][8];      // the entry face's corners: dx, dy, n + laneSlack (laneStep)
+    alignas(32) float shift[8];       // |X - Xd| + |Y - Yd|, rounded up (the o bound)
+    alignas(32) double Xf[8], Yf[8];  // RayState's X, Y (float: the signs' ray) in double
+    double t[8], v[8], scale[8], Xd[8], Yd[8];  // RayState's t, v, dscale, Xd, Yd
+    double face[12][8];              // the entry face: x - Xd, y - Yd, a, w by corner (laneStep)
+    double t0[8], t1[8], before[8];  // the round's segment (depth)
+    std::uint64_t steps[8];          // as RayState's
+    std::uint32_t crossings[8];      // as RayState's
+    int alive = 0, faceKnown = 0;    // the lanes walking; those whose entry face is known
 };
 struct PendingSegment;
 }  // namespace
@@ -706,11 +708,18 @@ struct PendingSegment {
 // screen points, the exact pixel centre); depth and value are perspective-correct,
 // t = 1 / sum(b / z) and v = t sum(b v / z).
 
-// The o bound. A float screen point is within u m of the exact projection (u = 2^-24; m = |px| +
-// |py| + 2^-20, the 2^-20 for the double projection's own rounding), and the float o of the
-// rounded points within 4 u n_i n_j of their exact o (n = |dx| + |dy|). So |o - o_exact| <=
-// u (4 n_i n_j + m_i n_j + m_j n_i + 2 u m_i m_j), the last term the product of two point errors;
-// the factor 8 on the sum covers the bound's own rounding with room.
+// The o bound. The edge tests take each corner relative to the ray's float screen point (X, Y),
+// whose real line group's exact signs are for: dx = float(x - X) from the corner's double
+// projection x, likewise dy. The double projection errs from the exact one by a bound per view,
+// and rounding the difference to float adds u |dx| (u = 2^-24). With n = |dx| + |dy| and
+// N = n + K, K = View::laneSlack (u K covers both coordinates' projection error), a corner's
+// float offset errs by at most 1.0001 u N in all. The float o = dx_i dy_j - dy_i dx_j is then
+// within 2.0003 u N_i N_j of the exact o (the offsets' errors) plus 2.0001 u n_i n_j (two
+// products and a difference): |o - o_exact| <= 4.001 u N_i N_j. The exit point is computed for
+// the pixel centre's exact point (Xd, Yd), so its barycentrics must have the same signs: moving
+// the ray's point by D = |X - Xd| + |Y - Yd| changes o by at most D (n_i + n_j). The bound
+// 8 u N_i N_j + D (N_i + N_j), rounded, covers both; an o beyond it has the exact sign for both
+// points. The bound is at the scale of the tet and of the point's own rounding, not of the view.
 constexpr float kLaneUlps = 8.0f * 0x1p-24f;
 
 struct LaneResult {
@@ -719,44 +728,48 @@ struct LaneResult {
     int ok = 0;  // bit i: lane i's step is valid
 };
 
-// A corner as the float edge tests see it.
+// A corner as the float edge tests see it: its offset from the ray's point and N.
 struct LaneCorner {
-    float dx, dy, n, m;
+    float dx, dy, N;
 };
-inline LaneCorner laneCorner(const LaneVertex& p, float X, float Y) {
-    const float px = float(p.x), py = float(p.y);
-    const float dx = px - X, dy = py - Y;
-    return {dx, dy, std::fabs(dx) + std::fabs(dy), (std::fabs(px) + std::fabs(py)) + 0x1p-20f};
+inline LaneCorner laneCorner(const LaneVertex& p, double X, double Y, float K) {
+    const float dx = float(p.x - X), dy = float(p.y - Y);
+    return {dx, dy, (std::fabs(dx) + std::fabs(dy)) + K};
 }
 // o(i, j) when it clears its bound, else 0 (also for NaN): the lanes' expression, one lane.
-inline float trustedEdge(const LaneCorner& i, const LaneCorner& j) {
+inline float trustedEdge(const LaneCorner& i, const LaneCorner& j, float shift) {
     const float o = i.dx * j.dy - i.dy * j.dx;
-    const float mm = 0x1p-24f * (i.m * j.m);
-    const float bound = kLaneUlps * ((i.n * j.n + i.m * j.n) + (j.m * i.n + mm));
-    return std::fabs(o) > bound ? o : 0.0f;
+    return std::fabs(o) > kLaneUlps * (i.N * j.N) + shift * (i.N + j.N) ? o : 0.0f;
 }
 
 // Lane `lane` of q takes face k of tet t as the face its ray entered by, if the ray's point is
 // inside its projection with all three o's clearing their bound. Returns whether it did. Where
 // group's step leaves a ray: the next lane step starts from this face.
 inline bool setLaneFace(const View& V, LaneGroup& q, int lane, Index t, int k) {
-    const float X = q.X[lane], Y = q.Y[lane];
+    const double X = q.Xf[lane], Y = q.Yf[lane];
     if (t == kNoIndex || k < 0 || k > 3 || !V.laneVertices) return false;
     Index c[3];
     for (int j = 0, i = 0; i < 4; ++i)
         if (i != k) c[j++] = V.tetCorners[t][std::size_t(i)];
     LaneCorner p[3];
-    for (int j = 0; j < 3; ++j) p[j] = laneCorner(V.laneVertices[c[j]], X, Y);
-    const float o01 = trustedEdge(p[0], p[1]), o12 = trustedEdge(p[1], p[2]),
-                o20 = trustedEdge(p[2], p[0]);
+    for (int j = 0; j < 3; ++j) p[j] = laneCorner(V.laneVertices[c[j]], X, Y, V.laneSlack);
+    const float D = q.shift[lane];
+    const float o01 = trustedEdge(p[0], p[1], D), o12 = trustedEdge(p[1], p[2], D),
+                o20 = trustedEdge(p[2], p[0], D);
     const bool positive = o01 > 0 && o12 > 0 && o20 > 0;
     if (!positive && !(o01 < 0 && o12 < 0 && o20 < 0)) return false;
-    if (!positive) std::swap(c[1], c[2]);  // the cycle (a, c, b) is positive
+    if (!positive) {  // the cycle (a, c, b) is positive
+        std::swap(c[1], c[2]);
+        std::swap(p[1], p[2]);
+    }
     for (int j = 0; j < 3; ++j) {
         const LaneVertex& r = V.laneVertices[c[j]];
         q.faceId[j][lane] = c[j];
-        q.face[4 * j][lane] = r.x;
-        q.face[4 * j + 1][lane] = r.y;
+        q.rel[3 * j][lane] = p[j].dx;
+        q.rel[3 * j + 1][lane] = p[j].dy;
+        q.rel[3 * j + 2][lane] = p[j].N;
+        q.face[4 * j][lane] = r.x - q.Xd[lane];
+        q.face[4 * j + 1][lane] = r.y - q.Yd[lane];
         q.face[4 * j + 2][lane] = r.a;
         q.face[4 * j + 3][lane] = r.w;
     }
@@ -764,122 +777,164 @@ inline bool setLaneFace(const View& V, LaneGroup& q, int lane, Index t, int k) {
 }
 
 #if defined(__AVX2__)
-// One step of the eight lanes of group q (tets tetIn, entered through q's faces, opposite
-// corners entryIn). Writes every lane's next entry face back to q (meaningful for the lanes of
-// out.ok only).
-void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entryIn, LaneGroup& q,
-              LaneResult& out) {
-    const __m256i tet = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tetIn));
-    const __m256i entryK = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(entryIn));
-    const __m256 X = _mm256_load_ps(q.X), Y = _mm256_load_ps(q.Y);
+namespace {
+// A lane step's values between its phases (laneSteps).
+struct LaneStepState {
+    __m256i tet, entryK, corner[4], repl[3], ids[3], ok, exitK;
+    __m256 dx[4], dy[4], N[4];
+    alignas(32) std::int32_t dIds[8];
+    alignas(32) double dRec[4][8];  // d's record by field (x, y, a, w) and lane
+};
+}  // namespace
+
+// One step of the eight lanes of each of the G groups q[s] (tets tetIn[s], entered through the
+// group's faces, opposite corners entryIn[s]). Writes every lane's next entry face back to its
+// group (meaningful for the lanes of out[s]->ok only). A step is a chain of dependent loads and
+// arithmetic (tet row, corner d's record, the edge tests, the neighbour) longer than the
+// out-of-order window can overlap with the next step's; G groups' steps interleaved phase by
+// phase give it independent chains to run side by side.
+constexpr int kInterleave = 4;
+template <int G>
+void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32_t* const* entryIn,
+               LaneGroup* const* q, LaneResult* const* out) {
     const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    LaneStepState st[G];
     // The tets' corner ids, corner by corner (a 4 x 8 transpose of their rows), and the new
     // corner d, opposite the entry face.
-    __m256i corner[4];
-    {
+    for (int s = 0; s < G; ++s) {
+        LaneStepState& S = st[s];
+        S.tet = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tetIn[s]));
+        S.entryK = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(entryIn[s]));
         __m128i row[8];
         for (int i = 0; i < 8; ++i)
-            row[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(V.tetCorners + tetIn[i]));
+            row[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(V.tetCorners + tetIn[s][i]));
         __m256i pair[4];  // rows i and i + 4
         for (int i = 0; i < 4; ++i) pair[i] = _mm256_set_m128i(row[i + 4], row[i]);
         const __m256i lo01 = _mm256_unpacklo_epi32(pair[0], pair[1]),
                       hi01 = _mm256_unpackhi_epi32(pair[0], pair[1]);
         const __m256i lo23 = _mm256_unpacklo_epi32(pair[2], pair[3]),
                       hi23 = _mm256_unpackhi_epi32(pair[2], pair[3]);
-        corner[0] = _mm256_unpacklo_epi64(lo01, lo23);
-        corner[1] = _mm256_unpackhi_epi64(lo01, lo23);
-        corner[2] = _mm256_unpacklo_epi64(hi01, hi23);
-        corner[3] = _mm256_unpackhi_epi64(hi01, hi23);
+        S.corner[0] = _mm256_unpacklo_epi64(lo01, lo23);
+        S.corner[1] = _mm256_unpackhi_epi64(lo01, lo23);
+        S.corner[2] = _mm256_unpacklo_epi64(hi01, hi23);
+        S.corner[3] = _mm256_unpackhi_epi64(hi01, hi23);
+        __m256i dId = S.corner[0];
+        for (int k = 1; k < 4; ++k)
+            dId = _mm256_blendv_epi8(dId, S.corner[k],
+                                     _mm256_cmpeq_epi32(S.entryK, _mm256_set1_epi32(k)));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(S.dIds), dId);
     }
-    __m256i dId = corner[0];
-    for (int k = 1; k < 4; ++k)
-        dId = _mm256_blendv_epi8(dId, corner[k], _mm256_cmpeq_epi32(entryK, _mm256_set1_epi32(k)));
-    alignas(32) std::int32_t dIds[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(dIds), dId);
-
-    // d's record, by field (x, y, a, w) and lane: loads and a transpose, not gathers (on Zen 3 a
-    // gather costs about as much as its loads). The corners' rows are read from memory where
-    // they are needed (L1), not kept in registers across the function (they spilled).
-    alignas(32) double dRec[4][8];
-    for (int h = 0; h < 2; ++h) {
-        __m256d r0 = _mm256_load_pd(&V.laneVertices[dIds[4 * h]].x),
-                r1 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 1]].x),
-                r2 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 2]].x),
-                r3 = _mm256_load_pd(&V.laneVertices[dIds[4 * h + 3]].x);
-        simd::transpose4(r0, r1, r2, r3);
-        _mm256_store_pd(dRec[0] + 4 * h, r0);
-        _mm256_store_pd(dRec[1] + 4 * h, r1);
-        _mm256_store_pd(dRec[2] + 4 * h, r2);
-        _mm256_store_pd(dRec[3] + 4 * h, r3);
+    // d's record, by field and lane: loads and a transpose, not gathers (on Zen 3 a gather costs
+    // about as much as its loads). The corners' rows are read from memory where they are needed
+    // (L1), not kept in registers across the function (they spilled).
+    for (int s = 0; s < G; ++s)
+        for (int h = 0; h < 2; ++h) {
+            const std::int32_t* d = st[s].dIds + 4 * h;
+            __m256d r0 = _mm256_load_pd(&V.laneVertices[d[0]].x),
+                    r1 = _mm256_load_pd(&V.laneVertices[d[1]].x),
+                    r2 = _mm256_load_pd(&V.laneVertices[d[2]].x),
+                    r3 = _mm256_load_pd(&V.laneVertices[d[3]].x);
+            simd::transpose4(r0, r1, r2, r3);
+            _mm256_store_pd(st[s].dRec[0] + 4 * h, r0);
+            _mm256_store_pd(st[s].dRec[1] + 4 * h, r1);
+            _mm256_store_pd(st[s].dRec[2] + 4 * h, r2);
+            _mm256_store_pd(st[s].dRec[3] + 4 * h, r3);
+        }
+    // The corners' offsets from the ray's point and their N: the entry face's from the step
+    // before, d's from its double point (one rounding of the double difference).
+    for (int s = 0; s < G; ++s) {
+        LaneStepState& S = st[s];
+        const LaneGroup& g = *q[s];
+        for (int j = 0; j < 3; ++j) {
+            S.dx[j] = _mm256_load_ps(g.rel[3 * j]);
+            S.dy[j] = _mm256_load_ps(g.rel[3 * j + 1]);
+            S.N[j] = _mm256_load_ps(g.rel[3 * j + 2]);
+        }
+        auto offset = [&](int f, const double* ray) {
+            return _mm256_set_m128(
+                _mm256_cvtpd_ps(
+                    _mm256_sub_pd(_mm256_load_pd(S.dRec[f] + 4), _mm256_load_pd(ray + 4))),
+                _mm256_cvtpd_ps(_mm256_sub_pd(_mm256_load_pd(S.dRec[f]), _mm256_load_pd(ray))));
+        };
+        S.dx[3] = offset(0, g.Xf);
+        S.dy[3] = offset(1, g.Yf);
+        S.N[3] = _mm256_add_ps(
+            _mm256_add_ps(_mm256_and_ps(S.dx[3], absMask), _mm256_and_ps(S.dy[3], absMask)),
+            _mm256_set1_ps(V.laneSlack));
     }
-    // Field f of corner c (0-2: the entry face's, 3: d), lanes 4h..4h+3.
-    auto field = [&](int c, int f, int h) {
-        return _mm256_load_pd((c < 3 ? q.face[4 * c + f] : dRec[f]) + 4 * h);
-    };
-    __m256 dx[4], dy[4], n[4], m[4];
-    for (int c = 0; c < 4; ++c) {
-        // The float screen point: the double one rounded (once) to float.
-        const __m256 px =
-            _mm256_set_m128(_mm256_cvtpd_ps(field(c, 0, 1)), _mm256_cvtpd_ps(field(c, 0, 0)));
-        const __m256 py =
-            _mm256_set_m128(_mm256_cvtpd_ps(field(c, 1, 1)), _mm256_cvtpd_ps(field(c, 1, 0)));
-        m[c] = _mm256_add_ps(_mm256_add_ps(_mm256_and_ps(px, absMask), _mm256_and_ps(py, absMask)),
-                             _mm256_set1_ps(0x1p-20f));
-        dx[c] = _mm256_sub_ps(px, X);
-        dy[c] = _mm256_sub_ps(py, Y);
-        n[c] = _mm256_add_ps(_mm256_and_ps(dx[c], absMask), _mm256_and_ps(dy[c], absMask));
+    // The edge tests and the exit.
+    for (int s = 0; s < G; ++s) {
+        LaneStepState& S = st[s];
+        LaneGroup& g = *q[s];
+        __m256 trusted = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+        const __m256 shift = _mm256_load_ps(g.shift);
+        // Whether o(j, d) > 0 (all ones); `trusted` keeps whether it clears its bound (false on
+        // NaN).
+        auto edge = [&](int j) {
+            const int i = 3;
+            const __m256 o =
+                _mm256_sub_ps(_mm256_mul_ps(S.dx[j], S.dy[i]), _mm256_mul_ps(S.dy[j], S.dx[i]));
+            const __m256 bound = _mm256_add_ps(
+                _mm256_mul_ps(_mm256_set1_ps(kLaneUlps), _mm256_mul_ps(S.N[j], S.N[i])),
+                _mm256_mul_ps(shift, _mm256_add_ps(S.N[j], S.N[i])));
+            trusted =
+                _mm256_and_ps(trusted, _mm256_cmp_ps(_mm256_and_ps(o, absMask), bound, _CMP_GT_OQ));
+            return _mm256_castps_si256(_mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ));
+        };
+        const __m256i Q = edge(0), P = edge(1), R = edge(2);  // o(a, d), o(b, d), o(c, d) > 0
+        // Which corner d replaces: c for (a, b, d), a for (d, b, c), b for (a, d, c).
+        S.repl[0] = _mm256_andnot_si256(P, R);
+        S.repl[1] = _mm256_andnot_si256(R, Q);
+        S.repl[2] = _mm256_andnot_si256(Q, P);
+        const __m256i count =
+            _mm256_sub_epi32(_mm256_setzero_si256(),
+                             _mm256_add_epi32(_mm256_add_epi32(S.repl[0], S.repl[1]), S.repl[2]));
+        S.ok = _mm256_and_si256(_mm256_castps_si256(trusted),
+                                _mm256_cmpeq_epi32(count, _mm256_set1_epi32(1)));
+        // The exit face is opposite the replaced corner: its position among T's corners.
+        __m256i dropped = _mm256_setzero_si256();
+        for (int j = 0; j < 3; ++j) {
+            S.ids[j] = _mm256_load_si256(reinterpret_cast<const __m256i*>(g.faceId[j]));
+            dropped = _mm256_or_si256(dropped, _mm256_and_si256(S.repl[j], S.ids[j]));
+        }
+        S.exitK = _mm256_setzero_si256();
+        for (int k = 1; k < 4; ++k)
+            S.exitK = _mm256_or_si256(
+                S.exitK,
+                _mm256_and_si256(_mm256_cmpeq_epi32(S.corner[k], dropped), _mm256_set1_epi32(k)));
     }
-    __m256 trusted = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-    // Whether o(j, d) > 0 (all ones); `trusted` keeps whether it clears its bound (false on NaN).
-    auto edge = [&](int j) {
-        const int i = 3;
-        const __m256 o = _mm256_sub_ps(_mm256_mul_ps(dx[j], dy[i]), _mm256_mul_ps(dy[j], dx[i]));
-        const __m256 mm = _mm256_mul_ps(_mm256_set1_ps(0x1p-24f), _mm256_mul_ps(m[j], m[i]));
-        const __m256 bound = _mm256_mul_ps(
-            _mm256_set1_ps(kLaneUlps),
-            _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(n[j], n[i]), _mm256_mul_ps(m[j], n[i])),
-                          _mm256_add_ps(_mm256_mul_ps(m[i], n[j]), mm)));
-        trusted =
-            _mm256_and_ps(trusted, _mm256_cmp_ps(_mm256_and_ps(o, absMask), bound, _CMP_GT_OQ));
-        return _mm256_castps_si256(_mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ));
-    };
-    const __m256i Q = edge(0), P = edge(1), R = edge(2);  // o(a, d), o(b, d), o(c, d) > 0
-    // Which corner d replaces: c for (a, b, d), a for (d, b, c), b for (a, d, c).
-    const __m256i repl[3] = {_mm256_andnot_si256(P, R), _mm256_andnot_si256(R, Q),
-                             _mm256_andnot_si256(Q, P)};
-    const __m256i count = _mm256_sub_epi32(
-        _mm256_setzero_si256(), _mm256_add_epi32(_mm256_add_epi32(repl[0], repl[1]), repl[2]));
-    __m256i ok = _mm256_and_si256(_mm256_castps_si256(trusted),
-                                  _mm256_cmpeq_epi32(count, _mm256_set1_epi32(1)));
-    // The exit face is opposite the replaced corner: its position among T's corners.
-    __m256i ids[3], dropped = _mm256_setzero_si256();
-    for (int j = 0; j < 3; ++j) {
-        ids[j] = _mm256_load_si256(reinterpret_cast<const __m256i*>(q.faceId[j]));
-        dropped = _mm256_or_si256(dropped, _mm256_and_si256(repl[j], ids[j]));
+    // The neighbours across the exits, the new entry faces.
+    for (int s = 0; s < G; ++s) {
+        LaneStepState& S = st[s];
+        LaneGroup& g = *q[s];
+        LaneResult& o = *out[s];
+        const __m256i across =
+            _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
+                                   _mm256_add_epi32(_mm256_slli_epi32(S.tet, 2), S.exitK), 4);
+        const __m256i flags = _mm256_and_si256(
+            _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.tetFlags), S.tet, 1),
+            _mm256_set1_epi32(0xff));
+        __m256i ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1)), S.ok);
+        ok = _mm256_and_si256(
+            ok, _mm256_cmpeq_epi32(_mm256_and_si256(flags, _mm256_set1_epi32(int(kFlatTet))),
+                                   _mm256_setzero_si256()));
+        o.ok = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
+        if (o.ok == 0) continue;
+        const __m256i bit =
+            _mm256_and_si256(_mm256_srlv_epi32(flags, S.exitK), _mm256_set1_epi32(1));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(o.want),
+                           _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(o.across), across);
+        const __m256i dId = _mm256_load_si256(reinterpret_cast<const __m256i*>(S.dIds));
+        for (int j = 0; j < 3; ++j) {
+            _mm256_store_si256(reinterpret_cast<__m256i*>(g.faceId[j]),
+                               _mm256_blendv_epi8(S.ids[j], dId, S.repl[j]));
+            const __m256 r = _mm256_castsi256_ps(S.repl[j]);
+            _mm256_store_ps(g.rel[3 * j], _mm256_blendv_ps(S.dx[j], S.dx[3], r));
+            _mm256_store_ps(g.rel[3 * j + 1], _mm256_blendv_ps(S.dy[j], S.dy[3], r));
+            _mm256_store_ps(g.rel[3 * j + 2], _mm256_blendv_ps(S.N[j], S.N[3], r));
+        }
     }
-    __m256i exitK = _mm256_setzero_si256();
-    for (int k = 1; k < 4; ++k)
-        exitK = _mm256_or_si256(
-            exitK, _mm256_and_si256(_mm256_cmpeq_epi32(corner[k], dropped), _mm256_set1_epi32(k)));
-    const __m256i across =
-        _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
-                               _mm256_add_epi32(_mm256_slli_epi32(tet, 2), exitK), 4);
-    const __m256i flags =
-        _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(V.tetFlags), tet, 1),
-                         _mm256_set1_epi32(0xff));
-    ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1)), ok);
-    ok = _mm256_and_si256(
-        ok, _mm256_cmpeq_epi32(_mm256_and_si256(flags, _mm256_set1_epi32(int(kFlatTet))),
-                               _mm256_setzero_si256()));
-    out.ok = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
-    if (out.ok == 0) return;
-    const __m256i bit = _mm256_and_si256(_mm256_srlv_epi32(flags, exitK), _mm256_set1_epi32(1));
-    _mm256_store_si256(reinterpret_cast<__m256i*>(out.want),
-                       _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
-    _mm256_store_si256(reinterpret_cast<__m256i*>(out.across), across);
-    for (int j = 0; j < 3; ++j)
-        _mm256_store_si256(reinterpret_cast<__m256i*>(q.faceId[j]),
-                           _mm256_blendv_epi8(ids[j], dId, repl[j]));
 
     // The exit point: the exit face's o's recomputed in double, from the double screen points and
     // the pixel centre's exact screen point (the float o's above only decide signs; rounding the
@@ -887,43 +942,57 @@ void laneStep(const View& V, const std::int32_t* tetIn, const std::int32_t* entr
     // which a narrow transfer-function spike turns into 1e-5 of colour). The replaced corner
     // takes no part: its value may be NaN or infinite (a tet with a non-finite scalar is
     // transparent, its neighbours are not).
-    for (int h = 0; h < 2; ++h) {
-        const __m256d Xd = _mm256_load_pd(q.Xd + 4 * h), Yd = _mm256_load_pd(q.Yd + 4 * h);
-        __m256d ex[3], ey[3], fa[3], fw[3];
-        for (int j = 0; j < 3; ++j) {
-            const __m256d r = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(
-                h ? _mm256_extracti128_si256(repl[j], 1) : _mm256_castsi256_si128(repl[j])));
-            const __m256d x = _mm256_blendv_pd(field(j, 0, h), field(3, 0, h), r);
-            const __m256d y = _mm256_blendv_pd(field(j, 1, h), field(3, 1, h), r);
-            fa[j] = _mm256_blendv_pd(field(j, 2, h), field(3, 2, h), r);
-            fw[j] = _mm256_blendv_pd(field(j, 3, h), field(3, 3, h), r);
-            _mm256_store_pd(q.face[4 * j] + 4 * h, x);
-            _mm256_store_pd(q.face[4 * j + 1] + 4 * h, y);
-            _mm256_store_pd(q.face[4 * j + 2] + 4 * h, fa[j]);
-            _mm256_store_pd(q.face[4 * j + 3] + 4 * h, fw[j]);
-            ex[j] = _mm256_sub_pd(x, Xd);
-            ey[j] = _mm256_sub_pd(y, Yd);
-        }
-        auto od = [&](int i, int j) {
-            return _mm256_sub_pd(_mm256_mul_pd(ex[i], ey[j]), _mm256_mul_pd(ey[i], ex[j]));
+    for (int s = 0; s < G; ++s) {
+        if (out[s]->ok == 0) continue;
+        LaneStepState& S = st[s];
+        LaneGroup& g = *q[s];
+        LaneResult& o = *out[s];
+        // Field f of corner c (0-2: the entry face's, 3: d), lanes 4h..4h+3.
+        auto field = [&](int c, int f, int h) {
+            return _mm256_load_pd((c < 3 ? g.face[4 * c + f] : S.dRec[f]) + 4 * h);
         };
-        // Barycentrics on the exit face (p, q, r): b_p = o(q, r), b_q = o(r, p), b_r = o(p, q).
-        const __m256d b[3] = {od(1, 2), od(2, 0), od(0, 1)};
-        const __m256d S = _mm256_add_pd(_mm256_add_pd(b[0], b[1]), b[2]);
-        const __m256d SA =
-            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b[0], fa[0]), _mm256_mul_pd(b[1], fa[1])),
-                          _mm256_mul_pd(b[2], fa[2]));
-        const __m256d SV =
-            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b[0], fw[0]), _mm256_mul_pd(b[1], fw[1])),
-                          _mm256_mul_pd(b[2], fw[2]));
-        const __m256d den = V.ortho ? S : SA;
-        _mm256_store_pd(out.t + 4 * h, V.ortho ? _mm256_div_pd(SA, S) : _mm256_div_pd(S, SA));
-        _mm256_store_pd(out.v + 4 * h, _mm256_div_pd(SV, den));
+        for (int h = 0; h < 2; ++h) {
+            // The entry face keeps its corners' offsets from (Xd, Yd); d's are taken here.
+            const __m256d dex = _mm256_sub_pd(field(3, 0, h), _mm256_load_pd(g.Xd + 4 * h));
+            const __m256d dey = _mm256_sub_pd(field(3, 1, h), _mm256_load_pd(g.Yd + 4 * h));
+            __m256d ex[3], ey[3], fa[3], fw[3];
+            for (int j = 0; j < 3; ++j) {
+                const __m256d r = _mm256_castsi256_pd(
+                    _mm256_cvtepi32_epi64(h ? _mm256_extracti128_si256(S.repl[j], 1)
+                                            : _mm256_castsi256_si128(S.repl[j])));
+                ex[j] = _mm256_blendv_pd(field(j, 0, h), dex, r);
+                ey[j] = _mm256_blendv_pd(field(j, 1, h), dey, r);
+                fa[j] = _mm256_blendv_pd(field(j, 2, h), field(3, 2, h), r);
+                fw[j] = _mm256_blendv_pd(field(j, 3, h), field(3, 3, h), r);
+                _mm256_store_pd(g.face[4 * j] + 4 * h, ex[j]);
+                _mm256_store_pd(g.face[4 * j + 1] + 4 * h, ey[j]);
+                _mm256_store_pd(g.face[4 * j + 2] + 4 * h, fa[j]);
+                _mm256_store_pd(g.face[4 * j + 3] + 4 * h, fw[j]);
+            }
+            auto od = [&](int i, int j) {
+                return _mm256_sub_pd(_mm256_mul_pd(ex[i], ey[j]), _mm256_mul_pd(ey[i], ex[j]));
+            };
+            // Barycentrics on the exit face (p, q, r): b_p = o(q, r), b_q = o(r, p), b_r = o(p, q).
+            const __m256d b[3] = {od(1, 2), od(2, 0), od(0, 1)};
+            const __m256d Sum = _mm256_add_pd(_mm256_add_pd(b[0], b[1]), b[2]);
+            const __m256d SA =
+                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b[0], fa[0]), _mm256_mul_pd(b[1], fa[1])),
+                              _mm256_mul_pd(b[2], fa[2]));
+            const __m256d SV =
+                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b[0], fw[0]), _mm256_mul_pd(b[1], fw[1])),
+                              _mm256_mul_pd(b[2], fw[2]));
+            // One division: t = S / SA and v = SV / SA (orthographic: SA / S and SV / S).
+            const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), V.ortho ? Sum : SA);
+            _mm256_store_pd(o.t + 4 * h, _mm256_mul_pd(V.ortho ? SA : Sum, inv));
+            _mm256_store_pd(o.v + 4 * h, _mm256_mul_pd(SV, inv));
+        }
     }
 }
 #else
-void laneStep(const View&, const std::int32_t*, const std::int32_t*, LaneGroup&, LaneResult& out) {
-    out.ok = 0;  // without AVX2 every ray takes group's step
+template <int G>
+void laneSteps(const View&, const std::int32_t* const*, const std::int32_t* const*,
+               LaneGroup* const*, LaneResult* const* out) {
+    for (int s = 0; s < G; ++s) out[s]->ok = 0;  // without AVX2 every ray takes group's step
 }
 #endif
 // The lanes of eight rays (their tets and entry corners) that laneStep may take: inside the mesh
@@ -1149,8 +1218,10 @@ class Walker {
             if (i < n) {
                 fromRay(i);
                 I.loadLane(integ, std::size_t(i), R[i].acc, R[i].tf);
-                q.X[k] = R[i].X;
-                q.Y[k] = R[i].Y;
+                q.Xf[k] = double(R[i].X);
+                q.Yf[k] = double(R[i].Y);
+                q.shift[k] = float(std::fabs(q.Xf[k] - R[i].Xd) + std::fabs(q.Yf[k] - R[i].Yd)) *
+                             (1 + 0x1p-20f);
                 q.Xd[k] = R[i].Xd;
                 q.Yd[k] = R[i].Yd;
                 q.scale[k] = R[i].dscale;
@@ -1159,7 +1230,8 @@ class Walker {
                 q.tet[k] = kNoIndex;
                 q.entryK[k] = 4;
                 q.pattern[k] = 0;
-                q.X[k] = q.Y[k] = 0;
+                q.Xf[k] = q.Yf[k] = 0;
+                q.shift[k] = 0;
                 q.Xd[k] = q.Yd[k] = 0;
                 q.t[k] = q.v[k] = 0;
                 q.scale[k] = 1;
@@ -1173,32 +1245,67 @@ class Walker {
         while (any) {
             any = false;
             int fell = 0;
-            for (int g = 0; g < groups; ++g) {
-                LaneGroup& q = G[g];
-                int alive = q.alive;
-                if (!alive) continue;
-                const int base = 8 * g;
+            // Groups two at a time: their lane steps interleaved (laneSteps), then each group's
+            // fallbacks and commits in order.
+            for (int g0 = 0; g0 < groups; g0 += kInterleave) {
+                const int pair = std::min(kInterleave, groups - g0);
                 // Lanes the SIMD step may take (live, inside the mesh, entered through a face
                 // they know); the others get tet 0 and corner 0, and their result is unused.
-                alignas(32) std::int32_t tIn[8], kIn[8];
-                const int eligible = alive & q.faceKnown & eligibleLanes(q.tet, q.entryK, tIn, kIn);
-                LaneResult L;
-                if (eligible && !noLanes) laneStep(V, tIn, kIn, q, L);
-                const int ok = L.ok & eligible;
-                int known = ok;
-                for (int m = alive & ~ok; m; m &= m - 1) {
-                    const int k = __builtin_ctz(unsigned(m)), i = base + k;
-                    toRay(i);
-                    I.storeLane(integ, std::size_t(i), R[i].acc, R[i].tf);
-                    if (!step(R[i])) alive &= ~(1 << k);
-                    fromRay(i);
-                    S.fellBack[std::size_t(fell++)] = i;
-                    if (!noLanes && setLaneFace(V, q, k, q.tet[k], q.entryK[k])) known |= 1 << k;
+                alignas(32) std::int32_t tIn[kInterleave][8], kIn[kInterleave][8];
+                LaneResult L[kInterleave];
+                int eligible[kInterleave] = {};
+                const std::int32_t *tets[kInterleave], *ks[kInterleave];
+                LaneGroup* qs[kInterleave];
+                LaneResult* outs[kInterleave];
+                int stepping = 0;
+                for (int p = 0; p < pair; ++p) {
+                    LaneGroup& q = G[g0 + p];
+                    if (!q.alive) continue;
+                    eligible[p] =
+                        q.alive & q.faceKnown & eligibleLanes(q.tet, q.entryK, tIn[p], kIn[p]);
+                    if (!eligible[p] || noLanes) continue;
+                    tets[stepping] = tIn[p];
+                    ks[stepping] = kIn[p];
+                    qs[stepping] = &q;
+                    outs[stepping++] = &L[p];
                 }
-                if (ok) alive &= commitLanes(R, base, ok, L, tIn, q, integ, segments[g]);
-                q.alive = alive;
-                q.faceKnown = known;
-                any |= alive != 0;
+                switch (stepping) {
+                    case 4:
+                        laneSteps<4>(V, tets, ks, qs, outs);
+                        break;
+                    case 3:
+                        laneSteps<3>(V, tets, ks, qs, outs);
+                        break;
+                    case 2:
+                        laneSteps<2>(V, tets, ks, qs, outs);
+                        break;
+                    case 1:
+                        laneSteps<1>(V, tets, ks, qs, outs);
+                        break;
+                }
+                for (int p = 0; p < pair; ++p) {
+                    const int g = g0 + p;
+                    LaneGroup& q = G[g];
+                    int alive = q.alive;
+                    if (!alive) continue;
+                    const int base = 8 * g;
+                    const int ok = L[p].ok & eligible[p];
+                    int known = ok;
+                    for (int m = alive & ~ok; m; m &= m - 1) {
+                        const int k = __builtin_ctz(unsigned(m)), i = base + k;
+                        toRay(i);
+                        I.storeLane(integ, std::size_t(i), R[i].acc, R[i].tf);
+                        if (!step(R[i])) alive &= ~(1 << k);
+                        fromRay(i);
+                        S.fellBack[std::size_t(fell++)] = i;
+                        if (!noLanes && setLaneFace(V, q, k, q.tet[k], q.entryK[k]))
+                            known |= 1 << k;
+                    }
+                    if (ok) alive &= commitLanes(R, base, ok, L[p], tIn[p], q, integ, segments[g]);
+                    q.alive = alive;
+                    q.faceKnown = known;
+                    any |= alive != 0;
+                }
             }
             integrateSegments();
             finishRound();  // group's steps' segments, then their rays' lanes take them back

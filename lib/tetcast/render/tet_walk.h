@@ -184,6 +184,13 @@ struct View {
     /// close to zero to trust its sign (then it is computed exactly, exact_side.h). One value
     /// per view, so the decision depends on the edge and the ray only, never on the face.
     float sideSlack = 0;
+    /// lanes: K of the lanes' edge bound (tet_walk.cpp), the error of a corner's double screen
+    /// point in units of 2^-24, both coordinates: 2^-15 perspective (a vertex is projected only
+    /// where |X| + |Y| <= View::kLaneReach), 2^-21 of the eye's distance to the farthest corner
+    /// of the mesh's box orthographic.
+    float laneSlack = 0;
+    /// lanes: the largest |X| + |Y| of a perspective vertex's projection (beyond: NaN).
+    static constexpr double kLaneReach = 8;
     double reentryTolerance = 0;  ///< in t: entries this far behind the last exit still count
 
     // Rendering.
