@@ -181,3 +181,41 @@ TEST(Lanes, SeededRandomBallsAndCamerasAgreeWithGroup) {
         EXPECT_LE(groupErr, kExactTol) << describe(c);
     }
 }
+
+TEST(Lanes, FarEyesWideViewsAndFarMeshesCrossLikeGroup) {
+    // The lanes' sign bound has a term for the double projection's error: it grows with the
+    // eye's distance (orthographic), and perspective vertices projected beyond View::kLaneReach
+    // are left to group's step. A grid far from the origin, seen from eyes 1e4 away (nearly
+    // axis-aligned, so rays pass within ulps of edges, and generic), and a 160-degree view from
+    // close by, whose outer vertices project beyond the reach.
+    const Vec3d c{1e5, -3e4, 2e4};
+    Prepared p(makeBoxGrid(4, 4, 4, c - Vec3d{1, 1, 1}, c + Vec3d{1, 1, 1}, CubeSplit::Six));
+    addPointField(p.mesh, "f", [&](const Vec3d& q) {
+        const Vec3d d = q - c;
+        return 0.5 + 0.3 * d.x - 0.2 * d.y + 0.1 * d.z;
+    });
+    Renderer r(p.mesh, p.topo);
+    // The least share of crossings the lanes must take: none near the axis (every ray is within
+    // ulps of an edge), most in the generic view (entries and exits aside), some in the wide one
+    // (rays there cross a few large tets; its outer ones have corners beyond the reach).
+    const struct {
+        Camera cam;
+        double minShare;
+    } views[] = {
+        {ortho(c + Vec3d{1e4 * std::sin(3e-7), 0, 1e4}, c, 2.05, {0, 1, 0}), 0.0},
+        {ortho(c + normalize(Vec3d{0.3, -0.5, 0.8}) * 1e4, c, 2.6, {0, 0, 1}), 0.7},
+        {perspective(c + Vec3d{0.2, -0.3, 1.05}, c, {0, 1, 0}, 160), 0.1},
+    };
+    for (const auto& view : views) {
+        const RenderSettings s = settings(view.cam, 41, 41, "f");
+        const Image ref = reftest::referenceImage(p.mesh, s);
+        const Comparison k = compare(r, s, &ref);
+        SCOPED_TRACE(view.cam.orthographic ? "ortho" : "perspective");
+        EXPECT_EQ(k.lost, 0u) << describe(k);
+        EXPECT_EQ(k.lanesCrossings, k.groupCrossings) << describe(k);
+        EXPECT_LE(k.maxDiff, kLanesTol) << describe(k);
+        if (walk::laneStepsCompiled()) {
+            EXPECT_GE(k.laneShare(), view.minShare) << describe(k);
+        }
+    }
+}
