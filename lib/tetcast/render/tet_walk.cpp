@@ -58,16 +58,19 @@
 //    so a ray ends at the same crossing with the same pixel as walked alone.
 // 8. The lanes walk takes a crossing only where all six float edge signs clear their rounding
 //    bound (the entry face's three were tested when the ray came in), so they are the exact
-//    signs of rule 2, and its exit is the one group's step would find; anything else (a sign too
-//    close to call, a flat tet, an exit from the mesh, an entry) goes to group's step. The two take
-//    the same crossings (tested). Lanes computes its exit points in double for the pixel centre's
-//    exact ray, group from float edge functions, so the images differ (within 1e-6 where the
-//    transfer function is smooth), lanes' the closer to the double reference. Lanes integrates
-//    its round's lane segments as rule 7 says, with SegmentIntegrator::integrateLanes (one
-//    rule per register, the series or a Gauss-Legendre tier, within 1e-13 relative of
+//    signs of rule 2, for the float ray point and for the pixel centre's exact one (the bound
+//    has a term for their distance), and its exit is the one group's step would find; anything
+//    else (a sign too close to call, a flat tet, an exit from the mesh, an entry) goes to group's
+//    step. The two take the same crossings (tested). Lanes computes its exit points in double for
+//    the pixel centre's exact ray, group from float edge functions, so the images differ (within
+//    1e-6 where the transfer function is smooth), lanes' the closer to the double reference. Lanes
+//    integrates its round's lane segments as rule 7 says, with SegmentIntegrator::integrateLanes
+//    (one rule per register, the series or a Gauss-Legendre tier, within 1e-13 relative of
 //    integrate, not always its bits).
 //    A lane's state (hot ray state, entry face, accumulator, cursor) lives in its group's
 //    blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the ray.
+//    Four groups step at once, interleaved phase by phase (laneSteps): their chains of
+//    dependent loads overlap. Each lane's arithmetic is its own, so the order changes no bits.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
@@ -776,6 +779,10 @@ inline bool setLaneFace(const View& V, LaneGroup& q, int lane, Index t, int k) {
     return true;
 }
 
+// Groups whose lane steps run interleaved (laneSteps): 4 ran 1.06x faster than 2, 8 slower
+// (4M-tet box, 1024x1024, alternating pairs).
+constexpr int kInterleave = 4;
+
 #if defined(__AVX2__)
 namespace {
 // A lane step's values between its phases (laneSteps).
@@ -793,7 +800,6 @@ struct LaneStepState {
 // arithmetic (tet row, corner d's record, the edge tests, the neighbour) longer than the
 // out-of-order window can overlap with the next step's; G groups' steps interleaved phase by
 // phase give it independent chains to run side by side.
-constexpr int kInterleave = 4;
 template <int G>
 void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32_t* const* entryIn,
                LaneGroup* const* q, LaneResult* const* out) {
@@ -1245,10 +1251,10 @@ class Walker {
         while (any) {
             any = false;
             int fell = 0;
-            // Groups two at a time: their lane steps interleaved (laneSteps), then each group's
-            // fallbacks and commits in order.
+            // kInterleave groups at a time: their lane steps interleaved (laneSteps), then each
+            // group's fallbacks and commits in order.
             for (int g0 = 0; g0 < groups; g0 += kInterleave) {
-                const int pair = std::min(kInterleave, groups - g0);
+                const int chunk = std::min(kInterleave, groups - g0);
                 // Lanes the SIMD step may take (live, inside the mesh, entered through a face
                 // they know); the others get tet 0 and corner 0, and their result is unused.
                 alignas(32) std::int32_t tIn[kInterleave][8], kIn[kInterleave][8];
@@ -1258,7 +1264,7 @@ class Walker {
                 LaneGroup* qs[kInterleave];
                 LaneResult* outs[kInterleave];
                 int stepping = 0;
-                for (int p = 0; p < pair; ++p) {
+                for (int p = 0; p < chunk; ++p) {
                     LaneGroup& q = G[g0 + p];
                     if (!q.alive) continue;
                     eligible[p] =
@@ -1269,6 +1275,7 @@ class Walker {
                     qs[stepping] = &q;
                     outs[stepping++] = &L[p];
                 }
+                static_assert(kInterleave == 4, "the switch dispatches one to four groups");
                 switch (stepping) {
                     case 4:
                         laneSteps<4>(V, tets, ks, qs, outs);
@@ -1283,7 +1290,7 @@ class Walker {
                         laneSteps<1>(V, tets, ks, qs, outs);
                         break;
                 }
-                for (int p = 0; p < pair; ++p) {
+                for (int p = 0; p < chunk; ++p) {
                     const int g = g0 + p;
                     LaneGroup& q = G[g];
                     int alive = q.alive;
