@@ -721,8 +721,10 @@ struct PendingSegment {
 // products and a difference): |o - o_exact| <= 4.001 u N_i N_j. The exit point is computed for
 // the pixel centre's exact point (Xd, Yd), so its barycentrics must have the same signs: moving
 // the ray's point by D = |X - Xd| + |Y - Yd| changes o by at most D (n_i + n_j). The bound
-// 8 u N_i N_j + D (N_i + N_j), rounded, covers both; an o beyond it has the exact sign for both
-// points. The bound is at the scale of the tet and of the point's own rounding, not of the view.
+// 8 u N_i N_j + D (N_i + N_j) covers both: its first term twice over, its second with D rounded
+// up by 2^-20 relative, far more than the bound's own float rounding. An o beyond it has the
+// exact sign for both points. The bound is at the scale of the tet and of the point's own
+// rounding, not of the view.
 constexpr float kLaneUlps = 8.0f * 0x1p-24f;
 
 struct LaneResult {
