@@ -412,12 +412,12 @@ struct RayState;
 // eight per field, contiguous, so a step loads and stores each row as a vector.
 struct alignas(64) LaneGroup {
     std::int32_t tet[8], entryK[8], pattern[8];  // as RayState's
-    std::int32_t faceId[3][8];                   // the entry face (laneStep)
-    alignas(32) float rel[9][8];      // the entry face's corners: dx, dy, n + laneSlack (laneStep)
+    std::int32_t faceId[3][8];                   // the entry face (laneSteps)
+    alignas(32) float rel[9][8];      // the entry face's corners: dx, dy, n + laneSlack (laneSteps)
     alignas(32) float shift[8];       // |X - Xd| + |Y - Yd|, rounded up (the o bound)
     alignas(32) double Xf[8], Yf[8];  // RayState's X, Y (float: the signs' ray) in double
     double t[8], v[8], scale[8], Xd[8], Yd[8];  // RayState's t, v, dscale, Xd, Yd
-    double face[12][8];              // the entry face: x - Xd, y - Yd, a, w by corner (laneStep)
+    double face[12][8];              // the entry face: x - Xd, y - Yd, a, w by corner (laneSteps)
     double t0[8], t1[8], before[8];  // the round's segment (depth)
     std::uint64_t steps[8];          // as RayState's
     std::uint32_t crossings[8];      // as RayState's
@@ -1003,7 +1003,7 @@ void laneSteps(const View&, const std::int32_t* const*, const std::int32_t* cons
     for (int s = 0; s < G; ++s) out[s]->ok = 0;  // without AVX2 every ray takes group's step
 }
 #endif
-// The lanes of eight rays (their tets and entry corners) that laneStep may take: inside the mesh
+// The lanes of eight rays (their tets and entry corners) that laneSteps may take: inside the mesh
 // and entered through a face. tIn and kIn get their tet and corner, 0 elsewhere.
 inline int eligibleLanes(const std::int32_t* tet, const std::int32_t* entryK, std::int32_t* tIn,
                          std::int32_t* kIn) {
@@ -1155,9 +1155,9 @@ class Walker {
     // The lanes walk of a tile: ray i is lane i % 8 of group i / 8 for the whole walk, its hot
     // state (tet, entry corner and pattern, t, v, entry face) in its LaneGroup, and its
     // accumulator and cursor in LaneIntegrals, so a group's step reads and writes them as
-    // vectors. Each round every group with a live ray takes one laneStep; a lane it declines, or
-    // a ray outside the mesh or just started inside, takes step on its RayState (the state
-    // synced both ways). The round's lane segments are integrated together, group's steps'
+    // vectors. Each round every group with a live ray takes one lane step (laneSteps); a lane it
+    // declines, or a ray outside the mesh or just started inside, takes step on its RayState (the
+    // state synced both ways). The round's lane segments are integrated together, group's steps'
     // segments as group's; the ray's crossings and steps stay in its RayState.
     void walkLanes(RayState* R, int n, ThreadScratch::Impl& S) {
         const int groups = (n + 7) / 8, n8 = 8 * groups;
