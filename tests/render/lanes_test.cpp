@@ -187,7 +187,9 @@ TEST(Lanes, FarEyesWideViewsAndFarMeshesCrossLikeGroup) {
     // eye's distance (orthographic), and perspective vertices projected beyond View::kLaneReach
     // are left to group's step. A grid far from the origin, seen from eyes 1e4 away (nearly
     // axis-aligned, so rays pass within ulps of edges, and generic), and a 160-degree view from
-    // close by, whose outer vertices project beyond the reach.
+    // close by, whose outer vertices project beyond the reach. A regression check of those paths,
+    // not of the projection term's size: with it set to 0 this test still passes (tried, eyes up
+    // to 1e7 away), as the bound's factor 2 covers the actual errors here.
     const Vec3d c{1e5, -3e4, 2e4};
     Prepared p(makeBoxGrid(4, 4, 4, c - Vec3d{1, 1, 1}, c + Vec3d{1, 1, 1}, CubeSplit::Six));
     addPointField(p.mesh, "f", [&](const Vec3d& q) {
@@ -214,7 +216,7 @@ TEST(Lanes, FarEyesWideViewsAndFarMeshesCrossLikeGroup) {
         EXPECT_EQ(k.lost, 0u) << describe(k);
         EXPECT_EQ(k.lanesCrossings, k.groupCrossings) << describe(k);
         EXPECT_LE(k.maxDiff, kLanesTol) << describe(k);
-        if (walk::laneStepsCompiled()) {
+        if (walk::laneStepsCompiled() && view.minShare > 0) {
             EXPECT_GE(k.laneShare(), view.minShare) << describe(k);
         }
     }

@@ -79,8 +79,10 @@
 #include "tet_walk.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #if defined(__AVX2__)
 #include <immintrin.h>
@@ -1003,6 +1005,13 @@ void laneSteps(const View&, const std::int32_t* const*, const std::int32_t* cons
     for (int s = 0; s < G; ++s) out[s]->ok = 0;  // without AVX2 every ray takes group's step
 }
 #endif
+
+// laneSteps<1> .. laneSteps<kInterleave>, by the number of groups stepping less one.
+template <std::size_t... I>
+constexpr auto laneStepTable(std::index_sequence<I...>) {
+    return std::array{&laneSteps<int(I) + 1>...};
+}
+constexpr auto kLaneSteps = laneStepTable(std::make_index_sequence<kInterleave>{});
 // The lanes of eight rays (their tets and entry corners) that laneSteps may take: inside the mesh
 // and entered through a face. tIn and kIn get their tet and corner, 0 elsewhere.
 inline int eligibleLanes(const std::int32_t* tet, const std::int32_t* entryK, std::int32_t* tIn,
@@ -1277,21 +1286,7 @@ class Walker {
                     qs[stepping] = &q;
                     outs[stepping++] = &L[p];
                 }
-                static_assert(kInterleave == 4, "the switch dispatches one to four groups");
-                switch (stepping) {
-                    case 4:
-                        laneSteps<4>(V, tets, ks, qs, outs);
-                        break;
-                    case 3:
-                        laneSteps<3>(V, tets, ks, qs, outs);
-                        break;
-                    case 2:
-                        laneSteps<2>(V, tets, ks, qs, outs);
-                        break;
-                    case 1:
-                        laneSteps<1>(V, tets, ks, qs, outs);
-                        break;
-                }
+                if (stepping) kLaneSteps[std::size_t(stepping - 1)](V, tets, ks, qs, outs);
                 for (int p = 0; p < chunk; ++p) {
                     const int g = g0 + p;
                     LaneGroup& q = G[g];
