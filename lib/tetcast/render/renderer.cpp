@@ -401,15 +401,12 @@ void Renderer::Impl::projectVertices(walk::View& V, int threads) {
                 const double x = dot(V.r, d), y = dot(V.u, d), z = dot(V.f, d);
                 const double v = V.valueAt(Index(i));
                 walk::LaneVertex& L = laneVertices[std::size_t(i)];
+                L = {kNaN, kNaN, kNaN, kNaN};
                 if (V.ortho) {
                     L = {x, y, z, v};
-                } else if (z > 0 && std::isfinite(z) &&
-                           std::fabs(x * (1.0 / z)) + std::fabs(y * (1.0 / z)) <=
-                               walk::View::kLaneReach) {
-                    const double w = 1.0 / z;
-                    L = {x * w, y * w, w, v * w};
-                } else {
-                    L = {kNaN, kNaN, kNaN, kNaN};
+                } else if (z > 0 && std::isfinite(z)) {
+                    const double w = 1.0 / z, X = x * w, Y = y * w;
+                    if (std::fabs(X) + std::fabs(Y) <= walk::View::kLaneReach) L = {X, Y, w, v * w};
                 }
             }
         },
