@@ -392,6 +392,51 @@ TEST(SegmentWeights, SeriesMatchesLongDoubleQuadrature) {
                 worst[2]);
 }
 
+#if defined(__AVX2__)
+TEST(SegmentWeights, LaneSeriesMatchesLongDoubleQuadrature) {
+    // The lanes walk's series (detail::LaneSeriesWeights, its terms of degree 3 and up in float)
+    // on the same pairs as SeriesMatchesLongDoubleQuadrature, eight lanes at a time: front and
+    // back within 1e-10 relative, and 1 - zeta (front + back: what a segment takes from the
+    // light) within 1e-10 relative, so transmittance errs by less than 1e-10 of the segment's
+    // depth.
+    const double top = 2 * detail::kSeriesDepth;
+    std::vector<std::pair<double, double>> pairs = {
+        {0, 0}, {0, top}, {top, 0}, {top / 2, top / 2}, {1e-300, 0}, {0, 1e-12}, {0, 1e-30}};
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<double> unit(0, 1), ex(-12, 0);
+    for (int i = 0; i < 4000; ++i) {
+        const double sum = i % 2 ? top * unit(rng) : top * std::pow(10, ex(rng));
+        const double share = i % 5 == 0 ? 0.5 : i % 5 == 1 ? 0.5 * (1 + 1e-9) : unit(rng);
+        pairs.push_back({sum * share, sum * (1 - share)});
+    }
+    while (pairs.size() % 8) pairs.push_back({0, 0});
+    double worst[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < pairs.size(); i += 8) {
+        alignas(32) double a[8], b[8], out[3][8];
+        for (int k = 0; k < 8; ++k) a[k] = pairs[i + k].first, b[k] = pairs[i + k].second;
+        detail::Lanes4 f0(0.0), k0(0.0), z0(0.0), f1(0.0), k1(0.0), z1(0.0);
+        detail::LaneSeriesWeights{}(_mm256_load_pd(a), _mm256_load_pd(b), _mm256_load_pd(a + 4),
+                                    _mm256_load_pd(b + 4), f0, k0, z0, f1, k1, z1);
+        f0.store(out[0]), f1.store(out[0] + 4);
+        k0.store(out[1]), k1.store(out[1] + 4);
+        z0.store(out[2]), z1.store(out[2] + 4);
+        for (int k = 0; k < 8; ++k) {
+            const RefWeights r = refWeights(a[k], b[k]);
+            const Real taken = -std::expm1(-(Real(a[k]) + b[k]) / 2);
+            const double err[3] = {relErr(out[0][k], r.front), relErr(out[1][k], r.back),
+                                   relErr(out[0][k] + out[1][k], taken)};
+            for (int j = 0; j < 3; ++j) {
+                worst[j] = std::max(worst[j], err[j]);
+                ASSERT_LE(err[j], 1e-10) << "a " << a[k] << " b " << b[k] << " weight " << j;
+            }
+            EXPECT_LE(std::fabs((out[0][k] + out[1][k]) + out[2][k] - 1), 2.3e-16);
+        }
+    }
+    std::printf("lane series worst relative error: front %.2e back %.2e 1 - zeta %.2e\n", worst[0],
+                worst[1], worst[2]);
+}
+#endif
+
 TEST(SegmentWeights, ClosedFormAccurateWhereUsed) {
     // The erfcx / Dawson branch (max depth > 1), including b ~ a and extreme ratios.
     for (double a : {0.0, 0.3, 1.0, 1.2, 3.0, 50.0, 1e3, 1e6}) {
@@ -673,10 +718,12 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
     // The lanes walk's integrator: two groups of eight lanes, each round a random subset takes
     // one segment of its chain (the same chains as BatchGivesTheSameBits), against integrate
     // segment by segment. The cursor must be the same bits (the walk's interval logic), the
-    // accumulator within 1e-13 relative: the lanes compute one rule per four lanes (the series
-    // where all are shallow, else the deepest Gauss-Legendre tier they need) with fused
-    // multiply-adds, not integrate's bits. A lane given a rule too coarse for its depth fails
-    // (tried, before the series: the shallowest Gauss-Legendre tier present gave 1.2e-9).
+    // accumulator within 2e-11 relative (measured: 6.2e-12): the lanes compute one rule per four
+    // lanes (the series, its high-order terms in float, where all are shallow, else the deepest
+    // Gauss-Legendre tier they need) with fused multiply-adds, not integrate's bits. A lane given
+    // a rule too coarse for its depth fails (tried, before the series: the shallowest
+    // Gauss-Legendre tier present gave 1.2e-9; with the series' double terms of degree 2 in float,
+    // 2.5e-10).
     constexpr int kLanes = 16;
     for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
         for (const char* kind : {"exact", "preintegrated", "constant"}) {
@@ -715,7 +762,7 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
                                 (std::isnan(cursor.v) && std::isnan(singleCursor[i].v)));
                     const double gap = relativeGap(acc, single[i]);
                     worst = std::max(worst, gap);
-                    ASSERT_LE(gap, 1e-13) << kind << " round " << round << " lane " << i;
+                    ASSERT_LE(gap, 2e-11) << kind << " round " << round << " lane " << i;
                     if (acc.transmittance < 1e-3) {
                         single[i] = RayAccumulator{};
                         in.loadLane(lanes, std::size_t(i), RayAccumulator{}, cursor);

@@ -400,21 +400,22 @@ struct Batch4 {
     __m256d sr, sg, sb, ss;
 };
 
-// integrate's fast path, lane by lane: the interval check (continuesInInterval), the back sample,
-// the depths, the Gauss-Legendre tier (the closed form, depth > 1, lane by lane) and the
-// compositing. Returns the lanes of `candidates` that took it; their accumulators (r, g, b, t)
-// and back samples (br..bs) are updated. The others must take integrateImpl.
+// integrate's fast path, lane by lane, in three parts. prepare4: the interval check
+// (continuesInInterval), the back sample and the raw depths; returns the lanes of `candidates`
+// that take the fast path (the others must take integrateImpl), their back samples (br..bs)
+// updated. tierWeights4: segmentWeights' tiers (the closed form, depth > 1, lane by lane).
+// composite4: the compositing into r, g, b, t.
 // kSameBits (integrateBatch): the scalar operations in their order, so integrate's bits; each
 // tier present among the four is computed for all four and kept where it applies. Otherwise
-// (integrateLanes): one rule for all four, with fused multiply-adds: the series
-// (detail::SeriesWeights, no exponential per node) where every lane's mean depth is at most
-// kSeriesDepth (99.7% of registers on the 4M-tet bench box, a throwaway build's count), else the
-// deepest Gauss-Legendre tier present.
+// (integrateLanes): one rule for all four, with fused multiply-adds, the deepest Gauss-Legendre
+// tier present; the lanes' common case, every lane shallow enough for the series (99.7% of
+// registers on the 4M-tet bench box, a throwaway build's count), integrateLanes takes to
+// detail::LaneSeriesWeights before this is called.
 // A tier is exact to its depth bound and beyond it for shallower pieces, so the accuracy is the
-// same (Integrator.LanesAgreeWithIntegrate: within 1e-13 relative); the interval logic and back
-// sample are integrate's bits.
-template <bool kSameBits>
-__attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
+// same (Integrator.LanesAgreeWithIntegrate); the interval logic and back sample are integrate's
+// bits.
+__attribute__((always_inline)) inline int prepare4(Batch4& q, int candidates, __m256d& aRaw,
+                                                   __m256d& bRaw) {
     const __m256d zero = _mm256_setzero_pd();
     const __m256d absMask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
     __m256d cont = _mm256_cmp_pd(q.cv, q.vf, _CMP_EQ_OQ);
@@ -435,81 +436,90 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
     q.bg = _mm256_max_pd(_mm256_add_pd(q.bg, _mm256_mul_pd(u, q.sg)), zero);
     q.bb = _mm256_max_pd(_mm256_add_pd(q.bb, _mm256_mul_pd(u, q.sb)), zero);
     q.bs = _mm256_max_pd(_mm256_add_pd(q.bs, _mm256_mul_pd(u, q.ss)), zero);
-    // segmentWeights' depths and tier.
-    const __m256d aRaw = _mm256_mul_pd(q.fs, q.len), bRaw = _mm256_mul_pd(q.bs, q.len);
-    detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
-    // The lanes' common case first: every lane shallow enough for the series. Their depths are
-    // then finite and >= 0 (the samples' sigma >= 0, 0 < length <= DBL_MAX), so the clamps and
-    // the tier masks below would change nothing.
-    bool series = false;
-    if constexpr (!kSameBits) {
-        const __m256d shallow = _mm256_cmp_pd(_mm256_add_pd(aRaw, bRaw),
-                                              _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
-        series = (_mm256_movemask_pd(shallow) & fast) == fast;
-        if (series) detail::SeriesWeights{}(detail::Lanes4(aRaw), detail::Lanes4(bRaw), wf, wb, wt);
-    }
-    if (!series) {
-        const __m256d a = clampTo(aRaw, detail::kMaxDepth), b = clampTo(bRaw, detail::kMaxDepth);
-        const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
-        // segmentWeights' tiers: the series by mean depth, then Gauss-Legendre by max depth.
-        const __m256d inSeries = _mm256_cmp_pd(
-            _mm256_add_pd(a, b), _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
-        const __m256d le6 = _mm256_andnot_pd(
-            inSeries, _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ));
-        const __m256d le8 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
-        const __m256d in8 = _mm256_andnot_pd(_mm256_or_pd(inSeries, le6), le8);
-        const int mSeries = _mm256_movemask_pd(inSeries) & fast;
-        const int m6 = _mm256_movemask_pd(le6) & fast;
-        const int m8 = _mm256_movemask_pd(in8) & fast;
-        const int mDeep = fast & ~(mSeries | m6 | m8);
-        const detail::Lanes4 A(a), Bd(b);
-        auto keep = [&](__m256d m, const detail::Lanes4& f, const detail::Lanes4& k,
-                        const detail::Lanes4& z) {
-            wf = detail::Lanes4(select(m, f.v, wf.v));
-            wb = detail::Lanes4(select(m, k.v, wb.v));
-            wt = detail::Lanes4(select(m, z.v, wt.v));
-        };
-        if constexpr (kSameBits) {
-            if (mSeries) {
-                detail::Lanes4 f(0.0), k(0.0), z(0.0);
-                detail::SeriesWeights{}(A, Bd, f, k, z);
-                keep(inSeries, f, k, z);
-            }
-            if (m6) {
-                detail::Lanes4 f(0.0), k(0.0), z(0.0);
-                detail::glWeights4<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
-                keep(le6, f, k, z);
-            }
-            if (m8) {
-                detail::Lanes4 f(0.0), k(0.0), z(0.0);
-                detail::glWeights4<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
-                keep(in8, f, k, z);
-            }
-        } else if (m8) {
-            detail::glWeights4<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
-        } else if (m6 | mSeries) {
-            detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
+    // segmentWeights' depths.
+    aRaw = _mm256_mul_pd(q.fs, q.len);
+    bRaw = _mm256_mul_pd(q.bs, q.len);
+    return fast;
+}
+
+/// The lanes of `fast` whose mean depth is within the series tier (their depths are then finite
+/// and >= 0: the samples' sigma >= 0, 0 < length <= DBL_MAX).
+inline int seriesLanes(__m256d aRaw, __m256d bRaw, int fast) {
+    return _mm256_movemask_pd(_mm256_cmp_pd(_mm256_add_pd(aRaw, bRaw),
+                                            _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ)) &
+           fast;
+}
+
+template <bool kSameBits>
+__attribute__((always_inline)) inline void tierWeights4(__m256d aRaw, __m256d bRaw, int fast,
+                                                        detail::Lanes4& wf, detail::Lanes4& wb,
+                                                        detail::Lanes4& wt) {
+    const __m256d a = clampTo(aRaw, detail::kMaxDepth), b = clampTo(bRaw, detail::kMaxDepth);
+    const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
+    // segmentWeights' tiers: the series by mean depth, then Gauss-Legendre by max depth.
+    const __m256d inSeries =
+        _mm256_cmp_pd(_mm256_add_pd(a, b), _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
+    const __m256d le6 = _mm256_andnot_pd(
+        inSeries, _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ));
+    const __m256d le8 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
+    const __m256d in8 = _mm256_andnot_pd(_mm256_or_pd(inSeries, le6), le8);
+    const int mSeries = _mm256_movemask_pd(inSeries) & fast;
+    const int m6 = _mm256_movemask_pd(le6) & fast;
+    const int m8 = _mm256_movemask_pd(in8) & fast;
+    const int mDeep = fast & ~(mSeries | m6 | m8);
+    const detail::Lanes4 A(a), Bd(b);
+    wf = wb = wt = detail::Lanes4(0.0);
+    auto keep = [&](__m256d m, const detail::Lanes4& f, const detail::Lanes4& k,
+                    const detail::Lanes4& z) {
+        wf = detail::Lanes4(select(m, f.v, wf.v));
+        wb = detail::Lanes4(select(m, k.v, wb.v));
+        wt = detail::Lanes4(select(m, z.v, wt.v));
+    };
+    if constexpr (kSameBits) {
+        if (mSeries) {
+            detail::Lanes4 f(0.0), k(0.0), z(0.0);
+            detail::SeriesWeights{}(A, Bd, f, k, z);
+            keep(inSeries, f, k, z);
         }
-        if (mDeep) {
-            alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
-            _mm256_store_pd(fa, a);
-            _mm256_store_pd(fb, b);
-            wf.store(ff);
-            wb.store(fk);
-            wt.store(fz);
-            for (int k = 0; k < 4; ++k)
-                if ((mDeep >> k) & 1) {
-                    const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
-                    ff[k] = w.front;
-                    fk[k] = w.back;
-                    fz[k] = w.transmittance;
-                }
-            wf = detail::Lanes4::load(ff);
-            wb = detail::Lanes4::load(fk);
-            wt = detail::Lanes4::load(fz);
+        if (m6) {
+            detail::Lanes4 f(0.0), k(0.0), z(0.0);
+            detail::glWeights4<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
+            keep(le6, f, k, z);
         }
+        if (m8) {
+            detail::Lanes4 f(0.0), k(0.0), z(0.0);
+            detail::glWeights4<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
+            keep(in8, f, k, z);
+        }
+    } else if (m8) {
+        detail::glWeights4<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
+    } else if (m6 | mSeries) {
+        detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
     }
-    // compositeWeights, lane by lane.
+    if (mDeep) {
+        alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
+        _mm256_store_pd(fa, a);
+        _mm256_store_pd(fb, b);
+        wf.store(ff);
+        wb.store(fk);
+        wt.store(fz);
+        for (int k = 0; k < 4; ++k)
+            if ((mDeep >> k) & 1) {
+                const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
+                ff[k] = w.front;
+                fk[k] = w.back;
+                fz[k] = w.transmittance;
+            }
+        wf = detail::Lanes4::load(ff);
+        wb = detail::Lanes4::load(fk);
+        wt = detail::Lanes4::load(fz);
+    }
+}
+
+// compositeWeights, lane by lane.
+__attribute__((always_inline)) inline void composite4(Batch4& q, const detail::Lanes4& wf,
+                                                      const detail::Lanes4& wb,
+                                                      const detail::Lanes4& wt) {
     auto channel = [&](__m256d acc, __m256d f, __m256d bk) {
         const __m256d c = _mm256_add_pd(_mm256_mul_pd(f, wf.v), _mm256_mul_pd(bk, wb.v));
         return _mm256_add_pd(acc, _mm256_mul_pd(q.t, c));
@@ -518,13 +528,14 @@ __attribute__((always_inline)) inline int fastPath4(Batch4& q, int candidates) {
     q.g = channel(q.g, q.fg, q.bg);
     q.b = channel(q.b, q.fb, q.bb);
     const __m256d next = _mm256_mul_pd(q.t, wt.v);
-    q.t = select(_mm256_cmp_pd(next, _mm256_set1_pd(kMinTransmittance), _CMP_GE_OQ), next, zero);
-    return fast;
+    q.t = select(_mm256_cmp_pd(next, _mm256_set1_pd(kMinTransmittance), _CMP_GE_OQ), next,
+                 _mm256_setzero_pd());
 }
 }  // namespace
 #endif
 
-// Exact kind with AVX2: four jobs at a time, one a lane, through fastPath4. A job that leaves the
+// Exact kind with AVX2: four jobs at a time, one a lane, through prepare4, tierWeights4 and
+// composite4. A job that leaves the
 // cursor's interval (or is empty, or has no light left) takes integrate's general path instead.
 // Per-ray data (accumulator, cursor sample, interval) are four doubles each: loaded a ray a row
 // and transposed, channels to registers.
@@ -574,8 +585,12 @@ void SegmentIntegrator::integrateBatch(const SegmentJob* jobs, std::size_t n) co
             q.sr = _mm256_loadu_pd(&I[0]->slope.r), q.sg = _mm256_loadu_pd(&I[1]->slope.r);
             q.sb = _mm256_loadu_pd(&I[2]->slope.r), q.ss = _mm256_loadu_pd(&I[3]->slope.r);
             simd::transpose4(q.sr, q.sg, q.sb, q.ss);
-            const int fast = fastPath4<true>(q, laneOk);
+            __m256d aRaw, bRaw;
+            const int fast = prepare4(q, laneOk, aRaw, bRaw);
             if (fast) {
+                detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
+                tierWeights4<true>(aRaw, bRaw, fast, wf, wb, wt);
+                composite4(q, wf, wb, wt);
                 simd::transpose4(q.r, q.g, q.b, q.t);
                 simd::transpose4(q.br, q.bg, q.bb, q.bs);
                 const __m256d rows[4] = {q.r, q.g, q.b, q.t}, backs[4] = {q.br, q.bg, q.bb, q.bs};
@@ -611,7 +626,7 @@ void SegmentIntegrator::loadLane(const LaneIntegrals& s, std::size_t i, const Ra
     put(LaneIntegrals::CursorG, cursor.sample.g);
     put(LaneIntegrals::CursorB, cursor.sample.b);
     put(LaneIntegrals::CursorSigma, cursor.sample.sigma);
-    // The cursor's interval, as fastPath4 reads it; one out of range fails its check (NaN lo).
+    // The cursor's interval, as prepare4 reads it; one out of range fails its check (NaN lo).
     const TransferFunction& tf = *mTf;
     const bool inRange = cursor.interval <= tf.size();
     const TransferFunction::Interval& I = tf.mIntervals[inRange ? cursor.interval : 0];
@@ -641,9 +656,74 @@ void SegmentIntegrator::storeLane(const LaneIntegrals& s, std::size_t i, RayAccu
     cursor.sample.sigma = get(LaneIntegrals::CursorSigma);
 }
 
-// Exact kind with AVX2: each half of a group's eight lanes through fastPath4, the state loaded
-// and stored as vectors (no transposes, no pointers); a lane that leaves its interval takes
-// integrate on its unpacked state.
+#if defined(__AVX2__)
+namespace {
+// Half a group of the lanes walk between prepareHalf and finishHalf: its fast lanes, those of
+// them in the series tier, their depths and back samples.
+struct LaneHalf {
+    __m256d aRaw = _mm256_setzero_pd(), bRaw = _mm256_setzero_pd();
+    __m256d br = aRaw, bg = aRaw, bb = aRaw, bs = aRaw;
+    int fast = 0, series = 0;
+};
+
+// prepare4 on the lanes `candidates` of the half whose rows start at d.
+__attribute__((always_inline)) inline LaneHalf prepareHalf(const double* d, int candidates) {
+    auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
+    Batch4 b;
+    b.vf = load(LaneIntegrals::SegFront);
+    b.vb = load(LaneIntegrals::SegBack);
+    b.len = load(LaneIntegrals::SegLength);
+    b.t = load(LaneIntegrals::T);
+    b.cv = load(LaneIntegrals::CursorV);
+    b.fs = load(LaneIntegrals::CursorSigma);
+    b.lo = load(LaneIntegrals::Lo), b.hi = load(LaneIntegrals::Hi);
+    b.inv = load(LaneIntegrals::InvWidth);
+    b.br = load(LaneIntegrals::BaseR), b.bg = load(LaneIntegrals::BaseG);
+    b.bb = load(LaneIntegrals::BaseB), b.bs = load(LaneIntegrals::BaseSigma);
+    b.sr = load(LaneIntegrals::SlopeR), b.sg = load(LaneIntegrals::SlopeG);
+    b.sb = load(LaneIntegrals::SlopeB), b.ss = load(LaneIntegrals::SlopeSigma);
+    LaneHalf h;
+    h.fast = prepare4(b, candidates, h.aRaw, h.bRaw);
+    h.series = seriesLanes(h.aRaw, h.bRaw, h.fast);
+    h.br = b.br, h.bg = b.bg, h.bb = b.bb, h.bs = b.bs;
+    return h;
+}
+
+// The rest of the fast path for the half's fast lanes: the tiers' weights where the series'
+// (wf, wb, wt) do not apply, the compositing, and the new state (the other lanes keep theirs).
+__attribute__((always_inline)) inline void finishHalf(double* d, const LaneHalf& h,
+                                                      detail::Lanes4 wf, detail::Lanes4 wb,
+                                                      detail::Lanes4 wt) {
+    if (h.series != h.fast) tierWeights4<false>(h.aRaw, h.bRaw, h.fast, wf, wb, wt);
+    auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
+    Batch4 b;
+    b.r = load(LaneIntegrals::R), b.g = load(LaneIntegrals::G);
+    b.b = load(LaneIntegrals::B), b.t = load(LaneIntegrals::T);
+    b.fr = load(LaneIntegrals::CursorR), b.fg = load(LaneIntegrals::CursorG);
+    b.fb = load(LaneIntegrals::CursorB);
+    b.br = h.br, b.bg = h.bg, b.bb = h.bb;
+    composite4(b, wf, wb, wt);
+    const __m256d m = laneMask(h.fast);
+    auto store = [&](int f, __m256d now) {
+        _mm256_storeu_pd(d + 8 * f, h.fast == 15 ? now : select(m, now, load(f)));
+    };
+    store(LaneIntegrals::R, b.r);
+    store(LaneIntegrals::G, b.g);
+    store(LaneIntegrals::B, b.b);
+    store(LaneIntegrals::T, b.t);
+    store(LaneIntegrals::CursorV, load(LaneIntegrals::SegBack));
+    store(LaneIntegrals::CursorR, h.br);
+    store(LaneIntegrals::CursorG, h.bg);
+    store(LaneIntegrals::CursorB, h.bb);
+    store(LaneIntegrals::CursorSigma, h.bs);
+}
+}  // namespace
+#endif
+
+// Exact kind with AVX2: each half of a group's eight lanes through prepare4, the state loaded
+// and stored as vectors (no transposes, no pointers); the weights of the two halves together by
+// detail::LaneSeriesWeights where every lane's mean depth allows (eight lanes a float register),
+// else by tierWeights4; a lane that leaves its interval takes integrate on its unpacked state.
 void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
                                        std::size_t groups) const {
     for (std::size_t g = 0; g < groups; ++g) {
@@ -653,44 +733,17 @@ void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
 #if defined(__AVX2__)
         if (mSpec.kind == IntegratorKind::Exact) {
             double* block = s.data + g * LaneIntegrals::kFields * 8;
-            for (int h = 0; h < 2; ++h) {
-                const int candidates = (mask >> (4 * h)) & 15;
-                if (!candidates) continue;
-                double* d = block + 4 * h;
-                auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
-                Batch4 q;
-                q.vf = load(LaneIntegrals::SegFront);
-                q.vb = load(LaneIntegrals::SegBack);
-                q.len = load(LaneIntegrals::SegLength);
-                q.r = load(LaneIntegrals::R), q.g = load(LaneIntegrals::G);
-                q.b = load(LaneIntegrals::B), q.t = load(LaneIntegrals::T);
-                q.cv = load(LaneIntegrals::CursorV);
-                q.fr = load(LaneIntegrals::CursorR), q.fg = load(LaneIntegrals::CursorG);
-                q.fb = load(LaneIntegrals::CursorB), q.fs = load(LaneIntegrals::CursorSigma);
-                q.lo = load(LaneIntegrals::Lo), q.hi = load(LaneIntegrals::Hi);
-                q.inv = load(LaneIntegrals::InvWidth);
-                q.br = load(LaneIntegrals::BaseR), q.bg = load(LaneIntegrals::BaseG);
-                q.bb = load(LaneIntegrals::BaseB), q.bs = load(LaneIntegrals::BaseSigma);
-                q.sr = load(LaneIntegrals::SlopeR), q.sg = load(LaneIntegrals::SlopeG);
-                q.sb = load(LaneIntegrals::SlopeB), q.ss = load(LaneIntegrals::SlopeSigma);
-                const int fast = fastPath4<false>(q, candidates);
-                if (!fast) continue;
-                slow &= ~(fast << (4 * h));
-                // The lanes it took get their new state; the others keep theirs (reloaded
-                // here, not held in registers across fastPath4: they spilled).
-                const __m256d m = laneMask(fast);
-                auto store = [&](int f, __m256d now) {
-                    _mm256_storeu_pd(d + 8 * f, fast == 15 ? now : select(m, now, load(f)));
-                };
-                store(LaneIntegrals::R, q.r);
-                store(LaneIntegrals::G, q.g);
-                store(LaneIntegrals::B, q.b);
-                store(LaneIntegrals::T, q.t);
-                store(LaneIntegrals::CursorV, q.vb);
-                store(LaneIntegrals::CursorR, q.br);
-                store(LaneIntegrals::CursorG, q.bg);
-                store(LaneIntegrals::CursorB, q.bb);
-                store(LaneIntegrals::CursorSigma, q.bs);
+            LaneHalf h0, h1;
+            if (mask & 15) h0 = prepareHalf(block, mask & 15);
+            if (mask >> 4) h1 = prepareHalf(block + 4, mask >> 4);
+            if (h0.fast | h1.fast) {
+                detail::Lanes4 f0(0.0), k0(0.0), z0(0.0), f1(0.0), k1(0.0), z1(0.0);
+                if (h0.series | h1.series)
+                    detail::LaneSeriesWeights{}(h0.aRaw, h0.bRaw, h1.aRaw, h1.bRaw, f0, k0, z0, f1,
+                                                k1, z1);
+                if (h0.fast) finishHalf(block, h0, f0, k0, z0);
+                if (h1.fast) finishHalf(block + 4, h1, f1, k1, z1);
+                slow &= ~(h0.fast | (h1.fast << 4));
             }
         }
 #endif

@@ -11,7 +11,8 @@
 /// @details Evaluation, chosen for relative accuracy ~1e-15 everywhere:
 /// - mean depth s = (a+b)/2 <= 0.02 (most of the renderer's pieces): a series in s and
 ///   (b-a)/2 with no exponential per node (SeriesWeights), within 7.1e-16 relative of long-double
-///   quadrature.
+///   quadrature. The lanes walk's integrator takes its terms of degree 3 and up in float, eight
+///   lanes a register (LaneSeriesWeights), within 2.1e-11 relative.
 /// - max(a,b) <= 1: Gauss-Legendre applied to front = int (1-u) sigma L T du and
 ///   back = int u sigma L T du directly. Both integrands are positive, so nothing cancels as
 ///   the depth goes to 0. The exponent is quadratic in u, so an N-point rule errs by about
@@ -290,6 +291,81 @@ struct SeriesWeights {
         front = oneMinusZeta - back;
     }
 };
+
+#if defined(__AVX2__)
+/// The series tier for the eight lanes of the lanes walk (SegmentIntegrator::integrateLanes),
+/// as two registers of four: SeriesWeights' expansion with its terms of degree <= 2 in
+/// (s, beta) in double and the rest, at most s^3 / 12 of the weights (s <= kSeriesDepth), in
+/// float, eight lanes a register:
+///   1 - zeta = s - s^2 / 2 + s^3 E(s),  E = 1/6 - s/24 + s^2/120 - s^3/720  (float),
+///   sum = s/2 + beta/6 + s^2/6 + s beta/12 + beta^2/60 + T(s, beta),  T: degrees 3..5 (float).
+/// The float parts err by a few ulps of themselves (T cancels by at most a factor 3, |beta| <=
+/// s) and are at most s^2 / 4 of the weights, the truncations s^6 / 5040 and 6 s^5 / 5040 of
+/// them: the weights are then within ~1e-10 relative of the exact ones at s = 0.02, their error
+/// shrinking as s^2 (SegmentWeights.LaneSeriesMatchesLongDoubleQuadrature: measured front
+/// 2.1e-11, back 7.9e-12, 1 - zeta 4.8e-12 relative; bound 1e-10). Energy is conserved to
+/// rounding: front = (1 - zeta) - back. About half the instructions of SeriesWeights on two
+/// registers.
+struct LaneSeriesWeights {
+    /// Lanes 0-3 from a0, b0 into front0, back0, transmittance0; lanes 4-7 from a1, b1.
+    __attribute__((always_inline)) void operator()(__m256d a0, __m256d b0, __m256d a1, __m256d b1,
+                                                   Lanes4& front0, Lanes4& back0,
+                                                   Lanes4& transmittance0, Lanes4& front1,
+                                                   Lanes4& back1, Lanes4& transmittance1) const {
+        auto fma = [](__m256 x, __m256 y, __m256 z) {
+#if defined(__FMA__)
+            return _mm256_fmadd_ps(x, y, z);
+#else
+            return _mm256_add_ps(_mm256_mul_ps(x, y), z);
+#endif
+        };
+        auto c = [](double x) { return _mm256_set1_ps(float(x)); };
+        // c_nk = n! / ((n-k)! (n+k+1)!) of SeriesWeights, for n = 3..5.
+        constexpr double c30 = 1.0 / 24, c40 = 1.0 / 120, c50 = 1.0 / 720;
+        constexpr double c31 = 1.0 / 40, c41 = 1.0 / 180, c51 = 1.0 / 1008;
+        constexpr double c32 = 1.0 / 120, c42 = 1.0 / 420, c52 = 1.0 / 2016;
+        constexpr double c33 = 1.0 / 840, c43 = 1.0 / 1680, c53 = 1.0 / 6048;
+        constexpr double c44 = 1.0 / 15120, c54 = 1.0 / 30240, c55 = 1.0 / 332640;
+        const Lanes4 s0 = Lanes4(0.5) * (Lanes4(a0) + Lanes4(b0));
+        const Lanes4 beta0 = Lanes4(0.5) * (Lanes4(b0) - Lanes4(a0));
+        const Lanes4 s1 = Lanes4(0.5) * (Lanes4(a1) + Lanes4(b1));
+        const Lanes4 beta1 = Lanes4(0.5) * (Lanes4(b1) - Lanes4(a1));
+        const __m256 sf = _mm256_set_m128(_mm256_cvtpd_ps(s1.v), _mm256_cvtpd_ps(s0.v));
+        const __m256 bf = _mm256_set_m128(_mm256_cvtpd_ps(beta1.v), _mm256_cvtpd_ps(beta0.v));
+        const __m256 s2f = _mm256_mul_ps(sf, sf);
+        // T = s^3 P0 + beta (s^2 P1 + beta (s P2 + beta (P3 + beta (P4 + beta c55)))),
+        // P_k = sum_n c_nk s^(n - max(3, k)).
+        const __m256 P0 = fma(fma(c(c50), sf, c(c40)), sf, c(c30));
+        const __m256 P1 = fma(fma(c(c51), sf, c(c41)), sf, c(c31));
+        const __m256 P2 = fma(fma(c(c52), sf, c(c42)), sf, c(c32));
+        const __m256 P3 = fma(fma(c(c53), sf, c(c43)), sf, c(c33));
+        const __m256 P4 = fma(c(c54), sf, c(c44));
+        __m256 inner = fma(bf, c(c55), P4);
+        inner = fma(bf, inner, P3);
+        inner = fma(bf, inner, _mm256_mul_ps(sf, P2));
+        inner = fma(bf, inner, _mm256_mul_ps(s2f, P1));
+        const __m256 T = fma(bf, inner, _mm256_mul_ps(_mm256_mul_ps(s2f, sf), P0));
+        const __m256 E =
+            fma(fma(fma(c(-1.0 / 720), sf, c(1.0 / 120)), sf, c(-1.0 / 24)), sf, c(1.0 / 6));
+        auto half = [](Lanes4 S, Lanes4 B, __m128 Tf, __m128 Ef, Lanes4& front, Lanes4& back,
+                       Lanes4& transmittance) {
+            const Lanes4 S2 = S * S;
+            const Lanes4 oneMinusZeta =
+                S + mulAdd(S2 * S, Lanes4(_mm256_cvtps_pd(Ef)), Lanes4(-0.5) * S2);
+            const Lanes4 low = mulAdd(
+                S, mulAdd(S, Lanes4(1.0 / 6), Lanes4(0.5)),
+                B * mulAdd(B, Lanes4(1.0 / 60), mulAdd(S, Lanes4(1.0 / 12), Lanes4(1.0 / 6))));
+            transmittance = Lanes4(1.0) - oneMinusZeta;
+            back = transmittance * (low + Lanes4(_mm256_cvtps_pd(Tf)));
+            front = oneMinusZeta - back;
+        };
+        half(s0, beta0, _mm256_castps256_ps128(T), _mm256_castps256_ps128(E), front0, back0,
+             transmittance0);
+        half(s1, beta1, _mm256_extractf128_ps(T, 1), _mm256_extractf128_ps(E, 1), front1, back1,
+             transmittance1);
+    }
+};
+#endif
 
 inline double clampDepth(double x) {
     return x > 0 ? (x < kMaxDepth ? x : kMaxDepth) : 0;  // NaN -> 0

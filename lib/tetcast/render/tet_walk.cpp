@@ -65,8 +65,8 @@
 //    the pixel centre's exact ray, group from float edge functions, so the images differ (within
 //    1e-6 where the transfer function is smooth), lanes' the closer to the double reference. Lanes
 //    integrates its round's lane segments as rule 7 says, with SegmentIntegrator::integrateLanes
-//    (one rule per register, the series or a Gauss-Legendre tier, within 1e-13 relative of
-//    integrate, not always its bits).
+//    (one rule per register, the series with its high-order terms in float or a Gauss-Legendre
+//    tier, within 2e-11 relative of integrate, not its bits).
 //    A lane's state (hot ray state, entry face, accumulator, cursor) lives in its group's
 //    blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the ray.
 //    Four groups step at once, interleaved phase by phase (laneSteps): their chains of
