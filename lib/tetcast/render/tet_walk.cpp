@@ -791,8 +791,7 @@ constexpr int kInterleave = 4;
 namespace {
 // A lane step's values between its phases (laneSteps).
 struct LaneStepState {
-    __m256i tet, entryK, corner[4], repl[3], ids[3], ok, exitK;
-    __m256 dx[4], dy[4], N[4];
+    __m256i tet, entryK, corner[4], flags, ok, exitK;
     alignas(32) std::int32_t dIds[8];
     alignas(32) double dRec[4][8];  // d's record by field (x, y, a, w) and lane
 };
@@ -833,6 +832,9 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             dId = _mm256_blendv_epi8(dId, S.corner[k],
                                      _mm256_cmpeq_epi32(S.entryK, _mm256_set1_epi32(k)));
         _mm256_store_si256(reinterpret_cast<__m256i*>(S.dIds), dId);
+        S.flags = _mm256_and_si256(
+            _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.tetFlags), S.tet, 1),
+            _mm256_set1_epi32(0xff));
     }
     // d's record, by field and lane: loads and a transpose, not gathers (on Zen 3 a gather costs
     // about as much as its loads). The corners' rows are read from memory where they are needed
@@ -850,15 +852,18 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             _mm256_store_pd(st[s].dRec[2] + 4 * h, r2);
             _mm256_store_pd(st[s].dRec[3] + 4 * h, r3);
         }
-    // The corners' offsets from the ray's point and their N: the entry face's from the step
-    // before, d's from its double point (one rounding of the double difference).
+    // Per group, in registers: the corners' offsets from the ray's point and their N (the entry
+    // face's from the step before, d's from its double point: one rounding of the double
+    // difference), the edge tests, the exit and the next entry face, and the exit point.
     for (int s = 0; s < G; ++s) {
         LaneStepState& S = st[s];
-        const LaneGroup& g = *q[s];
+        LaneGroup& g = *q[s];
+        LaneResult& res = *out[s];
+        __m256 dx[4], dy[4], N[4];
         for (int j = 0; j < 3; ++j) {
-            S.dx[j] = _mm256_load_ps(g.rel[3 * j]);
-            S.dy[j] = _mm256_load_ps(g.rel[3 * j + 1]);
-            S.N[j] = _mm256_load_ps(g.rel[3 * j + 2]);
+            dx[j] = _mm256_load_ps(g.rel[3 * j]);
+            dy[j] = _mm256_load_ps(g.rel[3 * j + 1]);
+            N[j] = _mm256_load_ps(g.rel[3 * j + 2]);
         }
         auto offset = [&](int f, const double* ray) {
             return _mm256_set_m128(
@@ -866,16 +871,11 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
                     _mm256_sub_pd(_mm256_load_pd(S.dRec[f] + 4), _mm256_load_pd(ray + 4))),
                 _mm256_cvtpd_ps(_mm256_sub_pd(_mm256_load_pd(S.dRec[f]), _mm256_load_pd(ray))));
         };
-        S.dx[3] = offset(0, g.Xf);
-        S.dy[3] = offset(1, g.Yf);
-        S.N[3] = _mm256_add_ps(
-            _mm256_add_ps(_mm256_and_ps(S.dx[3], absMask), _mm256_and_ps(S.dy[3], absMask)),
+        dx[3] = offset(0, g.Xf);
+        dy[3] = offset(1, g.Yf);
+        N[3] = _mm256_add_ps(
+            _mm256_add_ps(_mm256_and_ps(dx[3], absMask), _mm256_and_ps(dy[3], absMask)),
             _mm256_set1_ps(V.laneSlack));
-    }
-    // The edge tests and the exit.
-    for (int s = 0; s < G; ++s) {
-        LaneStepState& S = st[s];
-        LaneGroup& g = *q[s];
         __m256 trusted = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
         const __m256 shift = _mm256_load_ps(g.shift);
         // Whether o(j, d) > 0 (all ones); `trusted` keeps whether it clears its bound (false on
@@ -883,80 +883,51 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
         auto edge = [&](int j) {
             const int i = 3;
             const __m256 o =
-                _mm256_sub_ps(_mm256_mul_ps(S.dx[j], S.dy[i]), _mm256_mul_ps(S.dy[j], S.dx[i]));
-            const __m256 bound = _mm256_add_ps(
-                _mm256_mul_ps(_mm256_set1_ps(kLaneUlps), _mm256_mul_ps(S.N[j], S.N[i])),
-                _mm256_mul_ps(shift, _mm256_add_ps(S.N[j], S.N[i])));
+                _mm256_sub_ps(_mm256_mul_ps(dx[j], dy[i]), _mm256_mul_ps(dy[j], dx[i]));
+            const __m256 bound =
+                _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(kLaneUlps), _mm256_mul_ps(N[j], N[i])),
+                              _mm256_mul_ps(shift, _mm256_add_ps(N[j], N[i])));
             trusted =
                 _mm256_and_ps(trusted, _mm256_cmp_ps(_mm256_and_ps(o, absMask), bound, _CMP_GT_OQ));
             return _mm256_castps_si256(_mm256_cmp_ps(o, _mm256_setzero_ps(), _CMP_GT_OQ));
         };
         const __m256i Q = edge(0), P = edge(1), R = edge(2);  // o(a, d), o(b, d), o(c, d) > 0
         // Which corner d replaces: c for (a, b, d), a for (d, b, c), b for (a, d, c).
-        S.repl[0] = _mm256_andnot_si256(P, R);
-        S.repl[1] = _mm256_andnot_si256(R, Q);
-        S.repl[2] = _mm256_andnot_si256(Q, P);
-        const __m256i count =
-            _mm256_sub_epi32(_mm256_setzero_si256(),
-                             _mm256_add_epi32(_mm256_add_epi32(S.repl[0], S.repl[1]), S.repl[2]));
+        __m256i repl[3];
+        repl[0] = _mm256_andnot_si256(P, R);
+        repl[1] = _mm256_andnot_si256(R, Q);
+        repl[2] = _mm256_andnot_si256(Q, P);
+        const __m256i count = _mm256_sub_epi32(
+            _mm256_setzero_si256(), _mm256_add_epi32(_mm256_add_epi32(repl[0], repl[1]), repl[2]));
         S.ok = _mm256_and_si256(_mm256_castps_si256(trusted),
                                 _mm256_cmpeq_epi32(count, _mm256_set1_epi32(1)));
-        // The exit face is opposite the replaced corner: its position among T's corners.
+        // The exit face is opposite the replaced corner: its position among T's corners. The
+        // next entry face is the exit face, d in the replaced corner's place (a lane that does
+        // not take the step gets its face again from setLaneFace, or is not stepped).
+        const __m256i dId = _mm256_load_si256(reinterpret_cast<const __m256i*>(S.dIds));
         __m256i dropped = _mm256_setzero_si256();
         for (int j = 0; j < 3; ++j) {
-            S.ids[j] = _mm256_load_si256(reinterpret_cast<const __m256i*>(g.faceId[j]));
-            dropped = _mm256_or_si256(dropped, _mm256_and_si256(S.repl[j], S.ids[j]));
+            const __m256i ids = _mm256_load_si256(reinterpret_cast<const __m256i*>(g.faceId[j]));
+            dropped = _mm256_or_si256(dropped, _mm256_and_si256(repl[j], ids));
+            _mm256_store_si256(reinterpret_cast<__m256i*>(g.faceId[j]),
+                               _mm256_blendv_epi8(ids, dId, repl[j]));
+            const __m256 r = _mm256_castsi256_ps(repl[j]);
+            _mm256_store_ps(g.rel[3 * j], _mm256_blendv_ps(dx[j], dx[3], r));
+            _mm256_store_ps(g.rel[3 * j + 1], _mm256_blendv_ps(dy[j], dy[3], r));
+            _mm256_store_ps(g.rel[3 * j + 2], _mm256_blendv_ps(N[j], N[3], r));
         }
         S.exitK = _mm256_setzero_si256();
         for (int k = 1; k < 4; ++k)
             S.exitK = _mm256_or_si256(
                 S.exitK,
                 _mm256_and_si256(_mm256_cmpeq_epi32(S.corner[k], dropped), _mm256_set1_epi32(k)));
-    }
-    // The neighbours across the exits, the new entry faces.
-    for (int s = 0; s < G; ++s) {
-        LaneStepState& S = st[s];
-        LaneGroup& g = *q[s];
-        LaneResult& o = *out[s];
-        const __m256i across =
-            _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
-                                   _mm256_add_epi32(_mm256_slli_epi32(S.tet, 2), S.exitK), 4);
-        const __m256i flags = _mm256_and_si256(
-            _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.tetFlags), S.tet, 1),
-            _mm256_set1_epi32(0xff));
-        __m256i ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1)), S.ok);
-        ok = _mm256_and_si256(
-            ok, _mm256_cmpeq_epi32(_mm256_and_si256(flags, _mm256_set1_epi32(int(kFlatTet))),
-                                   _mm256_setzero_si256()));
-        o.ok = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
-        if (o.ok == 0) continue;
-        const __m256i bit =
-            _mm256_and_si256(_mm256_srlv_epi32(flags, S.exitK), _mm256_set1_epi32(1));
-        _mm256_store_si256(reinterpret_cast<__m256i*>(o.want),
-                           _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
-        _mm256_store_si256(reinterpret_cast<__m256i*>(o.across), across);
-        const __m256i dId = _mm256_load_si256(reinterpret_cast<const __m256i*>(S.dIds));
-        for (int j = 0; j < 3; ++j) {
-            _mm256_store_si256(reinterpret_cast<__m256i*>(g.faceId[j]),
-                               _mm256_blendv_epi8(S.ids[j], dId, S.repl[j]));
-            const __m256 r = _mm256_castsi256_ps(S.repl[j]);
-            _mm256_store_ps(g.rel[3 * j], _mm256_blendv_ps(S.dx[j], S.dx[3], r));
-            _mm256_store_ps(g.rel[3 * j + 1], _mm256_blendv_ps(S.dy[j], S.dy[3], r));
-            _mm256_store_ps(g.rel[3 * j + 2], _mm256_blendv_ps(S.N[j], S.N[3], r));
-        }
-    }
 
-    // The exit point: the exit face's o's recomputed in double, from the double screen points and
-    // the pixel centre's exact screen point (the float o's above only decide signs; rounding the
-    // corners and the ray to float would move the point by up to ~1e-7 of the view's extent,
-    // which a narrow transfer-function spike turns into 1e-5 of colour). The replaced corner
-    // takes no part: its value may be NaN or infinite (a tet with a non-finite scalar is
-    // transparent, its neighbours are not).
-    for (int s = 0; s < G; ++s) {
-        if (out[s]->ok == 0) continue;
-        LaneStepState& S = st[s];
-        LaneGroup& g = *q[s];
-        LaneResult& o = *out[s];
+        // The exit point: the exit face's o's recomputed in double, from the double screen points
+        // and the pixel centre's exact screen point (the float o's above only decide signs;
+        // rounding the corners and the ray to float would move the point by up to ~1e-7 of the
+        // view's extent, which a narrow transfer-function spike turns into 1e-5 of colour). The
+        // replaced corner takes no part: its value may be NaN or infinite (a tet with a
+        // non-finite scalar is transparent, its neighbours are not).
         // Field f of corner c (0-2: the entry face's, 3: d), lanes 4h..4h+3.
         auto field = [&](int c, int f, int h) {
             return _mm256_load_pd((c < 3 ? g.face[4 * c + f] : S.dRec[f]) + 4 * h);
@@ -967,9 +938,8 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             const __m256d dey = _mm256_sub_pd(field(3, 1, h), _mm256_load_pd(g.Yd + 4 * h));
             __m256d ex[3], ey[3], fa[3], fw[3];
             for (int j = 0; j < 3; ++j) {
-                const __m256d r = _mm256_castsi256_pd(
-                    _mm256_cvtepi32_epi64(h ? _mm256_extracti128_si256(S.repl[j], 1)
-                                            : _mm256_castsi256_si128(S.repl[j])));
+                const __m256d r = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(
+                    h ? _mm256_extracti128_si256(repl[j], 1) : _mm256_castsi256_si128(repl[j])));
                 ex[j] = _mm256_blendv_pd(field(j, 0, h), dex, r);
                 ey[j] = _mm256_blendv_pd(field(j, 1, h), dey, r);
                 fa[j] = _mm256_blendv_pd(field(j, 2, h), field(3, 2, h), r);
@@ -993,9 +963,27 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
                               _mm256_mul_pd(b[2], fw[2]));
             // One division: t = S / SA and v = SV / SA (orthographic: SA / S and SV / S).
             const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), V.ortho ? Sum : SA);
-            _mm256_store_pd(o.t + 4 * h, _mm256_mul_pd(V.ortho ? SA : Sum, inv));
-            _mm256_store_pd(o.v + 4 * h, _mm256_mul_pd(SV, inv));
+            _mm256_store_pd(res.t + 4 * h, _mm256_mul_pd(V.ortho ? SA : Sum, inv));
+            _mm256_store_pd(res.v + 4 * h, _mm256_mul_pd(SV, inv));
         }
+    }
+    // The neighbours across the exits, and which lanes take the step.
+    for (int s = 0; s < G; ++s) {
+        LaneStepState& S = st[s];
+        LaneResult& o = *out[s];
+        const __m256i across =
+            _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
+                                   _mm256_add_epi32(_mm256_slli_epi32(S.tet, 2), S.exitK), 4);
+        __m256i ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1)), S.ok);
+        ok = _mm256_and_si256(
+            ok, _mm256_cmpeq_epi32(_mm256_and_si256(S.flags, _mm256_set1_epi32(int(kFlatTet))),
+                                   _mm256_setzero_si256()));
+        o.ok = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
+        const __m256i bit =
+            _mm256_and_si256(_mm256_srlv_epi32(S.flags, S.exitK), _mm256_set1_epi32(1));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(o.want),
+                           _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(o.across), across);
     }
 }
 #else
