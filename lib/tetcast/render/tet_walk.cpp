@@ -421,7 +421,6 @@ struct alignas(64) LaneGroup {
     double t[8], v[8], scale[8], Xd[8], Yd[8];  // RayState's t, v, dscale, Xd, Yd
     double face[12][8];              // the entry face: x - Xd, y - Yd, a, w by corner (laneSteps)
     double t0[8], t1[8], before[8];  // the round's segment (depth)
-    std::uint64_t steps[8];          // as RayState's
     std::uint32_t crossings[8];      // as RayState's
     int alive = 0, faceKnown = 0;    // the lanes walking; those whose entry face is known
 };
@@ -1155,7 +1154,8 @@ class Walker {
     // vectors. Each round every group with a live ray takes one lane step (laneSteps); a lane it
     // declines, or a ray outside the mesh or just started inside, takes step on its RayState (the
     // state synced both ways). The round's lane segments are integrated together, group's steps'
-    // segments as group's; the ray's crossings and steps stay in its RayState.
+    // segments as group's. Every live ray steps once a round, so its step count (maxSteps) is the
+    // round's.
     void walkLanes(RayState* R, int n, ThreadScratch::Impl& S) {
         const int groups = (n + 7) / 8, n8 = 8 * groups;
         S.laneGroups.resize(std::size_t(groups));
@@ -1189,6 +1189,9 @@ class Walker {
                 segments[g] = 0;
             }
         };
+        // Every live ray steps once a round (a lane step or group's), so a ray's step count is
+        // the round's: kept here once, not per lane.
+        std::uint64_t round = 0;
         auto fromRay = [&](int i) {
             const RayState& r = R[i];
             LaneGroup& q = G[i / 8];
@@ -1198,7 +1201,6 @@ class Walker {
             q.pattern[k] = r.entryPattern;
             q.t[k] = r.t;
             q.v[k] = r.v;
-            q.steps[k] = r.steps;
             q.crossings[k] = r.crossings;
         };
         auto toRay = [&](int i) {
@@ -1210,7 +1212,7 @@ class Walker {
             r.entryPattern = q.pattern[k];
             r.t = q.t[k];
             r.v = q.v[k];
-            r.steps = q.steps[k];
+            r.steps = round;
             r.crossings = q.crossings[k];
         };
         for (int g = 0; g < groups; ++g) {
@@ -1240,7 +1242,6 @@ class Walker {
                 q.Xd[k] = q.Yd[k] = 0;
                 q.t[k] = q.v[k] = 0;
                 q.scale[k] = 1;
-                q.steps[k] = 0;
                 q.crossings[k] = 0;
                 I.loadLane(integ, std::size_t(i), RayAccumulator{}, TfCursor{});
             }
@@ -1293,7 +1294,9 @@ class Walker {
                         if (!noLanes && setLaneFace(V, q, k, q.tet[k], q.entryK[k]))
                             known |= 1 << k;
                     }
-                    if (ok) alive &= commitLanes(R, base, ok, L[p], tIn[p], q, integ, segments[g]);
+                    if (ok)
+                        alive &=
+                            commitLanes(R, base, ok, L[p], tIn[p], q, integ, segments[g], round);
                     q.alive = alive;
                     q.faceKnown = known;
                     any |= alive != 0;
@@ -1315,6 +1318,7 @@ class Walker {
                             G[g].alive &= ~(1 << k);
                         }
                     }
+            ++round;
         }
         for (int i = 0; i < n; ++i) {
             I.storeLane(integ, std::size_t(i), R[i].acc, R[i].tf);
@@ -1332,7 +1336,7 @@ class Walker {
     // Point data: the segments go to the lanes' SegFront, SegBack, SegLength, their lanes to
     // `segments`, for the round's integrateLanes. Returns the lanes that go on.
     int commitLanes(RayState* R, int base, int ok, const LaneResult& L, const std::int32_t* tIn,
-                    LaneGroup& q, const LaneIntegrals& integ, int& segments) {
+                    LaneGroup& q, const LaneIntegrals& integ, int& segments, std::uint64_t round) {
         double* row = integ.data + std::size_t(base) * LaneIntegrals::kFields;
         double *v0s = row + 8 * LaneIntegrals::SegFront, *v1s = row + 8 * LaneIntegrals::SegBack,
                *lens = row + 8 * LaneIntegrals::SegLength, *t0s = q.t0, *t1s = q.t1;
@@ -1382,21 +1386,13 @@ class Walker {
             update(q.tet, _mm256_srli_epi32(across, 2));                       // tetOf
             update(q.entryK, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
             update(q.pattern, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
-            // One crossing and one step more for each lane taken; a lane past maxSteps is lost.
+            // One crossing more for each lane taken.
             __m256i* crossings = reinterpret_cast<__m256i*>(q.crossings);
             _mm256_storeu_si256(crossings, _mm256_sub_epi32(_mm256_loadu_si256(crossings), ok32));
-            for (int h = 0; h < 2; ++h) {
-                __m256i* steps = reinterpret_cast<__m256i*>(q.steps + 4 * h);
-                const __m256i okh = _mm256_cvtepi32_epi64(h ? _mm256_extracti128_si256(ok32, 1)
-                                                            : _mm256_castsi256_si128(ok32));
-                const __m256i now = _mm256_sub_epi64(_mm256_loadu_si256(steps), okh);
-                _mm256_storeu_si256(steps, now);
-                const __m256i over = _mm256_and_si256(
-                    okh, _mm256_cmpgt_epi64(now, _mm256_set1_epi64x(std::int64_t(V.maxSteps))));
-                lost |= _mm256_movemask_pd(_mm256_castsi256_pd(over)) << (4 * h);
-            }
         }
 #endif
+        // This round's step is each lane's (round + 1)-th: past maxSteps, the lanes are lost.
+        if (round + 1 > V.maxSteps) lost = ok;
         int goesOn = ~lost;
         for (int m = lost; m; m &= m - 1) R[base + __builtin_ctz(unsigned(m))].lost = true;
         for (int m = ok; m; m &= m - 1) {
@@ -1420,10 +1416,6 @@ class Walker {
             q.entryK[k] = TetAdjacency::cornerOf(across);
             q.pattern[k] = L.want[k];
             ++q.crossings[k];
-            if (++q.steps[k] > V.maxSteps) {
-                R[base + k].lost = true;
-                goesOn &= ~(1 << k);
-            }
 #endif
             V.prefetchTet(TetAdjacency::tetOf(across));
         }
