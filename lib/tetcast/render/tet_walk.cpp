@@ -69,8 +69,9 @@
 //    tier, within 2e-11 relative of integrate, not its bits).
 //    A lane's state (hot ray state, entry face, accumulator, cursor) lives in its group's
 //    blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the ray.
-//    Four groups step at once, interleaved phase by phase (laneSteps): their chains of
-//    dependent loads overlap. Each lane's arithmetic is its own, so the order changes no bits.
+//    Four groups step at once (laneSteps): their loads interleaved phase by phase, so the
+//    chains of dependent loads overlap, and each group's arithmetic one phase, in registers.
+//    Each lane's arithmetic is its own, so the order changes no bits.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
@@ -800,8 +801,11 @@ struct LaneStepState {
 // group's faces, opposite corners entryIn[s]). Writes every lane's next entry face back to its
 // group (meaningful for the lanes of out[s]->ok only). A step is a chain of dependent loads and
 // arithmetic (tet row, corner d's record, the edge tests, the neighbour) longer than the
-// out-of-order window can overlap with the next step's; G groups' steps interleaved phase by
-// phase give it independent chains to run side by side.
+// out-of-order window can overlap with the next step's; G groups' loads interleaved phase by
+// phase (the tets' rows and flags, then d's records) give it independent chains to run side by
+// side. The arithmetic of a group (offsets, edge tests, exit, next face, exit point) is one
+// phase: handed between phases through memory, its state had cost a quarter of the step's
+// instructions.
 template <int G>
 void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32_t* const* entryIn,
                LaneGroup* const* q, LaneResult* const* out) {
