@@ -351,20 +351,29 @@ TEST(SegmentWeights, VectorTiersAreTheScalarFormulaBitForBit) {
     for (int n : checked) EXPECT_GT(n, 5000);
 }
 
-TEST(SegmentWeights, SeriesMatchesLongDoubleQuadrature) {
-    // The lanes integrator's series tier (mean depth s <= kSeriesDepth), scalar and in AVX2
-    // lanes (the same arithmetic): front, back and transmittance against the defining
-    // integrals. Pairs cover b = 0, a = 0, a = b, b - a tiny, s at its bound and far below it.
-    const double top = 2 * detail::kSeriesDepth;  // a + b <= top
+namespace {
+// Depth pairs (a, b) of the series tier, a + b <= 2 kSeriesDepth: b = 0, a = 0, a = b, b - a
+// tiny, s at its bound and far below it, then n seeded random ones (half of them log-uniform).
+std::vector<std::pair<double, double>> seriesPairs(int n, unsigned seed) {
+    const double top = 2 * detail::kSeriesDepth;
     std::vector<std::pair<double, double>> pairs = {
-        {0, 0}, {0, top}, {top, 0}, {top / 2, top / 2}, {1e-300, 0}, {0, 1e-12}};
-    std::mt19937_64 rng(23);
+        {0, 0}, {0, top}, {top, 0}, {top / 2, top / 2}, {1e-300, 0}, {0, 1e-12}, {0, 1e-30}};
+    std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> unit(0, 1), ex(-12, 0);
-    for (int i = 0; i < 400; ++i) {
+    for (int i = 0; i < n; ++i) {
         const double sum = i % 2 ? top * unit(rng) : top * std::pow(10, ex(rng));
         const double share = i % 5 == 0 ? 0.5 : i % 5 == 1 ? 0.5 * (1 + 1e-9) : unit(rng);
         pairs.push_back({sum * share, sum * (1 - share)});
     }
+    return pairs;
+}
+}  // namespace
+
+TEST(SegmentWeights, SeriesMatchesLongDoubleQuadrature) {
+    // The lanes integrator's series tier (mean depth s <= kSeriesDepth), scalar and in AVX2
+    // lanes (the same arithmetic): front, back and transmittance against the defining
+    // integrals, on seriesPairs.
+    const std::vector<std::pair<double, double>> pairs = seriesPairs(400, 23);
     double worst[3] = {0, 0, 0};
     for (auto [a, b] : pairs) {
         const RefWeights r = refWeights(a, b);
@@ -399,16 +408,7 @@ TEST(SegmentWeights, LaneSeriesMatchesLongDoubleQuadrature) {
     // back within 1e-10 relative, and 1 - zeta (front + back: what a segment takes from the
     // light) within 1e-10 relative, so transmittance errs by less than 1e-10 of the segment's
     // depth.
-    const double top = 2 * detail::kSeriesDepth;
-    std::vector<std::pair<double, double>> pairs = {
-        {0, 0}, {0, top}, {top, 0}, {top / 2, top / 2}, {1e-300, 0}, {0, 1e-12}, {0, 1e-30}};
-    std::mt19937_64 rng(29);
-    std::uniform_real_distribution<double> unit(0, 1), ex(-12, 0);
-    for (int i = 0; i < 4000; ++i) {
-        const double sum = i % 2 ? top * unit(rng) : top * std::pow(10, ex(rng));
-        const double share = i % 5 == 0 ? 0.5 : i % 5 == 1 ? 0.5 * (1 + 1e-9) : unit(rng);
-        pairs.push_back({sum * share, sum * (1 - share)});
-    }
+    std::vector<std::pair<double, double>> pairs = seriesPairs(4000, 29);
     while (pairs.size() % 8) pairs.push_back({0, 0});
     double worst[3] = {0, 0, 0};
     for (std::size_t i = 0; i < pairs.size(); i += 8) {
