@@ -662,7 +662,7 @@ namespace {
 // them in the series tier, their depths and back samples.
 struct LaneHalf {
     __m256d aRaw = _mm256_setzero_pd(), bRaw = _mm256_setzero_pd();
-    __m256d br = aRaw, bg = aRaw, bb = aRaw, bs = aRaw;
+    __m256d br = _mm256_setzero_pd(), bg = br, bb = br, bs = br;
     int fast = 0, series = 0;
 };
 
