@@ -973,7 +973,7 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
     // The neighbours across the exits, and which lanes take the step.
     for (int s = 0; s < G; ++s) {
         LaneStepState& S = st[s];
-        LaneResult& o = *out[s];
+        LaneResult& res = *out[s];
         const __m256i across =
             _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
                                    _mm256_add_epi32(_mm256_slli_epi32(S.tet, 2), S.exitK), 4);
@@ -981,12 +981,12 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
         ok = _mm256_and_si256(
             ok, _mm256_cmpeq_epi32(_mm256_and_si256(S.flags, _mm256_set1_epi32(int(kFlatTet))),
                                    _mm256_setzero_si256()));
-        o.ok = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
+        res.ok = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
         const __m256i bit =
             _mm256_and_si256(_mm256_srlv_epi32(S.flags, S.exitK), _mm256_set1_epi32(1));
-        _mm256_store_si256(reinterpret_cast<__m256i*>(o.want),
+        _mm256_store_si256(reinterpret_cast<__m256i*>(res.want),
                            _mm256_sub_epi32(_mm256_add_epi32(bit, bit), _mm256_set1_epi32(1)));
-        _mm256_store_si256(reinterpret_cast<__m256i*>(o.across), across);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(res.across), across);
     }
 }
 #else
@@ -1193,9 +1193,7 @@ class Walker {
                 segments[g] = 0;
             }
         };
-        // Every live ray steps once a round (a lane step or group's), so a ray's step count is
-        // the round's: kept here once, not per lane.
-        std::uint64_t round = 0;
+        std::uint64_t round = 0;  // every live ray's step count (see above)
         auto fromRay = [&](int i) {
             const RayState& r = R[i];
             LaneGroup& q = G[i / 8];
@@ -1344,7 +1342,7 @@ class Walker {
         double* row = integ.data + std::size_t(base) * LaneIntegrals::kFields;
         double *v0s = row + 8 * LaneIntegrals::SegFront, *v1s = row + 8 * LaneIntegrals::SegBack,
                *lens = row + 8 * LaneIntegrals::SegLength, *t0s = q.t0, *t1s = q.t1;
-        int mask = 0, lost = 0;  // the lanes with a segment (t1 > 0); those past maxSteps
+        int mask = 0;  // the lanes with a segment (t1 > 0)
 #if defined(__AVX2__)
         const __m256d zero = _mm256_setzero_pd();
         for (int h = 0; h < 2; ++h) {
@@ -1396,8 +1394,8 @@ class Walker {
         }
 #endif
         // This round's step is each lane's (round + 1)-th: past maxSteps, the lanes are lost.
-        if (round + 1 > V.maxSteps) lost = ok;
-        int goesOn = ~lost;
+        const int lost = round + 1 > V.maxSteps ? ok : 0;
+        const int goesOn = ~lost;
         for (int m = lost; m; m &= m - 1) R[base + __builtin_ctz(unsigned(m))].lost = true;
         for (int m = ok; m; m &= m - 1) {
             const int k = __builtin_ctz(unsigned(m));
