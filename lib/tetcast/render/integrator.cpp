@@ -717,6 +717,78 @@ __attribute__((always_inline)) inline void finishHalf(double* d, const LaneHalf&
     store(LaneIntegrals::CursorB, h.bb);
     store(LaneIntegrals::CursorSigma, h.bs);
 }
+
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+// A group's eight lanes in one register each, for the common case: every fast lane in the
+// series tier. prepare4, LaneSeriesWeights and composite4 with the same operations, so the same
+// bits as the two halves. Returns the fast lanes of `candidates`, or -1 (nothing written) where
+// a fast lane needs another tier: then the halves take them.
+// max and min through their masked forms (see detail::toFloat8).
+inline __m512d max8(__m512d x, __m512d y) {
+    return _mm512_mask_max_pd(x, __mmask8(0xff), x, y);
+}
+inline __m512d min8(__m512d x, __m512d y) {
+    return _mm512_mask_min_pd(x, __mmask8(0xff), x, y);
+}
+
+__attribute__((always_inline)) inline int seriesGroup8(double* d, int candidates) {
+    auto load = [&](int f) { return _mm512_loadu_pd(d + 8 * f); };
+    const __m512d zero = _mm512_setzero_pd();
+    const __m512d vf = load(LaneIntegrals::SegFront), vb = load(LaneIntegrals::SegBack);
+    const __m512d len = load(LaneIntegrals::SegLength), t = load(LaneIntegrals::T);
+    const __m512d lo = load(LaneIntegrals::Lo), hi = load(LaneIntegrals::Hi);
+    __mmask8 cont = _mm512_cmp_pd_mask(load(LaneIntegrals::CursorV), vf, _CMP_EQ_OQ);
+    cont = _mm512_mask_cmp_pd_mask(cont, lo, vf, _CMP_LE_OQ);
+    cont = _mm512_mask_cmp_pd_mask(cont, vf, hi, _CMP_LT_OQ);
+    cont = _mm512_mask_cmp_pd_mask(cont, lo, vb, _CMP_LE_OQ);
+    cont = _mm512_mask_cmp_pd_mask(cont, vb, hi, _CMP_LE_OQ);
+    cont = _mm512_mask_cmp_pd_mask(cont, _mm512_abs_pd(vb), _mm512_set1_pd(DBL_MAX), _CMP_LE_OQ);
+    cont = _mm512_mask_cmp_pd_mask(cont, len, zero, _CMP_GT_OQ);
+    cont = _mm512_mask_cmp_pd_mask(cont, len, _mm512_set1_pd(DBL_MAX), _CMP_LE_OQ);
+    cont = _mm512_mask_cmp_pd_mask(cont, t, zero, _CMP_GT_OQ);
+    const int fast = cont & candidates;
+    if (!fast) return 0;
+    // evalInterval(interval, vBack); clampTo's min(max(x, 0), 1).
+    const __m512d u =
+        min8(max8(_mm512_mul_pd(_mm512_sub_pd(vb, lo), load(LaneIntegrals::InvWidth)), zero),
+             _mm512_set1_pd(1.0));
+    auto back = [&](int base, int slope) {
+        return max8(_mm512_add_pd(load(base), _mm512_mul_pd(u, load(slope))), zero);
+    };
+    const __m512d bs = back(LaneIntegrals::BaseSigma, LaneIntegrals::SlopeSigma);
+    const __m512d aRaw = _mm512_mul_pd(load(LaneIntegrals::CursorSigma), len);
+    const __m512d bRaw = _mm512_mul_pd(bs, len);
+    const int series = _mm512_cmp_pd_mask(_mm512_add_pd(aRaw, bRaw),
+                                          _mm512_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ) &
+                       fast;
+    if (series != fast) return -1;
+    detail::Lanes8 wf(0.0), wb(0.0), wt(0.0);
+    detail::LaneSeriesWeights{}(aRaw, bRaw, wf, wb, wt);
+    const __mmask8 m = __mmask8(fast);
+    auto store = [&](int f, __m512d x) { _mm512_mask_storeu_pd(d + 8 * f, m, x); };
+    auto channel = [&](int acc, int front, __m512d bk) {
+        const __m512d c =
+            _mm512_add_pd(_mm512_mul_pd(load(front), wf.v), _mm512_mul_pd(bk, wb.v));
+        store(acc, _mm512_add_pd(load(acc), _mm512_mul_pd(t, c)));
+    };
+    const __m512d br = back(LaneIntegrals::BaseR, LaneIntegrals::SlopeR);
+    const __m512d bg = back(LaneIntegrals::BaseG, LaneIntegrals::SlopeG);
+    const __m512d bb = back(LaneIntegrals::BaseB, LaneIntegrals::SlopeB);
+    channel(LaneIntegrals::R, LaneIntegrals::CursorR, br);
+    channel(LaneIntegrals::G, LaneIntegrals::CursorG, bg);
+    channel(LaneIntegrals::B, LaneIntegrals::CursorB, bb);
+    const __m512d next = _mm512_mul_pd(t, wt.v);
+    store(LaneIntegrals::T,
+          _mm512_maskz_mov_pd(
+              _mm512_cmp_pd_mask(next, _mm512_set1_pd(kMinTransmittance), _CMP_GE_OQ), next));
+    store(LaneIntegrals::CursorV, vb);
+    store(LaneIntegrals::CursorR, br);
+    store(LaneIntegrals::CursorG, bg);
+    store(LaneIntegrals::CursorB, bb);
+    store(LaneIntegrals::CursorSigma, bs);
+    return fast;
+}
+#endif
 }  // namespace
 #endif
 
@@ -733,17 +805,27 @@ void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
 #if defined(__AVX2__)
         if (mSpec.kind == IntegratorKind::Exact) {
             double* block = s.data + g * LaneIntegrals::kFields * 8;
-            LaneHalf h0, h1;
-            if (mask & 15) h0 = prepareHalf(block, mask & 15);
-            if (mask >> 4) h1 = prepareHalf(block + 4, mask >> 4);
-            if (h0.fast | h1.fast) {
-                detail::Lanes4 f0(0.0), k0(0.0), z0(0.0), f1(0.0), k1(0.0), z1(0.0);
-                if (h0.series | h1.series)
-                    detail::LaneSeriesWeights{}(h0.aRaw, h0.bRaw, h1.aRaw, h1.bRaw, f0, k0, z0, f1,
-                                                k1, z1);
-                if (h0.fast) finishHalf(block, h0, f0, k0, z0);
-                if (h1.fast) finishHalf(block + 4, h1, f1, k1, z1);
-                slow &= ~(h0.fast | (h1.fast << 4));
+            // The whole group in one register where AVX-512 has it, else (or where a lane
+            // needs a deeper tier) as two halves.
+            int done = -1;
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+            done = seriesGroup8(block, mask);
+#endif
+            if (done >= 0) {
+                slow &= ~done;
+            } else {
+                LaneHalf h0, h1;
+                if (mask & 15) h0 = prepareHalf(block, mask & 15);
+                if (mask >> 4) h1 = prepareHalf(block + 4, mask >> 4);
+                if (h0.fast | h1.fast) {
+                    detail::Lanes4 f0(0.0), k0(0.0), z0(0.0), f1(0.0), k1(0.0), z1(0.0);
+                    if (h0.series | h1.series)
+                        detail::LaneSeriesWeights{}(h0.aRaw, h0.bRaw, h1.aRaw, h1.bRaw, f0, k0, z0,
+                                                    f1, k1, z1);
+                    if (h0.fast) finishHalf(block, h0, f0, k0, z0);
+                    if (h1.fast) finishHalf(block + 4, h1, f1, k1, z1);
+                    slow &= ~(h0.fast | (h1.fast << 4));
+                }
             }
         }
 #endif

@@ -102,6 +102,39 @@ inline Lanes4 mulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
 }
 #endif
 
+#if defined(__AVX512F__)
+/// Eight doubles: Lanes4's operations on one AVX-512 register (the same bits lane by lane).
+struct Lanes8 {
+    __m512d v;
+    Lanes8(double x) : v(_mm512_set1_pd(x)) {}  // NOLINT: a constant broadcasts
+    explicit Lanes8(__m512d x) : v(x) {}
+};
+inline Lanes8 operator+(Lanes8 x, Lanes8 y) {
+    return Lanes8(_mm512_add_pd(x.v, y.v));
+}
+inline Lanes8 operator-(Lanes8 x, Lanes8 y) {
+    return Lanes8(_mm512_sub_pd(x.v, y.v));
+}
+inline Lanes8 operator*(Lanes8 x, Lanes8 y) {
+    return Lanes8(_mm512_mul_pd(x.v, y.v));
+}
+/// _mm512_cvtpd_ps and _mm512_cvtps_pd through their masked forms: GCC 12 warns on the unmasked
+/// ones' undefined source (-Wmaybe-uninitialized, GCC bug 105593). The same instructions.
+inline __m256 toFloat8(__m512d x) {
+    return _mm512_mask_cvtpd_ps(_mm256_setzero_ps(), __mmask8(0xff), x);
+}
+inline __m512d toDouble8(__m256 x) {
+    return _mm512_mask_cvtps_pd(_mm512_setzero_pd(), __mmask8(0xff), x);
+}
+inline Lanes8 mulAdd(Lanes8 x, Lanes8 y, Lanes8 z) {
+#if defined(__FMA__)
+    return Lanes8(_mm512_fmadd_pd(x.v, y.v, z.v));
+#else
+    return x * y + z;
+#endif
+}
+#endif
+
 /// exp(-e) for e in [0,1]: e^(-1/2) exp(y) with |y| <= 1/2, Taylor to degree 14 (truncation
 /// < 1e-16 relative) in Estrin's scheme (short dependency chains). Pure arithmetic, for a
 /// double or a Lanes4.
@@ -312,6 +345,37 @@ struct LaneSeriesWeights {
                                                    Lanes4& front0, Lanes4& back0,
                                                    Lanes4& transmittance0, Lanes4& front1,
                                                    Lanes4& back1, Lanes4& transmittance1) const {
+        const Lanes4 s0 = Lanes4(0.5) * (Lanes4(a0) + Lanes4(b0));
+        const Lanes4 beta0 = Lanes4(0.5) * (Lanes4(b0) - Lanes4(a0));
+        const Lanes4 s1 = Lanes4(0.5) * (Lanes4(a1) + Lanes4(b1));
+        const Lanes4 beta1 = Lanes4(0.5) * (Lanes4(b1) - Lanes4(a1));
+        __m256 T, E;
+        floatTerms(_mm256_set_m128(_mm256_cvtpd_ps(s1.v), _mm256_cvtpd_ps(s0.v)),
+                   _mm256_set_m128(_mm256_cvtpd_ps(beta1.v), _mm256_cvtpd_ps(beta0.v)), T, E);
+        doubleTerms(s0, beta0, Lanes4(_mm256_cvtps_pd(_mm256_castps256_ps128(T))),
+                    Lanes4(_mm256_cvtps_pd(_mm256_castps256_ps128(E))), front0, back0,
+                    transmittance0);
+        doubleTerms(s1, beta1, Lanes4(_mm256_cvtps_pd(_mm256_extractf128_ps(T, 1))),
+                    Lanes4(_mm256_cvtps_pd(_mm256_extractf128_ps(E, 1))), front1, back1,
+                    transmittance1);
+    }
+#if defined(__AVX512F__)
+    /// The eight lanes in one register: the same operations, so the same bits.
+    __attribute__((always_inline)) void operator()(__m512d a, __m512d b, Lanes8& front,
+                                                   Lanes8& back, Lanes8& transmittance) const {
+        const Lanes8 s = Lanes8(0.5) * (Lanes8(a) + Lanes8(b));
+        const Lanes8 beta = Lanes8(0.5) * (Lanes8(b) - Lanes8(a));
+        __m256 T, E;
+        floatTerms(toFloat8(s.v), toFloat8(beta.v), T, E);
+        doubleTerms(s, beta, Lanes8(toDouble8(T)), Lanes8(toDouble8(E)), front, back,
+                    transmittance);
+    }
+#endif
+
+  private:
+    /// T(s, beta) and E(s) of eight lanes, in float.
+    __attribute__((always_inline)) static void floatTerms(__m256 sf, __m256 bf, __m256& T,
+                                                          __m256& E) {
         auto fma = [](__m256 x, __m256 y, __m256 z) {
 #if defined(__FMA__)
             return _mm256_fmadd_ps(x, y, z);
@@ -326,12 +390,6 @@ struct LaneSeriesWeights {
         constexpr double c32 = 1.0 / 120, c42 = 1.0 / 420, c52 = 1.0 / 2016;
         constexpr double c33 = 1.0 / 840, c43 = 1.0 / 1680, c53 = 1.0 / 6048;
         constexpr double c44 = 1.0 / 15120, c54 = 1.0 / 30240, c55 = 1.0 / 332640;
-        const Lanes4 s0 = Lanes4(0.5) * (Lanes4(a0) + Lanes4(b0));
-        const Lanes4 beta0 = Lanes4(0.5) * (Lanes4(b0) - Lanes4(a0));
-        const Lanes4 s1 = Lanes4(0.5) * (Lanes4(a1) + Lanes4(b1));
-        const Lanes4 beta1 = Lanes4(0.5) * (Lanes4(b1) - Lanes4(a1));
-        const __m256 sf = _mm256_set_m128(_mm256_cvtpd_ps(s1.v), _mm256_cvtpd_ps(s0.v));
-        const __m256 bf = _mm256_set_m128(_mm256_cvtpd_ps(beta1.v), _mm256_cvtpd_ps(beta0.v));
         const __m256 s2f = _mm256_mul_ps(sf, sf);
         // T = s^3 P0 + beta (s^2 P1 + beta (s P2 + beta (P3 + beta (P4 + beta c55)))),
         // P_k = sum_n c_nk s^(n - max(3, k)).
@@ -344,25 +402,20 @@ struct LaneSeriesWeights {
         inner = fma(bf, inner, P3);
         inner = fma(bf, inner, _mm256_mul_ps(sf, P2));
         inner = fma(bf, inner, _mm256_mul_ps(s2f, P1));
-        const __m256 T = fma(bf, inner, _mm256_mul_ps(_mm256_mul_ps(s2f, sf), P0));
-        const __m256 E =
-            fma(fma(fma(c(-1.0 / 720), sf, c(1.0 / 120)), sf, c(-1.0 / 24)), sf, c(1.0 / 6));
-        auto half = [](Lanes4 S, Lanes4 B, __m128 Tf, __m128 Ef, Lanes4& front, Lanes4& back,
-                       Lanes4& transmittance) {
-            const Lanes4 S2 = S * S;
-            const Lanes4 oneMinusZeta =
-                S + mulAdd(S2 * S, Lanes4(_mm256_cvtps_pd(Ef)), Lanes4(-0.5) * S2);
-            const Lanes4 low = mulAdd(
-                S, mulAdd(S, Lanes4(1.0 / 6), Lanes4(0.5)),
-                B * mulAdd(B, Lanes4(1.0 / 60), mulAdd(S, Lanes4(1.0 / 12), Lanes4(1.0 / 6))));
-            transmittance = Lanes4(1.0) - oneMinusZeta;
-            back = transmittance * (low + Lanes4(_mm256_cvtps_pd(Tf)));
-            front = oneMinusZeta - back;
-        };
-        half(s0, beta0, _mm256_castps256_ps128(T), _mm256_castps256_ps128(E), front0, back0,
-             transmittance0);
-        half(s1, beta1, _mm256_extractf128_ps(T, 1), _mm256_extractf128_ps(E, 1), front1, back1,
-             transmittance1);
+        T = fma(bf, inner, _mm256_mul_ps(_mm256_mul_ps(s2f, sf), P0));
+        E = fma(fma(fma(c(-1.0 / 720), sf, c(1.0 / 120)), sf, c(-1.0 / 24)), sf, c(1.0 / 6));
+    }
+    /// The terms of degree <= 2 in double, and the weights, for Lanes4 or Lanes8.
+    template <class L>
+    __attribute__((always_inline)) static void doubleTerms(L S, L B, L Td, L Ed, L& front, L& back,
+                                                           L& transmittance) {
+        const L S2 = S * S;
+        const L oneMinusZeta = S + mulAdd(S2 * S, Ed, L(-0.5) * S2);
+        const L low = mulAdd(S, mulAdd(S, L(1.0 / 6), L(0.5)),
+                             B * mulAdd(B, L(1.0 / 60), mulAdd(S, L(1.0 / 12), L(1.0 / 6))));
+        transmittance = L(1.0) - oneMinusZeta;
+        back = transmittance * (low + Td);
+        front = oneMinusZeta - back;
     }
 };
 #endif

@@ -730,7 +730,7 @@ struct PendingSegment {
 constexpr float kLaneUlps = 8.0f * 0x1p-24f;
 
 struct LaneResult {
-    alignas(32) double t[8], v[8];
+    alignas(64) double t[8], v[8];
     alignas(32) std::int32_t across[8], want[8];
     int ok = 0;  // bit i: lane i's step is valid
 };
@@ -793,7 +793,7 @@ namespace {
 struct LaneStepState {
     __m256i tet, entryK, corner[4], flags, ok, exitK;
     alignas(32) std::int32_t dIds[8];
-    alignas(32) double dRec[4][8];  // d's record by field (x, y, a, w) and lane
+    alignas(64) double dRec[4][8];  // d's record by field (x, y, a, w) and lane
 };
 }  // namespace
 
@@ -842,19 +842,26 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
     // d's record, by field and lane: loads and a transpose, not gathers (on Zen 3 a gather costs
     // about as much as its loads). The corners' rows are read from memory where they are needed
     // (L1), not kept in registers across the function (they spilled).
-    for (int s = 0; s < G; ++s)
+    for (int s = 0; s < G; ++s) {
+        __m256d r[2][4];
         for (int h = 0; h < 2; ++h) {
             const std::int32_t* d = st[s].dIds + 4 * h;
-            __m256d r0 = _mm256_load_pd(&V.laneVertices[d[0]].x),
-                    r1 = _mm256_load_pd(&V.laneVertices[d[1]].x),
-                    r2 = _mm256_load_pd(&V.laneVertices[d[2]].x),
-                    r3 = _mm256_load_pd(&V.laneVertices[d[3]].x);
-            simd::transpose4(r0, r1, r2, r3);
-            _mm256_store_pd(st[s].dRec[0] + 4 * h, r0);
-            _mm256_store_pd(st[s].dRec[1] + 4 * h, r1);
-            _mm256_store_pd(st[s].dRec[2] + 4 * h, r2);
-            _mm256_store_pd(st[s].dRec[3] + 4 * h, r3);
+            for (int i = 0; i < 4; ++i) r[h][i] = _mm256_load_pd(&V.laneVertices[d[i]].x);
+            simd::transpose4(r[h][0], r[h][1], r[h][2], r[h][3]);
         }
+        for (int f = 0; f < 4; ++f) {
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+            // One store a field, which the 512-bit loads of the exit point forward from.
+            // (_mm512_insertf64x4 through its masked form: see detail::toFloat8.)
+            const __m512d low = _mm512_castpd256_pd512(r[0][f]);
+            _mm512_store_pd(st[s].dRec[f],
+                            _mm512_mask_insertf64x4(low, __mmask8(0xff), low, r[1][f], 1));
+#else
+            _mm256_store_pd(st[s].dRec[f], r[0][f]);
+            _mm256_store_pd(st[s].dRec[f] + 4, r[1][f]);
+#endif
+        }
+    }
     // Per group, in registers: the corners' offsets from the ray's point and their N (the entry
     // face's from the step before, d's from its double point: one rounding of the double
     // difference), the edge tests, the exit and the next entry face, and the exit point.
@@ -932,6 +939,42 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
         // replaced corner takes no part: its value may be NaN or infinite (a tet with a
         // non-finite scalar is transparent, its neighbours are not).
         // Field f of corner c (0-2: the entry face's, 3: d), lanes 4h..4h+3.
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+        // The same operations, eight lanes a register.
+        {
+            auto field = [&](int c, int f) {
+                return _mm512_loadu_pd(c < 3 ? g.face[4 * c + f] : S.dRec[f]);
+            };
+            const __m512d dex = _mm512_sub_pd(field(3, 0), _mm512_loadu_pd(g.Xd));
+            const __m512d dey = _mm512_sub_pd(field(3, 1), _mm512_loadu_pd(g.Yd));
+            __m512d ex[3], ey[3], fa[3], fw[3];
+            for (int j = 0; j < 3; ++j) {
+                const __mmask8 r = __mmask8(_mm256_movemask_ps(_mm256_castsi256_ps(repl[j])));
+                ex[j] = _mm512_mask_blend_pd(r, field(j, 0), dex);
+                ey[j] = _mm512_mask_blend_pd(r, field(j, 1), dey);
+                fa[j] = _mm512_mask_blend_pd(r, field(j, 2), field(3, 2));
+                fw[j] = _mm512_mask_blend_pd(r, field(j, 3), field(3, 3));
+                _mm512_storeu_pd(g.face[4 * j], ex[j]);
+                _mm512_storeu_pd(g.face[4 * j + 1], ey[j]);
+                _mm512_storeu_pd(g.face[4 * j + 2], fa[j]);
+                _mm512_storeu_pd(g.face[4 * j + 3], fw[j]);
+            }
+            auto od = [&](int i, int j) {
+                return _mm512_sub_pd(_mm512_mul_pd(ex[i], ey[j]), _mm512_mul_pd(ey[i], ex[j]));
+            };
+            const __m512d b[3] = {od(1, 2), od(2, 0), od(0, 1)};
+            const __m512d Sum = _mm512_add_pd(_mm512_add_pd(b[0], b[1]), b[2]);
+            const __m512d SA =
+                _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(b[0], fa[0]), _mm512_mul_pd(b[1], fa[1])),
+                              _mm512_mul_pd(b[2], fa[2]));
+            const __m512d SV =
+                _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(b[0], fw[0]), _mm512_mul_pd(b[1], fw[1])),
+                              _mm512_mul_pd(b[2], fw[2]));
+            const __m512d inv = _mm512_div_pd(_mm512_set1_pd(1.0), V.ortho ? Sum : SA);
+            _mm512_storeu_pd(res.t, _mm512_mul_pd(V.ortho ? SA : Sum, inv));
+            _mm512_storeu_pd(res.v, _mm512_mul_pd(SV, inv));
+        }
+#else
         auto field = [&](int c, int f, int h) {
             return _mm256_load_pd((c < 3 ? g.face[4 * c + f] : S.dRec[f]) + 4 * h);
         };
@@ -969,6 +1012,7 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             _mm256_store_pd(res.t + 4 * h, _mm256_mul_pd(V.ortho ? SA : Sum, inv));
             _mm256_store_pd(res.v + 4 * h, _mm256_mul_pd(SV, inv));
         }
+#endif
     }
     // The neighbours across the exits, and which lanes take the step.
     for (int s = 0; s < G; ++s) {
@@ -1343,7 +1387,41 @@ class Walker {
         double *v0s = row + 8 * LaneIntegrals::SegFront, *v1s = row + 8 * LaneIntegrals::SegBack,
                *lens = row + 8 * LaneIntegrals::SegLength, *t0s = q.t0, *t1s = q.t1;
         int mask = 0;  // the lanes with a segment (t1 > 0)
-#if defined(__AVX2__)
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+        {  // the AVX2 code's operations, eight lanes a register
+            const __m512d zero = _mm512_setzero_pd();
+            const __mmask8 okm = __mmask8(ok);
+            const __m512d t0 = _mm512_loadu_pd(q.t), v0 = _mm512_loadu_pd(q.v);
+            __m512d t1 = _mm512_loadu_pd(L.t);
+            const __m512d v1 = V.pointField() ? _mm512_loadu_pd(L.v) : zero;
+            t1 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(t1, t0, _CMP_GE_OQ), t0, t1);
+            const __mmask8 clip = _mm512_cmp_pd_mask(t0, zero, _CMP_LT_OQ);
+            __m512d v0c = v0;
+            if (V.pointField() && clip) {
+                const __m512d frac = _mm512_div_pd(_mm512_sub_pd(zero, t0), _mm512_sub_pd(t1, t0));
+                v0c = _mm512_mask_blend_pd(
+                    clip, v0, _mm512_add_pd(v0, _mm512_mul_pd(_mm512_sub_pd(v1, v0), frac)));
+            }
+            const __m512d t0c = _mm512_mask_blend_pd(clip, t0, zero);
+            mask = _mm512_cmp_pd_mask(t1, zero, _CMP_GT_OQ) & ok;
+            _mm512_storeu_pd(lens, _mm512_mul_pd(_mm512_sub_pd(t1, t0c), _mm512_loadu_pd(q.scale)));
+            _mm512_storeu_pd(t0s, t0c);
+            _mm512_storeu_pd(t1s, t1);
+            _mm512_storeu_pd(v0s, v0c);
+            _mm512_storeu_pd(v1s, v1);
+            _mm512_mask_storeu_pd(q.t, okm, t1);
+            _mm512_mask_storeu_pd(q.v, okm, v1);
+            const __m256i across = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.across));
+            _mm256_mask_storeu_epi32(q.tet, okm, _mm256_srli_epi32(across, 2));  // tetOf
+            _mm256_mask_storeu_epi32(q.entryK, okm,
+                                     _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
+            _mm256_mask_storeu_epi32(q.pattern, okm,
+                                     _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
+            const __m256i crossings = _mm256_loadu_si256(reinterpret_cast<__m256i*>(q.crossings));
+            _mm256_mask_storeu_epi32(q.crossings, okm,
+                                     _mm256_add_epi32(crossings, _mm256_set1_epi32(1)));
+        }
+#elif defined(__AVX2__)
         const __m256d zero = _mm256_setzero_pd();
         for (int h = 0; h < 2; ++h) {
             const int o = 4 * h;
