@@ -1041,6 +1041,21 @@ void laneSteps(const View&, const std::int32_t* const*, const std::int32_t* cons
 }
 #endif
 
+// The lanes i of the eight doubles at x with x[i] < limit (not NaN), as bits.
+inline int lanesBelow(const double* x, double limit) {
+#if defined(__AVX512F__)
+    return _mm512_cmp_pd_mask(_mm512_loadu_pd(x), _mm512_set1_pd(limit), _CMP_LT_OQ);
+#elif defined(__AVX2__)
+    const __m256d l = _mm256_set1_pd(limit);
+    return _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(x), l, _CMP_LT_OQ)) |
+           (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(x + 4), l, _CMP_LT_OQ)) << 4);
+#else
+    int m = 0;
+    for (int i = 0; i < 8; ++i) m |= int(x[i] < limit) << i;
+    return m;
+#endif
+}
+
 // laneSteps<1> .. laneSteps<kInterleave>, by the number of groups stepping less one.
 template <std::size_t... I>
 constexpr auto laneStepTable(std::index_sequence<I...>) {
@@ -1356,14 +1371,13 @@ class Walker {
             }
             // endOfRound's rule: a ray whose segment took it below the threshold ends here.
             if (V.termination > 0)
-                for (int g = 0; g < groups; ++g)
-                    for (int m = G[g].alive; m; m &= m - 1) {
-                        const int k = __builtin_ctz(unsigned(m)), i = 8 * g + k;
-                        if (transmittance(i) < V.termination) {
-                            R[i].lost = false;
-                            G[g].alive &= ~(1 << k);
-                        }
-                    }
+                for (int g = 0; g < groups; ++g) {
+                    if (!G[g].alive) continue;
+                    const int ended =
+                        G[g].alive & lanesBelow(&integ.at(LaneIntegrals::T, std::size_t(8 * g)), V.termination);
+                    for (int m = ended; m; m &= m - 1) R[8 * g + __builtin_ctz(unsigned(m))].lost = false;
+                    G[g].alive &= ~ended;
+                }
             ++round;
         }
         for (int i = 0; i < n; ++i) {
