@@ -483,18 +483,18 @@ __attribute__((always_inline)) inline void tierWeights4(__m256d aRaw, __m256d bR
         }
         if (m6) {
             detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeights4<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
+            detail::glWeightsLanes<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
             keep(le6, f, k, z);
         }
         if (m8) {
             detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeights4<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
+            detail::glWeightsLanes<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
             keep(in8, f, k, z);
         }
     } else if (m8) {
-        detail::glWeights4<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
+        detail::glWeightsLanes<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
     } else if (m6 | mSeries) {
-        detail::glWeights4<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
+        detail::glWeightsLanes<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
     }
     if (mDeep) {
         alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
@@ -719,10 +719,6 @@ __attribute__((always_inline)) inline void finishHalf(double* d, const LaneHalf&
 }
 
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
-// A group's eight lanes in one register each, for the common case: every fast lane in the
-// series tier. prepare4, LaneSeriesWeights and composite4 with the same operations, so the same
-// bits as the two halves. Returns the fast lanes of `candidates`, or -1 (nothing written) where
-// a fast lane needs another tier: then the halves take them.
 // max and min through their masked forms (see detail::toFloat8).
 inline __m512d max8(__m512d x, __m512d y) {
     return _mm512_mask_max_pd(x, __mmask8(0xff), x, y);
@@ -731,7 +727,50 @@ inline __m512d min8(__m512d x, __m512d y) {
     return _mm512_mask_min_pd(x, __mmask8(0xff), x, y);
 }
 
-__attribute__((always_inline)) inline int seriesGroup8(double* d, int candidates) {
+// tierWeights4<false> for eight lanes: one rule for all eight, the deepest Gauss-Legendre tier
+// present.
+inline void tierWeights8(__m512d aRaw, __m512d bRaw, int fast, detail::Lanes8& wf,
+                         detail::Lanes8& wb, detail::Lanes8& wt) {
+    const __m512d zero = _mm512_setzero_pd(), hi = _mm512_set1_pd(detail::kMaxDepth);
+    const __m512d a = min8(max8(aRaw, zero), hi), b = min8(max8(bRaw, zero), hi);
+    const __m512d depth = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(a, b, _CMP_GT_OQ), b, a);
+    const int inSeries = _mm512_cmp_pd_mask(_mm512_add_pd(a, b),
+                                            _mm512_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
+    const int le6 =
+        ~inSeries & _mm512_cmp_pd_mask(depth, _mm512_set1_pd(detail::kGl6Depth), _CMP_LE_OQ);
+    const int le8 = _mm512_cmp_pd_mask(depth, _mm512_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
+    const int m8 = ~(inSeries | le6) & le8 & fast;
+    const int mDeep = fast & ~(inSeries | le6 | le8);
+    const detail::Lanes8 A(a), Bd(b);
+    if (m8)
+        detail::glWeightsLanes<true>(detail::kGl8, A, Bd, detail::ExpUnit{}, wf, wb, wt);
+    else if (fast & ~mDeep)
+        detail::glWeightsLanes<true>(detail::kGl6, A, Bd, detail::ExpSmall9{}, wf, wb, wt);
+    if (mDeep) {
+        alignas(64) double fa[8], fb[8], ff[8], fk[8], fz[8];
+        _mm512_store_pd(fa, a);
+        _mm512_store_pd(fb, b);
+        _mm512_store_pd(ff, wf.v);
+        _mm512_store_pd(fk, wb.v);
+        _mm512_store_pd(fz, wt.v);
+        for (int m = mDeep; m; m &= m - 1) {
+            const int k = __builtin_ctz(unsigned(m));
+            const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
+            ff[k] = w.front;
+            fk[k] = w.back;
+            fz[k] = w.transmittance;
+        }
+        wf = detail::Lanes8(_mm512_load_pd(ff));
+        wb = detail::Lanes8(_mm512_load_pd(fk));
+        wt = detail::Lanes8(_mm512_load_pd(fz));
+    }
+}
+
+// integrateLanes' fast path for a group's eight lanes, one register each: prepare4, the weights
+// (LaneSeriesWeights where every fast lane is in the series tier, else tierWeights8) and
+// composite4, with the same operations; so where the series applies, the bits of the two
+// halves. Returns the fast lanes of `candidates`.
+__attribute__((always_inline)) inline int fastGroup8(double* d, int candidates) {
     auto load = [&](int f) { return _mm512_loadu_pd(d + 8 * f); };
     const __m512d zero = _mm512_setzero_pd();
     const __m512d vf = load(LaneIntegrals::SegFront), vb = load(LaneIntegrals::SegBack);
@@ -761,9 +800,11 @@ __attribute__((always_inline)) inline int seriesGroup8(double* d, int candidates
     const int series = _mm512_cmp_pd_mask(_mm512_add_pd(aRaw, bRaw),
                                           _mm512_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ) &
                        fast;
-    if (series != fast) return -1;
     detail::Lanes8 wf(0.0), wb(0.0), wt(0.0);
-    detail::LaneSeriesWeights{}(aRaw, bRaw, wf, wb, wt);
+    if (series == fast)
+        detail::LaneSeriesWeights{}(aRaw, bRaw, wf, wb, wt);
+    else
+        tierWeights8(aRaw, bRaw, fast, wf, wb, wt);
     const __mmask8 m = __mmask8(fast);
     auto store = [&](int f, __m512d x) { _mm512_mask_storeu_pd(d + 8 * f, m, x); };
     auto channel = [&](int acc, int front, __m512d bk) {
@@ -805,28 +846,22 @@ void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
 #if defined(__AVX2__)
         if (mSpec.kind == IntegratorKind::Exact) {
             double* block = s.data + g * LaneIntegrals::kFields * 8;
-            // The whole group in one register where AVX-512 has it, else (or where a lane
-            // needs a deeper tier) as two halves.
-            int done = -1;
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
-            done = seriesGroup8(block, mask);
-#endif
-            if (done >= 0) {
-                slow &= ~done;
-            } else {
-                LaneHalf h0, h1;
-                if (mask & 15) h0 = prepareHalf(block, mask & 15);
-                if (mask >> 4) h1 = prepareHalf(block + 4, mask >> 4);
-                if (h0.fast | h1.fast) {
-                    detail::Lanes4 f0(0.0), k0(0.0), z0(0.0), f1(0.0), k1(0.0), z1(0.0);
-                    if (h0.series | h1.series)
-                        detail::LaneSeriesWeights{}(h0.aRaw, h0.bRaw, h1.aRaw, h1.bRaw, f0, k0, z0,
-                                                    f1, k1, z1);
-                    if (h0.fast) finishHalf(block, h0, f0, k0, z0);
-                    if (h1.fast) finishHalf(block + 4, h1, f1, k1, z1);
-                    slow &= ~(h0.fast | (h1.fast << 4));
-                }
+            slow &= ~fastGroup8(block, mask);  // the whole group in one register
+#else
+            LaneHalf h0, h1;
+            if (mask & 15) h0 = prepareHalf(block, mask & 15);
+            if (mask >> 4) h1 = prepareHalf(block + 4, mask >> 4);
+            if (h0.fast | h1.fast) {
+                detail::Lanes4 f0(0.0), k0(0.0), z0(0.0), f1(0.0), k1(0.0), z1(0.0);
+                if (h0.series | h1.series)
+                    detail::LaneSeriesWeights{}(h0.aRaw, h0.bRaw, h1.aRaw, h1.bRaw, f0, k0, z0, f1,
+                                                k1, z1);
+                if (h0.fast) finishHalf(block, h0, f0, k0, z0);
+                if (h1.fast) finishHalf(block + 4, h1, f1, k1, z1);
+                slow &= ~(h0.fast | (h1.fast << 4));
             }
+#endif
         }
 #endif
         for (; slow; slow &= slow - 1) {

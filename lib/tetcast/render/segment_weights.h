@@ -222,27 +222,28 @@ inline SegmentWeights glWeights(const GlRule<N>& g, double a, double b, ExpFn ex
 }
 
 #if defined(__AVX2__)
-/// glWeights for four pieces, one a lane. kFused false: lane i holds the bits of glWeights(g,
+/// glWeights for four pieces (Lanes4) or eight (Lanes8), one a lane. kFused false: lane i holds
+/// the bits of glWeights(g,
 /// a[i], b[i], expFn), node by node the same operations, and the sums in node order. kFused
 /// true: fused multiply-adds throughout, the same rule and accuracy in fewer operations, not
 /// glWeights' bits (the lanes walk's integrator, SegmentIntegrator::integrateLanes).
-template <bool kFused, int N, typename ExpFn>
-inline void glWeights4(const GlRule<N>& g, Lanes4 a, Lanes4 b, ExpFn expFn, Lanes4& front,
-                       Lanes4& back, Lanes4& transmittance) {
+template <bool kFused, int N, typename ExpFn, typename L>
+inline void glWeightsLanes(const GlRule<N>& g, L a, L b, ExpFn expFn, L& front, L& back,
+                           L& transmittance) {
     // x * y + z, fused or not.
-    auto madd = [](Lanes4 x, Lanes4 y, Lanes4 z) { return kFused ? mulAdd(x, y, z) : x * y + z; };
-    const Lanes4 d = b - a;
-    const Lanes4 halfD = Lanes4(0.5) * d;
-    Lanes4 sf(0.0), sk(0.0);
+    auto madd = [](L x, L y, L z) { return kFused ? mulAdd(x, y, z) : x * y + z; };
+    const L d = b - a;
+    const L halfD = L(0.5) * d;
+    L sf(0.0), sk(0.0);
     for (int i = 0; i < N; ++i) {
-        const Lanes4 x(g.x[std::size_t(i)]);
-        const Lanes4 p = madd(d, x, a) * expFn(madd(halfD, x, a) * x);
-        sf = madd(Lanes4(g.front[std::size_t(i)]), p, sf);
-        sk = madd(Lanes4(g.back[std::size_t(i)]), p, sk);
+        const L x(g.x[std::size_t(i)]);
+        const L p = madd(d, x, a) * expFn(madd(halfD, x, a) * x);
+        sf = madd(L(g.front[std::size_t(i)]), p, sf);
+        sk = madd(L(g.back[std::size_t(i)]), p, sk);
     }
     front = sf;
     back = sk;
-    transmittance = Lanes4(1.0) - (sf + sk);
+    transmittance = L(1.0) - (sf + sk);
 }
 #endif
 
