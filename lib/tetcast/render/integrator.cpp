@@ -808,8 +808,7 @@ __attribute__((always_inline)) inline int fastGroup8(double* d, int candidates) 
     const __mmask8 m = __mmask8(fast);
     auto store = [&](int f, __m512d x) { _mm512_mask_storeu_pd(d + 8 * f, m, x); };
     auto channel = [&](int acc, int front, __m512d bk) {
-        const __m512d c =
-            _mm512_add_pd(_mm512_mul_pd(load(front), wf.v), _mm512_mul_pd(bk, wb.v));
+        const __m512d c = _mm512_add_pd(_mm512_mul_pd(load(front), wf.v), _mm512_mul_pd(bk, wb.v));
         store(acc, _mm512_add_pd(load(acc), _mm512_mul_pd(t, c)));
     };
     const __m512d br = back(LaneIntegrals::BaseR, LaneIntegrals::SlopeR);

@@ -147,12 +147,13 @@ class SegmentIntegrator {
                    TfCursor& cursor) const;
     /// For each lane i = 8 g + k of `s` (g < groups) where bit k of masks[g] is set: integrate(
     /// its SegFront, SegBack, SegLength) on the lane's accumulator and cursor. Exact kind with
-    /// AVX2: four lanes a register, as integrateBatch without its pointer loads and transposes,
-    /// one rule per register with fused multiply-adds: the series tier where every lane's mean
-    /// depth is at most 0.02 (detail::LaneSeriesWeights: its terms of degree 3 and up in float,
-    /// eight lanes a register, within 1e-10 relative of the exact weights), else the deepest
+    /// AVX2: four lanes a register (with AVX-512 eight, a group in one), as integrateBatch
+    /// without its pointer loads and transposes, one rule per register with fused multiply-adds:
+    /// the series tier where every lane's mean depth is at most 0.02 (detail::LaneSeriesWeights:
+    /// its terms of degree 3 and up in float, eight lanes a register, within 1e-10 relative of
+    /// the exact weights; the same bits for four lanes a register or eight), else the deepest
     /// Gauss-Legendre tier its lanes need. The cursor has integrate's bits, the accumulator is
-    /// within 2e-11 relative of integrate's (tested; measured 6.2e-12). Deterministic: a lane's
+    /// within 2e-11 relative of integrate's (tested; measured 4.6e-12). Deterministic: a lane's
     /// result depends on the lanes it shares a register with, never on the threads.
     void integrateLanes(const LaneIntegrals& s, const int* masks, std::size_t groups) const;
     /// Composites a segment with a constant scalar (cell data).

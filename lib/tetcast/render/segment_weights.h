@@ -223,10 +223,10 @@ inline SegmentWeights glWeights(const GlRule<N>& g, double a, double b, ExpFn ex
 
 #if defined(__AVX2__)
 /// glWeights for four pieces (Lanes4) or eight (Lanes8), one a lane. kFused false: lane i holds
-/// the bits of glWeights(g,
-/// a[i], b[i], expFn), node by node the same operations, and the sums in node order. kFused
-/// true: fused multiply-adds throughout, the same rule and accuracy in fewer operations, not
-/// glWeights' bits (the lanes walk's integrator, SegmentIntegrator::integrateLanes).
+/// the bits of glWeights(g, a[i], b[i], expFn), node by node the same operations, and the sums
+/// in node order. kFused true: fused multiply-adds throughout, the same rule and accuracy in fewer
+/// operations, not glWeights' bits (the lanes walk's integrator,
+/// SegmentIntegrator::integrateLanes).
 template <bool kFused, int N, typename ExpFn, typename L>
 inline void glWeightsLanes(const GlRule<N>& g, L a, L b, ExpFn expFn, L& front, L& back,
                            L& transmittance) {

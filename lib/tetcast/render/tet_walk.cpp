@@ -71,7 +71,10 @@
 //    blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the ray.
 //    Four groups step at once (laneSteps): their loads interleaved phase by phase, so the
 //    chains of dependent loads overlap, and each group's arithmetic one phase, in registers.
-//    Each lane's arithmetic is its own, so the order changes no bits.
+//    Each lane's arithmetic is its own, so the order changes no bits. Where the compiler has
+//    AVX-512, the double arithmetic of a step, its commit and its segments' integral take a
+//    group's eight lanes in one register instead of two: the same operations, so the same
+//    bits, except where a register's lanes need a Gauss-Legendre tier (one rule per register).
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
@@ -932,15 +935,14 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
                 S.exitK,
                 _mm256_and_si256(_mm256_cmpeq_epi32(S.corner[k], dropped), _mm256_set1_epi32(k)));
 
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
         // The exit point: the exit face's o's recomputed in double, from the double screen points
         // and the pixel centre's exact screen point (the float o's above only decide signs;
         // rounding the corners and the ray to float would move the point by up to ~1e-7 of the
         // view's extent, which a narrow transfer-function spike turns into 1e-5 of colour). The
         // replaced corner takes no part: its value may be NaN or infinite (a tet with a
-        // non-finite scalar is transparent, its neighbours are not).
-        // Field f of corner c (0-2: the entry face's, 3: d), lanes 4h..4h+3.
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
-        // The same operations, eight lanes a register.
+        // non-finite scalar is transparent, its neighbours are not). Eight lanes a register; the
+        // AVX2 code below does the same operations four at a time.
         {
             auto field = [&](int c, int f) {
                 return _mm512_loadu_pd(c < 3 ? g.face[4 * c + f] : S.dRec[f]);
@@ -975,6 +977,8 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             _mm512_storeu_pd(res.v, _mm512_mul_pd(SV, inv));
         }
 #else
+        // The exit point as above. Field f of corner c (0-2: the entry face's, 3: d), lanes
+        // 4h..4h+3.
         auto field = [&](int c, int f, int h) {
             return _mm256_load_pd((c < 3 ? g.face[4 * c + f] : S.dRec[f]) + 4 * h);
         };
@@ -1232,7 +1236,7 @@ class Walker {
         const SegmentIntegrator& I = *V.integrator;
         const LaneIntegrals integ{S.laneIntegrals.data()};
         auto transmittance = [&](int i) { return integ.at(LaneIntegrals::T, std::size_t(i)); };
-        // A round's lane segments, integrated together (a tight loop, four lanes a register);
+        // A round's lane segments, integrated together (a tight loop, a group at a time);
         // then their rays' depth.
         auto integrateSegments = [&] {
             if (!V.pointField()) return;
@@ -1374,8 +1378,10 @@ class Walker {
                 for (int g = 0; g < groups; ++g) {
                     if (!G[g].alive) continue;
                     const int ended =
-                        G[g].alive & lanesBelow(&integ.at(LaneIntegrals::T, std::size_t(8 * g)), V.termination);
-                    for (int m = ended; m; m &= m - 1) R[8 * g + __builtin_ctz(unsigned(m))].lost = false;
+                        G[g].alive &
+                        lanesBelow(&integ.at(LaneIntegrals::T, std::size_t(8 * g)), V.termination);
+                    for (int m = ended; m; m &= m - 1)
+                        R[8 * g + __builtin_ctz(unsigned(m))].lost = false;
                     G[g].alive &= ~ended;
                 }
             ++round;
@@ -1392,7 +1398,8 @@ class Walker {
 
   private:
     // advance for the lanes in `ok` of group q (rays base..base+7, their tets in tIn), the
-    // arithmetic in registers, four lanes a register: the same operations, so the same bits.
+    // arithmetic in registers, four lanes a register (eight with AVX-512): the same operations,
+    // so the same bits.
     // Point data: the segments go to the lanes' SegFront, SegBack, SegLength, their lanes to
     // `segments`, for the round's integrateLanes. Returns the lanes that go on.
     int commitLanes(RayState* R, int base, int ok, const LaneResult& L, const std::int32_t* tIn,
