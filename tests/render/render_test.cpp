@@ -12,6 +12,7 @@
 #include <tetcast/core/error.h>
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
+#include <tetcast/render/tet_walk.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
@@ -370,12 +371,23 @@ TEST(Render, ExitHintsCutLookupsAndKeepTheImage) {
 
 TEST(Render, AutoTileFollowsTheTetSizeOnScreenAndKeepsTheImage) {
     // A 12^3 grid (6 tets per cube, edge ~0.06) seen whole: a few pixels per tet edge at
-    // 64^2, ~20 at 512^2.
+    // 64^2, ~20 at 512^2. The buffered methods' tile follows the tets' size on screen (group's
+    // here); the lanes walk's is 8 at both sizes where it has its SIMD steps.
     TetMesh m = makeBoxGrid(12, 12, 12, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
     addPointField(m, "f", linearField);
     Prepared p(std::move(m));
     RenderSettings s = settings(perspective({2.2, -1.6, 1.4}, {0.5, 0.5, 0.5}), 64, 64, "f");
     ASSERT_EQ(s.options.tile, 0);  // auto is the default
+    const bool simdLanes = walk::laneStepsCompiled();
+    for (int size : {64, 512}) {
+        RenderSettings l = s;
+        l.width = l.height = size;
+        l.options.method = TraversalMethod::Lanes;
+        RenderStats st;
+        render(p, l, &st);
+        EXPECT_EQ(st.tile, simdLanes ? 8 : size == 64 ? 4 : 16) << size;
+    }
+    s.options.method = TraversalMethod::Group;
     RenderStats small, large;
     const Image autoImg = render(p, s, &small);
     EXPECT_EQ(small.tile, 4);

@@ -100,6 +100,14 @@ namespace {
 // slots) the hit ratio was 0.35 with no front, 0.71 at 1 edge, 0.74 at 0.5 and at 0.25.
 constexpr double kFrontEdges = 0.5;
 
+// The lanes walk's tile, whatever the tets' size on screen: eight groups of eight rays. Its
+// steps interleave four groups (laneSteps), which a 4 x 4 tile (two groups) cannot fill, and a
+// tile's lane state (about 30 KB) stays in L1, a 16 x 16 tile's (120 KB) does not. Measured
+// (tetcast bench, 2 threads, medians of 3, M crossings/s, autoTile's tile against 8): the
+// 4M-tet elephant 82 -> 105 at 512^2 and 110 -> 124 at 1024^2, the 4M-tet box 128 -> 150 at
+// 512^2; the other grids of the bench table within noise; 16 no better than 8.
+constexpr int kLanesTile = 8;
+
 // The tile edge (pixels) that makes a tile about one typical tet edge wide on screen, as a power
 // of two in 4..16: its rays then cross the same tets and the buffer holds their faces. Measured
 // on the 3.77M-tet Delaunay grid (32 slots, 2 threads): at 512^2 (4.3 px per edge) tile 4 gives
@@ -458,7 +466,10 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     const bool pointField = field->association == FieldAssociation::Point;
     V.pointValues = pointField ? field->values.data() : nullptr;
     if (!pointField) V.cellValues = field->values.data();
-    V.tile = s.options.tile > 0 ? s.options.tile : autoTile(I.bounds, I.typicalEdge, cam, s.height);
+    const bool lanes = s.options.method == TraversalMethod::Lanes && walk::laneStepsCompiled();
+    V.tile = s.options.tile > 0 ? s.options.tile
+             : lanes            ? kLanesTile
+                                : autoTile(I.bounds, I.typicalEdge, cam, s.height);
     V.tilesX = (s.width + V.tile - 1) / V.tile;
     V.tilesY = (s.height + V.tile - 1) / V.tile;
     V.method = s.options.method;
