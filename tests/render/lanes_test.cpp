@@ -86,7 +86,7 @@ std::string describe(const Comparison& c) {
 
 TEST(Lanes, TakesMostCrossingsInItsLanes) {
     // A generic view of a box grid, perspective and orthographic, point and cell data: the
-    // fallback is for entries, exits and rays within rounding of an edge, a few percent.
+    // fallback is for entries and rays within rounding of an edge, a few percent.
     Prepared p(makeBoxGrid(10, 9, 8, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Five));
     addPointField(p.mesh, "f",
                   [](const Vec3d& q) { return 0.5 + 0.4 * std::sin(3 * q.x + 2 * q.y * q.z); });

@@ -60,16 +60,17 @@
 //    bound (the entry face's three were tested when the ray came in), so they are the exact
 //    signs of rule 2, for the float ray point and for the pixel centre's exact one (the bound
 //    has a term for their distance), and its exit is the one group's step would find; anything
-//    else (a sign too close to call, a flat tet, an exit from the mesh, an entry) goes to group's
-//    step. The two take the same crossings (tested). Lanes computes its exit points in double for
-//    the pixel centre's exact ray, group from float edge functions, so the images differ (within
-//    1e-6 where the transfer function is smooth), lanes' the closer to the double reference. Lanes
-//    integrates its round's lane segments as rule 7 says, with SegmentIntegrator::integrateLanes
-//    (one rule per register, the series with its high-order terms in float or a Gauss-Legendre
-//    tier, within 2e-11 relative of integrate, not its bits).
-//    A lane's state (hot ray state, entry face, accumulator, cursor) lives in its group's
-//    blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the ray.
-//    Four groups step at once (laneSteps): their loads interleaved phase by phase, so the
+//    else (a sign too close to call, a flat tet, an entry into the mesh) goes to group's step.
+//    An exit from the mesh is a lane step like any other (its point in double, as rule 3b asks);
+//    the ray then takes its next entry in group's step. The two take the same crossings (tested).
+//    Lanes computes its exit points in double for the pixel centre's exact ray, group from float
+//    edge functions, so the images differ (within 1e-6 where the transfer function is smooth),
+//    lanes' the closer to the double reference. Lanes integrates its round's lane segments as rule
+//    7 says, with SegmentIntegrator::integrateLanes (one rule per register, the series with its
+//    high-order terms in float or a Gauss-Legendre tier, within 2e-11 relative of integrate, not
+//    its bits). A lane's state (hot ray state, entry face, accumulator, cursor) lives in its
+//    group's blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the
+//    ray. Four groups step at once (laneSteps): their loads interleaved phase by phase, so the
 //    chains of dependent loads overlap, and each group's arithmetic one phase, in registers.
 //    Each lane's arithmetic is its own, so the order changes no bits. Where the compiler has
 //    AVX-512, the double arithmetic of a step, its commit and its segments' integral take a
@@ -708,7 +709,8 @@ struct PendingSegment {
 // A lane is taken only if its face is known (its last step was a lane step, or the face's three
 // o's cleared their bound when group's step left the ray there), the three new o's clear their
 // rounding bound (so every sign is the exact sign for the real line, as group's rule 2 gives
-// it), exactly one face qualifies, T is not flat and the exit is not on the boundary. Any other
+// it), exactly one face qualifies and T is not flat; an exit on the boundary leaves the lane's ray
+// outside the mesh (tet kNoIndex), for group's step to take its next entry. Any other
 // lane (a ray close to an edge or vertex, a tet seen edge-on, a corner at or behind the eye: NaN)
 // takes group's step instead, which decides from the same exact signs: the two never disagree
 // on a crossing, they differ only in how the hit point is computed.
@@ -1025,10 +1027,9 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
         const __m256i across =
             _mm256_i32gather_epi32(reinterpret_cast<const int*>(V.across),
                                    _mm256_add_epi32(_mm256_slli_epi32(S.tet, 2), S.exitK), 4);
-        __m256i ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1)), S.ok);
-        ok = _mm256_and_si256(
-            ok, _mm256_cmpeq_epi32(_mm256_and_si256(S.flags, _mm256_set1_epi32(int(kFlatTet))),
-                                   _mm256_setzero_si256()));
+        const __m256i ok = _mm256_and_si256(
+            S.ok, _mm256_cmpeq_epi32(_mm256_and_si256(S.flags, _mm256_set1_epi32(int(kFlatTet))),
+                                     _mm256_setzero_si256()));
         res.ok = _mm256_movemask_ps(_mm256_castsi256_ps(ok));
         const __m256i bit =
             _mm256_and_si256(_mm256_srlv_epi32(S.flags, S.exitK), _mm256_set1_epi32(1));
@@ -1042,6 +1043,14 @@ template <int G>
 void laneSteps(const View&, const std::int32_t* const*, const std::int32_t* const*,
                LaneGroup* const*, LaneResult* const* out) {
     for (int s = 0; s < G; ++s) out[s]->ok = 0;  // without AVX2 every ray takes group's step
+}
+#endif
+
+#if defined(__AVX2__)
+// TetAdjacency::tetOf of eight half-faces, kNoIndex for kBoundary (all ones).
+inline __m256i nextTets(__m256i across) {
+    const __m256i boundary = _mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1));
+    return _mm256_or_si256(_mm256_srli_epi32(across, 2), boundary);
 }
 #endif
 
@@ -1433,7 +1442,7 @@ class Walker {
             _mm512_mask_storeu_pd(q.t, okm, t1);
             _mm512_mask_storeu_pd(q.v, okm, v1);
             const __m256i across = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.across));
-            _mm256_mask_storeu_epi32(q.tet, okm, _mm256_srli_epi32(across, 2));  // tetOf
+            _mm256_mask_storeu_epi32(q.tet, okm, nextTets(across));
             _mm256_mask_storeu_epi32(q.entryK, okm,
                                      _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
             _mm256_mask_storeu_epi32(q.pattern, okm,
@@ -1484,7 +1493,7 @@ class Walker {
                 _mm256_store_si256(reinterpret_cast<__m256i*>(p),
                                    _mm256_blendv_epi8(old, value, ok32));
             };
-            update(q.tet, _mm256_srli_epi32(across, 2));                       // tetOf
+            update(q.tet, nextTets(across));
             update(q.entryK, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
             update(q.pattern, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
             // One crossing more for each lane taken.
@@ -1513,12 +1522,12 @@ class Walker {
             mask |= int(t1s[k] > 0) << k;
             q.t[k] = t1s[k];
             q.v[k] = v1s[k];
-            q.tet[k] = TetAdjacency::tetOf(across);
+            q.tet[k] = across == TetAdjacency::kBoundary ? kNoIndex : TetAdjacency::tetOf(across);
             q.entryK[k] = TetAdjacency::cornerOf(across);
             q.pattern[k] = L.want[k];
             ++q.crossings[k];
 #endif
-            V.prefetchTet(TetAdjacency::tetOf(across));
+            if (across != TetAdjacency::kBoundary) V.prefetchTet(TetAdjacency::tetOf(across));
         }
         if (V.pointField()) {
             segments = mask;
