@@ -85,8 +85,9 @@ std::string describe(const Comparison& c) {
 }  // namespace
 
 TEST(Lanes, TakesMostCrossingsInItsLanes) {
-    // A generic view of a box grid, perspective and orthographic, point and cell data: the
-    // fallback is for entries and rays within rounding of an edge, a few percent.
+    // A generic view of a box grid, perspective and orthographic, point and cell data: entries
+    // and exits are lane steps too, so the fallback is for rays within rounding of an edge or a
+    // vertex, none in these views (every crossing is a lane's, measured).
     Prepared p(makeBoxGrid(10, 9, 8, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Five));
     addPointField(p.mesh, "f",
                   [](const Vec3d& q) { return 0.5 + 0.4 * std::sin(3 * q.x + 2 * q.y * q.z); });
@@ -102,7 +103,7 @@ TEST(Lanes, TakesMostCrossingsInItsLanes) {
             EXPECT_EQ(c.lanesCrossings, c.groupCrossings) << describe(c);
             EXPECT_LE(c.maxDiff, kLanesTol) << describe(c);
             if (walk::laneStepsCompiled()) {
-                EXPECT_GT(c.laneShare(), 0.8) << describe(c);
+                EXPECT_GT(c.laneShare(), 0.99) << describe(c);
             }
         }
 }

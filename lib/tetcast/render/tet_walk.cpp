@@ -60,9 +60,11 @@
 //    bound (the entry face's three were tested when the ray came in), so they are the exact
 //    signs of rule 2, for the float ray point and for the pixel centre's exact one (the bound
 //    has a term for their distance), and its exit is the one group's step would find; anything
-//    else (a sign too close to call, a flat tet, an entry into the mesh) goes to group's step.
+//    else (a sign too close to call, a flat tet, a camera inside the mesh) goes to group's step.
 //    An exit from the mesh is a lane step like any other (its point in double, as rule 3b asks);
-//    the ray then takes its next entry in group's step. The two take the same crossings (tested).
+//    the ray's next entry, from the same sorted list as group's, is taken at once, and its
+//    first crossing is a lane step where the entry face's signs clear their bound (setLaneFace).
+//    The two take the same crossings (tested).
 //    Lanes computes its exit points in double for the pixel centre's exact ray, group from float
 //    edge functions, so the images differ (within 1e-6 where the transfer function is smooth),
 //    lanes' the closer to the double reference. Lanes integrates its round's lane segments as rule
@@ -1054,6 +1056,18 @@ inline __m256i nextTets(__m256i across) {
 }
 #endif
 
+// The lanes i of the eight half-faces at `across` with across[i] == kBoundary, as bits.
+inline int boundaryLanes(const std::int32_t* across) {
+#if defined(__AVX2__)
+    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(across));
+    return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, _mm256_set1_epi32(-1))));
+#else
+    int m = 0;
+    for (int i = 0; i < 8; ++i) m |= int(std::uint32_t(across[i]) == TetAdjacency::kBoundary) << i;
+    return m;
+#endif
+}
+
 // The lanes i of the eight doubles at x with x[i] < limit (not NaN), as bits.
 inline int lanesBelow(const double* x, double limit) {
 #if defined(__AVX512F__)
@@ -1138,18 +1152,13 @@ class Walker {
     // mispredicted twice as often under callgrind).
     __attribute__((noinline)) bool step(RayState& R) {
         if (R.tet == kNoIndex) {
-            // Entries behind the point where the ray left are skipped, up to rounding: a
-            // component touching the one just left starts at the same t, computed on another face.
-            while (R.nextEntry < R.endEntry && mEntries[R.nextEntry].t < R.t - V.reentryTolerance)
-                ++R.nextEntry;
-            if (R.nextEntry >= R.endEntry) return false;
-            const Entry& e = mEntries[R.nextEntry++];
-            R.tet = e.tet;
-            R.entryK = e.k;
-            R.t = std::max(e.t, R.t);
-            R.v = e.v;
-            R.entryPattern = e.pattern;
-            ++mC.entries;
+            const Entry* e = nextEntry(R, R.t);
+            if (!e) return false;
+            R.tet = e->tet;
+            R.entryK = e->k;
+            R.t = std::max(e->t, R.t);
+            R.v = e->v;
+            R.entryPattern = e->pattern;
         }
         const WalkTet T = V.tet(R.tet);
         // Orientation of a flat (zero-volume) tet is not geometry's to say: the ray leaves it
@@ -1227,11 +1236,12 @@ class Walker {
     // The lanes walk of a tile: ray i is lane i % 8 of group i / 8 for the whole walk, its hot
     // state (tet, entry corner and pattern, t, v, entry face) in its LaneGroup, and its
     // accumulator and cursor in LaneIntegrals, so a group's step reads and writes them as
-    // vectors. Each round every group with a live ray takes one lane step (laneSteps); a lane it
-    // declines, or a ray outside the mesh or just started inside, takes step on its RayState (the
-    // state synced both ways). The round's lane segments are integrated together, group's steps'
-    // segments as group's. Every live ray steps once a round, so its step count (maxSteps) is the
-    // round's.
+    // vectors. A ray outside the mesh (at the start, or having left it in a lane step) takes its
+    // next entry in its lane (enterLane). Each round every group with a live ray takes one lane
+    // step (laneSteps); a lane it declines, or a ray just started inside, takes step on its
+    // RayState (the state synced both ways). The round's lane segments are integrated together,
+    // group's steps' segments as group's. Every live ray steps once a round, so its step count
+    // (maxSteps) is the round's.
     void walkLanes(RayState* R, int n, ThreadScratch::Impl& S) {
         const int groups = (n + 7) / 8, n8 = 8 * groups;
         S.laneGroups.resize(std::size_t(groups));
@@ -1307,6 +1317,8 @@ class Walker {
                 q.Yd[k] = R[i].Yd;
                 q.scale[k] = R[i].dscale;
                 q.alive |= 1 << k;
+                if (q.tet[k] == kNoIndex && !enterLane(R[i], q, k, q.faceKnown))
+                    q.alive &= ~(1 << k);
             } else {
                 q.tet[k] = kNoIndex;
                 q.entryK[k] = 4;
@@ -1368,9 +1380,16 @@ class Walker {
                         if (!noLanes && setLaneFace(V, q, k, q.tet[k], q.entryK[k]))
                             known |= 1 << k;
                     }
-                    if (ok)
+                    if (ok) {
                         alive &=
                             commitLanes(R, base, ok, L[p], tIn[p], q, integ, segments[g], round);
+                        // Lanes that left the mesh take their next entry now, so that their next
+                        // crossing can be a lane step.
+                        for (int m = ok & alive & boundaryLanes(L[p].across); m; m &= m - 1) {
+                            const int k = __builtin_ctz(unsigned(m));
+                            if (!enterLane(R[base + k], q, k, known)) alive &= ~(1 << k);
+                        }
+                    }
                     q.alive = alive;
                     q.faceKnown = known;
                     any |= alive != 0;
@@ -1406,6 +1425,34 @@ class Walker {
     }
 
   private:
+    // Ray R's next boundary entry once it is outside the mesh at depth t, or null (it is done).
+    // Entries behind the point where the ray left are skipped, up to rounding: a component
+    // touching the one just left starts at the same t, computed on another face.
+    const Entry* nextEntry(RayState& R, double t) {
+        while (R.nextEntry < R.endEntry && mEntries[R.nextEntry].t < t - V.reentryTolerance)
+            ++R.nextEntry;
+        if (R.nextEntry >= R.endEntry) return nullptr;
+        ++mC.entries;
+        return &mEntries[R.nextEntry++];
+    }
+
+    // The lanes walk's entry: lane k of q (ray R, outside the mesh) takes R's next entry, and
+    // its entry face if setLaneFace trusts it, so its first crossing can be a lane step. Returns
+    // whether the ray goes on (it had an entry) and sets lane k of `known` to whether its face
+    // is known.
+    bool enterLane(RayState& R, LaneGroup& q, int k, int& known) {
+        known &= ~(1 << k);
+        const Entry* e = nextEntry(R, q.t[k]);
+        if (!e) return false;
+        q.tet[k] = e->tet;
+        q.entryK[k] = e->k;
+        q.t[k] = std::max(e->t, q.t[k]);
+        q.v[k] = e->v;
+        q.pattern[k] = e->pattern;
+        if (V.laneVertices && setLaneFace(V, q, k, q.tet[k], q.entryK[k])) known |= 1 << k;
+        return true;
+    }
+
     // advance for the lanes in `ok` of group q (rays base..base+7, their tets in tIn), the
     // arithmetic in registers, four lanes a register (eight with AVX-512): the same operations,
     // so the same bits.
