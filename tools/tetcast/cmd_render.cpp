@@ -261,8 +261,9 @@ void addRenderCommand(CLI::App& app) {
                     "Slots per set of the buffer (1 = direct-mapped, as in the paper)");
     cmd->add_option("--exit-hints", o->exitHints,
                     "Group traversal tests the last exit through a tet first (true/false)");
-    cmd->add_option("--tile", o->tile,
-                    "Tile (group) edge in pixels (0: auto, about a tet edge on screen)");
+    cmd->add_option(
+        "--tile", o->tile,
+        "Tile (group) edge in pixels (0: auto: 8 for lanes, else about a tet edge on screen)");
     cmd->add_option("--integrator", o->integrator,
                     "exact, constant, preintegrated, sampled:N or reference");
     cmd->add_option("--termination", o->termination,

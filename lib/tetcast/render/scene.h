@@ -40,7 +40,8 @@ struct RenderOptions {
     /// for its hit-ratio figures. Never changes the image.
     bool exitHints = true;
     /// Tile (group) edge in pixels; 0 = auto: the power of two (4..16) nearest to a typical
-    /// tet edge's size on screen, so that the rays of a tile share tets (Renderer::autoTile).
+    /// tet edge's size on screen, so that the rays of a tile share tets (Renderer::autoTile);
+    /// 8 for lanes (where its SIMD steps are compiled), which keeps no buffer to share.
     int tile = 0;
     int threads = 0;  ///< 0 = all cores
     IntegratorSpec integrator;

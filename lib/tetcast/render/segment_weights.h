@@ -31,9 +31,7 @@
 #include <cmath>
 #include <type_traits>
 
-#if defined(__AVX2__)
-#include <immintrin.h>
-#endif
+#include <tetcast/render/simd_lanes.h>
 
 namespace tetcast {
 
@@ -73,67 +71,6 @@ inline double mulAdd(double x, double y, double z) {
     return x * y + z;
 #endif
 }
-
-#if defined(__AVX2__)
-/// Four doubles, one Gauss-Legendre node a lane: the same operations as on a double, lane by
-/// lane, so a node's value has the same bits in a lane as in scalar code.
-struct Lanes4 {
-    __m256d v;
-    Lanes4(double x) : v(_mm256_set1_pd(x)) {}  // NOLINT: a constant broadcasts
-    explicit Lanes4(__m256d x) : v(x) {}
-    static Lanes4 load(const double* p) { return Lanes4(_mm256_loadu_pd(p)); }
-    void store(double* p) const { _mm256_storeu_pd(p, v); }
-};
-inline Lanes4 operator+(Lanes4 x, Lanes4 y) {
-    return Lanes4(_mm256_add_pd(x.v, y.v));
-}
-inline Lanes4 operator-(Lanes4 x, Lanes4 y) {
-    return Lanes4(_mm256_sub_pd(x.v, y.v));
-}
-inline Lanes4 operator*(Lanes4 x, Lanes4 y) {
-    return Lanes4(_mm256_mul_pd(x.v, y.v));
-}
-inline Lanes4 mulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
-#if defined(__FMA__)
-    return Lanes4(_mm256_fmadd_pd(x.v, y.v, z.v));
-#else
-    return x * y + z;
-#endif
-}
-#endif
-
-#if defined(__AVX512F__)
-/// Eight doubles: Lanes4's operations on one AVX-512 register (the same bits lane by lane).
-struct Lanes8 {
-    __m512d v;
-    Lanes8(double x) : v(_mm512_set1_pd(x)) {}  // NOLINT: a constant broadcasts
-    explicit Lanes8(__m512d x) : v(x) {}
-};
-inline Lanes8 operator+(Lanes8 x, Lanes8 y) {
-    return Lanes8(_mm512_add_pd(x.v, y.v));
-}
-inline Lanes8 operator-(Lanes8 x, Lanes8 y) {
-    return Lanes8(_mm512_sub_pd(x.v, y.v));
-}
-inline Lanes8 operator*(Lanes8 x, Lanes8 y) {
-    return Lanes8(_mm512_mul_pd(x.v, y.v));
-}
-/// _mm512_cvtpd_ps and _mm512_cvtps_pd through their masked forms: GCC 12 warns on the unmasked
-/// ones' undefined source (-Wmaybe-uninitialized, GCC bug 105593). The same instructions.
-inline __m256 toFloat8(__m512d x) {
-    return _mm512_mask_cvtpd_ps(_mm256_setzero_ps(), __mmask8(0xff), x);
-}
-inline __m512d toDouble8(__m256 x) {
-    return _mm512_mask_cvtps_pd(_mm512_setzero_pd(), __mmask8(0xff), x);
-}
-inline Lanes8 mulAdd(Lanes8 x, Lanes8 y, Lanes8 z) {
-#if defined(__FMA__)
-    return Lanes8(_mm512_fmadd_pd(x.v, y.v, z.v));
-#else
-    return x * y + z;
-#endif
-}
-#endif
 
 /// exp(-e) for e in [0,1]: e^(-1/2) exp(y) with |y| <= 1/2, Taylor to degree 14 (truncation
 /// < 1e-16 relative) in Estrin's scheme (short dependency chains). Pure arithmetic, for a

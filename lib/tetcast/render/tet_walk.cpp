@@ -100,6 +100,7 @@
 #endif
 
 #include "exact_side.h"
+#include "simd_lanes.h"
 #include "simd_transpose.h"
 
 namespace tetcast::walk {
@@ -796,6 +797,22 @@ constexpr int kInterleave = 4;
 
 #if defined(__AVX2__)
 namespace {
+// A lane step's exit point (Lanes4 or Lanes8: the same operations, so the same bits) from the
+// exit face's corners: offsets (ex, ey) from the pixel centre's screen point, 1/z (fa) and v/z
+// (fw). Barycentrics on the face (p, q, r): b_p = o(q, r), b_q = o(r, p), b_r = o(p, q); one
+// division: t = S / SA and v = SV / SA (orthographic: SA / S and SV / S).
+template <class L>
+inline void exitPoint(const L* ex, const L* ey, const L* fa, const L* fw, bool ortho, L& t, L& v) {
+    auto o = [&](int i, int j) { return ex[i] * ey[j] - ey[i] * ex[j]; };
+    const L b[3] = {o(1, 2), o(2, 0), o(0, 1)};
+    const L sum = (b[0] + b[1]) + b[2];
+    const L sa = (b[0] * fa[0] + b[1] * fa[1]) + b[2] * fa[2];
+    const L sv = (b[0] * fw[0] + b[1] * fw[1]) + b[2] * fw[2];
+    const L inv = L(1.0) / (ortho ? sum : sa);
+    t = (ortho ? sa : sum) * inv;
+    v = sv * inv;
+}
+
 // A lane step's values between its phases (laneSteps).
 struct LaneStepState {
     __m256i tet, entryK, corner[4], flags, ok, exitK;
@@ -953,32 +970,23 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             };
             const __m512d dex = _mm512_sub_pd(field(3, 0), _mm512_loadu_pd(g.Xd));
             const __m512d dey = _mm512_sub_pd(field(3, 1), _mm512_loadu_pd(g.Yd));
-            __m512d ex[3], ey[3], fa[3], fw[3];
+            using detail::Lanes8;
+            Lanes8 ex[3], ey[3], fa[3], fw[3];
             for (int j = 0; j < 3; ++j) {
                 const __mmask8 r = __mmask8(_mm256_movemask_ps(_mm256_castsi256_ps(repl[j])));
-                ex[j] = _mm512_mask_blend_pd(r, field(j, 0), dex);
-                ey[j] = _mm512_mask_blend_pd(r, field(j, 1), dey);
-                fa[j] = _mm512_mask_blend_pd(r, field(j, 2), field(3, 2));
-                fw[j] = _mm512_mask_blend_pd(r, field(j, 3), field(3, 3));
-                _mm512_storeu_pd(g.face[4 * j], ex[j]);
-                _mm512_storeu_pd(g.face[4 * j + 1], ey[j]);
-                _mm512_storeu_pd(g.face[4 * j + 2], fa[j]);
-                _mm512_storeu_pd(g.face[4 * j + 3], fw[j]);
+                ex[j] = Lanes8(_mm512_mask_blend_pd(r, field(j, 0), dex));
+                ey[j] = Lanes8(_mm512_mask_blend_pd(r, field(j, 1), dey));
+                fa[j] = Lanes8(_mm512_mask_blend_pd(r, field(j, 2), field(3, 2)));
+                fw[j] = Lanes8(_mm512_mask_blend_pd(r, field(j, 3), field(3, 3)));
+                _mm512_storeu_pd(g.face[4 * j], ex[j].v);
+                _mm512_storeu_pd(g.face[4 * j + 1], ey[j].v);
+                _mm512_storeu_pd(g.face[4 * j + 2], fa[j].v);
+                _mm512_storeu_pd(g.face[4 * j + 3], fw[j].v);
             }
-            auto od = [&](int i, int j) {
-                return _mm512_sub_pd(_mm512_mul_pd(ex[i], ey[j]), _mm512_mul_pd(ey[i], ex[j]));
-            };
-            const __m512d b[3] = {od(1, 2), od(2, 0), od(0, 1)};
-            const __m512d Sum = _mm512_add_pd(_mm512_add_pd(b[0], b[1]), b[2]);
-            const __m512d SA =
-                _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(b[0], fa[0]), _mm512_mul_pd(b[1], fa[1])),
-                              _mm512_mul_pd(b[2], fa[2]));
-            const __m512d SV =
-                _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(b[0], fw[0]), _mm512_mul_pd(b[1], fw[1])),
-                              _mm512_mul_pd(b[2], fw[2]));
-            const __m512d inv = _mm512_div_pd(_mm512_set1_pd(1.0), V.ortho ? Sum : SA);
-            _mm512_storeu_pd(res.t, _mm512_mul_pd(V.ortho ? SA : Sum, inv));
-            _mm512_storeu_pd(res.v, _mm512_mul_pd(SV, inv));
+            Lanes8 t, v;
+            exitPoint(ex, ey, fa, fw, V.ortho, t, v);
+            _mm512_storeu_pd(res.t, t.v);
+            _mm512_storeu_pd(res.v, v.v);
         }
 #else
         // The exit point as above. Field f of corner c (0-2: the entry face's, 3: d), lanes
@@ -990,35 +998,24 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             // The entry face keeps its corners' offsets from (Xd, Yd); d's are taken here.
             const __m256d dex = _mm256_sub_pd(field(3, 0, h), _mm256_load_pd(g.Xd + 4 * h));
             const __m256d dey = _mm256_sub_pd(field(3, 1, h), _mm256_load_pd(g.Yd + 4 * h));
-            __m256d ex[3], ey[3], fa[3], fw[3];
+            using detail::Lanes4;
+            Lanes4 ex[3], ey[3], fa[3], fw[3];
             for (int j = 0; j < 3; ++j) {
                 const __m256d r = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(
                     h ? _mm256_extracti128_si256(repl[j], 1) : _mm256_castsi256_si128(repl[j])));
-                ex[j] = _mm256_blendv_pd(field(j, 0, h), dex, r);
-                ey[j] = _mm256_blendv_pd(field(j, 1, h), dey, r);
-                fa[j] = _mm256_blendv_pd(field(j, 2, h), field(3, 2, h), r);
-                fw[j] = _mm256_blendv_pd(field(j, 3, h), field(3, 3, h), r);
-                _mm256_store_pd(g.face[4 * j] + 4 * h, ex[j]);
-                _mm256_store_pd(g.face[4 * j + 1] + 4 * h, ey[j]);
-                _mm256_store_pd(g.face[4 * j + 2] + 4 * h, fa[j]);
-                _mm256_store_pd(g.face[4 * j + 3] + 4 * h, fw[j]);
+                ex[j] = Lanes4(_mm256_blendv_pd(field(j, 0, h), dex, r));
+                ey[j] = Lanes4(_mm256_blendv_pd(field(j, 1, h), dey, r));
+                fa[j] = Lanes4(_mm256_blendv_pd(field(j, 2, h), field(3, 2, h), r));
+                fw[j] = Lanes4(_mm256_blendv_pd(field(j, 3, h), field(3, 3, h), r));
+                _mm256_store_pd(g.face[4 * j] + 4 * h, ex[j].v);
+                _mm256_store_pd(g.face[4 * j + 1] + 4 * h, ey[j].v);
+                _mm256_store_pd(g.face[4 * j + 2] + 4 * h, fa[j].v);
+                _mm256_store_pd(g.face[4 * j + 3] + 4 * h, fw[j].v);
             }
-            auto od = [&](int i, int j) {
-                return _mm256_sub_pd(_mm256_mul_pd(ex[i], ey[j]), _mm256_mul_pd(ey[i], ex[j]));
-            };
-            // Barycentrics on the exit face (p, q, r): b_p = o(q, r), b_q = o(r, p), b_r = o(p, q).
-            const __m256d b[3] = {od(1, 2), od(2, 0), od(0, 1)};
-            const __m256d Sum = _mm256_add_pd(_mm256_add_pd(b[0], b[1]), b[2]);
-            const __m256d SA =
-                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b[0], fa[0]), _mm256_mul_pd(b[1], fa[1])),
-                              _mm256_mul_pd(b[2], fa[2]));
-            const __m256d SV =
-                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b[0], fw[0]), _mm256_mul_pd(b[1], fw[1])),
-                              _mm256_mul_pd(b[2], fw[2]));
-            // One division: t = S / SA and v = SV / SA (orthographic: SA / S and SV / S).
-            const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), V.ortho ? Sum : SA);
-            _mm256_store_pd(res.t + 4 * h, _mm256_mul_pd(V.ortho ? SA : Sum, inv));
-            _mm256_store_pd(res.v + 4 * h, _mm256_mul_pd(SV, inv));
+            Lanes4 t, v;
+            exitPoint(ex, ey, fa, fw, V.ortho, t, v);
+            _mm256_store_pd(res.t + 4 * h, t.v);
+            _mm256_store_pd(res.v + 4 * h, v.v);
         }
 #endif
     }

@@ -1,0 +1,85 @@
+#pragma once
+/// @file simd_lanes.h
+/// @brief Internal: four or eight doubles as one value (Lanes4: AVX2, Lanes8: AVX-512), with the
+/// arithmetic of a double, so that one template serves a scalar, four lanes or eight.
+///
+/// Each operator is the one IEEE operation lane by lane (no contraction: mulAdd is the only fused
+/// operation), so a lane has the same bits as the scalar code and as the other width. Shared by
+/// the integrator's weights (segment_weights.h) and the lanes walk (tet_walk.cpp). Not part of
+/// the API.
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
+namespace tetcast::detail {
+
+#if defined(__AVX2__)
+/// Four doubles, one Gauss-Legendre node a lane: the same operations as on a double, lane by
+/// lane, so a node's value has the same bits in a lane as in scalar code.
+struct Lanes4 {
+    __m256d v;
+    Lanes4() = default;
+    Lanes4(double x) : v(_mm256_set1_pd(x)) {}  // NOLINT: a constant broadcasts
+    explicit Lanes4(__m256d x) : v(x) {}
+    static Lanes4 load(const double* p) { return Lanes4(_mm256_loadu_pd(p)); }
+    void store(double* p) const { _mm256_storeu_pd(p, v); }
+};
+inline Lanes4 operator+(Lanes4 x, Lanes4 y) {
+    return Lanes4(_mm256_add_pd(x.v, y.v));
+}
+inline Lanes4 operator-(Lanes4 x, Lanes4 y) {
+    return Lanes4(_mm256_sub_pd(x.v, y.v));
+}
+inline Lanes4 operator*(Lanes4 x, Lanes4 y) {
+    return Lanes4(_mm256_mul_pd(x.v, y.v));
+}
+inline Lanes4 operator/(Lanes4 x, Lanes4 y) {
+    return Lanes4(_mm256_div_pd(x.v, y.v));
+}
+inline Lanes4 mulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
+#if defined(__FMA__)
+    return Lanes4(_mm256_fmadd_pd(x.v, y.v, z.v));
+#else
+    return x * y + z;
+#endif
+}
+#endif
+
+#if defined(__AVX512F__)
+/// Eight doubles: Lanes4's operations on one AVX-512 register (the same bits lane by lane).
+struct Lanes8 {
+    __m512d v;
+    Lanes8() = default;
+    Lanes8(double x) : v(_mm512_set1_pd(x)) {}  // NOLINT: a constant broadcasts
+    explicit Lanes8(__m512d x) : v(x) {}
+};
+inline Lanes8 operator+(Lanes8 x, Lanes8 y) {
+    return Lanes8(_mm512_add_pd(x.v, y.v));
+}
+inline Lanes8 operator-(Lanes8 x, Lanes8 y) {
+    return Lanes8(_mm512_sub_pd(x.v, y.v));
+}
+inline Lanes8 operator*(Lanes8 x, Lanes8 y) {
+    return Lanes8(_mm512_mul_pd(x.v, y.v));
+}
+inline Lanes8 operator/(Lanes8 x, Lanes8 y) {
+    return Lanes8(_mm512_div_pd(x.v, y.v));
+}
+/// _mm512_cvtpd_ps and _mm512_cvtps_pd through their masked forms: GCC 12 warns on the unmasked
+/// ones' undefined source (-Wmaybe-uninitialized, GCC bug 105593). The same instructions.
+inline __m256 toFloat8(__m512d x) {
+    return _mm512_mask_cvtpd_ps(_mm256_setzero_ps(), __mmask8(0xff), x);
+}
+inline __m512d toDouble8(__m256 x) {
+    return _mm512_mask_cvtps_pd(_mm512_setzero_pd(), __mmask8(0xff), x);
+}
+inline Lanes8 mulAdd(Lanes8 x, Lanes8 y, Lanes8 z) {
+#if defined(__FMA__)
+    return Lanes8(_mm512_fmadd_pd(x.v, y.v, z.v));
+#else
+    return x * y + z;
+#endif
+}
+#endif
+
+}  // namespace tetcast::detail
