@@ -658,67 +658,7 @@ void SegmentIntegrator::storeLane(const LaneIntegrals& s, std::size_t i, RayAccu
 
 #if defined(__AVX2__)
 namespace {
-// Half a group of the lanes walk between prepareHalf and finishHalf: its fast lanes, those of
-// them in the series tier, their depths and back samples.
-struct LaneHalf {
-    __m256d aRaw = _mm256_setzero_pd(), bRaw = _mm256_setzero_pd();
-    __m256d br = _mm256_setzero_pd(), bg = br, bb = br, bs = br;
-    int fast = 0, series = 0;
-};
-
-// prepare4 on the lanes `candidates` of the half whose rows start at d.
-__attribute__((always_inline)) inline LaneHalf prepareHalf(const double* d, int candidates) {
-    auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
-    Batch4 b;
-    b.vf = load(LaneIntegrals::SegFront);
-    b.vb = load(LaneIntegrals::SegBack);
-    b.len = load(LaneIntegrals::SegLength);
-    b.t = load(LaneIntegrals::T);
-    b.cv = load(LaneIntegrals::CursorV);
-    b.fs = load(LaneIntegrals::CursorSigma);
-    b.lo = load(LaneIntegrals::Lo), b.hi = load(LaneIntegrals::Hi);
-    b.inv = load(LaneIntegrals::InvWidth);
-    b.br = load(LaneIntegrals::BaseR), b.bg = load(LaneIntegrals::BaseG);
-    b.bb = load(LaneIntegrals::BaseB), b.bs = load(LaneIntegrals::BaseSigma);
-    b.sr = load(LaneIntegrals::SlopeR), b.sg = load(LaneIntegrals::SlopeG);
-    b.sb = load(LaneIntegrals::SlopeB), b.ss = load(LaneIntegrals::SlopeSigma);
-    LaneHalf h;
-    h.fast = prepare4(b, candidates, h.aRaw, h.bRaw);
-    h.series = seriesLanes(h.aRaw, h.bRaw, h.fast);
-    h.br = b.br, h.bg = b.bg, h.bb = b.bb, h.bs = b.bs;
-    return h;
-}
-
-// The rest of the fast path for the half's fast lanes: the tiers' weights where the series'
-// (wf, wb, wt) do not apply, the compositing, and the new state (the other lanes keep theirs).
-__attribute__((always_inline)) inline void finishHalf(double* d, const LaneHalf& h,
-                                                      detail::Lanes4 wf, detail::Lanes4 wb,
-                                                      detail::Lanes4 wt) {
-    if (h.series != h.fast) tierWeights4<false>(h.aRaw, h.bRaw, h.fast, wf, wb, wt);
-    auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
-    Batch4 b;
-    b.r = load(LaneIntegrals::R), b.g = load(LaneIntegrals::G);
-    b.b = load(LaneIntegrals::B), b.t = load(LaneIntegrals::T);
-    b.fr = load(LaneIntegrals::CursorR), b.fg = load(LaneIntegrals::CursorG);
-    b.fb = load(LaneIntegrals::CursorB);
-    b.br = h.br, b.bg = h.bg, b.bb = h.bb;
-    composite4(b, wf, wb, wt);
-    const __m256d m = laneMask(h.fast);
-    auto store = [&](int f, __m256d now) {
-        _mm256_storeu_pd(d + 8 * f, h.fast == 15 ? now : select(m, now, load(f)));
-    };
-    store(LaneIntegrals::R, b.r);
-    store(LaneIntegrals::G, b.g);
-    store(LaneIntegrals::B, b.b);
-    store(LaneIntegrals::T, b.t);
-    store(LaneIntegrals::CursorV, load(LaneIntegrals::SegBack));
-    store(LaneIntegrals::CursorR, h.br);
-    store(LaneIntegrals::CursorG, h.bg);
-    store(LaneIntegrals::CursorB, h.bb);
-    store(LaneIntegrals::CursorSigma, h.bs);
-}
-
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#if TETCAST_AVX512
 // max and min through their masked forms (see detail::toFloat8).
 inline __m512d max8(__m512d x, __m512d y) {
     return _mm512_mask_max_pd(x, __mmask8(0xff), x, y);
@@ -828,6 +768,66 @@ __attribute__((always_inline)) inline int fastGroup8(double* d, int candidates) 
     store(LaneIntegrals::CursorSigma, bs);
     return fast;
 }
+#else
+// Half a group of the lanes walk between prepareHalf and finishHalf: its fast lanes, those of
+// them in the series tier, their depths and back samples.
+struct LaneHalf {
+    __m256d aRaw = _mm256_setzero_pd(), bRaw = _mm256_setzero_pd();
+    __m256d br = _mm256_setzero_pd(), bg = br, bb = br, bs = br;
+    int fast = 0, series = 0;
+};
+
+// prepare4 on the lanes `candidates` of the half whose rows start at d.
+__attribute__((always_inline)) inline LaneHalf prepareHalf(const double* d, int candidates) {
+    auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
+    Batch4 b;
+    b.vf = load(LaneIntegrals::SegFront);
+    b.vb = load(LaneIntegrals::SegBack);
+    b.len = load(LaneIntegrals::SegLength);
+    b.t = load(LaneIntegrals::T);
+    b.cv = load(LaneIntegrals::CursorV);
+    b.fs = load(LaneIntegrals::CursorSigma);
+    b.lo = load(LaneIntegrals::Lo), b.hi = load(LaneIntegrals::Hi);
+    b.inv = load(LaneIntegrals::InvWidth);
+    b.br = load(LaneIntegrals::BaseR), b.bg = load(LaneIntegrals::BaseG);
+    b.bb = load(LaneIntegrals::BaseB), b.bs = load(LaneIntegrals::BaseSigma);
+    b.sr = load(LaneIntegrals::SlopeR), b.sg = load(LaneIntegrals::SlopeG);
+    b.sb = load(LaneIntegrals::SlopeB), b.ss = load(LaneIntegrals::SlopeSigma);
+    LaneHalf h;
+    h.fast = prepare4(b, candidates, h.aRaw, h.bRaw);
+    h.series = seriesLanes(h.aRaw, h.bRaw, h.fast);
+    h.br = b.br, h.bg = b.bg, h.bb = b.bb, h.bs = b.bs;
+    return h;
+}
+
+// The rest of the fast path for the half's fast lanes: the tiers' weights where the series'
+// (wf, wb, wt) do not apply, the compositing, and the new state (the other lanes keep theirs).
+__attribute__((always_inline)) inline void finishHalf(double* d, const LaneHalf& h,
+                                                      detail::Lanes4 wf, detail::Lanes4 wb,
+                                                      detail::Lanes4 wt) {
+    if (h.series != h.fast) tierWeights4<false>(h.aRaw, h.bRaw, h.fast, wf, wb, wt);
+    auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
+    Batch4 b;
+    b.r = load(LaneIntegrals::R), b.g = load(LaneIntegrals::G);
+    b.b = load(LaneIntegrals::B), b.t = load(LaneIntegrals::T);
+    b.fr = load(LaneIntegrals::CursorR), b.fg = load(LaneIntegrals::CursorG);
+    b.fb = load(LaneIntegrals::CursorB);
+    b.br = h.br, b.bg = h.bg, b.bb = h.bb;
+    composite4(b, wf, wb, wt);
+    const __m256d m = laneMask(h.fast);
+    auto store = [&](int f, __m256d now) {
+        _mm256_storeu_pd(d + 8 * f, h.fast == 15 ? now : select(m, now, load(f)));
+    };
+    store(LaneIntegrals::R, b.r);
+    store(LaneIntegrals::G, b.g);
+    store(LaneIntegrals::B, b.b);
+    store(LaneIntegrals::T, b.t);
+    store(LaneIntegrals::CursorV, load(LaneIntegrals::SegBack));
+    store(LaneIntegrals::CursorR, h.br);
+    store(LaneIntegrals::CursorG, h.bg);
+    store(LaneIntegrals::CursorB, h.bb);
+    store(LaneIntegrals::CursorSigma, h.bs);
+}
 #endif
 }  // namespace
 #endif
@@ -845,7 +845,7 @@ void SegmentIntegrator::integrateLanes(const LaneIntegrals& s, const int* masks,
 #if defined(__AVX2__)
         if (mSpec.kind == IntegratorKind::Exact) {
             double* block = s.data + g * LaneIntegrals::kFields * 8;
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#if TETCAST_AVX512
             slow &= ~fastGroup8(block, mask);  // the whole group in one register
 #else
             LaneHalf h0, h1;

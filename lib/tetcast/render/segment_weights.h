@@ -297,7 +297,7 @@ struct LaneSeriesWeights {
                     Lanes4(_mm256_cvtps_pd(_mm256_extractf128_ps(E, 1))), front1, back1,
                     transmittance1);
     }
-#if defined(__AVX512F__)
+#if TETCAST_AVX512
     /// The eight lanes in one register: the same operations, so the same bits.
     __attribute__((always_inline)) void operator()(__m512d a, __m512d b, Lanes8& front,
                                                    Lanes8& back, Lanes8& transmittance) const {

@@ -11,6 +11,14 @@
 #include <immintrin.h>
 #endif
 
+/// Whether the AVX-512 paths (Lanes8, the lanes walk's and integrator's eight-lane registers)
+/// are compiled: AVX-512F for the 512-bit operations, VL for the masked 256-bit stores.
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define TETCAST_AVX512 1
+#else
+#define TETCAST_AVX512 0
+#endif
+
 namespace tetcast::detail {
 
 #if defined(__AVX2__)
@@ -45,7 +53,7 @@ inline Lanes4 mulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
 }
 #endif
 
-#if defined(__AVX512F__)
+#if TETCAST_AVX512
 /// Eight doubles: Lanes4's operations on one AVX-512 register (the same bits lane by lane).
 struct Lanes8 {
     __m512d v;

@@ -874,7 +874,7 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             simd::transpose4(r[h][0], r[h][1], r[h][2], r[h][3]);
         }
         for (int f = 0; f < 4; ++f) {
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#if TETCAST_AVX512
             // One store a field, which the 512-bit loads of the exit point forward from.
             // (_mm512_insertf64x4 through its masked form: see detail::toFloat8.)
             const __m512d low = _mm512_castpd256_pd512(r[0][f]);
@@ -956,7 +956,7 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
                 S.exitK,
                 _mm256_and_si256(_mm256_cmpeq_epi32(S.corner[k], dropped), _mm256_set1_epi32(k)));
 
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#if TETCAST_AVX512
         // The exit point: the exit face's o's recomputed in double, from the double screen points
         // and the pixel centre's exact screen point (the float o's above only decide signs;
         // rounding the corners and the ray to float would move the point by up to ~1e-7 of the
@@ -1046,7 +1046,7 @@ void laneSteps(const View&, const std::int32_t* const*, const std::int32_t* cons
 #endif
 
 #if defined(__AVX2__)
-// TetAdjacency::tetOf of eight half-faces, kNoIndex for kBoundary (all ones).
+// TetAdjacency::tetOrNone of eight half-faces (kBoundary is all ones).
 inline __m256i nextTets(__m256i across) {
     const __m256i boundary = _mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1));
     return _mm256_or_si256(_mm256_srli_epi32(across, 2), boundary);
@@ -1067,7 +1067,7 @@ inline int boundaryLanes(const std::int32_t* across) {
 
 // The lanes i of the eight doubles at x with x[i] < limit (not NaN), as bits.
 inline int lanesBelow(const double* x, double limit) {
-#if defined(__AVX512F__)
+#if TETCAST_AVX512
     return _mm512_cmp_pd_mask(_mm512_loadu_pd(x), _mm512_set1_pd(limit), _CMP_LT_OQ);
 #elif defined(__AVX2__)
     const __m256d l = _mm256_set1_pd(limit);
@@ -1446,7 +1446,7 @@ class Walker {
         q.t[k] = std::max(e->t, q.t[k]);
         q.v[k] = e->v;
         q.pattern[k] = e->pattern;
-        if (V.laneVertices && setLaneFace(V, q, k, q.tet[k], q.entryK[k])) known |= 1 << k;
+        if (setLaneFace(V, q, k, q.tet[k], q.entryK[k])) known |= 1 << k;
         return true;
     }
 
@@ -1461,7 +1461,7 @@ class Walker {
         double *v0s = row + 8 * LaneIntegrals::SegFront, *v1s = row + 8 * LaneIntegrals::SegBack,
                *lens = row + 8 * LaneIntegrals::SegLength, *t0s = q.t0, *t1s = q.t1;
         int mask = 0;  // the lanes with a segment (t1 > 0)
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#if TETCAST_AVX512
         {  // the AVX2 code's operations, eight lanes a register
             const __m512d zero = _mm512_setzero_pd();
             const __mmask8 okm = __mmask8(ok);
@@ -1566,7 +1566,7 @@ class Walker {
             mask |= int(t1s[k] > 0) << k;
             q.t[k] = t1s[k];
             q.v[k] = v1s[k];
-            q.tet[k] = across == TetAdjacency::kBoundary ? kNoIndex : TetAdjacency::tetOf(across);
+            q.tet[k] = TetAdjacency::tetOrNone(across);
             q.entryK[k] = TetAdjacency::cornerOf(across);
             q.pattern[k] = L.want[k];
             ++q.crossings[k];
@@ -1632,7 +1632,7 @@ class Walker {
         R.v = v1;
         R.entryK = TetAdjacency::cornerOf(across);  // on the boundary: unused
         R.entryPattern = exitWant;
-        R.tet = across == TetAdjacency::kBoundary ? kNoIndex : TetAdjacency::tetOf(across);
+        R.tet = TetAdjacency::tetOrNone(across);
         // Group traversal comes back to this ray after the other rays of its tile have stepped:
         // the next tet's cache line is in by then.
         if (R.tet != kNoIndex) V.prefetchTet(R.tet);

@@ -24,6 +24,8 @@ struct TetAdjacency {
 
     static std::uint32_t code(Index t, int k) { return std::uint32_t(t) * 4u + std::uint32_t(k); }
     static Index tetOf(std::uint32_t h) { return Index(h >> 2); }
+    /// tetOf, or kNoIndex for kBoundary.
+    static Index tetOrNone(std::uint32_t h) { return h == kBoundary ? kNoIndex : tetOf(h); }
     static int cornerOf(std::uint32_t h) { return int(h & 3u); }
     /// The face's id: the lower code of its two half-faces (its only one on the boundary).
     /// Unique per face, below 4 * tets; the same whichever tet asks.
