@@ -2,7 +2,7 @@
 //
 // TetGen is driven through the library interface (TETLIBRARY): flat arrays in a tetgenio,
 // a switch string, flat arrays out. Three facts of Debian's 1.5.0 shape this file (see
-// shared/notes/deps.md, section 3):
+// docs/dependencies.md, TetGen):
 //  * Errors throw an int. Debian's inline terminatetetgen() would free the mesh twice; our
 //    replacement in terminate_fix.cpp throws without freeing (the anchor below pulls it in).
 //  * A flat input trips an assertion (SIGABRT) that no handler can catch, so every input is

@@ -221,7 +221,7 @@ void bindRender(pyb::module_& m) {
 Renders one frame of a scene, as `tetcast render` does.
 
 Args:
-    scene: a dict in the scene-file schema (spec section 5: mesh, field, camera, image,
+    scene: a dict in the scene-file schema (render-model.md section 5: mesh, field, camera, image,
         transfer_function, termination, render, frames, first_frame; numpy values are
         accepted) or the path of a scene file.
     mesh: a TetMesh to render instead of the scene's "mesh" (which may then be left out). It
@@ -232,7 +232,8 @@ Args:
 
 Returns:
     (image, stats): image is an (H, W, 4) float32 array of premultiplied R, G, B, A, row 0 at
-    the top; stats is a dict with the spec section 6 keys (rays, crossings, lost_rays, ...),
+    the top; stats is a dict with the keys of render-model.md section 6 (rays, crossings,
+    lost_rays, ...),
     "frame", and "channels" (extra channels requested under render.aov_depth /
     render.aov_crossings, each an (H, W) float32 array).
 

@@ -1,4 +1,4 @@
-# Hard-case stability suite (numerics.md section 3): analytic or reference answers, every
+# Hard-case stability suite (docs/numerics.md section 3): analytic or reference answers, every
 # traversal method, no lost or NaN rays. Needs the TetGen bridge and the surface importer.
 if(TARGET tetcast_tetgen AND TARGET tetcast_surface)
     tetcast_add_gtest(test_hard_cases

@@ -1,4 +1,4 @@
-// Hard cases of numerics.md section 3 (H1-H14) beyond render_test.cpp: each has a known answer
+// Hard cases of docs/numerics.md section 3 (H1-H14) beyond render_test.cpp: each has a known answer
 // (analytic, or the brute-force reference of reference.h), and each image is rendered with every
 // traversal method, which must agree bit for bit, with no lost ray and no NaN pixel.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Tests of the transfer function, the per-segment closed forms, the Psi table and every
-// integrator kind against quadrature references (numerics.md sections 1 and 3, H8/H9/H13).
+// integrator kind against quadrature references (docs/numerics.md sections 1 and 3, H8/H9/H13).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,5 @@
-# Tool-level tests of batch rendering (spec section 7): they run the built `tetcast` tool.
+# Tool-level tests of batch rendering (render-model.md section 7): they run the built
+# `tetcast` tool.
 if(TARGET tetcast_tool)
     tetcast_add_gtest(test_batch_render SOURCES batch_render_test.cpp
         LIBS tetcast_render tetcast_core nlohmann_json::nlohmann_json)

@@ -161,7 +161,7 @@ struct ExactPiece {
     }
 };
 
-/// W_b by the series of numerics.md 1b (relative error ~1e-15 for max(a,b) < 1e-3).
+/// W_b by the series of docs/numerics.md 1b (relative error ~1e-15 for max(a,b) < 1e-3).
 inline double seriesBack(double a, double b) {
     const double a2 = a * a, b2 = b * b, ab = a * b;
     const double t1 = (a + 2 * b) / 6;

@@ -1,6 +1,7 @@
 #pragma once
 /// @file integrator.h
-/// @brief Per-segment emission-absorption integration (spec section 4), several policies.
+/// @brief Per-segment emission-absorption integration (render-model.md section 4), several
+/// policies.
 ///
 /// The integrator never sees the mesh: a segment is (front value, back value, world length)
 /// with the value linear in between, and the result is composited front to back into a
@@ -15,7 +16,7 @@
 /// - Preintegrated: partial pre-integration, split as Exact, Psi from a bilinear
 ///   PreintegrationTable (preintegration_table.h, N x N floats over gamma = x/(1+x),
 ///   N = IntegratorSpec::tableSize), zeta computed directly. Pieces with depth < 1e-3 use
-///   the 4-term series of numerics.md 1b instead (the table's relative error grows there).
+///   the 4-term series of docs/numerics.md 1b instead (the table's relative error grows there).
 /// - Sampled: N midpoint samples, alpha_i = -expm1(-sigma_i L / N).
 /// - Reference: adaptive Gauss-Kronrod (tolerance 1e-13) of the spec integrand on each
 ///   piece, with the analytic optical depth; no code shared with the closed forms.

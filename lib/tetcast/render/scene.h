@@ -1,7 +1,7 @@
 #pragma once
 /// @file scene.h
-/// @brief The scene file (spec sections 5 and 7): mesh, field, camera(s), image, transfer
-/// function, termination, and tetcast's own "render" options.
+/// @brief The scene file (render-model.md sections 5 and 7): mesh, field, camera(s), image,
+/// transfer function, termination, and tetcast's own "render" options.
 #include <optional>
 #include <string>
 #include <vector>

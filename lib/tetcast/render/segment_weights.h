@@ -6,7 +6,7 @@
 /// with optical depths a = sigma_f L and b = sigma_b L, the piece emits
 /// `I = c_f * front + c_b * back` and transmits `transmittance = exp(-(a+b)/2)`, where
 /// `front = 1 - Psi`, `back = Psi - zeta` and `Psi(a,b) = int_0^1 T(u) du` is the mean
-/// transmittance, `T(u) = exp(-(a u + (b-a) u^2 / 2))` (numerics.md, section 1b).
+/// transmittance, `T(u) = exp(-(a u + (b-a) u^2 / 2))` (docs/numerics.md, section 1b).
 ///
 /// @details Evaluation, chosen for relative accuracy ~1e-15 everywhere:
 /// - mean depth s = (a+b)/2 <= 0.02 (most of the renderer's pieces): a series in s and

@@ -1,6 +1,6 @@
 #pragma once
 /// @file transfer_function.h
-/// @brief The 1D transfer function of the render model (spec section 3): control points
+/// @brief The 1D transfer function of the render model (render-model.md section 3): control points
 /// (v, r, g, b, sigma), piecewise linear between them, clamped beyond.
 ///
 /// Lookup is O(1) on average: a uniform bucket grid over [v_0, v_{n-1}] stores, per bucket,
