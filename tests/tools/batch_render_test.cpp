@@ -260,9 +260,8 @@ TEST(BatchRender, ResumeSkipsCompleteFramesOnly) {
     expectSameImage(dir + "/out.0001.exr", expectedFrame(sp, 1));
 }
 
-// Disabled: isCompleteExr (lib/tetcast/render/exr_io.cpp) only asks OpenEXR's isComplete(),
-// which looks at the chunk offset table, so a file cut inside its pixel data counts as
-// complete and --resume skips it. Enable once isCompleteExr reads the pixels.
+// isCompleteExr reads the pixels: OpenEXR's isComplete() alone looks only at the chunk offset
+// table, so a file cut inside its pixel data would count as complete and be skipped.
 TEST(BatchRender, ResumeRerendersATruncatedFrame) {
     const std::string dir = freshDir();
     const std::string sp = renderFourFrames(dir);

@@ -9,17 +9,17 @@
 ///
 /// @details Per kind (IntegratorKind), on a segment (vFront, vBack, length):
 /// - Exact: the segment is split at every control point the scalar crosses strictly inside
-///   it; each linear piece uses segmentWeights (segment_weights.h): Gauss-Legendre (5, 6 or 8 nodes
-///   by depth) for depth <= 1, erfcx / Dawson above. Measured <= 1.1e-14 relative per piece
-///   (weights), any depth.
+///   it; each linear piece uses segmentWeights (segment_weights.h): a series for mean depth
+///   <= 0.02, Gauss-Legendre (6 or 8 nodes by depth) to depth 1, erfcx / Dawson above.
+///   Measured <= 1.1e-14 relative per piece (weights), any depth.
 /// - Constant: the TF at the mean value, alpha = -expm1(-sigma L), C = c alpha.
 /// - Preintegrated: partial pre-integration, split as Exact, Psi from a bilinear
 ///   PreintegrationTable (preintegration_table.h, N x N floats over gamma = x/(1+x),
 ///   N = IntegratorSpec::tableSize), zeta computed directly. Pieces with depth < 1e-3 use
 ///   the 4-term series of docs/numerics.md 1b instead (the table's relative error grows there).
 /// - Sampled: N midpoint samples, alpha_i = -expm1(-sigma_i L / N).
-/// - Reference: adaptive Gauss-Kronrod (tolerance 1e-13) of the spec integrand on each
-///   piece, with the analytic optical depth; no code shared with the closed forms.
+/// - Reference: adaptive Gauss-Kronrod (tolerance 1e-13) of the render model's integrand on
+///   each piece, with the analytic optical depth; no code shared with the closed forms.
 /// integrateConstant is the homogeneous formula (exact) in every kind.
 ///
 /// Non-finite values or length, and length <= 0, leave the accumulator unchanged (a tet with
