@@ -1,0 +1,3 @@
+tetcast_add_gtest(test_core
+    SOURCES core_test.cpp
+    LIBS tetcast_core)

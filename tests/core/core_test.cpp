@@ -1,0 +1,208 @@
+// The foundation layer (lib/tetcast/core): the parallel-for and its serial path, atomic files,
+// exact dyadic arithmetic, bounds, errors and the memory probes.
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <tetcast/core/atomic_file.h>
+#include <tetcast/core/bounds3.h>
+#include <tetcast/core/error.h>
+#include <tetcast/core/exact_dyadic.h>
+#include <tetcast/core/memory.h>
+#include <tetcast/core/parallel.h>
+
+namespace fs = std::filesystem;
+using namespace tetcast;
+
+namespace {
+
+std::string freshDir(const std::string& name) {
+    const fs::path dir = fs::path(TETCAST_TEST_TMP) / ("core_" + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir.string();
+}
+
+std::vector<std::string> listDir(const std::string& dir) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+}  // namespace
+
+TEST(ParallelFor, CoversTheRangeOnceForAnyThreadCountAndGrain) {
+    for (int threads : {0, 1, 2, 3, 8})
+        for (std::int64_t grain : {1, 7, 64, 100000}) {
+            const std::int64_t begin = -37, end = 5000;
+            std::vector<std::atomic<int>> hits(std::size_t(end - begin));
+            std::atomic<std::int64_t> maxChunk{0};
+            parallelFor(
+                begin, end, grain,
+                [&](std::int64_t b, std::int64_t e) {
+                    ASSERT_LT(b, e);
+                    std::int64_t seen = maxChunk.load();
+                    while (e - b > seen && !maxChunk.compare_exchange_weak(seen, e - b)) {
+                    }
+                    for (std::int64_t i = b; i < e; ++i) hits[std::size_t(i - begin)]++;
+                },
+                threads);
+            for (std::size_t i = 0; i < hits.size(); ++i)
+                ASSERT_EQ(hits[i].load(), 1) << "threads " << threads << " grain " << grain;
+            EXPECT_LE(maxChunk.load(), grain) << "threads " << threads;
+        }
+}
+
+TEST(ParallelFor, EmptyAndReversedRangesCallNothing) {
+    int calls = 0;
+    parallelFor(5, 5, 1, [&](std::int64_t, std::int64_t) { ++calls; });
+    parallelFor(9, 3, 1, [&](std::int64_t, std::int64_t) { ++calls; });
+    EXPECT_EQ(calls, 0);
+}
+
+TEST(ParallelFor, OneThreadRunsInOrderOnTheCallingThread) {
+    const auto caller = std::this_thread::get_id();
+    std::vector<std::int64_t> starts;
+    parallelFor(
+        0, 100, 10,
+        [&](std::int64_t b, std::int64_t) {
+            EXPECT_EQ(std::this_thread::get_id(), caller);
+            starts.push_back(b);
+        },
+        1);
+    const std::vector<std::int64_t> expected{0, 10, 20, 30, 40, 50, 60, 70, 80, 90};
+    EXPECT_EQ(starts, expected);
+}
+
+TEST(ParallelFor, ThreadIndexStaysBelowTheThreadCount) {
+    for (int threads : {1, 2, 3}) {
+        std::mutex m;
+        int worst = -1;
+        parallelFor(
+            0, 2000, 1,
+            [&](std::int64_t, std::int64_t) {
+                const int i = currentThreadIndex();
+                std::lock_guard<std::mutex> lock(m);
+                worst = std::max(worst, i);
+            },
+            threads);
+        EXPECT_GE(worst, 0);
+        EXPECT_LT(worst, resolveThreadCount(threads));
+    }
+    EXPECT_GE(resolveThreadCount(0), 1);
+    EXPECT_EQ(resolveThreadCount(3), 3);
+}
+
+TEST(ParallelFor, AnExceptionInTheBodyReachesTheCaller) {
+    for (int threads : {1, 2}) {
+        EXPECT_THROW(parallelFor(
+                         0, 1000, 10,
+                         [](std::int64_t b, std::int64_t) {
+                             if (b == 500) throw ValueError("element 500: bad");
+                         },
+                         threads),
+                     ValueError);
+    }
+}
+
+TEST(AtomicFile, WritesTheWholeFileAndLeavesNoTemporary) {
+    const std::string dir = freshDir("write");
+    const std::string path = dir + "/out.bin";
+    writeBytesAtomically(path, std::string("abc\0def", 7));
+    EXPECT_EQ(readFileBytes(path), std::string("abc\0def", 7));
+    EXPECT_EQ(listDir(dir), std::vector<std::string>{"out.bin"});
+}
+
+TEST(AtomicFile, AFailingWriterLeavesTheOldFileAndNoTemporary) {
+    const std::string dir = freshDir("fail");
+    const std::string path = dir + "/out.txt";
+    writeBytesAtomically(path, "old");
+    EXPECT_THROW(writeFileAtomically(path,
+                                     [](const std::string& tmp) {
+                                         std::ofstream(tmp) << "half a fi";
+                                         throw IoError(tmp + ": disk full");
+                                     }),
+                 IoError);
+    EXPECT_EQ(readFileBytes(path), "old");
+    EXPECT_EQ(listDir(dir), std::vector<std::string>{"out.txt"});
+}
+
+TEST(AtomicFile, ErrorsNameTheFile) {
+    const std::string dir = freshDir("errors");
+    const std::string missing = dir + "/no/such/dir/out.txt";
+    try {
+        writeBytesAtomically(missing, "x");
+        FAIL() << "no error";
+    } catch (const IoError& e) {
+        EXPECT_NE(std::string(e.what()).find("out.txt"), std::string::npos) << e.what();
+    }
+    try {
+        readFileBytes(dir + "/absent.vtu");
+        FAIL() << "no error";
+    } catch (const IoError& e) {
+        EXPECT_NE(std::string(e.what()).find("absent.vtu"), std::string::npos) << e.what();
+    }
+}
+
+TEST(ExactDyadic, SignsThatDoubleArithmeticLoses) {
+    using namespace tetcast::exact;
+    // (1e16 + 1) - 1e16 is 0 in double, 1 exactly.
+    EXPECT_EQ((1e16 + 1.0) - 1e16, 0.0);
+    EXPECT_EQ(sign(dyadic(1e16) + dyadic(1.0) - dyadic(1e16)), 1);
+    // a*b - c*d with a*b == c*d after rounding but not exactly.
+    const double a = 1.0 + 0x1p-30, b = 1.0 - 0x1p-30, c = 1.0, d = 1.0;
+    volatile double ab = a * b;  // rounded to 1 (no fused multiply-add)
+    EXPECT_EQ(ab - c * d, 0.0);
+    EXPECT_EQ(sign(dyadic(a) * dyadic(b) - dyadic(c) * dyadic(d)), -1);
+    EXPECT_EQ(sign(dyadic(0.0)), 0);
+    EXPECT_EQ(sign(-dyadic(3.5)), -1);
+    EXPECT_EQ(sign(dyadic(0x1p-1000) * dyadic(0x1p-60)), 1);  // below double's range: exact
+}
+
+TEST(Bounds3, DefaultIsEmptyAndExtendNeedsNoCase) {
+    Bounds3d b;
+    EXPECT_TRUE(b.empty());
+    b.extend(Vec3d{1, -2, 3});
+    EXPECT_FALSE(b.empty());
+    EXPECT_EQ(b.diagonal().x, 0.0);
+    b.extend(Vec3d{-1, 2, 5});
+    EXPECT_EQ(b.center().x, 0.0);
+    EXPECT_EQ(b.center().z, 4.0);
+    Bounds3d other;
+    other.extend(b);
+    EXPECT_EQ(other.lo.y, -2.0);
+    EXPECT_EQ(other.hi.y, 2.0);
+}
+
+TEST(Errors, FailConcatenatesAndKeepsTheType) {
+    try {
+        fail<IoError>("mesh.vtu", ": tet ", 12, ": vertex id ", -3, " out of range");
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(), "mesh.vtu: tet 12: vertex id -3 out of range");
+        EXPECT_NE(dynamic_cast<const IoError*>(&e), nullptr);
+        return;
+    }
+    FAIL() << "no error";
+}
+
+TEST(Memory, PeakCoversCurrentAndGrowsWithTouchedMemory) {
+    const std::uint64_t before = peakRssBytes();
+    EXPECT_GT(currentRssBytes(), 0u);
+    std::vector<char> block(std::size_t(64) << 20);
+    for (std::size_t i = 0; i < block.size(); i += 4096) block[i] = char(i);
+    EXPECT_GE(peakRssBytes(), currentRssBytes());
+    EXPECT_GE(peakRssBytes(), before);
+    EXPECT_GE(currentRssBytes(), std::uint64_t(60) << 20);
+    volatile char sink = block[4096];
+    (void)sink;
+}
