@@ -21,7 +21,7 @@ cat "$out/vdb2tet.json"
 echo "== 3. what is in it"
 "$tetcast" info "$out/smoke.vtu"
 
-echo "== 4. render (exact integration, group traversal) to EXR"
+echo "== 4. render (exact integration, lanes traversal, the default) to EXR"
 cat > "$out/smoke.json" <<'JSON'
 {
   "mesh": "smoke.vtu",
