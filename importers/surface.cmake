@@ -1,11 +1,13 @@
 # tetcast::surface -- reads OFF/OBJ/PLY/STL surfaces through OpenMesh, generates and checks
-# closed surfaces. OpenMesh stays private; the self-intersection check uses the TetGen bridge
-# when it is built.
+# closed surfaces, repairs what can be repaired safely. OpenMesh stays private.
 if(NOT TETCAST_WITH_OPENMESH OR TARGET tetcast_surface)
     return()
 endif()
 add_library(tetcast_surface STATIC
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_check.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_intersections.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_repair.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/triangle_bvh.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_reader.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_shapes.cpp)
 add_library(tetcast::surface ALIAS tetcast_surface)
@@ -24,7 +26,7 @@ endif()
 include(GNUInstallDirs)
 install(TARGETS tetcast_surface EXPORT tetcastTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_CURRENT_LIST_DIR}/tetcast/import DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tetcast
-        FILES_MATCHING PATTERN "surface_*.h")
+        FILES_MATCHING PATTERN "surface_*.h" PATTERN "triangle_bvh.h")
 # Instantiating OpenMesh's property containers for double points trips a false
 # -Wmaybe-uninitialized inside libstdc++ at -O3.
 set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_reader.cpp

@@ -1,19 +1,19 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
-set(TETCAST_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
-    "The project's shared/ folder (real meshes under data/meshes)")
+# Test helpers, and the real surfaces (from Debian's libcgal-demo) they find for the tests.
+add_subdirectory(support)
 
 # tetcast_add_gtest(<name> SOURCES ... LIBS ...): one GoogleTest executable, its tests
-# discovered into ctest. Tests find the repo, shared data and the tool through macros.
+# discovered into ctest. Tests find the repo, temp folder and the tool through macros, the real
+# meshes through tetcast_test_support (support/real_meshes.h).
 function(tetcast_add_gtest name)
     cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
     add_executable(${name} ${ARG_SOURCES})
-    target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main tetcast_flags)
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} tetcast_test_support GTest::gtest_main tetcast_flags)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     target_compile_definitions(${name} PRIVATE
         TETCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-        TETCAST_SHARED_DIR="${TETCAST_SHARED_DIR}"
         TETCAST_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
     if(TARGET tetcast_tool)
         target_compile_definitions(${name} PRIVATE TETCAST_TOOL="$<TARGET_FILE:tetcast_tool>")

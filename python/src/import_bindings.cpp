@@ -56,7 +56,8 @@ TetMesh convertSurface(const SurfaceMesh& surface, const std::string& what,
               {"target_missed", r.targetMissed},
               {"tetgen_runs", r.tetgenRuns},
               {"preserve_surface", o.preserveSurface},
-              {"fields", mesh.fieldNames()}};
+              {"fields", mesh.fieldNames()},
+              {"repairs", r.repair.notes}};
     if (r.targetMissed) report["warning"] = "target_tets: " + r.targetMessage;
     return mesh;
 }

@@ -87,6 +87,7 @@ TEST(SurfaceReader, StlCornersAreMerged) {
 }
 
 TEST(SurfaceReader, RealMeshes) {
+    TETCAST_REQUIRE_REAL_MESHES("knot1.off", "rotor.off", "sphere.ply", "elephant.off");
     struct Case {
         const char* name;
         std::size_t points, triangles;
@@ -103,6 +104,7 @@ TEST(SurfaceReader, RealMeshes) {
 }
 
 TEST(SurfaceReader, OpenCubeSaysHowManyBoundaryEdges) {
+    TETCAST_REQUIRE_REAL_MESHES("open_cube.off");
     const SurfaceMesh s = readSurface(meshPath("open_cube.off"));
     EXPECT_EQ(s.triangles.size(), 10u);  // 5 quads
     const SurfaceCheck c = checkSurface(s);
@@ -110,10 +112,11 @@ TEST(SurfaceReader, OpenCubeSaysHowManyBoundaryEdges) {
     EXPECT_NE(c.message().find("not closed: 4 boundary edges"), std::string::npos);
 }
 
-// pig.stl is listed as closed in shared/data/README.md, but the file itself has holes: its
+// pig.stl is listed as closed in CGAL's data, but the file itself has holes: its
 // 16848 facets use 8642 distinct corner positions, and 1296 edges belong to one facet only
 // (no near-duplicate corners, no T-junctions). The reader must keep that visible.
 TEST(SurfaceReader, PigStlIsReadAndItsHolesReported) {
+    TETCAST_REQUIRE_REAL_MESHES("pig.stl");
     const SurfaceMesh s = readSurface(meshPath("pig.stl"));
     EXPECT_EQ(s.triangles.size(), 16848u);
     EXPECT_EQ(s.points.size(), 8642u);

@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 
+#include <support/real_meshes.h>
 #include <tetcast/tet/surface_mesh.h>
 #include <tetcast/tet/tet_mesh.h>
 
@@ -64,8 +65,10 @@ inline void writeOff(const SurfaceMesh& s, const std::string& path) {
     for (const auto& t : s.triangles) f << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
 }
 
+/// A real surface from CGAL's data set (tests/support/real_meshes.h); the test must start
+/// with TETCAST_REQUIRE_REAL_MESHES(name).
 inline std::string meshPath(const std::string& name) {
-    return std::string(TETCAST_SHARED_DIR) + "/data/meshes/" + name;
+    return realMeshPath(name);
 }
 
 }  // namespace tetcast::test

@@ -64,6 +64,7 @@ TEST(TetgenBridge, GeneratedSurfaces) {
 }
 
 TEST(TetgenBridge, RealMeshesKeepTheirVolume) {
+    TETCAST_REQUIRE_REAL_MESHES("knot1.off", "rotor.off", "sphere.ply");
     TetgenOptions options;
     options.preserveSurface = true;
     options.radiusEdgeRatio = 2.0;

@@ -104,6 +104,7 @@ TEST(Mesh2TetTool, UnreachableTargetWarns) {
 }
 
 TEST(Mesh2TetTool, OpenCubeFailsWithOneLineAndNoFile) {
+    TETCAST_REQUIRE_REAL_MESHES("open_cube.off");
     const std::string out = tmpPath("open_cube.vtu");
     std::remove(out.c_str());
     const ToolRun r = mesh2tet("'" + test::meshPath("open_cube.off") + "' '" + out + "'", "open");
@@ -129,18 +130,19 @@ TEST(Mesh2TetTool, SelfIntersectionNamesFacesAndLeavesNoFile) {
 }
 
 TEST(Mesh2TetTool, MissingFileAndBadOptions) {
-    const std::string out = tmpPath("missing.vtu");
+    const std::string out = tmpPath("missing.vtu"), cube = tmpPath("options_cube.off");
+    test::writeOff(makeCubeSurface({0, 0, 0}, {1, 1, 1}), cube);
     ToolRun r = mesh2tet("'" + tmpPath("nope.off") + "' '" + out + "'", "missing");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("nope.off: cannot open"), std::string::npos) << r.err;
     EXPECT_FALSE(exists(out));
-    r = mesh2tet("'" + test::meshPath("rotor.off") + "' '" + tmpPath("x.png") + "'", "badext");
+    r = mesh2tet("'" + cube + "' '" + tmpPath("x.png") + "'", "badext");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("unknown output format"), std::string::npos) << r.err;
-    r = mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' -q 0.5", "badq");
+    r = mesh2tet("'" + cube + "' '" + out + "' -q 0.5", "badq");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("quality must be >= 1"), std::string::npos) << r.err;
-    r = mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' --analytic nonsense",
+    r = mesh2tet("'" + cube + "' '" + out + "' --analytic nonsense",
                  "badfield");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("unknown analytic field 'nonsense'"), std::string::npos) << r.err;
@@ -148,6 +150,7 @@ TEST(Mesh2TetTool, MissingFileAndBadOptions) {
 }
 
 TEST(Mesh2TetTool, SamplesVdbGridsOntoTheVertices) {
+    TETCAST_REQUIRE_REAL_MESHES("knot1.off");
     const std::string vdb = tmpPath("tool_smoke.vdb"), out = tmpPath("tool_knot.vtu");
     const std::string make =
         std::string("'") + TETCAST_TOOL + "' example-vdb '" + vdb + "' >/dev/null 2>&1";
@@ -168,6 +171,7 @@ TEST(Mesh2TetTool, SamplesVdbGridsOntoTheVertices) {
 }
 
 TEST(Mesh2TetTool, QuietPrintsNothing) {
+    TETCAST_REQUIRE_REAL_MESHES("rotor.off");
     const std::string out = tmpPath("rotor.vtu");
     const ToolRun r =
         mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' --quiet", "quiet");

@@ -12,6 +12,7 @@
 #include <limits>
 #include <sstream>
 
+#include <support/real_meshes.h>
 #include <tetcast/import/surface_reader.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
@@ -495,7 +496,8 @@ TEST(HardCases, BoxWithCavityAndCameraInCavity) {
 // H4: a torus knot (knot1.off) tetrahedralized by TetGen: a non-convex, self-winding mesh
 // with many exits and re-entries per ray, against the reference.
 TEST(HardCases, TorusKnotFromTetgen) {
-    const SurfaceMesh surf = readSurface(TETCAST_SHARED_DIR "/data/meshes/knot1.off");
+    TETCAST_REQUIRE_REAL_MESHES("knot1.off");
+    const SurfaceMesh surf = readSurface(test::realMeshPath("knot1.off"));
     TetgenOptions opt;
     opt.preserveSurface = true;
     TetMesh m = tetrahedralize(surf, opt);

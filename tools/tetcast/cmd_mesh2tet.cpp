@@ -1,5 +1,5 @@
 // tetcast mesh2tet SURFACE OUT: a closed triangle surface (OFF/OBJ/PLY/STL) to a tet grid.
-// Parses options, reads the surface, and leaves the checks, TetGen and the demo fields to
+// Parses options, reads the surface, and leaves the repairs, checks, TetGen and the demo fields to
 // surfaceToTet (importers/tetcast/import/surface_to_tet.h); samples VDB grids, writes
 // atomically.
 #include <chrono>
@@ -33,6 +33,7 @@ struct Mesh2TetOptions {
     double maxVolume = 0;
     std::int64_t targetTets = 0;
     bool preserveSurface = true;
+    bool repair = true;
     std::vector<std::string> analytic;  ///< kinds; the field is named after its kind
     std::vector<std::string> fields;    ///< NAME=KIND
     std::string sampleVdb;
@@ -70,7 +71,17 @@ nlohmann::json toJson(const Mesh2TetOptions& opt, const TetMesh& mesh, const Sum
     j["target_missed"] = s.targetMissed;
     j["preserve_surface"] = opt.preserveSurface;
     j["fields"] = mesh.fieldNames();
+    const SurfaceRepairReport& rep = s.repair;
+    j["repairs"] = {{"merged_points", rep.mergedPoints},
+                    {"collapsed_triangles", rep.collapsedTriangles},
+                    {"zero_area_triangles", rep.zeroAreaTriangles},
+                    {"unused_points", rep.unusedPoints},
+                    {"flipped_triangles", rep.flippedTriangles},
+                    {"components", rep.components},
+                    {"components_turned", rep.componentsTurned},
+                    {"notes", rep.notes}};
     j["seconds"] = {{"read", summary.secondsRead},
+                    {"repair", s.secondsRepair},
                     {"check", s.secondsCheck},
                     {"tetgen", s.secondsTetgen},
                     {"fields", s.secondsFields + summary.secondsSample},
@@ -81,8 +92,9 @@ nlohmann::json toJson(const Mesh2TetOptions& opt, const TetMesh& mesh, const Sum
 void printSummary(const Mesh2TetOptions& opt, const TetMesh& mesh, const Summary& summary) {
     const SurfaceToTetReport& s = summary.conversion;
     const double fields = s.secondsFields + summary.secondsSample;
+    const double check = s.secondsRepair + s.secondsCheck;
     const double total =
-        summary.secondsRead + s.secondsCheck + s.secondsTetgen + fields + summary.secondsWrite;
+        summary.secondsRead + check + s.secondsTetgen + fields + summary.secondsWrite;
     std::printf("%s -> %s\n", opt.input.c_str(), opt.output.c_str());
     std::printf("  surface   %lld points, %lld triangles, encloses %.9g%s\n",
                 (long long)s.check.numPoints, (long long)s.check.numTriangles,
@@ -96,7 +108,7 @@ void printSummary(const Mesh2TetOptions& opt, const TetMesh& mesh, const Summary
     std::printf(
         "  time      %.3f s (read %.3f, check %.3f, tetgen %.3f, fields %.3f, "
         "write %.3f)\n",
-        total, summary.secondsRead, s.secondsCheck, s.secondsTetgen, fields, summary.secondsWrite);
+        total, summary.secondsRead, check, s.secondsTetgen, fields, summary.secondsWrite);
 }
 
 void checkOptions(const Mesh2TetOptions& opt) {
@@ -117,6 +129,7 @@ void runMesh2Tet(const Mesh2TetOptions& opt) {
     o.targetTets = opt.targetTets;
     o.preserveSurface = opt.preserveSurface;
     o.threads = opt.threads;
+    o.repair = opt.repair;
     for (const auto& kind : opt.analytic) o.analyticFields.emplace_back(kind, kind);
     for (const auto& spec : opt.fields) {
         const auto eq = spec.find('=');
@@ -129,6 +142,9 @@ void runMesh2Tet(const Mesh2TetOptions& opt) {
     const SurfaceMesh surface = readSurface(opt.input);
     s.secondsRead = secondsSince(t0);
     TetMesh mesh = surfaceToTet(surface, opt.input, o, &s.conversion);
+    if (!opt.quiet)
+        for (const auto& note : s.conversion.repair.notes)
+            std::fprintf(stderr, "mesh2tet: note: %s: %s\n", opt.input.c_str(), note.c_str());
     if (s.conversion.targetMissed)
         std::fprintf(stderr, "mesh2tet: warning: --target-tets: %s\n",
                      s.conversion.targetMessage.c_str());
@@ -162,6 +178,9 @@ void addMesh2TetCommand(CLI::App& app) {
                     "Aim for about this many tets (within ~20%) by choosing the volume bound");
     cmd->add_flag("--preserve-surface,!--no-preserve-surface", opt->preserveSurface,
                   "Keep the input triangles as the boundary (default on; TetGen -Y)");
+    cmd->add_flag("--repair,!--no-repair", opt->repair,
+                  "Merge duplicate points, remove zero-area triangles and fix the winding "
+                  "first, with a note on stderr (default on)");
     cmd->add_option("--analytic", opt->analytic,
                     "Add a demo point field named after its kind: radial, linear or noise");
     cmd->add_option("--field", opt->fields,
@@ -172,7 +191,7 @@ void addMesh2TetCommand(CLI::App& app) {
     cmd->add_option("--grids", opt->grids, "Grids to sample (comma separated; default: the first)")
         ->delimiter(',');
 #endif
-    cmd->add_option("--threads", opt->threads, "Threads for field sampling (0 = all cores)");
+    cmd->add_option("--threads", opt->threads, "Threads for the surface check and field sampling (0 = all cores)");
     cmd->add_flag("--quiet", opt->quiet, "Print nothing on success");
     cmd->add_flag("--json", opt->json, "Print a JSON summary instead of text");
     cmd->callback([opt] { runMesh2Tet(*opt); });

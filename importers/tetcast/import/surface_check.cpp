@@ -8,10 +8,7 @@
 #include <tuple>
 
 #include <tetcast/core/error.h>
-
-#ifdef TETCAST_SURFACE_HAVE_TETGEN
-#include <tetcast/tetgen/tetgen_bridge.h>
-#endif
+#include <tetcast/import/surface_intersections.h>
 
 namespace tetcast {
 namespace {
@@ -82,6 +79,12 @@ std::string SurfaceCheck::message() const {
     return out;
 }
 
+bool isDegenerateTriangle(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+    const Vec3d area2 = cross(b - a, c - a);
+    const double edge2 = std::max({dot(b - a, b - a), dot(c - b, c - b), dot(a - c, a - c)});
+    return !(std::sqrt(dot(area2, area2)) > 1e-12 * edge2);
+}
+
 double enclosedVolume(const SurfaceMesh& surface) {
     Bounds3d box;
     for (const auto& p : surface.points) box.extend(p);
@@ -103,6 +106,24 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
     r.numPoints = std::int64_t(surface.points.size());
     r.numTriangles = std::int64_t(surface.triangles.size());
     const auto n = r.numPoints;
+    // Names in messages: the caller's ids for points and triangles (a file's, when it checks
+    // a repaired surface), else the surface's own.
+    auto named = [](const std::vector<Index>* names, Index id) {
+        return names && id >= 0 && std::size_t(id) < names->size() ? (*names)[std::size_t(id)]
+                                                                    : id;
+    };
+    auto pointName = [&](Index v) { return named(options.pointNames, v); };
+    auto triangleName = [&](Index t) { return named(options.triangleNames, t); };
+    auto triangleNames = [&](std::vector<Index> ids) {
+        for (Index& t : ids) t = triangleName(t);
+        std::sort(ids.begin(), ids.end());
+        ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+        return ids;
+    };
+    auto pointNames = [&](std::vector<Index> ids) {
+        for (Index& v : ids) v = pointName(v);
+        return ids;
+    };
 
     // Points and triangles on their own.
     std::vector<Index> nonFinite;
@@ -116,13 +137,9 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
         for (Index v : tri) bad = bad || v < 0 || v >= n;
         bad = bad || tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2];
         if (!bad) {
-            const Vec3d& a = surface.points[std::size_t(tri[0])];
-            const Vec3d& b = surface.points[std::size_t(tri[1])];
-            const Vec3d& c = surface.points[std::size_t(tri[2])];
-            const Vec3d area2 = cross(b - a, c - a);
-            const double edge2 =
-                std::max({dot(b - a, b - a), dot(c - b, c - b), dot(a - c, a - c)});
-            bad = !(std::sqrt(dot(area2, area2)) > 1e-12 * edge2);
+            bad = isDegenerateTriangle(surface.points[std::size_t(tri[0])],
+                                       surface.points[std::size_t(tri[1])],
+                                       surface.points[std::size_t(tri[2])]);
             for (Index v : tri) used[std::size_t(v)] = 1;
         }
         if (bad) degenerate.push_back(Index(t));
@@ -134,7 +151,7 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
         r.flat = true;
         r.problems.push_back("only " + std::to_string(n) + " points; at least 4 are needed");
     } else if (!nonFinite.empty()) {
-        r.problems.push_back("points " + listIds(nonFinite) + " have non-finite coordinates");
+        r.problems.push_back("points " + listIds(pointNames(nonFinite)) + " have non-finite coordinates");
     } else if (allCoplanar(surface.points)) {
         r.flat = true;
         r.problems.push_back("flat: all points lie in one plane, so it encloses no volume");
@@ -154,8 +171,8 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
     }
     std::sort(edges.begin(), edges.end());
     std::vector<std::string> boundaryExamples, nonManifoldExamples, inconsistentExamples;
-    auto edgeName = [](const HalfEdge& e) {
-        return std::to_string(e.lo) + "-" + std::to_string(e.hi);
+    auto edgeName = [&](const HalfEdge& e) {
+        return std::to_string(pointName(e.lo)) + "-" + std::to_string(pointName(e.hi));
     };
     for (std::size_t i = 0; i < edges.size();) {
         std::size_t j = i + 1;
@@ -171,8 +188,9 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
         } else if (edges[i].forward == edges[i + 1].forward) {
             ++r.numInconsistentEdges;
             inconsistentExamples.push_back(edgeName(edges[i]) + " (triangles " +
-                                           std::to_string(edges[i].face) + " and " +
-                                           std::to_string(edges[i + 1].face) + ")");
+                                           std::to_string(triangleName(edges[i].face)) + " and " +
+                                           std::to_string(triangleName(edges[i + 1].face)) +
+                                           ")");
         }
         i = j;
     }
@@ -235,8 +253,8 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
     for (std::size_t i = 1; i < sorted.size(); ++i)
         if (sorted[i].first == sorted[i - 1].first) {
             ++r.numDuplicateTriangles;
-            duplicateExamples.push_back(std::to_string(sorted[i - 1].second) + "/" +
-                                        std::to_string(sorted[i].second));
+            duplicateExamples.push_back(std::to_string(triangleName(sorted[i - 1].second)) +
+                                        "/" + std::to_string(triangleName(sorted[i].second)));
         }
 
     r.enclosedVolume = enclosedVolume(surface);
@@ -246,7 +264,7 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
         r.problems.push_back(std::to_string(degenerate.size()) +
                              " degenerate triangles (repeated or out-of-range vertex, or "
                              "collinear corners): " +
-                             listIds(degenerate));
+                             listIds(triangleNames(degenerate)));
     if (r.numDuplicateTriangles > 0)
         r.problems.push_back(std::to_string(r.numDuplicateTriangles) +
                              " duplicate triangles: " + listIds(duplicateExamples, 4));
@@ -261,18 +279,18 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
     if (r.numNonManifoldVertices > 0)
         r.problems.push_back(
             "non-manifold: " + std::to_string(r.numNonManifoldVertices) +
-            " vertices where separate sheets touch: " + listIds(nonManifoldVertices));
+            " vertices where separate sheets touch: " +
+            listIds(pointNames(nonManifoldVertices)));
     if (r.numInconsistentEdges > 0)
         r.problems.push_back("inconsistent orientation: " + std::to_string(r.numInconsistentEdges) +
                              " edges where both triangles run the same way, e.g. " +
                              listIds(inconsistentExamples, 3));
 
-#ifdef TETCAST_SURFACE_HAVE_TETGEN
-    // TetGen's own test needs a sane surface; an open or flat one has been reported above.
+    // The exact test needs a sane surface; an open or flat one has been reported above.
     if (options.selfIntersections && r.problems.empty()) {
-        r.selfIntersectingTriangles = findSelfIntersections(surface);
+        r.selfIntersectingTriangles = findSelfIntersectingTriangles(surface, options.threads);
         r.selfIntersectionsChecked = true;
-        const auto& f = r.selfIntersectingTriangles;
+        const std::vector<Index> f = triangleNames(r.selfIntersectingTriangles);
         if (f.size() == 1)
             r.problems.push_back("self-intersecting: triangle " + std::to_string(f[0]) +
                                  " intersects the surface");
@@ -280,7 +298,6 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
             r.problems.push_back("self-intersecting: triangles " + listIds(f) +
                                  " intersect each other");
     }
-#endif
     return r;
 }
 

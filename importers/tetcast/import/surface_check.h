@@ -4,8 +4,8 @@
 ///
 /// TetGen crashes, aborts or silently returns nothing on many bad inputs, so a surface is
 /// checked before it is handed over: closed, edge- and vertex-manifold, consistently
-/// oriented, not flat, and (through the TetGen bridge, when it is built) free of
-/// self-intersections.
+/// oriented, not flat, and free of self-intersections (exact tests on the pairs of triangles
+/// a TriangleBvh finds close). repairSurface (surface_repair.h) fixes what can be fixed first.
 /// @code
 ///   tetcast::SurfaceCheck c = tetcast::checkSurface(surface);
 ///   if (!c.ok()) std::puts(c.message().c_str());  // "not closed: 4 boundary edges (...)"
@@ -19,8 +19,14 @@
 namespace tetcast {
 
 struct SurfaceCheckOptions {
-    /// Also look for self-intersecting triangles (runs TetGen -d; needs the TetGen bridge).
+    /// Also look for self-intersecting triangles.
     bool selfIntersections = true;
+    /// Threads for the self-intersection test (0 = all cores).
+    int threads = 0;
+    /// The ids to name points and triangles by in the messages (e.g. the file's, when the
+    /// surface checked is a repaired one: RepairedSurface's origins); null = their own.
+    const std::vector<Index>* pointNames = nullptr;
+    const std::vector<Index>* triangleNames = nullptr;
 };
 
 /// What checkSurface found. Counts are of distinct elements.
@@ -43,8 +49,8 @@ struct SurfaceCheck {
     std::int64_t numUnusedPoints = 0;
     /// All points in one plane (or on a line), or fewer than 4 of them.
     bool flat = false;
-    /// Whether the self-intersection test ran (it needs the TetGen bridge and a surface that
-    /// passed every other test).
+    /// Whether the self-intersection test ran (it needs a surface that passed every other
+    /// test).
     bool selfIntersectionsChecked = false;
     /// Ids of triangles that intersect another triangle (sorted).
     std::vector<Index> selfIntersectingTriangles;
@@ -60,8 +66,8 @@ struct SurfaceCheck {
 };
 
 /// Checks a surface for everything that stops TetGen. Never throws on bad geometry; the
-/// findings are in the result.
-/// @throws ConversionError only if the self-intersection test itself fails inside TetGen.
+/// findings are in the result (ids in the fields are the surface's own, in the messages
+/// options.pointNames/triangleNames').
 SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions& options = {});
 
 /// Runs checkSurface and throws if it found a problem.
@@ -69,6 +75,10 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
 /// @throws ValueError "<what>: <problems>" if the surface cannot be tetrahedralized.
 SurfaceCheck requireValidSurface(const SurfaceMesh& surface, const std::string& what,
                                  const SurfaceCheckOptions& options = {});
+
+/// Whether triangle abc is degenerate for TetGen: twice its area at most 1e-12 times its
+/// longest edge squared (collinear corners, or nearly), or not finite.
+bool isDegenerateTriangle(const Vec3d& a, const Vec3d& b, const Vec3d& c);
 
 /// Signed volume enclosed by the triangles (sum of (a . (b x c)) / 6), exact for a closed
 /// surface wound counter-clockwise seen from outside.

@@ -100,14 +100,26 @@ TetMesh surfaceToTet(const SurfaceMesh& surface, const std::string& what,
     checkOptions(o);
     SurfaceToTetReport r;
     auto t0 = std::chrono::steady_clock::now();
-    r.check = requireValidSurface(surface, what);
+    RepairedSurface repaired;
+    SurfaceCheckOptions co;
+    co.threads = o.threads;
+    if (o.repair) {
+        repaired = repairSurface(surface);
+        r.repair = repaired.report;
+        co.pointNames = &repaired.pointOrigin;
+        co.triangleNames = &repaired.triangleOrigin;
+    }
+    const SurfaceMesh& checked = r.repair.changed() ? repaired.surface : surface;
+    r.secondsRepair = secondsSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    r.check = requireValidSurface(checked, what, co);
     r.secondsCheck = secondsSince(t0);
 
     t0 = std::chrono::steady_clock::now();
     const double enclosed = std::fabs(r.check.enclosedVolume);
     TetMesh mesh;
     try {
-        mesh = tetrahedralizeToTarget(surface, o, enclosed, r);
+        mesh = tetrahedralizeToTarget(checked, o, enclosed, r);
     } catch (const ConversionError& e) {
         fail<ConversionError>(what, ": ", e.what());
     }

@@ -1,6 +1,6 @@
 #pragma once
 /// @file surface_to_tet.h
-/// @brief mesh2tet as a library call: check a closed surface, tetrahedralize it with TetGen
+/// @brief mesh2tet as a library call: repair and check a closed surface, tetrahedralize it with TetGen
 /// (quality, volume bound or a target tet count), verify the volume, add demo fields. The
 /// `tetcast mesh2tet` tool and the Python `tetcast.mesh2tet` are thin wrappers around it.
 ///
@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <tetcast/import/surface_check.h>
+#include <tetcast/import/surface_repair.h>
 #include <tetcast/tet/surface_mesh.h>
 #include <tetcast/tet/tet_mesh.h>
 
@@ -35,11 +36,17 @@ struct SurfaceToTetOptions {
     bool preserveSurface = true;
     /// Demo point fields as (name, kind), kind one of radial, linear, noise.
     std::vector<std::pair<std::string, std::string>> analyticFields;
-    /// Threads for the fields (0 = all cores).
+    /// Threads for the fields and the self-intersection test (0 = all cores).
     int threads = 0;
+    /// Repair what can be repaired safely first (repairSurface: duplicate points, zero-area
+    /// triangles, winding); false refuses such a surface instead.
+    bool repair = true;
 };
 
 struct SurfaceToTetReport {
+    /// What repairSurface changed (nothing if options.repair is false).
+    SurfaceRepairReport repair;
+    /// The check of the surface tetrahedralized (the repaired one).
     SurfaceCheck check;
     double maxVolume = 0.0;  ///< The volume bound of the run kept (0 = none).
     int tetgenRuns = 0;
@@ -51,12 +58,12 @@ struct SurfaceToTetReport {
     bool targetMissed = false;
     /// A sentence about the miss, for a warning; empty if the target was met or not set.
     std::string targetMessage;
-    double secondsCheck = 0.0, secondsTetgen = 0.0, secondsFields = 0.0;
+    double secondsRepair = 0.0, secondsCheck = 0.0, secondsTetgen = 0.0, secondsFields = 0.0;
 };
 
 /// Converts a closed surface. `what` names it in messages (its path, or "surface").
-/// @throws ValueError for bad options or a surface that cannot be tetrahedralized (the
-/// problems named); ConversionError "<what>: <TetGen's reason>" if TetGen fails, or if the
+/// @throws ValueError for bad options or a surface that cannot be tetrahedralized even after
+/// the repairs (the problems named, with the ids of the surface given); ConversionError "<what>: <TetGen's reason>" if TetGen fails, or if the
 /// tets' volume misses the enclosed volume by more than 1%.
 TetMesh surfaceToTet(const SurfaceMesh& surface, const std::string& what,
                      const SurfaceToTetOptions& options = {}, SurfaceToTetReport* report = nullptr);
