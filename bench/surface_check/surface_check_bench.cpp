@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "usage: bench_surface_check SURFACE... [--rounds N] [--threads T]\n");
         return 2;
     }
-    std::printf("%-28s %7s %10s %9s %9s %9s %9s %8s %s\n", "surface", "tris", "box_pairs", "repair_s", "topo_s",
-                "bvh_s", "tetgen_s", "speedup", "same");
+    std::printf("%-28s %7s %10s %9s %9s %9s %9s %8s %s\n", "surface", "tris", "box_pairs",
+                "repair_s", "topo_s", "bvh_s", "tetgen_s", "speedup", "same");
     try {
         for (const std::string& file : files) {
             const tetcast::SurfaceMesh s = tetcast::readSurface(file);
@@ -61,18 +61,19 @@ int main(int argc, char** argv) {
             for (int r = 0; r < rounds; ++r) {
                 repair.push_back(seconds([&] { tetcast::repairSurface(s); }));
                 check.push_back(seconds([&] { tetcast::checkSurface(s, topo); }));
-                const double a = seconds(
-                    [&] { mine = tetcast::findSelfIntersectingTriangles(s, threads); });
+                const double a =
+                    seconds([&] { mine = tetcast::findSelfIntersectingTriangles(s, threads); });
                 const double b = seconds([&] { theirs = tetcast::findSelfIntersections(s); });
                 bvh.push_back(a), tetgen.push_back(b), ratio.push_back(b / a);
             }
             const tetcast::TriangleBvh tree(s);
             std::size_t candidates = 0;
             for (std::size_t t = 0; t < s.triangles.size(); ++t)
-                tree.forEachOverlap(tree.box(tetcast::Index(t)), [&](tetcast::Index) { ++candidates; });
+                tree.forEachOverlap(tree.box(tetcast::Index(t)),
+                                    [&](tetcast::Index) { ++candidates; });
             const std::string name = file.substr(file.find_last_of('/') + 1);
-            std::printf("%-28s %7zu %10zu %9.4f %9.4f %9.4f %9.4f %7.1fx %s\n",
-                        name.c_str(), s.triangles.size(), candidates, median(repair), median(check), median(bvh),
+            std::printf("%-28s %7zu %10zu %9.4f %9.4f %9.4f %9.4f %7.1fx %s\n", name.c_str(),
+                        s.triangles.size(), candidates, median(repair), median(check), median(bvh),
                         median(tetgen), median(ratio), mine == theirs ? "yes" : "NO");
         }
     } catch (const std::exception& e) {

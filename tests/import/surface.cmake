@@ -5,6 +5,7 @@ endif()
 tetcast_add_gtest(test_import_surface
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/surface_check_test.cpp
             ${CMAKE_CURRENT_LIST_DIR}/surface_reader_test.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/surface_repair_test.cpp
             ${CMAKE_CURRENT_LIST_DIR}/surface_tetgen_test.cpp
             ${CMAKE_CURRENT_LIST_DIR}/surface_tool_test.cpp
     LIBS tetcast_surface tetcast_tetgen)

@@ -129,6 +129,27 @@ TEST(Mesh2TetTool, SelfIntersectionNamesFacesAndLeavesNoFile) {
     EXPECT_FALSE(exists(out));
 }
 
+TEST(Mesh2TetTool, RepairsWindingWithANoteAndRefusesWithoutRepairs) {
+    const std::string in = tmpPath("tool_flipped.off"), out = tmpPath("tool_flipped.vtu");
+    SurfaceMesh s = makeIcosphere({0, 0, 0}, 1, 2);
+    for (std::size_t t = 0; t < s.triangles.size(); t += 3)
+        std::swap(s.triangles[t][1], s.triangles[t][2]);
+    test::writeOff(s, in);
+    ToolRun r = mesh2tet("'" + in + "' '" + out + "' --json", "flipped");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(countLines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("mesh2tet: note: " + in + ": re-wound "), std::string::npos) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_GT(j["repairs"]["flipped_triangles"].get<int>(), 0);
+    EXPECT_EQ(j["repairs"]["notes"].size(), 1u);
+    EXPECT_GT(j["enclosed_volume"].get<double>(), 4.0);
+    std::remove(out.c_str());
+    r = mesh2tet("'" + in + "' '" + out + "' --no-repair", "flipped_strict");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.err.find("inconsistent orientation"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(out));
+}
+
 TEST(Mesh2TetTool, MissingFileAndBadOptions) {
     const std::string out = tmpPath("missing.vtu"), cube = tmpPath("options_cube.off");
     test::writeOff(makeCubeSurface({0, 0, 0}, {1, 1, 1}), cube);
@@ -142,8 +163,7 @@ TEST(Mesh2TetTool, MissingFileAndBadOptions) {
     r = mesh2tet("'" + cube + "' '" + out + "' -q 0.5", "badq");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("quality must be >= 1"), std::string::npos) << r.err;
-    r = mesh2tet("'" + cube + "' '" + out + "' --analytic nonsense",
-                 "badfield");
+    r = mesh2tet("'" + cube + "' '" + out + "' --analytic nonsense", "badfield");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("unknown analytic field 'nonsense'"), std::string::npos) << r.err;
     EXPECT_FALSE(exists(out));

@@ -32,7 +32,8 @@ std::string realMeshPath(const std::string& name) {
 
 std::string realMeshMissing(const std::string& name) {
     if (!listed(name))
-        return "real mesh '" + name + "' is not in TETCAST_REAL_MESHES (tests/support/CMakeLists.txt)";
+        return "real mesh '" + name +
+               "' is not in TETCAST_REAL_MESHES (tests/support/CMakeLists.txt)";
     if (std::string(TETCAST_REAL_MESH_DIR).empty())
         return "real mesh '" + name +
                "' needs CGAL's data set: install the Debian package libcgal-demo "

@@ -30,7 +30,7 @@ std::string realMeshMissing(const std::string& name);
 }  // namespace tetcast::test
 
 /// Skips the current test unless every named real mesh is available.
-#define TETCAST_REQUIRE_REAL_MESHES(...)                                  \
-    for (const char* tetcast_real_mesh_ : {__VA_ARGS__})                  \
-        if (!::tetcast::test::haveRealMesh(tetcast_real_mesh_))           \
+#define TETCAST_REQUIRE_REAL_MESHES(...)                        \
+    for (const char* tetcast_real_mesh_ : {__VA_ARGS__})        \
+        if (!::tetcast::test::haveRealMesh(tetcast_real_mesh_)) \
     GTEST_SKIP() << ::tetcast::test::realMeshMissing(tetcast_real_mesh_)

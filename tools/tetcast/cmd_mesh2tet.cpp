@@ -191,7 +191,8 @@ void addMesh2TetCommand(CLI::App& app) {
     cmd->add_option("--grids", opt->grids, "Grids to sample (comma separated; default: the first)")
         ->delimiter(',');
 #endif
-    cmd->add_option("--threads", opt->threads, "Threads for the surface check and field sampling (0 = all cores)");
+    cmd->add_option("--threads", opt->threads,
+                    "Threads for the surface check and field sampling (0 = all cores)");
     cmd->add_flag("--quiet", opt->quiet, "Print nothing on success");
     cmd->add_flag("--json", opt->json, "Print a JSON summary instead of text");
     cmd->callback([opt] { runMesh2Tet(*opt); });

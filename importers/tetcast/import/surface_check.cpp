@@ -109,8 +109,7 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
     // Names in messages: the caller's ids for points and triangles (a file's, when it checks
     // a repaired surface), else the surface's own.
     auto named = [](const std::vector<Index>* names, Index id) {
-        return names && id >= 0 && std::size_t(id) < names->size() ? (*names)[std::size_t(id)]
-                                                                    : id;
+        return names && id >= 0 && std::size_t(id) < names->size() ? (*names)[std::size_t(id)] : id;
     };
     auto pointName = [&](Index v) { return named(options.pointNames, v); };
     auto triangleName = [&](Index t) { return named(options.triangleNames, t); };
@@ -151,7 +150,8 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
         r.flat = true;
         r.problems.push_back("only " + std::to_string(n) + " points; at least 4 are needed");
     } else if (!nonFinite.empty()) {
-        r.problems.push_back("points " + listIds(pointNames(nonFinite)) + " have non-finite coordinates");
+        r.problems.push_back("points " + listIds(pointNames(nonFinite)) +
+                             " have non-finite coordinates");
     } else if (allCoplanar(surface.points)) {
         r.flat = true;
         r.problems.push_back("flat: all points lie in one plane, so it encloses no volume");
@@ -189,8 +189,7 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
             ++r.numInconsistentEdges;
             inconsistentExamples.push_back(edgeName(edges[i]) + " (triangles " +
                                            std::to_string(triangleName(edges[i].face)) + " and " +
-                                           std::to_string(triangleName(edges[i + 1].face)) +
-                                           ")");
+                                           std::to_string(triangleName(edges[i + 1].face)) + ")");
         }
         i = j;
     }
@@ -253,8 +252,8 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
     for (std::size_t i = 1; i < sorted.size(); ++i)
         if (sorted[i].first == sorted[i - 1].first) {
             ++r.numDuplicateTriangles;
-            duplicateExamples.push_back(std::to_string(triangleName(sorted[i - 1].second)) +
-                                        "/" + std::to_string(triangleName(sorted[i].second)));
+            duplicateExamples.push_back(std::to_string(triangleName(sorted[i - 1].second)) + "/" +
+                                        std::to_string(triangleName(sorted[i].second)));
         }
 
     r.enclosedVolume = enclosedVolume(surface);
@@ -279,8 +278,7 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
     if (r.numNonManifoldVertices > 0)
         r.problems.push_back(
             "non-manifold: " + std::to_string(r.numNonManifoldVertices) +
-            " vertices where separate sheets touch: " +
-            listIds(pointNames(nonManifoldVertices)));
+            " vertices where separate sheets touch: " + listIds(pointNames(nonManifoldVertices)));
     if (r.numInconsistentEdges > 0)
         r.problems.push_back("inconsistent orientation: " + std::to_string(r.numInconsistentEdges) +
                              " edges where both triangles run the same way, e.g. " +

@@ -82,8 +82,8 @@ int orient3dFiltered(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d
 }
 
 /// Whether p, q (and r) lie strictly on one side of the plane of abc, by the filter alone.
-bool filteredOneSide(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& p,
-                     const Vec3d& q, const Vec3d& r) {
+bool filteredOneSide(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& p, const Vec3d& q,
+                     const Vec3d& r) {
     const int s = orient3dFiltered(a, b, c, p);
     return s != 0 && orient3dFiltered(a, b, c, q) == s && orient3dFiltered(a, b, c, r) == s;
 }
@@ -193,8 +193,7 @@ bool segmentHitsTriangle(const Vec3d& p, const Vec3d& q, const Vec3d& a, const V
     }
     // The segment crosses the plane once; the line through it pierces the closed triangle
     // iff it passes no edge on the outside.
-    return !mixedSigns(orient3d(p, q, a, b), orient3d(p, q, b, c),
-                       orient3d(p, q, c, a));
+    return !mixedSigns(orient3d(p, q, a, b), orient3d(p, q, b, c), orient3d(p, q, c, a));
 }
 
 /// Whether the ray from v through w, with w in the plane of triangle (v, c, d), starts into

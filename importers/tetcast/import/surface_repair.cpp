@@ -105,8 +105,8 @@ std::vector<Index> splitAwayZeroArea(const std::vector<Vec3d>& points, std::vect
             const Index mid = t[std::size_t(m)], u = t[std::size_t((m + 1) % 3)],
                         w = t[std::size_t((m + 2) % 3)];
             const Edge key{std::min(u, w), std::max(u, w), 0, false};
-            auto range = std::equal_range(
-                edges.begin(), edges.end(), key, [](const Edge& a, const Edge& b) {
+            auto range =
+                std::equal_range(edges.begin(), edges.end(), key, [](const Edge& a, const Edge& b) {
                     return std::tie(a.lo, a.hi) < std::tie(b.lo, b.hi);
                 });
             if (range.second - range.first != 2) continue;  // open or non-manifold: refused later
@@ -169,8 +169,10 @@ std::tuple<std::int64_t, std::int64_t, std::int64_t> orient(const std::vector<Ve
         while (j < edges.size() && sameEdge(edges[j], edges[i])) ++j;
         if (j - i == 2) {
             const Edge &e = edges[i], &f = edges[i + 1];
-            const std::size_t se = 3 * std::size_t(e.face) + std::size_t(slots[std::size_t(e.face)]++);
-            const std::size_t sf = 3 * std::size_t(f.face) + std::size_t(slots[std::size_t(f.face)]++);
+            const std::size_t se =
+                3 * std::size_t(e.face) + std::size_t(slots[std::size_t(e.face)]++);
+            const std::size_t sf =
+                3 * std::size_t(f.face) + std::size_t(slots[std::size_t(f.face)]++);
             nbr[se] = f.face, nbr[sf] = e.face;
             sameWay[se] = sameWay[sf] = e.forward == f.forward;
         } else {
@@ -354,8 +356,7 @@ RepairedSurface repairSurface(const SurfaceMesh& in) {
         r.notes.push_back(r.components == 1
                               ? std::string("turned the surface outward (it was wound inward)")
                               : "turned " + std::to_string(r.componentsTurned) + " of " +
-                                    plural(r.components, "piece") +
-                                    " outward (cavities inward)");
+                                    plural(r.components, "piece") + " outward (cavities inward)");
     return out;
 }
 

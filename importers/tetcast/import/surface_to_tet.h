@@ -1,7 +1,7 @@
 #pragma once
 /// @file surface_to_tet.h
-/// @brief mesh2tet as a library call: repair and check a closed surface, tetrahedralize it with TetGen
-/// (quality, volume bound or a target tet count), verify the volume, add demo fields. The
+/// @brief mesh2tet as a library call: repair and check a closed surface, tetrahedralize it with
+/// TetGen (quality, volume bound or a target tet count), verify the volume, add demo fields. The
 /// `tetcast mesh2tet` tool and the Python `tetcast.mesh2tet` are thin wrappers around it.
 ///
 /// @code
@@ -63,8 +63,9 @@ struct SurfaceToTetReport {
 
 /// Converts a closed surface. `what` names it in messages (its path, or "surface").
 /// @throws ValueError for bad options or a surface that cannot be tetrahedralized even after
-/// the repairs (the problems named, with the ids of the surface given); ConversionError "<what>: <TetGen's reason>" if TetGen fails, or if the
-/// tets' volume misses the enclosed volume by more than 1%.
+/// the repairs (the problems named, with the ids of the surface given); ConversionError "<what>:
+/// <TetGen's reason>" if TetGen fails, or if the tets' volume misses the enclosed volume by more
+/// than 1%.
 TetMesh surfaceToTet(const SurfaceMesh& surface, const std::string& what,
                      const SurfaceToTetOptions& options = {}, SurfaceToTetReport* report = nullptr);
 
