@@ -57,7 +57,15 @@ TetMesh convertSurface(const SurfaceMesh& surface, const std::string& what,
               {"tetgen_runs", r.tetgenRuns},
               {"preserve_surface", o.preserveSurface},
               {"fields", mesh.fieldNames()},
-              {"repairs", r.repair.notes}};
+              {"repairs",
+               {{"merged_points", r.repair.mergedPoints},
+                {"collapsed_triangles", r.repair.collapsedTriangles},
+                {"zero_area_triangles", r.repair.zeroAreaTriangles},
+                {"unused_points", r.repair.unusedPoints},
+                {"flipped_triangles", r.repair.flippedTriangles},
+                {"components", r.repair.components},
+                {"components_turned", r.repair.componentsTurned},
+                {"notes", r.repair.notes}}}};
     if (r.targetMissed) report["warning"] = "target_tets: " + r.targetMessage;
     return mesh;
 }
@@ -166,6 +174,9 @@ Args:
     sample: a .vdb file whose grids are sampled at the vertices (needs the VDB importer).
     grids: the grids of `sample` to sample (default: the first).
     threads: threads for field sampling (0 = all cores).
+
+Duplicate points, zero-area triangles and inconsistent or inward winding are repaired first,
+as `tetcast mesh2tet` does; conversion_report["repairs"] says what was changed.
 
 Returns:
     The TetMesh; its conversion_report holds the summary `tetcast mesh2tet --json` prints.

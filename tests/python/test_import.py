@@ -75,6 +75,19 @@ def test_mesh2tet_from_arrays_and_target(tmp_path):
 
 
 @needs_mesh2tet
+def test_mesh2tet_repairs_winding_as_the_tool_does(tmp_path):
+    flipped = CUBE_TRIANGLES.copy()
+    flipped[::3] = flipped[::3, ::-1]  # every third triangle wound the other way
+    mesh = tetcast.mesh2tet((CUBE_POINTS, flipped))
+    rep = mesh.conversion_report["repairs"]
+    assert rep["flipped_triangles"] == 4 and len(rep["notes"]) == 1
+    assert mesh.info()["total_volume"] == pytest.approx(1.0, rel=1e-12)
+    proc = run_tool("mesh2tet", write_off(tmp_path / "f.off", CUBE_POINTS, flipped),
+                    tmp_path / "f.vtu", "--json")
+    assert json.loads(proc.stdout)["repairs"] == rep
+
+
+@needs_mesh2tet
 def test_mesh2tet_errors(tmp_path):
     with pytest.raises(tetcast.ValueError, match="not closed"):
         tetcast.mesh2tet((CUBE_POINTS, CUBE_TRIANGLES[:-1]))
