@@ -1,11 +1,14 @@
-// bench_surface_check SURFACE... [--rounds N] [--threads T]: times, per surface, the repair,
-// the topological checks, the BVH self-intersection test and TetGen's -d test (the one the
+// bench_surface_check SURFACE... [--rounds N] [--threads T] [--cpu]: times, per surface, the
+// repair, the topological checks, the BVH self-intersection test and TetGen's -d test (the one the
 // check used before), alternating the last two in each round; prints medians and the median
-// of the per-round ratios, and whether both tests flag the same triangles.
+// of the per-round ratios, and whether both tests flag the same triangles. --cpu measures the
+// calling thread's CPU time instead of wall time (with --threads 1 everything runs on it),
+// which a machine shared with other jobs disturbs less.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -24,11 +27,23 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+bool gCpuTime = false;
+
+double now() {
+    if (gCpuTime) {
+        timespec ts{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+        return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+    }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
+
 template <typename F>
 double seconds(F&& f) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = now();
     f();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return now() - t0;
 }
 
 }  // namespace
@@ -42,11 +57,18 @@ int main(int argc, char** argv) {
             rounds = std::atoi(argv[++i]);
         else if (a == "--threads" && i + 1 < argc)
             threads = std::atoi(argv[++i]);
+        else if (a == "--cpu")
+            gCpuTime = true;
         else
             files.push_back(a);
     }
     if (files.empty()) {
-        std::fprintf(stderr, "usage: bench_surface_check SURFACE... [--rounds N] [--threads T]\n");
+        std::fprintf(stderr,
+                     "usage: bench_surface_check SURFACE... [--rounds N] [--threads T] [--cpu]\n");
+        return 2;
+    }
+    if (gCpuTime && threads != 1) {
+        std::fprintf(stderr, "bench_surface_check: --cpu needs --threads 1\n");
         return 2;
     }
     std::printf("%-28s %7s %10s %9s %9s %9s %9s %8s %s\n", "surface", "tris", "box_pairs",

@@ -302,22 +302,34 @@ bool trianglesIntersect(const std::vector<Vec3d>& points, const Triangle& a, con
 
 std::vector<Index> findSelfIntersectingTriangles(const SurfaceMesh& surface, int threads) {
     const TriangleBvh bvh(surface);
-    const auto n = std::int64_t(surface.triangles.size());
     // Each pair once (j > i); the triangles found are gathered per range and sorted, so the
     // result does not depend on the thread count or the order the ranges finish in.
     std::vector<Index> faces;
     std::mutex facesMutex;
     parallelFor(
-        0, n, 256,
+        0, std::int64_t(bvh.numLeaves()), 64,
         [&](std::int64_t begin, std::int64_t end) {
-            std::vector<Index> local;
-            for (std::int64_t i = begin; i < end; ++i) {
-                const Triangle& ti = surface.triangles[std::size_t(i)];
-                bvh.forEachOverlap(bvh.box(Index(i)), [&](Index j) {
-                    if (j > Index(i) &&
-                        trianglesIntersect(surface.points, ti, surface.triangles[std::size_t(j)]))
-                        local.push_back(Index(i)), local.push_back(j);
-                });
+            std::vector<Index> local, near;
+            for (std::int64_t leaf = begin; leaf < end; ++leaf) {
+                near.clear();
+                bvh.forEachOverlap(bvh.leafBox(std::size_t(leaf)),
+                                   [&](Index j) { near.push_back(j); });
+                std::size_t count = 0;
+                const Index* mine = bvh.leafTriangles(std::size_t(leaf), count);
+                for (std::size_t k = 0; k < count; ++k) {
+                    const Index i = mine[k];
+                    const Bounds3d& bi = bvh.box(i);
+                    const Triangle& ti = surface.triangles[std::size_t(i)];
+                    for (Index j : near) {
+                        const Bounds3d& bj = bvh.box(j);
+                        if (j <= i || bi.lo.x > bj.hi.x || bj.lo.x > bi.hi.x || bi.lo.y > bj.hi.y ||
+                            bj.lo.y > bi.hi.y || bi.lo.z > bj.hi.z || bj.lo.z > bi.hi.z)
+                            continue;
+                        if (trianglesIntersect(surface.points, ti,
+                                               surface.triangles[std::size_t(j)]))
+                            local.push_back(i), local.push_back(j);
+                    }
+                }
             }
             if (local.empty()) return;
             std::lock_guard<std::mutex> lock(facesMutex);

@@ -46,6 +46,7 @@ std::int32_t TriangleBvh::build(std::int32_t begin, std::int32_t end,
     if (end - begin <= kLeafSize || std::max({d.x, d.y, d.z}) == 0) {
         mNodes[std::size_t(self)].index = begin;
         mNodes[std::size_t(self)].count = end - begin;
+        mLeaves.push_back(std::size_t(self));
         return self;
     }
     // Median split along the widest spread of the centres: balanced, so the depth stays

@@ -32,6 +32,18 @@ class TriangleBvh {
     template <typename F>
     void forEachOverlap(const Bounds3d& query, F&& f) const;
 
+    /// Leaves: a few triangles close together, and their common box. Querying once per leaf
+    /// with its box, then filtering by each triangle's own, descends the tree a few times
+    /// less than querying per triangle.
+    std::size_t numLeaves() const { return mLeaves.size(); }
+    const Bounds3d& leafBox(std::size_t leaf) const { return mNodes[mLeaves[leaf]].box; }
+    /// The triangles of a leaf: [first, first + count) of one array.
+    const Index* leafTriangles(std::size_t leaf, std::size_t& count) const {
+        const Node& n = mNodes[mLeaves[leaf]];
+        count = std::size_t(n.count);
+        return mOrder.data() + n.index;
+    }
+
   private:
     struct Node {
         Bounds3d box;
@@ -49,6 +61,7 @@ class TriangleBvh {
     std::vector<Bounds3d> mBoxes;
     std::vector<Index> mOrder;
     std::vector<Node> mNodes;
+    std::vector<std::size_t> mLeaves;  ///< node ids of the leaves, left to right
 };
 
 template <typename F>
