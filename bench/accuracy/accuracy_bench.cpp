@@ -2,7 +2,10 @@
 // set of scenes, against the renderer's own `reference` integrator (double-precision adaptive
 // quadrature per piece, same traversal). Not a test.
 //
-//   bench_accuracy [--out DIR] [--size PIXELS] [--runs N] [--threads T] [--shared DIR] [--quick]
+//   bench_accuracy [--out DIR] [--size PIXELS] [--runs N] [--threads T] [--data DIR] [--quick]
+//
+// --data DIR: the folder holding data/meshes/knot1.off (default: CGAL's data set, extracted
+// from Debian's libcgal-demo at configure time).
 //
 // Per scene and integrator (method group) and per method (integrator exact): the median of N
 // renders in this process, side by side (wall time of render(), and its cast part), crossings,
@@ -40,7 +43,7 @@ namespace {
 
 struct Options {
     std::string out = "accuracy-out";
-    std::string shared = TETCAST_SHARED_DIR;
+    std::string data = TETCAST_REAL_MESH_ROOT;
     int size = 256;
     int runs = 3;
     int threads = 0;
@@ -160,7 +163,11 @@ std::vector<BenchScene> makeScenes(const Options& o) {
         BenchScene s;
         s.name = "knot1";
         s.what = "torus knot knot1.off, TetGen (q2, max volume)";
-        const SurfaceMesh surf = readSurface(o.shared + "/data/meshes/knot1.off");
+        if (o.data.empty())
+            fail<IoError>(
+                "knot1.off: install the Debian package libcgal-demo and re-run cmake, "
+                "or give --data DIR (holding data/meshes/knot1.off)");
+        const SurfaceMesh surf = readSurface(o.data + "/data/meshes/knot1.off");
         Bounds3d b;
         for (const Vec3d& p : surf.points) b.extend(p);
         const Vec3d ext = b.hi - b.lo;
@@ -319,15 +326,15 @@ int main(int argc, char** argv) {
             o.runs = std::atoi(next().c_str());
         else if (a == "--threads")
             o.threads = std::atoi(next().c_str());
-        else if (a == "--shared")
-            o.shared = next();
+        else if (a == "--data")
+            o.data = next();
         else if (a == "--quick")
             o.quick = true;
         else {
             std::fprintf(
                 stderr,
                 "usage: bench_accuracy [--out DIR] [--size PIXELS] [--runs N] [--threads T] "
-                "[--shared DIR] [--quick]\n");
+                "[--data DIR] [--quick]\n");
             return 2;
         }
     }

@@ -2,27 +2,15 @@
 # which Debian ships in libcgal-demo (scripts/setup.sh installs it); the files the tests need
 # are extracted from its tarball into the build tree at configure time. Without the package
 # the tests that need them skip, naming it.
-set(TETCAST_CGAL_DATA "/usr/share/doc/libcgal-dev/data.tar.gz" CACHE FILEPATH
-    "CGAL's data set (Debian package libcgal-demo): real surfaces for the tests")
+include(TetcastRealMeshes)
 set(TETCAST_REAL_MESHES
     bull.off cheese.off cow.off elephant.off fandisk.off femur.off knot1.off open_cube.off
     pig.stl rotor.off sphere.off sphere.ply sphere.stl)
-set(_real_root ${CMAKE_BINARY_DIR}/test_data/cgal)
-set(_real_dir "")
-if(EXISTS ${TETCAST_CGAL_DATA})
-    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TETCAST_CGAL_DATA})
-    set(_patterns "")
-    foreach(name IN LISTS TETCAST_REAL_MESHES)
-        if(NOT EXISTS ${_real_root}/data/meshes/${name})
-            list(APPEND _patterns data/meshes/${name})
-        endif()
-    endforeach()
-    if(_patterns)
-        file(ARCHIVE_EXTRACT INPUT ${TETCAST_CGAL_DATA} DESTINATION ${_real_root}
-             PATTERNS ${_patterns})
-    endif()
+tetcast_real_meshes(_real_root ${TETCAST_REAL_MESHES})
+if(_real_root)
     set(_real_dir ${_real_root}/data/meshes)
 else()
+    set(_real_dir "")
     message(STATUS "tetcast: ${TETCAST_CGAL_DATA} not found (Debian package libcgal-demo): "
                    "the tests on real surfaces will skip")
 endif()
