@@ -150,3 +150,50 @@ def test_vdb2tet_errors(tmp_path):
     with pytest.raises(RuntimeError, match="stop here"):
         tetcast.vdb2tet(vdb, progress=fail, out=tmp_path / "never.vtu")
     assert not (tmp_path / "never.vtu").exists()
+
+
+def _flying_edges_sphere(vtk, n=16, iso=30.0):
+    """An ellipsoid contoured by VTK's vtkFlyingEdges3D from integer values, so the iso value
+    falls exactly on grid points: VTK then leaves coincident points and zero-area triangles."""
+    img = vtk.vtkImageData()
+    img.SetDimensions(n, n, n)
+    values = vtk.vtkDoubleArray()
+    c = (n - 1) / 2.0
+    for k in range(n):
+        for j in range(n):
+            for i in range(n):
+                values.InsertNextValue(float(round((i - c) ** 2 + (j - c) ** 2 + 1.3 * (k - c) ** 2)))
+    img.GetPointData().SetScalars(values)
+    contour = vtk.vtkFlyingEdges3D()
+    contour.SetInputData(img)
+    contour.SetValue(0, iso)
+    contour.ComputeNormalsOff()
+    contour.Update()
+    return contour.GetOutput()
+
+
+@needs_mesh2tet
+def test_mesh2tet_repairs_what_vtk_writes(tmp_path):
+    vtk = pytest.importorskip("vtk")
+    surface = _flying_edges_sphere(vtk)
+    for writer, name in ((vtk.vtkPLYWriter(), "fe.ply"), (vtk.vtkSTLWriter(), "fe.stl")):
+        writer.SetFileName(str(tmp_path / name))
+        writer.SetInputData(surface)
+        assert writer.Write() == 1
+    # The PLY keeps VTK's points as they are: without repairs it is refused.
+    strict = run_tool("mesh2tet", tmp_path / "fe.ply", tmp_path / "strict.vtu", "--no-repair",
+                      check=False)
+    assert strict.returncode == 1 and "degenerate triangles" in strict.stderr
+    volumes = {}
+    for name in ("fe.ply", "fe.stl"):
+        proc = run_tool("mesh2tet", tmp_path / name, tmp_path / (name + ".vtu"), "--json")
+        summary = json.loads(proc.stdout)
+        assert summary["volume_rel_error"] < 1e-9
+        assert "turned the surface outward" in proc.stderr  # VTK winds this one inward
+        volumes[name] = summary["volume"]
+        if name == "fe.ply":
+            rep = summary["repairs"]
+            assert rep["merged_points"] > 0 and rep["collapsed_triangles"] > 0
+            assert proc.stderr.count("mesh2tet: note:") == len(rep["notes"]) == 3
+    # Both files hold the same surface (OpenMesh's STL reader merges points itself).
+    assert volumes["fe.ply"] == pytest.approx(volumes["fe.stl"], rel=1e-6)
