@@ -14,7 +14,7 @@ PKGS=(
   libgtest-dev libbenchmark-dev             # tests, micro-benchmarks
   pybind11-dev python3-dev python3-numpy python3-pytest python3-openvdb   # Python module
   python3-matplotlib python3-mpmath         # benchmark plots, quadrature error tables
-  libcgal-demo                               # CGAL's data set: the real surfaces of the tests
+  libcgal-demo                              # CGAL's data set: the real surfaces of the tests
   python3-vtk9                              # VTK's writers make test files at test time
 )
 missing=()
