@@ -1,18 +1,24 @@
-// bench_topology: tets per second of buildTopology and bytes per tet, on Kuhn box grids of
-// about 50K, 500K, 4M and 40M tets, with 1 and 2 threads; median of several runs; peak RSS.
-// Prints a markdown table. Usage: bench_topology [max_tets] (default 40000000).
+// bench_topology: tets per second of validateMesh with the adjacency (what `tetcast render`
+// runs), of buildAdjacency alone and of buildTopology, with 1 and 2 threads, on Kuhn box grids
+// of about 50K, 500K, 4M and 40M tets; median of several runs; bytes per tet of the result and
+// the peak resident memory of a validation beyond the mesh (the kernel's high-water mark, reset
+// through /proc/self/clear_refs before it). Prints a markdown table.
+// Usage: bench_topology [max_tets] (default 40000000).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include <tetcast/core/memory.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/topology.h>
+#include <tetcast/tet/validation.h>
 
 namespace {
 
@@ -22,8 +28,11 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-double mib(double bytes) {
-    return bytes / (1024.0 * 1024.0);
+// Resets the peak RSS to the current RSS (Linux 4.0+); false where it cannot.
+bool resetPeakRss() {
+    std::ofstream f("/proc/self/clear_refs");
+    f << "5";
+    return bool(f.flush());
 }
 
 }  // namespace
@@ -40,31 +49,47 @@ int main(int argc, char** argv) {
     // CPU seconds (all threads) beside the wall time: on a shared machine the wall time
     // includes waiting for a core.
     std::printf(
-        "| tets | vertices | threads | median s | median CPU s | runs | Mtets/s | "
-        "topology B/tet | faces | peak RSS MiB |\n");
+        "| tets | threads | validate+adjacency s | CPU s | Mtets/s | adjacency s | Mtets/s | "
+        "topology s | adjacency B/tet | validation peak B/tet beyond mesh |\n");
     std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const Size& s : sizes) {
         if (6.0 * s.n * s.n * s.n > maxTets) break;
-        const TetMesh mesh = makeBoxGrid(s.n, s.n, s.n, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+        TetMesh mesh = makeBoxGrid(s.n, s.n, s.n, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+        const double nt = double(mesh.numTets());
         for (int threads : {1, 2}) {
-            std::vector<double> times, cpuTimes;
-            std::size_t faces = 0, bytes = 0;
+            std::vector<double> validate, cpu, adjacency, topology;
+            std::size_t bytes = 0;
+            double peak = 0;
+            ValidationOptions vo;
+            vo.threads = threads;
             for (int r = 0; r < s.runs; ++r) {
-                const auto t0 = Clock::now();
+                releaseFreedMemory();
+                const std::uint64_t before = currentRssBytes();
+                const bool reset = resetPeakRss();
+                auto t0 = Clock::now();
                 const std::clock_t c0 = std::clock();
-                Topology topo = buildTopology(mesh, threads);
+                TetAdjacency adj;
+                validateMesh(mesh, vo, nullptr, &adj);
                 const std::clock_t c1 = std::clock();
-                const auto t1 = Clock::now();
-                times.push_back(std::chrono::duration<double>(t1 - t0).count());
-                cpuTimes.push_back(double(c1 - c0) / CLOCKS_PER_SEC);
-                faces = topo.numFaces();
-                bytes = topo.memoryBytes();
+                validate.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+                cpu.push_back(double(c1 - c0) / CLOCKS_PER_SEC);
+                if (reset) peak = std::max(peak, double(peakRssBytes() - before) / nt);
+                bytes = adj.memoryBytes();
+                adj = TetAdjacency{};
+                t0 = Clock::now();
+                adj = buildAdjacency(mesh, threads);
+                adjacency.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+                adj = TetAdjacency{};
+                if (r < 2) {
+                    t0 = Clock::now();
+                    const Topology topo = buildTopology(mesh, threads);
+                    topology.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+                }
             }
-            const double med = median(times);
-            const double nt = double(mesh.numTets());
-            std::printf("| %zu | %zu | %d | %.4f | %.4f | %d | %.1f | %.1f | %zu | %.0f |\n",
-                        mesh.numTets(), mesh.numPoints(), threads, med, median(cpuTimes), s.runs,
-                        nt / med / 1e6, double(bytes) / nt, faces, mib(double(peakRssBytes())));
+            const double v = median(validate), a = median(adjacency);
+            std::printf("| %zu | %d | %.4f | %.4f | %.1f | %.4f | %.1f | %.4f | %.1f | %.1f |\n",
+                        mesh.numTets(), threads, v, median(cpu), nt / v / 1e6, a, nt / a / 1e6,
+                        median(topology), double(bytes) / nt, peak);
             std::fflush(stdout);
         }
     }

@@ -24,7 +24,7 @@
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/render/scene.h>
-#include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
 

@@ -16,6 +16,7 @@
 #include <tetcast/import/surface_reader.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_ops.h>
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
 #include <tetcast/tetgen/tetgen_bridge.h>

@@ -14,6 +14,7 @@
 #include <tetcast/render/renderer.h>
 #include <tetcast/render/tet_walk.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_ops.h>
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
 

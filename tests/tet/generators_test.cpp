@@ -1,4 +1,5 @@
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 
 #include <cmath>

@@ -11,6 +11,7 @@
 
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_ops.h>
 #include <tetcast/tet/mesh_stats.h>
 #include <tetcast/tet/validation.h>
 

@@ -7,6 +7,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_ops.h>
 
 #include "tet/tet_test_util.h"
 

@@ -13,6 +13,7 @@
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
 

@@ -18,7 +18,7 @@
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
-#include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
 
@@ -123,22 +123,39 @@ struct LoadedMesh {
     std::string path;
     TetMesh mesh;
     std::unique_ptr<Renderer> renderer;
+    // Seconds of the last load's steps (all zero when the frame reused the mesh).
+    double read = 0, validate = 0, topology = 0, reorder = 0, build = 0;
 };
 
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
+    lm.read = lm.validate = lm.topology = lm.reorder = lm.build = 0;
     if (lm.renderer && lm.path == path) return;
     lm.renderer.reset();
     lm.path.clear();
+    auto t0 = std::chrono::steady_clock::now();
     lm.mesh = readMesh(path);
+    lm.read = secondsSince(t0);
     ValidationOptions vo;
     vo.name = path;
     vo.threads = threads;
     // Errors name the file's elements, so the order comes after validation (and renumbers the
     // adjacency validation built); the renderer walks the mesh in that order.
     TetAdjacency adjacency;
-    validateMesh(lm.mesh, vo, nullptr, &adjacency);
+    t0 = std::chrono::steady_clock::now();
+    const ValidationReport report = validateMesh(lm.mesh, vo, nullptr, &adjacency);
+    const double checked = secondsSince(t0);
+    lm.topology = report.faceSeconds;
+    lm.validate = checked - report.faceSeconds;
+    t0 = std::chrono::steady_clock::now();
     mortonOrder(lm.mesh, &adjacency, threads);
+    lm.reorder = secondsSince(t0);
+    t0 = std::chrono::steady_clock::now();
     lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(adjacency));
+    lm.build = secondsSince(t0);
     lm.path = path;
 }
 
@@ -179,7 +196,10 @@ void run(const RenderCmdOptions& o) {
             loadMesh(lm, scene.meshPath(frame), scene.render.threads);
             const RenderSettings settings = RenderSettings::fromScene(scene, k);
             RenderStats stats;
+            auto t0 = std::chrono::steady_clock::now();
             const Image img = lm.renderer->render(settings, &stats);
+            const double renderSeconds = secondsSince(t0);
+            t0 = std::chrono::steady_clock::now();
             std::ostringstream secs;
             secs << stats.setupSeconds + stats.castSeconds;
             writeExr(out, img,
@@ -192,7 +212,16 @@ void run(const RenderCmdOptions& o) {
                       {"software", std::string("tetcast ") + kVersion}});
             if (!o.preview.empty())
                 writePngPreview(sequence ? applyFramePattern(o.preview, frame) : o.preview, img);
+            const double writeSeconds = secondsSince(t0);
             nlohmann::json js = stats.toJson();
+            // Where the frame's time went, the mesh's load included when this frame loaded it.
+            js["time_split"] = {{"read_seconds", lm.read},
+                                {"validate_seconds", lm.validate},
+                                {"topology_seconds", lm.topology},
+                                {"reorder_seconds", lm.reorder},
+                                {"renderer_build_seconds", lm.build},
+                                {"render_seconds", renderSeconds},
+                                {"write_seconds", writeSeconds}};
             js["frame"] = frame;
             js["output"] = out;
             frameStats.push_back(js);

@@ -14,7 +14,7 @@
 #include <tetcast/io/ascii_numbers.h>
 #include <tetcast/io/base64.h>
 #include <tetcast/io/vtk_types.h>
-#include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_ops.h>
 
 namespace tetcast {
 

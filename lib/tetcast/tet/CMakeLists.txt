@@ -1,7 +1,10 @@
 target_sources(tetcast_core PRIVATE
     generators.cpp
+    mesh_ops.cpp
+    mesh_reorder.cpp
     mesh_stats.cpp
     tet_mesh.cpp
+    face_matching.cpp
     tet_adjacency.cpp
     topology.cpp
     validation.cpp)

@@ -1,10 +1,11 @@
 #pragma once
 /// @file generators.h
-/// @brief Procedural tet grids for tests, examples and benchmarks.
+/// @brief Procedural tet grids for tests, examples and benchmarks (whole-mesh edits are in
+/// mesh_ops.h, the Morton order in mesh_reorder.h).
 #include <cstdint>
 #include <functional>
+#include <string>
 
-#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/tet_mesh.h>
 
 namespace tetcast {
@@ -30,28 +31,10 @@ void addPointField(TetMesh& mesh, const std::string& name,
 void addCellField(TetMesh& mesh, const std::string& name,
                   const std::function<double(const Vec3d&)>& f);
 
-/// Concatenates b into a (vertices re-indexed; fields with the same name and association
-/// present in both are kept, others dropped).
-void appendMesh(TetMesh& a, const TetMesh& b);
-
-/// Translates every vertex.
-void translateMesh(TetMesh& mesh, const Vec3d& offset);
-
 /// A tetrahedralized ball: the (2n)^3 Kuhn grid of the cube [-1,1]^3, each vertex moved
 /// radially so that the cube's shells become spheres (p -> p |p|_inf / |p|_2), then scaled by
 /// `radius` and moved to `center`. Every tet stays positively oriented; the boundary vertices
 /// lie on the sphere. @throws ValueError if n < 1 or too large, or radius <= 0.
 TetMesh makeBall(int n, double radius = 1.0, const Vec3d& center = {0, 0, 0});
-
-/// Reorders the tets along a Morton (Z-order) curve of their centroids, then the vertices in
-/// order of first use by the reordered tets (unused vertices last, in their old order).
-/// Fields follow their elements. Deterministic; ties keep the old order. Scratch: 8 bytes per
-/// tet and per vertex, plus copies of the point arrays; the tets move in place.
-/// @throws ValueError if a tet has a vertex out of range.
-void mortonOrder(TetMesh& mesh);
-/// The same, and `adjacency` (of this mesh, or null) is renumbered along, in place: validation
-/// can build it with the file's ids in its messages, and the order need not rebuild it.
-/// @throws ValueError also if the adjacency has another number of tets.
-void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads = 0);
 
 }  // namespace tetcast

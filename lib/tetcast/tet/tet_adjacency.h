@@ -36,10 +36,11 @@ struct TetAdjacency {
     std::size_t memoryBytes() const { return across.capacity() * sizeof(across[0]); }
 };
 
-/// Builds the adjacency. `threads` as in parallelFor. Memory beyond the result: 8 bytes per
-/// vertex and a scratch of 32 MiB or 2 bytes per tet, whichever is more: the faces are matched
-/// in slices of their lowest vertex, of at most `sliceHalfFaces` half-faces each (0: that
-/// default; a vertex's faces are never split) and 16 bytes a half-face.
+/// Builds the adjacency. `threads` as in parallelFor; the result is the same for any thread
+/// count. Memory beyond the result: 16 bytes per tet (a code per half-face, bucketed by the
+/// face's lowest vertex) and under a byte per tet of counts. The lowest vertices are cut into
+/// partitions of about `sliceHalfFaces` half-faces on average (0: a default that fits in the L2
+/// cache), each matched on its own.
 /// @throws ValueError naming the face and its tets if a face is shared by more than two tets,
 /// naming the tet if a vertex id is out of range, or if the mesh has more than kMaxTets tets.
 TetAdjacency buildAdjacency(const TetMesh& mesh, int threads = 0, std::int64_t sliceHalfFaces = 0);

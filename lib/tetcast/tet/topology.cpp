@@ -1,11 +1,11 @@
 // Topology: unique faces from the adjacency.
 //
 // 1-3. buildAdjacency pairs every half-face (tet, corner) with the other half-face of its face,
-//    or none on the boundary (tet_adjacency.cpp: faces bucketed by their lowest vertex).
+//    or none on the boundary (face_matching.cpp: faces bucketed by their lowest vertex).
 // 4. Number the faces in the order of their first half-face (tet order, then k), so a
 //    space-filling order of the tets carries over to the faces.
 // The result is identical for any thread count. Memory beyond the result: the adjacency
-// (16 bytes per tet) and its build's scratch.
+// (16 bytes per tet) and its build's scratch (16 bytes per tet).
 #include <tetcast/tet/topology.h>
 
 #include <algorithm>
@@ -40,9 +40,15 @@ constexpr std::int64_t kBlock = 1 << 14;
 }  // namespace
 
 Topology buildTopology(const TetMesh& mesh, int threads) {
-    const std::int64_t nt = std::int64_t(mesh.tets.size());
     // Steps 1-3: every half-face's partner (or none on the boundary).
-    TetAdjacency adj = buildAdjacency(mesh, threads);
+    return buildTopology(mesh, buildAdjacency(mesh, threads), threads);
+}
+
+Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads) {
+    const std::int64_t nt = std::int64_t(mesh.tets.size());
+    if (adj.across.size() != mesh.tets.size())
+        fail<ValueError>("topology: the adjacency has ", adj.across.size(), " tets, the mesh ",
+                         nt);
     Topology topo;
     detail::allocateHuge(topo.tetNeighbors, std::size_t(nt));
     parallelFor(

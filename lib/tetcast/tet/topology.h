@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <vector>
 
+#include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/tet_mesh.h>
 
 namespace tetcast {
@@ -31,6 +32,9 @@ struct Topology {
 /// @throws ValueError naming the face and its tets if a face is shared by more than two tets,
 /// or if the mesh has more elements than `Index` can address.
 Topology buildTopology(const TetMesh& mesh, int threads = 0);
+/// The same from the mesh's adjacency (buildAdjacency or validateMesh gave it).
+/// @throws ValueError if the adjacency has another number of tets or too many faces.
+Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adjacency, int threads = 0);
 
 /// Number of connected components (tets joined through shared faces).
 std::size_t countComponents(const TetMesh& mesh, const Topology& topo);

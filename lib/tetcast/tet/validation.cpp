@@ -2,13 +2,17 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <sstream>
 
 #include <tetcast/core/error.h>
+#include <tetcast/core/huge_pages.h>
 #include <tetcast/core/parallel.h>
+
+#include "face_matching.h"
 
 namespace tetcast {
 
@@ -73,75 +77,6 @@ const char* associationText(FieldAssociation a) {
     return a == FieldAssociation::Point ? "vertex" : "tet";
 }
 
-// Two tets with the same vertex set, as (lower id, higher id) of the lowest such pair, or
-// {kNone, kNone}. Tets are bucketed by their lowest vertex and each bucket sorted.
-std::pair<std::int64_t, std::int64_t> firstDuplicate(const TetMesh& mesh, int threads) {
-    struct Key {
-        std::array<Index, 3> rest;
-        Index tet;
-        bool operator<(const Key& o) const { return rest != o.rest ? rest < o.rest : tet < o.tet; }
-    };
-    const std::int64_t nt = std::int64_t(mesh.tets.size());
-    const std::int64_t nv = std::int64_t(mesh.points.size());
-    auto sorted = [&](std::int64_t t) {
-        Tet s = mesh.tets[std::size_t(t)];
-        std::sort(s.begin(), s.end());
-        return s;
-    };
-    std::vector<std::atomic<std::int64_t>> cursor(std::size_t(nv) + 1);
-    for (auto& c : cursor) c.store(0, std::memory_order_relaxed);
-    parallelFor(
-        0, nt, kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t t = b; t < e; ++t)
-                cursor[std::size_t(sorted(t)[0])].fetch_add(1, std::memory_order_relaxed);
-        },
-        threads);
-    std::vector<std::int64_t> start(std::size_t(nv) + 1);
-    std::int64_t sum = 0;
-    for (std::size_t v = 0; v < start.size(); ++v) {
-        start[v] = sum;
-        sum += cursor[v].load(std::memory_order_relaxed);
-        cursor[v].store(start[v], std::memory_order_relaxed);
-    }
-    std::vector<Key> keys(static_cast<std::size_t>(nt));
-    parallelFor(
-        0, nt, kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t t = b; t < e; ++t) {
-                const Tet s = sorted(t);
-                const auto pos = cursor[std::size_t(s[0])].fetch_add(1, std::memory_order_relaxed);
-                keys[std::size_t(pos)] = {{s[1], s[2], s[3]}, Index(t)};
-            }
-        },
-        threads);
-    // Per bucket, the lowest duplicate pair; then the lowest over all buckets.
-    std::atomic<std::int64_t> best{kNone};
-    parallelFor(
-        0, nv, 1024,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t v = b; v < e; ++v) {
-                Key* first = keys.data() + start[std::size_t(v)];
-                Key* last = keys.data() + start[std::size_t(v) + 1];
-                std::sort(first, last);
-                for (Key* k = first; k + 1 < last; ++k)
-                    if (k[0].rest == k[1].rest) atomicMin(best, std::int64_t(k[0].tet));
-            }
-        },
-        threads);
-    const std::int64_t a = best.load();
-    if (a == kNone) return {kNone, kNone};
-    // Lowest partner of tet a: a second look at its bucket, serially.
-    const Tet sa = sorted(a);
-    std::int64_t other = kNone;
-    for (std::int64_t i = start[std::size_t(sa[0])]; i < start[std::size_t(sa[0]) + 1]; ++i) {
-        const Key& k = keys[std::size_t(i)];
-        if (k.tet != a && k.rest == std::array<Index, 3>{sa[1], sa[2], sa[3]})
-            other = std::min<std::int64_t>(other, k.tet);
-    }
-    return {std::min(a, other), std::max(a, other)};
-}
-
 }  // namespace
 
 ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, Topology* topology,
@@ -189,17 +124,68 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
         report.nonFiniteValues += countWhere(n, threads, bad);
     }
 
-    // Vertex ids: in range and distinct within each tet.
-    auto badTet = [&](std::int64_t t) {
-        const Tet& q = mesh.tets[std::size_t(t)];
-        for (int i = 0; i < 4; ++i) {
-            if (q[std::size_t(i)] < 0 || q[std::size_t(i)] >= nv) return true;
-            for (int j = 0; j < i; ++j)
-                if (q[std::size_t(i)] == q[std::size_t(j)]) return true;
-        }
-        return false;
+    // One pass over the tets: vertex ids in range and distinct, then the orientation by the
+    // exact predicate, in fixed blocks so the first offender and the zero-volume list are the
+    // same for any thread count. An inverted tet is only marked here: the mesh changes once
+    // every check has passed, so the messages show the file's tets.
+    std::vector<std::uint8_t> finitePoint;
+    if (report.nonFinitePoints > 0) {
+        finitePoint.resize(std::size_t(nv));
+        for (std::int64_t i = 0; i < nv; ++i)
+            finitePoint[std::size_t(i)] = isFinite(mesh.points[std::size_t(i)]);
+    }
+    struct BlockResult {
+        std::size_t inverted = 0, zero = 0;
+        std::int64_t firstInverted = kNone, firstBad = kNone;
+        std::vector<Index> zeroTets;
     };
-    if (const std::int64_t t = firstWhere(nt, threads, badTet); t != kNone) {
+    static_assert(kBlock % 64 == 0, "a block owns whole words of the swap bits");
+    const std::int64_t nBlocks = (nt + kBlock - 1) / kBlock;
+    std::vector<BlockResult> blocks(static_cast<std::size_t>(nBlocks));
+    std::vector<std::uint64_t> swapBits(std::size_t((nt + 63) / 64), 0);
+    std::atomic<bool> anyBad{false};
+    parallelFor(
+        0, nBlocks, 1,
+        [&](std::int64_t bb, std::int64_t be) {
+            for (std::int64_t blk = bb; blk < be; ++blk) {
+                BlockResult& r = blocks[std::size_t(blk)];
+                for (std::int64_t t = blk * kBlock, te = std::min(nt, t + kBlock); t < te; ++t) {
+                    const Tet& q = mesh.tets[std::size_t(t)];
+                    bool bad = false;
+                    for (int i = 0; i < 4; ++i) {
+                        bad |= q[std::size_t(i)] < 0 || q[std::size_t(i)] >= nv;
+                        for (int j = 0; j < i; ++j) bad |= q[std::size_t(i)] == q[std::size_t(j)];
+                    }
+                    if (bad) {
+                        if (r.firstBad == kNone) r.firstBad = t;
+                        anyBad.store(true, std::memory_order_relaxed);
+                        continue;
+                    }
+                    // An error is coming: the orientations no longer matter.
+                    if (anyBad.load(std::memory_order_relaxed)) continue;
+                    if (!finitePoint.empty() &&
+                        !(finitePoint[std::size_t(q[0])] && finitePoint[std::size_t(q[1])] &&
+                          finitePoint[std::size_t(q[2])] && finitePoint[std::size_t(q[3])]))
+                        continue;
+                    const int s = orient3dSign(
+                        mesh.points[std::size_t(q[0])], mesh.points[std::size_t(q[1])],
+                        mesh.points[std::size_t(q[2])], mesh.points[std::size_t(q[3])]);
+                    if (s < 0) {
+                        if (r.firstInverted == kNone) r.firstInverted = t;
+                        if (options.fixOrientation)
+                            swapBits[std::size_t(t >> 6)] |= std::uint64_t(1) << (t & 63);
+                        ++r.inverted;
+                    } else if (s == 0) {
+                        ++r.zero;
+                        if (r.zeroTets.size() < kMaxListed) r.zeroTets.push_back(Index(t));
+                    }
+                }
+            }
+        },
+        threads);
+    for (const auto& r : blocks) {
+        if (r.firstBad == kNone) continue;
+        const std::int64_t t = r.firstBad;
         const Tet& q = mesh.tets[std::size_t(t)];
         for (Index v : q)
             if (v < 0 || v >= nv)
@@ -211,53 +197,28 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
                     fail<ValueError>(name, ": tet ", t, " repeats vertex ", q[std::size_t(i)], " ",
                                      tetText(q));
     }
+    std::size_t inverted = 0;
+    for (const auto& r : blocks) inverted += r.inverted;
 
-    // Duplicate tets (same vertex set, any order).
-    if (const auto [a, b] = firstDuplicate(mesh, threads); a != kNone)
-        fail<ValueError>(name, ": tets ", a, " and ", b, " have the same vertices ",
-                         tetText(mesh.tets[std::size_t(a)]), " and ",
-                         tetText(mesh.tets[std::size_t(b)]));
+    // Duplicate tets (they share all four faces) and faces of more than two tets, in one
+    // matching of the half-faces, of the tets as they will be after the fix.
+    const bool faces = topology || adjacency || options.checkFaces;
+    if (nt > TetAdjacency::kMaxTets)
+        fail<ValueError>(name, ": ", nt, " tets and ", nv, " vertices: more than ",
+                         TetAdjacency::kMaxTets, " tets or a 32-bit vertex index can address");
+    const auto faceStart = std::chrono::steady_clock::now();
+    TetAdjacency adj;
+    if (topology || adjacency) detail::allocateHuge(adj.across, std::size_t(nt));
+    detail::FaceMatchOptions match;
+    match.swapped = options.fixOrientation && inverted > 0 ? swapBits.data() : nullptr;
+    match.findDuplicates = true;
+    const detail::FaceMatchResult m = detail::matchFaces(
+        mesh, threads, match, adj.across.empty() ? nullptr : adj.across[0].data());
+    if (m.duplicateA != kNone)
+        fail<ValueError>(name, ": tets ", m.duplicateA, " and ", m.duplicateB,
+                         " have the same vertices ", tetText(mesh.tets[std::size_t(m.duplicateA)]),
+                         " and ", tetText(mesh.tets[std::size_t(m.duplicateB)]));
 
-    // Orientation by the exact predicate, in fixed blocks so the zero-volume list is ordered.
-    std::vector<std::uint8_t> finitePoint;
-    if (report.nonFinitePoints > 0) {
-        finitePoint.resize(std::size_t(nv));
-        for (std::int64_t i = 0; i < nv; ++i)
-            finitePoint[std::size_t(i)] = isFinite(mesh.points[std::size_t(i)]);
-    }
-    struct BlockResult {
-        std::size_t inverted = 0, zero = 0;
-        std::int64_t firstInverted = kNone;
-        std::vector<Index> zeroTets;
-    };
-    const std::int64_t nBlocks = (nt + kBlock - 1) / kBlock;
-    std::vector<BlockResult> blocks(static_cast<std::size_t>(nBlocks));
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk) {
-                BlockResult& r = blocks[std::size_t(blk)];
-                for (std::int64_t t = blk * kBlock, te = std::min(nt, t + kBlock); t < te; ++t) {
-                    Tet& q = mesh.tets[std::size_t(t)];
-                    if (!finitePoint.empty() &&
-                        !(finitePoint[std::size_t(q[0])] && finitePoint[std::size_t(q[1])] &&
-                          finitePoint[std::size_t(q[2])] && finitePoint[std::size_t(q[3])]))
-                        continue;
-                    const int s = orient3dSign(
-                        mesh.points[std::size_t(q[0])], mesh.points[std::size_t(q[1])],
-                        mesh.points[std::size_t(q[2])], mesh.points[std::size_t(q[3])]);
-                    if (s < 0) {
-                        if (r.firstInverted == kNone) r.firstInverted = t;
-                        if (options.fixOrientation) std::swap(q[2], q[3]);
-                        ++r.inverted;
-                    } else if (s == 0) {
-                        ++r.zero;
-                        if (r.zeroTets.size() < kMaxListed) r.zeroTets.push_back(Index(t));
-                    }
-                }
-            }
-        },
-        threads);
     for (const auto& r : blocks) {
         if (!options.fixOrientation && r.firstInverted != kNone)
             fail<ValueError>(name, ": tet ", r.firstInverted, " ",
@@ -268,22 +229,26 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
         for (Index t : r.zeroTets)
             if (report.zeroVolumeTets.size() < kMaxListed) report.zeroVolumeTets.push_back(t);
     }
+    if (faces && !m.sharedFace.empty()) fail<ValueError>(name, ": ", m.sharedFace);
 
-    // Faces shared by more than two tets come out of the topology build.
-    if (topology || adjacency || options.checkFaces) {
-        try {
-            if (topology) *topology = buildTopology(mesh, threads);
-            if (adjacency || !topology) {
-                TetAdjacency adj = buildAdjacency(mesh, threads);
-                if (adjacency) *adjacency = std::move(adj);
-            }
-        } catch (const ValueError& e) {
-            std::string what = e.what();
-            const std::string prefix = "topology: ";
-            if (what.compare(0, prefix.size(), prefix) == 0) what = what.substr(prefix.size());
-            fail<ValueError>(name, ": ", what);
-        }
-    }
+    // Every check passed: fix the orientations.
+    if (match.swapped)
+        parallelFor(
+            0, std::int64_t(swapBits.size()), kBlock / 64,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t w = b; w < e; ++w)
+                    for (std::uint64_t bits = swapBits[std::size_t(w)]; bits; bits &= bits - 1) {
+                        Tet& q = mesh.tets[std::size_t(w * 64 + __builtin_ctzll(bits))];
+                        std::swap(q[2], q[3]);
+                    }
+            },
+            threads);
+    adj.numFaces = m.numFaces;
+    adj.numBoundaryFaces = m.numBoundaryFaces;
+    if (topology) *topology = buildTopology(mesh, adj, threads);
+    if (adjacency) *adjacency = std::move(adj);
+    report.faceSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - faceStart).count();
     return report;
 }
 

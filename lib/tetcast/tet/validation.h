@@ -49,12 +49,17 @@ struct ValidationReport {
     std::size_t nonFinitePoints = 0;    ///< Vertices with a NaN or infinite coordinate.
     std::size_t nonFiniteValues = 0;    ///< NaN or infinite field values, all fields.
     std::vector<Index> zeroVolumeTets;  ///< The first few zero-volume tets (at most 16).
+    /// Seconds spent matching the faces (duplicate tets, shared faces, the adjacency and the
+    /// topology when asked for): the topology's share of the validation's time.
+    double faceSeconds = 0;
 };
 
 /// Validates `mesh` in place (see the file comment). When `topology` or `adjacency` is given
 /// it receives that connectivity of the fixed mesh (so it is built once), and the face check is
-/// done regardless of `options.checkFaces`. Without a topology the check builds the adjacency
-/// only (16 bytes per tet instead of about 70).
+/// done regardless of `options.checkFaces`. The checks of the tets (ids, orientation) take
+/// one pass; duplicate tets and over-shared faces one matching of the half-faces (16 bytes a
+/// tet of scratch, freed on return); the mesh changes (orientation fixes) only when every
+/// check has passed.
 /// @throws ValueError naming the file, the element and the problem.
 ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options = {},
                               Topology* topology = nullptr, TetAdjacency* adjacency = nullptr);

@@ -1,0 +1,300 @@
+// Morton order in parallel: a key per tet, a stable radix sort on it, the vertices' first use
+// found block by block, then every array gathered into its new order.
+#include <tetcast/tet/mesh_reorder.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <tetcast/core/error.h>
+#include <tetcast/core/huge_pages.h>
+#include <tetcast/core/parallel.h>
+
+namespace tetcast {
+
+namespace {
+
+constexpr std::int64_t kBlock = 1 << 14;
+constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
+
+// Spreads the low 21 bits of x to every third bit.
+std::uint64_t spreadBits(std::uint64_t x) {
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
+}
+
+void atomicMin(std::atomic<std::int64_t>& slot, std::int64_t value) {
+    std::int64_t cur = slot.load(std::memory_order_relaxed);
+    while (value < cur && !slot.compare_exchange_weak(cur, value, std::memory_order_relaxed)) {
+    }
+}
+
+// Sorts by the high 32 bits, stably: LSD radix, three passes of 11 bits, per-block counts over
+// fixed blocks. The words' low bits are distinct and ascending, so this is their full order.
+void sortByHigh32(std::vector<std::uint64_t>& a, int threads) {
+    const std::int64_t n = std::int64_t(a.size());
+    if (n < (std::int64_t(1) << 16)) {
+        std::sort(a.begin(), a.end());
+        return;
+    }
+    constexpr int kBits = 11;
+    constexpr std::int64_t kRadix = std::int64_t(1) << kBits;
+    const std::int64_t blockSize = std::max<std::int64_t>(std::int64_t(1) << 16, n / 64);
+    const std::int64_t nb = (n + blockSize - 1) / blockSize;
+    std::vector<std::uint64_t> tmp;
+    detail::allocateHuge(tmp, std::size_t(n));
+    std::vector<std::uint64_t> counts(std::size_t(nb * kRadix));
+    for (int pass = 0; pass < 3; ++pass) {
+        const int shift = 32 + kBits * pass;
+        const std::uint64_t* src = a.data();
+        std::uint64_t* dst = tmp.data();
+        parallelFor(
+            0, nb, 1,
+            [&](std::int64_t bb, std::int64_t be) {
+                for (std::int64_t blk = bb; blk < be; ++blk) {
+                    std::uint64_t* c = counts.data() + blk * kRadix;
+                    std::fill(c, c + kRadix, 0);
+                    for (std::int64_t i = blk * blockSize, e = std::min(n, i + blockSize); i < e;
+                         ++i)
+                        ++c[(src[i] >> shift) & (kRadix - 1)];
+                }
+            },
+            threads);
+        // Digit-major, then block: each block's counts become its cursors.
+        std::uint64_t sum = 0;
+        for (std::int64_t d = 0; d < kRadix; ++d)
+            for (std::int64_t blk = 0; blk < nb; ++blk) {
+                std::uint64_t& c = counts[std::size_t(blk * kRadix + d)];
+                const std::uint64_t k = c;
+                c = sum;
+                sum += k;
+            }
+        parallelFor(
+            0, nb, 1,
+            [&](std::int64_t bb, std::int64_t be) {
+                for (std::int64_t blk = bb; blk < be; ++blk) {
+                    std::uint64_t* c = counts.data() + blk * kRadix;
+                    for (std::int64_t i = blk * blockSize, e = std::min(n, i + blockSize); i < e;
+                         ++i)
+                        dst[c[(src[i] >> shift) & (kRadix - 1)]++] = src[i];
+                }
+            },
+            threads);
+        a.swap(tmp);
+    }
+}
+
+// out[i] = f(in[oldAt(i)]) for every new position i, into a fresh array that replaces `rows`.
+template <typename Row, typename OldAt, typename Map>
+void gather(std::vector<Row>& rows, const OldAt& oldAt, const Map& map, int threads) {
+    const std::int64_t n = std::int64_t(rows.size());
+    std::vector<Row> out;
+    detail::allocateHuge(out, std::size_t(n));
+    parallelFor(
+        0, n, kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                out[std::size_t(i)] = map(rows[std::size_t(oldAt(std::size_t(i)))]);
+        },
+        threads);
+    rows = std::move(out);
+}
+
+}  // namespace
+
+void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
+    const std::size_t nt = mesh.tets.size(), nv = mesh.points.size();
+    if (std::int64_t(nt) > TetAdjacency::kMaxTets)
+        fail<ValueError>("morton order: ", nt, " tets, more than ", TetAdjacency::kMaxTets);
+    {
+        std::atomic<std::int64_t> bad{kNone};
+        parallelFor(
+            0, std::int64_t(nt), kBlock,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t t = b; t < e; ++t)
+                    for (Index v : mesh.tets[std::size_t(t)])
+                        if (v < 0 || std::size_t(v) >= nv) {
+                            atomicMin(bad, t);
+                            return;
+                        }
+            },
+            threads);
+        if (const std::int64_t t = bad.load(); t != kNone)
+            for (Index v : mesh.tets[std::size_t(t)])
+                if (v < 0 || std::size_t(v) >= nv)
+                    fail<ValueError>("morton order: tet ", t, " has vertex ", v,
+                                     " out of range [0, ", nv, ")");
+    }
+    // Check the fields first so a bad one leaves the mesh untouched.
+    for (const auto& f : mesh.fields) {
+        const std::size_t expected = f.association == FieldAssociation::Point ? nv : nt;
+        if (f.values.size() != expected)
+            fail<ValueError>("morton order: field '", f.name, "' has ", f.values.size(),
+                             " values, expected ", expected);
+    }
+    if (adjacency && adjacency->across.size() != nt)
+        fail<ValueError>("morton order: the adjacency has ", adjacency->across.size(),
+                         " tets, the mesh ", nt);
+    // One 64-bit word per tet: first the sort key (the centroid's Morton code on a 2^21 lattice
+    // over the finite bounds, its top 32 bits, then the old id: ties keep the old order), then
+    // the old id at each new position (bits 0-29) and the new id of each old tet (bits 32-61).
+    Bounds3d box;
+    for (const auto& p : mesh.points)
+        if (isFinite(p)) box.extend(p);
+    const Vec3d extent = box.empty() ? Vec3d{1, 1, 1} : box.diagonal();
+    std::vector<std::uint64_t> word;
+    detail::allocateHuge(word, nt);
+    parallelFor(
+        0, std::int64_t(nt), 1 << 15,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t t = b; t < e; ++t) {
+                Vec3d c{};
+                for (Index v : mesh.tets[std::size_t(t)]) c += mesh.points[std::size_t(v)];
+                c = c * 0.25;
+                std::uint64_t code = 0;
+                for (int a = 0; a < 3; ++a) {
+                    const auto ax = std::size_t(a);
+                    const double rel = extent[ax] > 0 ? (c[ax] - box.lo[ax]) / extent[ax] : 0.0;
+                    // NaN and out-of-range centroids clamp to the lattice.
+                    const double q = std::isnan(rel) ? 0.0 : std::clamp(rel, 0.0, 1.0) * 2097151.0;
+                    code |= spreadBits(std::uint64_t(q)) << a;
+                }
+                word[std::size_t(t)] = (code >> 31) << 32 | std::uint64_t(t);
+            }
+        },
+        threads);
+    sortByHigh32(word, threads);
+    constexpr std::uint64_t kId = (std::uint64_t(1) << 30) - 1;
+    auto oldAt = [&](std::size_t i) { return std::size_t(word[i] & kId); };
+    parallelFor(
+        0, std::int64_t(nt), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i) word[std::size_t(i)] &= 0xffffffffu;
+        },
+        threads);
+    parallelFor(
+        0, std::int64_t(nt), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                word[oldAt(std::size_t(i))] |= std::uint64_t(i) << 32;
+        },
+        threads);
+    auto newOf = [&](std::size_t old) { return std::uint32_t((word[old] >> 32) & kId); };
+
+    // Vertices in order of first use, block by block of new positions: the first block that
+    // uses each vertex, then each block numbers the vertices it uses first, in its order.
+    const std::int64_t nBlocks = (std::int64_t(nt) + kBlock - 1) / kBlock;
+    constexpr std::uint32_t kUnused = 0xffffffffu;
+    std::unique_ptr<std::atomic<std::uint32_t>[]> firstBlock(new std::atomic<std::uint32_t>[nv]);
+    std::vector<Index> newId(nv, kNoIndex);
+    parallelFor(
+        0, std::int64_t(nv), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t v = b; v < e; ++v)
+                firstBlock[std::size_t(v)].store(kUnused, std::memory_order_relaxed);
+        },
+        threads);
+    parallelFor(
+        0, nBlocks, 1,
+        [&](std::int64_t bb, std::int64_t be) {
+            for (std::int64_t blk = bb; blk < be; ++blk)
+                for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
+                     i < e; ++i)
+                    for (Index v : mesh.tets[oldAt(std::size_t(i))]) {
+                        std::atomic<std::uint32_t>& slot = firstBlock[std::size_t(v)];
+                        std::uint32_t cur = slot.load(std::memory_order_relaxed);
+                        while (std::uint32_t(blk) < cur &&
+                               !slot.compare_exchange_weak(cur, std::uint32_t(blk),
+                                                           std::memory_order_relaxed)) {
+                        }
+                    }
+        },
+        threads);
+    std::vector<Index> blockBase(std::size_t(nBlocks) + 1, 0);
+    parallelFor(
+        0, nBlocks, 1,
+        [&](std::int64_t bb, std::int64_t be) {
+            for (std::int64_t blk = bb; blk < be; ++blk) {
+                Index local = 0;
+                for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
+                     i < e; ++i)
+                    for (Index v : mesh.tets[oldAt(std::size_t(i))])
+                        if (firstBlock[std::size_t(v)].load(std::memory_order_relaxed) ==
+                                std::uint32_t(blk) &&
+                            newId[std::size_t(v)] == kNoIndex)
+                            newId[std::size_t(v)] = local++;
+                blockBase[std::size_t(blk) + 1] = local;
+            }
+        },
+        threads);
+    for (std::size_t b = 0; b < std::size_t(nBlocks); ++b) blockBase[b + 1] += blockBase[b];
+    parallelFor(
+        0, std::int64_t(nv), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t v = b; v < e; ++v) {
+                const std::uint32_t fb = firstBlock[std::size_t(v)].load(std::memory_order_relaxed);
+                if (fb != kUnused) newId[std::size_t(v)] += blockBase[fb];
+            }
+        },
+        threads);
+    {
+        Index next = blockBase[std::size_t(nBlocks)];
+        for (std::size_t v = 0; v < nv; ++v)
+            if (firstBlock[v].load(std::memory_order_relaxed) == kUnused) newId[v] = next++;
+    }
+    firstBlock.reset();
+    std::vector<Index> oldOf(nv);
+    parallelFor(
+        0, std::int64_t(nv), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t v = b; v < e; ++v) oldOf[std::size_t(newId[std::size_t(v)])] = Index(v);
+        },
+        threads);
+
+    // Every array into its new order, one at a time.
+    gather(
+        mesh.tets, oldAt,
+        [&](const Tet& t) {
+            return Tet{newId[std::size_t(t[0])], newId[std::size_t(t[1])],
+                       newId[std::size_t(t[2])], newId[std::size_t(t[3])]};
+        },
+        threads);
+    if (adjacency)
+        gather(
+            adjacency->across, oldAt,
+            [&](const std::array<std::uint32_t, 4>& row) {
+                std::array<std::uint32_t, 4> out;
+                for (int k = 0; k < 4; ++k) {
+                    const std::uint32_t h = row[std::size_t(k)];
+                    out[std::size_t(k)] = h == TetAdjacency::kBoundary
+                                              ? h
+                                              : newOf(std::size_t(h >> 2)) * 4u + (h & 3u);
+                }
+                return out;
+            },
+            threads);
+    for (auto& f : mesh.fields)
+        if (f.association == FieldAssociation::Cell)
+            gather(f.values, oldAt, [](double x) { return x; }, threads);
+    std::vector<std::uint64_t>().swap(word);
+    auto oldVertex = [&](std::size_t i) { return std::size_t(oldOf[i]); };
+    gather(mesh.points, oldVertex, [](const Vec3d& p) { return p; }, threads);
+    for (auto& f : mesh.fields)
+        if (f.association == FieldAssociation::Point)
+            gather(f.values, oldVertex, [](double x) { return x; }, threads);
+}
+
+void mortonOrder(TetMesh& mesh) {
+    mortonOrder(mesh, nullptr);
+}
+
+}  // namespace tetcast
