@@ -1,5 +1,6 @@
 # Mesh files: .vtu (VTK XML), legacy .vtk, TetGen .node/.ele.
 target_sources(tetcast_core PRIVATE
+    array_convert.cpp
     base64.cpp
     mesh_io.cpp
     tetgen_files_io.cpp

@@ -1,6 +1,7 @@
 #include <tetcast/io/vtk_legacy_io.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <charconv>
 #include <cstring>
@@ -10,8 +11,11 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/core/parallel.h>
 #include <tetcast/io/ascii_numbers.h>
 #include <tetcast/io/vtk_types.h>
+
+#include "array_convert.h"
 
 namespace tetcast {
 
@@ -101,8 +105,8 @@ class LegacyReader {
                 const ScalarType type = typeToken("POINTS");
                 const LegacyArray a = readArray(type, np * 3, "POINTS");
                 mesh.points.resize(std::size_t(np));
-                convertToDouble(a.data(), a.type, a.swap, a.count,
-                                reinterpret_cast<double*>(mesh.points.data()));
+                detail::convertToDoubleParallel(a.data(), a.type, a.swap, a.count,
+                                                reinterpret_cast<double*>(mesh.points.data()));
                 havePoints = true;
             } else if (key == "cells") {
                 const std::uint64_t n = count("CELLS", std::uint64_t(kMaxElements) + 1);
@@ -370,7 +374,7 @@ class LegacyReader {
     // but POINT_DATA can come before CELLS in hand-written files).
     void addField(TetMesh&, const std::string& name, int section, const LegacyArray& a) {
         std::vector<double> values(a.count);
-        convertToDouble(a.data(), a.type, a.swap, a.count, values.data());
+        detail::convertToDoubleParallel(a.data(), a.type, a.swap, a.count, values.data());
         mPending.push_back({name, section == 1 ? FieldAssociation::Point : FieldAssociation::Cell,
                             std::move(values)});
     }
@@ -418,6 +422,15 @@ class LegacyReader {
         mesh.tets.resize(std::size_t(nc));
         Index* out = reinterpret_cast<Index*>(mesh.tets.data());
         const std::int64_t n = std::int64_t(np);
+        // In parallel chunks of whole records; on any problem the serial pass below finds the
+        // first one for the message.
+        if (newCells) {
+            if (detail::convertIdsParallel(cells.data(), cells.type, cells.swap, cells.count, out,
+                                           n) == cells.count)
+                return;
+        } else if (convertRecords(cells, nc, out, n)) {
+            return;
+        }
         visitScalars(cells.data(), cells.type, cells.swap, cells.count, [&](std::size_t i, auto v) {
             const std::int64_t x = toInt64(v);
             if (!newCells && i % 5 == 0) {
@@ -429,6 +442,28 @@ class LegacyReader {
                 error("cell ", cell, ": vertex id ", x, " out of range [0, ", np, ")");
             out[newCells ? i : cell * 4 + (i % 5) - 1] = Index(x);
         });
+    }
+
+    // "4 a b c d" records into tets; false if a record is not that or an id is out of range.
+    static bool convertRecords(const LegacyArray& cells, std::uint64_t nc, Index* out,
+                               std::int64_t n) {
+        const std::size_t size = scalarTypeSize(cells.type);
+        std::atomic<bool> ok{true};
+        parallelFor(0, std::int64_t(nc), 1 << 16, [&](std::int64_t b, std::int64_t e) {
+            bool good = true;
+            visitScalars(cells.data() + std::size_t(b) * 5 * size, cells.type, cells.swap,
+                         std::size_t(e - b) * 5, [&](std::size_t i, auto v) {
+                             const std::int64_t x = toInt64(v);
+                             if (i % 5 == 0) {
+                                 good &= x == 4;
+                                 return;
+                             }
+                             good &= x >= 0 && x < n;
+                             out[std::size_t(b) * 4 + (i / 5) * 4 + (i % 5) - 1] = Index(x);
+                         });
+            if (!good) ok.store(false, std::memory_order_relaxed);
+        });
+        return ok.load();
     }
 
     void flushPending(TetMesh& mesh) {

@@ -16,6 +16,8 @@
 #include <tetcast/io/vtk_types.h>
 #include <tetcast/tet/mesh_ops.h>
 
+#include "array_convert.h"
+
 namespace tetcast {
 
 static_assert(sizeof(Vec3d) == 3 * sizeof(double), "points are read as a flat double array");
@@ -407,8 +409,8 @@ class VtuReader {
                 error(label, "Points DataArray has ", a.components, " components, expected 3");
             const ArrayBytes v = decode(a, np * 3, label);
             mesh.points.resize(std::size_t(np));
-            convertToDouble(v.data(), v.type, v.swap, v.count,
-                            reinterpret_cast<double*>(mesh.points.data()));
+            detail::convertToDoubleParallel(v.data(), v.type, v.swap, v.count,
+                                            reinterpret_cast<double*>(mesh.points.data()));
         }
 
         // Cells: every one a VTK_TETRA, so offsets are 4, 8, 12, ...
@@ -428,29 +430,25 @@ class VtuReader {
             const ArrayBytes conn = decode(info[2], nc * 4, label);
             mesh.tets.resize(std::size_t(nc));
             Index* ids = reinterpret_cast<Index*>(mesh.tets.data());
-            bool bad = false;
-            const std::int64_t n = std::int64_t(np);
-            visitScalars(conn.data(), conn.type, conn.swap, conn.count,
-                         [&](std::size_t i, auto value) {
-                             const std::int64_t x = toInt64(value);
-                             ids[i] = Index(x);
-                             bad |= std::uint64_t(x) >= std::uint64_t(n);
-                         });
-            if (bad) {
-                visitScalars(conn.data(), conn.type, conn.swap, conn.count,
-                             [&](std::size_t i, auto value) {
-                                 const std::int64_t x = toInt64(value);
-                                 if (std::uint64_t(x) >= std::uint64_t(n))
-                                     error(label, "cell ", i / 4, ": vertex id ", x,
-                                           " out of range [0, ", np, ")");
-                             });
-            }
+            const std::size_t bad = detail::convertIdsParallel(
+                conn.data(), conn.type, conn.swap, conn.count, ids, std::int64_t(np));
+            if (bad < conn.count)
+                error(label, "cell ", bad / 4, ": vertex id ", valueAt(conn, bad),
+                      " out of range [0, ", np, ")");
         }
 
         // Fields
         readFields(piece.child("PointData"), FieldAssociation::Point, np, label, mesh);
         readFields(piece.child("CellData"), FieldAssociation::Cell, nc, label, mesh);
         return mesh;
+    }
+
+    // The integer value at position i of an array.
+    static std::int64_t valueAt(const ArrayBytes& a, std::size_t i) {
+        std::int64_t x = 0;
+        visitScalars(a.data() + i * scalarTypeSize(a.type), a.type, a.swap, 1,
+                     [&](std::size_t, auto v) { x = toInt64(v); });
+        return x;
     }
 
     void readCellTypes(const ArrayInfo& a, std::uint64_t nc, const std::string& label) const {
@@ -494,7 +492,7 @@ class VtuReader {
             if (!a.type || a.components != 1) continue;
             const ArrayBytes v = decode(a, count, label);
             std::vector<double> values(static_cast<std::size_t>(count));
-            convertToDouble(v.data(), v.type, v.swap, v.count, values.data());
+            detail::convertToDoubleParallel(v.data(), v.type, v.swap, v.count, values.data());
             mesh.addField(a.name.empty() ? "array" + std::to_string(index) : a.name, association,
                           std::move(values));
         }
