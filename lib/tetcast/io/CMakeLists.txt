@@ -2,6 +2,7 @@
 target_sources(tetcast_core PRIVATE
     array_convert.cpp
     base64.cpp
+    file_bytes.cpp
     mesh_io.cpp
     tetgen_files_io.cpp
     vtk_legacy_io.cpp

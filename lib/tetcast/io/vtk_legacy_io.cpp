@@ -16,6 +16,7 @@
 #include <tetcast/io/vtk_types.h>
 
 #include "array_convert.h"
+#include "file_bytes.h"
 
 namespace tetcast {
 
@@ -70,7 +71,7 @@ std::string encodeName(const std::string& s) {
 
 class LegacyReader {
   public:
-    LegacyReader(const std::string& bytes, const std::string& name) : mText(bytes), mName(name) {}
+    LegacyReader(std::string_view bytes, const std::string& name) : mText(bytes), mName(name) {}
 
     TetMesh read() {
         // Header: version line, title line, ASCII|BINARY, DATASET UNSTRUCTURED_GRID.
@@ -515,7 +516,8 @@ TetMesh readVtkLegacyBytes(const std::string& bytes, const std::string& name) {
 }
 
 TetMesh readVtkLegacy(const std::string& path) {
-    return readVtkLegacyBytes(readFileBytes(path), path);
+    const detail::FileBytes bytes = detail::FileBytes::open(path);
+    return LegacyReader(bytes.view(), path).read();
 }
 
 std::string vtkLegacyBytes(const TetMesh& mesh, const MeshWriteOptions& options) {

@@ -17,6 +17,7 @@
 #include <tetcast/tet/mesh_ops.h>
 
 #include "array_convert.h"
+#include "file_bytes.h"
 
 namespace tetcast {
 
@@ -70,7 +71,7 @@ std::optional<std::uint64_t> parseUnsigned(std::string_view s) {
 
 class VtuReader {
   public:
-    VtuReader(std::string bytes, std::string name)
+    VtuReader(detail::FileBytes bytes, std::string name)
         : mBytes(std::move(bytes)), mName(std::move(name)) {}
 
     TetMesh read() {
@@ -498,7 +499,7 @@ class VtuReader {
         }
     }
 
-    std::string mBytes;
+    detail::FileBytes mBytes;
     std::string mName;
     std::string mHead;
     pugi::xml_document mDoc;
@@ -617,11 +618,11 @@ std::string xmlEscape(const std::string& s) {
 }  // namespace
 
 TetMesh readVtuBytes(std::string bytes, const std::string& name) {
-    return VtuReader(std::move(bytes), name).read();
+    return VtuReader(detail::FileBytes(std::move(bytes)), name).read();
 }
 
 TetMesh readVtu(const std::string& path) {
-    return readVtuBytes(readFileBytes(path), path);
+    return VtuReader(detail::FileBytes::open(path), path).read();
 }
 
 std::string vtuBytes(const TetMesh& mesh, const MeshWriteOptions& options) {
