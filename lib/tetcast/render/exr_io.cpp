@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <thread>
 #include <vector>
 
 #include <ImfChannelList.h>
@@ -11,6 +12,7 @@
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
+#include <ImfThreading.h>
 #include <png.h>
 
 #include <tetcast/core/atomic_file.h>
@@ -40,7 +42,14 @@ void writeExr(const std::string& path, const Image& image,
                     name,
                     Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(data.data())),
                                sizeof(float), sizeof(float) * std::size_t(image.width)));
-            Imf::OutputFile out(tmp.c_str(), hdr);
+            // ZIP blocks (16 lines) are compressed on OpenEXR's pool: the same bytes, on every
+            // core (single-threaded, a 1024^2 frame took longer to write than to render).
+            static const int kThreads = [] {
+                const int n = std::max(1, int(std::thread::hardware_concurrency()));
+                Imf::setGlobalThreadCount(n);
+                return n;
+            }();
+            Imf::OutputFile out(tmp.c_str(), hdr, kThreads);
             out.setFrameBuffer(fb);
             out.writePixels(image.height);
         } catch (const std::exception& e) {

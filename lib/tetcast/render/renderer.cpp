@@ -201,13 +201,36 @@ void Renderer::Impl::build(TetAdjacency adj) {
         }
     });
 
-    // Boundary half-faces in code order, which is face-id order.
-    boundary.clear();
-    boundary.reserve(adjacency.numBoundaryFaces);
-    for (std::size_t t = 0; t < n; ++t)
-        for (int k = 0; k < 4; ++k)
-            if (adjacency.across[t][std::size_t(k)] == TetAdjacency::kBoundary)
-                boundary.push_back({Index(t), k});
+    // Boundary half-faces in code order, which is face-id order: counts per fixed block, then
+    // each block fills its share.
+    {
+        constexpr std::int64_t kBlock = 1 << 16;
+        const std::int64_t nb = (std::int64_t(n) + kBlock - 1) / kBlock;
+        std::vector<std::size_t> start(std::size_t(nb) + 1, 0);
+        auto blockRange = [&](std::int64_t blk, auto&& visit) {
+            for (std::size_t t = std::size_t(blk * kBlock),
+                             te = std::min(n, std::size_t((blk + 1) * kBlock));
+                 t < te; ++t)
+                for (int k = 0; k < 4; ++k)
+                    if (adjacency.across[t][std::size_t(k)] == TetAdjacency::kBoundary)
+                        visit(t, k);
+        };
+        parallelFor(0, nb, 1, [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t blk = b; blk < e; ++blk) {
+                std::size_t c = 0;
+                blockRange(blk, [&](std::size_t, int) { ++c; });
+                start[std::size_t(blk) + 1] = c;
+            }
+        });
+        for (std::size_t b = 0; b < std::size_t(nb); ++b) start[b + 1] += start[b];
+        boundary.assign(start.back(), walk::BoundaryFace{});
+        parallelFor(0, nb, 1, [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t blk = b; blk < e; ++blk) {
+                std::size_t at = start[std::size_t(blk)];
+                blockRange(blk, [&](std::size_t t, int k) { boundary[at++] = {Index(t), k}; });
+            }
+        });
+    }
     // Validation, the adjacency and the mesh's order freed their scratch before this: without
     // this call glibc kept 48 MiB of it (Python Renderer, 3.95M-tet box) for the process's life.
     releaseFreedMemory();

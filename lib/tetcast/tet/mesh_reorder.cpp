@@ -1,5 +1,5 @@
 // Morton order in parallel: a key per tet, a stable radix sort on it, the vertices' first use
-// found block by block, then every array gathered into its new order.
+// found block by block, then every array scattered into its new order.
 #include <tetcast/tet/mesh_reorder.h>
 
 #include <algorithm>
@@ -93,17 +93,19 @@ void sortByHigh32(std::vector<std::uint64_t>& a, int threads) {
     }
 }
 
-// out[i] = f(in[oldAt(i)]) for every new position i, into a fresh array that replaces `rows`.
-template <typename Row, typename OldAt, typename Map>
-void gather(std::vector<Row>& rows, const OldAt& oldAt, const Map& map, int threads) {
+// out[newOf(t)] = map(rows[t]) for every old position t, into a fresh array that replaces
+// `rows`: the reads go in order (and a row's neighbours, which map() may look up, are near it
+// in the old order too), the one random access per row is the write.
+template <typename Row, typename NewOf, typename Map>
+void scatter(std::vector<Row>& rows, const NewOf& newOf, const Map& map, int threads) {
     const std::int64_t n = std::int64_t(rows.size());
     std::vector<Row> out;
     detail::allocateHuge(out, std::size_t(n));
     parallelFor(
         0, n, kBlock,
         [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i)
-                out[std::size_t(i)] = map(rows[std::size_t(oldAt(std::size_t(i)))]);
+            for (std::int64_t t = b; t < e; ++t)
+                out[std::size_t(newOf(std::size_t(t)))] = map(rows[std::size_t(t)]);
         },
         threads);
     rows = std::move(out);
@@ -174,21 +176,32 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
         threads);
     sortByHigh32(word, threads);
     constexpr std::uint64_t kId = (std::uint64_t(1) << 30) - 1;
-    auto oldAt = [&](std::size_t i) { return std::size_t(word[i] & kId); };
+    // From here each old tet's word holds its new id (bits 32-61) beside the old id at its
+    // position (bits 0-29).
     parallelFor(
         0, std::int64_t(nt), kBlock,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t i = b; i < e; ++i) word[std::size_t(i)] &= 0xffffffffu;
         },
         threads);
+    // Each word has one writer (the permutation's), while others read its low bits: relaxed
+    // atomic loads and stores (plain moves), no locked operation.
     parallelFor(
         0, std::int64_t(nt), kBlock,
         [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i)
-                word[oldAt(std::size_t(i))] |= std::uint64_t(i) << 32;
+            for (std::int64_t i = b; i < e; ++i) {
+                const std::uint64_t own = __atomic_load_n(&word[std::size_t(i)], __ATOMIC_RELAXED);
+                std::uint64_t* slot = &word[own & kId];
+                const std::uint64_t w = __atomic_load_n(slot, __ATOMIC_RELAXED);
+                __atomic_store_n(slot, w | std::uint64_t(i) << 32, __ATOMIC_RELAXED);
+            }
         },
         threads);
     auto newOf = [&](std::size_t old) { return std::uint32_t((word[old] >> 32) & kId); };
+
+    // The tets into their new order first (still with the old vertex ids), so the passes
+    // below read them in order.
+    scatter(mesh.tets, newOf, [](const Tet& t) { return t; }, threads);
 
     // Vertices in order of first use, block by block of new positions: the first block that
     // uses each vertex, then each block numbers the vertices it uses first, in its order.
@@ -209,7 +222,7 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
             for (std::int64_t blk = bb; blk < be; ++blk)
                 for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
                      i < e; ++i)
-                    for (Index v : mesh.tets[oldAt(std::size_t(i))]) {
+                    for (Index v : mesh.tets[std::size_t(i)]) {
                         std::atomic<std::uint32_t>& slot = firstBlock[std::size_t(v)];
                         std::uint32_t cur = slot.load(std::memory_order_relaxed);
                         while (std::uint32_t(blk) < cur &&
@@ -227,7 +240,7 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
                 Index local = 0;
                 for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
                      i < e; ++i)
-                    for (Index v : mesh.tets[oldAt(std::size_t(i))])
+                    for (Index v : mesh.tets[std::size_t(i)])
                         if (firstBlock[std::size_t(v)].load(std::memory_order_relaxed) ==
                                 std::uint32_t(blk) &&
                             newId[std::size_t(v)] == kNoIndex)
@@ -252,25 +265,17 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
             if (firstBlock[v].load(std::memory_order_relaxed) == kUnused) newId[v] = next++;
     }
     firstBlock.reset();
-    std::vector<Index> oldOf(nv);
-    parallelFor(
-        0, std::int64_t(nv), kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t v = b; v < e; ++v) oldOf[std::size_t(newId[std::size_t(v)])] = Index(v);
-        },
-        threads);
-
     // Every array into its new order, one at a time.
-    gather(
-        mesh.tets, oldAt,
-        [&](const Tet& t) {
-            return Tet{newId[std::size_t(t[0])], newId[std::size_t(t[1])],
-                       newId[std::size_t(t[2])], newId[std::size_t(t[3])]};
+    parallelFor(
+        0, std::int64_t(nt), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                for (Index& v : mesh.tets[std::size_t(i)]) v = newId[std::size_t(v)];
         },
         threads);
     if (adjacency)
-        gather(
-            adjacency->across, oldAt,
+        scatter(
+            adjacency->across, newOf,
             [&](const std::array<std::uint32_t, 4>& row) {
                 std::array<std::uint32_t, 4> out;
                 for (int k = 0; k < 4; ++k) {
@@ -284,13 +289,13 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
             threads);
     for (auto& f : mesh.fields)
         if (f.association == FieldAssociation::Cell)
-            gather(f.values, oldAt, [](double x) { return x; }, threads);
+            scatter(f.values, newOf, [](double x) { return x; }, threads);
     std::vector<std::uint64_t>().swap(word);
-    auto oldVertex = [&](std::size_t i) { return std::size_t(oldOf[i]); };
-    gather(mesh.points, oldVertex, [](const Vec3d& p) { return p; }, threads);
+    auto newVertex = [&](std::size_t v) { return std::size_t(newId[v]); };
+    scatter(mesh.points, newVertex, [](const Vec3d& p) { return p; }, threads);
     for (auto& f : mesh.fields)
         if (f.association == FieldAssociation::Point)
-            gather(f.values, oldVertex, [](double x) { return x; }, threads);
+            scatter(f.values, newVertex, [](double x) { return x; }, threads);
 }
 
 void mortonOrder(TetMesh& mesh) {

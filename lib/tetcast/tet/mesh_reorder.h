@@ -9,9 +9,9 @@ namespace tetcast {
 /// Reorders the tets along a Morton (Z-order) curve of their centroids, then the vertices in
 /// order of first use by the reordered tets (unused vertices last, in their old order).
 /// Fields follow their elements. Deterministic, the same for any thread count; ties keep the
-/// old order. `threads` as in parallelFor. Scratch: 16 bytes per tet (a word per tet and its
-/// radix sort's buffer, then the word and one moved array at a time: tets, adjacency rows,
-/// cell fields) and 12 bytes per vertex, plus copies of the point arrays.
+/// old order. `threads` as in parallelFor. Scratch: a word per tet (8 bytes) and, at once, its
+/// radix sort's buffer or one array being moved (tets, adjacency rows, a cell field: at most
+/// 16 bytes per tet), 8 bytes per vertex, plus a copy of one point array at a time.
 /// @throws ValueError if a tet has a vertex out of range.
 void mortonOrder(TetMesh& mesh);
 /// The same, and `adjacency` (of this mesh, or null) is renumbered along: validation can build
