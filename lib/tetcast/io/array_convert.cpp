@@ -13,12 +13,6 @@ namespace {
 // Values per chunk: large enough to hide the dispatch, small enough to share out.
 constexpr std::int64_t kChunk = 1 << 18;
 
-void atomicMin(std::atomic<std::size_t>& slot, std::size_t value) {
-    std::size_t cur = slot.load(std::memory_order_relaxed);
-    while (value < cur && !slot.compare_exchange_weak(cur, value, std::memory_order_relaxed)) {
-    }
-}
-
 }  // namespace
 
 void convertToDoubleParallel(const char* src, ScalarType type, bool swap, std::size_t count,
@@ -30,37 +24,48 @@ void convertToDoubleParallel(const char* src, ScalarType type, bool swap, std::s
     });
 }
 
+void atomicMinSize(std::atomic<std::size_t>& slot, std::size_t value) {
+    std::size_t cur = slot.load(std::memory_order_relaxed);
+    while (value < cur && !slot.compare_exchange_weak(cur, value, std::memory_order_relaxed)) {
+    }
+}
+
+std::size_t convertIds(const char* src, ScalarType type, bool swap, std::size_t count, Index* dst,
+                       std::int64_t limit) {
+    bool bad = false;
+    if ((type == ScalarType::Int64 || type == ScalarType::UInt64) && !swap) {
+        // The common case (VTK writes Int64 ids), without the per-value dispatch.
+        for (std::size_t i = 0; i < count; ++i) {
+            std::int64_t x;
+            std::memcpy(&x, src + i * 8, 8);
+            if (type == ScalarType::UInt64) x = toInt64(std::uint64_t(x));
+            dst[i] = Index(x);
+            bad |= std::uint64_t(x) >= std::uint64_t(limit);
+        }
+    } else {
+        visitScalars(src, type, swap, count, [&](std::size_t i, auto value) {
+            const std::int64_t x = toInt64(value);
+            dst[i] = Index(x);
+            bad |= std::uint64_t(x) >= std::uint64_t(limit);
+        });
+    }
+    if (!bad) return count;
+    std::size_t first = count;
+    visitScalars(src, type, swap, count, [&](std::size_t i, auto value) {
+        if (first == count && std::uint64_t(toInt64(value)) >= std::uint64_t(limit)) first = i;
+    });
+    return first;
+}
+
 std::size_t convertIdsParallel(const char* src, ScalarType type, bool swap, std::size_t count,
                                Index* dst, std::int64_t limit) {
     const std::size_t size = scalarTypeSize(type);
     std::atomic<std::size_t> first{count};
     parallelFor(0, std::int64_t(count), kChunk, [&](std::int64_t b, std::int64_t e) {
-        Index* out = dst + std::size_t(b);
-        bool bad = false;
-        if ((type == ScalarType::Int64 || type == ScalarType::UInt64) && !swap) {
-            // The common case (VTK writes Int64 ids), without the per-value dispatch.
-            const char* p = src + std::size_t(b) * 8;
-            for (std::int64_t i = 0; i < e - b; ++i) {
-                std::int64_t x;
-                std::memcpy(&x, p + i * 8, 8);
-                if (type == ScalarType::UInt64) x = toInt64(std::uint64_t(x));
-                out[i] = Index(x);
-                bad |= std::uint64_t(x) >= std::uint64_t(limit);
-            }
-        } else {
-            visitScalars(src + std::size_t(b) * size, type, swap, std::size_t(e - b),
-                         [&](std::size_t i, auto value) {
-                             const std::int64_t x = toInt64(value);
-                             out[i] = Index(x);
-                             bad |= std::uint64_t(x) >= std::uint64_t(limit);
-                         });
-        }
-        if (!bad) return;
-        visitScalars(src + std::size_t(b) * size, type, swap, std::size_t(e - b),
-                     [&](std::size_t i, auto value) {
-                         if (std::uint64_t(toInt64(value)) >= std::uint64_t(limit))
-                             atomicMin(first, std::size_t(b) + i);
-                     });
+        const std::size_t n = std::size_t(e - b);
+        const std::size_t i =
+            convertIds(src + std::size_t(b) * size, type, swap, n, dst + std::size_t(b), limit);
+        if (i < n) atomicMinSize(first, std::size_t(b) + i);
     });
     return first.load();
 }

@@ -1,8 +1,10 @@
 #include <tetcast/io/vtu_io.h>
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cstring>
+#include <functional>
 #include <vector>
 
 #include <zlib.h>
@@ -55,6 +57,7 @@ struct ArrayBytes {
     ScalarType type = ScalarType::Float64;
     bool swap = false;
     std::string storage;
+    bool consumed = false;  ///< the values went to a sink instead
     const char* data() const { return view ? view : storage.data() + offset; }
 };
 
@@ -233,11 +236,19 @@ class VtuReader {
                                 : detail::loadScalar<std::uint64_t>(p, mSwap);
     }
 
+    /// Receives an array's values piece by piece, possibly concurrently: `count` values of
+    /// `type` at `data`, the first of them value number `first` of the array.
+    using ValueSink = std::function<void(const char* data, ScalarType type, bool swap,
+                                         std::size_t first, std::size_t count)>;
+
     /// Decodes a binary block at [p, p + avail): VTK's byte-count header then the data, or
     /// the zlib block header then the compressed blocks. The result views `p` when
-    /// uncompressed, else owns the decompressed bytes.
+    /// uncompressed, else owns the decompressed bytes. With a `sink`, compressed blocks of
+    /// whole values go to it as they are inflated, each in a small buffer (no copy of the
+    /// array is made), and the result is empty with `consumed` set.
     ArrayBytes decodeBlock(const ArrayInfo& a, const char* p, std::size_t avail,
-                           std::uint64_t expected, const std::string& label) const {
+                           std::uint64_t expected, const std::string& label,
+                           const ValueSink* sink = nullptr) const {
         const std::size_t typeSize = scalarTypeSize(*a.type);
         const std::uint64_t expectedBytes = expected * typeSize;
         ArrayBytes out;
@@ -296,21 +307,27 @@ class VtuReader {
         if (expectedBytes > compressed * kZlibMaxRatio + 64 * nblocks)
             error(label, "DataArray '", a.name, "': ", compressed, " compressed bytes cannot hold ",
                   expected, " values");
-        out.storage.resize(std::size_t(total));
+        const bool streamed = sink && blockSize % typeSize == 0;
+        if (!streamed) out.storage.resize(std::size_t(total));
         // Blocks are independent: inflate them in parallel; report the first failure.
         std::vector<int> status(std::size_t(nblocks), Z_OK);
         char* dst = out.storage.data();
         parallelFor(0, std::int64_t(nblocks), 4, [&](std::int64_t b, std::int64_t e) {
+            std::vector<char> buffer(streamed ? std::size_t(blockSize) : 0);
             for (std::int64_t i = b; i < e; ++i) {
                 const std::uint64_t want = std::uint64_t(i) + 1 == nblocks ? lastSize : blockSize;
+                char* to = streamed ? buffer.data() : dst + std::uint64_t(i) * blockSize;
                 uLongf got = uLongf(want);
-                const int rc =
-                    uncompress(reinterpret_cast<Bytef*>(dst + std::uint64_t(i) * blockSize), &got,
-                               reinterpret_cast<const Bytef*>(p + start[std::size_t(i)]),
-                               uLong(start[std::size_t(i) + 1] - start[std::size_t(i)]));
+                const int rc = uncompress(reinterpret_cast<Bytef*>(to), &got,
+                                          reinterpret_cast<const Bytef*>(p + start[std::size_t(i)]),
+                                          uLong(start[std::size_t(i) + 1] - start[std::size_t(i)]));
                 status[std::size_t(i)] = rc == Z_OK && got != want ? Z_DATA_ERROR : rc;
+                if (streamed && status[std::size_t(i)] == Z_OK)
+                    (*sink)(to, *a.type, mSwap, std::size_t(std::uint64_t(i) * blockSize / typeSize),
+                            std::size_t(want / typeSize));
             }
         });
+        out.consumed = streamed;
         for (std::size_t i = 0; i < status.size(); ++i)
             if (status[i] != Z_OK)
                 error(label, "DataArray '", a.name, "': zlib block ", i, " of ", nblocks,
@@ -368,6 +385,25 @@ class VtuReader {
         return out;
     }
 
+    /// The values of an array (exactly `expected` of them), given to `sink` in pieces, in
+    /// parallel: appended zlib blocks as they are inflated, anything else decoded first.
+    void visitArray(const ArrayInfo& a, std::uint64_t expected, const std::string& label,
+                    const ValueSink& sink) const {
+        ArrayBytes v;
+        if (a.format == ArrayFormat::Appended && !mAppendedBase64 && mZlib) {
+            v = decodeBlock(a, mAppended + a.offset, mAppendedSize - std::size_t(a.offset),
+                            expected, label, &sink);
+            if (v.consumed) return;
+        } else {
+            v = decode(a, expected, label);
+        }
+        const std::size_t size = scalarTypeSize(v.type);
+        parallelFor(0, std::int64_t(v.count), 1 << 18, [&](std::int64_t b, std::int64_t e) {
+            sink(v.data() + std::size_t(b) * size, v.type, v.swap, std::size_t(b),
+                 std::size_t(e - b));
+        });
+    }
+
     pugi::xml_node findArray(pugi::xml_node parent, const char* name) const {
         for (pugi::xml_node d : parent.children("DataArray"))
             if (std::strcmp(d.attribute("Name").value(), name) == 0) return d;
@@ -408,10 +444,11 @@ class VtuReader {
                 error(label, "Points DataArray has type ", a.typeName, ", expected a number type");
             if (a.components != 3)
                 error(label, "Points DataArray has ", a.components, " components, expected 3");
-            const ArrayBytes v = decode(a, np * 3, label);
             mesh.points.resize(std::size_t(np));
-            detail::convertToDoubleParallel(v.data(), v.type, v.swap, v.count,
-                                            reinterpret_cast<double*>(mesh.points.data()));
+            double* xyz = reinterpret_cast<double*>(mesh.points.data());
+            visitArray(a, np * 3, label,
+                       [&](const char* d, ScalarType t, bool swap, std::size_t first,
+                           std::size_t n) { convertToDouble(d, t, swap, n, xyz + first); });
         }
 
         // Cells: every one a VTK_TETRA, so offsets are 4, 8, 12, ...
@@ -428,14 +465,21 @@ class VtuReader {
             }
             readCellTypes(info[0], nc, label);
             readOffsets(info[1], nc, label);
-            const ArrayBytes conn = decode(info[2], nc * 4, label);
             mesh.tets.resize(std::size_t(nc));
             Index* ids = reinterpret_cast<Index*>(mesh.tets.data());
-            const std::size_t bad = detail::convertIdsParallel(
-                conn.data(), conn.type, conn.swap, conn.count, ids, std::int64_t(np));
-            if (bad < conn.count)
-                error(label, "cell ", bad / 4, ": vertex id ", valueAt(conn, bad),
+            std::atomic<std::size_t> bad{std::size_t(nc * 4)};
+            visitArray(info[2], nc * 4, label,
+                       [&](const char* d, ScalarType t, bool swap, std::size_t first,
+                           std::size_t n) {
+                           const std::size_t i =
+                               detail::convertIds(d, t, swap, n, ids + first, std::int64_t(np));
+                           if (i < n) detail::atomicMinSize(bad, first + i);
+                       });
+            if (bad.load() < nc * 4) {
+                const ArrayBytes conn = decode(info[2], nc * 4, label);
+                error(label, "cell ", bad.load() / 4, ": vertex id ", valueAt(conn, bad.load()),
                       " out of range [0, ", np, ")");
+            }
         }
 
         // Fields
@@ -491,9 +535,10 @@ class VtuReader {
             const ArrayInfo a = arrayInfo(node, label);
             const int index = k++;
             if (!a.type || a.components != 1) continue;
-            const ArrayBytes v = decode(a, count, label);
             std::vector<double> values(static_cast<std::size_t>(count));
-            detail::convertToDoubleParallel(v.data(), v.type, v.swap, v.count, values.data());
+            visitArray(a, count, label,
+                       [&](const char* d, ScalarType t, bool swap, std::size_t first,
+                           std::size_t n) { convertToDouble(d, t, swap, n, values.data() + first); });
             mesh.addField(a.name.empty() ? "array" + std::to_string(index) : a.name, association,
                           std::move(values));
         }
