@@ -3,7 +3,8 @@
 // of about 50K, 500K, 4M and 40M tets; median of several runs; bytes per tet of the result and
 // the peak resident memory of a validation beyond the mesh (the kernel's high-water mark, reset
 // through /proc/self/clear_refs before it). Prints a markdown table.
-// Usage: bench_topology [max_tets] (default 40000000).
+// Usage: bench_topology [max_tets (default 40000000)] [min_tets (default 0)] [runs (default:
+// 9, 7, 5, 3 by size)].
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -41,6 +42,8 @@ int main(int argc, char** argv) {
     using namespace tetcast;
     using Clock = std::chrono::steady_clock;
     const double maxTets = argc > 1 ? std::atof(argv[1]) : 4.0e7;
+    const double minTets = argc > 2 ? std::atof(argv[2]) : 0.0;
+    const int runsOverride = argc > 3 ? std::atoi(argv[3]) : 0;
     struct Size {
         int n;     // cubes per axis (6 tets each)
         int runs;  // timed runs per thread count
@@ -54,6 +57,8 @@ int main(int argc, char** argv) {
     std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const Size& s : sizes) {
         if (6.0 * s.n * s.n * s.n > maxTets) break;
+        if (6.0 * s.n * s.n * s.n < minTets) continue;
+        const int runs = runsOverride > 0 ? runsOverride : s.runs;
         TetMesh mesh = makeBoxGrid(s.n, s.n, s.n, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
         const double nt = double(mesh.numTets());
         for (int threads : {1, 2}) {
@@ -62,7 +67,7 @@ int main(int argc, char** argv) {
             double peak = 0;
             ValidationOptions vo;
             vo.threads = threads;
-            for (int r = 0; r < s.runs; ++r) {
+            for (int r = 0; r < runs; ++r) {
                 releaseFreedMemory();
                 const std::uint64_t before = currentRssBytes();
                 const bool reset = resetPeakRss();

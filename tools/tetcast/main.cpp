@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <tetcast/core/memory.h>
 #include <tetcast/core/version.h>
 
 #include "commands.h"
@@ -13,6 +14,7 @@ int gExitCode = 0;
 }
 
 int main(int argc, char** argv) {
+    tetcast::reuseFreedMemory();
     CLI::App app{"tetcast: volume rendering of tetrahedral grids"};
     app.set_version_flag("--version", tetcast::kVersion);
     app.require_subcommand(1);

@@ -38,5 +38,11 @@ void releaseFreedMemory() {
     malloc_trim(0);
 #endif
 }
+void reuseFreedMemory() {
+#if defined(__GLIBC__)
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
 
 }  // namespace tetcast
