@@ -45,8 +45,7 @@ TEST(Base64, LargeTextWithInnerPaddingDecodesToItsParts) {
 TEST(Base64, LargeTextReportsTheFirstBadCharacter) {
     BigText b = bigText(6);
     std::size_t at = b.text.size() * 3 / 4;
-    while (b.text[at] == '\n' || b.text[at] == ' ' || b.text[at] == '\t' || b.text[at] == '=')
-        ++at;
+    while (b.text[at] == '\n' || b.text[at] == ' ' || b.text[at] == '\t' || b.text[at] == '=') ++at;
     b.text[at] = '*';
     b.text[b.text.size() - 10] = '!';  // a later one is not the one reported
     std::size_t bad = 0;

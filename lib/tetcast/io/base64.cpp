@@ -1,7 +1,7 @@
 #include <tetcast/io/base64.h>
 
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -103,8 +103,8 @@ struct PaddedGroup {
 std::optional<std::string> decodeParallel(std::string_view text, std::size_t* badPos) {
     const std::size_t nc = (text.size() + kChunk - 1) / kChunk;
     struct ChunkInfo {
-        std::size_t chars = 0;                    // alphabet and '=' characters
-        bool bad = false;                         // a character outside the alphabet
+        std::size_t chars = 0;                                  // alphabet and '=' characters
+        bool bad = false;                                       // a character outside the alphabet
         std::vector<std::pair<std::size_t, std::size_t>> pads;  // (index in chunk, offset)
     };
     std::vector<ChunkInfo> info(nc);
@@ -184,8 +184,7 @@ std::optional<std::string> decodeParallel(std::string_view text, std::size_t* ba
             char* o = out.data() + g0 * 3 - lostBefore[p];
             for (std::size_t g = g0; g < g1; ++g) {
                 const std::uint32_t q0 = next(), q1 = next(), q2 = next(), q3 = next();
-                const std::uint32_t w =
-                    (q0 << 18) | (q1 << 12) | ((q2 & 63) << 6) | (q3 & 63);
+                const std::uint32_t w = (q0 << 18) | (q1 << 12) | ((q2 & 63) << 6) | (q3 & 63);
                 *o++ = char((w >> 16) & 0xff);
                 if (q2 != 64) *o++ = char((w >> 8) & 0xff);
                 if (q3 != 64) *o++ = char(w & 0xff);

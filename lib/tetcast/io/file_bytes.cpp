@@ -36,7 +36,8 @@ FileBytes FileBytes::open(const std::string& path) {
 }
 
 FileBytes::FileBytes(FileBytes&& o) noexcept
-    : mOwned(std::move(o.mOwned)), mMap(std::exchange(o.mMap, nullptr)),
+    : mOwned(std::move(o.mOwned)),
+      mMap(std::exchange(o.mMap, nullptr)),
       mMapSize(std::exchange(o.mMapSize, 0)) {}
 
 FileBytes& FileBytes::operator=(FileBytes&& o) noexcept {

@@ -323,7 +323,8 @@ class VtuReader {
                                           uLong(start[std::size_t(i) + 1] - start[std::size_t(i)]));
                 status[std::size_t(i)] = rc == Z_OK && got != want ? Z_DATA_ERROR : rc;
                 if (streamed && status[std::size_t(i)] == Z_OK)
-                    (*sink)(to, *a.type, mSwap, std::size_t(std::uint64_t(i) * blockSize / typeSize),
+                    (*sink)(to, *a.type, mSwap,
+                            std::size_t(std::uint64_t(i) * blockSize / typeSize),
                             std::size_t(want / typeSize));
             }
         });
@@ -468,13 +469,13 @@ class VtuReader {
             mesh.tets.resize(std::size_t(nc));
             Index* ids = reinterpret_cast<Index*>(mesh.tets.data());
             std::atomic<std::size_t> bad{std::size_t(nc * 4)};
-            visitArray(info[2], nc * 4, label,
-                       [&](const char* d, ScalarType t, bool swap, std::size_t first,
-                           std::size_t n) {
-                           const std::size_t i =
-                               detail::convertIds(d, t, swap, n, ids + first, std::int64_t(np));
-                           if (i < n) detail::atomicMinSize(bad, first + i);
-                       });
+            visitArray(
+                info[2], nc * 4, label,
+                [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {
+                    const std::size_t i =
+                        detail::convertIds(d, t, swap, n, ids + first, std::int64_t(np));
+                    if (i < n) detail::atomicMinSize(bad, first + i);
+                });
             if (bad.load() < nc * 4) {
                 const ArrayBytes conn = decode(info[2], nc * 4, label);
                 error(label, "cell ", bad.load() / 4, ": vertex id ", valueAt(conn, bad.load()),
@@ -536,9 +537,11 @@ class VtuReader {
             const int index = k++;
             if (!a.type || a.components != 1) continue;
             std::vector<double> values(static_cast<std::size_t>(count));
-            visitArray(a, count, label,
-                       [&](const char* d, ScalarType t, bool swap, std::size_t first,
-                           std::size_t n) { convertToDouble(d, t, swap, n, values.data() + first); });
+            visitArray(
+                a, count, label,
+                [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {
+                    convertToDouble(d, t, swap, n, values.data() + first);
+                });
             mesh.addField(a.name.empty() ? "array" + std::to_string(index) : a.name, association,
                           std::move(values));
         }

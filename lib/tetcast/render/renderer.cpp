@@ -212,8 +212,7 @@ void Renderer::Impl::build(TetAdjacency adj) {
                              te = std::min(n, std::size_t((blk + 1) * kBlock));
                  t < te; ++t)
                 for (int k = 0; k < 4; ++k)
-                    if (adjacency.across[t][std::size_t(k)] == TetAdjacency::kBoundary)
-                        visit(t, k);
+                    if (adjacency.across[t][std::size_t(k)] == TetAdjacency::kBoundary) visit(t, k);
         };
         parallelFor(0, nb, 1, [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t blk = b; blk < e; ++blk) {

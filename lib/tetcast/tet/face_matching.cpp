@@ -83,7 +83,8 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
     const std::int64_t target =
         options.partitionHalfFaces > 0 ? options.partitionHalfFaces : kDefaultPartition;
     int shift = 0;
-    while (shift < 30 && (std::int64_t(2) << shift) * total <= target * std::max<std::int64_t>(nv, 1))
+    while (shift < 30 &&
+           (std::int64_t(2) << shift) * total <= target * std::max<std::int64_t>(nv, 1))
         ++shift;
     const std::int64_t np = nv > 0 ? ((nv - 1) >> shift) + 1 : 1;
     // Blocks of tets: enough to share out, few enough that the counts (blocks x partitions)
@@ -135,7 +136,8 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
             }
         },
         threads);
-    for (std::int64_t p = 0; p < np; ++p) partStart[std::size_t(p) + 1] += partStart[std::size_t(p)];
+    for (std::int64_t p = 0; p < np; ++p)
+        partStart[std::size_t(p) + 1] += partStart[std::size_t(p)];
     parallelFor(
         0, np, kPartGrain,
         [&](std::int64_t pb, std::int64_t pe) {
@@ -206,8 +208,8 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
                     const auto r = std::uint32_t(f[0] - base);
                     rel[i] = r;
                     ++start[r + 1];
-                    entries[i] = {std::uint64_t(std::uint32_t(f[1])) << 32 | std::uint32_t(f[2]),
-                                  c, q[std::size_t(k)]};
+                    entries[i] = {std::uint64_t(std::uint32_t(f[1])) << 32 | std::uint32_t(f[2]), c,
+                                  q[std::size_t(k)]};
                 }
                 for (std::size_t v = 0; v < std::size_t(nvp); ++v) start[v + 1] += start[v];
                 for (std::size_t i = 0; i < n; ++i) sorted[start[rel[i]]++] = entries[i];

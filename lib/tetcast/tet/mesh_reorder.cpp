@@ -201,7 +201,8 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
 
     // The tets into their new order first (still with the old vertex ids), so the passes
     // below read them in order.
-    scatter(mesh.tets, newOf, [](const Tet& t) { return t; }, threads);
+    scatter(
+        mesh.tets, newOf, [](const Tet& t) { return t; }, threads);
 
     // Vertices in order of first use, block by block of new positions: the first block that
     // uses each vertex, then each block numbers the vertices it uses first, in its order.
@@ -289,13 +290,16 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
             threads);
     for (auto& f : mesh.fields)
         if (f.association == FieldAssociation::Cell)
-            scatter(f.values, newOf, [](double x) { return x; }, threads);
+            scatter(
+                f.values, newOf, [](double x) { return x; }, threads);
     std::vector<std::uint64_t>().swap(word);
     auto newVertex = [&](std::size_t v) { return std::size_t(newId[v]); };
-    scatter(mesh.points, newVertex, [](const Vec3d& p) { return p; }, threads);
+    scatter(
+        mesh.points, newVertex, [](const Vec3d& p) { return p; }, threads);
     for (auto& f : mesh.fields)
         if (f.association == FieldAssociation::Point)
-            scatter(f.values, newVertex, [](double x) { return x; }, threads);
+            scatter(
+                f.values, newVertex, [](double x) { return x; }, threads);
 }
 
 void mortonOrder(TetMesh& mesh) {

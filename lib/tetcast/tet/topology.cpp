@@ -47,8 +47,7 @@ Topology buildTopology(const TetMesh& mesh, int threads) {
 Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads) {
     const std::int64_t nt = std::int64_t(mesh.tets.size());
     if (adj.across.size() != mesh.tets.size())
-        fail<ValueError>("topology: the adjacency has ", adj.across.size(), " tets, the mesh ",
-                         nt);
+        fail<ValueError>("topology: the adjacency has ", adj.across.size(), " tets, the mesh ", nt);
     Topology topo;
     detail::allocateHuge(topo.tetNeighbors, std::size_t(nt));
     parallelFor(
