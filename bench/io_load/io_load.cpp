@@ -1,5 +1,7 @@
 // Times readMesh on a ~3.8M-tet box grid (86^3 cubes, 6 tets each) written in several
-// encodings. Usage: bench_io_load [cubes per side = 86] [scratch dir = /tmp] [runs = 5]
+// encodings, on 1 and on 2 threads (alternating, the file in the page cache): MB/s of the file
+// and the per-pair ratio of the two. Usage: bench_io_load [cubes per side = 86]
+// [scratch dir = /tmp] [runs = 5]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -9,6 +11,8 @@
 #include <vector>
 
 #include <sys/resource.h>
+
+#include <tbb/global_control.h>
 
 #include <tetcast/core/memory.h>
 #include <tetcast/io/mesh_io.h>
@@ -52,35 +56,50 @@ int main(int argc, char** argv) {
     zlib.vtuEncoding = VtuEncoding::Appended;
     zlib.compress = true;
     legacy.legacyBinary = true;
+    MeshWriteOptions inlineBase64;
+    inlineBase64.vtuEncoding = VtuEncoding::Binary;
+    inlineBase64.compress = false;
     const Case cases[] = {{"vtu appended raw", "bench_io_raw.vtu", raw},
                           {"vtu appended zlib", "bench_io_zlib.vtu", zlib},
+                          {"vtu inline base64", "bench_io_base64.vtu", inlineBase64},
                           {"vtk legacy binary", "bench_io_legacy.vtk", legacy}};
-    std::printf("%-20s %8s %9s %9s %9s %9s %9s\n", "format", "MB", "write s", "read s", "read cpu",
-                "MB/s", "Mtets/s");
+    std::printf(
+        "| format | MB | write s | read s, 1 thread | read s, 2 threads | CPU s, 2 threads "
+        "| MB/s, 1 thread | MB/s, 2 threads | 2 threads / 1 (median of pairs) |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const Case& c : cases) {
         const std::string path = dir + "/" + c.file;
         auto t0 = std::chrono::steady_clock::now();
         writeMesh(mesh, path, c.options);
         const double writeS = seconds(t0);
         const double mb = double(std::filesystem::file_size(path)) / 1e6;
-        std::vector<double> times, cpu;
+        std::vector<double> times[2], cpu, ratios;
         for (int r = 0; r < runs; ++r) {
-            t0 = std::chrono::steady_clock::now();
-            const double c0 = cpuSeconds();
-            const TetMesh back = readMesh(path);
-            times.push_back(seconds(t0));
-            cpu.push_back(cpuSeconds() - c0);
-            if (back.numTets() != mesh.numTets() || back.points != mesh.points ||
-                back.tets != mesh.tets) {
-                std::fprintf(stderr, "%s: read back differs\n", c.name);
-                return 1;
+            double pair[2] = {0, 0};
+            for (int threads : {1, 2}) {
+                tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                          std::size_t(threads));
+                t0 = std::chrono::steady_clock::now();
+                const double c0 = cpuSeconds();
+                const TetMesh back = readMesh(path);
+                pair[threads - 1] = seconds(t0);
+                times[threads - 1].push_back(pair[threads - 1]);
+                if (threads == 2) cpu.push_back(cpuSeconds() - c0);
+                if (back.numTets() != mesh.numTets() || back.points != mesh.points ||
+                    back.tets != mesh.tets) {
+                    std::fprintf(stderr, "%s: read back differs\n", c.name);
+                    return 1;
+                }
             }
+            ratios.push_back(pair[0] / pair[1]);
         }
-        std::sort(times.begin(), times.end());
+        for (auto& t : times) std::sort(t.begin(), t.end());
         std::sort(cpu.begin(), cpu.end());
-        const double med = times[times.size() / 2];
-        std::printf("%-20s %8.1f %9.3f %9.3f %9.3f %9.0f %9.2f\n", c.name, mb, writeS, med,
-                    cpu[cpu.size() / 2], mb / med, double(mesh.numTets()) / med / 1e6);
+        std::sort(ratios.begin(), ratios.end());
+        const double t1 = times[0][times[0].size() / 2], t2 = times[1][times[1].size() / 2];
+        std::printf("| %s | %.1f | %.3f | %.3f | %.3f | %.3f | %.0f | %.0f | %.2fx |\n", c.name, mb,
+                    writeS, t1, t2, cpu[cpu.size() / 2], mb / t1, mb / t2,
+                    ratios[ratios.size() / 2]);
         std::filesystem::remove(path);
     }
     std::printf("peak RSS %.0f MB\n", double(peakRssBytes()) / 1e6);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -222,6 +223,58 @@ TEST(Orient3dSign, ExactZeroWithZeroCoordinates) {
     EXPECT_EQ(orient3dSign({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}), 0);
     EXPECT_EQ(orient3dSign({0, 0, 0}, {2, 0, 0}, {0, 3, 0}, {5, 7, 0}), 0);
     EXPECT_EQ(orient3dSign({0.5, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}), 0);
+}
+
+}  // namespace
+}  // namespace tetcast
+
+namespace tetcast {
+namespace {
+
+// The adjacency validation gives is the one of the fixed mesh, whatever the thread count: its
+// matching reads the inverted tets as they will be once fixed.
+TEST(Validation, AdjacencyIsThatOfTheFixedMesh) {
+    TetMesh m = makeBoxGrid(6, 5, 4, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+    test::shuffleTets(m, 5);
+    for (std::size_t t = 0; t < m.numTets(); t += 3) std::swap(m.tets[t][0], m.tets[t][1]);
+    for (int threads : {1, 2, 3}) {
+        TetMesh c = m;
+        ValidationOptions opt;
+        opt.threads = threads;
+        TetAdjacency adj;
+        Topology topo;
+        const ValidationReport r = validateMesh(c, opt, &topo, &adj);
+        EXPECT_EQ(r.invertedFixed, (m.numTets() + 2) / 3);
+        const TetAdjacency rebuilt = buildAdjacency(c, 1);
+        EXPECT_EQ(adj.across, rebuilt.across) << threads;
+        EXPECT_EQ(adj.numFaces, rebuilt.numFaces);
+        EXPECT_EQ(adj.numBoundaryFaces, rebuilt.numBoundaryFaces);
+        const Topology direct = buildTopology(c, 1);
+        EXPECT_EQ(topo.tetFaces, direct.tetFaces);
+        EXPECT_EQ(topo.faceVertices, direct.faceVertices);
+        EXPECT_EQ(topo.boundaryFaces, direct.boundaryFaces);
+    }
+}
+
+// A mesh that fails validation is left as it was, inverted tets included, and the message shows
+// the file's corner order.
+TEST(Validation, FailingMeshIsLeftUnchanged) {
+    TetMesh m = makeBoxGrid(3, 3, 3, {0, 0, 0}, {1, 1, 1}, CubeSplit::Five);
+    std::swap(m.tets[4][0], m.tets[4][1]);  // inverted, would be fixed
+    const Tet t = m.tets[4];
+    m.tets.push_back({t[2], t[0], t[1], t[3]});  // a duplicate of it
+    const TetMesh before = m;
+    TetAdjacency adj;
+    try {
+        validateMesh(m, named("u.vtu"), nullptr, &adj);
+        FAIL() << "expected an error";
+    } catch (const ValueError& e) {
+        std::ostringstream want;
+        want << "u.vtu: tets 4 and " << m.numTets() - 1 << " have the same vertices (" << t[0]
+             << ", " << t[1] << ", " << t[2] << ", " << t[3] << ")";
+        EXPECT_THAT(e.what(), HasSubstr(want.str()));
+    }
+    EXPECT_EQ(m.tets, before.tets);
 }
 
 }  // namespace
