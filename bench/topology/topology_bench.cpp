@@ -41,6 +41,7 @@ bool resetPeakRss() {
 int main(int argc, char** argv) {
     using namespace tetcast;
     using Clock = std::chrono::steady_clock;
+    reuseFreedMemory();  // as the tetcast tool does
     const double maxTets = argc > 1 ? std::atof(argv[1]) : 4.0e7;
     const double minTets = argc > 2 ? std::atof(argv[2]) : 0.0;
     const int runsOverride = argc > 3 ? std::atoi(argv[3]) : 0;

@@ -34,14 +34,16 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 
 
 def timed(cmd, env=None):
-    """Runs cmd under /usr/bin/time -v: (wall s, peak RSS MiB, stdout)."""
+    """Runs cmd under /usr/bin/time -v: (wall s, peak RSS MiB, stdout, CPU s)."""
     t0 = time.perf_counter()
     p = subprocess.run(["/usr/bin/time", "-v"] + cmd, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     if p.returncode != 0:
         sys.exit(f"{cmd[0]} failed: {p.stderr[-2000:]}")
     rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", p.stderr).group(1))
-    return wall, rss / 1024, p.stdout
+    cpu = sum(float(re.search(k + r" time \(seconds\): ([\d.]+)", p.stderr).group(1))
+              for k in ("User", "System"))
+    return wall, rss / 1024, p.stdout, cpu
 
 
 def grid_info(path):
@@ -65,13 +67,13 @@ def run_tetcast(args, tmp, info):
     with open(sp, "w") as f:
         json.dump(scene, f)
     st = os.path.join(tmp, "stats.json")
-    wall, rss, _ = timed([args.tetcast, "render", sp, "-o", os.path.join(tmp, "out.exr"),
+    wall, rss, _, cpu = timed([args.tetcast, "render", sp, "-o", os.path.join(tmp, "out.exr"),
                           "--stats", st, "--quiet"])
     with open(st) as f:
         s = json.load(f)
     split = s["time_split"]
-    return {"wall_s": wall, "peak_rss_mib": rss, "render_s": split["render_seconds"],
-            "split": split}
+    return {"wall_s": wall, "cpu_s": cpu, "peak_rss_mib": rss,
+            "render_s": split["render_seconds"], "split": split}
 
 
 def run_vtk(args, tmp):
@@ -87,12 +89,12 @@ def run_vtk(args, tmp):
             "res = vtk_baseline.child_vtk(a)\n"
             "res['process_s'] = time.perf_counter() - t0\n"
             "print(json.dumps(res))\n")
-    wall, rss, out = timed(["/usr/bin/python3", child, args.grid, str(args.size),
+    wall, rss, out, cpu = timed(["/usr/bin/python3", child, args.grid, str(args.size),
                             str(args.threads)])
     res = json.loads(out.strip().splitlines()[-1])
     # child_vtk's first frame is the mapper's set-up and cast; the rest of the process before it
     # is Python, VTK's import, the reader and the window.
-    return {"wall_s": wall, "peak_rss_mib": rss, "render_s": res["first_frame_s"],
+    return {"wall_s": wall, "cpu_s": cpu, "peak_rss_mib": rss, "render_s": res["first_frame_s"],
             "split": {"read_and_window_seconds": res["process_s"] - res["first_frame_s"],
                       "first_frame_seconds": res["first_frame_s"]}}
 
@@ -121,17 +123,19 @@ def main():
                 res = run_tetcast(args, tmp, info) if m == "tetcast" else run_vtk(args, tmp)
                 rows[m].append(res)
                 print(f"run {run + 1} {m}: {json.dumps(res)}", file=sys.stderr, flush=True)
-    print(f"| process | wall s | render s | wall / render | peak RSS MiB | peak RSS B/tet | split (medians, s) |")
-    print("|---|---:|---:|---:|---:|---:|---|")
+    print("| process | wall s | CPU s | render s | wall / render | peak RSS MiB | peak RSS B/tet "
+          "| split (medians, s) |")
+    print("|---|---:|---:|---:|---:|---:|---:|---|")
     for m in modes:
         rs = rows[m]
         wall = statistics.median(r["wall_s"] for r in rs)
+        cpu = statistics.median(r["cpu_s"] for r in rs)
         ren = statistics.median(r["render_s"] for r in rs)
         ratio = statistics.median(r["wall_s"] / r["render_s"] for r in rs)
         rss = statistics.median(r["peak_rss_mib"] for r in rs)
         split = ", ".join(f"{k.replace('_seconds', '')} {statistics.median(r['split'][k] for r in rs):.3f}"
                           for k in rs[0]["split"])
-        print(f"| {m} | {wall:.2f} | {ren:.2f} | {ratio:.2f}x | {rss:.0f} | "
+        print(f"| {m} | {wall:.2f} | {cpu:.2f} | {ren:.2f} | {ratio:.2f}x | {rss:.0f} | "
               f"{rss * 1048576 / nt:.1f} | {split} |")
     print(f"\n{nt} tets, {args.size}x{args.size}, {args.threads} threads, medians of "
           f"{args.runs} alternating runs; wall / render is the median of per-run ratios.")

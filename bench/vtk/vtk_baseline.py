@@ -163,7 +163,8 @@ def child_vtk(args):
     grab.Update()
     rgb = numpy_support.vtk_to_numpy(grab.GetOutput().GetPointData().GetScalars())
     return {"mode": "vtk-" + args.vtk_integrator, "first_frame_s": first,
-            "render_s": statistics.median(times), "render_wall_s": statistics.median(walls),
+            "render_s": statistics.median(times) if times else first,
+            "render_wall_s": statistics.median(walls) if walls else first,
             "load_rss_mib": load_rss / 1024, "render_mib": (peak - load_rss) / 1024,
             "peak_rss_mib": peak / 1024, "mean_rgb": float(rgb.mean()) / 255.0,
             "covered": float((rgb.max(axis=1) > 0).mean())}
