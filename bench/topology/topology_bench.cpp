@@ -62,6 +62,11 @@ int main(int argc, char** argv) {
         const int runs = runsOverride > 0 ? runsOverride : s.runs;
         TetMesh mesh = makeBoxGrid(s.n, s.n, s.n, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
         const double nt = double(mesh.numTets());
+        {
+            // Untimed: the heap's first large blocks cost page faults, the later runs reuse them.
+            TetAdjacency warm;
+            validateMesh(mesh, {}, nullptr, &warm);
+        }
         for (int threads : {1, 2}) {
             std::vector<double> validate, cpu, adjacency, topology;
             std::size_t bytes = 0;
