@@ -1,6 +1,7 @@
 #include <tetcast/tet/tet_adjacency.h>
 
 #include <algorithm>
+#include <map>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -109,6 +110,41 @@ TEST(TetAdjacency, VertexOutOfRangeIsAnError) {
     } catch (const ValueError& e) {
         EXPECT_THAT(e.what(), HasSubstr("tet 1 has vertex 9 out of range [0, 4)"));
     }
+}
+
+// Several blocks of tets and many partitions, checked against a map of the sorted faces.
+TEST(TetAdjacency, LargeShuffledMeshMatchesAFaceMap) {
+    TetMesh m = makeBoxGrid(26, 24, 22, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+    test::shuffleTets(m, 31);
+    ASSERT_GT(m.numTets(), std::size_t(1) << 16);
+    std::map<Triangle, std::vector<std::uint32_t>> faces;
+    for (std::size_t t = 0; t < m.numTets(); ++t)
+        for (int k = 0; k < 4; ++k) {
+            Triangle f{m.tets[t][std::size_t(kTetFaceCorners[k][0])],
+                       m.tets[t][std::size_t(kTetFaceCorners[k][1])],
+                       m.tets[t][std::size_t(kTetFaceCorners[k][2])]};
+            std::sort(f.begin(), f.end());
+            faces[f].push_back(TetAdjacency::code(Index(t), k));
+        }
+    const TetAdjacency ref = buildAdjacency(m, 1);
+    std::size_t boundary = 0;
+    for (const auto& [f, codes] : faces) {
+        ASSERT_LE(codes.size(), 2u);
+        const std::uint32_t c0 = codes[0];
+        if (codes.size() == 1) {
+            ++boundary;
+            EXPECT_EQ(ref.across[c0 >> 2][c0 & 3u], TetAdjacency::kBoundary);
+        } else {
+            EXPECT_EQ(ref.across[c0 >> 2][c0 & 3u], codes[1]);
+            EXPECT_EQ(ref.across[codes[1] >> 2][codes[1] & 3u], c0);
+        }
+    }
+    EXPECT_EQ(ref.numFaces, faces.size());
+    EXPECT_EQ(ref.numBoundaryFaces, boundary);
+    for (std::int64_t partition : {0, 100, 5000})
+        for (int threads : {2, 3})
+            EXPECT_EQ(buildAdjacency(m, threads, partition).across, ref.across)
+                << partition << " " << threads;
 }
 
 TEST(TetAdjacency, EmptyMesh) {
