@@ -313,7 +313,8 @@ class VtuReader {
         std::vector<int> status(std::size_t(nblocks), Z_OK);
         char* dst = out.storage.data();
         parallelFor(0, std::int64_t(nblocks), 4, [&](std::int64_t b, std::int64_t e) {
-            std::vector<char> buffer(streamed ? std::size_t(blockSize) : 0);
+            // No block holds more than the array (the header's block size may say more).
+            std::vector<char> buffer(streamed ? std::size_t(std::min(blockSize, total)) : 0);
             for (std::int64_t i = b; i < e; ++i) {
                 const std::uint64_t want = std::uint64_t(i) + 1 == nblocks ? lastSize : blockSize;
                 char* to = streamed ? buffer.data() : dst + std::uint64_t(i) * blockSize;
