@@ -14,6 +14,7 @@
 #include <tetcast/core/error.h>
 #include <tetcast/core/memory.h>
 #include <tetcast/core/parallel.h>
+#include <tetcast/tet/field_selector.h>
 
 #include "tet_walk.h"
 
@@ -87,6 +88,8 @@ struct Renderer::Impl {
     std::vector<walk::ThreadScratch> scratch;
     // lanes: the view's projection of every vertex, rebuilt per frame.
     std::vector<walk::LaneVertex> laneVertices;
+    // The scalar of the frame when the scene names a vector's magnitude or a component.
+    ScalarField selected;
 
     explicit Impl(const TetMesh& m) : mesh(m) {}
     void build(TetAdjacency adj);
@@ -449,14 +452,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     const auto t0 = Clock::now();
     Impl& I = *mImpl;
 
-    const ScalarField* field = I.mesh.findField(s.field);
-    if (!field) {
-        std::string names;
-        for (const auto& f : I.mesh.fields) names += (names.empty() ? "" : ", ") + f.name;
-        fail<ValueError>("field '", s.field,
-                         "' is not in the mesh (it has: ", names.empty() ? "no fields" : names,
-                         ")");
-    }
+    const ScalarField* field = &selectScalarField(I.mesh, s.field, I.selected);
     if (s.options.slots < 1 || s.options.slots > 1024)
         fail<ValueError>("slots must be in 1..1024, got ", s.options.slots);
     if (s.options.ways < 1 || s.options.ways > 64)

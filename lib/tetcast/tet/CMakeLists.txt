@@ -1,4 +1,6 @@
 target_sources(tetcast_core PRIVATE
+    cell_splitter.cpp
+    field_selector.cpp
     generators.cpp
     mesh_ops.cpp
     mesh_reorder.cpp

@@ -10,7 +10,7 @@ void appendMesh(TetMesh& a, const TetMesh& b) {
     std::vector<ScalarField> kept;
     for (const auto& fa : a.fields) {
         const ScalarField* fb = b.findField(fa.name);
-        if (!fb || fb->association != fa.association) continue;
+        if (!fb || fb->association != fa.association || fb->components != fa.components) continue;
         ScalarField f = fa;
         f.values.insert(f.values.end(), fb->values.begin(), fb->values.end());
         kept.push_back(std::move(f));

@@ -111,6 +111,28 @@ void scatter(std::vector<Row>& rows, const NewOf& newOf, const Map& map, int thr
     rows = std::move(out);
 }
 
+// A field's tuples (its `components` values per row) moved as scatter moves rows.
+template <typename NewOf>
+void scatterField(ScalarField& f, const NewOf& newOf, int threads) {
+    if (f.components == 1)
+        return scatter(
+            f.values, newOf, [](double x) { return x; }, threads);
+    const std::size_t c = std::size_t(f.components);
+    const std::int64_t n = std::int64_t(f.tuples());
+    std::vector<double> out;
+    detail::allocateHuge(out, f.values.size());
+    parallelFor(
+        0, n, kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t t = b; t < e; ++t)
+                for (std::size_t k = 0; k < c; ++k)
+                    out[std::size_t(newOf(std::size_t(t))) * c + k] =
+                        f.values[std::size_t(t) * c + k];
+        },
+        threads);
+    f.values = std::move(out);
+}
+
 }  // namespace
 
 void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
@@ -138,8 +160,9 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
     }
     // Check the fields first so a bad one leaves the mesh untouched.
     for (const auto& f : mesh.fields) {
-        const std::size_t expected = f.association == FieldAssociation::Point ? nv : nt;
-        if (f.values.size() != expected)
+        const std::size_t expected =
+            (f.association == FieldAssociation::Point ? nv : nt) * std::size_t(f.components);
+        if (f.components < 1 || f.values.size() != expected)
             fail<ValueError>("morton order: field '", f.name, "' has ", f.values.size(),
                              " values, expected ", expected);
     }
@@ -289,17 +312,13 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
             },
             threads);
     for (auto& f : mesh.fields)
-        if (f.association == FieldAssociation::Cell)
-            scatter(
-                f.values, newOf, [](double x) { return x; }, threads);
+        if (f.association == FieldAssociation::Cell) scatterField(f, newOf, threads);
     std::vector<std::uint64_t>().swap(word);
     auto newVertex = [&](std::size_t v) { return std::size_t(newId[v]); };
     scatter(
         mesh.points, newVertex, [](const Vec3d& p) { return p; }, threads);
     for (auto& f : mesh.fields)
-        if (f.association == FieldAssociation::Point)
-            scatter(
-                f.values, newVertex, [](double x) { return x; }, threads);
+        if (f.association == FieldAssociation::Point) scatterField(f, newVertex, threads);
 }
 
 void mortonOrder(TetMesh& mesh) {

@@ -20,19 +20,24 @@ ScalarField* TetMesh::findField(std::string_view name) {
 }
 
 ScalarField& TetMesh::addField(std::string name, FieldAssociation association,
-                               std::vector<double> values) {
+                               std::vector<double> values, int components) {
+    if (components < 1 || components > kMaxFieldComponents)
+        fail<ValueError>("field '", name, "': ", components, " components (1 to ",
+                         kMaxFieldComponents, " allowed)");
     const std::size_t expected =
-        association == FieldAssociation::Point ? points.size() : tets.size();
+        (association == FieldAssociation::Point ? points.size() : tets.size()) *
+        std::size_t(components);
     if (values.size() != expected)
-        fail<ValueError>(
-            "field '", name, "': ", values.size(), " values, expected ", expected,
-            association == FieldAssociation::Point ? " (one per vertex)" : " (one per tet)");
+        fail<ValueError>("field '", name, "': ", values.size(), " values, expected ", expected,
+                         " (", components == 1 ? "one" : std::to_string(components),
+                         association == FieldAssociation::Point ? " per vertex)" : " per tet)");
     if (ScalarField* f = findField(name)) {
         f->association = association;
         f->values = std::move(values);
+        f->components = components;
         return *f;
     }
-    fields.push_back({std::move(name), association, std::move(values)});
+    fields.push_back({std::move(name), association, std::move(values), components});
     return fields.back();
 }
 

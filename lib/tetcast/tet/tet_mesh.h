@@ -1,6 +1,7 @@
 #pragma once
 /// @file tet_mesh.h
-/// @brief TetMesh: vertices, tetrahedra and named scalar fields, as flat arrays.
+/// @brief TetMesh: vertices, tetrahedra and named fields (scalars, vectors, tensors), as flat
+/// arrays.
 ///
 /// Positions are double, so a grid of 1e-2 cells at 1e6 from the origin keeps every vertex
 /// distinct (the float ulp there is 0.0625). Element ids are 32-bit (`Index`); counts and
@@ -23,6 +24,8 @@ namespace tetcast {
 using Index = std::int32_t;
 inline constexpr Index kNoIndex = -1;
 inline constexpr std::int64_t kMaxElements = std::numeric_limits<Index>::max();
+/// Most components a field may have (VTK arrays rarely exceed a 3x3 tensor).
+inline constexpr int kMaxFieldComponents = 64;
 
 using Tet = std::array<Index, 4>;
 using Triangle = std::array<Index, 3>;
@@ -33,11 +36,19 @@ inline constexpr int kTetFaceCorners[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {
 
 enum class FieldAssociation { Point, Cell };
 
-/// A named scalar field: one value per vertex (linear in each tet) or per tet (constant).
+/// A named field: one value per vertex (linear in each tet) or per tet (constant), or, for a
+/// vector or tensor, `components` values per vertex or tet, interleaved (x0 y0 z0 x1 ...), as
+/// VTK stores them. The renderer takes a scalar: a component or the magnitude of a vector
+/// (field_selector.h), computed when a render asks for it, so the readers keep the arrays as
+/// they are and every other consumer of one-component fields is unchanged.
 struct ScalarField {
     std::string name;
     FieldAssociation association = FieldAssociation::Point;
     std::vector<double> values;
+    int components = 1;
+
+    /// Values per vertex or tet: values.size() / components.
+    std::size_t tuples() const { return components > 0 ? values.size() / std::size_t(components) : 0; }
 };
 
 /// An unstructured tetrahedral grid.
@@ -53,9 +64,10 @@ class TetMesh {
     /// The field called `name`, or nullptr.
     const ScalarField* findField(std::string_view name) const;
     ScalarField* findField(std::string_view name);
-    /// Adds (or replaces) a field. @throws ValueError if the value count does not match.
+    /// Adds (or replaces) a field of `components` values per vertex or tet.
+    /// @throws ValueError if the value count does not match or components is not in 1..64.
     ScalarField& addField(std::string name, FieldAssociation association,
-                          std::vector<double> values);
+                          std::vector<double> values, int components = 1);
     /// Names of all fields, in order.
     std::vector<std::string> fieldNames() const;
 

@@ -92,11 +92,16 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
 
     // Fields: value counts, then finiteness.
     for (const auto& f : mesh.fields) {
+        if (f.components < 1 || f.components > kMaxFieldComponents)
+            fail<ValueError>(name, ": field '", f.name, "' has ", f.components,
+                             " components (1 to ", kMaxFieldComponents, " allowed)");
         const std::size_t expected =
-            f.association == FieldAssociation::Point ? mesh.points.size() : mesh.tets.size();
+            (f.association == FieldAssociation::Point ? mesh.points.size() : mesh.tets.size()) *
+            std::size_t(f.components);
         if (f.values.size() != expected)
             fail<ValueError>(name, ": field '", f.name, "' has ", f.values.size(),
-                             " values, expected ", expected, " (one per ",
+                             " values, expected ", expected, " (",
+                             f.components == 1 ? "one" : std::to_string(f.components), " per ",
                              associationText(f.association), ")");
     }
 
