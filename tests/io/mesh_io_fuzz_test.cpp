@@ -123,7 +123,8 @@ void checkMesh(const TetMesh& m, const std::string& what) {
             ASSERT_TRUE(v >= 0 && std::size_t(v) < m.points.size()) << what << ": tet " << i;
     for (const auto& f : m.fields)
         ASSERT_EQ(f.values.size(),
-                  f.association == FieldAssociation::Point ? m.points.size() : m.tets.size())
+                  (f.association == FieldAssociation::Point ? m.points.size() : m.tets.size()) *
+                              std::size_t(f.components))
             << what << ": field " << f.name;
 }
 

@@ -156,16 +156,24 @@ TEST(Vtu, HandWrittenAsciiAndItsErrors) {
     ASSERT_EQ(m.tets.size(), 2u);
     EXPECT_EQ(m.tets[1], (Tet{1, 2, 3, 4}));
     EXPECT_EQ(m.points[4], Vec3d(1, 1, 1));
-    EXPECT_EQ(vtuError(asciiVtu("4 8 12", "0 1 2 3 1 2 3 4", "10 10")),
-              "mesh.vtu: DataArray 'offsets': 3 values, expected 2");
+    // Longer cell arrays than the cells need are read as VTK reads them (FEniCS pads offsets).
+    EXPECT_EQ(readVtuBytes(asciiVtu("4 8 12 0", "0 1 2 3 1 2 3 4 7 7", "10 10 10"), "mesh.vtu")
+                  .tets.size(),
+              2u);
+    EXPECT_EQ(vtuError(asciiVtu("4", "0 1 2 3 1 2 3 4", "10 10")),
+              "mesh.vtu: DataArray 'offsets': 1 values, expected 2");
     EXPECT_EQ(vtuError(asciiVtu("4 8", "0 1 2 3 1 2 3 5", "10 10")),
               "mesh.vtu: cell 1: vertex id 5 out of range [0, 5)");
-    EXPECT_EQ(
-        vtuError(asciiVtu("4 8", "0 1 2 3 1 2 3 4", "10 12")),
-        "mesh.vtu: cell 1 is VTK_HEXAHEDRON (type 12): only VTK_TETRA (10) cells are supported");
-    EXPECT_EQ(
-        vtuError(asciiVtu("4 9", "0 1 2 3 1 2 3 4 0", "10 10")),
-        "mesh.vtu: cell 1: VTK_TETRA with 5 vertices (DataArray 'offsets' value 9, expected 8)");
+    EXPECT_EQ(vtuError(asciiVtu("4 8", "0 1 2 3 1 2 3 4", "10 12")),
+              "mesh.vtu: cell 1: VTK_HEXAHEDRON with 4 vertices (expected 8)");
+    EXPECT_EQ(vtuError(asciiVtu("4 9", "0 1 2 3 1 2 3 4 0", "10 10")),
+              "mesh.vtu: cell 1: VTK_TETRA with 5 vertices (expected 4)");
+    EXPECT_EQ(vtuError(asciiVtu("4 8", "0 1 2 3 1 2 3 4", "10 42")),
+              "mesh.vtu: cell 1 is VTK_POLYHEDRON (type 42), which tetcast cannot split into tets "
+              "(supported: tetra, voxel, hexahedron, wedge, pyramid, pentagonal and hexagonal "
+              "prisms, quadratic tetra, hexahedron, wedge and pyramid, triquadratic hexahedron)");
+    EXPECT_EQ(vtuError(asciiVtu("4 3", "0 1 2 3 1 2 3 4", "10 10")),
+              "mesh.vtu: cell 1: offsets go from 4 to 3 (they must not decrease)");
     EXPECT_EQ(vtuError(asciiVtu("4 8", "0 1 2 3 1 2 x 4", "10 10")),
               "mesh.vtu: DataArray 'connectivity': bad number 'x' (value 6)");
     EXPECT_NE(
@@ -204,7 +212,10 @@ TEST(VtkLegacy, HandWrittenClassicAsciiWithFieldsAndSkippedArrays) {
     const TetMesh m = readVtkLegacyBytes(text, "hand.vtk");
     ASSERT_EQ(m.tets.size(), 2u);
     EXPECT_EQ(m.tets[1], (Tet{1, 2, 3, 4}));
-    EXPECT_EQ(m.fieldNames(), (std::vector<std::string>{"s", "f x", "c"}));
+    EXPECT_EQ(m.fieldNames(), (std::vector<std::string>{"s", "v", "f x", "w", "c"}));
+    EXPECT_EQ(m.findField("v")->components, 3);
+    EXPECT_EQ(m.findField("w")->components, 2);
+    EXPECT_EQ(m.findField("s")->components, 1);
     EXPECT_EQ(m.findField("f x")->values[4], 4.5);
     EXPECT_EQ(m.findField("c")->values[1], 1e300);
     EXPECT_EQ(m.findField("c")->association, FieldAssociation::Cell);

@@ -44,9 +44,14 @@ TEST(VtkFiles, EveryFileHasTheValuesVtkWrote) {
                        "point coordinate " + std::to_string(i));
         for (std::size_t i = 0; i < tets.size(); ++i)
             ASSERT_EQ(tets[i].get<Index>(), mesh.tets[i / 4][i % 4]) << "tet id " << i;
-        // The 3-component "velocity" array is skipped; every scalar array becomes a field.
-        EXPECT_EQ(mesh.findField("velocity"), nullptr);
-        ASSERT_EQ(mesh.fields.size(), data["fields"].size());
+        // The 3-component "velocity" array is kept as a vector; every array becomes a field.
+        const ScalarField* velocity = mesh.findField("velocity");
+        ASSERT_NE(velocity, nullptr);
+        EXPECT_EQ(velocity->components, 3);
+        EXPECT_EQ(velocity->values.size(), mesh.points.size() * 3);
+        for (std::size_t i = 0; i < velocity->values.size(); ++i)  // VTK wrote the points
+            expectNear(pts[i].get<double>(), velocity->values[i], 1e-6, "velocity");
+        ASSERT_EQ(mesh.fields.size(), data["fields"].size() + 1);
         for (const auto& [name, f] : data["fields"].items()) {
             const ScalarField* got = mesh.findField(name);
             ASSERT_NE(got, nullptr) << name;
@@ -61,16 +66,15 @@ TEST(VtkFiles, EveryFileHasTheValuesVtkWrote) {
     }
 }
 
-TEST(VtkFiles, HexahedronIsNamedWithItsCell) {
+TEST(VtkFiles, HexahedronAmongTetsBecomesTets) {
     for (const char* file : {"vtk_hexahedron.vtu", "vtk_hexahedron.vtk"}) {
-        try {
-            readMesh(kDataDir + file);
-            ADD_FAILURE() << file << " was read";
-        } catch (const IoError& e) {
-            const std::string msg = e.what();
-            EXPECT_NE(msg.find(file), std::string::npos) << msg;
-            EXPECT_NE(msg.find("cell 1 is VTK_HEXAHEDRON (type 12)"), std::string::npos) << msg;
-        }
+        SCOPED_TRACE(file);
+        MeshReadReport report;
+        const TetMesh mesh = readMesh(kDataDir + file, &report);
+        EXPECT_EQ(report.cellsOfType[12], 1u);
+        EXPECT_GE(report.cellsOfType[10], 1u);
+        EXPECT_EQ(report.tetsMade, mesh.tets.size());
+        EXPECT_EQ(mesh.tets.size(), report.cellsOfType[10] + 6);
     }
 }
 

@@ -6,5 +6,6 @@ target_sources(tetcast_core PRIVATE
     mesh_io.cpp
     tetgen_files_io.cpp
     vtk_legacy_io.cpp
+    vtk_cells.cpp
     vtk_types.cpp
     vtu_io.cpp)

@@ -25,14 +25,15 @@ std::string stem(const std::string& path) {
 }
 }  // namespace
 
-TetMesh readMesh(const std::string& path) {
+TetMesh readMesh(const std::string& path, MeshReadReport* report) {
     const std::string ext = extensionOf(path);
-    if (ext == ".vtu") return readVtu(path);
-    if (ext == ".vtk") return readVtkLegacy(path);
+    if (ext == ".vtu" || ext == ".vts" || ext == ".vtr" || ext == ".vti")
+        return readVtu(path, report);
+    if (ext == ".vtk") return readVtkLegacy(path, report);
     if (ext == ".node" || ext == ".ele")
         return readTetGenFiles(stem(path) + ".node", stem(path) + ".ele");
     fail<IoError>(path, ": unknown mesh file extension '", ext,
-                  "' (expected .vtu, .vtk, .node or .ele)");
+                  "' (expected .vtu, .vts, .vtr, .vti, .vtk, .node or .ele)");
 }
 
 void writeMesh(const TetMesh& mesh, const std::string& path, const MeshWriteOptions& options) {

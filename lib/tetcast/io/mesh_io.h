@@ -12,6 +12,7 @@
 /// (TetGen .node/.ele); this header only dispatches.
 #include <string>
 
+#include <tetcast/io/mesh_read_report.h>
 #include <tetcast/tet/tet_mesh.h>
 
 namespace tetcast {
@@ -31,10 +32,12 @@ struct MeshWriteOptions {
     bool float64Fields = true;  ///< Write fields as Float64 (else Float32, lossy).
 };
 
-/// Reads a tet grid by extension: .vtu, .vtk (legacy), .node or .ele (TetGen pair: x.node +
-/// x.ele).
+/// Reads a grid by extension: .vtu, .vts, .vtr, .vti (VTK XML), .vtk (legacy), .node or .ele
+/// (TetGen pair: x.node + x.ele). Cells other than tets become tets (cell_splitter.h);
+/// `report`, if given, receives the cell types read, the tets made and a line for each thing
+/// left out.
 /// @throws IoError naming the file and the problem.
-TetMesh readMesh(const std::string& path);
+TetMesh readMesh(const std::string& path, MeshReadReport* report = nullptr);
 
 /// Writes by extension (.vtu, .vtk, .node/.ele, the latter writing both files); atomic.
 /// @throws IoError naming the file and the problem.

@@ -221,13 +221,26 @@ TetMesh readTetGenFiles(const std::string& nodePath, const std::string& elePath)
 }
 
 std::pair<std::string, std::string> tetGenTexts(const TetMesh& mesh) {
-    std::vector<const ScalarField*> pf, cf;
+    // One attribute per component: a vector field "v" becomes attributes "v:0", "v:1", ...
+    // (which a scene's "field" names as it would the vector's components).
+    struct Column {
+        const ScalarField* field;
+        int component;
+    };
+    std::vector<Column> pf, cf;
     for (const auto& f : mesh.fields)
-        (f.association == FieldAssociation::Point ? pf : cf).push_back(&f);
-    auto namesLine = [](const std::vector<const ScalarField*>& fs) {
+        for (int k = 0; k < f.components; ++k)
+            (f.association == FieldAssociation::Point ? pf : cf).push_back({&f, k});
+    auto namesLine = [](const std::vector<Column>& fs) {
         std::string s = "# " + std::string(kNamesComment);
-        for (const auto* f : fs) s += " " + encodeName(f->name);
+        for (const auto& c : fs)
+            s += " " + encodeName(c.field->components == 1
+                                      ? c.field->name
+                                      : c.field->name + ":" + std::to_string(c.component));
         return s + "\n";
+    };
+    auto value = [](const Column& c, std::size_t i) {
+        return c.field->values[i * std::size_t(c.field->components) + std::size_t(c.component)];
     };
     std::string node = "# TetGen .node file written by tetcast\n" + namesLine(pf);
     node += std::to_string(mesh.points.size()) + " 3 " + std::to_string(pf.size()) + " 0\n";
@@ -237,9 +250,9 @@ std::pair<std::string, std::string> tetGenTexts(const TetMesh& mesh) {
             node += ' ';
             appendNumber(node, mesh.points[i][std::size_t(k)]);
         }
-        for (const auto* f : pf) {
+        for (const auto& c : pf) {
             node += ' ';
-            appendNumber(node, f->values[i]);
+            appendNumber(node, value(c, i));
         }
         node += '\n';
     }
@@ -251,9 +264,9 @@ std::pair<std::string, std::string> tetGenTexts(const TetMesh& mesh) {
             ele += ' ';
             appendNumber(ele, std::int64_t(mesh.tets[i][std::size_t(k)]) + 1);
         }
-        for (const auto* f : cf) {
+        for (const auto& c : cf) {
             ele += ' ';
-            appendNumber(ele, f->values[i]);
+            appendNumber(ele, value(c, i));
         }
         ele += '\n';
     }

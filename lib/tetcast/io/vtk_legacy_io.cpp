@@ -13,6 +13,7 @@
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/io/ascii_numbers.h>
+#include <tetcast/io/vtk_cells.h>
 #include <tetcast/io/vtk_types.h>
 
 #include "array_convert.h"
@@ -71,7 +72,8 @@ std::string encodeName(const std::string& s) {
 
 class LegacyReader {
   public:
-    LegacyReader(std::string_view bytes, const std::string& name) : mText(bytes), mName(name) {}
+    LegacyReader(std::string_view bytes, const std::string& name, MeshReadReport* report)
+        : mText(bytes), mName(name), mReport(report) {}
 
     TetMesh read() {
         // Header: version line, title line, ASCII|BINARY, DATASET UNSTRUCTURED_GRID.
@@ -153,7 +155,7 @@ class LegacyReader {
                 if (comps == 0 || comps > 4)
                     error("SCALARS '", name, "': ", comps, " components (1 to 4 allowed)");
                 const LegacyArray a = readArray(type, sectionCount * comps, "SCALARS");
-                if (comps == 1) addField(mesh, name, section, a);
+                addField(mesh, name, section, a, int(comps));
             } else if (key == "field") {
                 token();  // field data name
                 const std::uint64_t narrays = count("FIELD");
@@ -167,19 +169,28 @@ class LegacyReader {
                     const ScalarType type = typeToken("FIELD array");
                     const LegacyArray a = readArray(type, comps * tuples, "FIELD array");
                     skipMetadata();
-                    if (section != 0 && comps == 1 && tuples == sectionCount)
-                        addField(mesh, name, section, a);
+                    if (section == 0)
+                        note("FIELD array '", name, "' outside POINT_DATA/CELL_DATA skipped");
+                    else if (tuples != sectionCount)
+                        note("FIELD array '", name, "' skipped: ", tuples, " tuples, expected ",
+                             sectionCount);
+                    else if (comps > std::uint64_t(kMaxFieldComponents))
+                        note("FIELD array '", name, "' skipped: ", comps, " components");
+                    else
+                        addField(mesh, name, section, a, int(comps));
                 }
             } else if (key == "vectors" || key == "normals" || key == "tensors" ||
                        key == "tensors6" || key == "global_ids" || key == "pedigree_ids") {
                 requireSection(section, tok);
-                token();
+                const std::string name = decodeName(token());
                 const ScalarType type = typeToken(tok);
                 const std::uint64_t per = key == "tensors"                       ? 9
                                           : key == "tensors6"                    ? 6
                                           : key == "vectors" || key == "normals" ? 3
                                                                                  : 1;
-                readArray(type, sectionCount * per, tok);
+                const LegacyArray a = readArray(type, sectionCount * per, tok);
+                skipMetadata();
+                addField(mesh, name, section, a, int(per));
             } else if (key == "texture_coordinates") {
                 requireSection(section, tok);
                 token();
@@ -187,6 +198,7 @@ class LegacyReader {
                 const ScalarType type = typeToken(tok);
                 if (dim > 3) error("TEXTURE_COORDINATES: dimension ", dim);
                 readArray(type, sectionCount * dim, tok);
+                note("TEXTURE_COORDINATES skipped");
             } else if (key == "color_scalars") {
                 requireSection(section, tok);
                 token();
@@ -194,6 +206,7 @@ class LegacyReader {
                 if (nv > 4) error("COLOR_SCALARS: ", nv, " values per element");
                 readArray(mBinary ? ScalarType::UInt8 : ScalarType::Float32, sectionCount * nv,
                           tok);
+                note("COLOR_SCALARS skipped");
             } else if (key == "lookup_table") {
                 token();
                 const std::uint64_t n = count(tok);
@@ -220,6 +233,11 @@ class LegacyReader {
     template <typename... Args>
     [[noreturn]] void error(Args&&... args) const {
         fail<IoError>(mName, ": ", std::forward<Args>(args)...);
+    }
+
+    template <typename... Args>
+    void note(Args&&... args) const {
+        if (mReport) mReport->notes.push_back(detail::concat(mName, ": ", args...));
     }
 
     std::string_view line() {
@@ -373,22 +391,88 @@ class LegacyReader {
 
     // Fields are kept aside until the tets are built (CELL_DATA may precede nothing else,
     // but POINT_DATA can come before CELLS in hand-written files).
-    void addField(TetMesh&, const std::string& name, int section, const LegacyArray& a) {
+    void addField(TetMesh&, const std::string& name, int section, const LegacyArray& a,
+                  int components) {
         std::vector<double> values(a.count);
         detail::convertToDoubleParallel(a.data(), a.type, a.swap, a.count, values.data());
-        mPending.push_back({name, section == 1 ? FieldAssociation::Point : FieldAssociation::Cell,
-                            std::move(values)});
+        const FieldAssociation assoc =
+            section == 1 ? FieldAssociation::Point : FieldAssociation::Cell;
+        for (auto& f : mPending)
+            if (f.name == name) {
+                f = {name, assoc, std::move(values), components};
+                return;
+            }
+        mPending.push_back({name, assoc, std::move(values), components});
+    }
+
+    // Cells other than tets: CellSplitter, over the cells as 64-bit arrays.
+    void splitCells(TetMesh& mesh, std::uint64_t nc, bool newCells, const LegacyArray& cells,
+                    const LegacyArray& offsets, const LegacyArray& types) {
+        VtkCellArrays arrays;
+        arrays.types.resize(std::size_t(nc));
+        visitScalars(types.data(), types.type, types.swap, types.count,
+                     [&](std::size_t i, auto v) { arrays.types[i] = toInt64(v); });
+        std::vector<std::int64_t> raw(cells.count);
+        visitScalars(cells.data(), cells.type, cells.swap, cells.count,
+                     [&](std::size_t i, auto v) { raw[i] = toInt64(v); });
+        if (newCells) {
+            arrays.offsets.resize(offsets.count);
+            visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
+                         [&](std::size_t i, auto v) { arrays.offsets[i] = toInt64(v); });
+            if (arrays.offsets[0] != 0)
+                error("OFFSETS: first value ", arrays.offsets[0], ", expected 0");
+            arrays.connectivity = std::move(raw);
+        } else {
+            // Records "n id_1 .. id_n".
+            arrays.offsets.assign(std::size_t(nc) + 1, 0);
+            arrays.connectivity.reserve(raw.size());
+            std::size_t pos = 0;
+            for (std::size_t i = 0; i < nc; ++i) {
+                if (pos >= raw.size())
+                    error("CELLS: ", raw.size(), " values end before cell ", i, " of ", nc);
+                const std::int64_t n = raw[pos++];
+                if (n < 0 || std::uint64_t(n) > raw.size() - pos)
+                    error("cell ", i, ": ", n, " vertices, more than the CELLS values left");
+                arrays.connectivity.insert(arrays.connectivity.end(),
+                                           raw.begin() + std::ptrdiff_t(pos),
+                                           raw.begin() + std::ptrdiff_t(pos + std::size_t(n)));
+                pos += std::size_t(n);
+                arrays.offsets[i + 1] = std::int64_t(arrays.connectivity.size());
+            }
+            if (pos != raw.size())
+                error("CELLS: ", raw.size(), " values, the ", nc, " cells use ", pos);
+        }
+        mSplit.emplace(splitVtkCells(mesh.points, arrays, mName + ": ", mReport));
+        mNumCells = std::size_t(nc);
+    }
+
+    static bool isTetCells(std::uint64_t nc, bool newCells, const LegacyArray& cells,
+                           const LegacyArray& offsets, const LegacyArray& types) {
+        bool ok = true;
+        visitScalars(types.data(), types.type, types.swap, types.count,
+                     [&](std::size_t, auto v) { ok &= toInt64(v) == kVtkTetra; });
+        if (!ok) return false;
+        if (newCells) {
+            visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
+                         [&](std::size_t i, auto v) { ok &= toInt64(v) == std::int64_t(4 * i); });
+            return ok && cells.count == 4 * nc;
+        }
+        if (cells.count != 5 * nc) return false;
+        const std::size_t size = scalarTypeSize(cells.type);
+        for (std::size_t i = 0; i < nc && ok; ++i)
+            visitScalars(cells.data() + i * 5 * size, cells.type, cells.swap, 1,
+                         [&](std::size_t, auto v) { ok &= toInt64(v) == 4; });
+        return ok;
     }
 
     void buildTets(TetMesh& mesh, std::uint64_t np, std::uint64_t nc, bool newCells,
                    const LegacyArray& cells, const LegacyArray& offsets, const LegacyArray& types) {
-        // Cell types first, so a hexahedron is reported as such.
-        visitScalars(types.data(), types.type, types.swap, types.count, [&](std::size_t i, auto v) {
-            const std::int64_t t = toInt64(v);
-            if (t != kVtkTetra)
-                error("cell ", i, " is ", vtkCellTypeName(t), " (type ", t,
-                      "): only VTK_TETRA (10) cells are supported");
-        });
+        if (!isTetCells(nc, newCells, cells, offsets, types))
+            return splitCells(mesh, nc, newCells, cells, offsets, types);
+        if (mReport) {
+            mReport->cellsOfType[kVtkTetra] += nc;
+            mReport->tetsMade += nc;
+        }
         std::vector<std::int64_t> ids;
         if (newCells) {
             std::int64_t prev = -1;
@@ -468,12 +552,18 @@ class LegacyReader {
     }
 
     void flushPending(TetMesh& mesh) {
+        if (mSplit) {
+            finishSplit(*mSplit, mesh, std::move(mPending), mNumCells, mName + ": ", mReport);
+            mPending.clear();
+            return;
+        }
         for (auto& f : mPending) {
             const std::size_t want =
                 f.association == FieldAssociation::Point ? mesh.points.size() : mesh.tets.size();
-            if (f.values.size() != want)
-                error("array '", f.name, "': ", f.values.size(), " values, expected ", want);
-            mesh.addField(f.name, f.association, std::move(f.values));
+            if (f.values.size() != want * std::size_t(f.components))
+                error("array '", f.name, "': ", f.values.size(), " values, expected ",
+                      want * std::size_t(f.components));
+            mesh.addField(f.name, f.association, std::move(f.values), f.components);
         }
         mPending.clear();
     }
@@ -484,6 +574,9 @@ class LegacyReader {
     std::size_t mPos = 0;
     bool mBinary = false;
     std::vector<ScalarField> mPending;
+    MeshReadReport* mReport = nullptr;
+    std::optional<CellSplitter> mSplit;
+    std::size_t mNumCells = 0;
 };
 
 void appendBigEndian(std::string& out, const void* src, std::size_t size, std::size_t count) {
@@ -511,13 +604,14 @@ void appendAscii(std::string& out, const T* v, std::size_t count, std::size_t pe
 
 }  // namespace
 
-TetMesh readVtkLegacyBytes(const std::string& bytes, const std::string& name) {
-    return LegacyReader(bytes, name).read();
+TetMesh readVtkLegacyBytes(const std::string& bytes, const std::string& name,
+                           MeshReadReport* report) {
+    return LegacyReader(bytes, name, report).read();
 }
 
-TetMesh readVtkLegacy(const std::string& path) {
+TetMesh readVtkLegacy(const std::string& path, MeshReadReport* report) {
     const detail::FileBytes bytes = detail::FileBytes::open(path);
-    return LegacyReader(bytes.view(), path).read();
+    return LegacyReader(bytes.view(), path, report).read();
 }
 
 std::string vtkLegacyBytes(const TetMesh& mesh, const MeshWriteOptions& options) {
@@ -562,9 +656,16 @@ std::string vtkLegacyBytes(const TetMesh& mesh, const MeshWriteOptions& options)
             } else if (binary) {
                 out += "\n";
             }
-            out += "SCALARS " + encodeName(f.name) +
-                   (options.float64Fields ? " double 1\n" : " float 1\n");
-            out += "LOOKUP_TABLE default\n";
+            if (f.components == 1) {
+                out += "SCALARS " + encodeName(f.name) +
+                       (options.float64Fields ? " double 1\n" : " float 1\n");
+                out += "LOOKUP_TABLE default\n";
+            } else {
+                // A vector or tensor: a FIELD array keeps any number of components.
+                out += "FIELD FieldData 1\n" + encodeName(f.name) + " " +
+                       std::to_string(f.components) + " " + std::to_string(f.tuples()) +
+                       (options.float64Fields ? " double\n" : " float\n");
+            }
             if (options.float64Fields) {
                 if (binary)
                     appendBigEndian(out, f.values.data(), 8, f.values.size());

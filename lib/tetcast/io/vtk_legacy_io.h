@@ -4,26 +4,29 @@
 ///
 /// Reads POINTS of any numeric type, CELLS in the classic form (`CELLS n size` followed by
 /// "npts id..." records) and in the VTK 5.1+ form (`OFFSETS`/`CONNECTIVITY` arrays),
-/// CELL_TYPES (only VTK_TETRA is accepted; another type is an error naming the cell),
-/// POINT_DATA/CELL_DATA SCALARS (with or without LOOKUP_TABLE) and FIELD arrays with one
-/// component, which become fields. VECTORS, NORMALS, TENSORS, TEXTURE_COORDINATES,
-/// COLOR_SCALARS, multi-component arrays and METADATA blocks are skipped.
+/// CELL_TYPES (volume cells other than tets become tets, cell_splitter.h; other cells are
+/// skipped with a note), POINT_DATA/CELL_DATA SCALARS (with or without LOOKUP_TABLE),
+/// VECTORS, NORMALS, TENSORS, TENSORS6, GLOBAL_IDS, PEDIGREE_IDS and FIELD arrays, which
+/// become fields with their components. TEXTURE_COORDINATES, COLOR_SCALARS and lookup tables
+/// are skipped with a note; METADATA blocks are skipped.
 ///
 /// Writes version 4.2 (classic CELLS, readable by every VTK since 4), POINTS double, fields
 /// as SCALARS double (or float) with LOOKUP_TABLE default.
 #include <string>
 
 #include <tetcast/io/mesh_io.h>
+#include <tetcast/io/mesh_read_report.h>
 #include <tetcast/tet/tet_mesh.h>
 
 namespace tetcast {
 
 /// Reads a legacy .vtk file. @throws IoError naming the file, the section and the problem.
-TetMesh readVtkLegacy(const std::string& path);
+TetMesh readVtkLegacy(const std::string& path, MeshReadReport* report = nullptr);
 
 /// Parses the contents of a legacy .vtk file; `name` labels the messages.
 /// @throws IoError as readVtkLegacy.
-TetMesh readVtkLegacyBytes(const std::string& bytes, const std::string& name);
+TetMesh readVtkLegacyBytes(const std::string& bytes, const std::string& name,
+                           MeshReadReport* report = nullptr);
 
 /// The bytes of a legacy .vtk file holding `mesh` (legacyBinary and float64Fields apply).
 std::string vtkLegacyBytes(const TetMesh& mesh, const MeshWriteOptions& options = {});

@@ -15,6 +15,7 @@
 #include <tetcast/core/parallel.h>
 #include <tetcast/io/ascii_numbers.h>
 #include <tetcast/io/base64.h>
+#include <tetcast/io/vtk_cells.h>
 #include <tetcast/io/vtk_types.h>
 #include <tetcast/tet/mesh_ops.h>
 
@@ -74,28 +75,42 @@ std::optional<std::uint64_t> parseUnsigned(std::string_view s) {
 
 class VtuReader {
   public:
-    VtuReader(detail::FileBytes bytes, std::string name)
-        : mBytes(std::move(bytes)), mName(std::move(name)) {}
+    VtuReader(detail::FileBytes bytes, std::string name, MeshReadReport* report)
+        : mBytes(std::move(bytes)), mName(std::move(name)), mReport(report) {}
 
     TetMesh read() {
         parseXml();
         const pugi::xml_node root = mDoc.child("VTKFile");
         if (!root) error("not a VTK XML file (no <VTKFile> element)");
         const std::string type = root.attribute("type").value();
-        if (type != "UnstructuredGrid")
-            error("VTKFile type '", type, "' is not supported (only UnstructuredGrid)");
+        mGridKind = gridKindOf(type);
+        if (mGridKind == GridKind::Unknown)
+            error("VTKFile type '", type,
+                  "' is not supported (UnstructuredGrid, StructuredGrid, RectilinearGrid or "
+                  "ImageData)");
         parseFileAttributes(root);
-        const pugi::xml_node grid = root.child("UnstructuredGrid");
-        if (!grid) error("no <UnstructuredGrid> element");
+        const pugi::xml_node grid = root.child(type.c_str());
+        if (!grid) error("no <", type, "> element");
+        mGrid = grid;
         collectAppendedOffsets(grid);
 
         std::vector<pugi::xml_node> pieces;
-        for (pugi::xml_node p : grid.children("Piece")) pieces.push_back(p);
-        if (pieces.empty()) error("no <Piece> in <UnstructuredGrid>");
-        TetMesh mesh = readPiece(pieces[0], pieces.size() > 1 ? "piece 0: " : "");
+        for (pugi::xml_node p : grid.children("Piece"))
+            if (!isEmptyPiece(p)) pieces.push_back(p);
+        if (pieces.empty()) {
+            if (!grid.child("Piece")) error("no <Piece> in <", type, ">");
+            return TetMesh{};
+        }
+        TetMesh mesh = readAnyPiece(pieces[0], pieces.size() > 1 ? "piece 0: " : "");
         for (std::size_t i = 1; i < pieces.size(); ++i) {
             const std::string label = "piece " + std::to_string(i) + ": ";
-            TetMesh next = readPiece(pieces[i], label);
+            TetMesh next = readAnyPiece(pieces[i], label);
+            for (const auto& f : mesh.fields) {
+                const ScalarField* g = next.findField(f.name);
+                if (!g || g->association != f.association || g->components != f.components)
+                    note(label, "field '", f.name,
+                         "' dropped: this piece does not have it (or not alike)");
+            }
             if (mesh.points.size() + next.points.size() > std::size_t(kMaxElements) ||
                 mesh.tets.size() + next.tets.size() > std::size_t(kMaxElements))
                 error(label, "more elements in total than a 32-bit index can address");
@@ -108,6 +123,37 @@ class VtuReader {
     template <typename... Args>
     [[noreturn]] void error(Args&&... args) const {
         fail<IoError>(mName, ": ", std::forward<Args>(args)...);
+    }
+
+    template <typename... Args>
+    void note(Args&&... args) const {
+        if (mReport) mReport->notes.push_back(detail::concat(mName, ": ", args...));
+    }
+
+    enum class GridKind { Unknown, Unstructured, Structured, Rectilinear, Image };
+    static GridKind gridKindOf(const std::string& type) {
+        if (type == "UnstructuredGrid") return GridKind::Unstructured;
+        if (type == "StructuredGrid") return GridKind::Structured;
+        if (type == "RectilinearGrid") return GridKind::Rectilinear;
+        if (type == "ImageData") return GridKind::Image;
+        return GridKind::Unknown;
+    }
+
+    // A piece with nothing in it (parallel writers leave some): skipped, so that it cannot
+    // drop the other pieces' fields.
+    bool isEmptyPiece(pugi::xml_node piece) const {
+        if (mGridKind != GridKind::Unstructured) {
+            std::int64_t dims[3];
+            return extentDims(piece, "", dims, false) && dims[0] * dims[1] * dims[2] == 0;
+        }
+        const auto np = parseUnsigned(piece.attribute("NumberOfPoints").value());
+        const auto nc = parseUnsigned(piece.attribute("NumberOfCells").value());
+        return np && nc && *np == 0 && *nc == 0;
+    }
+
+    TetMesh readAnyPiece(pugi::xml_node piece, const std::string& label) const {
+        return mGridKind == GridKind::Unstructured ? readPiece(piece, label)
+                                                   : readStructuredPiece(piece, label);
     }
 
     // The XML parser cannot read raw binary, so the appended section is split off first:
@@ -431,30 +477,65 @@ class VtuReader {
                   ", expected an integer type");
     }
 
+    // Values an array holds, from its size header (binary) or its tokens (ascii). VTK reads
+    // the values it needs from the start of a longer array (the FEniCS writer pads 'offsets'),
+    // so the cell arrays may hold more. 0 when it cannot tell (decode then says why).
+    std::uint64_t storedCount(const ArrayInfo& a) const {
+        if (!a.type) return 0;
+        const std::uint64_t typeSize = scalarTypeSize(*a.type);
+        std::string joined;
+        if (a.format == ArrayFormat::Ascii) return countTokens(elementText(a.node, joined));
+        const std::size_t need = mHeaderSize * (mZlib ? 3 : 1);
+        std::string header;
+        const char* p = nullptr;
+        std::size_t avail = 0;
+        if (a.format == ArrayFormat::Appended && !mAppendedBase64) {
+            p = mAppended + a.offset;
+            avail = mAppendedSize - std::size_t(a.offset);
+        } else {
+            const std::string_view text =
+                a.format == ArrayFormat::Appended
+                    ? std::string_view(mAppended + a.offset, mAppendedSize - std::size_t(a.offset))
+                    : elementText(a.node, joined);
+            std::string chars;
+            const std::size_t want = 4 * ((need + 2) / 3);
+            for (char c : text) {
+                if (chars.size() == want) break;
+                if (!detail::isSpace(c)) chars += c;
+            }
+            std::optional<std::string> raw = base64Decode(chars);
+            if (!raw) return 0;
+            header = std::move(*raw);
+            p = header.data();
+            avail = header.size();
+        }
+        if (avail < need) return 0;
+        if (!mZlib) return headerValue(p) / typeSize;
+        const std::uint64_t nblocks = headerValue(p), blockSize = headerValue(p + mHeaderSize);
+        std::uint64_t last = headerValue(p + 2 * mHeaderSize);
+        if (last == 0) last = blockSize;
+        if (nblocks == 0 || nblocks > (1u << 30) || blockSize > (std::uint64_t(1) << 32)) return 0;
+        return ((nblocks - 1) * blockSize + last) / typeSize;
+    }
+
+    // Decodes a cell array that must hold at least `needed` values (more are ignored).
+    ArrayBytes decodeAtLeast(const ArrayInfo& a, std::uint64_t needed,
+                             const std::string& label) const {
+        const std::uint64_t stored = storedCount(a);
+        ArrayBytes v = decode(a, stored > needed ? stored : needed, label);
+        v.count = std::size_t(needed);
+        return v;
+    }
+
     TetMesh readPiece(pugi::xml_node piece, const std::string& label) const {
         const std::uint64_t np = countAttribute(piece, "NumberOfPoints", label);
         const std::uint64_t nc = countAttribute(piece, "NumberOfCells", label);
         TetMesh mesh;
+        readPoints(piece, np, label, mesh);
 
-        // Points
-        const pugi::xml_node pointsArray = piece.child("Points").child("DataArray");
-        if (!pointsArray) {
-            if (np > 0) error(label, "no <Points> DataArray");
-        } else {
-            const ArrayInfo a = arrayInfo(pointsArray, label);
-            if (!a.type)
-                error(label, "Points DataArray has type ", a.typeName, ", expected a number type");
-            if (a.components != 3)
-                error(label, "Points DataArray has ", a.components, " components, expected 3");
-            mesh.points.resize(std::size_t(np));
-            double* xyz = reinterpret_cast<double*>(mesh.points.data());
-            visitArray(a, np * 3, label,
-                       [&](const char* d, ScalarType t, bool swap, std::size_t first,
-                           std::size_t n) { convertToDouble(d, t, swap, n, xyz + first); });
-        }
-
-        // Cells: every one a VTK_TETRA, so offsets are 4, 8, 12, ...
+        // Cells: tets as they are (offsets 4, 8, 12, ...); other cells through CellSplitter.
         const pugi::xml_node cells = piece.child("Cells");
+        std::optional<CellSplitter> split;
         if (nc > 0) {
             if (!cells) error(label, "no <Cells> element");
             const char* names[3] = {"types", "offsets", "connectivity"};
@@ -465,28 +546,49 @@ class VtuReader {
                 info[k] = arrayInfo(node, label);
                 requireIntegerType(info[k], label);
             }
-            readCellTypes(info[0], nc, label);
-            readOffsets(info[1], nc, label);
-            mesh.tets.resize(std::size_t(nc));
-            Index* ids = reinterpret_cast<Index*>(mesh.tets.data());
-            std::atomic<std::size_t> bad{std::size_t(nc * 4)};
-            visitArray(
-                info[2], nc * 4, label,
-                [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {
-                    const std::size_t i =
-                        detail::convertIds(d, t, swap, n, ids + first, std::int64_t(np));
-                    if (i < n) detail::atomicMinSize(bad, first + i);
-                });
-            if (bad.load() < nc * 4) {
-                const ArrayBytes conn = decode(info[2], nc * 4, label);
-                error(label, "cell ", bad.load() / 4, ": vertex id ", valueAt(conn, bad.load()),
-                      " out of range [0, ", np, ")");
+            const ArrayBytes types = decodeAtLeast(info[0], nc, label);
+            const ArrayBytes offsets = decodeAtLeast(info[1], nc, label);
+            bool tetsOnly = true;
+            visitScalars(types.data(), types.type, types.swap, types.count,
+                         [&](std::size_t, auto v) { tetsOnly &= toInt64(v) == kVtkTetra; });
+            visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
+                         [&](std::size_t i, auto v) {
+                             tetsOnly &= toInt64(v) == std::int64_t(4 * (i + 1));
+                         });
+            if (tetsOnly) {
+                readTetConnectivity(info[2], np, nc, label, mesh);
+                if (mReport) {
+                    mReport->cellsOfType[kVtkTetra] += nc;
+                    mReport->tetsMade += nc;
+                }
+            } else {
+                VtkCellArrays arrays;
+                arrays.types.resize(std::size_t(nc));
+                arrays.offsets.resize(std::size_t(nc) + 1);
+                visitScalars(types.data(), types.type, types.swap, types.count,
+                             [&](std::size_t i, auto v) { arrays.types[i] = toInt64(v); });
+                visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
+                             [&](std::size_t i, auto v) { arrays.offsets[i + 1] = toInt64(v); });
+                const std::int64_t total =
+                    *std::max_element(arrays.offsets.begin(), arrays.offsets.end());
+                const ArrayBytes conn = decodeAtLeast(info[2], std::uint64_t(total), label);
+                arrays.connectivity.resize(conn.count);
+                visitScalars(conn.data(), conn.type, conn.swap, conn.count,
+                             [&](std::size_t i, auto v) { arrays.connectivity[i] = toInt64(v); });
+                split.emplace(splitVtkCells(mesh.points, arrays, mName + ": " + label, mReport));
             }
         }
 
-        // Fields
-        readFields(piece.child("PointData"), FieldAssociation::Point, np, label, mesh);
-        readFields(piece.child("CellData"), FieldAssociation::Cell, nc, label, mesh);
+        std::vector<ScalarField> fields =
+            readFields(piece.child("PointData"), FieldAssociation::Point, np, label);
+        std::vector<ScalarField> cellFields =
+            readFields(piece.child("CellData"), FieldAssociation::Cell, nc, label);
+        for (auto& f : cellFields) fields.push_back(std::move(f));
+        if (split)
+            finishSplit(*split, mesh, std::move(fields), std::size_t(nc), mName + ": " + label,
+                        mReport);
+        else
+            mesh.fields = std::move(fields);
         return mesh;
     }
 
@@ -498,54 +600,210 @@ class VtuReader {
         return x;
     }
 
-    void readCellTypes(const ArrayInfo& a, std::uint64_t nc, const std::string& label) const {
-        const ArrayBytes t = decode(a, nc, label);
-        bool bad = false;
-        visitScalars(t.data(), t.type, t.swap, t.count,
-                     [&](std::size_t, auto v) { bad |= toInt64(v) != kVtkTetra; });
-        if (!bad) return;
-        visitScalars(t.data(), t.type, t.swap, t.count, [&](std::size_t i, auto v) {
-            const std::int64_t type = toInt64(v);
-            if (type != kVtkTetra)
-                error(label, "cell ", i, " is ", vtkCellTypeName(type), " (type ", type,
-                      "): only VTK_TETRA (10) cells are supported");
-        });
+    void readPoints(pugi::xml_node piece, std::uint64_t np, const std::string& label,
+                    TetMesh& mesh) const {
+        const pugi::xml_node pointsArray = piece.child("Points").child("DataArray");
+        if (!pointsArray) {
+            if (np > 0) error(label, "no <Points> DataArray");
+            return;
+        }
+        const ArrayInfo a = arrayInfo(pointsArray, label);
+        if (!a.type)
+            error(label, "Points DataArray has type ", a.typeName, ", expected a number type");
+        if (a.components != 3)
+            error(label, "Points DataArray has ", a.components, " components, expected 3");
+        mesh.points.resize(std::size_t(np));
+        double* xyz = reinterpret_cast<double*>(mesh.points.data());
+        visitArray(a, np * 3, label,
+                   [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {
+                       convertToDouble(d, t, swap, n, xyz + first);
+                   });
     }
 
-    void readOffsets(const ArrayInfo& a, std::uint64_t nc, const std::string& label) const {
-        const ArrayBytes o = decode(a, nc, label);
-        bool bad = false;
-        visitScalars(o.data(), o.type, o.swap, o.count, [&](std::size_t i, auto v) {
-            bad |= toInt64(v) != std::int64_t(4 * (i + 1));
-        });
-        if (!bad) return;
-        std::int64_t prev = 0;
-        visitScalars(o.data(), o.type, o.swap, o.count, [&](std::size_t i, auto v) {
-            const std::int64_t x = toInt64(v);
-            if (x != std::int64_t(4 * (i + 1)))
-                error(label, "cell ", i, ": VTK_TETRA with ", x - prev,
-                      " vertices (DataArray 'offsets' value ", x, ", expected ", 4 * (i + 1), ")");
-            prev = x;
-        });
+    void readTetConnectivity(const ArrayInfo& info, std::uint64_t np, std::uint64_t nc,
+                             const std::string& label, TetMesh& mesh) const {
+        mesh.tets.resize(std::size_t(nc));
+        Index* ids = reinterpret_cast<Index*>(mesh.tets.data());
+        const std::uint64_t stored = storedCount(info);
+        std::atomic<std::size_t> bad{std::size_t(nc * 4)};
+        if (stored <= nc * 4) {
+            // The array as the cells need it: converted in parallel pieces.
+            visitArray(
+                info, nc * 4, label,
+                [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {
+                    const std::size_t i =
+                        detail::convertIds(d, t, swap, n, ids + first, std::int64_t(np));
+                    if (i < n) detail::atomicMinSize(bad, first + i);
+                });
+        } else {
+            // A longer array (padded): its first values.
+            const ArrayBytes conn = decodeAtLeast(info, nc * 4, label);
+            const std::size_t i = detail::convertIdsParallel(
+                conn.data(), conn.type, conn.swap, std::size_t(nc * 4), ids, std::int64_t(np));
+            if (i < nc * 4) bad = i;
+        }
+        if (bad.load() < nc * 4) {
+            const ArrayBytes conn = decodeAtLeast(info, nc * 4, label);
+            error(label, "cell ", bad.load() / 4, ": vertex id ", valueAt(conn, bad.load()),
+                  " out of range [0, ", np, ")");
+        }
     }
 
-    void readFields(pugi::xml_node data, FieldAssociation association, std::uint64_t count,
-                    const std::string& label, TetMesh& mesh) const {
-        if (!data) return;
+    // The point counts along x, y, z of a piece's Extent ("x0 x1 y0 y1 z0 z1"); false (or an
+    // error if `strict`) when it is not six integers in order.
+    bool extentDims(pugi::xml_node piece, const std::string& label, std::int64_t dims[3],
+                    bool strict) const {
+        const char* text = piece.attribute("Extent").value();
+        std::int64_t e[6];
+        const char* p = text;
+        const char* end = text + std::strlen(text);
+        for (int k = 0; k < 6; ++k) {
+            while (p < end && detail::isSpace(*p)) ++p;
+            const auto r = std::from_chars(p, end, e[k]);
+            if (r.ec != std::errc()) {
+                if (strict) error(label, "<Piece> has no valid Extent ('", text, "')");
+                return false;
+            }
+            p = r.ptr;
+        }
+        for (int k = 0; k < 3; ++k) {
+            if (e[2 * k + 1] < e[2 * k] || e[2 * k + 1] - e[2 * k] >= kMaxElements) {
+                if (strict) error(label, "<Piece> has a bad Extent ('", text, "')");
+                return false;
+            }
+            dims[k] = e[2 * k + 1] - e[2 * k] + 1;
+        }
+        return true;
+    }
+
+    // StructuredGrid, RectilinearGrid and ImageData pieces: a lattice of hexahedra.
+    TetMesh readStructuredPiece(pugi::xml_node piece, const std::string& label) const {
+        std::int64_t dims[3];
+        extentDims(piece, label, dims, true);
+        const double npd = double(dims[0]) * double(dims[1]) * double(dims[2]);
+        if (npd > double(kMaxElements) || npd > double(mBytes.size()) * kZlibMaxRatio + 1024)
+            error(label, "Extent '", piece.attribute("Extent").value(), "' has ", npd,
+                  " points, impossible for a file of ", mBytes.size(), " bytes");
+        const std::uint64_t np = std::uint64_t(dims[0] * dims[1] * dims[2]);
+        const std::uint64_t nc = std::uint64_t(std::max<std::int64_t>(dims[0] - 1, 0) *
+                                               std::max<std::int64_t>(dims[1] - 1, 0) *
+                                               std::max<std::int64_t>(dims[2] - 1, 0));
+        TetMesh mesh;
+        if (mGridKind == GridKind::Structured) {
+            readPoints(piece, np, label, mesh);
+        } else {
+            std::vector<double> axis[3];
+            if (mGridKind == GridKind::Rectilinear) {
+                const pugi::xml_node coords = piece.child("Coordinates");
+                if (!coords) error(label, "no <Coordinates> element");
+                int k = 0;
+                for (pugi::xml_node node : coords.children("DataArray")) {
+                    if (k == 3) break;
+                    const ArrayInfo a = arrayInfo(node, label);
+                    if (!a.type)
+                        error(label, "Coordinates DataArray '", a.name, "' has type ", a.typeName);
+                    const ArrayBytes v = decode(a, std::uint64_t(dims[k]), label);
+                    axis[k].resize(v.count);
+                    convertToDouble(v.data(), v.type, v.swap, v.count, axis[k].data());
+                    ++k;
+                }
+                if (k != 3) error(label, "<Coordinates> has ", k, " DataArrays, expected 3");
+            } else {
+                const Vec3d origin = vec3Attribute(mGrid, "Origin", {0, 0, 0}, label);
+                const Vec3d spacing = vec3Attribute(mGrid, "Spacing", {1, 1, 1}, label);
+                std::int64_t e0[3];
+                extentStart(piece, e0);
+                const double o[3] = {origin.x, origin.y, origin.z};
+                const double h[3] = {spacing.x, spacing.y, spacing.z};
+                for (int k = 0; k < 3; ++k) {
+                    axis[k].resize(std::size_t(dims[k]));
+                    for (std::int64_t i = 0; i < dims[k]; ++i)
+                        axis[k][std::size_t(i)] = o[k] + h[k] * double(e0[k] + i);
+                }
+                if (pugi::xml_attribute d = mGrid.attribute("Direction")) {
+                    const std::string t = d.value();
+                    if (t.find_first_not_of(" \t\n") != std::string::npos &&
+                        t != "1 0 0 0 1 0 0 0 1")
+                        note(label, "ImageData Direction '", t, "' ignored (axis-aligned grid)");
+                }
+            }
+            mesh.points.resize(std::size_t(np));
+            std::size_t i = 0;
+            for (std::int64_t z = 0; z < dims[2]; ++z)
+                for (std::int64_t y = 0; y < dims[1]; ++y)
+                    for (std::int64_t x = 0; x < dims[0]; ++x)
+                        mesh.points[i++] = {axis[0][std::size_t(x)], axis[1][std::size_t(y)],
+                                            axis[2][std::size_t(z)]};
+        }
+        if (nc == 0)
+            note(label, "Extent '", piece.attribute("Extent").value(), "' has no volume cells");
+        CellSplitter split = splitStructuredCells(mesh.points, dims, mReport);
+        std::vector<ScalarField> fields =
+            readFields(piece.child("PointData"), FieldAssociation::Point, np, label);
+        std::vector<ScalarField> cellFields =
+            readFields(piece.child("CellData"), FieldAssociation::Cell, nc, label);
+        for (auto& f : cellFields) fields.push_back(std::move(f));
+        finishSplit(split, mesh, std::move(fields), std::size_t(nc), mName + ": " + label, mReport);
+        return mesh;
+    }
+
+    void extentStart(pugi::xml_node piece, std::int64_t e0[3]) const {
+        const char* text = piece.attribute("Extent").value();
+        const char* end = text + std::strlen(text);
+        std::int64_t e[6] = {};
+        for (int k = 0; k < 6; ++k) {
+            while (text < end && detail::isSpace(*text)) ++text;
+            text = std::from_chars(text, end, e[k]).ptr;
+        }
+        for (int k = 0; k < 3; ++k) e0[k] = e[2 * k];
+    }
+
+    Vec3d vec3Attribute(pugi::xml_node node, const char* name, Vec3d fallback,
+                        const std::string& label) const {
+        pugi::xml_attribute a = node.attribute(name);
+        if (!a) return fallback;
+        std::string bytes;
+        parseAsciiNumbers<double>(a.value(), 3, mName + ": " + label + "ImageData " + name, bytes);
+        double v[3];
+        std::memcpy(v, bytes.data(), sizeof v);
+        return {v[0], v[1], v[2]};
+    }
+
+    std::vector<ScalarField> readFields(pugi::xml_node data, FieldAssociation association,
+                                        std::uint64_t count, const std::string& label) const {
+        std::vector<ScalarField> fields;
+        if (!data) return fields;
         int k = 0;
         for (pugi::xml_node node : data.children("DataArray")) {
             const ArrayInfo a = arrayInfo(node, label);
             const int index = k++;
-            if (!a.type || a.components != 1) continue;
-            std::vector<double> values(static_cast<std::size_t>(count));
+            const std::string name = a.name.empty() ? "array" + std::to_string(index) : a.name;
+            if (!a.type) {
+                note(label, a.typeName, " array '", name, "' skipped (not numbers)");
+                continue;
+            }
+            if (a.components > std::uint64_t(kMaxFieldComponents)) {
+                note(label, "array '", name, "' skipped: ", a.components, " components (at most ",
+                     kMaxFieldComponents, ")");
+                continue;
+            }
+            ScalarField f{name, association, std::vector<double>(std::size_t(count * a.components)),
+                          int(a.components)};
             visitArray(
-                a, count, label,
+                a, count * a.components, label,
                 [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {
-                    convertToDouble(d, t, swap, n, values.data() + first);
+                    convertToDouble(d, t, swap, n, f.values.data() + first);
                 });
-            mesh.addField(a.name.empty() ? "array" + std::to_string(index) : a.name, association,
-                          std::move(values));
+            bool replaced = false;
+            for (auto& g : fields)
+                if (g.name == f.name) {
+                    g = std::move(f);
+                    replaced = true;
+                    break;
+                }
+            if (!replaced) fields.push_back(std::move(f));
         }
+        return fields;
     }
 
     detail::FileBytes mBytes;
@@ -559,6 +817,9 @@ class VtuReader {
     std::size_t mAppendedSize = 0;
     bool mAppendedBase64 = false;
     std::vector<std::uint64_t> mAppendedOffsets;
+    MeshReadReport* mReport = nullptr;
+    GridKind mGridKind = GridKind::Unstructured;
+    pugi::xml_node mGrid;
 };
 
 // ---- Writer ----
@@ -666,12 +927,12 @@ std::string xmlEscape(const std::string& s) {
 
 }  // namespace
 
-TetMesh readVtuBytes(std::string bytes, const std::string& name) {
-    return VtuReader(detail::FileBytes(std::move(bytes)), name).read();
+TetMesh readVtuBytes(std::string bytes, const std::string& name, MeshReadReport* report) {
+    return VtuReader(detail::FileBytes(std::move(bytes)), name, report).read();
 }
 
-TetMesh readVtu(const std::string& path) {
-    return VtuReader(detail::FileBytes::open(path), path).read();
+TetMesh readVtu(const std::string& path, MeshReadReport* report) {
+    return VtuReader(detail::FileBytes::open(path), path, report).read();
 }
 
 std::string vtuBytes(const TetMesh& mesh, const MeshWriteOptions& options) {
@@ -679,7 +940,7 @@ std::string vtuBytes(const TetMesh& mesh, const MeshWriteOptions& options) {
     const std::size_t np = mesh.points.size(), nc = mesh.tets.size();
     std::vector<OutArray> pointData, cellData;
     for (const auto& f : mesh.fields) {
-        OutArray a{f.name, fieldType, 1, {}};
+        OutArray a{f.name, fieldType, f.components, {}};
         appendConverted(f.values.data(), f.values.size(), fieldType, a.raw);
         (f.association == FieldAssociation::Point ? pointData : cellData).push_back(std::move(a));
     }

@@ -50,7 +50,7 @@ def box_grid(float32_points, int32_ids):
         arr = ns.numpy_to_vtk(values, deep=1)
         arr.SetName(name)
         (grid.GetPointData() if assoc == "point" else grid.GetCellData()).AddArray(arr)
-    vec = ns.numpy_to_vtk(pts.copy(), deep=1)  # 3 components: the readers skip it
+    vec = ns.numpy_to_vtk(pts.copy(), deep=1)  # 3 components: read as a vector field
     vec.SetName("velocity")
     grid.GetPointData().AddArray(vec)
     used = pts.astype(np.float32).astype(np.float64) if float32_points else pts
@@ -119,7 +119,7 @@ def main():
     assert w.Write() == 1
     files["vtk_legacy42_binary.vtk"] = {"dataset": "f64_i64", "tolerance": 0.0}
 
-    # A grid with one hexahedron among tets: readers must name the cell and its type.
+    # A grid with one hexahedron among tets: readers split it into tets.
     hexgrid = vtk.vtkUnstructuredGrid()
     pts = vtk.vtkPoints()
     for p in [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1), (2, 0, 0)]:
