@@ -28,6 +28,8 @@ struct PyMesh {
     std::vector<std::vector<double>> retired;
     /// Report of the conversion (mesh2tet, vdb2tet) that made this mesh; null if none.
     nlohmann::json report;
+    /// What TetMesh.load's reader found (cells, tets made, notes); null otherwise.
+    nlohmann::json readReport;
 };
 
 /// Registers tetcast.Error and its subclasses and the translator of library exceptions.

@@ -7,6 +7,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/io/mesh_io.h>
+#include <tetcast/io/vtk_types.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/mesh_stats.h>
 #include <tetcast/tet/topology.h>
@@ -78,13 +79,20 @@ std::vector<Tet> tetsFromArray(const pyb::handle& obj) {
     return tets;
 }
 
-std::vector<double> valuesFromArray(const pyb::handle& obj, const std::string& field) {
+// A 1-D array (a scalar) or an (n, c) array (a vector or tensor of c components).
+struct FieldValues {
+    std::vector<double> values;
+    int components = 1;
+};
+
+FieldValues valuesFromArray(const pyb::handle& obj, const std::string& field) {
     const auto a = DoubleArray::ensure(obj);
     if (!a) throw pyb::type_error("field '" + field + "': expected a 1-D array of numbers");
-    if (a.ndim() != 1)
-        fail<ValueError>("field '", field, "': expected a 1-D array, got shape ",
+    if (a.ndim() != 1 && !(a.ndim() == 2 && a.shape(1) >= 1 && a.shape(1) <= kMaxFieldComponents))
+        fail<ValueError>("field '", field, "': expected a 1-D array or an (n, components) array, got shape ",
                          pyb::str(a.attr("shape")).cast<std::string>());
-    return std::vector<double>(a.data(), a.data() + a.size());
+    return {std::vector<double>(a.data(), a.data() + a.size()),
+            a.ndim() == 2 ? int(a.shape(1)) : 1};
 }
 
 // Point if there is one value per vertex, cell if one per tet; ambiguous when both counts match.
@@ -110,20 +118,21 @@ FieldAssociation inferAssociation(const TetMesh& mesh, const std::string& field,
 }
 
 // Adds or replaces a field without freeing a buffer a numpy view may still point at.
-void setField(PyMesh& pm, const std::string& name, std::vector<double> values,
+void setField(PyMesh& pm, const std::string& name, FieldValues v,
               std::optional<FieldAssociation> given) {
     if (name.empty()) fail<ValueError>("a field needs a non-empty name");
-    const FieldAssociation a = inferAssociation(pm.mesh, name, values.size(), given);
+    const FieldAssociation a =
+        inferAssociation(pm.mesh, name, v.values.size() / std::size_t(v.components), given);
     if (ScalarField* f = pm.mesh.findField(name)) {
-        if (f->values.size() == values.size()) {
-            std::copy(values.begin(), values.end(), f->values.begin());
+        if (f->values.size() == v.values.size() && f->components == v.components) {
+            std::copy(v.values.begin(), v.values.end(), f->values.begin());
             f->association = a;
             return;
         }
         pm.retired.push_back(std::move(f->values));
         f->values.clear();
     }
-    pm.mesh.addField(name, a, std::move(values));
+    pm.mesh.addField(name, a, std::move(v.values), v.components);
 }
 
 void setFieldFromPython(PyMesh& pm, const std::string& name, const pyb::handle& value,
@@ -156,9 +165,17 @@ pyb::array tetsView(const pyb::object& self) {
 pyb::dict fieldsView(const pyb::object& self) {
     auto& pm = self.cast<PyMesh&>();
     pyb::dict d;
-    for (auto& f : pm.mesh.fields)
-        d[pyb::str(f.name)] = pyb::array_t<double>(
-            {pyb::ssize_t(f.values.size())}, {pyb::ssize_t(sizeof(double))}, f.values.data(), self);
+    for (auto& f : pm.mesh.fields) {
+        if (f.components == 1)
+            d[pyb::str(f.name)] = pyb::array_t<double>({pyb::ssize_t(f.values.size())},
+                                                       {pyb::ssize_t(sizeof(double))},
+                                                       f.values.data(), self);
+        else  // a vector or tensor: one row per vertex or tet
+            d[pyb::str(f.name)] = pyb::array_t<double>(
+                {pyb::ssize_t(f.tuples()), pyb::ssize_t(f.components)},
+                {pyb::ssize_t(sizeof(double)) * f.components, pyb::ssize_t(sizeof(double))},
+                f.values.data(), self);
+    }
     return d;
 }
 
@@ -190,6 +207,7 @@ pyb::dict statsToDict(const MeshStats& s) {
         pyb::dict fd;
         fd["name"] = f.name;
         fd["association"] = associationName(f.association);
+        fd["components"] = f.components;
         fd["min"] = f.min;
         fd["max"] = f.max;
         fd["non_finite"] = f.nonFinite;
@@ -288,6 +306,10 @@ Args:
         },
         "((xmin, ymin, zmin), (xmax, ymax, zmax)) of the vertices, or None for no vertices.");
     cls.def_property_readonly(
+        "read_report", [](const PyMesh& pm) { return jsonToPython(pm.readReport); },
+        "What TetMesh.load read (cells_read by VTK type, tets_made, steiner_points, notes), "
+        "else None.");
+    cls.def_property_readonly(
         "conversion_report", [](const PyMesh& pm) { return jsonToPython(pm.report); },
         "The report (a dict) of the mesh2tet or vdb2tet call that made this mesh, else None.");
 
@@ -297,11 +319,13 @@ Args:
            const pyb::object& association) { setFieldFromPython(pm, name, values, association); },
         pyb::arg("name"), pyb::arg("values"), pyb::arg("association") = pyb::none(),
         R"doc(
-Adds or replaces a scalar field (the values are copied).
+Adds or replaces a field (the values are copied).
 
 Args:
     name: field name.
-    values: (N,) or (M,) array, or a (values, association) tuple.
+    values: (N,) or (M,) array, an (N, C) or (M, C) array for a vector or tensor of C
+        components (a scene's "field" then names "name", its magnitude, or "name:x", "name:K"),
+        or a (values, association) tuple.
     association: 'point', 'cell' or None to infer it from the length.
 
 Raises:
@@ -327,14 +351,29 @@ Raises:
         [](const pyb::object& path) {
             const std::string p = pathArg(path);
             TetMesh mesh;
+            MeshReadReport read;
             {
                 pyb::gil_scoped_release release;
-                mesh = readMesh(p);
+                mesh = readMesh(p, &read);
             }
-            return wrapMesh(std::move(mesh));
+            // What the reader left out is said, as the CLI says it.
+            const pyb::object warn = pyb::module_::import("warnings").attr("warn");
+            for (const std::string& note : read.notes) warn(note);
+            pyb::object out = wrapMesh(std::move(mesh));
+            nlohmann::json cells = nlohmann::json::object();
+            for (std::size_t t = 0; t < read.cellsOfType.size(); ++t)
+                if (read.cellsOfType[t] > 0) cells[vtkCellTypeName(std::int64_t(t))] = read.cellsOfType[t];
+            out.cast<PyMesh&>().readReport = {{"cells_read", cells},
+                                              {"tets_made", read.tetsMade},
+                                              {"steiner_points", read.steinerPoints},
+                                              {"notes", read.notes}};
+            return out;
         },
         pyb::arg("path"), R"doc(
-Reads a tet grid: .vtu, .vtk (legacy), or a TetGen .node/.ele pair (by extension).
+Reads a grid: .vtu, .vts, .vtr, .vti (VTK XML), .vtk (legacy), or a TetGen .node/.ele pair
+(by extension). Cells other than tets (hexahedra, wedges, pyramids, quadratic cells) become
+tets; vector and tensor arrays are kept ((n, components) arrays in `fields`). What the reader
+skipped is given as Python warnings and in `read_report`.
 
 Raises:
     tetcast.IoError: naming the file and the problem.

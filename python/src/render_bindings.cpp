@@ -24,6 +24,7 @@
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/render/scene.h>
+#include <tetcast/tet/field_selector.h>
 #include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
@@ -92,7 +93,33 @@ struct RenderState {
     TetMesh mesh;
     std::unique_ptr<Renderer> renderer;
     std::mutex busy;
+    /// The TetMesh the copy was made from (tetcast.Renderer), to name a field added to it later.
+    std::weak_ptr<PyMesh> source;
 };
+
+// A field the copy lacks but the mesh it was made from has: added after the Renderer was built.
+void checkFieldIsInCopy(const RenderState& st, const std::string& field) {
+    ScalarField scratch;
+    try {
+        selectScalarField(st.mesh, field, scratch);
+        return;
+    } catch (const ValueError&) {
+        const std::shared_ptr<PyMesh> src = st.source.lock();
+        bool inSource = false;
+        if (src) {
+            try {
+                selectScalarField(src->mesh, field, scratch);
+                inSource = true;
+            } catch (const ValueError&) {
+            }
+        }
+        if (!inSource) throw;
+    }
+    fail<ValueError>("field '", field,
+                     "' was added to the mesh after this Renderer was built; a Renderer renders "
+                     "the copy made when it was built (it has: ", describeFields(st.mesh),
+                     "): build a new tetcast.Renderer(mesh)");
+}
 
 std::shared_ptr<RenderState> prepareState(TetMesh mesh, const std::string& name, int threads) {
     auto st = std::make_shared<RenderState>();
@@ -139,7 +166,8 @@ pyb::object jsonDefault(const pyb::object& o) {
 /// "mesh" gets a placeholder when the mesh comes separately.
 Scene sceneArg(const pyb::object& scene, const pyb::object& baseDir, bool meshGiven) {
     if (pyb::isinstance<pyb::dict>(scene)) {
-        pyb::dict d(scene);
+        // A copy: the placeholder must not stay in the caller's dict.
+        pyb::dict d = pyb::dict(scene).attr("copy")();
         if (meshGiven && !d.contains("mesh")) d["mesh"] = "<TetMesh>";
         static const pyb::handle dumps =
             pyb::object(pyb::module_::import("json").attr("dumps")).release();
@@ -207,6 +235,9 @@ void bindRender(pyb::module_& m) {
             std::shared_ptr<PyMesh> pm;
             if (meshGiven) pm = meshObj.cast<std::shared_ptr<PyMesh>>();
             const Scene scene = sceneArg(sceneObj, baseDir, meshGiven);
+            if (!meshGiven && scene.mesh.empty())
+                fail<ValueError>("the scene has no \"mesh\": give it a mesh file (\"mesh\": "
+                                 "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
             const int f = frameArg(scene, frame);
             RenderOutput out = runInterruptible([&](const std::function<bool()>& interrupted) {
                 const std::string name = meshGiven ? std::string("mesh") : scene.meshPath(f);
@@ -257,10 +288,15 @@ Args:
 Raises:
     tetcast.ValueError: if the mesh is invalid (naming the element) or empty.
 )doc")
-        .def(pyb::init([](const PyMesh& pm, int threads) {
-                 TetMesh copy = pm.mesh;
-                 pyb::gil_scoped_release release;
-                 return prepareState(std::move(copy), "mesh", threads);
+        .def(pyb::init([](const std::shared_ptr<PyMesh>& pm, int threads) {
+                 TetMesh copy = pm->mesh;
+                 std::shared_ptr<RenderState> st;
+                 {
+                     pyb::gil_scoped_release release;
+                     st = prepareState(std::move(copy), "mesh", threads);
+                 }
+                 st->source = pm;
+                 return st;
              }),
              pyb::arg("mesh"), pyb::arg("threads") = 0)
         .def(
@@ -268,6 +304,7 @@ Raises:
             [](const std::shared_ptr<RenderState>& st, const pyb::object& sceneObj,
                std::optional<int> frame, const pyb::object& baseDir) {
                 const Scene scene = sceneArg(sceneObj, baseDir, true);
+                checkFieldIsInCopy(*st, scene.field);
                 const int f = frameArg(scene, frame);
                 return outputToPython(
                     runInterruptible([&](const std::function<bool()>& interrupted) {

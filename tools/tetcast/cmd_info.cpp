@@ -9,6 +9,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/io/mesh_io.h>
+#include <tetcast/io/vtk_types.h>
 #include <tetcast/tet/mesh_stats.h>
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
@@ -41,7 +42,7 @@ std::string formatBytes(std::size_t bytes) {
 }
 
 nlohmann::json toJson(const InfoOptions& opt, const MeshStats& s, const ValidationReport& r,
-                      const Timings& t) {
+                      const Timings& t, const MeshReadReport& read) {
     using nlohmann::json;
     json j;
     j["file"] = opt.path;
@@ -50,6 +51,13 @@ nlohmann::json toJson(const InfoOptions& opt, const MeshStats& s, const Validati
     j["faces"] = s.faces;
     j["boundary_faces"] = s.boundaryFaces;
     j["components"] = s.components;
+    json cells = json::object();
+    for (std::size_t type = 0; type < read.cellsOfType.size(); ++type)
+        if (read.cellsOfType[type] > 0) cells[vtkCellTypeName(std::int64_t(type))] = read.cellsOfType[type];
+    j["cells_read"] = cells;
+    j["tets_made"] = read.tetsMade;
+    j["steiner_points"] = read.steinerPoints;
+    j["notes"] = read.notes;
     if (s.bounds.empty())
         j["bounds"] = nullptr;
     else
@@ -68,6 +76,7 @@ nlohmann::json toJson(const InfoOptions& opt, const MeshStats& s, const Validati
     for (const auto& f : s.fields)
         fields.push_back({{"name", f.name},
                           {"association", associationName(f.association)},
+                          {"components", f.components},
                           {"min", f.min},
                           {"max", f.max},
                           {"non_finite", f.nonFinite}});
@@ -80,8 +89,22 @@ nlohmann::json toJson(const InfoOptions& opt, const MeshStats& s, const Validati
 }
 
 void printText(const InfoOptions& opt, const MeshStats& s, const ValidationReport& r,
-               const Timings& t) {
+               const Timings& t, const MeshReadReport& read) {
     std::printf("%s\n", opt.path.c_str());
+    std::string cells;
+    for (std::size_t type = 0; type < read.cellsOfType.size(); ++type)
+        if (read.cellsOfType[type] > 0)
+            cells += (cells.empty() ? "" : ", ") + std::to_string(read.cellsOfType[type]) + " " +
+                     vtkCellTypeName(std::int64_t(type));
+    if (!cells.empty()) {
+        std::printf("  cells read       %s\n", cells.c_str());
+        std::printf("  tets made        %llu", static_cast<unsigned long long>(read.tetsMade));
+        if (read.steinerPoints > 0)
+            std::printf(" (%llu Steiner points added)",
+                        static_cast<unsigned long long>(read.steinerPoints));
+        std::printf("\n");
+    }
+    for (const std::string& note : read.notes) std::printf("  note             %s\n", note.c_str());
     std::printf("  vertices         %zu\n", s.vertices);
     std::printf("  tets             %zu\n", s.tets);
     std::printf("  faces            %zu (%zu on the boundary)\n", s.faces, s.boundaryFaces);
@@ -101,6 +124,9 @@ void printText(const InfoOptions& opt, const MeshStats& s, const ValidationRepor
     for (const auto& f : s.fields) {
         std::printf("    %-14s %-5s [%.9g, %.9g]", f.name.c_str(), associationName(f.association),
                     f.min, f.max);
+        if (f.components != 1)
+            std::printf(" (%d components; range of the magnitude; name:x|y|z|K for one)",
+                        f.components);
         if (f.nonFinite > 0) std::printf(" (%zu non-finite)", f.nonFinite);
         std::printf("\n");
     }
@@ -118,7 +144,8 @@ void runInfo(const InfoOptions& opt) {
     };
     Timings t;
     const auto t0 = Clock::now();
-    TetMesh mesh = readMesh(opt.path);
+    MeshReadReport read;
+    TetMesh mesh = readMesh(opt.path, &read);
     const auto t1 = Clock::now();
     ValidationOptions vopt;
     vopt.name = opt.path;
@@ -133,9 +160,9 @@ void runInfo(const InfoOptions& opt) {
     t.validate = seconds(t1, t2);
     t.stats = seconds(t2, t3);
     if (opt.json)
-        std::cout << toJson(opt, stats, report, t).dump(2) << '\n';
+        std::cout << toJson(opt, stats, report, t, read).dump(2) << '\n';
     else
-        printText(opt, stats, report, t);
+        printText(opt, stats, report, t, read);
 }
 
 }  // namespace

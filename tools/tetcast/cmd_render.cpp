@@ -137,8 +137,12 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     lm.renderer.reset();
     lm.path.clear();
     auto t0 = std::chrono::steady_clock::now();
-    lm.mesh = readMesh(path);
+    MeshReadReport report;
+    lm.mesh = readMesh(path, &report);
     lm.read = secondsSince(t0);
+    for (const std::string& note : report.notes)
+        std::fprintf(stderr, "tetcast: note: %s
+", note.c_str());
     ValidationOptions vo;
     vo.name = path;
     vo.threads = threads;

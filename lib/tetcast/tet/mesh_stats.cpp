@@ -7,6 +7,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
+#include <tetcast/tet/field_selector.h>
 
 namespace tetcast {
 
@@ -54,8 +55,12 @@ MeshStats computeMeshStats(const TetMesh& mesh, const Topology& topo, int thread
 
     for (const auto& f : mesh.fields) {
         FieldRange r{f.name, f.association};
+        r.components = f.components;
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (double v : f.values) {
+        ScalarField magnitude;
+        const std::vector<double>& values =
+            f.components == 1 ? f.values : selectScalarField(mesh, f.name, magnitude).values;
+        for (double v : values) {
             if (!std::isfinite(v)) {
                 ++r.nonFinite;
                 continue;

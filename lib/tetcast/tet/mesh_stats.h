@@ -19,10 +19,11 @@
 
 namespace tetcast {
 
-/// The range of one scalar field over its finite values.
+/// The range of one field over its finite values (of a vector or tensor: of its magnitude).
 struct FieldRange {
     std::string name;
     FieldAssociation association = FieldAssociation::Point;
+    int components = 1;
     double min = 0;  ///< 0 when the field has no finite value.
     double max = 0;
     std::size_t nonFinite = 0;  ///< NaN or infinite values (left out of min and max).
