@@ -169,6 +169,9 @@ Scene sceneArg(const pyb::object& scene, const pyb::object& baseDir, bool meshGi
         // A copy: the placeholder must not stay in the caller's dict.
         pyb::dict d = pyb::dict(scene).attr("copy")();
         if (meshGiven && !d.contains("mesh")) d["mesh"] = "<TetMesh>";
+        if (!meshGiven && !d.contains("mesh"))
+            fail<ValueError>("the scene has no \"mesh\": give it a mesh file (\"mesh\": "
+                             "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
         static const pyb::handle dumps =
             pyb::object(pyb::module_::import("json").attr("dumps")).release();
         const std::string text = dumps(d, pyb::arg("allow_nan") = false,

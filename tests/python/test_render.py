@@ -146,3 +146,50 @@ def test_scene_errors_carry_the_library_message(tmp_path, box):
     bad = tetcast.TetMesh(np.eye(4, 3), np.array([[0, 1, 2, 7]]), {"density": np.zeros(4)})
     with pytest.raises(tetcast.ValueError, match="out of range"):
         tetcast.render(box_scene(), mesh=bad)
+
+
+def test_scene_without_a_mesh_says_so(box):
+    scene = box_scene()
+    del scene["mesh"]
+    with pytest.raises(tetcast.ValueError, match='the scene has no "mesh"'):
+        tetcast.render(scene)
+    # Rendering with a mesh leaves the caller's dict as it was.
+    tetcast.render(scene, mesh=box)
+    assert "mesh" not in scene
+    with pytest.raises(tetcast.ValueError, match='the scene has no "mesh"'):
+        tetcast.render(scene)
+
+
+def test_field_added_after_the_renderer_was_built_is_named(box):
+    r = tetcast.Renderer(box)
+    box.add_field("later", box.fields["density"] * 2)
+    scene = box_scene()
+    scene["field"] = "later"
+    with pytest.raises(tetcast.ValueError, match="added to the mesh after this Renderer was built"):
+        r.render(scene)
+    scene["field"] = "missing"
+    with pytest.raises(tetcast.ValueError, match="'missing' is not in the mesh"):
+        r.render(scene)
+    # A new Renderer sees it.
+    img, _ = tetcast.Renderer(box).render(dict(scene, field="later"))
+    assert img[..., 3].max() > 0
+
+
+def test_vector_field_magnitude_and_components(box, tmp_path):
+    p = box.points
+    box.add_field("velocity", np.column_stack([p[:, 2] * 0.5 + 0.5, 0 * p[:, 0], 0 * p[:, 0]]))
+    assert box.fields["velocity"].shape == (len(p), 3)
+    scene = box_scene()
+    box.add_field("vx", p[:, 2] * 0.5 + 0.5)
+    ref, _ = tetcast.render(dict(scene, field="vx"), mesh=box)
+    for name in ["velocity", "velocity:magnitude", "velocity:x", "velocity:0"]:
+        img, st = tetcast.render(dict(scene, field=name), mesh=box)
+        assert st["lost_rays"] == 0
+        # |v| = v_x = 0.5 + 0.5 z >= 0: the image of the scalar with those values.
+        assert np.array_equal(img, ref)
+    with pytest.raises(tetcast.ValueError, match="component 3 of 'velocity'"):
+        tetcast.render(dict(scene, field="velocity:3"), mesh=box)
+    # Saved and loaded, the vector keeps its components.
+    box.save(tmp_path / "v.vtu")
+    back = tetcast.TetMesh.load(tmp_path / "v.vtu")
+    np.testing.assert_array_equal(back.fields["velocity"], box.fields["velocity"])
