@@ -54,15 +54,17 @@ std::string hexGridXml(int n, bool structured) {
                "\" format=\"appended\" offset=\"" + std::to_string(appended.size()) + "\"/>\n";
     };
     if (structured) {
-        const std::string e = "0 " + std::to_string(n) + " 0 " + std::to_string(n) + " 0 " +
-                              std::to_string(n);
-        xml += "StructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-               "header_type=\"UInt64\">\n<StructuredGrid WholeExtent=\"" + e + "\">\n<Piece Extent=\"" +
-               e + "\">\n<PointData>\n";
+        const std::string e =
+            "0 " + std::to_string(n) + " 0 " + std::to_string(n) + " 0 " + std::to_string(n);
+        xml +=
+            "StructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+            "header_type=\"UInt64\">\n<StructuredGrid WholeExtent=\"" +
+            e + "\">\n<Piece Extent=\"" + e + "\">\n<PointData>\n";
     } else {
-        xml += "UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-               "header_type=\"UInt64\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"" + np +
-               "\" NumberOfCells=\"" + nc + "\">\n<PointData>\n";
+        xml +=
+            "UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+            "header_type=\"UInt64\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"" +
+            np + "\" NumberOfCells=\"" + nc + "\">\n<PointData>\n";
     }
     array("Float64", "f", 1);
     append(appended, field);

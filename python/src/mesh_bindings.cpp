@@ -89,7 +89,8 @@ FieldValues valuesFromArray(const pyb::handle& obj, const std::string& field) {
     const auto a = DoubleArray::ensure(obj);
     if (!a) throw pyb::type_error("field '" + field + "': expected a 1-D array of numbers");
     if (a.ndim() != 1 && !(a.ndim() == 2 && a.shape(1) >= 1 && a.shape(1) <= kMaxFieldComponents))
-        fail<ValueError>("field '", field, "': expected a 1-D array or an (n, components) array, got shape ",
+        fail<ValueError>("field '", field,
+                         "': expected a 1-D array or an (n, components) array, got shape ",
                          pyb::str(a.attr("shape")).cast<std::string>());
     return {std::vector<double>(a.data(), a.data() + a.size()),
             a.ndim() == 2 ? int(a.shape(1)) : 1};
@@ -167,9 +168,9 @@ pyb::dict fieldsView(const pyb::object& self) {
     pyb::dict d;
     for (auto& f : pm.mesh.fields) {
         if (f.components == 1)
-            d[pyb::str(f.name)] = pyb::array_t<double>({pyb::ssize_t(f.values.size())},
-                                                       {pyb::ssize_t(sizeof(double))},
-                                                       f.values.data(), self);
+            d[pyb::str(f.name)] =
+                pyb::array_t<double>({pyb::ssize_t(f.values.size())},
+                                     {pyb::ssize_t(sizeof(double))}, f.values.data(), self);
         else  // a vector or tensor: one row per vertex or tet
             d[pyb::str(f.name)] = pyb::array_t<double>(
                 {pyb::ssize_t(f.tuples()), pyb::ssize_t(f.components)},
@@ -362,7 +363,8 @@ Raises:
             pyb::object out = wrapMesh(std::move(mesh));
             nlohmann::json cells = nlohmann::json::object();
             for (std::size_t t = 0; t < read.cellsOfType.size(); ++t)
-                if (read.cellsOfType[t] > 0) cells[vtkCellTypeName(std::int64_t(t))] = read.cellsOfType[t];
+                if (read.cellsOfType[t] > 0)
+                    cells[vtkCellTypeName(std::int64_t(t))] = read.cellsOfType[t];
             out.cast<PyMesh&>().readReport = {{"cells_read", cells},
                                               {"tets_made", read.tetsMade},
                                               {"steiner_points", read.steinerPoints},

@@ -117,8 +117,8 @@ void checkFieldIsInCopy(const RenderState& st, const std::string& field) {
     }
     fail<ValueError>("field '", field,
                      "' was added to the mesh after this Renderer was built; a Renderer renders "
-                     "the copy made when it was built (it has: ", describeFields(st.mesh),
-                     "): build a new tetcast.Renderer(mesh)");
+                     "the copy made when it was built (it has: ",
+                     describeFields(st.mesh), "): build a new tetcast.Renderer(mesh)");
 }
 
 std::shared_ptr<RenderState> prepareState(TetMesh mesh, const std::string& name, int threads) {
@@ -170,8 +170,9 @@ Scene sceneArg(const pyb::object& scene, const pyb::object& baseDir, bool meshGi
         pyb::dict d = pyb::dict(scene).attr("copy")();
         if (meshGiven && !d.contains("mesh")) d["mesh"] = "<TetMesh>";
         if (!meshGiven && !d.contains("mesh"))
-            fail<ValueError>("the scene has no \"mesh\": give it a mesh file (\"mesh\": "
-                             "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
+            fail<ValueError>(
+                "the scene has no \"mesh\": give it a mesh file (\"mesh\": "
+                "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
         static const pyb::handle dumps =
             pyb::object(pyb::module_::import("json").attr("dumps")).release();
         const std::string text = dumps(d, pyb::arg("allow_nan") = false,
@@ -239,8 +240,9 @@ void bindRender(pyb::module_& m) {
             if (meshGiven) pm = meshObj.cast<std::shared_ptr<PyMesh>>();
             const Scene scene = sceneArg(sceneObj, baseDir, meshGiven);
             if (!meshGiven && scene.mesh.empty())
-                fail<ValueError>("the scene has no \"mesh\": give it a mesh file (\"mesh\": "
-                                 "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
+                fail<ValueError>(
+                    "the scene has no \"mesh\": give it a mesh file (\"mesh\": "
+                    "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
             const int f = frameArg(scene, frame);
             RenderOutput out = runInterruptible([&](const std::function<bool()>& interrupted) {
                 const std::string name = meshGiven ? std::string("mesh") : scene.meshPath(f);

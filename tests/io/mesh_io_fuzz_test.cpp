@@ -124,7 +124,7 @@ void checkMesh(const TetMesh& m, const std::string& what) {
     for (const auto& f : m.fields)
         ASSERT_EQ(f.values.size(),
                   (f.association == FieldAssociation::Point ? m.points.size() : m.tets.size()) *
-                              std::size_t(f.components))
+                      std::size_t(f.components))
             << what << ": field " << f.name;
 }
 

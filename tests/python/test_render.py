@@ -193,3 +193,17 @@ def test_vector_field_magnitude_and_components(box, tmp_path):
     box.save(tmp_path / "v.vtu")
     back = tetcast.TetMesh.load(tmp_path / "v.vtu")
     np.testing.assert_array_equal(back.fields["velocity"], box.fields["velocity"])
+
+
+def test_tool_renders_a_vector_component_as_python_does(tmp_path, box):
+    p = box.points
+    box.add_field("velocity", np.column_stack([0 * p[:, 0], p[:, 2] * 0.25 + 0.5, p[:, 0]]))
+    box.save(tmp_path / "box.vtu")
+    scene = box_scene(mesh="box.vtu")
+    scene["field"] = "velocity:y"
+    path = write_scene(tmp_path / "scene.json", scene)
+    run_tool("render", path, "-o", tmp_path / "out.exr", "--quiet")
+    tool, attrs, _ = tetcast.read_exr(tmp_path / "out.exr")
+    assert attrs["tetcast:field"] == "velocity:y"
+    from_python, _ = tetcast.render(path)
+    assert np.array_equal(tool, from_python) and tool[..., 3].max() > 0

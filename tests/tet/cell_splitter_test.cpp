@@ -46,8 +46,18 @@ std::vector<RefCell> referenceCells() {
     const std::vector<Vec3d> wedge = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0},
                                       {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
     const std::vector<Vec3d> pyramid = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.4, 0.3, 1}};
-    std::vector<Vec3d> tri27 = withMids(hex, {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
-                                              {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}});
+    std::vector<Vec3d> tri27 = withMids(hex, {{0, 1},
+                                              {1, 2},
+                                              {2, 3},
+                                              {3, 0},
+                                              {4, 5},
+                                              {5, 6},
+                                              {6, 7},
+                                              {7, 4},
+                                              {0, 4},
+                                              {1, 5},
+                                              {2, 6},
+                                              {3, 7}});
     for (const Vec3d c : {Vec3d{0, .5, .5}, Vec3d{1, .5, .5}, Vec3d{.5, 0, .5}, Vec3d{.5, 1, .5},
                           Vec3d{.5, .5, 0}, Vec3d{.5, .5, 1}, Vec3d{.5, .5, .5}})
         tri27.push_back(c);
@@ -62,10 +72,21 @@ std::vector<RefCell> referenceCells() {
         {16, prism(6), hexagon, 12},
         {24, withMids(tet, {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}}), 1.0 / 6, 8},
         {25,
-         withMids(hex, {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4},
-                        {1, 5}, {2, 6}, {3, 7}}),
+         withMids(hex, {{0, 1},
+                        {1, 2},
+                        {2, 3},
+                        {3, 0},
+                        {4, 5},
+                        {5, 6},
+                        {6, 7},
+                        {7, 4},
+                        {0, 4},
+                        {1, 5},
+                        {2, 6},
+                        {3, 7}}),
          1, 0},
-        {26, withMids(wedge, {{0, 1}, {1, 2}, {2, 0}, {3, 4}, {4, 5}, {5, 3}, {0, 3}, {1, 4}, {2, 5}}),
+        {26,
+         withMids(wedge, {{0, 1}, {1, 2}, {2, 0}, {3, 4}, {4, 5}, {5, 3}, {0, 3}, {1, 4}, {2, 5}}),
          0.5, 0},
         {27, withMids(pyramid, {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {0, 4}, {1, 4}, {2, 4}, {3, 4}}),
          1.0 / 3, 0},
@@ -86,7 +107,8 @@ TEST(CellSplitter, EveryTypeFillsItsCellWithPositiveTets) {
     std::uniform_real_distribution<double> u(-1, 1);
     for (const RefCell& ref : referenceCells()) {
         for (int trial = 0; trial < 20; ++trial) {
-            SCOPED_TRACE(std::string(vtkCellTypeName(ref.type)) + " trial " + std::to_string(trial));
+            SCOPED_TRACE(std::string(vtkCellTypeName(ref.type)) + " trial " +
+                         std::to_string(trial));
             // A random affine map (mirrored on odd trials) and random global ids.
             double m[3][3];
             for (auto& r : m)
@@ -171,10 +193,14 @@ Grid mixedGrid(int n, bool wedges, unsigned seed) {
     for (int k = 0; k < n; ++k)
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
-                const std::int64_t c[8] = {at(i, j, k),         at(i + 1, j, k),
-                                           at(i + 1, j + 1, k), at(i, j + 1, k),
-                                           at(i, j, k + 1),     at(i + 1, j, k + 1),
-                                           at(i + 1, j + 1, k + 1), at(i, j + 1, k + 1)};
+                const std::int64_t c[8] = {at(i, j, k),
+                                           at(i + 1, j, k),
+                                           at(i + 1, j + 1, k),
+                                           at(i, j + 1, k),
+                                           at(i, j, k + 1),
+                                           at(i + 1, j, k + 1),
+                                           at(i + 1, j + 1, k + 1),
+                                           at(i, j + 1, k + 1)};
                 if (wedges && (i + j) % 2 == 1) {
                     // Cut by the vertical plane through the diagonal 0-2.
                     g.types.push_back(13);

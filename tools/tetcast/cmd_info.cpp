@@ -53,7 +53,8 @@ nlohmann::json toJson(const InfoOptions& opt, const MeshStats& s, const Validati
     j["components"] = s.components;
     json cells = json::object();
     for (std::size_t type = 0; type < read.cellsOfType.size(); ++type)
-        if (read.cellsOfType[type] > 0) cells[vtkCellTypeName(std::int64_t(type))] = read.cellsOfType[type];
+        if (read.cellsOfType[type] > 0)
+            cells[vtkCellTypeName(std::int64_t(type))] = read.cellsOfType[type];
     j["cells_read"] = cells;
     j["tets_made"] = read.tetsMade;
     j["steiner_points"] = read.steinerPoints;

@@ -76,9 +76,8 @@ CellSplitter splitStructuredCells(const std::vector<Vec3d>& points, const std::i
         for (std::int64_t j = 0; j + 1 < ny; ++j)
             for (std::int64_t i = 0; i + 1 < nx; ++i, ++cell) {
                 const std::int64_t p = i + nx * (j + ny * k), sx = 1, sy = nx, sz = nx * ny;
-                const std::int64_t ids[8] = {p,           p + sx,           p + sx + sy,
-                                             p + sy,      p + sz,           p + sx + sz,
-                                             p + sx + sy + sz, p + sy + sz};
+                const std::int64_t ids[8] = {p,      p + sx,      p + sx + sy,      p + sy,
+                                             p + sz, p + sx + sz, p + sx + sy + sz, p + sy + sz};
                 split.split(12, ids, 8, cell);
             }
     recordCells(split, "", report, {});

@@ -50,8 +50,8 @@ const std::vector<Polygon> kHexFaces = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}
                                         {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
 const std::vector<Polygon> kWedgeFaces = {
     {0, 1, 2}, {3, 5, 4}, {0, 3, 4, 1}, {1, 4, 5, 2}, {2, 5, 3, 0}};
-const std::vector<Polygon> kPyramidFaces = {{0, 3, 2, 1}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4},
-                                            {3, 0, 4}};
+const std::vector<Polygon> kPyramidFaces = {
+    {0, 3, 2, 1}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}};
 
 // An n-gonal prism: bottom 0..n-1, top n..2n-1, as the hexahedron's faces.
 std::vector<Polygon> prismFaces(int n) {
@@ -86,7 +86,8 @@ std::vector<Shape> quadraticShapes(const std::vector<Polygon>& faces, int corner
     std::vector<Polygon> inner;
     for (const Polygon& f : faces) {
         Polygon p;
-        for (std::size_t i = 0; i < f.size(); ++i) p.push_back(mid.at({f[i], f[(i + 1) % f.size()]}));
+        for (std::size_t i = 0; i < f.size(); ++i)
+            p.push_back(mid.at({f[i], f[(i + 1) % f.size()]}));
         inner.push_back(p);
     }
     for (int c = 0; c < corners; ++c) {
@@ -144,7 +145,7 @@ std::vector<Shape> triquadraticHexShapes() {
 }
 
 struct CellKind {
-    int nodes = -1;     // -1: unknown type; 0: variable (polygons and such)
+    int nodes = -1;  // -1: unknown type; 0: variable (polygons and such)
     bool volume = false;
     std::vector<Shape> shapes;  // empty for a volume type that is not supported
     std::vector<int> remap;     // node order to the shapes' (voxel to hexahedron)
@@ -189,8 +190,9 @@ std::array<CellKind, CellSplitter::kMaxType + 1> makeKinds() {
     vol(15, 10, {makeShape(prismFaces(5))});
     vol(16, 12, {makeShape(prismFaces(6))});
     vol(24, 10,
-        quadraticShapes(kTetFaces, 4,
-                        midMap({{0, 1, 4}, {1, 2, 5}, {2, 0, 6}, {0, 3, 7}, {1, 3, 8}, {2, 3, 9}})));
+        quadraticShapes(
+            kTetFaces, 4,
+            midMap({{0, 1, 4}, {1, 2, 5}, {2, 0, 6}, {0, 3, 7}, {1, 3, 8}, {2, 3, 9}})));
     vol(25, 20,
         quadraticShapes(kHexFaces, 8,
                         midMap({{0, 1, 8},
@@ -332,7 +334,7 @@ void CellSplitter::splitShape(const Shape& s, const std::int64_t* g, std::size_t
         if (g[s.verts[i]] < g[apexLocal]) apexLocal = s.verts[i];
     const std::int64_t apex = g[apexLocal];
 
-    auto faceTriangles = [&](int f, Index (*tri)[3]) { return triangulateFace(s, g, f, tri); };
+    auto faceTriangles = [&](int f, Index(*tri)[3]) { return triangulateFace(s, g, f, tri); };
 
     Index tri[Shape::kMaxFaceVerts][3];
     for (int f = 0; f < s.numFaces; ++f) {
@@ -340,9 +342,9 @@ void CellSplitter::splitShape(const Shape& s, const std::int64_t* g, std::size_t
         const int nt = faceTriangles(f, tri);
         for (int i = 0; i < nt; ++i) {
             const Vec3d& a = mPoints[std::size_t(apex)];
-            const double o = orient3dFast(a, mPoints[std::size_t(tri[i][0])],
-                                          mPoints[std::size_t(tri[i][1])],
-                                          mPoints[std::size_t(tri[i][2])]);
+            const double o =
+                orient3dFast(a, mPoints[std::size_t(tri[i][0])], mPoints[std::size_t(tri[i][1])],
+                             mPoints[std::size_t(tri[i][2])]);
             pos += o > 0;
             neg += o < 0;
             cone[numCone++] = {{Index(apex), tri[i][0], tri[i][1], tri[i][2]}, o};
@@ -401,8 +403,7 @@ void CellSplitter::splitShape(const Shape& s, const std::int64_t* g, std::size_t
 void applyCellSplit(CellSplitter& split, TetMesh& mesh, std::vector<ScalarField> fields,
                     std::size_t numCells) {
     const std::size_t np = mesh.points.size(), ns = split.steinerPoints.size();
-    if (split.tets.size() > std::size_t(kMaxElements) ||
-        np + ns > std::size_t(kMaxElements))
+    if (split.tets.size() > std::size_t(kMaxElements) || np + ns > std::size_t(kMaxElements))
         fail<ValueError>("the cells make ", split.tets.size(), " tets and ", np + ns,
                          " vertices: more than a 32-bit index can address");
     for (ScalarField& f : fields) {

@@ -26,8 +26,8 @@ int parseComponent(std::string_view part, std::string_view selector, const Scala
     }
     if (k >= f.components)
         fail<ValueError>("field '", selector, "': component ", k, " of '", f.name, "', which has ",
-                         f.components, f.components == 1 ? " component" : " components",
-                         " (0 to ", f.components - 1, ")");
+                         f.components, f.components == 1 ? " component" : " components", " (0 to ",
+                         f.components - 1, ")");
     return k;
 }
 }  // namespace

@@ -48,7 +48,9 @@ struct ScalarField {
     int components = 1;
 
     /// Values per vertex or tet: values.size() / components.
-    std::size_t tuples() const { return components > 0 ? values.size() / std::size_t(components) : 0; }
+    std::size_t tuples() const {
+        return components > 0 ? values.size() / std::size_t(components) : 0;
+    }
 };
 
 /// An unstructured tetrahedral grid.
