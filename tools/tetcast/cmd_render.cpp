@@ -137,12 +137,11 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     lm.renderer.reset();
     lm.path.clear();
     auto t0 = std::chrono::steady_clock::now();
-    MeshReadReport report;
-    lm.mesh = readMesh(path, &report);
+    MeshReadReport readReport;
+    lm.mesh = readMesh(path, &readReport);
     lm.read = secondsSince(t0);
-    for (const std::string& note : report.notes)
-        std::fprintf(stderr, "tetcast: note: %s
-", note.c_str());
+    for (const std::string& note : readReport.notes)
+        std::fprintf(stderr, "tetcast: note: %s\n", note.c_str());
     ValidationOptions vo;
     vo.name = path;
     vo.threads = threads;
