@@ -8,6 +8,7 @@ add_library(tetcast_surface STATIC
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_intersections.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_repair.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/triangle_bvh.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_header_check.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_reader.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/surface_shapes.cpp)
 add_library(tetcast::surface ALIAS tetcast_surface)

@@ -7,6 +7,7 @@ endif()
 add_library(tetcast_vdb STATIC
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/bisection_mesh.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/lattice_mesh.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_header_check.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_import.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_volume.cpp)
 add_library(tetcast::vdb ALIAS tetcast_vdb)

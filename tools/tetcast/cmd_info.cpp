@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <tetcast/core/error.h>
+#include <tetcast/core/parallel.h>
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/tet/mesh_stats.h>
 #include <tetcast/tet/topology.h>
@@ -123,11 +124,13 @@ void runInfo(const InfoOptions& opt) {
     ValidationOptions vopt;
     vopt.name = opt.path;
     vopt.allowNonFinite = opt.allowNonFinite;
-    vopt.threads = opt.threads;
+    if (opt.threads < 0) fail<ValueError>("--threads: ", opt.threads, " must be >= 0");
+    const int threads = capThreadCount(opt.threads, "tetcast info");
+    vopt.threads = threads;
     Topology topo;
     const ValidationReport report = validateMesh(mesh, vopt, &topo);
     const auto t2 = Clock::now();
-    const MeshStats stats = computeMeshStats(mesh, topo, opt.threads);
+    const MeshStats stats = computeMeshStats(mesh, topo, threads);
     const auto t3 = Clock::now();
     t.read = seconds(t0, t1);
     t.validate = seconds(t1, t2);

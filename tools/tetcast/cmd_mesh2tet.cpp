@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <tetcast/core/error.h>
+#include <tetcast/core/parallel.h>
 #include <tetcast/import/surface_reader.h>
 #include <tetcast/import/surface_to_tet.h>
 #include <tetcast/io/mesh_io.h>
@@ -128,7 +129,9 @@ void runMesh2Tet(const Mesh2TetOptions& opt) {
     o.maxVolume = opt.maxVolume;
     o.targetTets = opt.targetTets;
     o.preserveSurface = opt.preserveSurface;
-    o.threads = opt.threads;
+    if (opt.threads < 0) fail<ValueError>("--threads: ", opt.threads, " must be >= 0");
+    const int threads = capThreadCount(opt.threads, "tetcast mesh2tet");
+    o.threads = threads;
     o.repair = opt.repair;
     for (const auto& kind : opt.analytic) o.analyticFields.emplace_back(kind, kind);
     for (const auto& spec : opt.fields) {
@@ -150,7 +153,7 @@ void runMesh2Tet(const Mesh2TetOptions& opt) {
                      s.conversion.targetMessage.c_str());
 #ifdef TETCAST_HAVE_VDB2TET
     t0 = std::chrono::steady_clock::now();
-    if (!opt.sampleVdb.empty()) sampleVdbGrids(mesh, opt.sampleVdb, opt.grids, opt.threads);
+    if (!opt.sampleVdb.empty()) sampleVdbGrids(mesh, opt.sampleVdb, opt.grids, threads);
     s.secondsSample = secondsSince(t0);
 #endif
     t0 = std::chrono::steady_clock::now();

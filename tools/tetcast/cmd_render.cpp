@@ -14,10 +14,12 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/core/parallel.h>
 #include <tetcast/core/version.h>
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
+#include <tetcast/render/scene_limits.h>
 #include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
@@ -162,6 +164,8 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
 void run(const RenderCmdOptions& o) {
     Scene scene = loadScene(o.scene);
     applyOverrides(scene, o);
+    scene.render.threads = capThreadCount(scene.render.threads, "tetcast render");
+    checkFrameMemory(scene);
     const int n = scene.frameCount();
     const bool sequence = n > 1;
     if (sequence && !hasFramePattern(o.output))

@@ -13,6 +13,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/core/memory.h>
+#include <tetcast/core/parallel.h>
 #include <tetcast/import/vdb_example.h>
 #include <tetcast/import/vdb_import.h>
 #include <tetcast/io/mesh_io.h>
@@ -76,7 +77,8 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
     o.scheme = a.scheme == "bisection" ? VdbToTetOptions::Scheme::Bisection
                : a.scheme == "octree"  ? VdbToTetOptions::Scheme::Octree
                                        : VdbToTetOptions::Scheme::Auto;
-    o.threads = a.threads;
+    if (a.threads < 0) fail<ValueError>("--threads: ", a.threads, " must be >= 0");
+    o.threads = capThreadCount(a.threads, "tetcast vdb2tet");
     const bool showProgress = !a.quiet && isatty(STDERR_FILENO);
     if (showProgress)
         o.progress = [](double p) { std::fprintf(stderr, "\rvdb2tet: %3d%%", int(p * 100.0)); };

@@ -16,7 +16,9 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
+#include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/import/surface_header_check.h>
 
 namespace tetcast {
 namespace {
@@ -117,47 +119,6 @@ std::string lowerExtension(const std::string& path) {
     return ext;
 }
 
-/// OpenMesh reserves memory for the counts an OFF or PLY header declares before reading a
-/// single element; refuse counts the file is far too small to hold.
-void checkDeclaredCounts(const std::string& path, const std::string& ext, std::istream& in,
-                         std::uint64_t fileBytes) {
-    std::uint64_t vertices = 0, faces = 0;
-    std::string line;
-    if (ext == "off") {
-        // "OFF" (perhaps with a prefix such as NOFF/COFF and the counts on the same line).
-        std::string token;
-        if (!(in >> token) || token.find("OFF") == std::string::npos) return;
-        if (token.size() > 3 && token.substr(token.size() - 3) != "OFF") return;
-        in >> std::ws;
-        while (in.peek() == '#') std::getline(in, line), in >> std::ws;
-        double v = 0, f = 0;
-        if (!(in >> v >> f)) return;
-        if (!(v >= 0 && f >= 0 && v < 1e19 && f < 1e19))
-            fail<IoError>(path, ": the header declares invalid counts (", v, " vertices, ", f,
-                          " faces)");
-        vertices = std::uint64_t(v), faces = std::uint64_t(f);
-    } else if (ext == "ply") {
-        for (int i = 0; i < 200 && std::getline(in, line) && line.rfind("end_header", 0) != 0;
-             ++i) {
-            std::istringstream ls(line);
-            std::string word, kind;
-            double count = 0;
-            if (ls >> word >> kind >> count && word == "element") {
-                if (!(count >= 0 && count < 1e19))
-                    fail<IoError>(path, ": the header declares an invalid ", kind, " count");
-                if (kind == "vertex") vertices = std::uint64_t(count);
-                if (kind == "face") faces = std::uint64_t(count);
-            }
-        }
-    } else {
-        return;
-    }
-    // At least 3 bytes per vertex (3 one-byte coordinates) and 4 per face (a count, 3 ids).
-    if (vertices > fileBytes / 3 || faces > fileBytes / 4 || 3 * vertices + 4 * faces > fileBytes)
-        fail<IoError>(path, ": the header declares ", vertices, " vertices and ", faces,
-                      " faces, more than the ", fileBytes, "-byte file can hold (truncated?)");
-}
-
 }  // namespace
 
 SurfaceMesh readSurface(const std::string& path) {
@@ -168,13 +129,11 @@ SurfaceMesh readSurface(const std::string& path) {
     {
         std::ifstream probe(path, std::ios::binary);
         if (!probe) fail<IoError>(path, ": cannot open the file (missing or unreadable)");
+        checkRegularInputFile(path);
         if (probe.peek() == std::ifstream::traits_type::eof())
             fail<IoError>(path, ": the file is empty");
-        probe.seekg(0, std::ios::end);
-        const auto bytes = std::uint64_t(probe.tellg());
-        probe.seekg(0);
-        checkDeclaredCounts(path, ext, probe, bytes);
     }
+    if (ext == "off" || ext == "ply") checkSurfaceHeader(path, ext, readFileBytes(path));
     OmMesh mesh;
     RecordingImporter importer(mesh);
     bool ok = false;

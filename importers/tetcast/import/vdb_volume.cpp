@@ -23,6 +23,7 @@
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
 #include <tetcast/import/vdb_example.h>
+#include <tetcast/import/vdb_header_check.h>
 
 namespace tetcast {
 namespace {
@@ -290,10 +291,7 @@ struct VdbFile::Impl {
 VdbFile::VdbFile(const std::string& path) : mImpl(std::make_unique<Impl>()) {
     initOpenVdb();
     mImpl->path = path;
-    {
-        std::ifstream probe(path, std::ios::binary);
-        if (!probe) fail<IoError>(path, ": cannot open: ", std::strerror(errno));
-    }
+    checkVdbFileLayout(path);
     try {
         mImpl->file = std::make_unique<openvdb::io::File>(path);
         // No delayed loading: a truncated file must fail here or in readGrid, not later

@@ -6,6 +6,7 @@
 #include <random>
 #include <sstream>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <tetcast/core/error.h>
@@ -47,7 +48,16 @@ void writeBytesAtomically(const std::string& path, const std::string& bytes) {
     });
 }
 
+void checkRegularInputFile(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0)
+        fail<IoError>(path, ": cannot open: ", std::strerror(errno));
+    if (S_ISDIR(st.st_mode)) fail<IoError>(path, ": is a directory, not a file");
+    if (!S_ISREG(st.st_mode)) fail<IoError>(path, ": not a regular file (a FIFO or device?)");
+}
+
 std::string readFileBytes(const std::string& path) {
+    checkRegularInputFile(path);
     std::ifstream in(path, std::ios::binary);
     if (!in) fail<IoError>(path, ": cannot open: ", std::strerror(errno));
     in.seekg(0, std::ios::end);

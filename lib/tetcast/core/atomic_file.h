@@ -18,6 +18,10 @@ void writeFileAtomically(const std::string& path,
 /// @throws IoError naming the file on any failure.
 void writeBytesAtomically(const std::string& path, const std::string& bytes);
 
+/// @throws IoError naming the file unless `path` is a regular file (a directory, FIFO or
+/// device opens as a stream but has no size to check counts against).
+void checkRegularInputFile(const std::string& path);
+
 /// Reads a whole file into memory. @throws IoError naming the file.
 std::string readFileBytes(const std::string& path);
 

@@ -1,6 +1,7 @@
 #include <tetcast/core/parallel.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <thread>
 
 #include <tbb/blocked_range.h>
@@ -9,9 +10,29 @@
 
 namespace tetcast {
 
-int resolveThreadCount(int threads) {
-    if (threads > 0) return threads;
+namespace {
+constexpr int kMaxOversubscribedThreads = 256;
+}  // namespace
+
+int hardwareThreadCount() {
+    // TBB's count honours the process's CPU affinity mask, which hardware_concurrency does not.
     return std::max(1, tbb::this_task_arena::max_concurrency());
+}
+
+int resolveThreadCount(int threads) {
+    const int hw = hardwareThreadCount();
+    // TBB crashes on arenas of 10^5 threads. Modest oversubscription stays allowed (tests
+    // check that any thread count gives the same bits); the tools cap to the hardware.
+    if (threads > 0) return std::min(threads, std::max(hw, kMaxOversubscribedThreads));
+    return hw;
+}
+
+int capThreadCount(int threads, const char* who) {
+    const int hw = hardwareThreadCount();
+    if (threads <= hw) return threads;
+    std::fprintf(stderr, "%s: note: --threads %d capped to the %d hardware threads\n", who,
+                 threads, hw);
+    return hw;
 }
 
 int currentThreadIndex() {

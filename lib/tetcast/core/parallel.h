@@ -13,8 +13,16 @@
 
 namespace tetcast {
 
-/// Number of threads `threads` resolves to (0 = hardware concurrency).
+/// Number of hardware threads this process may use (at least 1).
+int hardwareThreadCount();
+
+/// Number of threads `threads` resolves to: 0 = every hardware thread; counts beyond
+/// max(hardware, 256) are capped to it (never handed to TBB as they are).
 int resolveThreadCount(int threads);
+
+/// For tools: `threads` capped to the hardware, with a one-line note on stderr (prefixed by
+/// `who`) when it was larger. 0 and negative values are returned as they are.
+int capThreadCount(int threads, const char* who);
 
 /// Index of the calling worker within the current parallelFor, in [0, resolveThreadCount(threads)).
 int currentThreadIndex();

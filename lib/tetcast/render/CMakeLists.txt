@@ -5,6 +5,8 @@ target_sources(tetcast_render PRIVATE
     preintegration_table.cpp segment_weights.cpp
     renderer.cpp
     scene.cpp
+    scene_limits.cpp
+    strict_json.cpp
     exact_side.cpp
     tet_walk.cpp
     transfer_function.cpp)

@@ -2,12 +2,15 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/render/scene_limits.h>
+#include <tetcast/render/strict_json.h>
 
 namespace tetcast {
 
@@ -66,12 +69,11 @@ class ObjectReader {
         if (!std::isfinite(d)) fail<ValueError>(mSource, ": ", path(key), ": must be finite");
         return d;
     }
-    int integer(const std::string& key, int def) {
+    int integer(const std::string& key, int def, int lo = std::numeric_limits<int>::min(),
+                int hi = std::numeric_limits<int>::max()) {
         const json* v = get(key);
         if (!v) return def;
-        if (!v->is_number_integer())
-            fail<ValueError>(mSource, ": ", path(key), ": must be an integer");
-        return v->get<int>();
+        return int(strictJsonInteger(*v, lo, hi, mSource, path(key)));
     }
     bool boolean(const std::string& key, bool def) {
         const json* v = get(key);
@@ -132,6 +134,7 @@ Camera parseCamera(const json& j, const std::string& where, const std::string& s
     c.orthoHeight = o.number("ortho_height", c.orthoHeight);
     c.orthographic = hasOrtho;
     o.finish();
+    checkCamera(c, source, where);
     return c;
 }
 
@@ -203,7 +206,7 @@ Orbit parseOrbit(const json& j, const std::string& source) {
     Orbit orb;
     orb.center = o.vec3("center", orb.center, true);
     orb.radius = o.number("radius", orb.radius);
-    orb.count = o.integer("count", orb.count);
+    orb.count = o.integer("count", orb.count, 1, kMaxSceneFrames);
     orb.up = o.vec3("up", orb.up);
     orb.elevationDeg = o.number("elevation_deg", orb.elevationDeg);
     orb.fovY = o.number("fov_y", orb.fovY);
@@ -211,6 +214,9 @@ Orbit parseOrbit(const json& j, const std::string& source) {
     if (orb.count < 1) o.error("count must be >= 1");
     if (!(orb.radius > 0)) o.error("radius must be > 0");
     if (length(orb.up) == 0) o.error("up must not be zero");
+    if (!(orb.radius <= kMaxSceneCoordinate))
+        o.error("radius must be at most " + std::to_string(kMaxSceneCoordinate));
+    checkCamera(orb.camera(0), source, "frames.orbit");
     return orb;
 }
 
@@ -258,7 +264,8 @@ std::string applyFramePattern(const std::string& pattern, int frame) {
         }
         std::size_t n = 0;
         while (i + n < pattern.size() && pattern[i + n] == '#') ++n;
-        std::string num = std::to_string(frame < 0 ? -frame : frame);
+        // In 64 bits: -INT_MIN does not fit an int.
+        std::string num = std::to_string(std::llabs(static_cast<long long>(frame)));
         if (num.size() < n) num.insert(0, n - num.size(), '0');
         if (frame < 0) num.insert(0, "-");
         out += num;
@@ -276,9 +283,10 @@ std::string Scene::meshPath(int frame) const {
 
 void Scene::validate() const {
     const std::string& s = sourcePath.empty() ? std::string("scene") : sourcePath;
-    if (width < 1 || height < 1)
+    if (width < 1 || height < 1 || width > kMaxImageEdge || height > kMaxImageEdge)
         fail<ValueError>(s, ": image: ", width, "x", height,
-                         " is empty (width and height must be >= 1)");
+                         " is empty or too large (width and height must be in 1..", kMaxImageEdge,
+                         ")");
     if (std::int64_t(width) * height > (std::int64_t(1) << 28))
         fail<ValueError>(s, ": image: ", width, "x", height, " is too large");
     if (render.slots < 1 || render.slots > 1024)
@@ -288,6 +296,12 @@ void Scene::validate() const {
     if (render.tile < 0 || render.tile > 256)
         fail<ValueError>(s, ": render.tile: ", render.tile, " is outside 0..256 (0: auto)");
     if (render.threads < 0) fail<ValueError>(s, ": render.threads must be >= 0");
+    if (frameCount() > kMaxSceneFrames)
+        fail<ValueError>(s, ": ", frameCount(), " frames, more than ", kMaxSceneFrames);
+    if (firstFrame < -kMaxFirstFrame || firstFrame > kMaxFirstFrame)
+        fail<ValueError>(s, ": first_frame: ", firstFrame, " is outside ", -kMaxFirstFrame, "..",
+                         kMaxFirstFrame);
+    if (camera) checkCamera(*camera, s, "camera");
     if (!(termination >= 0 && termination < 1))
         fail<ValueError>(s, ": termination must be in [0, 1), got ", termination);
     if (!(render.depthThreshold > 0 && render.depthThreshold <= 1))
@@ -300,12 +314,7 @@ void Scene::validate() const {
 
 Scene parseScene(const std::string& jsonText, const std::string& sourceName,
                  const std::string& baseDir) {
-    json j;
-    try {
-        j = json::parse(jsonText);
-    } catch (const json::parse_error& e) {
-        fail<ValueError>(sourceName, ": not valid JSON: ", e.what());
-    }
+    const json j = parseStrictJson(jsonText, sourceName);
     Scene s;
     s.sourcePath = sourceName;
     s.baseDir = baseDir;
@@ -343,7 +352,7 @@ Scene parseScene(const std::string& jsonText, const std::string& sourceName,
                              ": frames: expected a list of cameras or {\"orbit\": {...}}");
         }
     }
-    s.firstFrame = o.integer("first_frame", 1);
+    s.firstFrame = o.integer("first_frame", 1, -kMaxFirstFrame, kMaxFirstFrame);
     o.finish();
     s.validate();
     return s;
