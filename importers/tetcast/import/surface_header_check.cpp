@@ -13,7 +13,9 @@
 namespace tetcast {
 namespace {
 
-bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; }
+bool isSpace(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+}
 
 /// A cursor over the bytes, by whitespace-separated tokens and by lines.
 class Cursor {
@@ -115,8 +117,7 @@ void checkOff(const std::string& path, std::string_view bytes) {
         bad("cannot parse: not an OFF file (the first word is " + shown(key) + ", expected OFF)");
     const std::string_view prefix = key.substr(0, key.size() - 3);
     for (char ch : prefix)
-        if (std::strchr("STCN4n", ch) == nullptr)
-            bad("unknown OFF header keyword " + shown(key));
+        if (std::strchr("STCN4n", ch) == nullptr) bad("unknown OFF header keyword " + shown(key));
     std::vector<std::string_view> words;
     for (std::string_view t = c.tokenOnLine(); !t.empty(); t = c.tokenOnLine()) words.push_back(t);
     if (!words.empty() && words[0] == "BINARY")
@@ -170,8 +171,8 @@ void checkOff(const std::string& path, std::string_view bytes) {
             t = {};
         }
         if (t.empty())
-            bad("truncated: the header declares " + std::to_string(nv) + " vertices, the file holds " +
-                std::to_string(v));
+            bad("truncated: the header declares " + std::to_string(nv) +
+                " vertices, the file holds " + std::to_string(v));
         for (int k = 0; k < 3; ++k) {
             if (k > 0) t = c.tokenOnLine();
             if (!parseNumber(t))
@@ -221,14 +222,13 @@ int plyTypeSize(std::string_view t) {
     return 0;
 }
 bool plyTypeSigned(std::string_view t) {
-    return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" ||
-           t == "int32";
+    return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
 }
 
 struct PlyProperty {
     std::string name;
-    int size = 0;           ///< scalar, or the list's item
-    int countSize = 0;      ///< 0: a scalar
+    int size = 0;       ///< scalar, or the list's item
+    int countSize = 0;  ///< 0: a scalar
     bool countSigned = false;
 };
 struct PlyElement {
@@ -239,8 +239,10 @@ struct PlyElement {
 
 std::int64_t readBinaryCount(const unsigned char* p, int size, bool isSigned, bool big) {
     std::uint64_t u = 0;
-    for (int i = 0; i < size; ++i) u |= std::uint64_t(p[big ? i : size - 1 - i]) << (8 * (size - 1 - i));
-    if (isSigned && size < 8 && (u >> (8 * size - 1)) != 0) return std::int64_t(u) - (std::int64_t(1) << (8 * size));
+    for (int i = 0; i < size; ++i)
+        u |= std::uint64_t(p[big ? i : size - 1 - i]) << (8 * (size - 1 - i));
+    if (isSigned && size < 8 && (u >> (8 * size - 1)) != 0)
+        return std::int64_t(u) - (std::int64_t(1) << (8 * size));
     return std::int64_t(u);
 }
 
@@ -293,7 +295,8 @@ void checkPly(const std::string& path, std::string_view bytes) {
                     bad("element " + elements.back().name + ": list count type " + shown(ct) +
                         " is not an integer type");
                 if (p.size == 0)
-                    bad("element " + elements.back().name + ": unknown list item type " + shown(it));
+                    bad("element " + elements.back().name + ": unknown list item type " +
+                        shown(it));
             } else {
                 p.size = plyTypeSize(t);
                 if (p.size == 0)
@@ -302,7 +305,8 @@ void checkPly(const std::string& path, std::string_view bytes) {
             p.name = std::string(l.token());
             elements.back().props.push_back(std::move(p));
         } else {
-            bad("unknown PLY header line starting with " + shown(word));
+            bad("unknown PLY header line starting with " + shown(word) +
+                " (no end_header before the data?)");
         }
     }
     if (!ended) bad("the PLY header has no end_header line (truncated, or not a PLY file)");
@@ -350,8 +354,8 @@ void checkPly(const std::string& path, std::string_view bytes) {
                                             p.countSize, p.countSigned, format == Big);
                         c.skip(std::size_t(p.countSize));
                         if (n < 0)
-                            bad("element " + e.name + " " + std::to_string(i) + ": list " +
-                                p.name + " has a negative length (" + std::to_string(n) + ")");
+                            bad("element " + e.name + " " + std::to_string(i) + ": list " + p.name +
+                                " has a negative length (" + std::to_string(n) + ")");
                         items = std::uint64_t(n);
                     }
                     if (c.left() / std::uint64_t(p.size) < items) truncated(i);
@@ -373,8 +377,8 @@ void checkPly(const std::string& path, std::string_view bytes) {
                     const std::string_view t = c.token();
                     if (t.empty()) truncated(i);
                     if (!parseNumber(t))
-                        bad("element " + e.name + " " + std::to_string(i) + ": property " +
-                            p.name + " is " + shown(t) + ", expected a number");
+                        bad("element " + e.name + " " + std::to_string(i) + ": property " + p.name +
+                            " is " + shown(t) + ", expected a number");
                 }
             }
         }

@@ -12,9 +12,8 @@ namespace tetcast {
 namespace {
 
 // The file format versions of OpenVDB's version.h that change the header's layout.
-constexpr std::uint32_t kLibraryVersionStored = 211, kGridOffsetsFlag = 212,
-                        kGridInstancing = 216, kAsciiUuid = 218, kSelectiveCompression = 220,
-                        kPerGridCompression = 222;
+constexpr std::uint32_t kLibraryVersionStored = 211, kGridOffsetsFlag = 212, kGridInstancing = 216,
+                        kAsciiUuid = 218, kSelectiveCompression = 220, kPerGridCompression = 222;
 // The newest format OpenVDB 10 writes is 224; leave room for a few more.
 constexpr std::uint32_t kNewestKnownVersion = 300;
 

@@ -186,15 +186,22 @@ TetMesh readTetGenText(const std::string& nodeText, const std::string& eleText,
     std::int64_t firstTet = 0;
     for (std::int64_t i = 0; i < nt; ++i) {
         const std::int64_t id = ele.integer("a tet id");
-        if (i == 0) firstTet = id;
+        if (i == 0) {
+            // Bounded, so that i + firstTet cannot overflow.
+            if (id < -kMaxElements || id > kMaxElements)
+                ele.error("first tet id ", id, " is outside +-", kMaxElements);
+            firstTet = id;
+        }
         if (id != i + firstTet)
             ele.error("tet id ", id, ", expected ", i + firstTet, " (ids must be consecutive)");
         for (std::int64_t k = 0; k < corners; ++k) {
-            const std::int64_t v = ele.integer("a vertex id") - first;
+            const std::int64_t raw = ele.integer("a vertex id");
             if (k >= 4) continue;
-            if (v < 0 || v >= np)
-                ele.error("tet ", id, ": vertex id ", v + first, " out of range [", first, ", ",
+            // Compared before subtracting: raw - first overflows for raw = INT64_MIN.
+            if (raw < first || raw - first >= np)
+                ele.error("tet ", id, ": vertex id ", raw, " out of range [", first, ", ",
                           np + first, ")");
+            const std::int64_t v = raw - first;
             mesh.tets[std::size_t(i)][std::size_t(k)] = Index(v);
         }
         for (std::int64_t k = 0; k < tattr; ++k)

@@ -397,7 +397,7 @@ class LegacyReader {
                              const std::int64_t x = toInt64(v);
                              if (x != std::int64_t(4 * i)) {
                                  if (i == 0) error("OFFSETS: first value ", x, ", expected 0");
-                                 error("cell ", i - 1, ": VTK_TETRA with ", x - prev,
+                                 error("cell ", i - 1, ": VTK_TETRA with ", differenceText(x, prev),
                                        " vertices (OFFSETS value ", x, ")");
                              }
                              prev = x;

@@ -110,6 +110,12 @@ void visitScalars(const char* src, ScalarType type, bool swap, std::size_t count
 /// Float64).
 void convertToDouble(const char* src, ScalarType type, bool swap, std::size_t count, double* dst);
 
+/// x - prev as text for messages ("?" where the difference does not fit 64 bits).
+inline std::string differenceText(std::int64_t x, std::int64_t prev) {
+    std::int64_t d = 0;
+    return __builtin_sub_overflow(x, prev, &d) ? std::string("?") : std::to_string(d);
+}
+
 /// Converts `count` values to 64-bit integers clamped to [INT64_MIN, INT64_MAX]; for vertex
 /// ids and offsets. A float value is truncated (callers reject float id arrays first).
 inline std::int64_t toInt64(std::uint64_t v) {

@@ -523,7 +523,7 @@ class VtuReader {
         visitScalars(o.data(), o.type, o.swap, o.count, [&](std::size_t i, auto v) {
             const std::int64_t x = toInt64(v);
             if (x != std::int64_t(4 * (i + 1)))
-                error(label, "cell ", i, ": VTK_TETRA with ", x - prev,
+                error(label, "cell ", i, ": VTK_TETRA with ", differenceText(x, prev),
                       " vertices (DataArray 'offsets' value ", x, ", expected ", 4 * (i + 1), ")");
             prev = x;
         });

@@ -36,7 +36,8 @@ std::uint64_t estimateFrameBytes(const Scene& s) {
     const std::uint64_t pixels = std::uint64_t(s.width) * std::uint64_t(s.height);
     // RGBA floats, the extra channels, and as much again for the EXR writer's frame buffer
     // (and the PNG preview, smaller).
-    const std::uint64_t channels = 4 + (s.render.aovDepth ? 1 : 0) + (s.render.aovCrossings ? 1 : 0);
+    const std::uint64_t channels =
+        4 + (s.render.aovDepth ? 1 : 0) + (s.render.aovCrossings ? 1 : 0);
     return pixels * channels * sizeof(float) * 2;
 }
 

@@ -1,0 +1,319 @@
+// Hostile input (issue 30): each case of the issue's table, run through the built `tetcast`
+// as a user would. Every failure is one line naming the file, exit 1, and no output left;
+// the thread-count cases succeed with a note.
+#include <sys/wait.h>
+
+#include <array>
+#include <climits>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <tetcast/core/error.h>
+#include <tetcast/io/mesh_io.h>
+#include <tetcast/render/scene.h>
+#include <tetcast/render/scene_limits.h>
+#include <tetcast/tet/generators.h>
+
+namespace tetcast {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct RunResult {
+    int exitCode = -1;
+    std::string out;  ///< stdout and stderr
+};
+
+// Under a 2 GB address-space limit and a 60 s timeout, so a regression fails, not hangs.
+RunResult runTool(const std::string& args) {
+    RunResult r;
+    const std::string cmd =
+        std::string("ulimit -v 2000000; timeout 60 \"") + TETCAST_TOOL + "\" " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    std::array<char, 4096> buf;
+    std::size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+    const int status = pclose(p);
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+std::string freshDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const fs::path dir = fs::path(TETCAST_TEST_TMP) / "hostile" / info->name();
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir.string();
+}
+
+std::set<std::string> listDir(const std::string& dir) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+    return names;
+}
+
+void writeText(const std::string& path, const std::string& text) {
+    std::ofstream(path, std::ios::binary) << text;
+}
+
+/// A failure as the contract says: exit 1, one line, naming `file`, containing `needle`.
+void expectCleanFailure(const RunResult& r, const std::string& file, const std::string& needle) {
+    EXPECT_EQ(r.exitCode, 1) << r.out;
+    EXPECT_NE(r.out.find(file), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(needle), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << "more than one line: " << r.out;
+}
+
+json baseScene() {
+    return {
+        {"mesh", "box.vtu"},
+        {"field", "density"},
+        {"camera", {{"eye", {4, 3, 2}}, {"target", {0, 0, 0}}, {"up", {0, 0, 1}}, {"fov_y", 35}}},
+        {"image", {{"width", 16}, {"height", 12}}},
+        {"transfer_function", {{"points", {{0.0, 0, 0, 0, 0.0}, {1.0, 1.0, 0.5, 0.25, 3.0}}}}}};
+}
+
+struct SceneDir {
+    std::string dir;
+    SceneDir() : dir(freshDir()) {
+        TetMesh m = makeBoxGrid(2, 2, 2, {-1, -1, -1}, {1, 1, 1});
+        addPointField(m, "density", [](const Vec3d& p) { return 0.5 + 0.2 * p.x; });
+        writeMesh(m, dir + "/box.vtu");
+    }
+    std::string scene(const std::string& text) const {
+        writeText(dir + "/scene.json", text);
+        return dir + "/scene.json";
+    }
+    std::string scene(const json& j) const { return scene(j.dump()); }
+    /// Renders `text`; expects a clean failure naming the scene and nothing written.
+    void expectRefused(const std::string& text, const std::string& needle,
+                       const std::string& output = "out.exr") const {
+        const RunResult r = runTool("render " + scene(text) + " -o " + dir + "/" + output);
+        expectCleanFailure(r, "scene.json", needle);
+        EXPECT_EQ(listDir(dir), (std::set<std::string>{"box.vtu", "scene.json"}));
+    }
+    void expectRefused(const json& j, const std::string& needle,
+                       const std::string& output = "out.exr") const {
+        expectRefused(j.dump(), needle, output);
+    }
+};
+
+TEST(HostileInput, ThreadCountsBeyondTheHardwareAreCappedWithANote) {
+    const SceneDir d;
+    for (const char* threads : {"100000", "2147483647"}) {
+        RunResult r = runTool("render " + d.scene(baseScene()) + " -o " + d.dir +
+                              "/out.exr --quiet --threads " + threads);
+        EXPECT_EQ(r.exitCode, 0) << r.out;
+        EXPECT_NE(r.out.find("capped to the"), std::string::npos) << r.out;
+        json s = baseScene();
+        s["render"] = {{"threads", std::stoll(threads)}};
+        r = runTool("render " + d.scene(s) + " -o " + d.dir + "/out.exr --quiet");
+        EXPECT_EQ(r.exitCode, 0) << r.out;
+        EXPECT_NE(r.out.find("capped to the"), std::string::npos) << r.out;
+    }
+    const RunResult r = runTool("example-vdb " + d.dir + "/s.vdb --kind sphere");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    const RunResult v = runTool("vdb2tet " + d.dir + "/s.vdb " + d.dir +
+                                "/s.vtu --mode voxels --quiet --threads 100000");
+    EXPECT_EQ(v.exitCode, 0) << v.out;
+    EXPECT_NE(v.out.find("capped to the"), std::string::npos) << v.out;
+}
+
+TEST(HostileInput, SceneIntegersThatDoNotFitAreRefused) {
+    const SceneDir d;
+    json s = baseScene();
+    s["image"]["width"] = 4294967297LL;
+    d.expectRefused(s, "image.width");
+    s = baseScene();
+    s["frames"] = {{"orbit", {{"center", {0, 0, 0}}, {"radius", 4}, {"count", 4294967299LL}}}};
+    d.expectRefused(s, "frames.orbit.count", "out.####.exr");
+    s["frames"]["orbit"]["count"] = INT_MAX;
+    d.expectRefused(s, "frames.orbit.count", "out.####.exr");
+    for (long long first : {(long long)INT_MAX, (long long)INT_MIN, (long long)INT_MAX - 2}) {
+        s = baseScene();
+        s["first_frame"] = first;
+        d.expectRefused(s, "first_frame", "out.####.exr");
+    }
+}
+
+TEST(HostileInput, SceneJsonDuplicateKeysAndHugeNumbersAreRefused) {
+    const SceneDir d;
+    std::string text = baseScene().dump();
+    d.expectRefused(text.substr(0, text.size() - 1) + ",\"field\":\"density\"}",
+                    "duplicate key 'field'");
+    d.expectRefused(text.substr(0, text.size() - 1) + ",\"termination\":1e400}", "1e400");
+    d.expectRefused(text.substr(0, text.size() - 1) + ",\"termination\":NaN}", "not valid JSON");
+}
+
+TEST(HostileInput, DegenerateCamerasAreRefusedNamingTheFile) {
+    const SceneDir d;
+    json s = baseScene();
+    s["camera"].erase("fov_y");
+    s["camera"]["ortho_height"] = 1e300;
+    d.expectRefused(s, "camera: ortho_height");
+    s = baseScene();
+    s["camera"]["fov_y"] = 0;
+    d.expectRefused(s, "camera: fov_y");
+    s["camera"]["fov_y"] = 1e-300;
+    d.expectRefused(s, "camera: fov_y");
+    s = baseScene();
+    s["camera"]["eye"] = {1e300, 0, 0};
+    d.expectRefused(s, "camera: eye");
+    s = baseScene();
+    s["camera"]["target"] = s["camera"]["eye"];
+    d.expectRefused(s, "camera: eye and target coincide");
+    s = baseScene();
+    s["frames"] = {{"orbit", {{"center", {0, 0, 0}}, {"radius", 1e300}, {"count", 3}}}};
+    d.expectRefused(s, "radius", "out.####.exr");
+}
+
+TEST(HostileInput, ImagesBeyondTheMemoryLimitFailAtOnceWithAnEstimate) {
+    const SceneDir d;
+    json s = baseScene();
+    s["image"] = {{"width", 16384}, {"height", 16384}};
+    // Under the 2 GB limit of runTool: 16384^2 needs about 8 GiB.
+    d.expectRefused(s, "MiB");
+    Scene scene = parseScene(baseScene().dump(), "mem.json", "");
+    scene.width = scene.height = 1024;
+    EXPECT_EQ(estimateFrameBytes(scene), 1024u * 1024u * 4u * 4u * 2u);
+    EXPECT_NO_THROW(checkFrameMemory(scene, std::uint64_t(1) << 30));
+    EXPECT_THROW(checkFrameMemory(scene, std::uint64_t(1) << 20), ValueError);
+}
+
+TEST(HostileInput, FramePatternOfExtremeFrames) {
+    EXPECT_EQ(applyFramePattern("f.####.exr", INT_MIN), "f.-2147483648.exr");
+    EXPECT_EQ(applyFramePattern("f.####.exr", INT_MAX), "f.2147483647.exr");
+    EXPECT_EQ(applyFramePattern("f.####.exr", -7), "f.-0007.exr");
+}
+
+// ---- surfaces ------------------------------------------------------------------------------
+
+const char* kPlyHeader =
+    "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+    "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n";
+const char* kPlyBody = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+    s.replace(s.find(from), from.size(), to);
+    return s;
+}
+
+void expectMesh2TetRefused(const std::string& dir, const std::string& name,
+                           const std::string& bytes, const std::string& needle) {
+    writeText(dir + "/" + name, bytes);
+    const RunResult r = runTool("mesh2tet " + dir + "/" + name + " " + dir + "/out.vtu --quiet");
+    expectCleanFailure(r, name, needle);
+    EXPECT_FALSE(fs::exists(dir + "/out.vtu"));
+}
+
+TEST(HostileInput, PlyHeadersAreCheckedBeforeOpenMesh) {
+    const std::string dir = freshDir();
+    const std::string good = std::string(kPlyHeader) + kPlyBody;
+    writeText(dir + "/good.ply", good);
+    const RunResult ok = runTool("mesh2tet " + dir + "/good.ply " + dir + "/good.vtu --quiet");
+    EXPECT_EQ(ok.exitCode, 0) << ok.out;
+    for (const char* count : {"nan", "abc", "-1", "1e12", "99999999999"})
+        expectMesh2TetRefused(
+            dir, "count.ply",
+            replaced(good, "element vertex 4", std::string("element vertex ") + count), "vertex");
+    expectMesh2TetRefused(dir, "noend.ply", replaced(good, "end_header\n", ""), "end_header");
+    expectMesh2TetRefused(
+        dir, "edges.ply",
+        replaced(good, "end_header", "element edge 1000000000000\nproperty int a\nend_header"),
+        "edge");
+    expectMesh2TetRefused(dir, "truncated.ply", good.substr(0, good.size() - 9), "truncated");
+    expectMesh2TetRefused(dir, "negative.ply", replaced(good, "3 1 2 3", "-1 1 2 3"), "list");
+    // Binary: a face list that runs past the end of the file.
+    std::string bin =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    bin += std::string(48, '\0');
+    bin += char(200);
+    bin += std::string(12, '\0');
+    expectMesh2TetRefused(dir, "bin.ply", bin, "truncated");
+}
+
+TEST(HostileInput, OffHeadersAndFacesAreCheckedBeforeOpenMesh) {
+    const std::string dir = freshDir();
+    const std::string good =
+        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    writeText(dir + "/good.off", good);
+    const RunResult ok = runTool("mesh2tet " + dir + "/good.off " + dir + "/good.vtu --quiet");
+    EXPECT_EQ(ok.exitCode, 0) << ok.out;
+    expectMesh2TetRefused(dir, "minus.off", replaced(good, "3 1 2 3", "-1 1 2 3"), "corner count");
+    expectMesh2TetRefused(dir, "many.off", replaced(good, "3 1 2 3", "2000000000 1 2 3"),
+                          "corners");
+    expectMesh2TetRefused(dir, "binary.off", "OFF BINARY\n" + std::string(40, '\xff'),
+                          "binary OFF");
+    expectMesh2TetRefused(dir, "nan.off", replaced(good, "4 4 0", "nan 4 0"), "vertex count");
+    expectMesh2TetRefused(dir, "huge.off", replaced(good, "4 4 0", "4 4000000000 0"), "can hold");
+    expectMesh2TetRefused(dir, "coord.off", replaced(good, "0 1 0\n", "0 x 0\n"), "vertex 2");
+    expectMesh2TetRefused(dir, "id.off", replaced(good, "3 1 2 3", "3 1 2 9"), "vertex id");
+    expectMesh2TetRefused(dir, "short.off", good.substr(0, good.size() - 16), "truncated");
+    fs::create_directories(dir + "/adir.off");
+    const RunResult r = runTool("mesh2tet " + dir + "/adir.off " + dir + "/out.vtu --quiet");
+    expectCleanFailure(r, "adir.off", "directory");
+}
+
+// ---- VDB, TetGen files, VTK ----------------------------------------------------------------
+
+TEST(HostileInput, VdbLengthFieldsThatLieAreRefusedBeforeOpenVdbAllocates) {
+    const std::string dir = freshDir();
+    RunResult r = runTool("example-vdb " + dir + "/s.vdb --kind sphere");
+    if (r.exitCode != 0) GTEST_SKIP() << "tetcast built without the VDB importer";
+    std::string bytes;
+    {
+        std::ifstream in(dir + "/s.vdb", std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    // The first length-prefixed grid name is the first grid descriptor's.
+    const std::size_t at = bytes.find(std::string("\x03\0\0\0sdf", 7));
+    ASSERT_NE(at, std::string::npos);
+    for (const std::string& len :
+         {std::string("\xff\xff\xff\xff"), std::string("\xff\xff\xff\x7f")}) {
+        std::string bad = bytes;
+        bad.replace(at, 4, len);
+        writeText(dir + "/bad.vdb", bad);
+        r = runTool("vdb2tet " + dir + "/bad.vdb " + dir + "/out.vtu --quiet");
+        expectCleanFailure(r, "bad.vdb", "length");
+        EXPECT_FALSE(fs::exists(dir + "/out.vtu"));
+    }
+    writeText(dir + "/cut.vdb", bytes.substr(0, 200));
+    r = runTool("vdb2tet " + dir + "/cut.vdb " + dir + "/out.vtu --quiet");
+    expectCleanFailure(r, "cut.vdb", "not a readable VDB file");
+}
+
+TEST(HostileInput, TetGenIdsNearTheIntegerLimits) {
+    const std::string dir = freshDir();
+    writeText(dir + "/m.node", "4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n");
+    writeText(dir + "/m.ele", "1 4 0\n9223372036854775807 0 1 2 3\n");
+    RunResult r = runTool("info " + dir + "/m.node");
+    expectCleanFailure(r, "m.ele", "first tet id");
+    writeText(dir + "/m.ele", "1 4 0\n0 -9223372036854775808 1 2 3\n");
+    r = runTool("info " + dir + "/m.node");
+    expectCleanFailure(r, "m.ele", "out of range");
+}
+
+TEST(HostileInput, VtkOffsetsNearTheIntegerLimits) {
+    const std::string dir = freshDir();
+    const std::string head =
+        "# vtk DataFile Version 5.1\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 double\n"
+        "0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 2 4\nOFFSETS vtktypeint64\n";
+    writeText(dir + "/o.vtk", head +
+                                  "0 -9223372036854775808\nCONNECTIVITY vtktypeint64\n0 1 2 3\n"
+                                  "CELL_TYPES 1\n10\n");
+    const RunResult r = runTool("info " + dir + "/o.vtk");
+    expectCleanFailure(r, "o.vtk", "OFFSETS");
+}
+
+}  // namespace
+}  // namespace tetcast
