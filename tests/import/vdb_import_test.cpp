@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -549,6 +551,70 @@ TEST_F(VdbImport, ErrorPaths) {
     o.sampleGrids = {"velocity"};
     msg = errorOf<tetcast::ValueError>(tmpPath("sphere.vdb"), o);
     EXPECT_NE(msg.find("velocity"), std::string::npos) << msg;
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 30: grids whose transform or values would give degenerate tets or NaN fields.
+TEST_F(VdbImport, ZeroAndNanScalesAndInfiniteValuesAreRefused) {
+    // OpenVDB refuses to build a singular transform in memory; files carry whatever bytes
+    // they hold, so write a valid one and patch its scale and voxel size.
+    auto fog = [](float value) {
+        auto g = openvdb::FloatGrid::create(0.0f);
+        g->setName("density");
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j)
+                for (int k = 0; k < 4; ++k) g->tree().setValue(openvdb::Coord(i, j, k), 0.5f);
+        g->tree().setValue(openvdb::Coord(1, 1, 1), value);
+        g->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
+        return g;
+    };
+    auto patchScale = [](const std::string& path, double scale) {
+        std::string bytes;
+        {
+            std::ifstream in(path, std::ios::binary);
+            bytes.assign(std::istreambuf_iterator<char>(in), {});
+        }
+        const std::string type = "UniformScaleMap";
+        const std::size_t at = bytes.find(type);
+        ASSERT_NE(at, std::string::npos);
+        for (int k = 0; k < 6; ++k)  // the scale values and the voxel size
+            std::memcpy(&bytes[at + type.size() + 8 * std::size_t(k)], &scale, 8);
+        std::ofstream(path, std::ios::binary) << bytes;
+    };
+    struct Case {
+        const char* file;
+        double scale;
+        float value;
+        const char* needle;
+    };
+    const float inf = std::numeric_limits<float>::infinity();
+    for (const Case& c : {Case{"zero_scale.vdb", 0.0, 0.5f, "degenerate"},
+                          Case{"nan_scale.vdb", std::nan(""), 0.5f, "degenerate"},
+                          Case{"inf_value.vdb", 0.1, inf, "non-finite"}}) {
+        writeGrids(tmpPath(c.file), {fog(c.value)});
+        if (c.scale != 0.1) patchScale(tmpPath(c.file), c.scale);
+        VdbToTetOptions o;
+        o.mode = VdbToTetOptions::Mode::Voxels;
+        const std::string msg = errorOf<tetcast::IoError>(tmpPath(c.file), o);
+        EXPECT_NE(msg.find(c.file), std::string::npos) << msg;
+        EXPECT_NE(msg.find(c.needle), std::string::npos) << msg;
+    }
+    // --sample with no float grid names the file (it sampled nothing before).
+    auto vec = openvdb::Vec3SGrid::create();
+    vec->setName("velocity");
+    vec->tree().setValue(openvdb::Coord(0, 0, 0), openvdb::Vec3s(1, 0, 0));
+    writeGrids(tmpPath("vectors.vdb"), {vec});
+    TetMesh m;
+    try {
+        tetcast::sampleVdbGrids(m, tmpPath("vectors.vdb"), {});
+        ADD_FAILURE() << "no error";
+    } catch (const tetcast::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("no float or double grid"), std::string::npos)
+            << e.what();
+    }
 }
 
 }  // namespace

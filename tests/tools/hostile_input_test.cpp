@@ -6,6 +6,8 @@
 #include <array>
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -313,6 +315,94 @@ TEST(HostileInput, VtkOffsetsNearTheIntegerLimits) {
                                   "CELL_TYPES 1\n10\n");
     const RunResult r = runTool("info " + dir + "/o.vtk");
     expectCleanFailure(r, "o.vtk", "OFFSETS");
+}
+
+// ---- contract slips -----------------------------------------------------------------------
+
+TEST(HostileInput, AFailedStatsOrPreviewWriteLeavesNoExr) {
+    const SceneDir d;
+    const std::string sp = d.scene(baseScene());
+    for (const std::string opt : {"--stats " + d.dir + "/no/such/dir/s.json",
+                                  "--preview " + d.dir + "/no/such/dir/p.png"}) {
+        const RunResult r = runTool("render " + sp + " -o " + d.dir + "/out.exr --quiet " + opt);
+        EXPECT_EQ(r.exitCode, 1) << r.out;
+        EXPECT_NE(r.out.find("no/such/dir"), std::string::npos) << r.out;
+        EXPECT_EQ(listDir(d.dir), (std::set<std::string>{"box.vtu", "scene.json"})) << opt;
+    }
+}
+
+TEST(HostileInput, OutputOntoASymlinkOrFifoIsRefusedAndLeftAlone) {
+    const SceneDir d;
+    const std::string sp = d.scene(baseScene());
+    fs::create_symlink(d.dir + "/target.exr", d.dir + "/link.exr");
+    RunResult r = runTool("render " + sp + " -o " + d.dir + "/link.exr --quiet");
+    expectCleanFailure(r, "link.exr", "symbolic link");
+    EXPECT_TRUE(fs::is_symlink(d.dir + "/link.exr"));
+    ASSERT_EQ(std::system(("mkfifo " + d.dir + "/fifo.exr").c_str()), 0);
+    r = runTool("render " + sp + " -o " + d.dir + "/fifo.exr --quiet");
+    expectCleanFailure(r, "fifo.exr", "FIFO");
+    EXPECT_TRUE(fs::is_fifo(d.dir + "/fifo.exr"));
+    EXPECT_FALSE(fs::exists(d.dir + "/target.exr"));
+}
+
+TEST(HostileInput, AFailedNodeWriteLeavesNoEle) {
+    const std::string dir = freshDir();
+    writeText(dir + "/t.off",
+              "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+    fs::create_directories(dir + "/out.node");  // the .node cannot be written
+    const RunResult r = runTool("mesh2tet " + dir + "/t.off " + dir + "/out.node --quiet");
+    expectCleanFailure(r, "out.node", "directory");
+    EXPECT_FALSE(fs::exists(dir + "/out.ele"));
+}
+
+int deadPid() {
+    std::ifstream in("/proc/sys/kernel/pid_max");
+    long max = 4194304;
+    in >> max;
+    return int(max + 1);  // kill() says ESRCH for it
+}
+
+TEST(HostileInput, ResumeRemovesStaleTempsAndRejectsWrongSizesAndLyingWindows) {
+    const SceneDir d;
+    json s = baseScene();
+    s["frames"] = {s["camera"], s["camera"]};
+    s.erase("camera");
+    const std::string sp = d.scene(s);
+    const std::string out = d.dir + "/out.####.exr";
+    RunResult r = runTool("render " + sp + " -o " + out + " --quiet");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    // A killed run's temp file, an EXR of another size, an EXR whose data window lies.
+    const std::string stale = d.dir + "/out.0001.exr.tmp." + std::to_string(deadPid()) + ".1a2b";
+    writeText(stale, "partial");
+    json small = s;
+    small["image"] = {{"width", 8}, {"height", 8}};
+    ASSERT_EQ(runTool("render " + d.scene(small) + " -o " + out + " --frames 2-2 --quiet").exitCode,
+              0);
+    d.scene(s);
+    r = runTool("render " + sp + " -o " + out + " --resume --json");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    EXPECT_FALSE(fs::exists(stale));
+    const json stats = json::parse(r.out.substr(0, r.out.rfind('}') + 1));
+    EXPECT_EQ(stats["skipped"], 1) << r.out;  // frame 1 kept, frame 2 (8x8) rendered again
+    // The data window of frame 1 set to 2^30 x 2^30: refused before any allocation, and
+    // rendered again (under runTool's 2 GB limit).
+    std::string bytes;
+    {
+        std::ifstream in(d.dir + "/out.0001.exr", std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const std::string key("dataWindow\0box2i\0", 17);
+    const std::size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const std::int32_t huge = 1 << 30;
+    std::memcpy(&bytes[at + key.size() + 4 + 8], &huge, 4);
+    std::memcpy(&bytes[at + key.size() + 4 + 12], &huge, 4);
+    writeText(d.dir + "/out.0001.exr", bytes);
+    r = runTool("render " + sp + " -o " + out + " --resume --json");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    EXPECT_EQ(json::parse(r.out.substr(0, r.out.rfind('}') + 1))["skipped"], 1) << r.out;
+    EXPECT_EQ(listDir(d.dir),
+              (std::set<std::string>{"box.vtu", "scene.json", "out.0001.exr", "out.0002.exr"}));
 }
 
 }  // namespace

@@ -161,6 +161,10 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     lm.path = path;
 }
 
+void removeOutputs(const std::vector<std::string>& paths) {
+    for (const std::string& p : paths) std::remove(p.c_str());
+}
+
 void run(const RenderCmdOptions& o) {
     Scene scene = loadScene(o.scene);
     applyOverrides(scene, o);
@@ -182,8 +186,14 @@ void run(const RenderCmdOptions& o) {
         first = a;
         last = b;
     }
+    // Refused before rendering, not after: outputs onto a link, FIFO or directory.
+    for (const std::string* p : {&o.stats, &o.preview})
+        if (!p->empty() && !hasFramePattern(*p)) checkReplaceableOutput(*p);
+    if (!hasFramePattern(o.output)) checkReplaceableOutput(o.output);
     const bool tty = isatty(STDERR_FILENO) && !o.quiet;
     LoadedMesh lm;
+    // A still's outputs (EXR, preview), removed again if a later one fails: all or none.
+    std::vector<std::string> stillOutputs;
     std::vector<std::pair<int, std::string>> failures;
     nlohmann::json frameStats = nlohmann::json::array();
     const auto jobStart = std::chrono::steady_clock::now();
@@ -192,9 +202,12 @@ void run(const RenderCmdOptions& o) {
         const int k = frame - scene.firstFrame;
         const std::string out =
             sequence || hasFramePattern(o.output) ? applyFramePattern(o.output, frame) : o.output;
-        if (o.resume && isCompleteExr(out)) {
-            ++skipped;
-            continue;
+        if (o.resume) {
+            removeStaleTempFiles(out);
+            if (isCompleteExr(out, scene.width, scene.height)) {
+                ++skipped;
+                continue;
+            }
         }
         try {
             loadMesh(lm, scene.meshPath(frame), scene.render.threads);
@@ -214,8 +227,13 @@ void run(const RenderCmdOptions& o) {
                       {"tetcast:renderSeconds", secs.str()},
                       {"tetcast:version", kVersion},
                       {"software", std::string("tetcast ") + kVersion}});
-            if (!o.preview.empty())
-                writePngPreview(sequence ? applyFramePattern(o.preview, frame) : o.preview, img);
+            if (!sequence) stillOutputs.push_back(out);
+            if (!o.preview.empty()) {
+                const std::string preview =
+                    sequence ? applyFramePattern(o.preview, frame) : o.preview;
+                writePngPreview(preview, img);
+                if (!sequence) stillOutputs.push_back(preview);
+            }
             const double writeSeconds = secondsSince(t0);
             nlohmann::json js = stats.toJson();
             // Where the frame's time went, the mesh's load included when this frame loaded it.
@@ -234,7 +252,10 @@ void run(const RenderCmdOptions& o) {
                              out.c_str(), (unsigned long long)stats.lostRays,
                              (unsigned long long)stats.nanPixels);
         } catch (const std::exception& e) {
-            if (!sequence) throw;
+            if (!sequence) {
+                removeOutputs(stillOutputs);
+                throw;
+            }
             failures.emplace_back(frame, e.what());
             std::fprintf(stderr, "tetcast: frame %d: %s\n", frame, e.what());
         }
@@ -254,7 +275,14 @@ void run(const RenderCmdOptions& o) {
         statsJson = frameStats[0];
     else
         statsJson = {{"frames", frameStats}, {"failed", failures.size()}, {"skipped", skipped}};
-    if (!o.stats.empty()) writeBytesAtomically(o.stats, statsJson.dump(2) + "\n");
+    if (!o.stats.empty()) {
+        try {
+            writeBytesAtomically(o.stats, statsJson.dump(2) + "\n");
+        } catch (const std::exception&) {
+            removeOutputs(stillOutputs);
+            throw;
+        }
+    }
     if (o.json) std::printf("%s\n", statsJson.dump(2).c_str());
     if (!o.quiet && !o.json && !sequence && frameStats.size() == 1) {
         const auto& s = frameStats[0];

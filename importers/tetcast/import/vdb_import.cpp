@@ -941,9 +941,11 @@ void sampleVdbGrids(TetMesh& mesh, const std::string& vdbPath,
                     const std::vector<std::string>& names, int threads) {
     VdbFile file(vdbPath);
     std::vector<VdbScalarGrid> owned;
-    owned.reserve(names.size());
+    owned.reserve(std::max<std::size_t>(1, names.size()));
     std::vector<const VdbScalarGrid*> grids;
-    for (const auto& n : names) {
+    // No names: the first float or double grid (an error naming the file if there is none).
+    const std::vector<std::string> chosen = names.empty() ? std::vector<std::string>{""} : names;
+    for (const auto& n : chosen) {
         owned.push_back(file.readScalarGrid(n));
         grids.push_back(&owned.back());
     }

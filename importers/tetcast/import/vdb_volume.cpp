@@ -53,6 +53,27 @@ decltype(auto) visitScalar(const openvdb::GridBase& base, F&& f) {
     return f(dynamic_cast<const openvdb::DoubleGrid&>(base));
 }
 
+/// A transform that maps voxels to a point or to NaN, or values that are not finite, would
+/// make every later step produce degenerate tets or NaN fields: refuse them here.
+void checkGridIsUsable(const openvdb::GridBase& grid, const std::string& path,
+                       const std::string& name) {
+    const openvdb::Vec3d v = grid.voxelSize();
+    const double det = grid.transform().baseMap()->determinant();
+    for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(v[k]) || !(v[k] > 0) || !std::isfinite(det) || det == 0.0)
+            fail<IoError>(path, ": grid '", name, "': its transform is degenerate (voxel size ",
+                          v[0], " x ", v[1], " x ", v[2], ")");
+    visitScalar(grid, [&](const auto& g) {
+        const double bg = double(g.background());
+        if (!std::isfinite(bg))
+            fail<IoError>(path, ": grid '", name, "': the background value is not finite");
+        for (auto it = g.cbeginValueOn(); it; ++it)
+            if (!std::isfinite(double(*it)))
+                fail<IoError>(path, ": grid '", name, "': voxel ", it.getCoord(),
+                              " holds a non-finite value (", double(*it), ")");
+    });
+}
+
 openvdb::Coord toCoord(const VoxelCoord& c) {
     return openvdb::Coord(c[0], c[1], c[2]);
 }
@@ -371,6 +392,7 @@ VdbScalarGrid VdbFile::readScalarGrid(const std::string& name) const {
     if (!impl->grid) fail<IoError>(path, ": grid '", info->name, "' could not be read");
     if (impl->grid->activeVoxelCount() == 0)
         fail<ValueError>(path, ": grid '", info->name, "' is empty (no active voxels)");
+    checkGridIsUsable(*impl->grid, path, info->name);
     return VdbScalarGrid(std::move(impl));
 }
 

@@ -1,7 +1,9 @@
 #include <tetcast/io/tetgen_files_io.h>
 
 #include <charconv>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <vector>
 
 #include <tetcast/core/atomic_file.h>
@@ -270,8 +272,22 @@ std::pair<std::string, std::string> tetGenTexts(const TetMesh& mesh) {
 void writeTetGenFiles(const TetMesh& mesh, const std::string& nodePath,
                       const std::string& elePath) {
     const auto [node, ele] = tetGenTexts(mesh);
-    writeBytesAtomically(elePath, ele);
-    writeBytesAtomically(nodePath, node);
+    // Both or neither: the .node goes to its temp name, the .ele is written, then the .node
+    // is renamed; if anything fails after the .ele landed, it is removed again.
+    bool eleWritten = false;
+    try {
+        writeFileAtomically(nodePath, [&](const std::string& tmp) {
+            std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+            out.write(node.data(), std::streamsize(node.size()));
+            out.flush();
+            if (!out) fail<IoError>(nodePath, ": write failed (disk full or not writable?)");
+            writeBytesAtomically(elePath, ele);
+            eleWritten = true;
+        });
+    } catch (...) {
+        if (eleWritten) std::remove(elePath.c_str());
+        throw;
+    }
 }
 
 }  // namespace tetcast

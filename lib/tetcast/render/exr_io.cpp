@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <thread>
 #include <vector>
@@ -58,11 +59,30 @@ void writeExr(const std::string& path, const Image& image,
     });
 }
 
+namespace {
+// OpenEXR sizes its line buffers and offset tables by a header's data window before reading
+// a pixel; its own sanity check bounds the window once a maximum is set (process-wide).
+void limitExrHeaders() {
+    static const bool once = [] {
+        Imf::Header::setMaxImageSize(65536, 65536);
+        Imf::Header::setMaxTileSize(65536, 65536);
+        return true;
+    }();
+    (void)once;
+}
+}  // namespace
+
 Image readExr(const std::string& path, std::map<std::string, std::string>* attributes) {
+    limitExrHeaders();
     try {
         Imf::InputFile in(path.c_str());
         const Imath::Box2i dw = in.header().dataWindow();
-        const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+        // The window comes from the file: bound it before allocating (2^28 pixels, as scenes).
+        const std::int64_t w64 = std::int64_t(dw.max.x) - dw.min.x + 1,
+                           h64 = std::int64_t(dw.max.y) - dw.min.y + 1;
+        if (w64 < 1 || h64 < 1 || w64 * h64 > (std::int64_t(1) << 28))
+            fail<IoError>(path, ": EXR data window ", w64, "x", h64, " is empty or too large");
+        const int w = int(w64), h = int(h64);
         Image img(w, h);
         Imf::FrameBuffer fb;
         const std::size_t xs = 4 * sizeof(float), ys = xs * std::size_t(w);
@@ -109,6 +129,19 @@ bool isCompleteExr(const std::string& path) {
     } catch (const std::exception&) {
         return false;
     }
+}
+
+bool isCompleteExr(const std::string& path, int width, int height) {
+    limitExrHeaders();
+    try {
+        const Imath::Box2i dw = Imf::InputFile(path.c_str()).header().dataWindow();
+        if (std::int64_t(dw.max.x) - dw.min.x + 1 != width ||
+            std::int64_t(dw.max.y) - dw.min.y + 1 != height)
+            return false;
+    } catch (const std::exception&) {
+        return false;
+    }
+    return isCompleteExr(path);
 }
 
 void writePngPreview(const std::string& path, const Image& image, double exposure) {

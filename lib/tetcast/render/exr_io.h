@@ -20,6 +20,9 @@ Image readExr(const std::string& path, std::map<std::string, std::string>* attri
 
 /// True if `path` is a complete, readable EXR (used by --resume).
 bool isCompleteExr(const std::string& path);
+/// True if `path` is a complete, readable EXR of `width` x `height` pixels; the header's
+/// data window is checked before any pixel buffer is allocated.
+bool isCompleteExr(const std::string& path, int width, int height);
 
 /// Writes an 8-bit sRGB PNG of the image composited over black, after scaling by `exposure`.
 /// @throws IoError naming the file.
