@@ -30,8 +30,8 @@ int resolveThreadCount(int threads) {
 int capThreadCount(int threads, const char* who) {
     const int hw = hardwareThreadCount();
     if (threads <= hw) return threads;
-    std::fprintf(stderr, "%s: note: --threads %d capped to the %d hardware threads\n", who,
-                 threads, hw);
+    std::fprintf(stderr, "%s: note: --threads %d capped to the %d hardware threads\n", who, threads,
+                 hw);
     return hw;
 }
 
