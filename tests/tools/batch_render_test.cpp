@@ -233,10 +233,11 @@ TEST(BatchRender, ResumeSkipsCompleteFramesOnly) {
     const std::string dir = freshDir();
     const std::string sp = renderFourFrames(dir);
     const std::string pattern = dir + "/out.####.exr";
-    // Frame 1: complete but different (a marker a re-render would overwrite). Frame 2: not an
-    // EXR at all. Frame 3: missing. Frame 4: untouched.
-    Image marker(2, 2);
-    marker.rgba.assign(16, 0.25f);
+    // Frame 1: complete, of the scene's size, but different (a marker a re-render would
+    // overwrite; one of another size counts as incomplete). Frame 2: not an EXR at all.
+    // Frame 3: missing. Frame 4: untouched.
+    Image marker(24, 20);
+    marker.rgba.assign(marker.rgba.size(), 0.25f);
     writeExr(dir + "/out.0001.exr", marker);
     std::ofstream(dir + "/out.0002.exr") << "not an exr";
     fs::remove(dir + "/out.0003.exr");
@@ -245,7 +246,7 @@ TEST(BatchRender, ResumeSkipsCompleteFramesOnly) {
     RunResult r =
         runTool("render " + sp + " -o " + pattern + " --quiet --resume --stats " + dir + "/s.json");
     ASSERT_EQ(r.exitCode, 0) << r.out;
-    EXPECT_EQ(readExr(dir + "/out.0001.exr").width, 2);  // skipped
+    EXPECT_EQ(readExr(dir + "/out.0001.exr").rgba, marker.rgba);  // skipped
     expectSameImage(dir + "/out.0002.exr", expectedFrame(sp, 2));
     expectSameImage(dir + "/out.0003.exr", expectedFrame(sp, 3));
     EXPECT_EQ(fs::last_write_time(dir + "/out.0004.exr"), time4);

@@ -177,6 +177,13 @@ TEST(HostileInput, DegenerateCamerasAreRefusedNamingTheFile) {
     d.expectRefused(s, "radius", "out.####.exr");
 }
 
+TEST(HostileInput, AMissingFieldNamesTheSceneAndTheMesh) {
+    const SceneDir d;
+    json s = baseScene();
+    s["field"] = "nope";
+    d.expectRefused(s, "box.vtu: field 'nope' is not in the mesh");
+}
+
 TEST(HostileInput, ImagesBeyondTheMemoryLimitFailAtOnceWithAnEstimate) {
     const SceneDir d;
     json s = baseScene();
@@ -233,6 +240,9 @@ TEST(HostileInput, PlyHeadersAreCheckedBeforeOpenMesh) {
         "edge");
     expectMesh2TetRefused(dir, "truncated.ply", good.substr(0, good.size() - 9), "truncated");
     expectMesh2TetRefused(dir, "negative.ply", replaced(good, "3 1 2 3", "-1 1 2 3"), "list");
+    // A corner id that wraps to a valid int inside OpenMesh (it hung before).
+    expectMesh2TetRefused(dir, "wrap.ply", replaced(good, "3 0 2 1", "3 4294967297 2 1"),
+                          "vertex id");
     // Binary: a face list that runs past the end of the file.
     std::string bin =
         "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"

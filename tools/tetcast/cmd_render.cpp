@@ -156,7 +156,11 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     mortonOrder(lm.mesh, &adjacency, threads);
     lm.reorder = secondsSince(t0);
     t0 = std::chrono::steady_clock::now();
-    lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(adjacency));
+    try {
+        lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(adjacency));
+    } catch (const ValueError& e) {
+        fail<ValueError>(path, ": ", e.what());  // "the mesh has no tets" names the mesh
+    }
     lm.build = secondsSince(t0);
     lm.path = path;
 }
@@ -214,7 +218,13 @@ void run(const RenderCmdOptions& o) {
             const RenderSettings settings = RenderSettings::fromScene(scene, k);
             RenderStats stats;
             auto t0 = std::chrono::steady_clock::now();
-            const Image img = lm.renderer->render(settings, &stats);
+            Image img;
+            try {
+                img = lm.renderer->render(settings, &stats);
+            } catch (const ValueError& e) {
+                // A missing field or a bad camera: name the scene and the mesh.
+                fail<ValueError>(o.scene, ": ", scene.meshPath(frame), ": ", e.what());
+            }
             const double renderSeconds = secondsSince(t0);
             t0 = std::chrono::steady_clock::now();
             std::ostringstream secs;

@@ -230,6 +230,7 @@ struct PlyProperty {
     int size = 0;       ///< scalar, or the list's item
     int countSize = 0;  ///< 0: a scalar
     bool countSigned = false;
+    bool itemSigned = false, itemFloat = false;
 };
 struct PlyElement {
     std::string name;
@@ -291,6 +292,8 @@ void checkPly(const std::string& path, std::string_view bytes) {
                 p.countSize = plyTypeSize(ct);
                 p.countSigned = plyTypeSigned(ct);
                 p.size = plyTypeSize(it);
+                p.itemSigned = plyTypeSigned(it);
+                p.itemFloat = it == "float" || it == "float32" || it == "double" || it == "float64";
                 if (p.countSize == 0 || p.countSize == 8 || ct == "float" || ct == "float32")
                     bad("element " + elements.back().name + ": list count type " + shown(ct) +
                         " is not an integer type");
@@ -327,7 +330,16 @@ void checkPly(const std::string& path, std::string_view bytes) {
                 ", more than the " + std::to_string(bytes.size()) +
                 "-byte file can hold (truncated?)");
     }
+    std::uint64_t vertexCount = 0;
+    for (const PlyElement& e : elements)
+        if (e.name == "vertex") vertexCount = e.count;
     for (const PlyElement& e : elements) {
+        // OpenMesh reads a face's corners as ints and indexes with them: each must name a vertex.
+        const bool faces = e.name == "face";
+        auto badCorner = [&](std::uint64_t i, const std::string& id) {
+            bad("face " + std::to_string(i) + ": vertex id " + id + " is not in 0.." +
+                std::to_string(vertexCount == 0 ? 0 : vertexCount - 1));
+        };
         bool hasList = false;
         std::uint64_t scalarBytes = 0;
         for (const PlyProperty& p : e.props) {
@@ -359,6 +371,15 @@ void checkPly(const std::string& path, std::string_view bytes) {
                         items = std::uint64_t(n);
                     }
                     if (c.left() / std::uint64_t(p.size) < items) truncated(i);
+                    if (faces && p.countSize && !p.itemFloat && p.size < 8) {
+                        for (std::uint64_t k = 0; k < items; ++k) {
+                            const std::int64_t id = readBinaryCount(
+                                reinterpret_cast<const unsigned char*>(c.data()) + k * p.size,
+                                p.size, p.itemSigned, format == Big);
+                            if (id < 0 || std::uint64_t(id) >= vertexCount)
+                                badCorner(i, std::to_string(id));
+                        }
+                    }
                     c.skip(items * std::uint64_t(p.size));
                     continue;
                 }
@@ -379,6 +400,10 @@ void checkPly(const std::string& path, std::string_view bytes) {
                     if (!parseNumber(t))
                         bad("element " + e.name + " " + std::to_string(i) + ": property " + p.name +
                             " is " + shown(t) + ", expected a number");
+                    std::int64_t id = 0;
+                    if (faces && p.countSize &&
+                        (!parseInteger(t, id) || id < 0 || std::uint64_t(id) >= vertexCount))
+                        badCorner(i, shown(t));
                 }
             }
         }
