@@ -14,10 +14,12 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/core/parallel.h>
 #include <tetcast/core/version.h>
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
+#include <tetcast/render/scene_limits.h>
 #include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
@@ -157,14 +159,24 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     mortonOrder(lm.mesh, &adjacency, threads);
     lm.reorder = secondsSince(t0);
     t0 = std::chrono::steady_clock::now();
-    lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(adjacency));
+    try {
+        lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(adjacency));
+    } catch (const ValueError& e) {
+        fail<ValueError>(path, ": ", e.what());  // "the mesh has no tets" names the mesh
+    }
     lm.build = secondsSince(t0);
     lm.path = path;
+}
+
+void removeOutputs(const std::vector<std::string>& paths) {
+    for (const std::string& p : paths) std::remove(p.c_str());
 }
 
 void run(const RenderCmdOptions& o) {
     Scene scene = loadScene(o.scene);
     applyOverrides(scene, o);
+    scene.render.threads = capThreadCount(scene.render.threads, "tetcast render");
+    checkFrameMemory(scene);
     const int n = scene.frameCount();
     const bool sequence = n > 1;
     if (sequence && !hasFramePattern(o.output))
@@ -181,8 +193,14 @@ void run(const RenderCmdOptions& o) {
         first = a;
         last = b;
     }
+    // Refused before rendering, not after: outputs onto a link, FIFO or directory.
+    for (const std::string* p : {&o.stats, &o.preview})
+        if (!p->empty() && !hasFramePattern(*p)) checkReplaceableOutput(*p);
+    if (!hasFramePattern(o.output)) checkReplaceableOutput(o.output);
     const bool tty = isatty(STDERR_FILENO) && !o.quiet;
     LoadedMesh lm;
+    // A still's outputs (EXR, preview), removed again if a later one fails: all or none.
+    std::vector<std::string> stillOutputs;
     std::vector<std::pair<int, std::string>> failures;
     nlohmann::json frameStats = nlohmann::json::array();
     const auto jobStart = std::chrono::steady_clock::now();
@@ -191,16 +209,25 @@ void run(const RenderCmdOptions& o) {
         const int k = frame - scene.firstFrame;
         const std::string out =
             sequence || hasFramePattern(o.output) ? applyFramePattern(o.output, frame) : o.output;
-        if (o.resume && isCompleteExr(out)) {
-            ++skipped;
-            continue;
+        if (o.resume) {
+            removeStaleTempFiles(out);
+            if (isCompleteExr(out, scene.width, scene.height)) {
+                ++skipped;
+                continue;
+            }
         }
         try {
             loadMesh(lm, scene.meshPath(frame), scene.render.threads);
             const RenderSettings settings = RenderSettings::fromScene(scene, k);
             RenderStats stats;
             auto t0 = std::chrono::steady_clock::now();
-            const Image img = lm.renderer->render(settings, &stats);
+            Image img;
+            try {
+                img = lm.renderer->render(settings, &stats);
+            } catch (const ValueError& e) {
+                // A missing field or a bad camera: name the scene and the mesh.
+                fail<ValueError>(o.scene, ": ", scene.meshPath(frame), ": ", e.what());
+            }
             const double renderSeconds = secondsSince(t0);
             t0 = std::chrono::steady_clock::now();
             std::ostringstream secs;
@@ -213,8 +240,13 @@ void run(const RenderCmdOptions& o) {
                       {"tetcast:renderSeconds", secs.str()},
                       {"tetcast:version", kVersion},
                       {"software", std::string("tetcast ") + kVersion}});
-            if (!o.preview.empty())
-                writePngPreview(sequence ? applyFramePattern(o.preview, frame) : o.preview, img);
+            if (!sequence) stillOutputs.push_back(out);
+            if (!o.preview.empty()) {
+                const std::string preview =
+                    sequence ? applyFramePattern(o.preview, frame) : o.preview;
+                writePngPreview(preview, img);
+                if (!sequence) stillOutputs.push_back(preview);
+            }
             const double writeSeconds = secondsSince(t0);
             nlohmann::json js = stats.toJson();
             // Where the frame's time went, the mesh's load included when this frame loaded it.
@@ -233,7 +265,10 @@ void run(const RenderCmdOptions& o) {
                              out.c_str(), (unsigned long long)stats.lostRays,
                              (unsigned long long)stats.nanPixels);
         } catch (const std::exception& e) {
-            if (!sequence) throw;
+            if (!sequence) {
+                removeOutputs(stillOutputs);
+                throw;
+            }
             failures.emplace_back(frame, e.what());
             std::fprintf(stderr, "tetcast: frame %d: %s\n", frame, e.what());
         }
@@ -253,7 +288,14 @@ void run(const RenderCmdOptions& o) {
         statsJson = frameStats[0];
     else
         statsJson = {{"frames", frameStats}, {"failed", failures.size()}, {"skipped", skipped}};
-    if (!o.stats.empty()) writeBytesAtomically(o.stats, statsJson.dump(2) + "\n");
+    if (!o.stats.empty()) {
+        try {
+            writeBytesAtomically(o.stats, statsJson.dump(2) + "\n");
+        } catch (const std::exception&) {
+            removeOutputs(stillOutputs);
+            throw;
+        }
+    }
     if (o.json) std::printf("%s\n", statsJson.dump(2).c_str());
     if (!o.quiet && !o.json && !sequence && frameStats.size() == 1) {
         const auto& s = frameStats[0];

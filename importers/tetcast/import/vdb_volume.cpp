@@ -23,6 +23,7 @@
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
 #include <tetcast/import/vdb_example.h>
+#include <tetcast/import/vdb_header_check.h>
 
 namespace tetcast {
 namespace {
@@ -50,6 +51,27 @@ template <typename F>
 decltype(auto) visitScalar(const openvdb::GridBase& base, F&& f) {
     if (const auto* g = dynamic_cast<const openvdb::FloatGrid*>(&base)) return f(*g);
     return f(dynamic_cast<const openvdb::DoubleGrid&>(base));
+}
+
+/// A transform that maps voxels to a point or to NaN, or values that are not finite, would
+/// make every later step produce degenerate tets or NaN fields: refuse them here.
+void checkGridIsUsable(const openvdb::GridBase& grid, const std::string& path,
+                       const std::string& name) {
+    const openvdb::Vec3d v = grid.voxelSize();
+    const double det = grid.transform().baseMap()->determinant();
+    for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(v[k]) || !(v[k] > 0) || !std::isfinite(det) || det == 0.0)
+            fail<IoError>(path, ": grid '", name, "': its transform is degenerate (voxel size ",
+                          v[0], " x ", v[1], " x ", v[2], ")");
+    visitScalar(grid, [&](const auto& g) {
+        const double bg = double(g.background());
+        if (!std::isfinite(bg))
+            fail<IoError>(path, ": grid '", name, "': the background value is not finite");
+        for (auto it = g.cbeginValueOn(); it; ++it)
+            if (!std::isfinite(double(*it)))
+                fail<IoError>(path, ": grid '", name, "': voxel ", it.getCoord(),
+                              " holds a non-finite value (", double(*it), ")");
+    });
 }
 
 openvdb::Coord toCoord(const VoxelCoord& c) {
@@ -290,10 +312,7 @@ struct VdbFile::Impl {
 VdbFile::VdbFile(const std::string& path) : mImpl(std::make_unique<Impl>()) {
     initOpenVdb();
     mImpl->path = path;
-    {
-        std::ifstream probe(path, std::ios::binary);
-        if (!probe) fail<IoError>(path, ": cannot open: ", std::strerror(errno));
-    }
+    checkVdbFileLayout(path);
     try {
         mImpl->file = std::make_unique<openvdb::io::File>(path);
         // No delayed loading: a truncated file must fail here or in readGrid, not later
@@ -373,6 +392,7 @@ VdbScalarGrid VdbFile::readScalarGrid(const std::string& name) const {
     if (!impl->grid) fail<IoError>(path, ": grid '", info->name, "' could not be read");
     if (impl->grid->activeVoxelCount() == 0)
         fail<ValueError>(path, ": grid '", info->name, "' is empty (no active voxels)");
+    checkGridIsUsable(*impl->grid, path, info->name);
     return VdbScalarGrid(std::move(impl));
 }
 
