@@ -5,3 +5,9 @@ if(TARGET tetcast_tetgen AND TARGET tetcast_surface)
         SOURCES hard_cases_test.cpp reference.cpp
         LIBS tetcast_render tetcast_tetgen tetcast_surface tetcast_core Boost::headers)
 endif()
+# Issue 23: the generator of degenerate configurations, every method against the reference.
+if(TARGET tetcast_tetgen)
+    tetcast_add_gtest(test_degenerate
+        SOURCES degenerate_test.cpp degenerate_cases.cpp reference.cpp
+        LIBS tetcast_render tetcast_tetgen tetcast_core Boost::headers)
+endif()

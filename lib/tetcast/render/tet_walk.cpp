@@ -88,6 +88,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <utility>
 
@@ -126,6 +128,7 @@ namespace {
 // from the corners' world offsets A, B from the eye.
 __attribute__((noinline)) void degenerateEdge(const View& V, const Vec3d& A, const Vec3d& B,
                                               FaceVdfi& out, int k) {
+    out.symbolic = float(int(out.symbolic) | (1 << k));
     if (!V.ortho) {
         const Vec3d S =
             cross(B - A, kEyeShift) * (V.eyeShiftSign * kPerturbScale * (length(A) + length(B)));
@@ -161,6 +164,7 @@ void View::setFrame() {
 // same expressions in the same order as the scalar one (same bits).
 void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+    out.symbolic = 0;
 #if defined(__AVX2__)
     if (!ortho) {
         const __m256d cx = _mm256_load_pd(frame[0]), cy = _mm256_load_pd(frame[1]),
@@ -357,17 +361,31 @@ inline HitWeights hitWeights(double la, double lb, double lc) {
     return {la, lb, lc, 1.0 / sum, sum};
 }
 
+// How well the float sides fix a hit point (rule 9).
+enum class Hit { Grazing, IllConditioned, Good };
+// Below this many times its error bound, a barycentric sum leaves the float hit point fewer than
+// about 16 good bits: the point is recomputed in double (preciseHit).
+constexpr double kWellConditioned = 0x1p16;
+
 // The point where the ray meets the face: its t and field value, from the barycentrics
-// (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face.
-// Returns false if the barycentrics are rounding noise: the ray lies in the face's plane (up to
-// rounding), where any point of its chord over the face is a right crossing point.
-__attribute__((always_inline)) inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient,
-                                                    double& t, double& v) {
-    const HitWeights w =
-        hitWeights(double(h.s[1]) * orient, double(h.s[2]) * orient, double(h.s[0]) * orient);
+// (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face. A
+// symbolic side (FaceVdfi::symbolic) counts as zero. Grazing: the barycentrics are within the
+// float evaluation's rounding of zero: the ray lies in the face's plane, where any point of its
+// chord over the face is a right crossing point. Ill-conditioned: within kWellConditioned times
+// their whole error bound (the coefficients' too, raySlack): preciseHit decides.
+__attribute__((always_inline)) inline Hit hitPoint(const FaceVdfi& F, const FaceHit& h, int orient,
+                                                   float raySlack, double& t, double& v) {
+    const int symbolic = int(F.symbolic);
+    const double s0 = (symbolic & 1) ? 0.0 : double(h.s[0]);
+    const double s1 = (symbolic & 2) ? 0.0 : double(h.s[1]);
+    const double s2 = (symbolic & 4) ? 0.0 : double(h.s[2]);
+    const HitWeights w = hitWeights(s1 * orient, s2 * orient, s0 * orient);
     t = (w.la * F.z[0] + w.lb * F.z[1] + w.lc * F.z[2]) * w.inv;
     v = (w.la * F.val[0] + w.lb * F.val[1] + w.lc * F.val[2]) * w.inv;
-    return w.sum > double(kSideUlps) * h.m && std::isfinite(w.sum);
+    const double rounding = double(kSideUlps) * h.m;
+    if (!(w.sum > rounding) || !std::isfinite(w.sum)) return Hit::Grazing;
+    return w.sum > kWellConditioned * (rounding + 3.0 * double(raySlack)) ? Hit::Good
+                                                                           : Hit::IllConditioned;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -648,15 +666,18 @@ class HashStore {
 // silhouette) leaves the float sides few correct digits of its barycentrics, and at high extinction
 // the entry value is what the pixel shows; entries are once per ray, so they get the full
 // precision.
-void preciseHit(const View& V, const Triangle& tri, double X, double Y, int orient, double& t,
+// Returns false if even the double barycentrics are within their rounding bound of zero (the
+// ray lies in the face's plane).
+bool preciseHit(const View& V, const Triangle& tri, double X, double Y, int orient, double& t,
                 double& v) {
     const Vec3d P[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O, V.points[tri[2]] - V.O};
     const Vec3d D = V.f + V.r * X + V.u * Y;
     const Vec3d shift = V.r * X + V.u * Y;
+    const Vec3d Q[3] = {P[0] - shift, P[1] - shift, P[2] - shift};
     // Side of the ray against the directed edge i -> j.
     auto side = [&](int i, int j) {
         if (!V.ortho) return dot(D, cross(P[i], P[j]));
-        return dot(V.f, cross(P[i] - shift, P[j] - shift));
+        return dot(V.f, cross(Q[i], Q[j]));
     };
     const HitWeights w = hitWeights(side(1, 2) * orient, side(2, 0) * orient, side(0, 1) * orient);
     t = (w.la * dot(P[0], V.f) + w.lb * dot(P[1], V.f) + w.lc * dot(P[2], V.f)) * w.inv;
@@ -664,6 +685,11 @@ void preciseHit(const View& V, const Triangle& tri, double X, double Y, int orie
             ? (w.la * V.valueAt(tri[0]) + w.lb * V.valueAt(tri[1]) + w.lc * V.valueAt(tri[2])) *
                   w.inv
             : 0.0;
+    // A side errs by a few ulps of |D| |Pi| |Pj|: 2^-48 of their sum covers the three.
+    const Vec3d* R = V.ortho ? Q : P;
+    const double scale = V.ortho ? length(V.f) : length(D);
+    const double l0 = length(R[0]), l1 = length(R[1]), l2 = length(R[2]);
+    return w.sum > 0x1p-48 * scale * (l0 * l1 + l1 * l2 + l2 * l0) && std::isfinite(w.sum);
 }
 
 struct RayState {
@@ -1186,7 +1212,7 @@ class Walker {
         auto wantOf = [&](int k) { return sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1); };
         int exitK = -1;
         double tExit = 0, vExit = 0;
-        bool grazing = false;
+        Hit hit = Hit::Good;
         for (int i = 0; i < numCand; ++i) {
             const int k = order[i];
             const FaceVdfi& F = mStore.get(T, k);
@@ -1194,7 +1220,7 @@ class Walker {
             const int want = wantOf(k);
             if (h.pattern == want) {
                 exitK = k;
-                grazing = !hitPoint(F, h, want, tExit, vExit);
+                hit = hitPoint(F, h, want, R.slack, tExit, vExit);
                 break;
             }
         }
@@ -1211,21 +1237,37 @@ class Walker {
                 }
             }
             const FaceVdfi& F = mStore.get(T, exitK);
-            grazing = !hitPoint(F, testFace(V, F, T, exitK, R.X, R.Y, R.slack), wantOf(exitK),
-                                tExit, vExit);
+            hit = hitPoint(F, testFace(V, F, T, exitK, R.X, R.Y, R.slack), wantOf(exitK), R.slack,
+                           tExit, vExit);
             ++mC.degenerateExits;
         }
         if constexpr (kHints) *hint = {R.tet, std::int32_t(exitK)};
         const int exitWant = wantOf(exitK);
+        {
+            static const char* dbg = std::getenv("TETCAST_DEBUG_RAY");
+            float dx, dy;
+            if (dbg && std::sscanf(dbg, "%f %f", &dx, &dy) == 2 && dx == R.X && dy == R.Y) {
+                const Triangle tri = faceCorners(T, exitK);
+                const FaceVdfi& F = mStore.get(T, exitK);
+                const FaceHit h = testFace(V, F, T, exitK, R.X, R.Y, R.slack);
+                std::fprintf(stderr, "  exit k %d grazing %d s %g %g %g m %g\n", exitK, int(hit), h.s[0], h.s[1], h.s[2], h.m);
+                for (int q = 0; q < 3; ++q) {
+                    const Vec3d P = V.points[tri[q]] - V.O;
+                    std::fprintf(stderr, "   corner %d (%.6g %.6g %.6g) coef %g %g %g z %g val %g\n", int(tri[q]), P.x*1024, P.y*1024, P.z*1024, F.coef[0][q], F.coef[1][q], F.coef[2][q], F.z[q], F.val[q]);
+                }
+            }
+        }
         // A ray in the exit face's plane: inside this tet it runs within that face, where this
         // tet and the next interpolate alike, so it may cross right where it is.
-        if (grazing) {
+        // Leaving the mesh: as the entries, in double. A thin corner's chord at high extinction
+        // shows its float rounding (interior exits telescope, these do not). An interior exit
+        // whose float barycentrics are ill-conditioned is taken in double too (rule 9).
+        if (hit != Hit::Grazing && (T.nb[exitK] == kNoIndex || hit == Hit::IllConditioned) &&
+            !preciseHit(V, faceCorners(T, exitK), R.Xd, R.Yd, exitWant, tExit, vExit))
+            hit = Hit::Grazing;
+        if (hit == Hit::Grazing) {
             tExit = R.t;
             vExit = R.v;
-        } else if (T.nb[exitK] == kNoIndex) {
-            // Leaving the mesh: as the entries, in double. A thin corner's chord at high
-            // extinction shows its float rounding (interior exits telescope, these do not).
-            preciseHit(V, faceCorners(T, exitK), R.Xd, R.Yd, exitWant, tExit, vExit);
         }
         return advance(R, T.id, T.across[exitK], exitWant, tExit, vExit);
     }
@@ -1602,6 +1644,13 @@ class Walker {
     __attribute__((always_inline)) bool advance(RayState& R, Index tet, std::uint32_t across,
                                                 int exitWant, double tExit, double vExit) {
         if (!(tExit >= R.t)) tExit = R.t;  // also catches NaN
+        static const char* dbg = std::getenv("TETCAST_DEBUG_RAY");
+        if (dbg) {
+            float dx, dy;
+            if (std::sscanf(dbg, "%f %f", &dx, &dy) == 2 && dx == R.X && dy == R.Y)
+                std::fprintf(stderr, "DBG tet %d -> %d t %.17g .. %.17g v %.12g .. %.12g\n", int(tet),
+                             int(TetAdjacency::tetOrNone(across)), R.t * R.dscale, tExit * R.dscale, R.v, vExit);
+        }
 
         // Integrate [R.t, tExit]; nothing behind the ray origin counts.
         double t0 = R.t, v0 = R.v;

@@ -62,13 +62,18 @@ inline constexpr Vec3d kEyeShift{1.0, 0.3183098861837907, 0.1591549430918953};
 /// at high extinction.
 struct FaceVdfi {
     float coef[3][3];  ///< [e0, ex, ey][edge]
+    /// Bit k (as a float, 0 to 7: the face test reads it as the last row's unused lane, so it
+    /// stays a normal number): edge k's function is the symbolic one of a shifted eye or tilted
+    /// view (its true function vanishes identically). Its sign is real, its size is not: hit
+    /// points take such a side as zero.
+    float symbolic;
     double z[3];       ///< ray parameter of a, b, c along the view axis (t of the plane through it)
     float val[3];      ///< field at a, b, c (point data)
     Index face;        ///< which face this is
 };
 static_assert(sizeof(FaceVdfi) == 80, "FaceVdfi layout");
-// The face test loads each coefficient row as four floats: the last row's fourth is padding.
-static_assert(offsetof(FaceVdfi, z) >= 10 * sizeof(float), "FaceVdfi: padding after coef");
+// The face test loads each coefficient row as four floats: the last row's fourth is `symbolic`.
+static_assert(offsetof(FaceVdfi, symbolic) == 9 * sizeof(float), "FaceVdfi: symbolic after coef");
 
 /// A vertex as the lanes walk reads it, one 32-byte record per vertex per view: its screen
 /// point (the edge tests round it to float, the exit point uses it as is) and what the walk

@@ -1,0 +1,43 @@
+#pragma once
+// A seeded generator of degenerate render configurations (issue 23): lattices split in 5 and 6,
+// TetGen Delaunay meshes of jittered lattices, the eye on (or within 1e-12 of) a vertex, edge or
+// face, inside a sliver, rays grazing sliver faces, big coordinates with small cells. Each case
+// is a mesh (shared between the cases that view it) and the settings of one small image, made
+// so that pixel centres land exactly on lattice lines and planes wherever the family asks.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <tetcast/render/renderer.h>
+#include <tetcast/tet/topology.h>
+#include <tetcast/tet/validation.h>
+
+namespace tetcast::degen {
+
+/// A validated mesh with its topology.
+struct PreparedMesh {
+    TetMesh mesh;
+    Topology topo;
+    ValidationReport report;
+    explicit PreparedMesh(TetMesh m);
+};
+
+struct DegenerateCase {
+    std::string family;  ///< e.g. "lattice6", "delaunay-1e-9", "eye-on-vertex"
+    std::string name;    ///< the case within its family (view, eye)
+    std::shared_ptr<const PreparedMesh> mesh;
+    RenderSettings settings;  ///< field "f", threads 2, method to be set by the caller
+};
+
+/// The families' names, in the order degenerateCases lists them.
+std::vector<std::string> degenerateFamilies();
+
+/// Every case of every family for one seed (the seed moves jitters, picks eyes and views).
+/// `tetgen`: whether the Delaunay and sliver families can be built (the TetGen bridge).
+std::vector<DegenerateCase> degenerateCases(std::uint64_t seed);
+
+/// Deterministic pseudo-random numbers in [0, 1) (splitmix64; the same on every platform).
+double hash01(std::uint64_t k);
+
+}  // namespace tetcast::degen
