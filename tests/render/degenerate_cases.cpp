@@ -46,10 +46,15 @@ struct Lattice {
 
 // A smooth, non-linear field over the lattice's box, in [0, 1] (the transfer function's range):
 // its gradient varies, so a crossing taken at a wrong place shows.
-std::function<double(const Vec3d&)> boxField(const Lattice& L) {
-    return [L](const Vec3d& p) {
+// Linear: meshes with slivers (Delaunay of jittered lattices), where a non-linear field makes
+// the interpolant of a sliver 1e-9 thick vary by its mismatch across 1e-9: the image is then no
+// longer a continuous function of the ray at any tolerance a double reference can check. A
+// linear field is its own interpolant on every tet, so any wrong tet or crossing point shows.
+std::function<double(const Vec3d&)> boxField(const Lattice& L, bool linear = false) {
+    return [L, linear](const Vec3d& p) {
         const double x = (p.x - L.lo.x) / L.size(), y = (p.y - L.lo.y) / L.size(),
                      z = (p.z - L.lo.z) / L.size();
+        if (linear) return 0.1 + 0.4 * x + 0.3 * y + 0.2 * z;
         return 0.1 + 0.45 * x * x + 0.25 * y + 0.2 * z * (1 - x) + 0.1 * y * z;
     };
 }
@@ -62,8 +67,8 @@ TransferFunction boxTf(const Lattice& L) {
                                               {1.0, 1.0, 0.3, 0.8 * s}});
 }
 
-std::shared_ptr<const PreparedMesh> prepare(TetMesh m, const Lattice& L) {
-    addPointField(m, "f", boxField(L));
+std::shared_ptr<const PreparedMesh> prepare(TetMesh m, const Lattice& L, bool linear = false) {
+    addPointField(m, "f", boxField(L, linear));
     return std::make_shared<const PreparedMesh>(std::move(m));
 }
 
@@ -184,7 +189,7 @@ void addLatticeFamily(std::vector<DegenerateCase>& out, const std::string& famil
 void addDelaunayFamily(std::vector<DegenerateCase>& out, double rel, const std::string& family,
                        std::uint64_t seed) {
     const Lattice L{6, {0, 0, 0}, 0.125};
-    const auto mesh = prepare(tetrahedralizePoints(jitteredLattice(L, rel, seed)), L);
+    const auto mesh = prepare(tetrahedralizePoints(jitteredLattice(L, rel, seed)), L, true);
     const Vec3d c = L.centre();
     // The case: orthographic along each axis, pixel centres on lattice lines.
     for (int a = 0; a < 3; ++a)
@@ -290,7 +295,7 @@ std::size_t flattestTet(const TetMesh& m) {
 
 void addSliverFamily(std::vector<DegenerateCase>& out, std::uint64_t seed) {
     const Lattice L{4, {0, 0, 0}, 0.25};
-    const auto mesh = prepare(tetrahedralizePoints(jitteredLattice(L, 1e-9, seed + 7)), L);
+    const auto mesh = prepare(tetrahedralizePoints(jitteredLattice(L, 1e-9, seed + 7)), L, true);
     const TetMesh& m = mesh->mesh;
     const Tet& tv = m.tets[flattestTet(m)];
     const Vec3d P[4] = {m.points[std::size_t(tv[0])], m.points[std::size_t(tv[1])],

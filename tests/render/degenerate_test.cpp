@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -30,42 +31,79 @@ constexpr TraversalMethod kMethods[] = {TraversalMethod::Bunyk, TraversalMethod:
                                         TraversalMethod::Index, TraversalMethod::Group,
                                         TraversalMethod::Lanes};
 
-// The reference image of the rays at screen (X + dx, Y + dy).
-Image referenceShifted(const PreparedMesh& p, const RenderSettings& s, double dx, double dy) {
-    const CameraFrame cam(s.camera, s.width, s.height);
-    const ScalarField* field = p.mesh.findField(s.field);
-    Image img(s.width, s.height);
-    for (int j = 0; j < s.height; ++j)
-        for (int i = 0; i < s.width; ++i) {
-            const double X = cam.screenX(i) + dx, Y = cam.screenY(j) + dy;
-            const auto rgba = reftest::integrateIntervals(
-                reftest::clipRay(p.mesh, *field, cam.origin(X, Y),
-                                 normalize(cam.rawDirection(X, Y))),
-                s.transferFunction);
-            for (int c = 0; c < 4; ++c) img.pixel(i, j)[c] = float(rgba[std::size_t(c)]);
-        }
-    return img;
+// The reference of pixel (i, j)'s ray at screen (X + dx, Y + dy).
+std::array<float, 4> referencePixel(const PreparedMesh& p, const RenderSettings& s,
+                                    const CameraFrame& cam, int i, int j, double dx, double dy) {
+    const double X = cam.screenX(i) + dx, Y = cam.screenY(j) + dy;
+    const auto rgba = reftest::integrateIntervals(
+        reftest::clipRay(p.mesh, *p.mesh.findField(s.field), cam.origin(X, Y),
+                         normalize(cam.rawDirection(X, Y))),
+        s.transferFunction);
+    return {float(rgba[0]), float(rgba[1]), float(rgba[2]), float(rgba[3])};
 }
+
+// The reference image, and per pixel on demand the shifted ray's (the other one-sided limit).
+class References {
+  public:
+    References(const PreparedMesh& p, const RenderSettings& s)
+        : mP(p), mS(s), mCam(s.camera, s.width, s.height), mRef(s.width, s.height),
+          mAlt(std::size_t(s.width) * std::size_t(s.height)),
+          mHaveAlt(std::size_t(s.width) * std::size_t(s.height), 0) {
+        for (int j = 0; j < s.height; ++j)
+            for (int i = 0; i < s.width; ++i) {
+                const auto px = referencePixel(p, s, mCam, i, j, 0, 0);
+                std::copy(px.begin(), px.end(), mRef.pixel(i, j));
+            }
+        // The shift: 1e-9 of the image, and a few ulps at least of an orthographic ray's origin.
+        const double far = s.camera.orthographic ? 1e-15 * std::max({std::fabs(mCam.eye.x),
+                                                                     std::fabs(mCam.eye.y),
+                                                                     std::fabs(mCam.eye.z)})
+                                                 : 0.0;
+        mDx = std::max(1e-9 * mCam.halfW, far);
+        mDy = std::max(1e-11 * mCam.halfH, far / 2);
+    }
+    const float* ref(int i, int j) const { return mRef.pixel(i, j); }
+    const float* alt(int i, int j) {
+        const std::size_t k = std::size_t(j) * std::size_t(mS.width) + std::size_t(i);
+        if (!mHaveAlt[k]) {
+            mAlt[k] = referencePixel(mP, mS, mCam, i, j, mDx, mDy);
+            mHaveAlt[k] = 1;
+        }
+        return mAlt[k].data();
+    }
+
+  private:
+    const PreparedMesh& mP;
+    const RenderSettings& mS;
+    CameraFrame mCam;
+    Image mRef;
+    std::vector<std::array<float, 4>> mAlt;
+    std::vector<char> mHaveAlt;
+    double mDx = 0, mDy = 0;
+};
 
 struct PixelError {
     double worst = 0;
     int i = -1, j = -1;
 };
 
-// Per pixel the smaller of the errors against the two references; the largest over the image
-// (NaN: infinite).
-PixelError errorAgainst(const Image& img, const Image& ref, const Image& alt) {
+double pixelDiff(const float* a, const float* b) {
+    double d = 0;
+    for (int c = 0; c < 4; ++c) {
+        const double x = std::fabs(double(a[c]) - double(b[c]));
+        d = std::isnan(x) ? INFINITY : std::max(d, x);
+    }
+    return d;
+}
+
+// Per pixel the smaller of the errors against the two references (the shifted one only where
+// the first is off by more than tol); the largest over the image (NaN: infinite).
+PixelError errorAgainst(const Image& img, References& refs, double tol) {
     PixelError e;
     for (int j = 0; j < img.height; ++j)
         for (int i = 0; i < img.width; ++i) {
-            double a = 0, b = 0;
-            for (int c = 0; c < 4; ++c) {
-                const double x = img.pixel(i, j)[c];
-                if (std::isnan(x)) a = b = INFINITY;
-                a = std::max(a, std::fabs(x - ref.pixel(i, j)[c]));
-                b = std::max(b, std::fabs(x - alt.pixel(i, j)[c]));
-            }
-            const double m = std::min(a, b);
+            double m = pixelDiff(img.pixel(i, j), refs.ref(i, j));
+            if (m > tol) m = std::min(m, pixelDiff(img.pixel(i, j), refs.alt(i, j)));
             if (m > e.worst || e.i < 0) e = {m, i, j};
         }
     return e;
@@ -85,24 +123,7 @@ void runSeed(std::uint64_t seed, std::map<std::string, FamilyResult>& families) 
         if (only && (c.family + ": " + c.name).find(only) == std::string::npos) continue;
         SCOPED_TRACE(c.family + ": " + c.name + " (seed " + std::to_string(seed) + ")");
         const PreparedMesh& p = *c.mesh;
-        const Image ref = referenceShifted(p, c.settings, 0, 0);
-        const CameraFrame cam(c.settings.camera, c.settings.width, c.settings.height);
-        // The shift: 1e-9 of the image, and at least a few ulps of an orthographic ray's origin.
-        const double far = c.settings.camera.orthographic
-                               ? 1e-15 * std::max({std::fabs(cam.eye.x), std::fabs(cam.eye.y),
-                                                   std::fabs(cam.eye.z)})
-                               : 0.0;
-        const double dx = std::max(1e-9 * cam.halfW, far), dy = std::max(1e-11 * cam.halfH, far / 2);
-        const Image alt = referenceShifted(p, c.settings, dx, dy);
-        if (const char* px = std::getenv("DEGEN_PIXEL")) {
-            int pi, pj;
-            if (std::sscanf(px, "%d %d", &pi, &pj) == 2) {
-                const double X = cam.screenX(pi), Y = cam.screenY(pj);
-                std::printf("pixel %d %d: X %.9g Y %.9g (float %.9g %.9g)\n", pi, pj, X, Y, double(float(X)), double(float(Y)));
-                for (const auto& iv : reftest::clipRay(p.mesh, *p.mesh.findField("f"), cam.origin(X, Y), normalize(cam.rawDirection(X, Y))))
-                    std::printf("REF s %.17g .. %.17g v %.12g .. %.12g\n", iv.s0, iv.s1, iv.v0, iv.v1);
-            }
-        }
+        References refs(p, c.settings);
         FamilyResult& fr = families[c.family];
         ++fr.cases;
         fr.rays += std::uint64_t(c.settings.width) * std::uint64_t(c.settings.height);
@@ -120,21 +141,12 @@ void runSeed(std::uint64_t seed, std::map<std::string, FamilyResult>& families) 
             if (p.report.zeroVolume == 0) {
                 EXPECT_EQ(st.degenerateExits, 0u) << name;
             }
-            const PixelError e = errorAgainst(img, ref, alt);
             const double tol = m == TraversalMethod::Lanes ? 1e-6 : 1e-5;
+            const PixelError e = errorAgainst(img, refs, 1e-7);
             EXPECT_LE(e.worst, tol) << name << " at pixel (" << e.i << ", " << e.j << ") of "
                                     << s.width << "x" << s.height << ": got alpha "
                                     << img.pixel(e.i, e.j)[3] << ", reference "
-                                    << ref.pixel(e.i, e.j)[3];
-            if (only && e.worst > tol)
-                for (int j = 0; j < img.height; ++j)
-                    for (int i = 0; i < img.width; ++i) {
-                        const double d = std::fabs(img.pixel(i, j)[3] - ref.pixel(i, j)[3]);
-                        if (d > tol)
-                            std::printf("%s (%d,%d) got %.9g ref %.9g alt %.9g\n", name.c_str(), i,
-                                        j, img.pixel(i, j)[3], ref.pixel(i, j)[3],
-                                        alt.pixel(i, j)[3]);
-                    }
+                                    << refs.ref(e.i, e.j)[3];
             double& w = fr.worst[name];
             w = std::max(w, e.worst);
             if (m != TraversalMethod::Lanes) {

@@ -7,6 +7,32 @@
 
 namespace tetcast::reftest {
 
+namespace {
+
+// Whether the ray o + s dir (s >= 0) surely misses the tet's bounding box (grown by far more than
+// the rounding of the test): a cheap filter before the exact clipping.
+bool missesBox(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d, const Vec3d& o,
+               const Vec3d& dir) {
+    double s0 = 0, s1 = INFINITY;
+    for (std::size_t k = 0; k < 3; ++k) {
+        double lo = std::min({a[k], b[k], c[k], d[k]}), hi = std::max({a[k], b[k], c[k], d[k]});
+        const double grow = 1e-6 * (hi - lo) + 1e-12 * std::max(std::fabs(lo), std::fabs(hi));
+        lo -= grow;
+        hi += grow;
+        if (dir[k] == 0) {
+            if (o[k] < lo || o[k] > hi) return true;
+            continue;
+        }
+        double t0 = (lo - o[k]) / dir[k], t1 = (hi - o[k]) / dir[k];
+        if (t0 > t1) std::swap(t0, t1);
+        s0 = std::max(s0, t0);
+        s1 = std::min(s1, t1);
+    }
+    return s1 < s0 - 1e-9 * (std::fabs(s0) + std::fabs(s1));
+}
+
+}  // namespace
+
 std::vector<RefInterval> clipRay(const TetMesh& mesh, const ScalarField& field, const Vec3d& o,
                                  const Vec3d& dir) {
     struct Piece {
@@ -17,6 +43,7 @@ std::vector<RefInterval> clipRay(const TetMesh& mesh, const ScalarField& field, 
     const Vec3d* P = mesh.points.data();
     for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
         const Tet& tv = mesh.tets[t];
+        if (missesBox(P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]], o, dir)) continue;
         const double vol = orient3dFast(P[tv[0]], P[tv[1]], P[tv[2]], P[tv[3]]);
         if (vol == 0) continue;
         double lo = 0, hi = INFINITY;

@@ -88,8 +88,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <utility>
 
@@ -361,20 +359,17 @@ inline HitWeights hitWeights(double la, double lb, double lc) {
     return {la, lb, lc, 1.0 / sum, sum};
 }
 
-// How well the float sides fix a hit point (rule 9).
-enum class Hit { Grazing, IllConditioned, Good };
-// Below this many times its error bound, a barycentric sum leaves the float hit point fewer than
-// about 16 good bits: the point is recomputed in double (preciseHit).
+// Below this many times their error bound, barycentrics leave the float hit point fewer than
+// about 16 good bits: the point is taken in double instead (rule 9).
 constexpr double kWellConditioned = 0x1p16;
 
 // The point where the ray meets the face: its t and field value, from the barycentrics
 // (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face. A
-// symbolic side (FaceVdfi::symbolic) counts as zero. Grazing: the barycentrics are within the
-// float evaluation's rounding of zero: the ray lies in the face's plane, where any point of its
-// chord over the face is a right crossing point. Ill-conditioned: within kWellConditioned times
-// their whole error bound (the coefficients' too, raySlack): preciseHit decides.
-__attribute__((always_inline)) inline Hit hitPoint(const FaceVdfi& F, const FaceHit& h, int orient,
-                                                   float raySlack, double& t, double& v) {
+// symbolic side (FaceVdfi::symbolic) counts as zero. Returns false if the barycentrics are
+// within kWellConditioned times their error bound (the float evaluation's and the coefficients',
+// raySlack) of zero: the face is seen nearly edge-on, or the ray lies in its plane.
+__attribute__((always_inline)) inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient,
+                                                    float raySlack, double& t, double& v) {
     const int symbolic = int(F.symbolic);
     const double s0 = (symbolic & 1) ? 0.0 : double(h.s[0]);
     const double s1 = (symbolic & 2) ? 0.0 : double(h.s[1]);
@@ -382,10 +377,8 @@ __attribute__((always_inline)) inline Hit hitPoint(const FaceVdfi& F, const Face
     const HitWeights w = hitWeights(s1 * orient, s2 * orient, s0 * orient);
     t = (w.la * F.z[0] + w.lb * F.z[1] + w.lc * F.z[2]) * w.inv;
     v = (w.la * F.val[0] + w.lb * F.val[1] + w.lc * F.val[2]) * w.inv;
-    const double rounding = double(kSideUlps) * h.m;
-    if (!(w.sum > rounding) || !std::isfinite(w.sum)) return Hit::Grazing;
-    return w.sum > kWellConditioned * (rounding + 3.0 * double(raySlack)) ? Hit::Good
-                                                                           : Hit::IllConditioned;
+    const double bound = double(kSideUlps) * h.m + 3.0 * double(raySlack);
+    return w.sum > kWellConditioned * bound && std::isfinite(w.sum);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1212,7 +1205,7 @@ class Walker {
         auto wantOf = [&](int k) { return sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1); };
         int exitK = -1;
         double tExit = 0, vExit = 0;
-        Hit hit = Hit::Good;
+        bool conditioned = true;
         for (int i = 0; i < numCand; ++i) {
             const int k = order[i];
             const FaceVdfi& F = mStore.get(T, k);
@@ -1220,7 +1213,7 @@ class Walker {
             const int want = wantOf(k);
             if (h.pattern == want) {
                 exitK = k;
-                hit = hitPoint(F, h, want, R.slack, tExit, vExit);
+                conditioned = hitPoint(F, h, want, R.slack, tExit, vExit);
                 break;
             }
         }
@@ -1237,35 +1230,24 @@ class Walker {
                 }
             }
             const FaceVdfi& F = mStore.get(T, exitK);
-            hit = hitPoint(F, testFace(V, F, T, exitK, R.X, R.Y, R.slack), wantOf(exitK), R.slack,
-                           tExit, vExit);
+            conditioned = hitPoint(F, testFace(V, F, T, exitK, R.X, R.Y, R.slack), wantOf(exitK),
+                                   R.slack, tExit, vExit);
             ++mC.degenerateExits;
         }
         if constexpr (kHints) *hint = {R.tet, std::int32_t(exitK)};
         const int exitWant = wantOf(exitK);
-        {
-            static const char* dbg = std::getenv("TETCAST_DEBUG_RAY");
-            float dx, dy;
-            if (dbg && std::sscanf(dbg, "%f %f", &dx, &dy) == 2 && dx == R.X && dy == R.Y) {
-                const Triangle tri = faceCorners(T, exitK);
-                const FaceVdfi& F = mStore.get(T, exitK);
-                const FaceHit h = testFace(V, F, T, exitK, R.X, R.Y, R.slack);
-                std::fprintf(stderr, "  exit k %d grazing %d s %g %g %g m %g\n", exitK, int(hit), h.s[0], h.s[1], h.s[2], h.m);
-                for (int q = 0; q < 3; ++q) {
-                    const Vec3d P = V.points[tri[q]] - V.O;
-                    std::fprintf(stderr, "   corner %d (%.6g %.6g %.6g) coef %g %g %g z %g val %g\n", int(tri[q]), P.x*1024, P.y*1024, P.z*1024, F.coef[0][q], F.coef[1][q], F.coef[2][q], F.z[q], F.val[q]);
-                }
-            }
-        }
-        // A ray in the exit face's plane: inside this tet it runs within that face, where this
-        // tet and the next interpolate alike, so it may cross right where it is.
         // Leaving the mesh: as the entries, in double. A thin corner's chord at high extinction
         // shows its float rounding (interior exits telescope, these do not). An interior exit
-        // whose float barycentrics are ill-conditioned is taken in double too (rule 9).
-        if (hit != Hit::Grazing && (T.nb[exitK] == kNoIndex || hit == Hit::IllConditioned) &&
-            !preciseHit(V, faceCorners(T, exitK), R.Xd, R.Yd, exitWant, tExit, vExit))
-            hit = Hit::Grazing;
-        if (hit == Hit::Grazing) {
+        // whose float barycentrics are ill-conditioned is taken in double too, for the ray the
+        // signs are exact for, the float screen point (rule 9).
+        bool grazing = false;
+        if (T.nb[exitK] == kNoIndex)
+            grazing = !preciseHit(V, faceCorners(T, exitK), R.Xd, R.Yd, exitWant, tExit, vExit);
+        else if (!conditioned)
+            grazing = !preciseHit(V, faceCorners(T, exitK), R.X, R.Y, exitWant, tExit, vExit);
+        // A ray in the exit face's plane: inside this tet it runs within that face, where this
+        // tet and the next interpolate alike, so it may cross right where it is.
+        if (grazing) {
             tExit = R.t;
             vExit = R.v;
         }
@@ -1644,13 +1626,6 @@ class Walker {
     __attribute__((always_inline)) bool advance(RayState& R, Index tet, std::uint32_t across,
                                                 int exitWant, double tExit, double vExit) {
         if (!(tExit >= R.t)) tExit = R.t;  // also catches NaN
-        static const char* dbg = std::getenv("TETCAST_DEBUG_RAY");
-        if (dbg) {
-            float dx, dy;
-            if (std::sscanf(dbg, "%f %f", &dx, &dy) == 2 && dx == R.X && dy == R.Y)
-                std::fprintf(stderr, "DBG tet %d -> %d t %.17g .. %.17g v %.12g .. %.12g\n", int(tet),
-                             int(TetAdjacency::tetOrNone(across)), R.t * R.dscale, tExit * R.dscale, R.v, vExit);
-        }
 
         // Integrate [R.t, tExit]; nothing behind the ray origin counts.
         double t0 = R.t, v0 = R.v;
