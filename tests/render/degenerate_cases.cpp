@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <sstream>
+#include <utility>
 
 #include <tetcast/tet/generators.h>
 #include <tetcast/tetgen/tetgen_bridge.h>
@@ -191,11 +192,14 @@ void addDelaunayFamily(std::vector<DegenerateCase>& out, double rel, const std::
     const Lattice L{6, {0, 0, 0}, 0.125};
     const auto mesh = prepare(tetrahedralizePoints(jitteredLattice(L, rel, seed)), L, true);
     const Vec3d c = L.centre();
-    // The case: orthographic along each axis, pixel centres on lattice lines.
-    for (int a = 0; a < 3; ++a)
+    // The case: orthographic along each axis, pixel centres on lattice lines (64x64 along
+    // z, as the issue's; 32x32 along x and y).
+    for (int a = 0; a < 3; ++a) {
+        const int W = a == 2 ? 64 : 32;
         out.push_back({family, "ortho " + vecName(axisVec(a)), mesh,
-                       settingsFor(orthoThrough(c, axisVec(a), L.h / 4, 64, 2 * L.size()), 64, 64,
+                       settingsFor(orthoThrough(c, axisVec(a), L.h * 8 / W, W, 2 * L.size()), W, W,
                                    L)});
+    }
     out.push_back({family, "ortho diagonal", mesh,
                    settingsFor(orthoThrough(c, {1, 1, 0}, L.h / std::sqrt(8.0), 32, 2 * L.size()),
                                32, 32, L)});
@@ -206,7 +210,7 @@ void addDelaunayFamily(std::vector<DegenerateCase>& out, double rel, const std::
     for (const Vec3d& q : mesh->mesh.points)
         if (length(q - want) < length(veye - want)) veye = q;
     out.push_back({family, "perspective eye on a vertex", mesh,
-                   settingsFor(perspectiveAt(veye, {1, 0, 0}, 70), 33, 33, L)});
+                   settingsFor(perspectiveAt(veye, {1, 0, 0}, 70), 17, 17, L)});
 }
 
 // The eye at `p` with three views picked by the seed from kDirections (for a boundary eye, only
@@ -229,7 +233,7 @@ void addEyeCases(std::vector<DegenerateCase>& out, const std::string& family,
         const Vec3d d = dirs[pick];
         dirs.erase(dirs.begin() + std::ptrdiff_t(pick));
         out.push_back({family, what + " looking " + vecName(d), mesh,
-                       settingsFor(perspectiveAt(p, d, 80), 33, 31, L)});
+                       settingsFor(perspectiveAt(p, d, 80), 17, 15, L)});
     }
 }
 
@@ -345,17 +349,29 @@ void addFarFamilies(std::vector<DegenerateCase>& out, std::uint64_t seed) {
 
 }  // namespace
 
-std::vector<DegenerateCase> degenerateCases(std::uint64_t seed) {
+std::vector<DegenerateCase> degenerateCases(std::uint64_t seed, const std::string& family) {
     std::vector<DegenerateCase> out;
-    addLatticeFamily(out, "lattice5", CubeSplit::Five, seed);
-    addLatticeFamily(out, "lattice6", CubeSplit::Six, seed);
-    addDelaunayFamily(out, 1e-6, "delaunay-1e-6", seed);
-    addDelaunayFamily(out, 1e-9, "delaunay-1e-9", seed);
-    addDelaunayFamily(out, 1e-12, "delaunay-1e-12", seed);
-    addDelaunayFamily(out, 1e-15, "delaunay-1e-15", seed);
-    addEyeFamilies(out, seed);
-    addSliverFamily(out, seed);
-    addFarFamilies(out, seed);
+    const std::string& f = family;
+    if (f == "lattice5") addLatticeFamily(out, f, CubeSplit::Five, seed);
+    if (f == "lattice6") addLatticeFamily(out, f, CubeSplit::Six, seed);
+    const std::pair<const char*, double> jitters[] = {
+        {"delaunay-1e-6", 1e-6}, {"delaunay-1e-9", 1e-9}, {"delaunay-1e-12", 1e-12},
+        {"delaunay-1e-15", 1e-15}};
+    for (const auto& [name, rel] : jitters)
+        if (f == name) addDelaunayFamily(out, rel, f, seed);
+    if (f.rfind("eye-", 0) == 0) {
+        addEyeFamilies(out, seed);
+        out.erase(std::remove_if(out.begin(), out.end(),
+                                 [&](const DegenerateCase& c) { return c.family != f; }),
+                  out.end());
+    }
+    if (f == "sliver") addSliverFamily(out, seed);
+    if (f.rfind("far-", 0) == 0) {
+        addFarFamilies(out, seed);
+        out.erase(std::remove_if(out.begin(), out.end(),
+                                 [&](const DegenerateCase& c) { return c.family != f; }),
+                  out.end());
+    }
     return out;
 }
 

@@ -33,9 +33,9 @@ struct DegenerateCase {
 /// The families' names, in the order degenerateCases lists them.
 std::vector<std::string> degenerateFamilies();
 
-/// Every case of every family for one seed (the seed moves jitters, picks eyes and views).
-/// `tetgen`: whether the Delaunay and sliver families can be built (the TetGen bridge).
-std::vector<DegenerateCase> degenerateCases(std::uint64_t seed);
+/// The cases of one family (a name of degenerateFamilies) for one seed (the seed moves the
+/// jitters, picks the eyes and the views).
+std::vector<DegenerateCase> degenerateCases(std::uint64_t seed, const std::string& family);
 
 /// Deterministic pseudo-random numbers in [0, 1) (splitmix64; the same on every platform).
 double hash01(std::uint64_t k);

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -115,8 +116,9 @@ struct FamilyResult {
     std::map<std::string, double> worst;  // per method
 };
 
-void runSeed(std::uint64_t seed, std::map<std::string, FamilyResult>& families) {
-    const std::vector<DegenerateCase> cases = degenerateCases(seed);
+void runSeed(std::uint64_t seed, const std::string& family, FamilyResult& fr) {
+    const std::vector<DegenerateCase> cases = degenerateCases(seed, family);
+    ASSERT_FALSE(cases.empty()) << family;
     int index = 0;
     const char* only = std::getenv("DEGEN_ONLY");  // a substring of "family: name", to debug
     for (const DegenerateCase& c : cases) {
@@ -124,7 +126,6 @@ void runSeed(std::uint64_t seed, std::map<std::string, FamilyResult>& families) 
         SCOPED_TRACE(c.family + ": " + c.name + " (seed " + std::to_string(seed) + ")");
         const PreparedMesh& p = *c.mesh;
         References refs(p, c.settings);
-        FamilyResult& fr = families[c.family];
         ++fr.cases;
         fr.rays += std::uint64_t(c.settings.width) * std::uint64_t(c.settings.height);
         Renderer r(p.mesh, p.topo);
@@ -170,22 +171,23 @@ void runSeed(std::uint64_t seed, std::map<std::string, FamilyResult>& families) 
 
 }  // namespace
 
-TEST(DegenerateConfigurations, EveryFamilyEveryMethodAgainstTheReference) {
-    std::map<std::string, FamilyResult> families;
-    for (std::uint64_t seed : {1u, 2u}) runSeed(seed, families);
-    int cases = 0;
-    std::uint64_t rays = 0;
-    for (const std::string& f : degenerateFamilies()) {
-        ASSERT_TRUE(families.count(f)) << f;
-        const FamilyResult& r = families[f];
-        cases += r.cases;
-        rays += r.rays;
-        std::ostringstream os;
-        os << r.cases << " cases, " << r.rays << " rays; worst";
-        for (const auto& [m, w] : r.worst) os << " " << m << " " << w;
-        std::printf("%-20s %s\n", f.c_str(), os.str().c_str());
-        RecordProperty(f, os.str());
-    }
-    std::printf("total: %d cases, %llu rays (each with 5 methods)\n", cases,
-                static_cast<unsigned long long>(rays));
+class DegenerateFamily : public ::testing::TestWithParam<std::string> {};
+
+// One family, two seeds: each family is its own ctest entry (they run in parallel).
+TEST_P(DegenerateFamily, EveryMethodMatchesTheReference) {
+    FamilyResult r;
+    for (std::uint64_t seed : {1u, 2u}) runSeed(seed, GetParam(), r);
+    std::ostringstream os;
+    os << r.cases << " cases, " << r.rays << " rays (x5 methods); worst abs error";
+    for (const auto& [m, w] : r.worst) os << " " << m << " " << w;
+    std::printf("%-20s %s\n", GetParam().c_str(), os.str().c_str());
+    RecordProperty("summary", os.str());
 }
+
+INSTANTIATE_TEST_SUITE_P(Issue23, DegenerateFamily, ::testing::ValuesIn(degenerateFamilies()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                             std::string n = i.param;
+                             for (char& ch : n)
+                                 if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                             return n;
+                         });
