@@ -13,7 +13,9 @@
 namespace tetcast::degen {
 
 PreparedMesh::PreparedMesh(TetMesh m) : mesh(std::move(m)) {
-    report = validateMesh(mesh, ValidationOptions{}, &topo);
+    ValidationOptions options;
+    options.checkFolds = true;
+    report = validateMesh(mesh, options, &topo);
 }
 
 double hash01(std::uint64_t k) {

@@ -20,6 +20,9 @@
 #include <map>
 #include <sstream>
 
+#include <tetcast/tet/folds.h>
+#include <tetcast/tet/generators.h>
+
 #include "degenerate_cases.h"
 #include "reference.h"
 
@@ -191,3 +194,98 @@ INSTANTIATE_TEST_SUITE_P(Issue23, DegenerateFamily, ::testing::ValuesIn(degenera
                                  if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                              return n;
                          });
+
+// Item 4 of issue 23: a folded grid (an interior vertex of a Kuhn grid pushed through the lattice
+// plane above it: the tets above it turn inside out, validation makes them positive, and they
+// then overlap their neighbours). Validation counts and names the folds apart from the flips,
+// from the topology as from the adjacency; the render reports them and renders the mesh as if
+// cut along its folded faces (renderer.cpp) in every method alike: no ray lost, the VDFI methods
+// the same bits, lanes within 1e-6 of them, the same bits on 1 and 2 threads. Without the cut,
+// bunyk, vf, index and group lost 13 rays here (back and forth between two tets on one side of
+// a face), and the methods differed by 0.3.
+TEST(FoldedGrid, DetectedAndReportedByValidationAndRender) {
+    TetMesh grid = makeBoxGrid(4, 4, 4, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+    const std::size_t moved = (2 * 5 + 2) * 5 + 2;  // vertex (2, 2, 2)
+    ASSERT_EQ(grid.points[moved].x, 0.5);
+    grid.points[moved] = {0.55, 0.47, 0.83};  // through the plane z = 0.75
+    addPointField(grid, "f", [](const Vec3d& q) { return 0.2 + 0.5 * q.x * q.y + 0.3 * q.z; });
+    const PreparedMesh p(std::move(grid));
+    EXPECT_GT(p.report.invertedFixed, 0u);
+    const FoldReport& folds = p.report.folds;
+    ASSERT_GT(folds.foldedTets, 0u);
+    EXPECT_GT(folds.foldedFaces, 0u);
+    ASSERT_FALSE(folds.foldedTetIds.empty());
+    EXPECT_TRUE(std::is_sorted(folds.foldedTetIds.begin(), folds.foldedTetIds.end()));
+    // Every listed tet has a neighbour on its own side of their face.
+    for (const Index t : folds.foldedTetIds) {
+        bool found = false;
+        for (int k = 0; k < 4; ++k) {
+            const Index n = p.topo.tetNeighbors[std::size_t(t)][std::size_t(k)];
+            if (n == kNoIndex) continue;
+            const Tet& q = p.mesh.tets[std::size_t(t)];
+            const int* c = kTetFaceCorners[k];
+            const Vec3d* P = p.mesh.points.data();
+            Index opp = kNoIndex;
+            for (Index v : p.mesh.tets[std::size_t(n)])
+                if (v != q[std::size_t(c[0])] && v != q[std::size_t(c[1])] &&
+                    v != q[std::size_t(c[2])])
+                    opp = v;
+            const Vec3d &A = P[q[std::size_t(c[0])]], &B = P[q[std::size_t(c[1])]],
+                        &C = P[q[std::size_t(c[2])]];
+            found |= orient3dSign(A, B, C, P[q[std::size_t(k)]]) == orient3dSign(A, B, C, P[opp]);
+        }
+        EXPECT_TRUE(found) << "tet " << t;
+    }
+    // The same from the adjacency as from the topology; none in an unfolded grid.
+    TetAdjacency adj;
+    TetMesh copy = p.mesh;
+    ValidationOptions folding;
+    folding.checkFolds = true;
+    const ValidationReport viaAdjacency = validateMesh(copy, folding, nullptr, &adj);
+    EXPECT_EQ(viaAdjacency.folds.foldedTetIds, folds.foldedTetIds);
+    EXPECT_EQ(validateMesh(copy, ValidationOptions{}, nullptr, &adj).folds.foldedTets, 0u)
+        << "folds are found only when asked for";
+    const FoldReport again = findFolds(p.mesh, adj, 1);
+    EXPECT_EQ(again.foldedTets, folds.foldedTets);
+    EXPECT_EQ(again.foldedFaces, folds.foldedFaces);
+    EXPECT_EQ(again.foldedTetIds, folds.foldedTetIds);
+    const PreparedMesh plain(makeBoxGrid(4, 4, 4, {0, 0, 0}, {1, 1, 1}, CubeSplit::Five));
+    EXPECT_EQ(plain.report.folds.foldedTets, 0u);
+
+    Renderer r(p.mesh, p.topo);
+    RenderSettings s;
+    s.camera = reftest::perspective({2.2, -1.6, 1.9}, {0.5, 0.5, 0.55});
+    s.width = 33;
+    s.height = 31;
+    s.field = "f";
+    s.transferFunction = TransferFunction({0.0, 1.0}, {{0.2, 0.4, 0.9, 1.5}, {1.0, 0.8, 0.3, 2.5}});
+    Image bunyk;
+    double spread = 0;
+    for (const TraversalMethod m : kMethods) {
+        s.options.method = m;
+        s.options.threads = 2;
+        RenderStats st;
+        const Image img = r.render(s, &st);
+        EXPECT_EQ(st.lostRays, 0u) << methodName(m);
+        EXPECT_EQ(st.nanPixels, 0u) << methodName(m);
+        EXPECT_EQ(st.foldedTets, folds.foldedTets) << methodName(m);
+        EXPECT_EQ(st.foldedTetIds, folds.foldedTetIds) << methodName(m);
+        s.options.threads = 1;
+        const Image one = r.render(s);
+        EXPECT_EQ(0, std::memcmp(one.rgba.data(), img.rgba.data(), img.rgba.size() * 4))
+            << methodName(m) << ": 1 and 2 threads differ";
+        if (bunyk.rgba.empty()) {
+            bunyk = img;
+            continue;
+        }
+        const double d = reftest::maxAbsDiff(img, bunyk);
+        spread = std::max(spread, d);
+        if (m == TraversalMethod::Lanes)
+            EXPECT_LE(d, 1e-6) << "lanes";
+        else
+            EXPECT_EQ(d, 0.0) << methodName(m) << " differs from bunyk";
+    }
+    RecordProperty("method_spread", std::to_string(spread));
+    std::printf("folded grid: %zu folded tets, %zu folded faces; methods differ by up to %g\n",
+                folds.foldedTets, folds.foldedFaces, spread);
+}

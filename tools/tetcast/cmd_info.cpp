@@ -71,6 +71,9 @@ nlohmann::json toJson(const InfoOptions& opt, const MeshStats& s, const Validati
     j["max_dihedral_deg"] = s.maxDihedralDeg;
     j["zero_volume_tets"] = s.zeroVolumeTets;
     j["inverted_fixed"] = r.invertedFixed;
+    j["folded_tets"] = r.folds.foldedTets;
+    j["folded_faces"] = r.folds.foldedFaces;
+    j["folded_tet_ids"] = r.folds.foldedTetIds;
     j["non_finite_points"] = r.nonFinitePoints;
     j["non_finite_values"] = r.nonFiniteValues;
     json fields = json::array();
@@ -117,7 +120,15 @@ void printText(const InfoOptions& opt, const MeshStats& s, const ValidationRepor
                 s.maxVolume);
     std::printf("  dihedral angles  %.2f to %.2f deg\n", s.minDihedralDeg, s.maxDihedralDeg);
     std::printf("  zero-volume tets %zu\n", s.zeroVolumeTets);
-    std::printf("  inverted, fixed  %zu\n", r.invertedFixed);
+    std::printf("  inverted, fixed  %zu (orientation flipped; harmless)\n", r.invertedFixed);
+    if (r.folds.foldedTets > 0) {
+        // Not a flip: these tets overlap a neighbour (folds.h); the render says how it draws them.
+        std::printf("  FOLDED           %zu tets overlap a neighbour across %zu faces; tets",
+                    r.folds.foldedTets, r.folds.foldedFaces);
+        for (Index id : r.folds.foldedTetIds) std::printf(" %lld", static_cast<long long>(id));
+        if (r.folds.foldedTets > r.folds.foldedTetIds.size()) std::printf(" ...");
+        std::printf("\n");
+    }
     if (r.nonFinitePoints + r.nonFiniteValues > 0)
         std::printf("  non-finite       %zu vertices, %zu field values\n", r.nonFinitePoints,
                     r.nonFiniteValues);
@@ -153,6 +164,7 @@ void runInfo(const InfoOptions& opt) {
     vopt.allowNonFinite = opt.allowNonFinite;
     vopt.threads = opt.threads;
     Topology topo;
+    vopt.checkFolds = true;
     const ValidationReport report = validateMesh(mesh, vopt, &topo);
     const auto t2 = Clock::now();
     const MeshStats stats = computeMeshStats(mesh, topo, opt.threads);

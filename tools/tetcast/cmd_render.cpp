@@ -228,6 +228,15 @@ void run(const RenderCmdOptions& o) {
             js["frame"] = frame;
             js["output"] = out;
             frameStats.push_back(js);
+            if (stats.foldedTets > 0 && frameStats.size() == 1) {
+                std::fprintf(stderr,
+                             "tetcast: warning: %llu folded tets (overlapping a neighbour), "
+                             "rendered as if cut along their folded faces: tets",
+                             (unsigned long long)stats.foldedTets);
+                for (Index t : stats.foldedTetIds) std::fprintf(stderr, " %lld", (long long)t);
+                std::fprintf(stderr, "%s\n",
+                             stats.foldedTets > stats.foldedTetIds.size() ? " ..." : "");
+            }
             if (stats.lostRays > 0 || stats.nanPixels > 0)
                 std::fprintf(stderr, "tetcast: %s: warning: %llu lost rays, %llu NaN pixels\n",
                              out.c_str(), (unsigned long long)stats.lostRays,

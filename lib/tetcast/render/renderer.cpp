@@ -15,6 +15,7 @@
 #include <tetcast/core/memory.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/tet/field_selector.h>
+#include <tetcast/tet/folds.h>
 
 #include "tet_walk.h"
 
@@ -54,7 +55,9 @@ nlohmann::json RenderStats::toJson() const {
         {"vdfi_bytes_full", vdfiBytesFull},
         {"view_bytes", viewBytes},
         {"peak_rss_bytes", peakRssBytes},
+        {"folded_tets", foldedTets},
     };
+    if (foldedTets > 0) j["folded_tet_ids"] = foldedTetIds;
     if (method == "lanes") j["lane_steps"] = laneSteps;
     if (method != "bunyk") {
         j["buffer_slots"] = bufferSlots;
@@ -91,6 +94,7 @@ struct Renderer::Impl {
     // The scalar of the frame when the scene names a vector's magnitude or a component.
     ScalarField selected;
 
+    FoldReport folds;  ///< reported in the stats
     explicit Impl(const TetMesh& m) : mesh(m) {}
     void build(TetAdjacency adj);
     void binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const;
@@ -203,6 +207,25 @@ void Renderer::Impl::build(TetAdjacency adj) {
             flags[std::size_t(t)] = bits;
         }
     });
+
+    // Folds (folds.h): every method renders the mesh as if cut along its folded faces. Each
+    // becomes two boundary faces, one of each tet: a ray leaves the mesh there and goes on from
+    // its next boundary entry (entries are sorted by depth, as for any non-convex mesh), so no
+    // ray runs back and forth between two tets on one side of a face. Space that overlapping
+    // tets cover twice may count twice, or once where an entry lies behind the ray.
+    std::vector<std::uint8_t> folded;
+    folds = findFolds(mesh, adjacency, 0, &folded);
+    for (std::size_t t = 0; folds.foldedFaces > 0 && t < n; ++t)
+        for (int k = 0; k < 4; ++k)
+            if ((folded[t] >> k) & 1u) {
+                std::uint32_t& o = adjacency.across[t][std::size_t(k)];
+                if (o == TetAdjacency::kBoundary) continue;  // cut from the other side
+                adjacency.across[std::size_t(TetAdjacency::tetOf(o))]
+                                [std::size_t(TetAdjacency::cornerOf(o))] = TetAdjacency::kBoundary;
+                o = TetAdjacency::kBoundary;
+                ++adjacency.numFaces;
+                adjacency.numBoundaryFaces += 2;
+            }
 
     // Boundary half-faces in code order, which is face-id order: counts per fixed block, then
     // each block fills its share.
@@ -633,6 +656,8 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         st.bufferLookups = c.lookups;
         st.bufferHits = c.hits;
         st.laneSteps = c.laneSteps;
+        st.foldedTets = I.folds.foldedTets;
+        st.foldedTetIds = I.folds.foldedTetIds;
     }
     return image;
 }

@@ -15,6 +15,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -63,6 +64,11 @@ struct RenderStats {
     std::uint64_t bufferLookups = 0, bufferHits = 0;
     /// lanes: crossings taken in SIMD lanes; the others took group's step (and its buffer).
     std::uint64_t laneSteps = 0;
+    /// Folded tets of the mesh (folds.h: overlapping a neighbour), the lowest ids listed. Every
+    /// method renders the mesh as if cut along its folded faces (a ray leaves the mesh there and
+    /// goes on from its next boundary entry).
+    std::uint64_t foldedTets = 0;
+    std::vector<Index> foldedTetIds;
     double hitRatio() const {
         return bufferLookups ? double(bufferHits) / double(bufferLookups) : 0.0;
     }

@@ -78,6 +78,22 @@
 //    AVX-512, the double arithmetic of a step, its commit and its segments' integral take a
 //    group's eight lanes in one register instead of two: the same operations, so the same
 //    bits, except where a register's lanes need a Gauss-Legendre tier (one rule per register).
+// 9. Hit points are as exact as the signs (issue 23). (a) A symbolic side (rule 2's shifted-eye
+//    or tilted-view function, FaceVdfi::symbolic) has a real sign but no real size: a hit point
+//    takes it as zero. Case: a Kuhn grid, the perspective eye exactly on an interior vertex, the
+//    centre column (odd width) in a lattice plane through the eye: its rays lie in faces through
+//    the eye, whose two edges at the eye are symbolic and whose third side is exactly zero; the
+//    symbolic sizes made a point far along the face (2.4e-3 wrong on half the column); taken as
+//    zero, the point is the eye, or the ray grazes. (b) Where the float barycentrics are within
+//    2^16 times their error bound of zero (a face seen nearly edge-on: the ray within float
+//    rounding of a vertex or in the plane of a sliver), an interior crossing point is taken in
+//    double (preciseHit) for the float screen point, the ray the signs are exact for; only where
+//    the double ones vanish too does the ray cross where it is (it lies in the face's plane).
+//    Case: TetGen's Delaunay of a 7^3 lattice jittered by 1e-6 to 1e-15, orthographic along an
+//    axis with pixel centres on lattice lines: the rays pass 1e-7 to 1e-15 from vertices, float
+//    points put crossings out of place or at the entry (rows on lattice planes 1e-4 to 6e-3
+//    wrong). For the pixel centre's ray (up to an ulp of X away) the plane of a face can meet
+//    the ray outside the face: a vertex 1e-10 from the float ray may lie between the two.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are

@@ -250,6 +250,8 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
             threads);
     adj.numFaces = m.numFaces;
     adj.numBoundaryFaces = m.numBoundaryFaces;
+    if (options.checkFolds && !adj.across.empty())
+        report.folds = findFolds(mesh, adj, threads);  // of the fixed mesh
     if (topology) *topology = buildTopology(mesh, adj, threads);
     if (adjacency) *adjacency = std::move(adj);
     report.faceSeconds =

@@ -14,13 +14,15 @@
 /// of range [0, 125)"), checked in this order: a field with the wrong number of values,
 /// non-finite coordinates or field values (unless allowed), vertex ids out of range, a vertex
 /// repeated in a tet, two tets with the same vertex set, a face shared by more than two tets.
-/// Fixed and counted: inverted tets (two corners swapped). Kept and counted: zero-volume tets.
+/// Fixed and counted: inverted tets (two corners swapped). Kept and counted: zero-volume tets,
+/// and folds (with checkFolds).
 /// Orientation uses the exact predicate orient3dSign, so the verdict does not depend on
 /// rounding. The first offending element (lowest id) is reported, for any thread count.
 #include <cstddef>
 #include <string>
 #include <vector>
 
+#include <tetcast/tet/folds.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/tet_mesh.h>
 #include <tetcast/tet/topology.h>
@@ -36,6 +38,9 @@ struct ValidationOptions {
     bool fixOrientation = true;
     /// Build the topology to find faces shared by more than two tets (the costly check).
     bool checkFaces = true;
+    /// Find folds (folds.h) when a topology or adjacency is asked for: two exact orientation
+    /// tests per interior face, so off unless wanted (`tetcast info` wants them).
+    bool checkFolds = false;
     /// Name used in messages (typically the file name); "mesh" when empty.
     std::string name;
     /// As in parallelFor.
@@ -52,6 +57,10 @@ struct ValidationReport {
     /// Seconds spent matching the faces (duplicate tets, shared faces, the adjacency and the
     /// topology when asked for): the topology's share of the validation's time.
     double faceSeconds = 0;
+    /// Folds (two tets on the same side of their face: overlapping, not just flipped), found
+    /// after the orientation fix with ValidationOptions::checkFolds (folds.h). Kept, not an
+    /// error.
+    FoldReport folds;
 };
 
 /// Validates `mesh` in place (see the file comment). When `topology` or `adjacency` is given
