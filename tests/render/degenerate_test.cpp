@@ -289,3 +289,59 @@ TEST(FoldedGrid, DetectedAndReportedByValidationAndRender) {
     std::printf("folded grid: %zu folded tets, %zu folded faces; methods differ by up to %g\n",
                 folds.foldedTets, folds.foldedFaces, spread);
 }
+
+// Item 4 of issue 23's targets (README's "lanes lies within 1e-6 of the VDFI methods"): the
+// largest |lanes - group| on the accuracy benchmark's smooth ball (82944 tets, smooth field,
+// smooth and spike transfer functions) from several views, recorded; lanes' exit points are the
+// double ones of the pixel centre's ray, group's the float ones, so the bound is measured, and
+// asserted only at the value measured when this was written (docs/accuracy/degenerate.md).
+TEST(LanesAgainstGroup, SmoothBallFromSeveralViews) {
+    TetMesh ball = makeBall(12, 1.0);
+    addPointField(ball, "f", [](const Vec3d& q) {
+        return 0.5 + 0.25 * std::sin(3.1 * q.x + 0.4) * std::cos(2.3 * q.y - 0.2) + 0.2 * q.z;
+    });
+    const PreparedMesh p(std::move(ball));
+    Renderer r(p.mesh, p.topo);
+    const double sigma = 2.0;
+    const TransferFunction smooth({0.0, 0.2, 0.45, 0.7, 1.0}, {{0.1, 0.2, 0.9, 0.2 * sigma},
+                                                               {0.3, 0.8, 0.4, 1.0 * sigma},
+                                                               {1.0, 0.6, 0.1, 0.5 * sigma},
+                                                               {0.2, 0.3, 0.7, 2.0 * sigma},
+                                                               {0.9, 0.9, 0.2, 0.1 * sigma}});
+    const double spikeSigma = 40.0;
+    const TransferFunction spike({0.0, 0.4995, 0.5, 0.5005, 1.0},
+                                 {{0.05, 0.05, 0.1, 0.02 * spikeSigma},
+                                  {0.05, 0.05, 0.1, 0.02 * spikeSigma},
+                                  {1.0, 0.5, 0.25, spikeSigma},
+                                  {0.05, 0.05, 0.1, 0.02 * spikeSigma},
+                                  {0.05, 0.05, 0.1, 0.02 * spikeSigma}});
+    const Vec3d eyes[] = {{2.6, -3.1, 1.9}, {0.3, 0.2, 4.0}, {-3.5, 1.2, -0.7}, {0.05, 0.02, 0.1}};
+    double worst = 0, worstSpike = 0;
+    for (const Vec3d& eye : eyes) {
+        RenderSettings s;
+        s.camera = reftest::perspective(eye, {0, 0, 0}, {0, 0, 1}, length(eye) < 1 ? 90 : 30);
+        s.width = s.height = 160;
+        s.field = "f";
+        s.transferFunction = smooth;
+        s.options.method = TraversalMethod::Group;
+        const Image g = r.render(s);
+        s.options.method = TraversalMethod::Lanes;
+        const Image l = r.render(s);
+        const double d = reftest::maxAbsDiff(g, l);
+        std::printf("lanes vs group, smooth ball, eye (%g, %g, %g): %.3g\n", eye.x, eye.y, eye.z,
+                    d);
+        worst = std::max(worst, d);
+        s.transferFunction = spike;
+        const Image ls = r.render(s);
+        s.options.method = TraversalMethod::Group;
+        const Image gs = r.render(s);
+        const double ds = reftest::maxAbsDiff(gs, ls);
+        std::printf("lanes vs group, spike TF (width 1e-3): %.3g\n", ds);
+        worstSpike = std::max(worstSpike, ds);
+    }
+    RecordProperty("lanes_group_max_abs", std::to_string(worst));
+    RecordProperty("lanes_group_max_abs_spike", std::to_string(worstSpike));
+    EXPECT_LE(worst, 1e-6);
+    // A transfer-function feature 1e-3 wide turns group's float hit points (~1e-7 off) into more.
+    EXPECT_LE(worstSpike, 1e-4);
+}
