@@ -27,9 +27,9 @@ double hash01(std::uint64_t k) {
 }
 
 std::vector<std::string> degenerateFamilies() {
-    return {"lattice5",          "lattice6",       "delaunay-1e-6", "delaunay-1e-9",
-            "delaunay-1e-12",    "delaunay-1e-15", "eye-on-vertex", "eye-on-edge",
-            "eye-on-face",       "eye-on-boundary", "eye-near",     "sliver",
+    return {"lattice5",           "lattice6",        "delaunay-1e-6", "delaunay-1e-9",
+            "delaunay-1e-12",     "delaunay-1e-15",  "eye-on-vertex", "eye-on-edge",
+            "eye-on-face",        "eye-on-boundary", "eye-near",      "sliver",
             "far-1e6-cells-1e-3", "far-scaled-1e-6", "far-scaled-1e6"};
 }
 
@@ -65,9 +65,9 @@ std::function<double(const Vec3d&)> boxField(const Lattice& L, bool linear = fal
 // Extinction about 1 over the box's size: rays see the whole chord.
 TransferFunction boxTf(const Lattice& L) {
     const double s = 1.5 / L.size();
-    return TransferFunction({0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 0.5 * s},
-                                              {0.9, 0.6, 0.2, 1.5 * s},
-                                              {1.0, 1.0, 0.3, 0.8 * s}});
+    return TransferFunction(
+        {0.0, 0.5, 1.0},
+        {{0.1, 0.2, 0.9, 0.5 * s}, {0.9, 0.6, 0.2, 1.5 * s}, {1.0, 1.0, 0.3, 0.8 * s}});
 }
 
 std::shared_ptr<const PreparedMesh> prepare(TetMesh m, const Lattice& L, bool linear = false) {
@@ -178,13 +178,14 @@ void addLatticeFamily(std::vector<DegenerateCase>& out, const std::string& famil
                        settingsFor(orthoThrough(c, d, L.h / 2, 32, 2 * L.size()), 32, 32, L)});
     }
     for (const Vec3d d : {Vec3d{1, 1, 0}, Vec3d{1, 1, 1}})
-        out.push_back({family, "ortho " + vecName(d), mesh,
-                       settingsFor(orthoThrough(c, d, L.h / std::sqrt(8.0), 32, 2 * L.size()),
-                                   32, 32, L)});
+        out.push_back(
+            {family, "ortho " + vecName(d), mesh,
+             settingsFor(orthoThrough(c, d, L.h / std::sqrt(8.0), 32, 2 * L.size()), 32, 32, L)});
     // Perspective from outside, the eye on the extension of a lattice line (odd size: the
     // centre ray runs along the line's vertices and edges, the centre row and column in
     // lattice planes).
-    const int li = 1 + int(hash01(seed * 37) * (L.n - 1)), lj = 1 + int(hash01(seed * 41) * (L.n - 1));
+    const int li = 1 + int(hash01(seed * 37) * (L.n - 1)),
+              lj = 1 + int(hash01(seed * 41) * (L.n - 1));
     out.push_back({family, "perspective along a line", mesh,
                    settingsFor(perspectiveAt(L.at(li, lj, -3), {0, 0, 1}, 50), 33, 33, L)});
 }
@@ -198,9 +199,9 @@ void addDelaunayFamily(std::vector<DegenerateCase>& out, double rel, const std::
     // z, as the issue's; 32x32 along x and y).
     for (int a = 0; a < 3; ++a) {
         const int W = a == 2 ? 64 : 32;
-        out.push_back({family, "ortho " + vecName(axisVec(a)), mesh,
-                       settingsFor(orthoThrough(c, axisVec(a), L.h * 8 / W, W, 2 * L.size()), W, W,
-                                   L)});
+        out.push_back(
+            {family, "ortho " + vecName(axisVec(a)), mesh,
+             settingsFor(orthoThrough(c, axisVec(a), L.h * 8 / W, W, 2 * L.size()), W, W, L)});
     }
     out.push_back({family, "ortho diagonal", mesh,
                    settingsFor(orthoThrough(c, {1, 1, 0}, L.h / std::sqrt(8.0), 32, 2 * L.size()),
@@ -243,8 +244,7 @@ void addEyeFamilies(std::vector<DegenerateCase>& out, std::uint64_t seed) {
     const Lattice L{4, {0, 0, 0}, 0.25};
     for (const CubeSplit split : {CubeSplit::Six, CubeSplit::Five}) {
         const std::string s = split == CubeSplit::Six ? "kuhn " : "5-split ";
-        const auto mesh =
-            prepare(makeBoxGrid(L.n, L.n, L.n, L.lo, L.at(L.n, L.n, L.n), split), L);
+        const auto mesh = prepare(makeBoxGrid(L.n, L.n, L.n, L.lo, L.at(L.n, L.n, L.n), split), L);
         const int i = 1 + int(hash01(seed * 59) * 3), j = 1 + int(hash01(seed * 61) * 3);
         struct Eye {
             const char* family;
@@ -309,9 +309,9 @@ void addSliverFamily(std::vector<DegenerateCase>& out, std::uint64_t seed) {
     const Vec3d centroid = (P[0] + P[1] + P[2] + P[3]) * 0.25;
     // The eye inside the sliver, looking along its edges (rays in and near its faces' planes).
     for (const auto& e : {std::array<int, 2>{0, 1}, std::array<int, 2>{2, 3}})
-        out.push_back({"sliver", "eye inside, along edge " + std::to_string(e[0]) +
-                                     std::to_string(e[1]),
-                       mesh, settingsFor(perspectiveAt(centroid, P[e[1]] - P[e[0]], 70), 33, 33, L)});
+        out.push_back(
+            {"sliver", "eye inside, along edge " + std::to_string(e[0]) + std::to_string(e[1]),
+             mesh, settingsFor(perspectiveAt(centroid, P[e[1]] - P[e[0]], 70), 33, 33, L)});
     // Rays in the plane of a sliver face through its centroid: the eye outside in the plane,
     // and orthographic rays along an edge of the face (odd size: the centre ray).
     const Vec3d fc = (P[0] + P[1] + P[2]) * (1.0 / 3);
@@ -335,13 +335,13 @@ void addFarFamilies(std::vector<DegenerateCase>& out, std::uint64_t seed) {
     for (const Far& f : {Far{"far-1e6-cells-1e-3", 1.0}, Far{"far-scaled-1e-6", 1e-6},
                          Far{"far-scaled-1e6", 1e6}}) {
         const Lattice L{4, Vec3d{1e6, 1e6, 1e6} * f.scale, f.scale / 1024};
-        const auto mesh = prepare(
-            makeBoxGrid(L.n, L.n, L.n, L.lo, L.at(L.n, L.n, L.n), CubeSplit::Six), L);
+        const auto mesh =
+            prepare(makeBoxGrid(L.n, L.n, L.n, L.lo, L.at(L.n, L.n, L.n), CubeSplit::Six), L);
         const Vec3d c = L.centre();
         for (int a = 0; a < 3; ++a)
-            out.push_back({f.family, "ortho " + vecName(axisVec(a)), mesh,
-                           settingsFor(orthoThrough(c, axisVec(a), L.h / 2, 32, 2 * L.size()), 32,
-                                       32, L)});
+            out.push_back(
+                {f.family, "ortho " + vecName(axisVec(a)), mesh,
+                 settingsFor(orthoThrough(c, axisVec(a), L.h / 2, 32, 2 * L.size()), 32, 32, L)});
         addEyeCases(out, f.family, "eye on interior vertex", mesh, L, L.at(2, 2, 2), seed, 2);
         addEyeCases(out, f.family, "eye on an axis edge", mesh, L, L.at(1.5, 2, 1), seed + 3, 1);
         out.push_back({f.family, "perspective from outside", mesh,
@@ -356,9 +356,10 @@ std::vector<DegenerateCase> degenerateCases(std::uint64_t seed, const std::strin
     const std::string& f = family;
     if (f == "lattice5") addLatticeFamily(out, f, CubeSplit::Five, seed);
     if (f == "lattice6") addLatticeFamily(out, f, CubeSplit::Six, seed);
-    const std::pair<const char*, double> jitters[] = {
-        {"delaunay-1e-6", 1e-6}, {"delaunay-1e-9", 1e-9}, {"delaunay-1e-12", 1e-12},
-        {"delaunay-1e-15", 1e-15}};
+    const std::pair<const char*, double> jitters[] = {{"delaunay-1e-6", 1e-6},
+                                                      {"delaunay-1e-9", 1e-9},
+                                                      {"delaunay-1e-12", 1e-12},
+                                                      {"delaunay-1e-15", 1e-15}};
     for (const auto& [name, rel] : jitters)
         if (f == name) addDelaunayFamily(out, rel, f, seed);
     if (f.rfind("eye-", 0) == 0) {

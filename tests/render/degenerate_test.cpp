@@ -12,8 +12,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cctype>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -50,7 +50,10 @@ std::array<float, 4> referencePixel(const PreparedMesh& p, const RenderSettings&
 class References {
   public:
     References(const PreparedMesh& p, const RenderSettings& s)
-        : mP(p), mS(s), mCam(s.camera, s.width, s.height), mRef(s.width, s.height),
+        : mP(p),
+          mS(s),
+          mCam(s.camera, s.width, s.height),
+          mRef(s.width, s.height),
           mAlt(std::size_t(s.width) * std::size_t(s.height)),
           mHaveAlt(std::size_t(s.width) * std::size_t(s.height), 0) {
         for (int j = 0; j < s.height; ++j)
@@ -59,10 +62,10 @@ class References {
                 std::copy(px.begin(), px.end(), mRef.pixel(i, j));
             }
         // The shift: 1e-9 of the image, and a few ulps at least of an orthographic ray's origin.
-        const double far = s.camera.orthographic ? 1e-15 * std::max({std::fabs(mCam.eye.x),
-                                                                     std::fabs(mCam.eye.y),
-                                                                     std::fabs(mCam.eye.z)})
-                                                 : 0.0;
+        const double far = s.camera.orthographic
+                               ? 1e-15 * std::max({std::fabs(mCam.eye.x), std::fabs(mCam.eye.y),
+                                                   std::fabs(mCam.eye.z)})
+                               : 0.0;
         mDx = std::max(1e-9 * mCam.halfW, far);
         mDy = std::max(1e-11 * mCam.halfH, far / 2);
     }
@@ -147,10 +150,10 @@ void runSeed(std::uint64_t seed, const std::string& family, FamilyResult& fr) {
             }
             const double tol = m == TraversalMethod::Lanes ? 1e-6 : 1e-5;
             const PixelError e = errorAgainst(img, refs, 1e-7);
-            EXPECT_LE(e.worst, tol) << name << " at pixel (" << e.i << ", " << e.j << ") of "
-                                    << s.width << "x" << s.height << ": got alpha "
-                                    << img.pixel(e.i, e.j)[3] << ", reference "
-                                    << refs.ref(e.i, e.j)[3];
+            EXPECT_LE(e.worst, tol)
+                << name << " at pixel (" << e.i << ", " << e.j << ") of " << s.width << "x"
+                << s.height << ": got alpha " << img.pixel(e.i, e.j)[3] << ", reference "
+                << refs.ref(e.i, e.j)[3];
             double& w = fr.worst[name];
             w = std::max(w, e.worst);
             if (m != TraversalMethod::Lanes) {

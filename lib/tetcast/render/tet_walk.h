@@ -67,9 +67,9 @@ struct FaceVdfi {
     /// view (its true function vanishes identically). Its sign is real, its size is not: hit
     /// points take such a side as zero.
     float symbolic;
-    double z[3];       ///< ray parameter of a, b, c along the view axis (t of the plane through it)
-    float val[3];      ///< field at a, b, c (point data)
-    Index face;        ///< which face this is
+    double z[3];   ///< ray parameter of a, b, c along the view axis (t of the plane through it)
+    float val[3];  ///< field at a, b, c (point data)
+    Index face;    ///< which face this is
 };
 static_assert(sizeof(FaceVdfi) == 80, "FaceVdfi layout");
 // The face test loads each coefficient row as four floats: the last row's fourth is `symbolic`.
