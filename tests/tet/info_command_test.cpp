@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -41,6 +42,35 @@ RunResult runTool(const std::string& args) {
 
 std::string tmpPath(const std::string& name) {
     return std::string(TETCAST_TEST_TMP) + "/" + name;
+}
+
+// A folded grid (an interior vertex pushed through the plane above it): the folds are counted
+// and named apart from the orientation flips, in the JSON and in the text.
+TEST(InfoCommand, FoldsAreNamedApartFromFlips) {
+    TetMesh m = makeBoxGrid(4, 4, 4, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+    m.points[(2 * 5 + 2) * 5 + 2] = {0.55, 0.47, 0.83};
+    const std::string path = tmpPath("info_folded.vtu");
+    writeMesh(m, path);
+    TetMesh fixed = m;
+    Topology topo;
+    const ValidationReport rep = validateMesh(fixed, {}, &topo);
+    ASSERT_GT(rep.folds.foldedTets, 0u);
+    const RunResult r = runTool("info --json " + path);
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["inverted_fixed"], rep.invertedFixed);
+    EXPECT_EQ(j["folded_tets"], rep.folds.foldedTets);
+    EXPECT_EQ(j["folded_faces"], rep.folds.foldedFaces);
+    EXPECT_EQ(j["folded_tet_ids"].get<std::vector<Index>>(), rep.folds.foldedTetIds);
+    const RunResult text = runTool("info " + path);
+    ASSERT_EQ(text.exitCode, 0) << text.out;
+    EXPECT_NE(text.out.find("FOLDED"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find(std::to_string(rep.folds.foldedTetIds[0])), std::string::npos);
+    // An unfolded grid says nothing of folds in its text.
+    const std::string plain = tmpPath("info_unfolded.vtu");
+    writeMesh(makeBoxGrid(2, 2, 2, {0, 0, 0}, {1, 1, 1}, CubeSplit::Five), plain);
+    const RunResult p = runTool("info " + plain);
+    EXPECT_EQ(p.out.find("FOLDED"), std::string::npos) << p.out;
 }
 
 TEST(InfoCommand, JsonOfAGrid) {

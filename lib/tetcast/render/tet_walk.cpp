@@ -694,11 +694,14 @@ bool preciseHit(const View& V, const Triangle& tri, double X, double Y, int orie
             ? (w.la * V.valueAt(tri[0]) + w.lb * V.valueAt(tri[1]) + w.lc * V.valueAt(tri[2])) *
                   w.inv
             : 0.0;
-    // A side errs by a few ulps of |D| |Pi| |Pj|: 2^-48 of their sum covers the three.
+    // A side errs by a few ulps of |D| |Pi| |Pj|: 2^-48 of their sum covers the three, and
+    // |D|_1 (|P0|^2 + |P1|^2 + |P2|^2) bounds that sum without square roots (this runs for
+    // every entry and exit).
     const Vec3d* R = V.ortho ? Q : P;
-    const double scale = V.ortho ? length(V.f) : length(D);
-    const double l0 = length(R[0]), l1 = length(R[1]), l2 = length(R[2]);
-    return w.sum > 0x1p-48 * scale * (l0 * l1 + l1 * l2 + l2 * l0) && std::isfinite(w.sum);
+    const Vec3d& S = V.ortho ? V.f : D;
+    const double scale = std::fabs(S.x) + std::fabs(S.y) + std::fabs(S.z);
+    return w.sum > 0x1p-48 * scale * (dot(R[0], R[0]) + dot(R[1], R[1]) + dot(R[2], R[2])) &&
+           std::isfinite(w.sum);
 }
 
 struct RayState {
