@@ -53,7 +53,9 @@ TEST(InfoCommand, FoldsAreNamedApartFromFlips) {
     writeMesh(m, path);
     TetMesh fixed = m;
     Topology topo;
-    const ValidationReport rep = validateMesh(fixed, {}, &topo);
+    ValidationOptions folding;
+    folding.checkFolds = true;
+    const ValidationReport rep = validateMesh(fixed, folding, &topo);
     ASSERT_GT(rep.folds.foldedTets, 0u);
     const RunResult r = runTool("info --json " + path);
     ASSERT_EQ(r.exitCode, 0) << r.out;
