@@ -78,6 +78,22 @@
 //    AVX-512, the double arithmetic of a step, its commit and its segments' integral take a
 //    group's eight lanes in one register instead of two: the same operations, so the same
 //    bits, except where a register's lanes need a Gauss-Legendre tier (one rule per register).
+// 9. Hit points are as exact as the signs (issue 23). (a) A symbolic side (rule 2's shifted-eye
+//    or tilted-view function, FaceVdfi::symbolic) has a real sign but no real size: a hit point
+//    takes it as zero. Case: a Kuhn grid, the perspective eye exactly on an interior vertex, the
+//    centre column (odd width) in a lattice plane through the eye: its rays lie in faces through
+//    the eye, whose two edges at the eye are symbolic and whose third side is exactly zero; the
+//    symbolic sizes made a point far along the face (2.4e-3 wrong on half the column); taken as
+//    zero, the point is the eye, or the ray grazes. (b) Where the float barycentrics are within
+//    2^16 times their error bound of zero (a face seen nearly edge-on: the ray within float
+//    rounding of a vertex or in the plane of a sliver), an interior crossing point is taken in
+//    double (preciseHit) for the float screen point, the ray the signs are exact for; only where
+//    the double ones vanish too does the ray cross where it is (it lies in the face's plane).
+//    Case: TetGen's Delaunay of a 7^3 lattice jittered by 1e-6 to 1e-15, orthographic along an
+//    axis with pixel centres on lattice lines: the rays pass 1e-7 to 1e-15 from vertices, float
+//    points put crossings out of place or at the entry (rows on lattice planes 1e-4 to 6e-3
+//    wrong). For the pixel centre's ray (up to an ulp of X away) the plane of a face can meet
+//    the ray outside the face: a vertex 1e-10 from the float ray may lie between the two.
 // A VDFI is computed from the corners' components in the view frame (three cross products);
 // its coefficients err by less than View::sideSlack, which rule 2's bound assumes (tested).
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
@@ -126,6 +142,7 @@ namespace {
 // from the corners' world offsets A, B from the eye.
 __attribute__((noinline)) void degenerateEdge(const View& V, const Vec3d& A, const Vec3d& B,
                                               FaceVdfi& out, int k) {
+    out.symbolic = float(int(out.symbolic) | (1 << k));
     if (!V.ortho) {
         const Vec3d S =
             cross(B - A, kEyeShift) * (V.eyeShiftSign * kPerturbScale * (length(A) + length(B)));
@@ -161,6 +178,7 @@ void View::setFrame() {
 // same expressions in the same order as the scalar one (same bits).
 void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+    out.symbolic = 0;
 #if defined(__AVX2__)
     if (!ortho) {
         const __m256d cx = _mm256_load_pd(frame[0]), cy = _mm256_load_pd(frame[1]),
@@ -357,17 +375,26 @@ inline HitWeights hitWeights(double la, double lb, double lc) {
     return {la, lb, lc, 1.0 / sum, sum};
 }
 
+// Below this many times their error bound, barycentrics leave the float hit point fewer than
+// about 16 good bits: the point is taken in double instead (rule 9).
+constexpr double kWellConditioned = 0x1p16;
+
 // The point where the ray meets the face: its t and field value, from the barycentrics
-// (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face.
-// Returns false if the barycentrics are rounding noise: the ray lies in the face's plane (up to
-// rounding), where any point of its chord over the face is a right crossing point.
+// (lambda_a ~ side(b,c), lambda_b ~ side(c,a), lambda_c ~ side(a,b)); clamped to the face. A
+// symbolic side (FaceVdfi::symbolic) counts as zero. Returns false if the barycentrics are
+// within kWellConditioned times their error bound (the float evaluation's and the coefficients',
+// raySlack) of zero: the face is seen nearly edge-on, or the ray lies in its plane.
 __attribute__((always_inline)) inline bool hitPoint(const FaceVdfi& F, const FaceHit& h, int orient,
-                                                    double& t, double& v) {
-    const HitWeights w =
-        hitWeights(double(h.s[1]) * orient, double(h.s[2]) * orient, double(h.s[0]) * orient);
+                                                    float raySlack, double& t, double& v) {
+    const int symbolic = int(F.symbolic);
+    const double s0 = (symbolic & 1) ? 0.0 : double(h.s[0]);
+    const double s1 = (symbolic & 2) ? 0.0 : double(h.s[1]);
+    const double s2 = (symbolic & 4) ? 0.0 : double(h.s[2]);
+    const HitWeights w = hitWeights(s1 * orient, s2 * orient, s0 * orient);
     t = (w.la * F.z[0] + w.lb * F.z[1] + w.lc * F.z[2]) * w.inv;
     v = (w.la * F.val[0] + w.lb * F.val[1] + w.lc * F.val[2]) * w.inv;
-    return w.sum > double(kSideUlps) * h.m && std::isfinite(w.sum);
+    const double bound = double(kSideUlps) * h.m + 3.0 * double(raySlack);
+    return w.sum > kWellConditioned * bound && std::isfinite(w.sum);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -648,15 +675,18 @@ class HashStore {
 // silhouette) leaves the float sides few correct digits of its barycentrics, and at high extinction
 // the entry value is what the pixel shows; entries are once per ray, so they get the full
 // precision.
-void preciseHit(const View& V, const Triangle& tri, double X, double Y, int orient, double& t,
+// Returns false if even the double barycentrics are within their rounding bound of zero (the
+// ray lies in the face's plane).
+bool preciseHit(const View& V, const Triangle& tri, double X, double Y, int orient, double& t,
                 double& v) {
     const Vec3d P[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O, V.points[tri[2]] - V.O};
     const Vec3d D = V.f + V.r * X + V.u * Y;
     const Vec3d shift = V.r * X + V.u * Y;
+    const Vec3d Q[3] = {P[0] - shift, P[1] - shift, P[2] - shift};
     // Side of the ray against the directed edge i -> j.
     auto side = [&](int i, int j) {
         if (!V.ortho) return dot(D, cross(P[i], P[j]));
-        return dot(V.f, cross(P[i] - shift, P[j] - shift));
+        return dot(V.f, cross(Q[i], Q[j]));
     };
     const HitWeights w = hitWeights(side(1, 2) * orient, side(2, 0) * orient, side(0, 1) * orient);
     t = (w.la * dot(P[0], V.f) + w.lb * dot(P[1], V.f) + w.lc * dot(P[2], V.f)) * w.inv;
@@ -664,6 +694,14 @@ void preciseHit(const View& V, const Triangle& tri, double X, double Y, int orie
             ? (w.la * V.valueAt(tri[0]) + w.lb * V.valueAt(tri[1]) + w.lc * V.valueAt(tri[2])) *
                   w.inv
             : 0.0;
+    // A side errs by a few ulps of |D| |Pi| |Pj|: 2^-48 of their sum covers the three, and
+    // |D|_1 (|P0|^2 + |P1|^2 + |P2|^2) bounds that sum without square roots (this runs for
+    // every entry and exit).
+    const Vec3d* R = V.ortho ? Q : P;
+    const Vec3d& S = V.ortho ? V.f : D;
+    const double scale = std::fabs(S.x) + std::fabs(S.y) + std::fabs(S.z);
+    return w.sum > 0x1p-48 * scale * (dot(R[0], R[0]) + dot(R[1], R[1]) + dot(R[2], R[2])) &&
+           std::isfinite(w.sum);
 }
 
 struct RayState {
@@ -1186,7 +1224,7 @@ class Walker {
         auto wantOf = [&](int k) { return sigma * (((T.sortedOutward >> k) & 1u) ? 1 : -1); };
         int exitK = -1;
         double tExit = 0, vExit = 0;
-        bool grazing = false;
+        bool conditioned = true;
         for (int i = 0; i < numCand; ++i) {
             const int k = order[i];
             const FaceVdfi& F = mStore.get(T, k);
@@ -1194,7 +1232,7 @@ class Walker {
             const int want = wantOf(k);
             if (h.pattern == want) {
                 exitK = k;
-                grazing = !hitPoint(F, h, want, tExit, vExit);
+                conditioned = hitPoint(F, h, want, R.slack, tExit, vExit);
                 break;
             }
         }
@@ -1211,21 +1249,26 @@ class Walker {
                 }
             }
             const FaceVdfi& F = mStore.get(T, exitK);
-            grazing = !hitPoint(F, testFace(V, F, T, exitK, R.X, R.Y, R.slack), wantOf(exitK),
-                                tExit, vExit);
+            conditioned = hitPoint(F, testFace(V, F, T, exitK, R.X, R.Y, R.slack), wantOf(exitK),
+                                   R.slack, tExit, vExit);
             ++mC.degenerateExits;
         }
         if constexpr (kHints) *hint = {R.tet, std::int32_t(exitK)};
         const int exitWant = wantOf(exitK);
+        // Leaving the mesh: as the entries, in double. A thin corner's chord at high extinction
+        // shows its float rounding (interior exits telescope, these do not). An interior exit
+        // whose float barycentrics are ill-conditioned is taken in double too, for the ray the
+        // signs are exact for, the float screen point (rule 9).
+        bool grazing = false;
+        if (T.nb[exitK] == kNoIndex)
+            grazing = !preciseHit(V, faceCorners(T, exitK), R.Xd, R.Yd, exitWant, tExit, vExit);
+        else if (!conditioned)
+            grazing = !preciseHit(V, faceCorners(T, exitK), R.X, R.Y, exitWant, tExit, vExit);
         // A ray in the exit face's plane: inside this tet it runs within that face, where this
         // tet and the next interpolate alike, so it may cross right where it is.
         if (grazing) {
             tExit = R.t;
             vExit = R.v;
-        } else if (T.nb[exitK] == kNoIndex) {
-            // Leaving the mesh: as the entries, in double. A thin corner's chord at high
-            // extinction shows its float rounding (interior exits telescope, these do not).
-            preciseHit(V, faceCorners(T, exitK), R.Xd, R.Yd, exitWant, tExit, vExit);
         }
         return advance(R, T.id, T.across[exitK], exitWant, tExit, vExit);
     }
