@@ -18,7 +18,7 @@ option(TETCAST_BUILD_PYTHON "Build the Python module (needs pybind11 and numpy)"
 option(TETCAST_WITH_TETGEN "Build the TetGen bridge (TetGen 1.5 is AGPL-3.0+)" ON)
 option(TETCAST_WITH_OPENMESH "Build the OpenMesh surface importer" ON)
 option(TETCAST_WITH_OPENVDB "Build the OpenVDB volume importer" ON)
-option(TETCAST_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+option(TETCAST_NATIVE "Compile for the build machine's CPU only (-march=native; the default is portable x86-64-v2 with run-time kernel dispatch)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(TetcastDependencies)

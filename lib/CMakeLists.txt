@@ -29,6 +29,7 @@ add_subdirectory(tetcast/render)
 include(GNUInstallDirs)
 install(TARGETS tetcast_core tetcast_render EXPORT tetcastTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY tetcast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY tetcast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h"
+        PATTERN "detail" EXCLUDE)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/tetcast/core/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tetcast/core)

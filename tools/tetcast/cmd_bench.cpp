@@ -11,6 +11,7 @@
 #include <tetcast/core/error.h>
 #include <tetcast/core/memory.h>
 #include <tetcast/io/mesh_io.h>
+#include <tetcast/render/isa.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/mesh_reorder.h>
@@ -74,6 +75,7 @@ void run(const BenchOptions& o) {
     csv << "mesh,tets,width,threads,method,slots,setup_s,cast_s,crossings,mcrossings_per_s,hit_"
            "ratio,"
            "vdfi_bytes,vdfi_bytes_full,peak_rss_bytes\n";
+    std::printf("Render kernels: %s\n\n", isaName(activeIsa()));
     std::printf(
         "| mesh | tets | image | threads | method | setup s | cast s | crossings | M cross/s | hit "
         "ratio | VDFI MB | peak RSS MB |\n");

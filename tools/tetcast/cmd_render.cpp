@@ -206,6 +206,7 @@ void run(const RenderCmdOptions& o) {
                      {{"tetcast:camera", cameraText(settings.camera)},
                       {"tetcast:method", stats.method},
                       {"tetcast:integrator", stats.integrator},
+                      {"tetcast:isa", stats.isa},
                       {"tetcast:field", settings.field},
                       {"tetcast:renderSeconds", secs.str()},
                       {"tetcast:version", kVersion},

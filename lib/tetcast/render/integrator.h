@@ -165,6 +165,7 @@ class SegmentIntegrator {
     std::size_t memoryBytes() const;
 
   private:
+    friend struct detail::IntegratorAccess;  // the per-level kernels (integrator_kernels.cpp)
     void integrateImpl(double vFront, double vBack, double length, RayAccumulator& acc,
                        TfCursor* cursor) const;
     struct Impl;

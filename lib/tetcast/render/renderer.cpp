@@ -17,6 +17,8 @@
 
 #include "tet_walk.h"
 
+#include <tetcast/render/detail/kernels.h>
+
 namespace tetcast {
 
 using walk::FaceVdfi;
@@ -46,6 +48,7 @@ nlohmann::json RenderStats::toJson() const {
         {"tile", tile},
         {"method", method},
         {"integrator", integrator},
+        {"isa", isa},
         {"setup_seconds", setupSeconds},
         {"cast_seconds", castSeconds},
         {"crossings_per_second", castSeconds > 0 ? double(crossings) / castSeconds : 0.0},
@@ -467,6 +470,8 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     const CameraFrame cam(s.camera, s.width, s.height);
     const int threads = resolveThreadCount(s.options.threads);
     const SegmentIntegrator integrator(s.transferFunction, s.options.integrator);
+    // The instruction-set level's kernels, one table for the whole frame.
+    const kernels::Table& K = kernels::active();
 
     walk::View V;
     V.ortho = cam.orthographic;
@@ -488,7 +493,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     const bool pointField = field->association == FieldAssociation::Point;
     V.pointValues = pointField ? field->values.data() : nullptr;
     if (!pointField) V.cellValues = field->values.data();
-    const bool lanes = s.options.method == TraversalMethod::Lanes && walk::laneStepsCompiled();
+    const bool lanes = s.options.method == TraversalMethod::Lanes && K.laneSteps;
     V.tile = s.options.tile > 0 ? s.options.tile
              : lanes            ? kLanesTile
                                 : autoTile(I.bounds, I.typicalEdge, cam, s.height);
@@ -569,7 +574,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         std::vector<Index>().swap(I.faceSlot);
         I.fullState.reset();
     }
-    if (V.method == TraversalMethod::Lanes && walk::laneStepsCompiled()) {
+    if (V.method == TraversalMethod::Lanes && K.laneSteps) {
         I.projectVertices(V, threads);
     } else {
         std::vector<walk::LaneVertex>().swap(I.laneVertices);
@@ -597,8 +602,8 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
                     stop = true;
                     return;
                 }
-                walk::castTile(V, int(tile), I.scratch[std::size_t(ti)], image,
-                               counters[std::size_t(ti)]);
+                K.castTile(V, int(tile), I.scratch[std::size_t(ti)], image,
+                           counters[std::size_t(ti)]);
             }
         },
         threads);
@@ -620,6 +625,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
         st.threads = threads;
         st.method = methodName(V.method);
         st.integrator = s.options.integrator.toString();
+        st.isa = isaName(K.level);
         st.setupSeconds = std::chrono::duration<double>(t1 - t0).count();
         st.castSeconds = std::chrono::duration<double>(t2 - t1).count();
         st.vdfiBytesFull = std::uint64_t(V.numFaces) * sizeof(FaceVdfi);

@@ -54,6 +54,7 @@ struct RenderStats {
     int threads = 0;
     std::string method;
     std::string integrator;
+    std::string isa;  ///< the instruction-set level the kernels ran at (isaName)
     double setupSeconds = 0, castSeconds = 0;
     std::uint64_t vdfiBytes = 0, vdfiBytesFull = 0, viewBytes = 0;
     std::uint64_t peakRssBytes = 0;

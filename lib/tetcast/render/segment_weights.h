@@ -31,6 +31,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include <tetcast/render/detail/isa_namespace.h>
 #include <tetcast/render/simd_lanes.h>
 
 namespace tetcast {
@@ -62,22 +63,31 @@ constexpr double kMaxDepth = 1e200;
 constexpr double kGl6Depth = 0.1, kGl8Depth = 1;
 constexpr double kExpMinusHalf = 0.606530659712633423603799534991180;
 
-/// x * y + z, fused where the CPU has FMA (explicit, so -ffp-contract=off still holds
-/// everywhere else and the result is the same on every call).
+inline namespace TETCAST_ISA_NS {
+
+/// x * y + z in two roundings, never fused: the scalar weights, integrateBatch's lanes and the
+/// renderer's every method give the same bits on every instruction-set level and build.
 inline double mulAdd(double x, double y, double z) {
-#if defined(__FMA__)
-    return std::fma(x, y, z);
-#else
     return x * y + z;
-#endif
+}
+
+/// mulAdd, or (kFused, Lanes4 and Lanes8 with FMA) fusedMulAdd: the lanes integrator's rules.
+template <bool kFused, typename T>
+inline T mulAddIf(T x, T y, T z) {
+    if constexpr (kFused)
+        return fusedMulAdd(x, y, z);
+    else
+        return mulAdd(x, y, z);
 }
 
 /// exp(-e) for e in [0,1]: e^(-1/2) exp(y) with |y| <= 1/2, Taylor to degree 14 (truncation
 /// < 1e-16 relative) in Estrin's scheme (short dependency chains). Pure arithmetic, for a
-/// double or a Lanes4.
-struct ExpUnit {
+/// double or a Lanes4; kFused: fused multiply-adds (the lanes integrator's).
+template <bool kFused>
+struct ExpUnitRule {
     template <typename T>
     T operator()(T e) const {
+        auto mulAdd = [](T x, T y, T z) { return mulAddIf<kFused>(x, y, z); };
         constexpr double c[15] = {1.0,
                                   1.0,
                                   1.0 / 2,
@@ -105,12 +115,15 @@ struct ExpUnit {
         return T(kExpMinusHalf) * mulAdd(s1, y8, s0);
     }
 };
+using ExpUnit = ExpUnitRule<false>;
 
 /// exp(-e) for e in [0, 0.1] by Taylor to degree 9 (truncation < 3e-17): the 6-node tier's
 /// depths, where the full polynomial is wasted.
-struct ExpSmall9 {
+template <bool kFused>
+struct ExpSmall9Rule {
     template <typename T>
     T operator()(T e) const {
+        auto mulAdd = [](T x, T y, T z) { return mulAddIf<kFused>(x, y, z); };
         const T y = T(0.0) - e;
         const T y2 = y * y, y4 = y2 * y2;
         const T q0 = mulAdd(T(1.0), y, T(1.0)), q1 = mulAdd(T(1.0 / 6), y, T(0.5));
@@ -120,6 +133,7 @@ struct ExpSmall9 {
         return mulAdd(mulAdd(q4, y4, mulAdd(q3, y2, q2)), y4, mulAdd(q1, y2, q0));
     }
 };
+using ExpSmall9 = ExpSmall9Rule<false>;
 
 /// The weights of a piece of depth <= 1 by N-point Gauss-Legendre on the two integrands, with
 /// exp(-tau) from `expFn` (exact to 1e-16 over the piece's depths). The nodes go four to a
@@ -168,7 +182,7 @@ template <bool kFused, int N, typename ExpFn, typename L>
 inline void glWeightsLanes(const GlRule<N>& g, L a, L b, ExpFn expFn, L& front, L& back,
                            L& transmittance) {
     // x * y + z, fused or not.
-    auto madd = [](L x, L y, L z) { return kFused ? mulAdd(x, y, z) : x * y + z; };
+    auto madd = [](L x, L y, L z) { return mulAddIf<kFused>(x, y, z); };
     const L d = b - a;
     const L halfD = L(0.5) * d;
     L sf(0.0), sk(0.0);
@@ -194,6 +208,8 @@ inline void glWeightsLanes(const GlRule<N>& g, L a, L b, ExpFn expFn, L& front, 
 /// 1 - zeta is -expm1(-s) by Taylor to degree 8 (< 1e-19 relative). No exponential per node:
 /// about half of Gauss-Legendre's operations, measured within 7.1e-16 relative of long-double
 /// quadrature (with FMA).
+}  // namespace TETCAST_ISA_NS
+
 constexpr double kSeriesDepth = 0.02;
 constexpr int kSeriesOrder = 7;
 
@@ -213,6 +229,8 @@ struct SeriesTable {
 };
 inline constexpr SeriesTable kSeries{};
 
+inline namespace TETCAST_ISA_NS {
+
 /// sum_{i<=D} c(i) x^i in Estrin's scheme (depth log2 D, not D as in Horner's), from the powers
 /// x, x^2, x^4 (x4 unused below degree 4). c(i) gives a coefficient as a T.
 template <int D, typename T, typename Coef>
@@ -230,7 +248,7 @@ inline T estrin(const Coef& c, T x, T x2, T x4) {
 }
 
 struct SeriesWeights {
-    /// Pure arithmetic, for a double or a Lanes4, fused where the CPU has FMA.
+    /// Pure arithmetic, for a double or a Lanes4, never fused (mulAdd).
     template <typename T>
     void operator()(T a, T b, T& front, T& back, T& transmittance) const {
         constexpr int N = kSeriesOrder;
@@ -348,9 +366,10 @@ struct LaneSeriesWeights {
     __attribute__((always_inline)) static void doubleTerms(L S, L B, L Td, L Ed, L& front, L& back,
                                                            L& transmittance) {
         const L S2 = S * S;
-        const L oneMinusZeta = S + mulAdd(S2 * S, Ed, L(-0.5) * S2);
-        const L low = mulAdd(S, mulAdd(S, L(1.0 / 6), L(0.5)),
-                             B * mulAdd(B, L(1.0 / 60), mulAdd(S, L(1.0 / 12), L(1.0 / 6))));
+        const L oneMinusZeta = S + fusedMulAdd(S2 * S, Ed, L(-0.5) * S2);
+        const L low =
+            fusedMulAdd(S, fusedMulAdd(S, L(1.0 / 6), L(0.5)),
+                        B * fusedMulAdd(B, L(1.0 / 60), fusedMulAdd(S, L(1.0 / 12), L(1.0 / 6))));
         transmittance = L(1.0) - oneMinusZeta;
         back = transmittance * (low + Td);
         front = oneMinusZeta - back;
@@ -362,6 +381,8 @@ inline double clampDepth(double x) {
     return x > 0 ? (x < kMaxDepth ? x : kMaxDepth) : 0;  // NaN -> 0
 }
 
+}  // namespace TETCAST_ISA_NS
+
 /// The 6- and 8-node tiers and the closed form, for clamped depths of mean above kSeriesDepth.
 SegmentWeights deepWeights(double a, double b);
 
@@ -371,6 +392,7 @@ SegmentWeights deepWeights(double a, double b);
 /// series to mean depth 0.02 (inline: most pieces), then Gauss-Legendre, whose N-node rule errs
 /// by ~D^(N-1) relative at depth D = max(a, b) (the exponent of a quadratic): 6 nodes to 0.1, 8
 /// to 1, <= 2.2e-15 relative, then the closed form.
+inline namespace TETCAST_ISA_NS {
 inline SegmentWeights segmentWeights(double a, double b) {
     a = detail::clampDepth(a);
     b = detail::clampDepth(b);
@@ -381,6 +403,7 @@ inline SegmentWeights segmentWeights(double a, double b) {
     }
     return detail::deepWeights(a, b);
 }
+}  // namespace TETCAST_ISA_NS
 
 /// Psi(a,b) by the closed form alone (erfcx / Dawson / expm1), for any a, b >= 0. Loses
 /// relative accuracy in 1 - Psi as the depth goes to 0; segmentWeights avoids that.

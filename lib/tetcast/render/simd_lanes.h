@@ -3,12 +3,16 @@
 /// @brief Internal: four or eight doubles as one value (Lanes4: AVX2, Lanes8: AVX-512), with the
 /// arithmetic of a double, so that one template serves a scalar, four lanes or eight.
 ///
-/// Each operator is the one IEEE operation lane by lane (no contraction: mulAdd is the only fused
-/// operation), so a lane has the same bits as the scalar code and as the other width. Shared by
-/// the integrator's weights (segment_weights.h) and the lanes walk (tet_walk.cpp). Not part of
-/// the API.
-#if defined(__AVX2__)
+/// Each operator is the one IEEE operation lane by lane (no contraction: fusedMulAdd is the only
+/// fused operation), so a lane has the same bits as the scalar code and as the other width.
+/// Shared by the integrator's weights (segment_weights.h) and the lanes walk (tet_walk.cpp). Not
+/// part of the API. ISA-specific: in a kernel unit, included after detail/isa_begin.h, and its
+/// code is in the unit's inline namespace TETCAST_ISA_NS.
 #include <immintrin.h>
+
+#include <tetcast/render/detail/isa_namespace.h>
+#if defined(TETCAST_ISA_LEVEL) && !defined(TETCAST_ISA_REGION)
+#error "simd_lanes.h: in a kernel unit, include it after detail/isa_begin.h"
 #endif
 
 /// Whether the AVX-512 paths (Lanes8, the lanes walk's and integrator's eight-lane registers)
@@ -20,6 +24,7 @@
 #endif
 
 namespace tetcast::detail {
+inline namespace TETCAST_ISA_NS {
 
 #if defined(__AVX2__)
 /// Four doubles, one Gauss-Legendre node a lane: the same operations as on a double, lane by
@@ -44,13 +49,16 @@ inline Lanes4 operator*(Lanes4 x, Lanes4 y) {
 inline Lanes4 operator/(Lanes4 x, Lanes4 y) {
     return Lanes4(_mm256_div_pd(x.v, y.v));
 }
+/// x * y + z in two roundings, as the scalar mulAdd (segment_weights.h): the same bits anywhere.
 inline Lanes4 mulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
-#if defined(__FMA__)
-    return Lanes4(_mm256_fmadd_pd(x.v, y.v, z.v));
-#else
     return x * y + z;
-#endif
 }
+#if defined(__FMA__)
+/// x * y + z in one rounding: the lanes integrator's rules (no scalar or SSE counterpart).
+inline Lanes4 fusedMulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
+    return Lanes4(_mm256_fmadd_pd(x.v, y.v, z.v));
+}
+#endif
 #endif
 
 #if TETCAST_AVX512
@@ -82,12 +90,12 @@ inline __m512d toDouble8(__m256 x) {
     return _mm512_mask_cvtps_pd(_mm512_setzero_pd(), __mmask8(0xff), x);
 }
 inline Lanes8 mulAdd(Lanes8 x, Lanes8 y, Lanes8 z) {
-#if defined(__FMA__)
-    return Lanes8(_mm512_fmadd_pd(x.v, y.v, z.v));
-#else
     return x * y + z;
-#endif
+}
+inline Lanes8 fusedMulAdd(Lanes8 x, Lanes8 y, Lanes8 z) {
+    return Lanes8(_mm512_fmadd_pd(x.v, y.v, z.v));
 }
 #endif
 
+}  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::detail

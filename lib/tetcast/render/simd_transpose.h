@@ -4,10 +4,16 @@
 ///
 /// Shared by the integrator (accumulators, cursor samples, intervals) and the lanes walk
 /// (vertex records). Not part of the API.
-#if defined(__AVX2__)
 #include <immintrin.h>
 
+#include <tetcast/render/detail/isa_namespace.h>
+#if defined(TETCAST_ISA_LEVEL) && !defined(TETCAST_ISA_REGION)
+#error "simd_transpose.h: in a kernel unit, include it after detail/isa_begin.h"
+#endif
+
+#if defined(__AVX2__)
 namespace tetcast::simd {
+inline namespace TETCAST_ISA_NS {
 
 /// Rows a, b, c, d of four doubles become columns (and back: the transpose is its own inverse).
 inline void transpose4(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
@@ -19,5 +25,6 @@ inline void transpose4(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
     d = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
+}  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::simd
 #endif

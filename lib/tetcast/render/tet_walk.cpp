@@ -83,27 +83,33 @@
 // Cost: which way of a buffer set hits, which side an edge lies on and which face is the exit are
 // data the branch predictor cannot learn, so the set probe and the face test are branch-free;
 // the only branches per face are the rare exact-sign path and the exit found.
+//
+// This unit is compiled once per instruction-set level (detail/isa_begin.h): everything below is
+// in namespace walk::TETCAST_ISA_NS or has internal linkage, and kernels.cpp dispatches to its
+// entry points (castTile, computeVdfi) by the level that runs. Below AVX2 the lanes walk takes
+// group's step for every crossing.
 #include "tet_walk.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <utility>
 
-#if defined(__AVX2__)
-#include <immintrin.h>
-#elif defined(__SSE4_1__)
-#include <smmintrin.h>
-#elif defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 #include "exact_side.h"
+
+#include <tetcast/render/detail/kernels.h>
+
+#include <tetcast/render/detail/isa_begin.h>
+
 #include "simd_lanes.h"
 #include "simd_transpose.h"
 
+TETCAST_DECLARE_KERNELS(TETCAST_ISA_NS)
+
 namespace tetcast::walk {
+namespace TETCAST_ISA_NS {
 
 // ---------------------------------------------------------------------------------------------
 // VDFI
@@ -139,38 +145,23 @@ __attribute__((noinline)) void degenerateEdge(const View& V, const Vec3d& A, con
 }
 }  // namespace
 
-void View::setFrame() {
-    for (int c = 0; c < 3; ++c) {
-        frame[c][0] = r[c];
-        frame[c][1] = u[c];
-        frame[c][2] = f[c];
-        frame[c][3] = 0;
-    }
-    frame[3][0] = O.x;
-    frame[3][1] = O.y;
-    frame[3][2] = O.z;
-    frame[3][3] = 0;
-    // (f, r, u) . (A x B) = -det(r, u, f) (B' x A'): the renderer's camera has det = -1.
-    handedness = dot(cross(r, u), f) < 0 ? 1.0 : -1.0;
-}
-
 // Corners in the view frame: the (r, u, f) components of their offsets from the eye. An edge's
 // world coefficients (f, r, u) . (A x B) are the components (z, x, y) of B' x A' in that frame
 // (times View::handedness, 1 for the renderer's mirrored frame, r x u = -f): a miss costs three
 // cross products, not nine dot products of world cross products. The AVX2 path computes the
 // same expressions in the same order as the scalar one (same bits).
-void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
+void computeVdfi(const View& V, Index face, const Triangle& tri, FaceVdfi& out) {
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
 #if defined(__AVX2__)
-    if (!ortho) {
-        const __m256d cx = _mm256_load_pd(frame[0]), cy = _mm256_load_pd(frame[1]),
-                      cz = _mm256_load_pd(frame[2]), o = _mm256_load_pd(frame[3]),
-                      hand = _mm256_set1_pd(handedness);
+    if (!V.ortho) {
+        const __m256d cx = _mm256_load_pd(V.frame[0]), cy = _mm256_load_pd(V.frame[1]),
+                      cz = _mm256_load_pd(V.frame[2]), o = _mm256_load_pd(V.frame[3]),
+                      hand = _mm256_set1_pd(V.handedness);
         __m256d P[3], Pyzx[3], Pzxy[3];
         for (int k = 0; k < 3; ++k) {
             // Lane 3 is not loaded (0): the frame's dot products ignore it.
             const __m256d d = _mm256_sub_pd(
-                _mm256_maskload_pd(&points[tri[k]].x, _mm256_setr_epi64x(-1, -1, -1, 0)), o);
+                _mm256_maskload_pd(&V.points[tri[k]].x, _mm256_setr_epi64x(-1, -1, -1, 0)), o);
             const __m256d p =
                 _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_permute4x64_pd(d, 0x00), cx),
                                             _mm256_mul_pd(_mm256_permute4x64_pd(d, 0x55), cy)),
@@ -196,57 +187,46 @@ void View::computeVdfi(Index face, const Triangle& tri, FaceVdfi& out) const {
             for (int c = 0; c < 3; ++c) out.coef[c][k] = e[k][c];
         for (int k = 0; k < 3; ++k) {
             out.z[k] = _mm_cvtsd_f64(_mm256_extractf128_pd(P[k], 1));
-            out.val[k] = float(valueAt(tri[k]));
+            out.val[k] = float(V.valueAt(tri[k]));
         }
         if (__builtin_expect(zeros != 0, 0))
             for (int k = 0; k < 3; ++k)
                 if ((zeros >> k) & 1)
-                    degenerateEdge(*this, points[tri[kEdge[k][0]]] - O,
-                                   points[tri[kEdge[k][1]]] - O, out, k);
+                    degenerateEdge(V, V.points[tri[kEdge[k][0]]] - V.O,
+                                   V.points[tri[kEdge[k][1]]] - V.O, out, k);
         out.face = face;
         return;
     }
 #endif
-    const Vec3d D[3] = {points[tri[0]] - O, points[tri[1]] - O, points[tri[2]] - O};
+    const Vec3d D[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O,
+                        V.points[tri[2]] - V.O};
     Vec3d P[3];
-    for (int k = 0; k < 3; ++k) P[k] = {dot(r, D[k]), dot(u, D[k]), dot(f, D[k])};
+    for (int k = 0; k < 3; ++k) P[k] = {dot(V.r, D[k]), dot(V.u, D[k]), dot(V.f, D[k])};
     for (int k = 0; k < 3; ++k) {
         const int a = kEdge[k][0], b = kEdge[k][1];
         const Vec3d& A = P[a];
         const Vec3d& B = P[b];
         double e0, ex, ey;
-        if (!ortho) {
+        if (!V.ortho) {
             const Vec3d W = cross(B, A);
-            e0 = W.z * handedness, ex = W.x * handedness, ey = W.y * handedness;
+            e0 = W.z * V.handedness, ex = W.x * V.handedness, ey = W.y * V.handedness;
         } else {
-            e0 = (B.x * A.y - B.y * A.x) * handedness;
-            ex = (B.y - A.y) * handedness;
-            ey = (A.x - B.x) * handedness;
+            e0 = (B.x * A.y - B.y * A.x) * V.handedness;
+            ex = (B.y - A.y) * V.handedness;
+            ey = (A.x - B.x) * V.handedness;
         }
         if (e0 == 0 && ex == 0 && ey == 0)
-            degenerateEdge(*this, D[a], D[b], out, k);
+            degenerateEdge(V, D[a], D[b], out, k);
         else
             storeEdge(out, k, e0, ex, ey);
     }
     for (int k = 0; k < 3; ++k) {
         out.z[k] = P[k].z;
-        out.val[k] = float(valueAt(tri[k]));
+        out.val[k] = float(V.valueAt(tri[k]));
     }
     out.face = face;
 }
 
-void WalkCounters::add(const WalkCounters& o) {
-    rays += o.rays;
-    crossings += o.crossings;
-    lostRays += o.lostRays;
-    degenerateExits += o.degenerateExits;
-    entries += o.entries;
-    insideStarts += o.insideStarts;
-    lookups += o.lookups;
-    hits += o.hits;
-    laneSteps += o.laneSteps;
-    nanPixels += o.nanPixels;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Face tests
@@ -387,11 +367,11 @@ class FullStore {
             return mView.fullVdfi[slot];
         }
         if (s == 0 && st.compare_exchange_strong(s, 1, std::memory_order_acq_rel)) {
-            mView.computeVdfi(f, faceCorners(T, k), mView.fullVdfi[slot]);
+            computeVdfi(mView, f, faceCorners(T, k), mView.fullVdfi[slot]);
             st.store(2, std::memory_order_release);
             return mView.fullVdfi[slot];
         }
-        mView.computeVdfi(f, faceCorners(T, k), mLocal);  // another thread is writing it
+        computeVdfi(mView, f, faceCorners(T, k), mLocal);  // another thread is writing it
         return mLocal;
     }
 
@@ -435,8 +415,9 @@ struct alignas(64) LaneGroup {
 struct PendingSegment;
 }  // namespace
 
+namespace {
 // Aligned to a cache line: one per thread, written on every buffer lookup (LRU clock).
-struct alignas(64) ThreadScratch::Impl {
+struct alignas(64) Scratch final : ThreadScratch::State {
     // The hashed buffer: `sets` sets of `ways` slots; keys and ages apart from the records so
     // a lookup scans one short array.
     std::vector<FaceVdfi> slots;
@@ -462,48 +443,37 @@ struct alignas(64) ThreadScratch::Impl {
     std::vector<double> laneIntegrals;  // the rays' accumulators and cursors (LaneIntegrals)
     std::vector<int> groupSegments;     // the lanes with a segment to integrate, per group
     std::vector<int> fellBack;          // the lanes that took group's step this round
+
+    /// Clears the hashed buffer for a new view: `slots` slots in sets of `ways`.
+    void resetForView(int slotCount, int wayCount) {
+        slotCount = std::max(1, slotCount);
+        this->ways = effectiveWays(slotCount, wayCount);
+        sets = std::uint32_t(slotCount / this->ways);
+        const std::size_t n = std::size_t(sets) * std::size_t(this->ways);
+        slots.assign(n, FaceVdfi{});
+        keys.assign(n, kNoIndex);
+        ages.assign(n, 0);
+        setOf = FastMod(sets);
+        clock = 0;
+    }
 };
 
-ThreadScratch::ThreadScratch() : mImpl(new Impl) {}
-ThreadScratch::~ThreadScratch() {
-    delete mImpl;
+/// The state of `scratch` for this level, made (or remade, after another level ran) here.
+Scratch& scratchOf(ThreadScratch& scratch) {
+    if (!scratch.state || scratch.state->level != TETCAST_ISA_LEVEL) {
+        scratch.state = std::make_unique<Scratch>();
+        scratch.state->level = TETCAST_ISA_LEVEL;
+        scratch.reset = true;
+    }
+    Scratch& S = static_cast<Scratch&>(*scratch.state);
+    if (scratch.reset) {
+        S.resetForView(scratch.slots, scratch.ways);
+        scratch.reset = false;
+    }
+    return S;
 }
-ThreadScratch::ThreadScratch(ThreadScratch&& o) noexcept : mImpl(o.mImpl) {
-    o.mImpl = nullptr;
-}
+}  // namespace
 
-int effectiveWays(int slots, int ways) {
-    slots = std::max(1, slots);
-    int w = std::clamp(ways, 1, slots);
-    while (slots % w != 0) --w;
-    return w;
-}
-
-void ThreadScratch::resetForView(int slots, int ways) {
-    slots = std::max(1, slots);
-    Impl& I = *mImpl;
-    I.ways = effectiveWays(slots, ways);
-    I.sets = std::uint32_t(slots / I.ways);
-    const std::size_t n = std::size_t(I.sets) * std::size_t(I.ways);
-    I.slots.assign(n, FaceVdfi{});
-    I.keys.assign(n, kNoIndex);
-    I.ages.assign(n, 0);
-    I.setOf = FastMod(I.sets);
-    I.clock = 0;
-}
-
-bool laneStepsCompiled() {
-#if defined(__AVX2__)
-    return true;
-#else
-    return false;
-#endif
-}
-
-std::size_t hashedBufferBytes(int slots) {
-    return std::size_t(std::max(1, slots)) *
-           (sizeof(FaceVdfi) + sizeof(Index) + sizeof(std::uint32_t));
-}
 
 namespace {
 
@@ -512,7 +482,7 @@ namespace {
 template <bool kDepthHash>
 class HashStore {
   public:
-    HashStore(const View& v, ThreadScratch::Impl& s, WalkCounters& c) : mView(v), mS(s), mC(c) {
+    HashStore(const View& v, Scratch& s, WalkCounters& c) : mView(v), mS(s), mC(c) {
         mZScale = double(s.sets) / std::max(1e-300, v.zMax - v.zMin);
     }
     __attribute__((always_inline)) const FaceVdfi& get(const WalkTet& T, int k) {
@@ -559,7 +529,7 @@ class HashStore {
         mS.keys[slot] = f;
         mS.ages[slot] = now;
         FaceVdfi& out = mS.slots[slot];
-        mView.computeVdfi(f, faceCorners(T, k), out);
+        computeVdfi(mView, f, faceCorners(T, k), out);
         return out;
     }
 
@@ -636,7 +606,7 @@ class HashStore {
         }
     }
     const View& mView;
-    ThreadScratch::Impl& mS;
+    Scratch& mS;
     WalkCounters& mC;
     double mZScale = 1;
 };
@@ -1239,7 +1209,7 @@ class Walker {
     // RayState (the state synced both ways). The round's lane segments are integrated together,
     // group's steps' segments as group's. Every live ray steps once a round, so its step count
     // (maxSteps) is the round's.
-    void walkLanes(RayState* R, int n, ThreadScratch::Impl& S) {
+    void walkLanes(RayState* R, int n, Scratch& S) {
         const int groups = (n + 7) / 8, n8 = 8 * groups;
         S.laneGroups.resize(std::size_t(groups));
         S.groupSegments.assign(std::size_t(groups), 0);
@@ -1262,7 +1232,7 @@ class Walker {
                         const int k = __builtin_ctz(unsigned(m));
                         G[g].before[k] = transmittance(8 * g + k);
                     }
-            I.integrateLanes(integ, segments, std::size_t(groups));
+            tetcast::TETCAST_ISA_NS::integrateLanes(I, integ, segments, std::size_t(groups));
             for (int g = 0; g < groups; ++g) {
                 if (V.wantDepth)
                     for (int m = segments[g]; m; m &= m - 1) {
@@ -1649,7 +1619,7 @@ class Walker {
     // depth. Then endOfRound tells for each ray stepped whether it goes on.
     void finishRound() {
         if constexpr (kDeferred) {
-            V.integrator->integrateBatch(mJobs, std::size_t(mQueued));
+            tetcast::TETCAST_ISA_NS::integrateBatch(*V.integrator, mJobs, std::size_t(mQueued));
             for (int i = 0; V.wantDepth && i < mQueued; ++i) {
                 const PendingSegment& p = mPending[i];
                 updateDepth(*p.ray, p.t0, p.t1, p.tBefore);
@@ -1707,7 +1677,7 @@ class Walker {
 // Gathers, for every pixel of a tile, the boundary faces its ray enters through, sorted by
 // (t, face id). Entry VDFI is computed directly (not through the method's store).
 void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
-                   ThreadScratch::Impl& S, std::vector<std::uint32_t>& offsets) {
+                   Scratch& S, std::vector<std::uint32_t>& offsets) {
     const int bin = ty * V.tilesX + tx;
     const std::uint32_t b0 = V.binStart[std::size_t(bin)], b1 = V.binStart[std::size_t(bin) + 1];
     S.tileFaces.resize(b1 - b0);
@@ -1715,7 +1685,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
     for (std::uint32_t i = b0; i < b1; ++i) {
         const BoundaryFace& bf = V.binFaces[i];
         const WalkTet& T = S.tileTets[i - b0] = V.tet(bf.tet);
-        V.computeVdfi(T.face[bf.k], faceCorners(T, bf.k), S.tileFaces[i - b0]);
+        computeVdfi(V, T.face[bf.k], faceCorners(T, bf.k), S.tileFaces[i - b0]);
     }
     const int n = w * h;
     S.entryCount.assign(std::size_t(n), 0);
@@ -1758,7 +1728,7 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
 }
 
 template <class Store>
-void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadScratch::Impl& S,
+void castRays(const View& V, Store& store, int x0, int y0, int w, int h, Scratch& S,
               const std::vector<std::uint32_t>& offsets, Image& image, WalkCounters& C) {
     const int n = w * h;
     if (S.rays.size() < std::size_t(n)) {
@@ -1900,11 +1870,12 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, ThreadS
 
 }  // namespace
 
-void castTile(const View& V, int tileIndex, ThreadScratch& scratch, Image& image, WalkCounters& C) {
+void castTileImpl(const View& V, int tileIndex, ThreadScratch& scratch, Image& image,
+                  WalkCounters& C) {
     const int tx = tileIndex % V.tilesX, ty = tileIndex / V.tilesX;
     const int x0 = tx * V.tile, y0 = ty * V.tile;
     const int w = std::min(V.tile, V.width - x0), h = std::min(V.tile, V.height - y0);
-    ThreadScratch::Impl& S = *scratch.impl();
+    Scratch& S = scratchOf(scratch);
     std::vector<std::uint32_t> offsets;
     gatherEntries(V, tx, ty, x0, y0, w, h, S, offsets);
     switch (V.method) {
@@ -1928,4 +1899,22 @@ void castTile(const View& V, int tileIndex, ThreadScratch& scratch, Image& image
     }
 }
 
+}  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::walk
+
+namespace tetcast::TETCAST_ISA_NS {
+#if defined(__AVX2__)
+extern const bool kLaneSteps = true;
+#else
+extern const bool kLaneSteps = false;
+#endif
+void castTile(const walk::View& view, int tileIndex, walk::ThreadScratch& scratch, Image& image,
+              walk::WalkCounters& counters) {
+    walk::TETCAST_ISA_NS::castTileImpl(view, tileIndex, scratch, image, counters);
+}
+void computeVdfi(const walk::View& view, Index face, const Triangle& corners, walk::FaceVdfi& out) {
+    walk::TETCAST_ISA_NS::computeVdfi(view, face, corners, out);
+}
+}  // namespace tetcast::TETCAST_ISA_NS
+
+#include <tetcast/render/detail/isa_end.h>

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -217,7 +218,8 @@ struct View {
 
     /// The VDFI of face `face` into `out` (a buffer slot), from its ascending corners (the walk
     /// takes them from a tet of the face: faceCorners). The single function every method uses,
-    /// so all give one image.
+    /// so all give one image; every instruction-set level computes the same bits (the running
+    /// level's kernel; the walk calls its own level's directly).
     void computeVdfi(Index face, const Triangle& corners, FaceVdfi& out) const;
 };
 
@@ -230,22 +232,26 @@ struct alignas(64) WalkCounters {
     void add(const WalkCounters& o);
 };
 
-/// Per-thread scratch (buffers persist across tiles of a frame; reset per frame).
+/// Per-thread scratch (buffers persist across tiles of a frame; reset per frame). Its buffers are
+/// the running level's kernel's (State), made by that kernel's castTile.
 class ThreadScratch {
   public:
-    ThreadScratch();
-    ~ThreadScratch();
-    ThreadScratch(ThreadScratch&&) noexcept;
-    /// Clears the hashed buffer for a new view: `slots` slots in sets of `ways`.
+    /// A kernel's per-thread buffers: a type of each level's tet_walk.cpp.
+    struct State {
+        virtual ~State() = default;
+        int level = -1;  ///< TETCAST_ISA_LEVEL of the kernel that made it
+    };
+    /// Clears the hashed buffer for a new view: `slots` slots in sets of `ways` (done by the
+    /// kernel, at its next castTile).
     void resetForView(int slots, int ways);
-    struct Impl;
-    Impl* impl() { return mImpl; }
 
-  private:
-    Impl* mImpl;
+    std::unique_ptr<State> state;
+    int slots = 1, ways = 1;  ///< resetForView's
+    bool reset = true;        ///< resetForView called since the kernel last cleared
 };
 
-/// Casts every ray of tile `tileIndex` into `image`.
+/// Casts every ray of tile `tileIndex` into `image`, with the running level's kernel (the
+/// renderer calls its own table's, chosen once per frame).
 void castTile(const View& view, int tileIndex, ThreadScratch& scratch, Image& image,
               WalkCounters& counters);
 
@@ -256,8 +262,8 @@ int effectiveWays(int slots, int ways);
 /// Bytes one thread's hashed buffer holds for `slots` slots (records, keys and ages).
 std::size_t hashedBufferBytes(int slots);
 
-/// Whether the lanes walk has its SIMD step (AVX2 at compile time). Without it every lanes
-/// crossing is group's step, and View::laneVertices need not be built.
+/// Whether the running level's lanes walk has its SIMD step (AVX2 and up). Without it every
+/// lanes crossing is group's step, and View::laneVertices need not be built.
 bool laneStepsCompiled();
 
 }  // namespace tetcast::walk

@@ -12,11 +12,11 @@
 #include <cstdint>
 #include <vector>
 
-#if defined(__AVX2__)
-#include <immintrin.h>
-#endif
-
 namespace tetcast {
+
+namespace detail {
+struct IntegratorAccess;
+}
 
 /// Four doubles in this order: evalInterval and the integrator read them as one SIMD register.
 struct TfSample {
@@ -55,7 +55,9 @@ class TransferFunction {
     double intervalHi(std::size_t j) const { return mIntervals[j].hi; }
 
   private:
-    friend class SegmentIntegrator;  // integrateBatch and loadLane read the intervals directly
+    // integrateBatch, integrateLanes and loadLane read the intervals directly.
+    friend class SegmentIntegrator;
+    friend struct detail::IntegratorAccess;
     void buildLookup();
 
     std::vector<double> mValues;
@@ -96,18 +98,10 @@ inline TfSample TransferFunction::evalInterval(std::size_t j, double v) const {
     double t = (v - I.lo) * I.invWidth;
     t = t > 0 ? (t < 1 ? t : 1) : 0;  // also maps NaN to 0
     TfSample out;
-#if defined(__AVX2__)
-    // The four channels a lane each, the scalar operations: the same bits. Colours cannot go
-    // below 0 (t is in [0, 1] and both ends are >= 0), so the clamp of sigma may take them all.
-    const __m256d x = _mm256_add_pd(_mm256_loadu_pd(&I.base.r),
-                                    _mm256_mul_pd(_mm256_set1_pd(t), _mm256_loadu_pd(&I.slope.r)));
-    _mm256_storeu_pd(&out.r, _mm256_max_pd(x, _mm256_setzero_pd()));
-#else
     out.r = I.base.r + t * I.slope.r;
     out.g = I.base.g + t * I.slope.g;
     out.b = I.base.b + t * I.slope.b;
     out.sigma = std::max(0.0, I.base.sigma + t * I.slope.sigma);
-#endif
     return out;
 }
 

@@ -1,0 +1,43 @@
+// Internal: opens a kernel translation unit's ISA region (no include guard: once per unit, after
+// every header that is not ISA-specific and before those that are, closed by isa_end.h).
+//
+// The kernel units (tet_walk.cpp, integrator_kernels.cpp) are compiled once per level with
+// TETCAST_ISA_LEVEL = 0 (sse4), 1 (avx2), 2 (avx512) or 3 (native, TETCAST_NATIVE=ON) and
+// TETCAST_ISA_NS = isa_sse4, ... The level's instructions are enabled by `#pragma GCC target`
+// here, after the standard and library headers: GCC gives a function the target options in
+// force where it is defined, so the inline functions and templates of those headers (std::vector,
+// std::sort, Vec3d, ...) stay baseline code in every unit, and the linker's choice among their
+// copies never puts an AVX instruction on a baseline path. Everything defined after this point
+// is in a per-level namespace (TETCAST_ISA_NS) or has internal linkage. The baseline may inline
+// into the kernels (its instructions are a subset); tests/install/isa_symbols_test.sh checks the
+// archives.
+#if !defined(TETCAST_ISA_LEVEL)
+#error "isa_begin.h: a kernel unit is compiled with TETCAST_ISA_LEVEL"
+#endif
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cfloat>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <immintrin.h>
+
+#include <tetcast/render/detail/isa_namespace.h>
+
+#define TETCAST_ISA_REGION 1
+
+#if TETCAST_ISA_LEVEL == 1
+#pragma GCC push_options
+#pragma GCC target("avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
+#elif TETCAST_ISA_LEVEL == 2
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512vl,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
+#endif
