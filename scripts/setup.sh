@@ -16,6 +16,8 @@ PKGS=(
   python3-matplotlib python3-mpmath         # benchmark plots, quadrature error tables
   libcgal-demo                              # CGAL's data set: the real surfaces of the tests
   python3-vtk9                              # VTK's writers make test files at test time
+  qemu-user                                 # tests: the tool on CPUs without AVX2 / AVX-512
+  libsimde-dev                              # the SSE level runs the AVX2 kernels on SSE4.2
 )
 missing=()
 for p in "${PKGS[@]}"; do

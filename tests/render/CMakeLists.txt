@@ -2,3 +2,5 @@ tetcast_add_gtest(test_integrator SOURCES integrator_test.cpp LIBS tetcast_rende
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
     include(render.cmake)
 endif()
+tetcast_add_gtest(test_isa SOURCES isa_test.cpp reference.cpp
+    LIBS tetcast_render tetcast_core Boost::headers)

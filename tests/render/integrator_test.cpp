@@ -16,6 +16,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/render/integrator.h>
+#include <tetcast/render/isa.h>
 #include <tetcast/render/preintegration_table.h>
 #include <tetcast/render/segment_weights.h>
 #include <tetcast/render/transfer_function.h>
@@ -667,37 +668,55 @@ class SegmentChains {
     std::uniform_real_distribution<double> mUni{-0.3, 1.3}, mU01{0, 1}, mDecades{-4, 2};
 };
 
+// The instruction-set levels this CPU runs, each forced in turn (the best one restored after).
+std::vector<IsaLevel> supportedLevels() {
+    std::vector<IsaLevel> out;
+    for (IsaLevel l : {IsaLevel::Sse4, IsaLevel::Avx2, IsaLevel::Avx512})
+        if (isaSupported(l)) out.push_back(l);
+    return out;
+}
+struct RestoreIsa {
+    ~RestoreIsa() { forceIsa(bestIsa()); }
+};
+
 TEST(Integrator, BatchGivesTheSameBits) {
     // Rays of a group: each round a random subset of seven rays takes one segment of its
     // chain (seven, so the last lanes of a batch are often empty), integrated in one batch;
     // the same segments one by one, with and without a cursor, must give the same bits
-    // (SegmentChains: every tier, control points, NaN, zero lengths).
+    // (SegmentChains: every tier, control points, NaN, zero lengths). On every level this CPU
+    // has (the batch kernel is each level's).
     constexpr int kRays = 7;
-    for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
-        for (const char* kind : {"exact", "preintegrated", "constant"}) {
-            const SegmentIntegrator in(tf, spec(kind));
-            SegmentChains chains(tf, 23);
-            RayAccumulator single[kRays], batched[kRays], plain[kRays];
-            TfCursor singleCursor[kRays], batchCursor[kRays];
-            double v[kRays];
-            std::fill(v, v + kRays, 0.5);
-            for (int round = 0; round < 6000; ++round) {
-                std::vector<SegmentJob> jobs;
-                for (int ray = 0; ray < kRays; ++ray) {
-                    double start, next, len;
-                    if (!chains.step(v[ray], start, next, len)) continue;
-                    in.integrate(start, next, len, single[ray], singleCursor[ray]);
-                    in.integrate(start, next, len, plain[ray]);
-                    jobs.push_back({start, next, len, &batched[ray], &batchCursor[ray]});
-                }
-                in.integrateBatch(jobs.data(), jobs.size());
-                for (int ray = 0; ray < kRays; ++ray) {
-                    ASSERT_EQ(0, std::memcmp(&single[ray], &batched[ray], sizeof single[ray]))
-                        << kind << " round " << round << " ray " << ray;
-                    ASSERT_EQ(0, std::memcmp(&plain[ray], &batched[ray], sizeof plain[ray]))
-                        << kind << " round " << round << " ray " << ray;
-                    if (batched[ray].transmittance < 1e-3)
-                        single[ray] = batched[ray] = plain[ray] = RayAccumulator{};
+    RestoreIsa restore;
+    for (IsaLevel level : supportedLevels()) {
+        for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
+            for (const char* kind : {"exact", "preintegrated", "constant"}) {
+                const SegmentIntegrator in(tf, spec(kind));
+                SegmentChains chains(tf, 23);
+                RayAccumulator single[kRays], batched[kRays], plain[kRays];
+                TfCursor singleCursor[kRays], batchCursor[kRays];
+                double v[kRays];
+                std::fill(v, v + kRays, 0.5);
+                for (int round = 0; round < 6000; ++round) {
+                    std::vector<SegmentJob> jobs;
+                    for (int ray = 0; ray < kRays; ++ray) {
+                        double start, next, len;
+                        if (!chains.step(v[ray], start, next, len)) continue;
+                        in.integrate(start, next, len, single[ray], singleCursor[ray]);
+                        in.integrate(start, next, len, plain[ray]);
+                        jobs.push_back({start, next, len, &batched[ray], &batchCursor[ray]});
+                    }
+                    forceIsa(level);
+                    in.integrateBatch(jobs.data(), jobs.size());
+                    for (int ray = 0; ray < kRays; ++ray) {
+                        ASSERT_EQ(0, std::memcmp(&single[ray], &batched[ray], sizeof single[ray]))
+                            << isaName(level) << " " << kind << " round " << round << " ray "
+                            << ray;
+                        ASSERT_EQ(0, std::memcmp(&plain[ray], &batched[ray], sizeof plain[ray]))
+                            << isaName(level) << " " << kind << " round " << round << " ray "
+                            << ray;
+                        if (batched[ray].transmittance < 1e-3)
+                            single[ray] = batched[ray] = plain[ray] = RayAccumulator{};
+                    }
                 }
             }
         }
@@ -724,54 +743,61 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
     // a rule too coarse for its depth fails (tried, before the series: the shallowest
     // Gauss-Legendre tier present gave 1.2e-9; with the series' double terms of degree 2 in float,
     // 2.5e-10).
+    // On every level this CPU has (the SSE level: the same rules unfused).
     constexpr int kLanes = 16;
-    for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
-        for (const char* kind : {"exact", "preintegrated", "constant"}) {
-            const SegmentIntegrator in(tf, spec(kind));
-            SegmentChains chains(tf, 29);
-            std::vector<double> store(LaneIntegrals::size(kLanes));
-            const LaneIntegrals lanes{store.data()};
-            RayAccumulator single[kLanes];
-            TfCursor singleCursor[kLanes];
-            double v[kLanes];
-            std::fill(v, v + kLanes, 0.5);
-            for (int i = 0; i < kLanes; ++i)
-                in.loadLane(lanes, std::size_t(i), RayAccumulator{}, TfCursor{});
-            double worst = 0;
-            for (int round = 0; round < 4000; ++round) {
-                int masks[2] = {0, 0};
-                for (int i = 0; i < kLanes; ++i) {
-                    double start, next, len;
-                    if (!chains.step(v[i], start, next, len)) continue;
-                    in.integrate(start, next, len, single[i], singleCursor[i]);
-                    lanes.at(LaneIntegrals::SegFront, std::size_t(i)) = start;
-                    lanes.at(LaneIntegrals::SegBack, std::size_t(i)) = next;
-                    lanes.at(LaneIntegrals::SegLength, std::size_t(i)) = len;
-                    masks[i / 8] |= 1 << (i % 8);
-                }
-                in.integrateLanes(lanes, masks, 2);
-                for (int i = 0; i < kLanes; ++i) {
-                    RayAccumulator acc;
-                    TfCursor cursor;
-                    in.storeLane(lanes, std::size_t(i), acc, cursor);
-                    ASSERT_EQ(0, std::memcmp(&cursor.sample, &singleCursor[i].sample,
-                                             sizeof cursor.sample))
-                        << kind << " round " << round << " lane " << i;
-                    ASSERT_EQ(cursor.interval, singleCursor[i].interval);
-                    ASSERT_TRUE(cursor.v == singleCursor[i].v ||
-                                (std::isnan(cursor.v) && std::isnan(singleCursor[i].v)));
-                    const double gap = relativeGap(acc, single[i]);
-                    worst = std::max(worst, gap);
-                    ASSERT_LE(gap, 2e-11) << kind << " round " << round << " lane " << i;
-                    if (acc.transmittance < 1e-3) {
-                        single[i] = RayAccumulator{};
-                        in.loadLane(lanes, std::size_t(i), RayAccumulator{}, cursor);
+    RestoreIsa restore;
+    for (IsaLevel level : supportedLevels()) {
+        for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
+            for (const char* kind : {"exact", "preintegrated", "constant"}) {
+                const SegmentIntegrator in(tf, spec(kind));
+                SegmentChains chains(tf, 29);
+                std::vector<double> store(LaneIntegrals::size(kLanes));
+                const LaneIntegrals lanes{store.data()};
+                RayAccumulator single[kLanes];
+                TfCursor singleCursor[kLanes];
+                double v[kLanes];
+                std::fill(v, v + kLanes, 0.5);
+                for (int i = 0; i < kLanes; ++i)
+                    in.loadLane(lanes, std::size_t(i), RayAccumulator{}, TfCursor{});
+                double worst = 0;
+                for (int round = 0; round < 4000; ++round) {
+                    int masks[2] = {0, 0};
+                    for (int i = 0; i < kLanes; ++i) {
+                        double start, next, len;
+                        if (!chains.step(v[i], start, next, len)) continue;
+                        in.integrate(start, next, len, single[i], singleCursor[i]);
+                        lanes.at(LaneIntegrals::SegFront, std::size_t(i)) = start;
+                        lanes.at(LaneIntegrals::SegBack, std::size_t(i)) = next;
+                        lanes.at(LaneIntegrals::SegLength, std::size_t(i)) = len;
+                        masks[i / 8] |= 1 << (i % 8);
+                    }
+                    forceIsa(level);
+                    in.integrateLanes(lanes, masks, 2);
+                    for (int i = 0; i < kLanes; ++i) {
+                        RayAccumulator acc;
+                        TfCursor cursor;
+                        in.storeLane(lanes, std::size_t(i), acc, cursor);
+                        ASSERT_EQ(0, std::memcmp(&cursor.sample, &singleCursor[i].sample,
+                                                 sizeof cursor.sample))
+                            << kind << " round " << round << " lane " << i;
+                        ASSERT_EQ(cursor.interval, singleCursor[i].interval);
+                        ASSERT_TRUE(cursor.v == singleCursor[i].v ||
+                                    (std::isnan(cursor.v) && std::isnan(singleCursor[i].v)));
+                        const double gap = relativeGap(acc, single[i]);
+                        worst = std::max(worst, gap);
+                        ASSERT_LE(gap, 2e-11)
+                            << isaName(level) << " " << kind << " round " << round << " lane " << i;
+                        if (acc.transmittance < 1e-3) {
+                            single[i] = RayAccumulator{};
+                            in.loadLane(lanes, std::size_t(i), RayAccumulator{}, cursor);
+                        }
                     }
                 }
+                char text[32];
+                std::snprintf(text, sizeof text, "%.3g", worst);
+                RecordProperty(std::string("worst_relative_gap_") + isaName(level) + "_" + kind,
+                               text);
             }
-            char text[32];
-            std::snprintf(text, sizeof text, "%.3g", worst);
-            RecordProperty(std::string("worst_relative_gap_") + kind, text);
         }
     }
 }

@@ -30,5 +30,9 @@ foreach(level IN LISTS _tetcast_isa_levels)
         TETCAST_ISA_LEVEL=${_tetcast_isa_index_${level}} TETCAST_ISA_NS=isa_${level})
     target_link_libraries(${lib} PRIVATE tetcast_core Imath::Imath Boost::headers
                                          $<BUILD_INTERFACE:tetcast_flags>)
+    if(level STREQUAL "sse4")
+        # SIMDe's 256-bit types in registers of 128 (internal, inlined functions only).
+        target_compile_options(${lib} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
+    endif()
     target_sources(tetcast_render PRIVATE $<TARGET_OBJECTS:${lib}>)
 endforeach()

@@ -17,7 +17,7 @@ using Access = detail::IntegratorAccess;
 constexpr double kMinTransmittance = detail::IntegratorAccess::kMinTransmittance;
 }  // namespace
 
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 namespace {
 inline __m256d select(__m256d mask, __m256d yes, __m256d no) {
     return _mm256_blendv_pd(no, yes, mask);
@@ -190,7 +190,7 @@ __attribute__((always_inline)) inline void composite4(Batch4& q, const detail::L
 // and transposed, channels to registers.
 void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::size_t n) {
     [[maybe_unused]] const IntegratorSpec& mSpec = self.spec();
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
     if (mSpec.kind == IntegratorKind::Exact) {
         const TransferFunction& tf = Access::tf(self);
         const std::size_t nIntervals = tf.size();  // interval indices 0..size()
@@ -264,7 +264,7 @@ void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::
                        *jobs[i].cursor);
 }
 
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 namespace {
 #if TETCAST_AVX512
 // max and min through their masked forms (see detail::toFloat8).
@@ -380,9 +380,15 @@ __attribute__((always_inline)) inline int fastGroup8(double* d, int candidates) 
 // Half a group of the lanes walk between prepareHalf and finishHalf: its fast lanes, those of
 // them in the series tier, their depths and back samples.
 struct LaneHalf {
-    __m256d aRaw = _mm256_setzero_pd(), bRaw = _mm256_setzero_pd();
-    __m256d br = _mm256_setzero_pd(), bg = br, bb = br, bs = br;
-    int fast = 0, series = 0;
+    // A constructor of its own, not default member initializers: GCC does not give an implicit
+    // constructor the unit's #pragma GCC target, and the AVX intrinsics would not inline there.
+    LaneHalf() {
+        aRaw = bRaw = br = bg = bb = bs = _mm256_setzero_pd();
+        fast = series = 0;
+    }
+    __m256d aRaw, bRaw;
+    __m256d br, bg, bb, bs;
+    int fast, series;
 };
 
 // prepare4 on the lanes `candidates` of the half whose rows start at d.
@@ -451,7 +457,7 @@ void integrateLanes(const SegmentIntegrator& self, const LaneIntegrals& s, const
         const int mask = masks[g] & 0xff;
         if (!mask) continue;
         int slow = mask;
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
         if (mSpec.kind == IntegratorKind::Exact) {
             double* block = s.data + g * LaneIntegrals::kFields * 8;
 #if TETCAST_AVX512

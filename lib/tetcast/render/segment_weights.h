@@ -144,7 +144,7 @@ inline SegmentWeights glWeights(const GlRule<N>& g, double a, double b, ExpFn ex
     const double halfD = 0.5 * d;
     double f[N], k[N];
     int i = 0;
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
     for (; i + 4 <= N; i += 4) {
         const Lanes4 x = Lanes4::load(&g.x[std::size_t(i)]);
         const Lanes4 p = (Lanes4(a) + Lanes4(d) * x) * expFn((Lanes4(a) + Lanes4(halfD) * x) * x);
@@ -172,7 +172,7 @@ inline SegmentWeights glWeights(const GlRule<N>& g, double a, double b, ExpFn ex
     return w;
 }
 
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 /// glWeights for four pieces (Lanes4) or eight (Lanes8), one a lane. kFused false: lane i holds
 /// the bits of glWeights(g, a[i], b[i], expFn), node by node the same operations, and the sums
 /// in node order. kFused true: fused multiply-adds throughout, the same rule and accuracy in fewer
@@ -281,7 +281,7 @@ struct SeriesWeights {
     }
 };
 
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 /// The series tier for the eight lanes of the lanes walk (SegmentIntegrator::integrateLanes),
 /// as two registers of four: SeriesWeights' expansion with its terms of degree <= 2 in
 /// (s, beta) in double and the rest, at most s^3 / 12 of the weights (s <= kSeriesDepth), in

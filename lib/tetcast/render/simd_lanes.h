@@ -26,7 +26,7 @@
 namespace tetcast::detail {
 inline namespace TETCAST_ISA_NS {
 
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 /// Four doubles, one Gauss-Legendre node a lane: the same operations as on a double, lane by
 /// lane, so a node's value has the same bits in a lane as in scalar code.
 struct Lanes4 {
@@ -53,12 +53,15 @@ inline Lanes4 operator/(Lanes4 x, Lanes4 y) {
 inline Lanes4 mulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
     return x * y + z;
 }
-#if defined(__FMA__)
-/// x * y + z in one rounding: the lanes integrator's rules (no scalar or SSE counterpart).
+/// x * y + z in one rounding where there is FMA (the lanes integrator's rules), else in two (the
+/// SSE level's emulated lanes).
 inline Lanes4 fusedMulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
+#if defined(__FMA__)
     return Lanes4(_mm256_fmadd_pd(x.v, y.v, z.v));
-}
+#else
+    return x * y + z;
 #endif
+}
 #endif
 
 #if TETCAST_AVX512

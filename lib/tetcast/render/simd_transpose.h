@@ -11,7 +11,7 @@
 #error "simd_transpose.h: in a kernel unit, include it after detail/isa_begin.h"
 #endif
 
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 namespace tetcast::simd {
 inline namespace TETCAST_ISA_NS {
 

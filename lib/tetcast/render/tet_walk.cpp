@@ -152,7 +152,7 @@ __attribute__((noinline)) void degenerateEdge(const View& V, const Vec3d& A, con
 // same expressions in the same order as the scalar one (same bits).
 void computeVdfi(const View& V, Index face, const Triangle& tri, FaceVdfi& out) {
     static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {0, 2}};
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
     if (!V.ortho) {
         const __m256d cx = _mm256_load_pd(V.frame[0]), cy = _mm256_load_pd(V.frame[1]),
                       cz = _mm256_load_pd(V.frame[2]), o = _mm256_load_pd(V.frame[3]),
@@ -551,7 +551,7 @@ class HashStore {
             return hitMask ? __builtin_ctz(unsigned(hitMask)) : -1;
         }
 #endif
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
         if constexpr (kWays > 0 && kWays % 8 == 0) {
             // Chunks of 8 ways: the hit by key compares, the victim by a min over the ages.
             constexpr int kChunks = kWays / 8;
@@ -765,7 +765,7 @@ inline bool setLaneFace(const View& V, LaneGroup& q, int lane, Index t, int k) {
 // (4M-tet box, 1024x1024, alternating pairs).
 constexpr int kInterleave = 4;
 
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 namespace {
 // A lane step's exit point (Lanes4 or Lanes8: the same operations, so the same bits) from the
 // exit face's corners: offsets (ex, ey) from the pixel centre's screen point, 1/z (fa) and v/z
@@ -1015,7 +1015,7 @@ void laneSteps(const View&, const std::int32_t* const*, const std::int32_t* cons
 }
 #endif
 
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 // TetAdjacency::tetOrNone of eight half-faces (kBoundary is all ones).
 inline __m256i nextTets(__m256i across) {
     const __m256i boundary = _mm256_cmpeq_epi32(across, _mm256_set1_epi32(-1));
@@ -1025,7 +1025,7 @@ inline __m256i nextTets(__m256i across) {
 
 // The lanes i of the eight half-faces at `across` with across[i] == kBoundary, as bits.
 inline int boundaryLanes(const std::int32_t* across) {
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
     const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(across));
     return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, _mm256_set1_epi32(-1))));
 #else
@@ -1039,7 +1039,7 @@ inline int boundaryLanes(const std::int32_t* across) {
 inline int lanesBelow(const double* x, double limit) {
 #if TETCAST_AVX512
     return _mm512_cmp_pd_mask(_mm512_loadu_pd(x), _mm512_set1_pd(limit), _CMP_LT_OQ);
-#elif defined(__AVX2__)
+#elif TETCAST_SIMD_AVX2
     const __m256d l = _mm256_set1_pd(limit);
     return _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(x), l, _CMP_LT_OQ)) |
            (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(x + 4), l, _CMP_LT_OQ)) << 4);
@@ -1060,7 +1060,7 @@ constexpr auto kLaneSteps = laneStepTable(std::make_index_sequence<kInterleave>{
 // and entered through a face. tIn and kIn get their tet and corner, 0 elsewhere.
 inline int eligibleLanes(const std::int32_t* tet, const std::int32_t* entryK, std::int32_t* tIn,
                          std::int32_t* kIn) {
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
     const __m256i t = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(tet));
     const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(entryK));
     const __m256i bad = _mm256_or_si256(_mm256_cmpeq_epi32(t, _mm256_set1_epi32(-1)),
@@ -1465,7 +1465,7 @@ class Walker {
             _mm256_mask_storeu_epi32(q.crossings, okm,
                                      _mm256_add_epi32(crossings, _mm256_set1_epi32(1)));
         }
-#elif defined(__AVX2__)
+#elif TETCAST_SIMD_AVX2
         const __m256d zero = _mm256_setzero_pd();
         for (int h = 0; h < 2; ++h) {
             const int o = 4 * h;
@@ -1521,7 +1521,7 @@ class Walker {
         for (int m = lost; m; m &= m - 1) R[base + __builtin_ctz(unsigned(m))].lost = true;
         for (int m = ok; m; m &= m - 1) {
             const int k = __builtin_ctz(unsigned(m));
-#if !defined(__AVX2__)
+#if !TETCAST_SIMD_AVX2
             double t1 = L.t[k] >= q.t[k] ? L.t[k] : q.t[k];
             double t0 = q.t[k], v0 = q.v[k];
             const double v1 = V.pointField() ? L.v[k] : 0.0;
@@ -1532,7 +1532,7 @@ class Walker {
             t0s[k] = t0, t1s[k] = t1, v0s[k] = v0, v1s[k] = v1, lens[k] = (t1 - t0) * q.scale[k];
 #endif
             const std::uint32_t across = std::uint32_t(L.across[k]);
-#if !defined(__AVX2__)
+#if !TETCAST_SIMD_AVX2
             mask |= int(t1s[k] > 0) << k;
             q.t[k] = t1s[k];
             q.v[k] = v1s[k];
@@ -1903,7 +1903,7 @@ void castTileImpl(const View& V, int tileIndex, ThreadScratch& scratch, Image& i
 }  // namespace tetcast::walk
 
 namespace tetcast::TETCAST_ISA_NS {
-#if defined(__AVX2__)
+#if TETCAST_SIMD_AVX2
 extern const bool kLaneSteps = true;
 #else
 extern const bool kLaneSteps = false;

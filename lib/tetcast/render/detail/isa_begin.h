@@ -30,14 +30,30 @@
 
 #include <immintrin.h>
 
-#include <tetcast/render/detail/isa_namespace.h>
-
-#define TETCAST_ISA_REGION 1
-
-#if TETCAST_ISA_LEVEL == 1
+#if TETCAST_ISA_LEVEL == 0
+// The SSE level runs the AVX2 code on SSE4.2 registers: SIMDe's AVX2 intrinsics, each the same
+// lane-by-lane operation (two 128-bit halves), so the lanes walk takes the same decisions; its
+// fused multiply-adds are a multiply and an add (no FMA here), which the lanes integrator's
+// rules tolerate (Isa.ForcedLevelsGiveTheSameOrBoundedImages). SIMDe's functions are static
+// inline: internal linkage.
+#define SIMDE_ENABLE_NATIVE_ALIASES
+#include <simde/x86/avx2.h>
+#include <simde/x86/fma.h>
+#define TETCAST_SIMD_AVX2 1
+#elif TETCAST_ISA_LEVEL == 1
 #pragma GCC push_options
 #pragma GCC target("avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
+#define TETCAST_SIMD_AVX2 1
 #elif TETCAST_ISA_LEVEL == 2
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512vl,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
+#define TETCAST_SIMD_AVX2 1
+#elif defined(__AVX2__)
+#define TETCAST_SIMD_AVX2 1
+#else
+#define TETCAST_SIMD_AVX2 0
 #endif
+
+#include <tetcast/render/detail/isa_namespace.h>
+
+#define TETCAST_ISA_REGION 1

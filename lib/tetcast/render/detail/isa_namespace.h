@@ -10,3 +10,13 @@
 #ifndef TETCAST_ISA_NS
 #define TETCAST_ISA_NS isa_base
 #endif
+
+/// Whether the AVX2 code paths are compiled: in a kernel unit, at every level but a native SSE
+/// one (isa_begin.h: the SSE level emulates them); elsewhere, where the compiler targets AVX2.
+#if !defined(TETCAST_SIMD_AVX2)
+#if defined(__AVX2__)
+#define TETCAST_SIMD_AVX2 1
+#else
+#define TETCAST_SIMD_AVX2 0
+#endif
+#endif
