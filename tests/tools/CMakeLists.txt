@@ -4,3 +4,7 @@ if(TARGET tetcast_tool)
     tetcast_add_gtest(test_batch_render SOURCES batch_render_test.cpp
         LIBS tetcast_render tetcast_core nlohmann_json::nlohmann_json)
 endif()
+# The tool under qemu-user as other CPUs, and at each forced instruction-set level.
+if(TARGET tetcast_tool)
+    tetcast_add_gtest(test_isa_tool SOURCES isa_qemu_test.cpp LIBS tetcast_render tetcast_core)
+endif()
