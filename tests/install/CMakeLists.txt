@@ -11,3 +11,19 @@ add_test(NAME install_find_package
         -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
         -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 300 LABELS install)
+
+# The installed static libraries carry AVX only inside the dispatched kernels (portable builds).
+if(NOT TETCAST_NATIVE)
+    find_program(TETCAST_OBJDUMP objdump)
+    if(TETCAST_OBJDUMP)
+        set(_tetcast_archives $<TARGET_FILE:tetcast_core> $<TARGET_FILE:tetcast_render>)
+        foreach(t tetcast_surface tetcast_vdb tetcast_tetgen)
+            if(TARGET ${t})
+                list(APPEND _tetcast_archives $<TARGET_FILE:${t}>)
+            endif()
+        endforeach()
+        add_test(NAME archives_avx_only_in_kernels
+            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/avx_outside_kernels.sh ${_tetcast_archives})
+        set_tests_properties(archives_avx_only_in_kernels PROPERTIES LABELS install)
+    endif()
+endif()
