@@ -36,7 +36,8 @@ bool cpuHas(IsaLevel level) {
                    __builtin_cpu_supports("bmi2");
         case IsaLevel::Avx512:
             return cpuHas(IsaLevel::Avx2) && __builtin_cpu_supports("avx512f") &&
-                   __builtin_cpu_supports("avx512vl");
+                   __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
+                   __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512cd");
     }
     return false;
 }
@@ -48,7 +49,7 @@ const char* lacks(IsaLevel level) {
         case IsaLevel::Avx2:
             return "AVX2, FMA, BMI1 and BMI2";
         case IsaLevel::Avx512:
-            return "AVX-512F and AVX-512VL";
+            return "AVX-512F, CD, BW, DQ and VL";
     }
     return "?";
 }

@@ -13,7 +13,7 @@ namespace tetcast {
 enum class IsaLevel {
     Sse4,    ///< SSE4.2 (x86-64-v2): the lanes walk takes group's step
     Avx2,    ///< AVX2 and FMA: four lanes a register
-    Avx512,  ///< AVX-512F and VL: eight lanes a register
+    Avx512,  ///< AVX-512F, CD, BW, DQ and VL (Skylake-SP and later): eight lanes a register
 };
 
 /// "sse4", "avx2", "avx512".

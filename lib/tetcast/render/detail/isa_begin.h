@@ -46,7 +46,7 @@
 #define TETCAST_SIMD_AVX2 1
 #elif TETCAST_ISA_LEVEL == 2
 #pragma GCC push_options
-#pragma GCC target("avx512f,avx512vl,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
+#pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512cd,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
 #define TETCAST_SIMD_AVX2 1
 #elif defined(__AVX2__)
 #define TETCAST_SIMD_AVX2 1
