@@ -21,16 +21,16 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", [] {
         std::string supported;
         for (auto l : {tetcast::IsaLevel::Sse4, tetcast::IsaLevel::Avx2, tetcast::IsaLevel::Avx512})
-            if (tetcast::isaSupported(l)) supported += std::string(supported.empty() ? "" : " ") +
-                                                       tetcast::isaName(l);
-        return std::string("tetcast ") + tetcast::kVersion + "\nkernels: " +
-               tetcast::isaName(tetcast::activeIsa()) + " (this CPU and build: " + supported +
+            if (tetcast::isaSupported(l))
+                supported += std::string(supported.empty() ? "" : " ") + tetcast::isaName(l);
+        return std::string("tetcast ") + tetcast::kVersion +
+               "\nkernels: " + tetcast::isaName(tetcast::activeIsa()) +
+               " (this CPU and build: " + supported +
                (tetcast::isaNativeBuild() ? "; TETCAST_NATIVE build)" : "; portable build)");
     });
     // Before or after the subcommand (fallthrough); overrides TETCAST_ISA.
     app.add_option_function<std::string>(
-           "--isa",
-           [](const std::string& level) { tetcast::forceIsa(tetcast::parseIsa(level)); },
+           "--isa", [](const std::string& level) { tetcast::forceIsa(tetcast::parseIsa(level)); },
            "Run the render kernels at this instruction-set level: sse4, avx2 or avx512 (default: "
            "$TETCAST_ISA, else the best this CPU has)")
         ->type_name("LEVEL")

@@ -7,15 +7,14 @@
 
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 
-
 #if defined(__AVX2__)
 #include <immintrin.h>
 #endif
 
 #include <tetcast/core/error.h>
-#include <tetcast/render/preintegration_table.h>
 #include <tetcast/render/detail/integrator_access.h>
 #include <tetcast/render/detail/kernels.h>
+#include <tetcast/render/preintegration_table.h>
 #include <tetcast/render/segment_weights.h>
 
 namespace tetcast {

@@ -143,7 +143,8 @@ __attribute__((always_inline)) inline void tierWeights4(__m256d aRaw, __m256d bR
     } else if (m8) {
         detail::glWeightsLanes<true>(detail::kGl8, A, Bd, detail::ExpUnitRule<true>{}, wf, wb, wt);
     } else if (m6 | mSeries) {
-        detail::glWeightsLanes<true>(detail::kGl6, A, Bd, detail::ExpSmall9Rule<true>{}, wf, wb, wt);
+        detail::glWeightsLanes<true>(detail::kGl6, A, Bd, detail::ExpSmall9Rule<true>{}, wf, wb,
+                                     wt);
     }
     if (mDeep) {
         alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
@@ -253,8 +254,8 @@ void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::
             }
             for (int k = 0; k < 4; ++k)
                 if (J[k] != &spare && !((fast >> k) & 1))
-                    Access::integrateImpl(self, J[k]->vFront, J[k]->vBack, J[k]->length,
-                                          *J[k]->acc, J[k]->cursor);
+                    Access::integrateImpl(self, J[k]->vFront, J[k]->vBack, J[k]->length, *J[k]->acc,
+                                          J[k]->cursor);
         }
         return;
     }
@@ -293,7 +294,8 @@ inline void tierWeights8(__m512d aRaw, __m512d bRaw, int fast, detail::Lanes8& w
     if (m8)
         detail::glWeightsLanes<true>(detail::kGl8, A, Bd, detail::ExpUnitRule<true>{}, wf, wb, wt);
     else if (fast & ~mDeep)
-        detail::glWeightsLanes<true>(detail::kGl6, A, Bd, detail::ExpSmall9Rule<true>{}, wf, wb, wt);
+        detail::glWeightsLanes<true>(detail::kGl6, A, Bd, detail::ExpSmall9Rule<true>{}, wf, wb,
+                                     wt);
     if (mDeep) {
         alignas(64) double fa[8], fb[8], ff[8], fk[8], fz[8];
         _mm512_store_pd(fa, a);

@@ -3,10 +3,10 @@
 namespace tetcast::kernels {
 
 namespace {
-#define TETCAST_KERNEL_TABLE(level, ns)                                                   \
-    Table {                                                                               \
-        level, ns::kLaneSteps, &ns::castTile, &ns::computeVdfi, &ns::integrateBatch,      \
-            &ns::integrateLanes                                                           \
+#define TETCAST_KERNEL_TABLE(level, ns)                                              \
+    Table {                                                                          \
+        level, ns::kLaneSteps, &ns::castTile, &ns::computeVdfi, &ns::integrateBatch, \
+            &ns::integrateLanes                                                      \
     }
 #if defined(TETCAST_ISA_NATIVE)
 const Table kNative = TETCAST_KERNEL_TABLE(bestIsa(), isa_native);

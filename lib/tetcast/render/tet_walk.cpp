@@ -198,8 +198,7 @@ void computeVdfi(const View& V, Index face, const Triangle& tri, FaceVdfi& out) 
         return;
     }
 #endif
-    const Vec3d D[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O,
-                        V.points[tri[2]] - V.O};
+    const Vec3d D[3] = {V.points[tri[0]] - V.O, V.points[tri[1]] - V.O, V.points[tri[2]] - V.O};
     Vec3d P[3];
     for (int k = 0; k < 3; ++k) P[k] = {dot(V.r, D[k]), dot(V.u, D[k]), dot(V.f, D[k])};
     for (int k = 0; k < 3; ++k) {
@@ -226,7 +225,6 @@ void computeVdfi(const View& V, Index face, const Triangle& tri, FaceVdfi& out) 
     }
     out.face = face;
 }
-
 
 // ---------------------------------------------------------------------------------------------
 // Face tests
@@ -473,7 +471,6 @@ Scratch& scratchOf(ThreadScratch& scratch) {
     return S;
 }
 }  // namespace
-
 
 namespace {
 
@@ -1676,8 +1673,8 @@ class Walker {
 
 // Gathers, for every pixel of a tile, the boundary faces its ray enters through, sorted by
 // (t, face id). Entry VDFI is computed directly (not through the method's store).
-void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h,
-                   Scratch& S, std::vector<std::uint32_t>& offsets) {
+void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h, Scratch& S,
+                   std::vector<std::uint32_t>& offsets) {
     const int bin = ty * V.tilesX + tx;
     const std::uint32_t b0 = V.binStart[std::size_t(bin)], b1 = V.binStart[std::size_t(bin) + 1];
     S.tileFaces.resize(b1 - b0);

@@ -46,7 +46,9 @@
 #define TETCAST_SIMD_AVX2 1
 #elif TETCAST_ISA_LEVEL == 2
 #pragma GCC push_options
+// clang-format off
 #pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512cd,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
+// clang-format on
 #define TETCAST_SIMD_AVX2 1
 #elif defined(__AVX2__)
 #define TETCAST_SIMD_AVX2 1

@@ -23,8 +23,8 @@ struct Table {
     void (*computeVdfi)(const walk::View& view, Index face, const Triangle& corners,
                         walk::FaceVdfi& out);
     void (*integrateBatch)(const SegmentIntegrator& self, const SegmentJob* jobs, std::size_t n);
-    void (*integrateLanes)(const SegmentIntegrator& self, const LaneIntegrals& s,
-                           const int* masks, std::size_t groups);
+    void (*integrateLanes)(const SegmentIntegrator& self, const LaneIntegrals& s, const int* masks,
+                           std::size_t groups);
 };
 
 /// The table of activeIsa() (read once per call: a render keeps the table it started with).
@@ -33,16 +33,16 @@ const Table& active();
 }  // namespace tetcast::kernels
 
 // The entry points of each level's units, under the names kernels.cpp puts in its tables.
-#define TETCAST_DECLARE_KERNELS(ns)                                                             \
-    namespace tetcast::ns {                                                                     \
-    extern const bool kLaneSteps;                                                               \
-    void castTile(const walk::View& view, int tileIndex, walk::ThreadScratch& scratch,          \
-                  Image& image, walk::WalkCounters& counters);                                  \
-    void computeVdfi(const walk::View& view, Index face, const Triangle& corners,               \
-                     walk::FaceVdfi& out);                                                      \
-    void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::size_t n);  \
+#define TETCAST_DECLARE_KERNELS(ns)                                                              \
+    namespace tetcast::ns {                                                                      \
+    extern const bool kLaneSteps;                                                                \
+    void castTile(const walk::View& view, int tileIndex, walk::ThreadScratch& scratch,           \
+                  Image& image, walk::WalkCounters& counters);                                   \
+    void computeVdfi(const walk::View& view, Index face, const Triangle& corners,                \
+                     walk::FaceVdfi& out);                                                       \
+    void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::size_t n);   \
     void integrateLanes(const SegmentIntegrator& self, const LaneIntegrals& s, const int* masks, \
-                        std::size_t groups);                                                    \
+                        std::size_t groups);                                                     \
     }
 // (A kernel unit declares its own level's after isa_begin.h, so that they carry its target.)
 #if !defined(TETCAST_ISA_LEVEL)
