@@ -333,7 +333,7 @@ struct LaneSeriesWeights {
     __attribute__((always_inline)) static void floatTerms(__m256 sf, __m256 bf, __m256& T,
                                                           __m256& E) {
         auto fma = [](__m256 x, __m256 y, __m256 z) {
-#if defined(__FMA__)
+#if TETCAST_SIMD_FMA
             return _mm256_fmadd_ps(x, y, z);
 #else
             return _mm256_add_ps(_mm256_mul_ps(x, y), z);

@@ -17,11 +17,7 @@
 
 /// Whether the AVX-512 paths (Lanes8, the lanes walk's and integrator's eight-lane registers)
 /// are compiled: AVX-512F for the 512-bit operations, VL for the masked 256-bit stores.
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#define TETCAST_AVX512 1
-#else
-#define TETCAST_AVX512 0
-#endif
+#define TETCAST_AVX512 TETCAST_SIMD_AVX512
 
 namespace tetcast::detail {
 inline namespace TETCAST_ISA_NS {
@@ -56,7 +52,7 @@ inline Lanes4 mulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
 /// x * y + z in one rounding where there is FMA (the lanes integrator's rules), else in two (the
 /// SSE level's emulated lanes).
 inline Lanes4 fusedMulAdd(Lanes4 x, Lanes4 y, Lanes4 z) {
-#if defined(__FMA__)
+#if TETCAST_SIMD_FMA
     return Lanes4(_mm256_fmadd_pd(x.v, y.v, z.v));
 #else
     return x * y + z;

@@ -11,6 +11,11 @@
 // is in a per-level namespace (TETCAST_ISA_NS) or has internal linkage. The baseline may inline
 // into the kernels (its instructions are a subset); tests/install/isa_symbols_test.sh checks the
 // archives.
+//
+// In C++ the pragma does not define __AVX2__, __FMA__, __AVX512F__, ... (GCC lexes the unit ahead
+// of its pragmas), so the kernels test TETCAST_SIMD_AVX2, TETCAST_SIMD_FMA and TETCAST_SIMD_AVX512,
+// set here per level (isa_namespace.h: from the compiler's macros elsewhere and in a native
+// build).
 #if !defined(TETCAST_ISA_LEVEL)
 #error "isa_begin.h: a kernel unit is compiled with TETCAST_ISA_LEVEL"
 #endif
@@ -40,20 +45,22 @@
 #include <simde/x86/avx2.h>
 #include <simde/x86/fma.h>
 #define TETCAST_SIMD_AVX2 1
+#define TETCAST_SIMD_FMA 0
+#define TETCAST_SIMD_AVX512 0
 #elif TETCAST_ISA_LEVEL == 1
 #pragma GCC push_options
 #pragma GCC target("avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
 #define TETCAST_SIMD_AVX2 1
+#define TETCAST_SIMD_FMA 1
+#define TETCAST_SIMD_AVX512 0
 #elif TETCAST_ISA_LEVEL == 2
 #pragma GCC push_options
 // clang-format off
 #pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512cd,avx2,fma,bmi,bmi2,lzcnt,popcnt,f16c")
 // clang-format on
 #define TETCAST_SIMD_AVX2 1
-#elif defined(__AVX2__)
-#define TETCAST_SIMD_AVX2 1
-#else
-#define TETCAST_SIMD_AVX2 0
+#define TETCAST_SIMD_FMA 1
+#define TETCAST_SIMD_AVX512 1
 #endif
 
 #include <tetcast/render/detail/isa_namespace.h>

@@ -11,12 +11,27 @@
 #define TETCAST_ISA_NS isa_base
 #endif
 
-/// Whether the AVX2 code paths are compiled: in a kernel unit, at every level but a native SSE
-/// one (isa_begin.h: the SSE level emulates them); elsewhere, where the compiler targets AVX2.
+/// Which SIMD code paths are compiled: in a kernel unit, its level's (isa_begin.h: the SSE level
+/// emulates AVX2, without FMA); elsewhere and in a native build, what the compiler targets.
+/// TETCAST_SIMD_AVX512: AVX-512F and VL (the masked 256-bit stores need VL).
 #if !defined(TETCAST_SIMD_AVX2)
 #if defined(__AVX2__)
 #define TETCAST_SIMD_AVX2 1
 #else
 #define TETCAST_SIMD_AVX2 0
+#endif
+#endif
+#if !defined(TETCAST_SIMD_FMA)
+#if defined(__FMA__)
+#define TETCAST_SIMD_FMA 1
+#else
+#define TETCAST_SIMD_FMA 0
+#endif
+#endif
+#if !defined(TETCAST_SIMD_AVX512)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define TETCAST_SIMD_AVX512 1
+#else
+#define TETCAST_SIMD_AVX512 0
 #endif
 #endif
