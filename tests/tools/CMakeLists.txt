@@ -9,3 +9,7 @@ if(TARGET tetcast_tool)
     tetcast_add_gtest(test_hostile_input SOURCES hostile_input_test.cpp
         LIBS tetcast_render tetcast_core nlohmann_json::nlohmann_json)
 endif()
+# The tool under qemu-user as other CPUs, and at each forced instruction-set level.
+if(TARGET tetcast_tool)
+    tetcast_add_gtest(test_isa_tool SOURCES isa_qemu_test.cpp LIBS tetcast_render tetcast_core)
+endif()
