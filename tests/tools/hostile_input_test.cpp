@@ -324,7 +324,7 @@ TEST(HostileInput, VtkOffsetsNearTheIntegerLimits) {
                                   "0 -9223372036854775808\nCONNECTIVITY vtktypeint64\n0 1 2 3\n"
                                   "CELL_TYPES 1\n10\n");
     const RunResult r = runTool("info " + dir + "/o.vtk");
-    expectCleanFailure(r, "o.vtk", "OFFSETS");
+    expectCleanFailure(r, "o.vtk", "offsets go from 0 to -9223372036854775808");
 }
 
 // ---- contract slips -----------------------------------------------------------------------

@@ -154,18 +154,9 @@ TEST(IsaQemu, NehalemAndHaswellRunTheToolAndMatchTheNativeRender) {
         ASSERT_EQ(0, m2t.exitCode) << m2t.out;
         EXPECT_EQ(readMesh(dir + "/" + tets).numTets(), readMesh(dir + "/mesh2tet.vtu").numTets());
 
-        const std::string exr = std::string("render_") + c.cpu + ".exr";
-        const RunResult render = runTool(q, dir, "render smoke.json -o " + exr + " --quiet");
-        ASSERT_EQ(0, render.exitCode) << render.out;
-        std::map<std::string, std::string> attrs;
-        const Image got = readExr(dir + "/" + exr, &attrs);
-        EXPECT_EQ(attrs["tetcast:isa"], c.level);
-        EXPECT_EQ(attrs["tetcast:method"], nativeAttrs["tetcast:method"]);
-        ASSERT_EQ(got.rgba.size(), want.rgba.size());
-        const double worst = maxDifference(got, want);
-        RecordProperty(std::string("max_difference_") + c.cpu, std::to_string(worst));
         if (c.level == std::string("avx2") && qemuMajor() < 8) {
-            // qemu 7's AVX2 lanes defect (file comment): group's render instead.
+            // qemu 7's AVX2 lanes defect (file comment): its lanes walk goes wrong (lost rays,
+            // then a crash) where the hardware and valgrind agree, so group's render instead.
             const std::string g = std::string("group_") + c.cpu + ".exr";
             ASSERT_EQ(
                 0,
@@ -173,8 +164,21 @@ TEST(IsaQemu, NehalemAndHaswellRunTheToolAndMatchTheNativeRender) {
             ASSERT_EQ(
                 0,
                 runTool(q, dir, "render smoke.json --method group -o " + g + " --quiet").exitCode);
-            EXPECT_EQ(maxDifference(readExr(dir + "/" + g), readExr(dir + "/group.exr")), 0.0);
+            std::map<std::string, std::string> attrs;
+            const Image got = readExr(dir + "/" + g, &attrs);
+            EXPECT_EQ(attrs["tetcast:isa"], c.level);
+            EXPECT_EQ(maxDifference(got, readExr(dir + "/group.exr")), 0.0);
         } else {
+            const std::string exr = std::string("render_") + c.cpu + ".exr";
+            const RunResult render = runTool(q, dir, "render smoke.json -o " + exr + " --quiet");
+            ASSERT_EQ(0, render.exitCode) << render.out;
+            std::map<std::string, std::string> attrs;
+            const Image got = readExr(dir + "/" + exr, &attrs);
+            EXPECT_EQ(attrs["tetcast:isa"], c.level);
+            EXPECT_EQ(attrs["tetcast:method"], nativeAttrs["tetcast:method"]);
+            ASSERT_EQ(got.rgba.size(), want.rgba.size());
+            const double worst = maxDifference(got, want);
+            RecordProperty(std::string("max_difference_") + c.cpu, std::to_string(worst));
             EXPECT_LE(worst, c.tolerance);
         }
 
