@@ -13,6 +13,10 @@
 
 #include <tetcast/tet/tet_mesh.h>
 
+namespace tetcast {
+struct Scene;
+}
+
 namespace tetcast::py {
 
 namespace pyb = pybind11;
@@ -46,6 +50,10 @@ pyb::object jsonToPython(const nlohmann::json& j);
 
 /// Wraps a mesh made in C++ into a new Python TetMesh.
 pyb::object wrapMesh(TetMesh&& mesh, nlohmann::json report = nullptr);
+
+/// A scene from a dict in the scene-file schema or from a scene file path. A dict without
+/// "mesh" gets a placeholder when the mesh comes separately.
+Scene sceneArg(const pyb::object& scene, const pyb::object& baseDir, bool meshGiven);
 
 /// The path of a str or os.PathLike argument. @throws TypeError (pybind11) otherwise.
 std::string pathArg(const pyb::handle& path);

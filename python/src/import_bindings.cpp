@@ -13,6 +13,7 @@
 #ifdef TETCAST_PY_HAVE_VDB2TET
 #include <tetcast/import/vdb_example.h>
 #include <tetcast/import/vdb_import.h>
+#include <tetcast/render/scene.h>
 #endif
 
 #include "bindings.h"
@@ -101,11 +102,10 @@ SurfaceMesh surfaceFromArrays(const pyb::handle& points, const pyb::handle& tria
 
 #ifdef TETCAST_PY_HAVE_VDB2TET
 nlohmann::json vdbReportJson(const VdbToTetReport& r, const std::string& input,
-                             const std::string& mode, double tolerance) {
+                             const std::string& mode) {
     nlohmann::json j = r.toJson();
     j["input"] = input;
     j["mode"] = mode;
-    j["tolerance"] = tolerance;
     return j;
 }
 #endif
@@ -198,18 +198,14 @@ Raises:
         "_vdb2tet_file",
         [](const pyb::object& path, const pyb::object& out, const std::string& grid,
            const std::optional<std::vector<std::string>>& sample, std::optional<double> iso,
-           std::optional<double> cutoff, double tolerance, std::size_t maxTets, double adaptivity,
-           const std::string& mode, int threads, const pyb::object& progress,
-           const std::string& boundary, const std::string& scheme) {
+           std::optional<double> cutoff, const pyb::object& tolerance, std::size_t maxTets,
+           double adaptivity, const std::string& mode, int threads, const pyb::object& progress,
+           const std::string& boundary, const pyb::object& transferFunction) {
             if (mode != "adaptive" && mode != "voxels")
                 fail<ValueError>("mode '", mode, "' (expected 'adaptive' or 'voxels')");
             if (boundary != "auto" && boundary != "cells" && boundary != "surface")
                 fail<ValueError>("boundary '", boundary,
                                  "' (expected 'auto', 'cells' or 'surface')");
-            if (scheme != "auto" && scheme != "bisection" && scheme != "octree")
-                fail<ValueError>("scheme '", scheme,
-                                 "' (expected 'auto', 'bisection' or 'octree')");
-            if (!(tolerance > 0)) fail<ValueError>("tolerance must be positive, got ", tolerance);
             if (!(adaptivity >= 0 && adaptivity <= 1))
                 fail<ValueError>("adaptivity must be in [0, 1], got ", adaptivity);
             VdbToTetOptions o;
@@ -217,7 +213,21 @@ Raises:
             if (sample) o.sampleGrids = *sample;
             if (iso) o.isoValue = *iso;
             o.cutoff = cutoff;
-            o.tolerance = tolerance;
+            // A number is absolute (value units), a string as the tool's "0.05" or "1%".
+            if (pyb::isinstance<pyb::str>(tolerance)) {
+                o.tolerance = parseVdbTolerance(tolerance.cast<std::string>());
+            } else {
+                o.tolerance.value = tolerance.cast<double>();
+                o.tolerance.relative = false;
+                if (!(o.tolerance.value > 0) || !std::isfinite(o.tolerance.value))
+                    fail<ValueError>("tolerance must be positive, got ", o.tolerance.value);
+            }
+            if (!transferFunction.is_none()) {
+                // A scene (dict or file) whose transfer function and field the error follows.
+                const Scene scene = sceneArg(transferFunction, pyb::none(), true);
+                o.transferFunction = scene.transferFunction;
+                o.transferFunctionField = scene.field;
+            }
             o.maxTets = maxTets;
             o.adaptivity = adaptivity;
             o.mode =
@@ -226,9 +236,6 @@ Raises:
             o.boundary = boundary == "cells"     ? VdbToTetOptions::Boundary::Cells
                          : boundary == "surface" ? VdbToTetOptions::Boundary::Surface
                                                  : VdbToTetOptions::Boundary::Auto;
-            o.scheme = scheme == "bisection" ? VdbToTetOptions::Scheme::Bisection
-                       : scheme == "octree"  ? VdbToTetOptions::Scheme::Octree
-                                             : VdbToTetOptions::Scheme::Auto;
             // Called from this thread; a Python error in the callback stops further calls and is
             // raised once the conversion is done.
             std::optional<pyb::error_already_set> progressError;
@@ -252,16 +259,16 @@ Raises:
                 if (outPath && !progressError) writeMesh(mesh, *outPath);
             }
             if (progressError) throw std::move(*progressError);
-            nlohmann::json report = vdbReportJson(r, input, mode, tolerance);
+            nlohmann::json report = vdbReportJson(r, input, mode);
             if (outPath) report["output"] = *outPath;
             return wrapMesh(std::move(mesh), std::move(report));
         },
         pyb::arg("path"), pyb::arg("out") = pyb::none(), pyb::arg("grid") = "",
         pyb::arg("sample") = pyb::none(), pyb::arg("iso") = pyb::none(),
-        pyb::arg("cutoff") = pyb::none(), pyb::arg("tolerance") = 0.01,
+        pyb::arg("cutoff") = pyb::none(), pyb::arg("tolerance") = "1%",
         pyb::arg("max_tets") = 2000000, pyb::arg("adaptivity") = 0.0, pyb::arg("mode") = "adaptive",
         pyb::arg("threads") = 0, pyb::arg("progress") = pyb::none(), pyb::arg("boundary") = "auto",
-        pyb::arg("scheme") = "auto",
+        pyb::arg("transfer_function") = pyb::none(),
         "vdb2tet for a .vdb file path (tetcast.vdb2tet also takes pyopenvdb grids).");
     m.def(
         "example_vdb",

@@ -162,33 +162,6 @@ pyb::object jsonDefault(const pyb::object& o) {
                           " is not JSON serializable");
 }
 
-/// A scene from a dict in the scene-file schema or from a scene file path. A dict without
-/// "mesh" gets a placeholder when the mesh comes separately.
-Scene sceneArg(const pyb::object& scene, const pyb::object& baseDir, bool meshGiven) {
-    if (pyb::isinstance<pyb::dict>(scene)) {
-        // A copy: the placeholder must not stay in the caller's dict.
-        pyb::dict d = pyb::dict(scene).attr("copy")();
-        if (meshGiven && !d.contains("mesh")) d["mesh"] = "<TetMesh>";
-        if (!meshGiven && !d.contains("mesh"))
-            fail<ValueError>(
-                "the scene has no \"mesh\": give it a mesh file (\"mesh\": "
-                "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
-        static const pyb::handle dumps =
-            pyb::object(pyb::module_::import("json").attr("dumps")).release();
-        const std::string text = dumps(d, pyb::arg("allow_nan") = false,
-                                       pyb::arg("default") = pyb::cpp_function(&jsonDefault))
-                                     .cast<std::string>();
-        const std::string base =
-            baseDir.is_none() ? pyb::module_::import("os").attr("getcwd")().cast<std::string>()
-                              : pathArg(baseDir);
-        return parseScene(text, "scene", base);
-    }
-    const std::string path = pathArg(scene);
-    Scene s = loadScene(path);
-    if (!baseDir.is_none()) s.baseDir = pathArg(baseDir);
-    return s;
-}
-
 int frameArg(const Scene& scene, const std::optional<int>& frame) {
     if (!frame) return scene.firstFrame;
     const int last = scene.firstFrame + scene.frameCount() - 1;
@@ -229,6 +202,32 @@ Image imageArg(const pyb::handle& obj, const char* what) {
 }
 
 }  // namespace
+
+Scene sceneArg(const pyb::object& scene, const pyb::object& baseDir, bool meshGiven) {
+    if (pyb::isinstance<pyb::dict>(scene)) {
+        // A copy: the placeholder must not stay in the caller's dict.
+        pyb::dict d = pyb::dict(scene).attr("copy")();
+        if (meshGiven && !d.contains("mesh")) d["mesh"] = "<TetMesh>";
+        if (!meshGiven && !d.contains("mesh"))
+            fail<ValueError>(
+                "the scene has no \"mesh\": give it a mesh file (\"mesh\": "
+                "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
+        static const pyb::handle dumps =
+            pyb::object(pyb::module_::import("json").attr("dumps")).release();
+        const std::string text = dumps(d, pyb::arg("allow_nan") = false,
+                                       pyb::arg("default") = pyb::cpp_function(&jsonDefault))
+                                     .cast<std::string>();
+        const std::string base =
+            baseDir.is_none() ? pyb::module_::import("os").attr("getcwd")().cast<std::string>()
+                              : pathArg(baseDir);
+        return parseScene(text, "scene", base);
+    }
+    const std::string path = pathArg(scene);
+    Scene s = loadScene(path);
+    if (!baseDir.is_none()) s.baseDir = pathArg(baseDir);
+    return s;
+}
+
 
 void bindRender(pyb::module_& m) {
     m.def(

@@ -42,9 +42,9 @@ if not HAVE_MESH2TET:
 
 if HAVE_VDB2TET:
 
-    def vdb2tet(vdb, out=None, *, grid="", sample=None, iso=None, cutoff=None, tolerance=0.01,
+    def vdb2tet(vdb, out=None, *, grid="", sample=None, iso=None, cutoff=None, tolerance="1%",
                 max_tets=2_000_000, adaptivity=0.0, mode="adaptive", threads=0, progress=None,
-                scheme="auto"):
+                transfer_function=None):
         """Converts one region of an OpenVDB volume to a tet grid, as `tetcast vdb2tet` does.
 
         Args:
@@ -57,15 +57,21 @@ if HAVE_VDB2TET:
                 its grid ("" = the region grid); default just the region grid.
             iso: level sets: the region is phi < iso (default 0).
             cutoff: fog volumes: the region is value > cutoff (default > 0).
-            tolerance: max |linear interpolation - VDB| inside each tet.
+            tolerance: max |linear interpolation - voxel value| at the VDB's samples in each
+                tet: a number (value units) or a string, "0.05" or "1%" (of each grid's value
+                range); with transfer_function, of opacity and premultiplied colour.
             max_tets: cap on the number of tets.
             adaptivity: boundary mesh adaptivity in [0, 1].
-            mode: 'adaptive' (TetGen, tets sized by the field) or 'voxels' (5 per voxel cell).
+            mode: 'adaptive' (as coarse as the tolerance allows, never more tets than the voxel
+                split) or 'voxels' (5 per voxel cell: exact, the finest).
             threads: threads for sampling and error measurement (0 = all cores).
             progress: callable(fraction in [0, 1]) called as the conversion goes.
-            scheme: adaptive fog volumes at the default cutoff (the voxel split's cells):
-                'bisection' (longest-edge bisection of Kuhn-split lattice cubes), 'octree'
-                (lattice blocks) or 'auto' (bisection).
+            transfer_function: a scene (dict or file path): measure the error after its
+                transfer function on its field, and end the region where it is transparent.
+
+        A conversion that hits max_tets or leaves samples over the tolerance warns
+        (tetcast.ConversionWarning) with the achieved max error and the count; the report has
+        both.
 
         Returns:
             The TetMesh; its conversion_report holds the summary `tetcast vdb2tet --json`
@@ -79,9 +85,9 @@ if HAVE_VDB2TET:
         opts = dict(grid=grid, sample=None if sample is None else list(sample), iso=iso,
                     cutoff=cutoff, tolerance=tolerance, max_tets=max_tets,
                     adaptivity=adaptivity, mode=mode, threads=threads, progress=progress,
-                    scheme=scheme)
+                    transfer_function=transfer_function)
         if isinstance(vdb, (str, bytes, _os.PathLike)):
-            return _ext._vdb2tet_file(vdb, out, **opts)
+            return _warn_missed(_ext._vdb2tet_file(vdb, out, **opts))
         import pyopenvdb  # only needed for in-memory grids
 
         grids = list(vdb) if isinstance(vdb, (list, tuple)) else [vdb]
@@ -92,6 +98,21 @@ if HAVE_VDB2TET:
             mesh = _ext._vdb2tet_file(tmp, out, **opts)
         finally:
             _os.unlink(tmp)
+        return _warn_missed(mesh)
+
+    class ConversionWarning(UserWarning):
+        """A conversion hit its tet cap or left samples over its tolerance."""
+
+    def _warn_missed(mesh):
+        r = mesh.conversion_report
+        if r.get("capped") or r.get("samples_over_tolerance", 0) > 0:
+            import warnings
+
+            warnings.warn(
+                f"vdb2tet: {r['samples_over_tolerance']} of {r['error_samples']} samples over "
+                f"the tolerance {r['tolerance_text']} = {r['tolerance']:.4g}, max error "
+                f"{r['max_error']:.4g}" + (" (stopped at the tet cap)" if r.get("capped") else ""),
+                ConversionWarning, stacklevel=3)
         return mesh
 
 else:

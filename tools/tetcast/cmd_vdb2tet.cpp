@@ -1,5 +1,6 @@
 // tetcast vdb2tet IN.vdb OUT.vtu: one region of a VDB volume to a tet grid with sampled fields.
 // tetcast example-vdb OUT.vdb: writes a procedural VDB for the demo.
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -29,12 +30,12 @@ struct Vdb2TetArgs {
     std::string grid;
     std::vector<std::string> sample;
     std::optional<double> iso, cutoff;
-    double tolerance = 0.01;
+    std::string tolerance = "1%";
+    std::string transferFunction;
     std::size_t maxTets = 2'000'000;
     double adaptivity = 0.0;
     std::string mode = "adaptive";
     std::string boundary = "auto";
-    std::string scheme = "auto";
     int threads = 0;
     bool quiet = false;
     bool json = false;
@@ -54,7 +55,7 @@ nlohmann::json toJson(const Vdb2TetArgs& a, const VdbToTetReport& r) {
     j["input"] = a.input;
     j["output"] = a.output;
     j["mode"] = a.mode;
-    j["tolerance"] = a.tolerance;
+    j["transfer_function"] = a.transferFunction;
     j["peak_rss_bytes"] = peakRssBytes();
     return j;
 }
@@ -67,31 +68,39 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
     o.sampleGrids = a.sample;
     if (a.iso) o.isoValue = *a.iso;
     o.cutoff = a.cutoff;
-    o.tolerance = a.tolerance;
+    o.tolerance = parseVdbTolerance(a.tolerance);
+    if (!a.transferFunction.empty()) loadTransferFunction(a.transferFunction, o);
     o.maxTets = a.maxTets;
     o.adaptivity = a.adaptivity;
     o.mode = a.mode == "voxels" ? VdbToTetOptions::Mode::Voxels : VdbToTetOptions::Mode::Adaptive;
     o.boundary = a.boundary == "cells"     ? VdbToTetOptions::Boundary::Cells
                  : a.boundary == "surface" ? VdbToTetOptions::Boundary::Surface
                                            : VdbToTetOptions::Boundary::Auto;
-    o.scheme = a.scheme == "bisection" ? VdbToTetOptions::Scheme::Bisection
-               : a.scheme == "octree"  ? VdbToTetOptions::Scheme::Octree
-                                       : VdbToTetOptions::Scheme::Auto;
     if (a.threads < 0) fail<ValueError>("--threads: ", a.threads, " must be >= 0");
     o.threads = capThreadCount(a.threads, "tetcast vdb2tet");
     const bool showProgress = !a.quiet && isatty(STDERR_FILENO);
+    // Only conversions that take a while show it (none of the quick ones flicker a line).
+    const auto start = std::chrono::steady_clock::now();
+    bool shown = false;
     if (showProgress)
-        o.progress = [](double p) { std::fprintf(stderr, "\rvdb2tet: %3d%%", int(p * 100.0)); };
+        o.progress = [&](double p) {
+            if (std::chrono::steady_clock::now() - start < std::chrono::seconds(2)) return;
+            shown = true;
+            std::fprintf(stderr, "\rvdb2tet: %3d%%", int(p * 100.0));
+        };
     VdbToTetReport r;
     TetMesh mesh;
     try {
         mesh = vdbToTet(a.input, o, &r);
     } catch (...) {
-        if (showProgress) std::fputc('\n', stderr);
+        if (shown) std::fputc('\n', stderr);
         throw;
     }
-    if (showProgress) std::fputc('\n', stderr);
+    if (shown) std::fputc('\n', stderr);
     writeMesh(mesh, a.output);
+    // Whatever else is asked (--quiet, --json), a missed tolerance is said on stderr.
+    const std::string warning = r.warning();
+    if (!warning.empty()) std::fprintf(stderr, "vdb2tet: warning: %s\n", warning.c_str());
     if (a.json) {
         std::cout << toJson(a, r).dump(2) << "\n";
         return;
@@ -102,8 +111,10 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
                 r.levelSet ? "phi <" : "value >", r.meshedIso, a.output.c_str());
     std::printf("  %zu tets, %zu vertices (%s", r.tets, r.vertices, a.mode.c_str());
     if (o.mode == VdbToTetOptions::Mode::Adaptive && r.boundary == "cells")
-        std::printf(", cells boundary, %s",
-                    r.scheme == "bisection" ? "bisection of Kuhn cubes" : "lattice blocks only");
+        std::printf(", cells boundary, %s; the voxel split: %zu tets, %.2fx as many",
+                    r.voxelFallback ? "the voxel split (fewer tets than bisection)"
+                                    : "bisection of Kuhn cubes",
+                    r.voxelSplitTets, double(r.voxelSplitTets) / double(r.tets));
     else if (o.mode == VdbToTetOptions::Mode::Adaptive)
         std::printf(
             ", %zu from lattice blocks, %zu boundary triangles, %zu interior + %zu repair points, "
@@ -112,8 +123,10 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
             r.tetgenRuns == 1 ? "" : "s");
     std::printf(")%s\n", r.capped ? ", stopped at the tet cap" : "");
     std::printf(
-        "  interpolation error vs the VDB: max %.3g, rms %.3g (tolerance %g, %zu tets over)\n",
-        r.maxError, r.rmsError, a.tolerance, r.tetsOverTolerance);
+        "  error at the VDB's samples (%s): max %.3g, rms %.3g over %zu samples (tolerance %s = "
+        "%.3g, %zu samples over)\n",
+        r.measure.c_str(), r.maxError, r.rmsError, r.errorSamples, r.toleranceText.c_str(),
+        r.tolerance, r.samplesOverTolerance);
     std::printf("  volume %.6g, %.2f s, peak memory %.0f MiB\n", r.volume, r.seconds,
                 double(peakRssBytes()) / (1024.0 * 1024.0));
 }
@@ -132,15 +145,21 @@ void addVdb2TetCommand(CLI::App& app) {
     cmd->add_option("--iso", a->iso, "Level sets: the region is phi < ISO (default 0)");
     cmd->add_option("--cutoff", a->cutoff,
                     "Fog volumes: the region is value > CUTOFF (default: > 0)");
-    cmd->add_option("--tolerance", a->tolerance, "Max |linear interpolation - VDB| inside each tet")
-        ->capture_default_str()
-        ->check(CLI::PositiveNumber);
+    cmd->add_option("--tolerance", a->tolerance,
+                    "Max |linear interpolation - voxel value| at the samples in each tet: value "
+                    "units (0.05) or a percentage of each grid's value range (1%); with "
+                    "--transfer-function, of opacity and premultiplied colour")
+        ->capture_default_str();
+    cmd->add_option("--transfer-function", a->transferFunction,
+                    "Scene file: measure the error after its transfer function (on its field) "
+                    "and end the region where it is transparent (adaptive, cells boundary)");
     cmd->add_option("--max-tets", a->maxTets, "Cap on the tet count")->capture_default_str();
     cmd->add_option("--adaptivity", a->adaptivity, "Boundary mesh adaptivity in [0, 1]")
         ->capture_default_str()
         ->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--mode", a->mode,
-                    "adaptive (TetGen, sized by the field) or voxels (5 per voxel)")
+                    "adaptive (as coarse as the tolerance allows) or voxels (5 tets per voxel "
+                    "cell: exact, the finest)")
         ->capture_default_str()
         ->check(CLI::IsMember({"adaptive", "voxels"}));
     cmd->add_option("--boundary", a->boundary,
@@ -148,12 +167,6 @@ void addVdb2TetCommand(CLI::App& app) {
                     "at the cutoff, with TetGen) or auto (cells for fog at the default cutoff)")
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "cells", "surface"}));
-    cmd->add_option("--scheme", a->scheme,
-                    "adaptive mode, cells boundary: bisection (longest-edge bisection of Kuhn "
-                    "cubes), octree (lattice blocks, 5 tets each, cones next to finer ones) or "
-                    "auto (bisection; the surface boundary always uses the octree)")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"auto", "octree", "bisection"}));
     cmd->add_option("--threads", a->threads, "Threads (0 = all cores)")->capture_default_str();
     cmd->add_flag("--quiet", a->quiet, "No progress and no summary");
     cmd->add_flag("--json", a->json, "Print the report as JSON");

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
@@ -20,6 +21,16 @@ using lattice::Key;
 using lattice::pack;
 using lattice::unpack;
 using Pt = lattice::Coord;
+
+/// Largest extinction of the transfer function over [lo, hi] (piecewise linear: at the ends or
+/// a control point).
+double maxSigma(const TransferFunction& tf, double lo, double hi) {
+    double m = std::max(tf(lo).sigma, tf(hi).sigma);
+    const auto& v = tf.values();
+    for (std::size_t k = 0; k < v.size(); ++k)
+        if (v[k] > lo && v[k] < hi) m = std::max(m, tf.samples()[k].sigma);
+    return m;
+}
 
 std::int64_t floorDiv(std::int64_t v, std::int64_t d) {
     return v >= 0 ? v / d : -((-v + d - 1) / d);
@@ -115,38 +126,44 @@ class KeySet {
     std::size_t mCount = 0;
 };
 
-enum class TestResult : std::uint8_t { Empty, Pass, Fail };
-/// A one-voxel Kuhn tet that misses tries its 2-voxel cube's 5-splits first if the cube holds at
-/// least this many of its 48 one-voxel Kuhn tets (the rest are forced down to one voxel; fewer
-/// made more tets on the cloud and blob volumes, 24-48 tried).
-constexpr std::ptrdiff_t kMergeMinKuhn = 40;
-/// Leaf states: not tested (region unknown), not tested but inside the region, kept.
-enum : std::uint8_t { kUntested = 0, kUntestedInside = 1, kKept = 2 };
+/// Pass: every cell the tet meets is in the region; PassBeyond: some are not (but the region
+/// may be covered beyond its cells, and the samples there are within the tolerance too).
+enum class TestResult : std::uint8_t { Empty, Pass, PassBeyond, Fail };
+/// Leaf states: not tested (region unknown), not tested but inside the region, kept (inside),
+/// kept though it also covers cells outside the region.
+enum : std::uint8_t { kUntested = 0, kUntestedInside = 1, kKept = 2, kKeptBeyond = 3 };
 
 }  // namespace
 
 struct BisectionMesh::Impl {
     LatticeRegion region;
     std::vector<const VdbScalarGrid*> grids;
-    double tolerance = 0.0;
+    SampleTolerance tolerance;
+    double voxelSize = 0.0;  ///< World units, for the transfer function's tet size.
     std::size_t leafLimit = 0;
     int maxLevel = 0;
-    int fine = 0;           ///< Sub-voxel levels: fine units per voxel = 2^fine.
-    std::int64_t unit = 0;  ///< 2^fine.
-    std::int64_t root = 0;  ///< Root cube edge in fine units.
+    /// Coordinates are in half voxels, so that cell centres are integer points too; tets never
+    /// go below one voxel (their corners stay on the lattice).
+    static constexpr std::int64_t unit = 2;
+    std::int64_t root = 0;  ///< Root cube edge in half voxels.
     int threads = 0;
     // Dense cache over the active box grown by 2 voxels: values per grid, region cells.
     std::array<std::int64_t, 3> boxLo{}, boxN{};
     std::vector<std::vector<float>> values;
     std::vector<float> background;
     std::vector<std::uint8_t> cellIn;  ///< Cell (lower corner voxel) touches the region.
-    Pt domainLo{}, domainHi{};         ///< The root cubes' box, fine units.
+    std::size_t regionCells = 0;       ///< Cells with a corner inside (the voxel split's).
+    std::size_t cells = 0;             ///< Cells in cellIn (those the transfer function sees).
+    Pt domainLo{}, domainHi{};         ///< The root cubes' box, half voxels.
     KeySet split;                      ///< Split diamond centres.
     std::vector<Leaf> leaves;
     std::vector<std::uint8_t> state;
     bool over = false;
     /// Cubes (keyed by centre) whose 48 Kuhn tets are output as the 40 tets of 8 5-splits.
     std::vector<Key> merged;
+    /// Per merged cube, its sub-cubes that are output (bit q = sub-cube q, as fiveSplit orders
+    /// them): all 8, or for a 2-voxel cube at the region's edge the cells in the region.
+    std::vector<std::uint8_t> mergedMask;
     KeySet mergedSet;
     /// Cubes whose 5-split missed the tolerance (or was undone): never merged again.
     KeySet rejected;
@@ -165,36 +182,20 @@ struct BisectionMesh::Impl {
         return inBox(x, y, z) ? double(values[g][boxIndex(x, y, z)]) : double(background[g]);
     }
 
-    /// The VDB's trilinear value at a point in fine units (exact voxel values on the lattice).
-    double valueAt(std::size_t g, double fx, double fy, double fz) const {
-        const double u[3] = {(fx - double(kBias)) / double(unit) - double(boxLo[0]),
-                             (fy - double(kBias)) / double(unit) - double(boxLo[1]),
-                             (fz - double(kBias)) / double(unit) - double(boxLo[2])};
-        std::int64_t i[3];
-        double w[3];
-        for (int a = 0; a < 3; ++a) {
-            const double f = std::floor(u[a]);
-            i[a] = std::int64_t(f);
-            w[a] = u[a] - f;
-        }
-        if (w[0] == 0 && w[1] == 0 && w[2] == 0) return voxelValue(g, i[0], i[1], i[2]);
-        double v = 0.0;
-        for (int d = 0; d < 8; ++d) {
-            const int dx = d & 1, dy = (d >> 1) & 1, dz = (d >> 2) & 1;
-            const double wt =
-                (dx ? w[0] : 1 - w[0]) * (dy ? w[1] : 1 - w[1]) * (dz ? w[2] : 1 - w[2]);
-            if (wt != 0.0) v += wt * voxelValue(g, i[0] + dx, i[1] + dy, i[2] + dz);
-        }
-        return v;
-    }
-
     /// Whether the cell with this lower corner (box-relative voxel coordinates) touches the
     /// region.
     bool cellInside(std::int64_t x, std::int64_t y, std::int64_t z) const {
         return inBox(x, y, z) && cellIn[boxIndex(x, y, z)] != 0;
     }
 
-    bool refinable(const Leaf& t) const { return shapeOf(t).s >= 2; }
+    /// Bisecting a one-voxel cube's tets would put vertices between the samples.
+    bool refinable(const Leaf& t) const { return shapeOf(t).s > unit; }
+
+    /// Lattice value of grid g at a point in half voxels (biased), the background outside.
+    double latticeValue(std::size_t g, const Pt& q) const {
+        return voxelValue(g, (q[0] - kBias) / unit - boxLo[0], (q[1] - kBias) / unit - boxLo[1],
+                          (q[2] - kBias) / unit - boxLo[2]);
+    }
 
     Pt midpoint(const Leaf& t) const {
         const Pt a = unpack(t.v[0]), b = unpack(t.v[1]);
@@ -202,12 +203,15 @@ struct BisectionMesh::Impl {
     }
 
     TestResult test(const Leaf& t, bool knownInside) const;
-    bool withinTolerance(const std::array<Pt, 4>& corners, bool scanLattice) const;
+    bool withinTolerance(const std::array<Pt, 4>& corners) const;
     /// The 8 5-splits of the cube of edge 2 s with this centre.
     std::array<std::array<Pt, 4>, 40> fiveSplit(const Pt& centre, std::int64_t s) const;
     bool fiveSplitPasses(const Pt& centre, std::int64_t s) const;
     Key cubeOf(const Leaf& t, std::int64_t s) const;
     bool cubeInRegion(const Pt& centre, std::int64_t s) const;
+    /// The sub-cells of the 2-voxel cube with this centre that are in the region (bit q as
+    /// fiveSplit orders them).
+    std::uint8_t regionMask(const Pt& centre) const;
     void addWithParents(const Pt& centre);
     void sweep();
     void run();
@@ -278,48 +282,53 @@ std::array<Pt, 4> corners(const Leaf& t) {
 
 }  // namespace
 
-bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners,
-                                          bool scanLattice) const {
+bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) const {
     const TetGeometry tet(corners);
     const Pt* p = tet.p;
+    std::int64_t l2 = 0;
+    for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b) l2 = std::max(l2, dist2(p[a], p[b]));
+    const double h = std::sqrt(double(l2)) / double(unit) * voxelSize;
+    const double inv = 1.0 / double(tet.sixVolume);
+    // Every lattice point in the closed tet, a row (x, y) at a time: each face plane bounds z.
+    auto firstLattice = [&](std::int64_t v) { return ceilDiv(v - kBias, unit); };
+    auto lastLattice = [&](std::int64_t v) { return floorDiv(v - kBias, unit); };
     for (std::size_t g = 0; g < grids.size(); ++g) {
+        if (!tolerance.measured(g)) continue;
+        const double tol = tolerance.of(g);
         double f[4];
-        for (int c = 0; c < 4; ++c)
-            f[c] = valueAt(g, double(p[c][0]), double(p[c][1]), double(p[c][2]));
-        // The 31 non-corner points of the barycentric grid of step 1/4.
-        for (int i = 0; i <= 4; ++i)
-            for (int j = 0; i + j <= 4; ++j)
-                for (int k = 0; i + j + k <= 4; ++k) {
-                    const int l = 4 - i - j - k;
-                    if (i == 4 || j == 4 || k == 4 || l == 4) continue;
-                    double q[3];
-                    for (std::size_t a = 0; a < 3; ++a)
-                        q[a] = 0.25 * double(i * p[0][a] + j * p[1][a] + k * p[2][a] + l * p[3][a]);
-                    const double lin = 0.25 * (i * f[0] + j * f[1] + k * f[2] + l * f[3]);
-                    if (std::abs(lin - valueAt(g, q[0], q[1], q[2])) > tolerance) return false;
+        for (int c = 0; c < 4; ++c) f[c] = latticeValue(g, p[c]);
+        for (std::int64_t i = firstLattice(tet.lo[0]); kBias + i * unit <= tet.hi[0]; ++i)
+            for (std::int64_t j = firstLattice(tet.lo[1]); kBias + j * unit <= tet.hi[1]; ++j) {
+                const std::int64_t x = kBias + i * unit, y = kBias + j * unit;
+                std::int64_t zLo = tet.lo[2], zHi = tet.hi[2];
+                std::int64_t a[4], bz[4];
+                for (int c = 0; c < 4 && zLo <= zHi; ++c) {
+                    const auto& pl = tet.plane[std::size_t(c)];
+                    // Plane c at (x, y, z): a + bz (z - p0z) >= 0.
+                    a[c] = pl[0] * (x - p[0][0]) + pl[1] * (y - p[0][1]) + pl[3];
+                    bz[c] = pl[2];
+                    if (bz[c] > 0)
+                        zLo = std::max(zLo, p[0][2] + ceilDiv(-a[c], bz[c]));
+                    else if (bz[c] < 0)
+                        zHi = std::min(zHi, p[0][2] + floorDiv(a[c], -bz[c]));
+                    else if (a[c] < 0)
+                        zHi = zLo - 1;
                 }
-        if (!scanLattice) continue;
-        // Every lattice point in the closed tet, where the VDB's value is the voxel's.
-        auto firstLattice = [&](std::int64_t v) { return ceilDiv(v - kBias, unit); };
-        const std::int64_t k0[3] = {firstLattice(tet.lo[0]), firstLattice(tet.lo[1]),
-                                    firstLattice(tet.lo[2])};
-        const double inv = 1.0 / double(tet.sixVolume);
-        for (std::int64_t i = k0[0]; kBias + i * unit <= tet.hi[0]; ++i)
-            for (std::int64_t j = k0[1]; kBias + j * unit <= tet.hi[1]; ++j)
-                for (std::int64_t k = k0[2]; kBias + k * unit <= tet.hi[2]; ++k) {
-                    const std::int64_t x = kBias + i * unit, y = kBias + j * unit,
-                                       z = kBias + k * unit;
-                    std::int64_t b[4];
-                    bool inside = true;
-                    for (int c = 0; c < 4 && inside; ++c) inside = (b[c] = tet.at(c, x, y, z)) >= 0;
-                    if (!inside) continue;
-                    const double lin = (double(b[0]) * f[0] + double(b[1]) * f[1] +
-                                        double(b[2]) * f[2] + double(b[3]) * f[3]) *
-                                       inv;
-                    if (std::abs(lin - voxelValue(g, i - boxLo[0], j - boxLo[1], k - boxLo[2])) >
-                        tolerance)
+                if (zLo > zHi) continue;
+                const std::int64_t vx = i - boxLo[0], vy = j - boxLo[1];
+                for (std::int64_t k = firstLattice(zLo); k <= lastLattice(zHi); ++k) {
+                    const std::int64_t dz = kBias + k * unit - p[0][2];
+                    const double lin =
+                        (double(a[0] + bz[0] * dz) * f[0] + double(a[1] + bz[1] * dz) * f[1] +
+                         double(a[2] + bz[2] * dz) * f[2] + double(a[3] + bz[3] * dz) * f[3]) *
+                        inv;
+                    const double v = voxelValue(g, vx, vy, k - boxLo[2]);
+                    if (tolerance.tf ? tolerance.error(lin, v, h) > tol
+                                     : std::abs(lin - v) > tol)
                         return false;
                 }
+            }
     }
     return true;
 }
@@ -360,10 +369,13 @@ TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
                     }
         }
         if (!in) return TestResult::Empty;
-        if (out) return TestResult::Fail;
+        if (out) {
+            if (!region.coverBeyond || !refinable(t)) return TestResult::Fail;
+            return withinTolerance(corners(t)) ? TestResult::PassBeyond : TestResult::Fail;
+        }
     }
     if (!refinable(t)) return TestResult::Pass;
-    return withinTolerance(corners(t), shape.s > unit) ? TestResult::Pass : TestResult::Fail;
+    return withinTolerance(corners(t)) ? TestResult::Pass : TestResult::Fail;
 }
 
 std::array<std::array<Pt, 4>, 40> BisectionMesh::Impl::fiveSplit(const Pt& centre,
@@ -395,7 +407,7 @@ std::array<std::array<Pt, 4>, 40> BisectionMesh::Impl::fiveSplit(const Pt& centr
 
 bool BisectionMesh::Impl::fiveSplitPasses(const Pt& centre, std::int64_t s) const {
     for (const auto& t : fiveSplit(centre, s))
-        if (!withinTolerance(t, s > unit)) return false;
+        if (!withinTolerance(t)) return false;
     return true;
 }
 
@@ -493,7 +505,8 @@ void BisectionMesh::Impl::sweep() {
             const Pt m = midpoint(t);
             const std::array<Pt, 4> a{unpack(t.v[0]), m, unpack(t.v[2]), unpack(t.v[3])};
             const std::array<Pt, 4> b{m, unpack(t.v[1]), unpack(t.v[2]), unpack(t.v[3])};
-            const std::uint8_t child = st == kUntested ? kUntested : kUntestedInside;
+            const std::uint8_t child =
+                st == kUntested || st == kKeptBeyond ? kUntested : kUntestedInside;
             stack.push_back({normalized(b), child});
             stack.push_back({normalized(a), child});
         }
@@ -510,7 +523,7 @@ void BisectionMesh::Impl::run() {
         }
         std::vector<std::size_t> pending;
         for (std::size_t i = 0; i < leaves.size(); ++i)
-            if (state[i] != kKept) pending.push_back(i);
+            if (state[i] < kKept) pending.push_back(i);
         if (pending.empty() && !settleMerges()) return;
         if (pending.empty()) continue;
         // A one-voxel Kuhn tet of a merged cube is the cube's business.
@@ -531,67 +544,15 @@ void BisectionMesh::Impl::run() {
                 }
             },
             threads);
-        // One-voxel Kuhn tets that miss: before going below a voxel, try the 5-splits of their
-        // 2-voxel cube (exact along every cell edge, as the voxel split); if they pass, the cube
-        // is refined to its 48 Kuhn tets and merged.
-        std::vector<Key> candidates;
-        for (std::size_t i = 0; i < pending.size(); ++i) {
-            const Leaf& t = leaves[pending[i]];
-            if (result[i] != TestResult::Fail || !voxelKuhn(t)) continue;
-            const Key c = cubeOf(t, unit);
-            if (!rejected.contains(c)) candidates.push_back(c);
-        }
-        std::sort(candidates.begin(), candidates.end());
-        candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-        if (!candidates.empty()) {
-            // Only cubes that hold most of their 48 one-voxel Kuhn tets already: forcing many
-            // coarser tets down to one voxel costs more than going below a voxel in a few cells.
-            std::vector<Key> have;
-            for (const Leaf& t : leaves)
-                if (voxelKuhn(t)) have.push_back(cubeOf(t, unit));
-            std::sort(have.begin(), have.end());
-            std::size_t n = 0;
-            for (Key c : candidates) {
-                const auto r = std::equal_range(have.begin(), have.end(), c);
-                if (r.second - r.first >= kMergeMinKuhn) candidates[n++] = c;
-            }
-            candidates.resize(n);
-        }
-        std::vector<char> passes(candidates.size(), 0);
-        parallelFor(
-            0, std::int64_t(candidates.size()), 16,
-            [&](std::int64_t b, std::int64_t e) {
-                for (std::int64_t i = b; i < e; ++i) {
-                    const Pt c = unpack(candidates[std::size_t(i)]);
-                    passes[std::size_t(i)] = cubeInRegion(c, unit) && fiveSplitPasses(c, unit);
-                }
-            },
-            threads);
         bool added = false;
-        for (std::size_t i = 0; i < candidates.size(); ++i) {
-            if (!passes[i]) {
-                rejected.insert(candidates[i]);
-                continue;
-            }
-            merged.push_back(candidates[i]);
-            mergedSet.insert(candidates[i]);
-            // All 48 Kuhn tets: split the cube's 12 edge diamonds (with their parents).
-            const Pt c = unpack(candidates[i]);
-            for (int a = 0; a < 3; ++a)
-                for (int d = 0; d < 4; ++d) {
-                    Pt q = c;
-                    q[std::size_t((a + 1) % 3)] += (d & 1) ? unit : -unit;
-                    q[std::size_t((a + 2) % 3)] += (d & 2) ? unit : -unit;
-                    addWithParents(q);
-                }
-            added = true;
-        }
         std::vector<char> drop(leaves.size(), 0);
         for (std::size_t i = 0; i < pending.size(); ++i) {
             const std::size_t id = pending[i];
             const Leaf& t = leaves[id];
             if (result[i] == TestResult::Empty) {
                 drop[id] = 1;
+            } else if (result[i] == TestResult::PassBeyond) {
+                state[id] = kKeptBeyond;
             } else if (result[i] == TestResult::Pass || !refinable(t) ||
                        (voxelKuhn(t) && mergedSet.contains(cubeOf(t, unit)))) {
                 state[id] = kKept;
@@ -651,54 +612,100 @@ void BisectionMesh::Impl::unmerge(const std::vector<Key>& cubes) {
         }
     }
     std::vector<Key> keep;
+    std::vector<std::uint8_t> keepMask;
     KeySet keepSet;
-    for (Key c : merged)
-        if (!undo.contains(c)) {
-            keep.push_back(c);
-            keepSet.insert(c);
+    for (std::size_t i = 0; i < merged.size(); ++i)
+        if (!undo.contains(merged[i])) {
+            keep.push_back(merged[i]);
+            keepMask.push_back(mergedMask[i]);
+            keepSet.insert(merged[i]);
         }
     merged.swap(keep);
+    mergedMask.swap(keepMask);
     mergedSet = std::move(keepSet);
 }
 
+std::uint8_t BisectionMesh::Impl::regionMask(const Pt& centre) const {
+    std::uint8_t mask = 0;
+    for (int q = 0; q < 8; ++q) {
+        const std::int64_t x = (centre[0] - unit + (q & 1) * unit - kBias) / unit;
+        const std::int64_t y = (centre[1] - unit + ((q >> 1) & 1) * unit - kBias) / unit;
+        const std::int64_t z = (centre[2] - unit + ((q >> 2) & 1) * unit - kBias) / unit;
+        if (cellInside(x - boxLo[0], y - boxLo[1], z - boxLo[2])) mask |= std::uint8_t(1u << q);
+    }
+    return mask;
+}
+
 bool BisectionMesh::Impl::settleMerges() {
-    // Cubes of edge 2 s holding Kuhn tets of cubes of edge s, with their counts.
-    std::vector<std::pair<Key, std::int64_t>> cubes;
+    // Cubes of edge 2 s holding Kuhn tets of cubes of edge s, and (s = one voxel) the other
+    // tets inside a 2-voxel cube.
+    struct Entry {
+        Key cube;
+        std::int64_t s;
+        bool kuhn;
+        bool operator<(const Entry& o) const {
+            return cube != o.cube ? cube < o.cube : s != o.s ? s < o.s : kuhn < o.kuhn;
+        }
+    };
+    std::vector<Entry> cubes;
     for (const Leaf& t : leaves) {
         const Shape sh = shapeOf(t);
-        if (sh.type == 0 && sh.s < root) cubes.push_back({cubeOf(t, sh.s), sh.s});
+        if (sh.type == 0 && sh.s < root)
+            cubes.push_back({cubeOf(t, sh.s), sh.s, true});
+        else if (sh.s == 2 * unit)
+            cubes.push_back({cubeOf(t, unit), unit, false});
     }
     std::sort(cubes.begin(), cubes.end());
-    std::vector<std::pair<Key, std::int64_t>> full;
+    // A cube all of whose 48 Kuhn tets are leaves merges whole. A 2-voxel cube merges its cells
+    // in the region when they hold all of its tets (6 Kuhn tets each): its other cells are
+    // empty, so the 5-splits' inner faces meet nothing.
+    struct Candidate {
+        Key cube;
+        std::int64_t s;
+        std::uint8_t mask;
+    };
+    std::vector<Candidate> full;
     for (std::size_t i = 0, j = 0; i < cubes.size(); i = j) {
-        for (j = i; j < cubes.size() && cubes[j] == cubes[i];) ++j;
-        if (j - i == 48) full.push_back(cubes[i]);
+        std::size_t kuhn = 0, other = 0;
+        for (j = i; j < cubes.size() && cubes[j].cube == cubes[i].cube && cubes[j].s == cubes[i].s;
+             ++j)
+            (cubes[j].kuhn ? kuhn : other) += 1;
+        if (kuhn == 48 && other == 0) {
+            full.push_back({cubes[i].cube, cubes[i].s, 0xFF});
+        } else if (cubes[i].s == unit && other == 0 && kuhn > 0) {
+            const std::uint8_t mask = regionMask(unpack(cubes[i].cube));
+            if (kuhn == 6 * std::size_t(__builtin_popcount(mask)))
+                full.push_back({cubes[i].cube, cubes[i].s, mask});
+        }
     }
     KeySet fullSet;
-    for (const auto& c : full) fullSet.insert(c.first);
+    for (const auto& c : full) fullSet.insert(c.cube);
     std::vector<Key> broken;
     for (Key c : merged)
         if (!fullSet.contains(c)) broken.push_back(c);
     unmerge(broken);
     if (!broken.empty()) return true;
-    std::vector<std::pair<Key, std::int64_t>> fresh;
+    std::vector<Candidate> fresh;
     for (const auto& c : full)
-        if (!mergedSet.contains(c.first) && !rejected.contains(c.first)) fresh.push_back(c);
+        if (!mergedSet.contains(c.cube) && !rejected.contains(c.cube)) fresh.push_back(c);
     std::vector<char> passes(fresh.size(), 0);
     parallelFor(
         0, std::int64_t(fresh.size()), 16,
         [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i)
-                passes[std::size_t(i)] = fiveSplitPasses(unpack(fresh[std::size_t(i)].first),
-                                                         fresh[std::size_t(i)].second);
+            for (std::int64_t i = b; i < e; ++i) {
+                const Candidate& c = fresh[std::size_t(i)];
+                // One-voxel 5-splits hold no lattice point but their corners: exact.
+                passes[std::size_t(i)] = c.s == unit || fiveSplitPasses(unpack(c.cube), c.s);
+            }
         },
         threads);
     for (std::size_t i = 0; i < fresh.size(); ++i)
         if (passes[i]) {
-            merged.push_back(fresh[i].first);
-            mergedSet.insert(fresh[i].first);
+            merged.push_back(fresh[i].cube);
+            mergedMask.push_back(fresh[i].mask);
+            mergedSet.insert(fresh[i].cube);
         } else {
-            rejected.insert(fresh[i].first);
+            rejected.insert(fresh[i].cube);
         }
     return false;
 }
@@ -707,27 +714,31 @@ BisectionMesh::~BisectionMesh() = default;
 BisectionMesh::BisectionMesh(BisectionMesh&&) noexcept = default;
 
 BisectionMesh::BisectionMesh(const LatticeRegion& region,
-                             const std::vector<const VdbScalarGrid*>& grids, double tolerance,
-                             std::size_t leafLimit, int maxLevel, int subVoxelLevels, int threads)
+                             const std::vector<const VdbScalarGrid*>& grids,
+                             const SampleTolerance& tolerance, std::size_t leafLimit, int maxLevel,
+                             int threads)
     : mImpl(std::make_unique<Impl>()) {
-    if (!(tolerance > 0) || !std::isfinite(tolerance))
-        fail<ValueError>("bisection mesh: tolerance must be positive (got ", tolerance, ")");
     if (region.grid == nullptr) fail<ValueError>("bisection mesh: no region grid");
-    if (!region.cells) fail<ValueError>("bisection mesh: only the cells boundary is supported");
     if (grids.empty()) fail<ValueError>("bisection mesh: no grid to match");
+    if (!tolerance.tf && tolerance.absolute.size() != grids.size())
+        fail<ValueError>("bisection mesh: ", tolerance.absolute.size(), " tolerances for ",
+                         grids.size(), " grids");
+    if (tolerance.tf && tolerance.tfGrid >= grids.size())
+        fail<ValueError>("bisection mesh: no grid ", tolerance.tfGrid, " for the transfer function");
+    for (std::size_t g = 0; g < grids.size(); ++g)
+        if (tolerance.measured(g) && !(tolerance.of(g) > 0))
+            fail<ValueError>("bisection mesh: tolerance must be positive (got ", tolerance.of(g),
+                             ")");
     if (maxLevel < 1 || maxLevel > 10)
         fail<ValueError>("bisection mesh: maxLevel must be in [1, 10] (got ", maxLevel, ")");
-    if (subVoxelLevels < 1 || subVoxelLevels > 4)
-        fail<ValueError>("bisection mesh: subVoxelLevels must be in [1, 4] (got ", subVoxelLevels,
-                         ")");
     Impl& m = *mImpl;
     m.region = region;
     m.grids = grids;
-    m.tolerance = tolerance;
+    // The cache holds floats: a hair of margin keeps the exact (double) measure within it too.
+    m.tolerance = tolerance.scaled(1.0 - 1e-4);
+    m.voxelSize = region.grid->voxelSize();
     m.leafLimit = leafLimit;
     m.maxLevel = maxLevel;
-    m.fine = subVoxelLevels;
-    m.unit = std::int64_t(1) << subVoxelLevels;
     m.root = m.unit << maxLevel;
     m.threads = threads;
 
@@ -755,8 +766,8 @@ BisectionMesh::BisectionMesh(const LatticeRegion& region,
     if (boxVoxels > (std::uint64_t(1) << 28))
         fail<ConversionError>(region.grid->path(), ": grid '", region.grid->name(),
                               "': the active box holds ", boxVoxels,
-                              " voxels, more than the bisection scheme caches (2^28); use the "
-                              "octree scheme");
+                              " voxels, more than the adaptive mode caches (2^28); use --mode "
+                              "voxels");
 
     // The cache: values of every grid at the region's lattice points, and the region's cells.
     const std::int64_t nx = m.boxN[0], ny = m.boxN[1], nz = m.boxN[2];
@@ -791,6 +802,7 @@ BisectionMesh::BisectionMesh(const LatticeRegion& region,
         },
         threads);
     m.cellIn.assign(std::size_t(boxVoxels), 0);
+    const TransferFunction* tf = tolerance.tf;
     parallelFor(
         0, nx - 1, 4,
         [&](std::int64_t b, std::int64_t e) {
@@ -798,13 +810,37 @@ BisectionMesh::BisectionMesh(const LatticeRegion& region,
                 for (std::int64_t y = 0; y + 1 < ny; ++y)
                     for (std::int64_t z = 0; z + 1 < nz; ++z) {
                         bool any = false;
-                        for (int d = 0; d < 8 && !any; ++d)
-                            any = insideVoxel[m.boxIndex(x + (d & 1), y + ((d >> 1) & 1),
-                                                         z + ((d >> 2) & 1))] != 0;
-                        m.cellIn[m.boxIndex(x, y, z)] = any ? 1 : 0;
+                        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+                        for (int d = 0; d < 8; ++d) {
+                            const std::size_t i = m.boxIndex(x + (d & 1), y + ((d >> 1) & 1),
+                                                             z + ((d >> 2) & 1));
+                            any = any || insideVoxel[i] != 0;
+                            if (tf) {
+                                lo = std::min(lo, double(m.values[tolerance.tfGrid][i]));
+                                hi = std::max(hi, double(m.values[tolerance.tfGrid][i]));
+                            }
+                        }
+                        // Where the transfer function is transparent over all the values of
+                        // the cell, a ray sees nothing: the region ends there.
+                        const std::uint8_t in = any && (!tf || maxSigma(*tf, lo, hi) > 0) ? 1 : 0;
+                        m.cellIn[m.boxIndex(x, y, z)] = in;
                     }
         },
         threads);
+    for (std::uint8_t c : m.cellIn) m.cells += c;
+    if (!tf) {
+        m.regionCells = m.cells;
+    } else {
+        for (std::int64_t x = 0; x + 1 < nx; ++x)
+            for (std::int64_t y = 0; y + 1 < ny; ++y)
+                for (std::int64_t z = 0; z + 1 < nz; ++z) {
+                    bool any = false;
+                    for (int d = 0; d < 8 && !any; ++d)
+                        any = insideVoxel[m.boxIndex(x + (d & 1), y + ((d >> 1) & 1),
+                                                     z + ((d >> 2) & 1))] != 0;
+                    m.regionCells += any ? 1 : 0;
+                }
+    }
 
     // Root cubes, each split into the 6 tets round the diagonal through the centre of the cube
     // of twice its size (the corner whose coordinates are odd multiples of the root edge).
@@ -839,7 +875,9 @@ bool BisectionMesh::overLimit() const {
     return mImpl->over;
 }
 std::size_t BisectionMesh::size() const {
-    return mImpl->leaves.size() - 8 * mImpl->merged.size();
+    std::size_t n = mImpl->leaves.size();
+    for (std::uint8_t mask : mImpl->mergedMask) n -= std::size_t(__builtin_popcount(mask));
+    return n;
 }
 
 BisectionParts BisectionMesh::build() const {
@@ -888,7 +926,10 @@ BisectionParts BisectionMesh::build() const {
                 if (m.mergedSet.contains(c)) {
                     if (!emitted.insert(c)) continue;
                     const std::int64_t idx = indexOf(c);
-                    for (const auto& q : m.fiveSplit(unpack(c), sh.s)) {
+                    const auto five = m.fiveSplit(unpack(c), sh.s);
+                    for (std::size_t k = 0; k < five.size(); ++k) {
+                        if (((m.mergedMask[std::size_t(idx)] >> (k / 5)) & 1) == 0) continue;
+                        const auto& q = five[k];
                         tets.push_back({pack(q[0]), pack(q[1]), pack(q[2]), pack(q[3])});
                         m.source.push_back(-1 - idx);
                     }
@@ -948,13 +989,20 @@ std::size_t BisectionMesh::refine(const std::vector<std::size_t>& tetIds) {
     return n;
 }
 
+std::size_t BisectionMesh::regionCells() const {
+    return mImpl->regionCells;
+}
+std::size_t BisectionMesh::cells() const {
+    return mImpl->cells;
+}
+
 std::size_t BisectionMesh::fiveSplitCubes() const {
     return mImpl->merged.size();
 }
 
 std::vector<std::size_t> BisectionMesh::leavesPerDepth() const {
     const Impl& m = *mImpl;
-    const int deepest = 3 * (m.maxLevel + m.fine) + 2;
+    const int deepest = 3 * m.maxLevel + 2;
     std::vector<std::size_t> n(std::size_t(deepest + 1), 0);
     const int rootLog = __builtin_ctzll(std::uint64_t(m.root));
     for (const Leaf& t : m.leaves) {
@@ -962,10 +1010,12 @@ std::vector<std::size_t> BisectionMesh::leavesPerDepth() const {
         const int depth = 3 * (rootLog - __builtin_ctzll(std::uint64_t(s.s))) + s.type;
         ++n[std::size_t(depth)];
     }
-    // A merged cube: 40 tets for 48.
-    for (Key c : m.merged) {
-        const std::int64_t s = std::int64_t(1) << __builtin_ctzll(std::uint64_t(unpack(c)[0]));
-        n[std::size_t(3 * (rootLog - __builtin_ctzll(std::uint64_t(s))))] -= 8;
+    // A merged cube: 5 tets a sub-cube for 6.
+    for (std::size_t i = 0; i < m.merged.size(); ++i) {
+        const std::int64_t s =
+            std::int64_t(1) << __builtin_ctzll(std::uint64_t(unpack(m.merged[i])[0]));
+        n[std::size_t(3 * (rootLog - __builtin_ctzll(std::uint64_t(s))))] -=
+            std::size_t(__builtin_popcount(m.mergedMask[i]));
     }
     while (n.size() > 1 && n.back() == 0) n.pop_back();
     return n;

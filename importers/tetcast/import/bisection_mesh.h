@@ -1,12 +1,13 @@
 #pragma once
 /// @file bisection_mesh.h
-/// @brief The voxel cells a VDB region touches, as a conforming longest-edge bisection of the
-/// Kuhn (Freudenthal) 6-tet split of lattice cubes, refined until linear interpolation on each
-/// tet matches the grids.
+/// @brief vdb2tet's adaptive mesh of the voxel cells a VDB region touches: a conforming
+/// longest-edge bisection of the Kuhn (Freudenthal) 6-tet split of lattice cubes, refined until
+/// linear interpolation on each tet matches the VDB's samples within the tolerance.
 ///
 /// @code
-///   tetcast::LatticeRegion region{&density, 0.0, false, true};   // the cells with density > 0
-///   tetcast::BisectionMesh mesh(region, {&density}, 0.002, 4'000'000);
+///   tetcast::LatticeRegion region{&density, 0.0, false};      // the cells with density > 0
+///   tetcast::BisectionMesh mesh(region, {&density}, tetcast::SampleTolerance::values({0.01}),
+///                               4'000'000);
 ///   tetcast::BisectionParts parts = mesh.build();   // world-space points and tets
 /// @endcode
 ///
@@ -18,26 +19,24 @@
 /// The tets sharing an edge form a diamond (6 round a cube's diagonal, 4 round a face diagonal,
 /// 8 round a cube edge); the mesh is the set of split diamond centres, closed under the
 /// diamonds' parents (3, 2 and 4 of them at fixed offsets), which keeps it conforming with a
-/// closure of a few tets. All vertices down to one voxel are lattice points with the voxels'
-/// values; below it (where the tolerance needs it, down to 2^-subVoxelLevels voxel) they are
-/// points of the VDB's trilinear field. A tet is kept when every cell its interior meets touches
-/// the region (the cells `--mode voxels` splits) and its linear interpolation matches every grid
-/// within the tolerance at the lattice points in it and at the 31 points of barycentric grid
-/// step 1/4 that are not corners (one voxel cell: the trilinear field, so both are needed).
-/// Where a cube's 8 sub-cubes are all split into their 6 Kuhn tets, their outer faces carry
-/// the diagonals an even-parity 5-split of each sub-cube has too, so the 48 tets are replaced by
-/// 40 (8 5-splits, central tet on the even corners) when those pass the same test; a one-voxel
-/// Kuhn tet that misses tries that before going below a voxel (the 5-split is exact along
-/// cell edges and misses by a quarter of a cell's twist, the Kuhn split by up to three quarters
-/// along the cell's diagonal). Leaves are 32-byte records (packed corner keys) in flat arrays
-/// and the diamond centres an open-addressing hash set; the output is the same for any thread
-/// count. Values are read once into a dense float cache of the active box (the region grid's
-/// lattice).
+/// closure of a few tets. Every vertex is a lattice point with the voxel's value, and no tet is
+/// smaller than a one-voxel cube's, whose only lattice points are its corners: the finest mesh
+/// has zero error, as the voxel split. A tet is kept when every cell its interior meets touches
+/// the region (the cells `--mode voxels` splits; with a transfer function, only those where it
+/// is not transparent over the cell's values) and its linear interpolation is within the
+/// tolerance (sample_error.h) at every lattice point in it. Where a cube's 8 sub-cubes are all
+/// split into their 6 Kuhn tets, their outer faces carry the diagonals an even-parity 5-split of
+/// each sub-cube has too, so the 48 tets are replaced by 40 (8 5-splits, central tet on the even
+/// corners) when those pass the same test (always, for one-voxel cubes: the voxel split's
+/// 5 tets a cell). Leaves are 32-byte records (packed corner keys) in flat arrays and the
+/// diamond centres an open-addressing hash set; the output is the same for any thread count.
+/// Values are read once into a dense float cache of the active box (the region grid's lattice).
 #include <cstddef>
 #include <memory>
 #include <vector>
 
-#include <tetcast/import/lattice_mesh.h>
+#include <tetcast/import/lattice_region.h>
+#include <tetcast/import/sample_error.h>
 #include <tetcast/import/vdb_volume.h>
 #include <tetcast/tet/tet_mesh.h>
 
@@ -51,15 +50,14 @@ struct BisectionParts {
 
 class BisectionMesh {
   public:
-    /// Refines the region's cells (region.cells must be set) to `tolerance` on every grid (grids
-    /// on another lattice are sampled at the region's lattice points); stops when the leaves
-    /// exceed `leafLimit` (overLimit()). Root cubes are 2^maxLevel voxels on an edge; tets
-    /// shrink to cubes of 2^-subVoxelLevels voxels at most.
-    /// @throws ValueError for a non-positive tolerance, no grid, region.cells unset, maxLevel
-    /// outside [1, 10] or subVoxelLevels outside [1, 4]; ConversionError for a region beyond
-    /// 2^(20 - subVoxelLevels) voxels from the origin or an active box of more than 2^28 voxels.
+    /// Refines the region's cells to `tolerance` (one per grid, or the transfer function's;
+    /// grids on another lattice are sampled at the region's lattice points); stops when the
+    /// leaves exceed `leafLimit` (overLimit()). Root cubes are 2^maxLevel voxels on an edge.
+    /// @throws ValueError for a non-positive tolerance, no grid or maxLevel outside [1, 10];
+    /// ConversionError for a region beyond 2^19 voxels from the origin or an active box of
+    /// more than 2^28 voxels.
     BisectionMesh(const LatticeRegion& region, const std::vector<const VdbScalarGrid*>& grids,
-                  double tolerance, std::size_t leafLimit, int maxLevel = 6, int subVoxelLevels = 2,
+                  const SampleTolerance& tolerance, std::size_t leafLimit, int maxLevel = 6,
                   int threads = 0);
     ~BisectionMesh();
     BisectionMesh(BisectionMesh&&) noexcept;
@@ -73,10 +71,15 @@ class BisectionMesh {
     /// @throws ConversionError if overLimit().
     BisectionParts build() const;
 
-    /// Bisects the leaves behind the given tets of the last build (those already at the
-    /// smallest size stay; a 5-split cube goes back to its 48 Kuhn tets), with the closure, then
+    /// Bisects the leaves behind the given tets of the last build (those already one voxel
+    /// stay; a 5-split cube goes back to its 48 Kuhn tets), with the closure, then
     /// refines the new tets by the error test. Returns how many tets could be refined.
     std::size_t refine(const std::vector<std::size_t>& tetIds);
+
+    /// Cells the voxel split of the region covers (a corner inside), and those this mesh
+    /// covers (fewer where a transfer function is transparent).
+    std::size_t regionCells() const;
+    std::size_t cells() const;
 
     /// Cubes output as 8 5-splits (40 tets) instead of their 48 Kuhn tets.
     std::size_t fiveSplitCubes() const;

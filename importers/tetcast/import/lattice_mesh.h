@@ -33,20 +33,11 @@
 #include <unordered_set>
 #include <vector>
 
+#include <tetcast/import/lattice_region.h>
 #include <tetcast/import/vdb_volume.h>
 #include <tetcast/tet/tet_mesh.h>
 
 namespace tetcast {
-
-/// The region: voxel value < iso (insideBelow, level sets) or > iso (fog).
-struct LatticeRegion {
-    const VdbScalarGrid* grid = nullptr;
-    double iso = 0.0;
-    bool insideBelow = false;
-    /// Cover the voxel cells that touch the region (any corner inside, the cells of the voxel
-    /// split), all with templates, instead of templating only blocks wholly inside it.
-    bool cells = false;
-};
 
 /// Templated tets and what the caller must mesh around them. World space.
 struct LatticeParts {
