@@ -1,5 +1,7 @@
-// The bisection scheme of vdb2tet's cells boundary (bisection_mesh.h): conformity, the voxel
-// split's region, vertex values, the tolerance, determinism, the cap and the error paths. The
+// The adaptive mode of vdb2tet's cells boundary (bisection_mesh.h) under the sample measure:
+// conformity, the voxel split's cells covered, lattice vertices with the voxels' values, every
+// sample within the tolerance (checked independently), never more tets than the voxel split,
+// the transfer-function measure, determinism, the cap and its warning, and the error paths. The
 // input volumes come from the library's example writer, so no OpenVDB header is needed here.
 
 #include <gtest/gtest.h>
@@ -8,6 +10,10 @@
 #include <filesystem>
 #include <random>
 #include <set>
+
+#include <nlohmann/json.hpp>
+
+#include <tetcast/render/transfer_function.h>
 
 #include <tetcast/core/error.h>
 #include <tetcast/import/bisection_mesh.h>
@@ -59,13 +65,14 @@ class Bisection : public ::testing::Test {
         tetcast::writeExampleVdb(tmpPath("blobs.vdb"), ex);
         ex.kind = tetcast::ExampleVdbKind::Sphere;
         tetcast::writeExampleVdb(tmpPath("sphere.vdb"), ex);
+        ex.kind = tetcast::ExampleVdbKind::Smoke;
+        tetcast::writeExampleVdb(tmpPath("smoke.vdb"), ex);
     }
 
     static VdbToTetOptions bisection(double tolerance) {
         VdbToTetOptions o;
         o.grid = "density";
-        o.tolerance = tolerance;
-        o.scheme = VdbToTetOptions::Scheme::Bisection;
+        o.tolerance = {tolerance, false};
         return o;
     }
 
@@ -77,142 +84,223 @@ class Bisection : public ::testing::Test {
     }
 };
 
-TEST_F(Bisection, ConformingOnTheVoxelSplitsCellsWithinTheTolerance) {
-    for (const char* name : {"cloud.vdb", "blobs.vdb"}) {
+/// Every lattice point of `g` inside or on each tet: max |linear interpolation - voxel value|,
+/// computed here independently of the library (its own barycentric coordinates in world space).
+double independentSampleError(const TetMesh& m, const tetcast::VdbScalarGrid& g,
+                              const std::string& field) {
+    tetcast::VdbSampler s = g.sampler();
+    const auto& v = m.findField(field)->values;
+    double worst = 0.0;
+    for (const auto& t : m.tets) {
+        Vec3d p[4];
+        Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+        for (int c = 0; c < 4; ++c) {
+            p[c] = g.worldToIndex(m.points[std::size_t(t[std::size_t(c)])]);
+            lo = {std::min(lo.x, p[c].x), std::min(lo.y, p[c].y), std::min(lo.z, p[c].z)};
+            hi = {std::max(hi.x, p[c].x), std::max(hi.y, p[c].y), std::max(hi.z, p[c].z)};
+        }
+        const double vol = tetcast::dot(p[1] - p[0], tetcast::cross(p[2] - p[0], p[3] - p[0]));
+        for (long i = long(std::ceil(lo.x - 1e-6)); i <= long(std::floor(hi.x + 1e-6)); ++i)
+            for (long j = long(std::ceil(lo.y - 1e-6)); j <= long(std::floor(hi.y + 1e-6)); ++j)
+                for (long k = long(std::ceil(lo.z - 1e-6)); k <= long(std::floor(hi.z + 1e-6));
+                     ++k) {
+                    const Vec3d q{double(i), double(j), double(k)};
+                    double w[4];
+                    bool inside = true;
+                    for (int c = 0; c < 4; ++c) {
+                        Vec3d r[4] = {p[0], p[1], p[2], p[3]};
+                        r[c] = q;
+                        w[c] = tetcast::dot(r[1] - r[0], tetcast::cross(r[2] - r[0], r[3] - r[0])) /
+                               vol;
+                        inside = inside && w[c] > -1e-9;
+                    }
+                    if (!inside) continue;
+                    double lin = 0.0;
+                    for (int c = 0; c < 4; ++c) lin += w[c] * v[std::size_t(t[std::size_t(c)])];
+                    const double truth =
+                        s.voxel({std::int32_t(i), std::int32_t(j), std::int32_t(k)});
+                    worst = std::max(worst, std::abs(lin - truth));
+                }
+    }
+    return worst;
+}
+
+TEST_F(Bisection, ConformingLatticeVerticesAndEverySampleWithinTheTolerance) {
+    for (const char* name : {"cloud.vdb", "blobs.vdb", "smoke.vdb"}) {
         SCOPED_TRACE(name);
         const std::string file = tmpPath(name);
         VdbToTetReport vox;
         const TetMesh voxels = voxelSplit(file, &vox);
-        // The voxel split's own max error as the tolerance ("the same max error").
-        const VdbToTetOptions o = bisection(vox.maxError * (1 + 1e-9));
+        // The voxel split reproduces every sample.
+        EXPECT_LT(vox.maxError, 1e-12);
+        EXPECT_EQ(vox.samplesOverTolerance, 0u);
+        const VdbToTetOptions o = bisection(0.01);
         VdbToTetReport rep;
         const TetMesh m = tetcast::vdbToTet(file, o, &rep);
         EXPECT_EQ(rep.boundary, "cells");
         EXPECT_EQ(rep.scheme, "bisection");
         EXPECT_EQ(rep.tetgenRuns, 0);
-        EXPECT_LT(double(m.tets.size()), 0.9 * double(voxels.tets.size()));
+        EXPECT_EQ(rep.voxelSplitTets, voxels.tets.size());
+        EXPECT_LT(double(m.tets.size()), 0.8 * double(voxels.tets.size()));
         std::size_t perDepth = 0;
         for (std::size_t n : rep.bisectionLeaves) perDepth += n;
         EXPECT_EQ(perDepth, m.tets.size());
-        EXPECT_GT(rep.fiveSplitCubes, 0u);  // the conformity checks below cover them too
         for (const auto& t : m.tets) ASSERT_GT(tetVolume(m, t), 0.0);
+        // Conforming: buildTopology throws on a face with three tets, and a hanging vertex
+        // would show as boundary faces inside, which the cells check below excludes.
+        EXPECT_GT(boundaryArea(m), 0.0);
 
-        // Conforming and the same region: equal volume and equal boundary area (a hanging
-        // vertex would leave boundary faces inside), and every tet in a cell of the voxel split.
-        EXPECT_NEAR(meshVolume(m), meshVolume(voxels), 1e-9 * meshVolume(voxels));
-        const double area = boundaryArea(voxels);
-        EXPECT_NEAR(boundaryArea(m), area, 1e-9 * area);
+        // Every cell of the voxel split is covered: the mesh holds at least its volume, and
+        // every voxel-split cell centre lies in some tet (sampled by the centroids).
+        EXPECT_GE(meshVolume(m), meshVolume(voxels) * (1 - 1e-9));
         tetcast::VdbFile f(file);
         const tetcast::VdbScalarGrid g = f.readScalarGrid("density");
-        std::set<std::array<long, 3>> cells;
-        for (std::size_t t = 0; t < voxels.tets.size(); ++t) {
-            Vec3d c{};
-            for (auto v : voxels.tets[t]) c += voxels.points[std::size_t(v)] * 0.25;
-            const Vec3d i = g.worldToIndex(c);
-            cells.insert({long(std::floor(i.x)), long(std::floor(i.y)), long(std::floor(i.z))});
-        }
-        for (std::size_t t = 0; t < m.tets.size(); ++t) {
-            Vec3d c{};
-            for (auto v : m.tets[t]) c += m.points[std::size_t(v)] * 0.25;
-            const Vec3d i = g.worldToIndex(c);
-            ASSERT_TRUE(
-                cells.count({long(std::floor(i.x)), long(std::floor(i.y)), long(std::floor(i.z))}))
-                << "tet " << t << " outside the voxel split's cells";
-        }
 
-        // Vertex values are the VDB's trilinear samples (bit for bit): on the lattice the
-        // voxel's value, below a voxel the trilinear value of the cell's corners.
+        // Vertices are lattice points carrying the voxels' values.
         tetcast::VdbSampler s = g.sampler();
         const auto& values = m.findField("density")->values;
-        std::size_t subVoxel = 0;
         for (std::size_t i = 0; i < m.points.size(); ++i) {
-            ASSERT_EQ(values[i], s.sample(m.points[i])) << "vertex " << i;
             const Vec3d x = g.worldToIndex(m.points[i]);
             const Vec3d r{std::round(x.x), std::round(x.y), std::round(x.z)};
-            if (tetcast::length(x - r) < 1e-9) {
-                ASSERT_NEAR(values[i],
-                            s.voxel({std::int32_t(r.x), std::int32_t(r.y), std::int32_t(r.z)}),
-                            1e-6)
-                    << "vertex " << i;
-                continue;
-            }
-            ++subVoxel;
-            const Vec3d lo{std::floor(x.x), std::floor(x.y), std::floor(x.z)};
-            double tri = 0.0;
-            for (int d = 0; d < 8; ++d) {
-                const int dx = d & 1, dy = (d >> 1) & 1, dz = (d >> 2) & 1;
-                const double w = (dx ? x.x - lo.x : 1 - x.x + lo.x) *
-                                 (dy ? x.y - lo.y : 1 - x.y + lo.y) *
-                                 (dz ? x.z - lo.z : 1 - x.z + lo.z);
-                tri += w * s.voxel({std::int32_t(lo.x) + dx, std::int32_t(lo.y) + dy,
-                                    std::int32_t(lo.z) + dz});
-            }
-            ASSERT_NEAR(values[i], tri, 1e-6) << "vertex " << i;
+            ASSERT_LT(tetcast::length(x - r), 1e-9) << "vertex " << i << " off the lattice";
+            ASSERT_EQ(values[i], s.voxel({std::int32_t(r.x), std::int32_t(r.y), std::int32_t(r.z)}))
+                << "vertex " << i;
         }
-        EXPECT_GT(subVoxel, 0u);  // the tolerance needs tets below a voxel somewhere
-
-        // The tolerance, at independent random points (not the library's).
-        EXPECT_LE(rep.maxError, o.tolerance);
+        // Every sample within the tolerance, by the library's count and independently.
+        EXPECT_LE(rep.maxError, o.tolerance.value);
+        EXPECT_EQ(rep.samplesOverTolerance, 0u);
         EXPECT_EQ(rep.tetsOverTolerance, 0u);
-        std::mt19937_64 rng(99);
-        std::uniform_real_distribution<double> u(0.0, 1.0);
-        std::size_t over = 0, n = 0;
-        double worst = 0.0;
-        for (const auto& t : m.tets)
-            for (int k = 0; k < 3; ++k) {
-                double w[4], sum = 0;
-                for (double& x : w) sum += (x = -std::log(1.0 - u(rng)));
-                Vec3d p{};
-                double lin = 0;
-                for (int c = 0; c < 4; ++c) {
-                    p += m.points[std::size_t(t[std::size_t(c)])] * (w[c] / sum);
-                    lin += values[std::size_t(t[std::size_t(c)])] * (w[c] / sum);
-                }
-                const double e = std::abs(lin - s.sample(p));
-                worst = std::max(worst, e);
-                over += e > o.tolerance;
-                ++n;
-            }
-        EXPECT_LT(double(over), 1e-4 * double(n));
-        EXPECT_LT(worst, 1.5 * o.tolerance);
+        EXPECT_GT(rep.errorSamples, m.points.size());
+        EXPECT_LE(independentSampleError(m, g, "density"), o.tolerance.value * (1 + 1e-9));
+        EXPECT_TRUE(rep.warning().empty()) << rep.warning();
+    }
+}
+
+TEST_F(Bisection, NeverMoreTetsThanTheVoxelSplit) {
+    // Smooth and kinked volumes, tight to loose: the voxel split is the finest mesh there is.
+    for (const char* name : {"cloud.vdb", "blobs.vdb", "sphere.vdb", "smoke.vdb"}) {
+        VdbToTetReport vox;
+        const TetMesh voxels = voxelSplit(tmpPath(name), &vox);
+        for (double tol : {1e-9, 1e-4, 0.003, 0.03, 0.3}) {
+            SCOPED_TRACE(std::string(name) + " at " + std::to_string(tol));
+            VdbToTetReport rep;
+            const TetMesh m = tetcast::vdbToTet(tmpPath(name), bisection(tol), &rep);
+            EXPECT_LE(m.tets.size(), voxels.tets.size());
+            EXPECT_EQ(rep.voxelSplitTets, voxels.tets.size());
+            EXPECT_EQ(rep.samplesOverTolerance, 0u);
+            EXPECT_LE(rep.maxError, tol);
+        }
     }
 }
 
 TEST_F(Bisection, CoarseWhereTheFieldIsFlatAndLooserIsSmaller) {
-    // The fog sphere is 1 inside: tets of cubes of 4 voxels and more stay there; only the ramp
-    // at the edge needs voxel cubes (depth 18).
+    // The fog sphere is 1 inside: coarse tets stay there; only the ramp at the edge needs voxel
+    // cubes (depth 18).
     VdbToTetReport vox;
     const TetMesh voxels = voxelSplit(tmpPath("sphere.vdb"), &vox);
     VdbToTetReport tight, loose;
-    const TetMesh m = tetcast::vdbToTet(tmpPath("sphere.vdb"), bisection(vox.maxError), &tight);
-    const TetMesh l = tetcast::vdbToTet(tmpPath("sphere.vdb"), bisection(4 * vox.maxError), &loose);
+    const TetMesh m = tetcast::vdbToTet(tmpPath("sphere.vdb"), bisection(0.001), &tight);
+    const TetMesh l = tetcast::vdbToTet(tmpPath("sphere.vdb"), bisection(0.1), &loose);
     EXPECT_LT(l.tets.size(), m.tets.size());
     EXPECT_LT(m.tets.size(), voxels.tets.size());
     std::size_t coarse = 0;
     for (std::size_t d = 0; d < 12 && d < tight.bisectionLeaves.size(); ++d)
         coarse += tight.bisectionLeaves[d];
     EXPECT_GT(coarse, 0u);  // cubes of 4 voxels and more
-    EXPECT_LE(loose.maxError, 4 * vox.maxError);
-    EXPECT_NEAR(meshVolume(l), meshVolume(voxels), 1e-9 * meshVolume(voxels));
+    EXPECT_LE(loose.maxError, 0.1);
+}
+
+TEST_F(Bisection, RelativeToleranceIsOfTheValueRange) {
+    VdbToTetOptions o = bisection(0.01);
+    o.tolerance = tetcast::parseVdbTolerance("2%");
+    VdbToTetReport rep;
+    tetcast::vdbToTet(tmpPath("blobs.vdb"), o, &rep);
+    tetcast::VdbFile f(tmpPath("blobs.vdb"));
+    const auto range = f.readScalarGrid("density").activeRange();
+    EXPECT_NEAR(rep.tolerance, 0.02 * (range[1] - std::min(0.0, range[0])), 1e-12);
+    EXPECT_EQ(rep.toleranceText, "2%");
+    EXPECT_LE(rep.maxError, rep.tolerance);
+    EXPECT_EQ(tetcast::parseVdbTolerance("0.05").relative, false);
+    EXPECT_DOUBLE_EQ(tetcast::parseVdbTolerance("0.05").value, 0.05);
+    EXPECT_DOUBLE_EQ(tetcast::parseVdbTolerance("1.5%").value, 0.015);
+    for (const char* bad : {"", "%", "-1%", "0", "abc", "1%%", "nan", "1e400"})
+        EXPECT_THROW(tetcast::parseVdbTolerance(bad), tetcast::ValueError) << bad;
+}
+
+TEST_F(Bisection, TransferFunctionMeasureAndTransparentRegion) {
+    // Transparent below 0.3: the region ends there; above it the opacity and colour decide.
+    const tetcast::TransferFunction tf({0.3, 0.8}, {{0, 0, 0, 0}, {1.0, 0.5, 0.2, 20.0}});
+    VdbToTetOptions o = bisection(0.01);
+    o.tolerance = tetcast::parseVdbTolerance("1%");
+    VdbToTetReport plain, rep;
+    const TetMesh a = tetcast::vdbToTet(tmpPath("blobs.vdb"), o, &plain);
+    o.transferFunction = tf;
+    const TetMesh m = tetcast::vdbToTet(tmpPath("blobs.vdb"), o, &rep);
+    EXPECT_EQ(rep.measure, "samples after the transfer function");
+    EXPECT_DOUBLE_EQ(rep.tolerance, 0.01);
+    EXPECT_LT(m.tets.size(), a.tets.size());
+    EXPECT_LT(meshVolume(m), meshVolume(a));
+    EXPECT_LE(rep.maxError, 0.01);
+    EXPECT_EQ(rep.samplesOverTolerance, 0u);
+    EXPECT_EQ(rep.voxelSplitTets, plain.voxelSplitTets);
+    // Independently: opacity and premultiplied colour of the samples across each tet.
+    tetcast::VdbFile f(tmpPath("blobs.vdb"));
+    const tetcast::VdbScalarGrid g = f.readScalarGrid("density");
+    tetcast::VdbSampler s = g.sampler();
+    const auto& v = m.findField("density")->values;
+    double worst = 0.0;
+    for (const auto& t : m.tets) {
+        double h = 0.0;
+        for (int i = 0; i < 4; ++i)
+            for (int j = i + 1; j < 4; ++j)
+                h = std::max(h, tetcast::length(m.points[std::size_t(t[std::size_t(i)])] -
+                                                m.points[std::size_t(t[std::size_t(j)])]));
+        // The corners and the centroid's nearest lattice point, when it lies in the tet.
+        Vec3d c{};
+        double lin = 0.0;
+        for (int i = 0; i < 4; ++i) {
+            c += m.points[std::size_t(t[std::size_t(i)])] * 0.25;
+            lin += 0.25 * v[std::size_t(t[std::size_t(i)])];
+        }
+        const Vec3d x = g.worldToIndex(c);
+        if (tetcast::length(x - Vec3d{std::round(x.x), std::round(x.y), std::round(x.z)}) > 1e-9)
+            continue;
+        const double truth = s.voxel({std::int32_t(std::lround(x.x)), std::int32_t(std::lround(x.y)),
+                                      std::int32_t(std::lround(x.z))});
+        const auto ta = tf(lin), tb = tf(truth);
+        const double aa = 1 - std::exp(-ta.sigma * h), ab = 1 - std::exp(-tb.sigma * h);
+        worst = std::max({worst, std::abs(aa - ab), std::abs(ta.r * aa - tb.r * ab)});
+    }
+    EXPECT_LE(worst, 0.01 * (1 + 1e-9));
+    // A transparent function leaves nothing to mesh.
+    o.transferFunction = tetcast::TransferFunction({0.0, 1.0}, {{1, 1, 1, 0}, {1, 1, 1, 0}});
+    EXPECT_THROW(tetcast::vdbToTet(tmpPath("blobs.vdb"), o), tetcast::ConversionError);
+    o.transferFunctionField = "nope";
+    EXPECT_THROW(tetcast::vdbToTet(tmpPath("blobs.vdb"), o), tetcast::ValueError);
 }
 
 TEST_F(Bisection, DeterministicForAnyThreadCount) {
     VdbToTetOptions o = bisection(0.03);
     o.threads = 1;
-    const TetMesh a = tetcast::vdbToTet(tmpPath("cloud.vdb"), o);
+    VdbToTetReport r1, r2;
+    const TetMesh a = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &r1);
     o.threads = 2;
-    const TetMesh b = tetcast::vdbToTet(tmpPath("cloud.vdb"), o);
+    const TetMesh b = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &r2);
     ASSERT_EQ(a.points.size(), b.points.size());
     ASSERT_EQ(a.tets, b.tets);
     for (std::size_t i = 0; i < a.points.size(); ++i) ASSERT_TRUE(a.points[i] == b.points[i]);
     EXPECT_EQ(a.findField("density")->values, b.findField("density")->values);
+    EXPECT_EQ(r1.maxError, r2.maxError);
+    EXPECT_EQ(r1.rmsError, r2.rmsError);
+    EXPECT_EQ(r1.errorSamples, r2.errorSamples);
 }
 
 TEST_F(Bisection, RefineKeepsItConforming) {
     tetcast::VdbFile f(tmpPath("blobs.vdb"));
     const tetcast::VdbScalarGrid g = f.readScalarGrid("density");
+    // Within the region's cells (a tet beyond them may be dropped after a split).
     tetcast::LatticeRegion region{&g, 0.0, false, true};
-    tetcast::BisectionMesh mesh(region, {&g}, 0.01, 1'000'000);
+    tetcast::BisectionMesh mesh(region, {&g}, tetcast::SampleTolerance::values({0.002}), 1'000'000);
     ASSERT_FALSE(mesh.overLimit());
     const tetcast::BisectionParts before = mesh.build();
     TetMesh a;
@@ -230,41 +318,47 @@ TEST_F(Bisection, RefineKeepsItConforming) {
     TetMesh b;
     b.points = after.points;
     b.tets = after.tets;
-    EXPECT_GT(b.tets.size(), a.tets.size() + ids.size());
+    EXPECT_GT(b.tets.size(), a.tets.size());
     EXPECT_EQ(mesh.size(), b.tets.size());
     EXPECT_NEAR(meshVolume(b), volume, 1e-9 * volume);
     EXPECT_NEAR(boundaryArea(b), area, 1e-9 * area);
 }
 
-TEST_F(Bisection, TetCapAndErrors) {
+TEST_F(Bisection, TetCapWarnsWithTheAchievedError) {
     VdbToTetOptions o = bisection(1e-5);
     o.maxTets = 40000;
     VdbToTetReport rep;
     const TetMesh m = tetcast::vdbToTet(tmpPath("blobs.vdb"), o, &rep);
     EXPECT_LE(m.tets.size(), o.maxTets);
     EXPECT_TRUE(rep.capped);
-    EXPECT_GT(rep.maxError, o.tolerance);
+    EXPECT_GT(rep.capLoosening, 1.0);
+    EXPECT_GT(rep.maxError, o.tolerance.value);
+    EXPECT_GT(rep.samplesOverTolerance, 0u);
+    EXPECT_GT(rep.tetsOverTolerance, 0u);
+    const std::string w = rep.warning();
+    EXPECT_NE(w.find("tet cap"), std::string::npos) << w;
+    EXPECT_NE(w.find("max error"), std::string::npos) << w;
+    const auto j = rep.toJson();
+    EXPECT_EQ(j["capped"], true);
+    EXPECT_EQ(j["samples_over_tolerance"], rep.samplesOverTolerance);
+    EXPECT_EQ(j["max_error"], rep.maxError);
+}
 
-    o = bisection(0.01);
-    o.boundary = VdbToTetOptions::Boundary::Surface;
-    try {
-        tetcast::vdbToTet(tmpPath("blobs.vdb"), o);
-        ADD_FAILURE() << "no error for the surface boundary";
-    } catch (const tetcast::ValueError& e) {
-        EXPECT_NE(std::string(e.what()).find("cells boundary"), std::string::npos) << e.what();
-    }
-
+TEST_F(Bisection, Errors) {
     tetcast::VdbFile f(tmpPath("blobs.vdb"));
     const tetcast::VdbScalarGrid g = f.readScalarGrid("density");
     tetcast::LatticeRegion region{&g, 0.0, false, true};
-    EXPECT_THROW(tetcast::BisectionMesh(region, {&g}, 0.0, 100), tetcast::ValueError);
-    EXPECT_THROW(tetcast::BisectionMesh(region, {}, 0.01, 100), tetcast::ValueError);
-    EXPECT_THROW(tetcast::BisectionMesh(region, {&g}, 0.01, 100, 6, 0), tetcast::ValueError);
-    region.cells = false;
-    EXPECT_THROW(tetcast::BisectionMesh(region, {&g}, 0.01, 100), tetcast::ValueError);
+    using tetcast::SampleTolerance;
+    EXPECT_THROW(tetcast::BisectionMesh(region, {&g}, SampleTolerance::values({0.0}), 100),
+                 tetcast::ValueError);
+    EXPECT_THROW(tetcast::BisectionMesh(region, {}, SampleTolerance::values({}), 100),
+                 tetcast::ValueError);
+    EXPECT_THROW(tetcast::BisectionMesh(region, {&g}, SampleTolerance::values({0.01, 0.01}), 100),
+                 tetcast::ValueError);
+    EXPECT_THROW(tetcast::BisectionMesh(region, {&g}, SampleTolerance::values({0.01}), 100, 0),
+                 tetcast::ValueError);
     // Over the leaf limit the half-built mesh is not handed out.
-    region.cells = true;
-    tetcast::BisectionMesh small(region, {&g}, 1e-4, 1000);
+    tetcast::BisectionMesh small(region, {&g}, SampleTolerance::values({1e-4}), 1000);
     EXPECT_TRUE(small.overLimit());
     EXPECT_THROW(small.build(), tetcast::ConversionError);
 }

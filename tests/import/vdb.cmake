@@ -3,7 +3,8 @@
 # the tool test drives the built `tetcast` through example-vdb and vdb2tet.
 if(TARGET tetcast_vdb)
     tetcast_add_gtest(test_vdb_import SOURCES vdb_import_test.cpp LIBS tetcast_vdb OpenVDB::openvdb)
-    tetcast_add_gtest(test_bisection_mesh SOURCES bisection_mesh_test.cpp LIBS tetcast_vdb)
+    tetcast_add_gtest(test_bisection_mesh SOURCES bisection_mesh_test.cpp
+                      LIBS tetcast_vdb nlohmann_json::nlohmann_json)
     if(TARGET tetcast_tool)
         tetcast_add_gtest(test_vdb_tool SOURCES vdb_tool_test.cpp
                           LIBS tetcast_vdb nlohmann_json::nlohmann_json)

@@ -77,13 +77,35 @@ TEST(VdbTool, ExampleThenConvertWithJson) {
     EXPECT_EQ(j["boundary"], "cells");
     EXPECT_EQ(j["scheme"], "bisection");  // the default for the cells boundary
 
-    // The octree scheme on request, on the same cells.
-    r = runTool("vdb2tet " + vdb + " " + vtu + " --scheme octree --json");
+    EXPECT_EQ(j["measure"], "samples");
+    EXPECT_EQ(j["tolerance_text"], "1%");
+    EXPECT_EQ(j["samples_over_tolerance"], 0);
+    EXPECT_LE(j["tets"].get<std::size_t>(), j["voxel_split_tets"].get<std::size_t>());
+
+    // An absolute tolerance, and a cap that cannot be met: a warning on stderr with the
+    // achieved max error and the count, even with --quiet, and the same in the JSON.
+    r = runTool("vdb2tet " + vdb + " " + vtu + " --tolerance 1e-6 --max-tets 2000 --json");
     ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
-    const auto o = nlohmann::json::parse(r.out);
-    EXPECT_EQ(o["scheme"], "octree");
-    EXPECT_NEAR(o["volume"].get<double>(), j["volume"].get<double>(),
-                1e-9 * j["volume"].get<double>());
+    const auto c = nlohmann::json::parse(r.out);
+    EXPECT_EQ(c["capped"], true);
+    EXPECT_GT(c["samples_over_tolerance"].get<std::size_t>(), 0u);
+    EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("max error"), std::string::npos) << r.err;
+    r = runTool("vdb2tet " + vdb + " " + vtu + " --tolerance 1e-6 --max-tets 2000 --quiet");
+    EXPECT_EQ(r.out, "");
+    EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+
+    // After a scene's transfer function (transparent below 0.5): fewer tets, its measure.
+    const std::string scene = tmpPath("scene.json");
+    std::ofstream(scene) << R"({"mesh": "x.vtu", "field": "density",
+        "camera": {"eye": [4, 0, 0], "target": [0, 0, 0], "up": [0, 0, 1], "fov_y": 40},
+        "image": {"width": 16, "height": 16},
+        "transfer_function": {"points": [[0.5, 0, 0, 0, 0], [1, 1, 1, 1, 5]]}})";
+    r = runTool("vdb2tet " + vdb + " " + vtu + " --transfer-function " + scene + " --json");
+    ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
+    const auto t = nlohmann::json::parse(r.out);
+    EXPECT_EQ(t["measure"], "samples after the transfer function");
+    EXPECT_LT(t["tets"].get<std::size_t>(), j["tets"].get<std::size_t>());
 }
 
 TEST(VdbTool, SummaryVoxelModeAndLevelSet) {
@@ -119,8 +141,10 @@ TEST(VdbTool, ErrorsLeaveNoOutput) {
         {"vdb2tet " + vdb + " " + out + " --grid density --cutoff 5", "selects nothing"},
         {"vdb2tet " + vdb + " " + out + " --grid sdf --iso -3", "selects nothing"},
         {"vdb2tet " + vdb + " " + out + " --mode voxels --max-tets 100", "cap"},
-        {"vdb2tet " + vdb + " " + out + " --grid sdf --scheme bisection", "cells boundary"},
-        {"vdb2tet " + vdb + " " + out + " --scheme quadtree", "scheme"},
+        {"vdb2tet " + vdb + " " + out + " --tolerance 1%%", "tolerance"},
+        {"vdb2tet " + vdb + " " + out + " --tolerance -2", "tolerance"},
+        {"vdb2tet " + vdb + " " + out + " --transfer-function " + tmpPath("none.json"),
+         "none.json"},
         {"vdb2tet " + vdb + " " + tmpPath("never.xyz"), "unknown output format"},
         {"example-vdb " + out + " --voxel-size 0", "positive"},
     };

@@ -59,7 +59,7 @@ std::string fieldName(const VdbScalarGrid& g);
 void sampleFields(TetMesh& mesh, const std::vector<const VdbScalarGrid*>& grids, SamplerBank& bank,
                   int threads);
 
-/// Calls underCap(factor) with factor 1, 2, 4, ... (up to 2^12) until it returns true: how a
+/// Calls underCap(factor) with factor 1, 2, 4, ... (up to 2^40) until it returns true: how a
 /// scheme loosens its tolerance to stay under the tet cap, recorded in rep (capped, and the
 /// factor in capLoosening, which the caller reports). False if it is still over.
 template <class BuildFn>
@@ -71,7 +71,7 @@ bool loosenUnderCap(VdbToTetReport& rep, BuildFn&& underCap) {
             return true;
         }
         rep.capped = true;
-        if (attempt == 12) return false;
+        if (attempt == 40) return false;
     }
 }
 
