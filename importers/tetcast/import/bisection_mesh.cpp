@@ -128,6 +128,12 @@ class KeySet {
 
 /// Pass: every cell the tet meets is in the region; PassBeyond: some are not (but the region
 /// may be covered beyond its cells, and the samples there are within the tolerance too).
+/// The mesh's lattice is the grid's shifted one voxel along x: its 5-splits then put their
+/// central tet on the grid's odd corners, as the voxel split does, so that where a cube is
+/// merged its cells interpolate exactly as the voxel split's do (the same image, not only the
+/// same samples).
+constexpr std::int64_t kShift[3] = {1, 0, 0};
+
 enum class TestResult : std::uint8_t { Empty, Pass, PassBeyond, Fail };
 /// Leaf states: not tested (region unknown), not tested but inside the region, kept (inside),
 /// kept though it also covers cells outside the region.
@@ -747,8 +753,8 @@ BisectionMesh::BisectionMesh(const LatticeRegion& region,
     std::uint64_t boxVoxels = 1;
     const std::int64_t rootVoxels = std::int64_t(1) << maxLevel;
     for (int a = 0; a < 3; ++a) {
-        const std::int64_t lo = std::int64_t(bounds[0][std::size_t(a)]) - 2;
-        const std::int64_t hi = std::int64_t(bounds[1][std::size_t(a)]) + 2;
+        const std::int64_t lo = std::int64_t(bounds[0][std::size_t(a)]) - 2 - kShift[a];
+        const std::int64_t hi = std::int64_t(bounds[1][std::size_t(a)]) + 2 - kShift[a];
         const std::int64_t limit = (kBias / m.unit) - 2 * rootVoxels;
         if (lo < -limit || hi > limit)
             fail<ConversionError>(region.grid->path(), ": grid '", region.grid->name(),
@@ -788,9 +794,9 @@ BisectionMesh::BisectionMesh(const LatticeRegion& region,
             for (std::int64_t x = b; x < e; ++x)
                 for (std::int64_t y = 0; y < ny; ++y)
                     for (std::int64_t z = 0; z < nz; ++z) {
-                        const VoxelCoord v{std::int32_t(x + m.boxLo[0]),
-                                           std::int32_t(y + m.boxLo[1]),
-                                           std::int32_t(z + m.boxLo[2])};
+                        const VoxelCoord v{std::int32_t(x + m.boxLo[0] + kShift[0]),
+                                           std::int32_t(y + m.boxLo[1] + kShift[1]),
+                                           std::int32_t(z + m.boxLo[2] + kShift[2])};
                         const std::size_t i = m.boxIndex(x, y, z);
                         insideVoxel[i] = inside(rs.voxel(v)) ? 1 : 0;
                         for (std::size_t g = 0; g < gs.size(); ++g)
@@ -897,9 +903,10 @@ BisectionParts BisectionMesh::build() const {
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t i = b; i < e; ++i) {
                 const Pt p = unpack(keys[std::size_t(i)]);
-                out.points[std::size_t(i)] = m.region.grid->indexToWorld(Vec3d(
-                    double(p[0] - kBias) / double(m.unit), double(p[1] - kBias) / double(m.unit),
-                    double(p[2] - kBias) / double(m.unit)));
+                out.points[std::size_t(i)] = m.region.grid->indexToWorld(
+                    Vec3d(double(p[0] - kBias) / double(m.unit) + double(kShift[0]),
+                          double(p[1] - kBias) / double(m.unit) + double(kShift[1]),
+                          double(p[2] - kBias) / double(m.unit) + double(kShift[2])));
             }
         },
         m.threads);
