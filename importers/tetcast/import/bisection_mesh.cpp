@@ -355,24 +355,34 @@ TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
             in = cellInside(c[0] - boxLo[0], c[1] - boxLo[1], c[2] - boxLo[2]);
             out = !in;
         } else {
+            // Cell centres (kBias + k unit + half) in the closed tet, a row (x, y) at a time:
+            // each face plane bounds z, so the row's cells are one run of the cache.
             const std::int64_t half = unit / 2;
-            // Index of the smallest cell centre (kBias + k unit + half) >= v.
-            auto firstCentre = [&](std::int64_t v) { return ceilDiv(v - kBias - half, unit); };
-            const std::int64_t k0[3] = {firstCentre(tet.lo[0]), firstCentre(tet.lo[1]),
-                                        firstCentre(tet.lo[2])};
-            for (std::int64_t i = k0[0]; kBias + i * unit + half <= tet.hi[0] && !(in && out); ++i)
-                for (std::int64_t j = k0[1]; kBias + j * unit + half <= tet.hi[1] && !(in && out);
-                     ++j)
-                    for (std::int64_t k = k0[2]; kBias + k * unit + half <= tet.hi[2]; ++k) {
-                        if (!tet.contains(kBias + i * unit + half, kBias + j * unit + half,
-                                          kBias + k * unit + half))
-                            continue;
+            auto first = [&](std::int64_t v) { return ceilDiv(v - kBias - half, unit); };
+            auto last = [&](std::int64_t v) { return floorDiv(v - kBias - half, unit); };
+            for (std::int64_t i = first(tet.lo[0]); i <= last(tet.hi[0]) && !(in && out); ++i)
+                for (std::int64_t j = first(tet.lo[1]); j <= last(tet.hi[1]) && !(in && out); ++j) {
+                    const std::int64_t x = kBias + i * unit + half, y = kBias + j * unit + half;
+                    std::int64_t zLo = tet.lo[2], zHi = tet.hi[2];
+                    for (int c = 0; c < 4 && zLo <= zHi; ++c) {
+                        const auto& pl = tet.plane[std::size_t(c)];
+                        const std::int64_t a = pl[0] * (x - p[0][0]) + pl[1] * (y - p[0][1]) + pl[3];
+                        if (pl[2] > 0)
+                            zLo = std::max(zLo, p[0][2] + ceilDiv(-a, pl[2]));
+                        else if (pl[2] < 0)
+                            zHi = std::min(zHi, p[0][2] + floorDiv(a, -pl[2]));
+                        else if (a < 0)
+                            zHi = zLo - 1;
+                    }
+                    if (zLo > zHi) continue;
+                    for (std::int64_t k = first(zLo); k <= last(zHi); ++k) {
                         if (cellInside(i - boxLo[0], j - boxLo[1], k - boxLo[2]))
                             in = true;
                         else
                             out = true;
                         if (in && out) break;
                     }
+                }
         }
         if (!in) return TestResult::Empty;
         if (out) {
