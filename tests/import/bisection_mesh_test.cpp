@@ -299,7 +299,7 @@ TEST_F(Bisection, RefineKeepsItConforming) {
     tetcast::VdbFile f(tmpPath("blobs.vdb"));
     const tetcast::VdbScalarGrid g = f.readScalarGrid("density");
     // Within the region's cells (a tet beyond them may be dropped after a split).
-    tetcast::LatticeRegion region{&g, 0.0, false, true};
+    tetcast::LatticeRegion region{&g, 0.0, false};
     tetcast::BisectionMesh mesh(region, {&g}, tetcast::SampleTolerance::values({0.002}), 1'000'000);
     ASSERT_FALSE(mesh.overLimit());
     const tetcast::BisectionParts before = mesh.build();
@@ -347,7 +347,7 @@ TEST_F(Bisection, TetCapWarnsWithTheAchievedError) {
 TEST_F(Bisection, Errors) {
     tetcast::VdbFile f(tmpPath("blobs.vdb"));
     const tetcast::VdbScalarGrid g = f.readScalarGrid("density");
-    tetcast::LatticeRegion region{&g, 0.0, false, true};
+    tetcast::LatticeRegion region{&g, 0.0, false};
     using tetcast::SampleTolerance;
     EXPECT_THROW(tetcast::BisectionMesh(region, {&g}, SampleTolerance::values({0.0}), 100),
                  tetcast::ValueError);

@@ -123,6 +123,31 @@ def test_vdb2tet_file_matches_the_tool(tmp_path):
 
 
 @needs_vdb2tet
+def test_vdb2tet_tolerance_transfer_function_and_warning(tmp_path):
+    vdb = tmp_path / "blobs.vdb"
+    tetcast.example_vdb(vdb, "blobs", radius=1.0, voxel_size=0.08)
+    vox = tetcast.vdb2tet(vdb, mode="voxels").conversion_report
+    rel = tetcast.vdb2tet(vdb, tolerance="2%").conversion_report
+    assert rel["tolerance_text"] == "2%" and rel["measure"] == "samples"
+    assert rel["tets"] <= vox["tets"] == rel["voxel_split_tets"]
+    assert rel["samples_over_tolerance"] == 0 and rel["max_error"] <= rel["tolerance"]
+    absolute = tetcast.vdb2tet(vdb, tolerance=0.01).conversion_report
+    assert absolute["tolerance"] == pytest.approx(0.01)
+    scene = {"field": "density",
+             "camera": {"eye": [4, 0, 0], "target": [0, 0, 0], "up": [0, 0, 1], "fov_y": 40},
+             "image": {"width": 8, "height": 8},
+             "transfer_function": {"points": [[0.3, 0, 0, 0, 0], [0.8, 1, 1, 1, 10]]}}
+    tf = tetcast.vdb2tet(vdb, transfer_function=scene).conversion_report
+    assert tf["measure"] == "samples after the transfer function"
+    assert tf["tets"] < rel["tets"]
+    with pytest.warns(tetcast.ConversionWarning, match="max error"):
+        capped = tetcast.vdb2tet(vdb, tolerance=1e-7, max_tets=500)
+    assert capped.conversion_report["capped"]
+    with pytest.raises(tetcast.ValueError, match="tolerance"):
+        tetcast.vdb2tet(vdb, tolerance="1%%")
+
+
+@needs_vdb2tet
 def test_vdb2tet_takes_pyopenvdb_grids(tmp_path):
     vdb = pytest.importorskip("pyopenvdb")
     grid = vdb.createLevelSetSphere(radius=1.0, center=(0, 0, 0), voxelSize=0.15, halfWidth=3.0)

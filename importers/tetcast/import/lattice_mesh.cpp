@@ -98,16 +98,13 @@ class LatticeOctree::BlockTester {
                     value(w, g, at((d & 1) * s, ((d >> 1) & 1) * s, ((d >> 2) & 1) * s));
             central[g] = centralPlane(c, odd);
         }
-        bool any = false, outside = false;
+        bool any = false;
         const double inv = 1.0 / double(s);
         for (std::int64_t i = 0; i <= s; ++i)
             for (std::int64_t j = 0; j <= s; ++j)
                 for (std::int64_t k = 0; k <= s; ++k) {
                     const Block p = at(i, j, k);
-                    if (!insideAt(worker, p)) {
-                        outside = true;
-                        continue;
-                    }
+                    if (!insideAt(worker, p)) continue;
                     any = true;
                     const double u[3] = {double(i) * inv, double(j) * inv, double(k) * inv};
                     for (std::size_t g = 0; g < ng; ++g) {
@@ -116,9 +113,6 @@ class LatticeOctree::BlockTester {
                     }
                 }
         if (!any) return BlockResult::Empty;
-        // Covering the cells that touch the region, a block that reaches outside would cover
-        // cells that do not.
-        if (mRegion.cells && outside) return BlockResult::Fail;
         return BlockResult::Pass;
     }
 
@@ -297,8 +291,7 @@ void LatticeOctree::finish() {
                                       (b[2] + ((d >> 2) & 1)) << level}));
         }
     std::vector<char> well(all.size(), 0);
-    if (!mRegion.cells)
-        parallelFor(
+    parallelFor(
             0, std::int64_t(all.size()), 64,
             [&](std::int64_t b, std::int64_t e) {
                 const int w = workerSlot(mTester->workers());
@@ -309,7 +302,7 @@ void LatticeOctree::finish() {
             mThreads);
     for (auto& t : mTemplate) t.clear();
     for (std::size_t i = 0; i < all.size(); ++i)
-        if (mRegion.cells || well[i]) mTemplate[std::size_t(all[i].level)].insert(all[i].block);
+        if (well[i]) mTemplate[std::size_t(all[i].level)].insert(all[i].block);
     std::vector<Key> corners(mCorners.begin(), mCorners.end());
     mInsideCornerKeys.clear();
     mInsideCorners.clear();
@@ -330,28 +323,6 @@ void LatticeOctree::finish() {
             mInsideCorners.push_back(mRegion.grid->indexToWorld(
                 Vec3d(double(c[0] - kBias), double(c[1] - kBias), double(c[2] - kBias))));
         }
-}
-
-int LatticeOctree::leafLevel(std::size_t leafId) const {
-    if (leafId >= mBuiltLeaves.size())
-        fail<ValueError>("lattice mesh: leaf id ", leafId, " out of range");
-    return mBuiltLeaves[leafId].level;
-}
-
-void LatticeOctree::refine(const std::vector<std::size_t>& leafIds) {
-    for (std::size_t id : leafIds) {
-        if (id >= mBuiltLeaves.size())
-            fail<ValueError>("lattice mesh: leaf id ", id, " out of range");
-        const Leaf& leaf = mBuiltLeaves[id];
-        if (leaf.level == 0 || !mLeaves[std::size_t(leaf.level)].erase(leaf.block)) continue;
-        // The children of a leaf inside the region are inside too.
-        const Block a = unpack(leaf.block);
-        for (int c = 0; c < 8; ++c)
-            mLeaves[std::size_t(leaf.level - 1)].insert(
-                pack({2 * a[0] + (c & 1), 2 * a[1] + ((c >> 1) & 1), 2 * a[2] + ((c >> 2) & 1)}));
-    }
-    balance();
-    finish();
 }
 
 std::vector<std::size_t> LatticeOctree::leavesPerLevel() const {

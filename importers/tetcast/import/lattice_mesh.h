@@ -74,13 +74,6 @@ class LatticeOctree {
 
     /// Leaves (ids from LatticeParts::tetLeaf of the last build) go to the caller's part.
     void demote(const std::vector<std::size_t>& leafIds);
-    /// The level of a leaf (id as for demote).
-    int leafLevel(std::size_t leafId) const;
-
-    /// Splits leaves (ids as for demote) into their 8 children and rebalances; one-voxel
-    /// leaves stay as they are.
-    void refine(const std::vector<std::size_t>& leafIds);
-
   private:
     using Key = std::uint64_t;
     struct Leaf {

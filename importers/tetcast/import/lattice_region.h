@@ -10,9 +10,6 @@ struct LatticeRegion {
     const VdbScalarGrid* grid = nullptr;
     double iso = 0.0;
     bool insideBelow = false;
-    /// Cover the voxel cells that touch the region (any corner inside, the cells of the voxel
-    /// split), all with templates, instead of templating only blocks wholly inside it.
-    bool cells = false;
     /// Bisection: a tet may also cover cells outside the region where the samples there are
     /// within the tolerance (fog at the background cutoff, whose outside is the background; a
     /// transfer function's transparent cells), so that coarse tets can reach its edge.

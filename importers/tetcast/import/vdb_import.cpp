@@ -261,7 +261,7 @@ TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToT
                       const SampleTolerance& tol, const std::vector<const VdbScalarGrid*>& grids,
                       SamplerBank& bank, Progress& progress, VdbToTetReport& rep) {
     const std::string where = region.path() + ": grid '" + region.name() + "'";
-    LatticeRegion lattice{&region, r.iso, r.insideBelow, true};
+    LatticeRegion lattice{&region, r.iso, r.insideBelow};
     // Fog at the background cutoff: outside the region is the background, data like any other.
     lattice.coverBeyond = !r.insideBelow && r.iso <= region.background();
     std::optional<BisectionMesh> tree;
