@@ -59,7 +59,8 @@ if HAVE_VDB2TET:
             cutoff: fog volumes: the region is value > cutoff (default > 0).
             tolerance: max |linear interpolation - voxel value| at the VDB's samples in each
                 tet: a number (value units) or a string, "0.05" or "1%" (of each grid's value
-                range); with transfer_function, of opacity and premultiplied colour.
+                range); with transfer_function, opacity and premultiplied colour (a percentage:
+                of the most a ray through one voxel cell sees).
             max_tets: cap on the number of tets.
             adaptivity: boundary mesh adaptivity in [0, 1].
             mode: 'adaptive' (as coarse as the tolerance allows, never more tets than the voxel

@@ -237,10 +237,13 @@ TEST_F(Bisection, TransferFunctionMeasureAndTransparentRegion) {
     o.transferFunction = tf;
     const TetMesh m = tetcast::vdbToTet(tmpPath("blobs.vdb"), o, &rep);
     EXPECT_EQ(rep.measure, "samples after the transfer function");
-    EXPECT_DOUBLE_EQ(rep.tolerance, 0.01);
+    // Relative to the largest opacity (or premultiplied colour) a ray through one voxel cell
+    // can see.
+    const double cellAlpha = 1 - std::exp(-20.0 * std::sqrt(3.0) * 0.05);
+    EXPECT_NEAR(rep.tolerance, 0.01 * cellAlpha, 1e-12);
     EXPECT_LT(m.tets.size(), a.tets.size());
     EXPECT_LT(meshVolume(m), meshVolume(a));
-    EXPECT_LE(rep.maxError, 0.01);
+    EXPECT_LE(rep.maxError, rep.tolerance);
     EXPECT_EQ(rep.samplesOverTolerance, 0u);
     EXPECT_EQ(rep.voxelSplitTets, plain.voxelSplitTets);
     // Independently: opacity and premultiplied colour of the samples across each tet.
@@ -271,10 +274,17 @@ TEST_F(Bisection, TransferFunctionMeasureAndTransparentRegion) {
         const double aa = 1 - std::exp(-ta.sigma * h), ab = 1 - std::exp(-tb.sigma * h);
         worst = std::max({worst, std::abs(aa - ab), std::abs(ta.r * aa - tb.r * ab)});
     }
-    EXPECT_LE(worst, 0.01 * (1 + 1e-9));
+    EXPECT_LE(worst, rep.tolerance * (1 + 1e-9));
+    // An absolute tolerance is in opacity and colour units as given.
+    o.tolerance = {0.02, false};
+    tetcast::vdbToTet(tmpPath("blobs.vdb"), o, &rep);
+    EXPECT_DOUBLE_EQ(rep.tolerance, 0.02);
+    EXPECT_LE(rep.maxError, 0.02);
     // A transparent function leaves nothing to mesh.
     o.transferFunction = tetcast::TransferFunction({0.0, 1.0}, {{1, 1, 1, 0}, {1, 1, 1, 0}});
     EXPECT_THROW(tetcast::vdbToTet(tmpPath("blobs.vdb"), o), tetcast::ConversionError);
+    o.tolerance = tetcast::parseVdbTolerance("1%");
+    EXPECT_THROW(tetcast::vdbToTet(tmpPath("blobs.vdb"), o), tetcast::ValueError);
     o.transferFunctionField = "nope";
     EXPECT_THROW(tetcast::vdbToTet(tmpPath("blobs.vdb"), o), tetcast::ValueError);
 }

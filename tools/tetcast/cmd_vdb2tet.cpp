@@ -148,7 +148,8 @@ void addVdb2TetCommand(CLI::App& app) {
     cmd->add_option("--tolerance", a->tolerance,
                     "Max |linear interpolation - voxel value| at the samples in each tet: value "
                     "units (0.05) or a percentage of each grid's value range (1%); with "
-                    "--transfer-function, of opacity and premultiplied colour")
+                    "--transfer-function, opacity and premultiplied colour (a percentage: of "
+                    "the most a ray through one voxel cell sees)")
         ->capture_default_str();
     cmd->add_option("--transfer-function", a->transferFunction,
                     "Scene file: measure the error after its transfer function (on its field) "

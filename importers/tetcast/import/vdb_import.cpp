@@ -234,7 +234,16 @@ SampleTolerance resolveTolerance(const VdbToTetOptions& o,
                              "' is not among the grids converted (use --sample or --grid)");
         t.tf = &*o.transferFunction;
         t.tfGrid = g;
-        t.tfTolerance = o.tolerance.value;  // opacity and colour: the range is 1
+        // Relative: of the largest opacity or premultiplied colour a ray through one voxel cell
+        // (its diagonal) can see, the measure's range at the voxel split's scale.
+        t.tfTolerance = o.tolerance.value;
+        if (o.tolerance.relative) {
+            const double h = std::sqrt(3.0) * grids[g]->voxelSize();
+            const double alpha = -std::expm1(-o.transferFunction->maxSigma() * h);
+            t.tfTolerance *= std::max(1.0, o.transferFunction->maxColour()) * alpha;
+            if (!(t.tfTolerance > 0))
+                fail<ValueError>(path, ": the transfer function is transparent everywhere");
+        }
         rep.measure = "samples after the transfer function";
         rep.tolerance = t.tfTolerance;
         return t;
