@@ -117,8 +117,15 @@ TEST(VdbTool, SummaryVoxelModeAndLevelSet) {
     EXPECT_NE(r.out.find("max"), std::string::npos) << r.out;
     EXPECT_EQ(tetcast::readMesh(vtu).tets.size() % 5, 0u);
     r = runTool("vdb2tet " + vdb + " " + vtu + " --grid sdf --iso 0.05 --quiet");
+#ifdef TETCAST_TEST_HAVE_TETGEN
     ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
     EXPECT_EQ(r.out, "");
+#else
+    // The surface boundary needs TetGen: a clear one-line error, no output.
+    EXPECT_NE(r.exitCode, 0);
+    EXPECT_NE(r.err.find("needs TetGen"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--boundary cells"), std::string::npos) << r.err;
+#endif
 }
 
 TEST(VdbTool, ErrorsLeaveNoOutput) {
