@@ -228,7 +228,6 @@ Scene sceneArg(const pyb::object& scene, const pyb::object& baseDir, bool meshGi
     return s;
 }
 
-
 void bindRender(pyb::module_& m) {
     m.def(
         "render",

@@ -268,8 +268,9 @@ TEST_F(Bisection, TransferFunctionMeasureAndTransparentRegion) {
         const Vec3d x = g.worldToIndex(c);
         if (tetcast::length(x - Vec3d{std::round(x.x), std::round(x.y), std::round(x.z)}) > 1e-9)
             continue;
-        const double truth = s.voxel({std::int32_t(std::lround(x.x)), std::int32_t(std::lround(x.y)),
-                                      std::int32_t(std::lround(x.z))});
+        const double truth =
+            s.voxel({std::int32_t(std::lround(x.x)), std::int32_t(std::lround(x.y)),
+                     std::int32_t(std::lround(x.z))});
         const auto ta = tf(lin), tb = tf(truth);
         const double aa = 1 - std::exp(-ta.sigma * h), ab = 1 - std::exp(-tb.sigma * h);
         worst = std::max({worst, std::abs(aa - ab), std::abs(ta.r * aa - tb.r * ab)});

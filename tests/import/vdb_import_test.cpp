@@ -360,11 +360,11 @@ TEST_F(VdbImport, DoubleGrid) {
     EXPECT_EQ(rep.samplesOverTolerance, 0u);
     const auto& vv = vox.findField("double_sphere")->values;
     for (std::size_t i = 0; i < vox.points.size(); i += 7) {
-        const openvdb::Vec3d x = g->worldToIndex(
-            openvdb::Vec3d(vox.points[i].x, vox.points[i].y, vox.points[i].z));
-        ASSERT_EQ(vv[i], g->tree().getValue(openvdb::Coord(int(std::lround(x[0])),
-                                                           int(std::lround(x[1])),
-                                                           int(std::lround(x[2])))));
+        const openvdb::Vec3d x =
+            g->worldToIndex(openvdb::Vec3d(vox.points[i].x, vox.points[i].y, vox.points[i].z));
+        ASSERT_EQ(vv[i],
+                  g->tree().getValue(openvdb::Coord(int(std::lround(x[0])), int(std::lround(x[1])),
+                                                    int(std::lround(x[2])))));
     }
 }
 

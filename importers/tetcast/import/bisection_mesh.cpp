@@ -330,8 +330,7 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
                          double(a[2] + bz[2] * dz) * f[2] + double(a[3] + bz[3] * dz) * f[3]) *
                         inv;
                     const double v = voxelValue(g, vx, vy, k - boxLo[2]);
-                    if (tolerance.tf ? tolerance.error(lin, v, h) > tol
-                                     : std::abs(lin - v) > tol)
+                    if (tolerance.tf ? tolerance.error(lin, v, h) > tol : std::abs(lin - v) > tol)
                         return false;
                 }
             }
@@ -366,7 +365,8 @@ TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
                     std::int64_t zLo = tet.lo[2], zHi = tet.hi[2];
                     for (int c = 0; c < 4 && zLo <= zHi; ++c) {
                         const auto& pl = tet.plane[std::size_t(c)];
-                        const std::int64_t a = pl[0] * (x - p[0][0]) + pl[1] * (y - p[0][1]) + pl[3];
+                        const std::int64_t a =
+                            pl[0] * (x - p[0][0]) + pl[1] * (y - p[0][1]) + pl[3];
                         if (pl[2] > 0)
                             zLo = std::max(zLo, p[0][2] + ceilDiv(-a, pl[2]));
                         else if (pl[2] < 0)
@@ -740,7 +740,8 @@ BisectionMesh::BisectionMesh(const LatticeRegion& region,
         fail<ValueError>("bisection mesh: ", tolerance.absolute.size(), " tolerances for ",
                          grids.size(), " grids");
     if (tolerance.tf && tolerance.tfGrid >= grids.size())
-        fail<ValueError>("bisection mesh: no grid ", tolerance.tfGrid, " for the transfer function");
+        fail<ValueError>("bisection mesh: no grid ", tolerance.tfGrid,
+                         " for the transfer function");
     for (std::size_t g = 0; g < grids.size(); ++g)
         if (tolerance.measured(g) && !(tolerance.of(g) > 0))
             fail<ValueError>("bisection mesh: tolerance must be positive (got ", tolerance.of(g),
@@ -828,8 +829,8 @@ BisectionMesh::BisectionMesh(const LatticeRegion& region,
                         bool any = false;
                         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
                         for (int d = 0; d < 8; ++d) {
-                            const std::size_t i = m.boxIndex(x + (d & 1), y + ((d >> 1) & 1),
-                                                             z + ((d >> 2) & 1));
+                            const std::size_t i =
+                                m.boxIndex(x + (d & 1), y + ((d >> 1) & 1), z + ((d >> 2) & 1));
                             any = any || insideVoxel[i] != 0;
                             if (tf) {
                                 lo = std::min(lo, double(m.values[tolerance.tfGrid][i]));
@@ -1029,8 +1030,8 @@ std::vector<std::size_t> BisectionMesh::leavesPerDepth() const {
     }
     // A merged cube: 5 tets a sub-cube for 6.
     for (std::size_t i = 0; i < m.merged.size(); ++i) {
-        const std::int64_t s =
-            std::int64_t(1) << __builtin_ctzll(std::uint64_t(unpack(m.merged[i])[0]));
+        const std::int64_t s = std::int64_t(1)
+                               << __builtin_ctzll(std::uint64_t(unpack(m.merged[i])[0]));
         n[std::size_t(3 * (rootLog - __builtin_ctzll(std::uint64_t(s))))] -=
             std::size_t(__builtin_popcount(m.mergedMask[i]));
     }

@@ -292,14 +292,14 @@ void LatticeOctree::finish() {
         }
     std::vector<char> well(all.size(), 0);
     parallelFor(
-            0, std::int64_t(all.size()), 64,
-            [&](std::int64_t b, std::int64_t e) {
-                const int w = workerSlot(mTester->workers());
-                for (std::int64_t i = b; i < e; ++i)
-                    well[std::size_t(i)] = mTester->wellInside(w, all[std::size_t(i)].level,
-                                                               unpack(all[std::size_t(i)].block));
-            },
-            mThreads);
+        0, std::int64_t(all.size()), 64,
+        [&](std::int64_t b, std::int64_t e) {
+            const int w = workerSlot(mTester->workers());
+            for (std::int64_t i = b; i < e; ++i)
+                well[std::size_t(i)] = mTester->wellInside(w, all[std::size_t(i)].level,
+                                                           unpack(all[std::size_t(i)].block));
+        },
+        mThreads);
     for (auto& t : mTemplate) t.clear();
     for (std::size_t i = 0; i < all.size(); ++i)
         if (well[i]) mTemplate[std::size_t(all[i].level)].insert(all[i].block);

@@ -74,6 +74,7 @@ class LatticeOctree {
 
     /// Leaves (ids from LatticeParts::tetLeaf of the last build) go to the caller's part.
     void demote(const std::vector<std::size_t>& leafIds);
+
   private:
     using Key = std::uint64_t;
     struct Leaf {

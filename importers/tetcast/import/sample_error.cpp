@@ -37,8 +37,7 @@ constexpr std::int64_t kChunk = 2048;
 
 }  // namespace
 
-SampleError measureSampleError(const TetMesh& mesh,
-                               const std::vector<const VdbScalarGrid*>& grids,
+SampleError measureSampleError(const TetMesh& mesh, const std::vector<const VdbScalarGrid*>& grids,
                                const std::vector<const std::vector<double>*>& fields,
                                const SampleTolerance& tol, int threads) {
     if (grids.empty() || fields.size() != grids.size())

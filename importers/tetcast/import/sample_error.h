@@ -71,8 +71,7 @@ struct SampleError {
 /// measured at the first grid's lattice points against their trilinear value. Parallel; the
 /// result is the same for any thread count.
 /// @throws ValueError if a field's size is not the mesh's vertex count.
-SampleError measureSampleError(const TetMesh& mesh,
-                               const std::vector<const VdbScalarGrid*>& grids,
+SampleError measureSampleError(const TetMesh& mesh, const std::vector<const VdbScalarGrid*>& grids,
                                const std::vector<const std::vector<double>*>& fields,
                                const SampleTolerance& tolerance, int threads = 0);
 

@@ -275,7 +275,8 @@ TetMesh surfaceRegionMesh(const VdbScalarGrid& region, const Region& r, const Vd
                    double(surface.points.size() + p.boundaryPoints + p.freePoints.size());
     };
     // Nothing but the boundary surface is the smallest mesh there is.
-    if (!buildUnderCap(lattice, grids, o, tolerance, predicted, tree, parts, rep)) parts = LatticeParts{};
+    if (!buildUnderCap(lattice, grids, o, tolerance, predicted, tree, parts, rep))
+        parts = LatticeParts{};
     progress(0.3);
 
     // TetGen meshes between the boundary surface and the templated part's outer faces, which it
@@ -398,6 +399,5 @@ TetMesh surfaceRegionMesh(const VdbScalarGrid& region, const Region& r, const Vd
     rep.octreeLeaves = tree->leavesPerLevel();
     return mesh;
 }
-
 
 }  // namespace tetcast::vdb_detail

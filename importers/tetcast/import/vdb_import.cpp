@@ -189,8 +189,9 @@ void sampleFields(TetMesh& mesh, const std::vector<const VdbScalarGrid*>& grids,
                                            std::abs(ijk.y - r.y) < 1e-6 &&
                                            std::abs(ijk.z - r.z) < 1e-6;
                     v[std::size_t(i)] =
-                        onLattice ? s.voxel({std::int32_t(r.x), std::int32_t(r.y), std::int32_t(r.z)})
-                                  : s.sample(p);
+                        onLattice
+                            ? s.voxel({std::int32_t(r.x), std::int32_t(r.y), std::int32_t(r.z)})
+                            : s.sample(p);
                 }
             },
             threads);
@@ -200,8 +201,8 @@ void sampleFields(TetMesh& mesh, const std::vector<const VdbScalarGrid*>& grids,
 
 #ifndef TETCAST_VDB_HAVE_TETGEN
 TetMesh surfaceRegionMesh(const VdbScalarGrid& region, const Region&, const VdbToTetOptions&,
-                          double, const std::vector<const VdbScalarGrid*>&, SamplerBank&,
-                          Progress&, VdbToTetReport&) {
+                          double, const std::vector<const VdbScalarGrid*>&, SamplerBank&, Progress&,
+                          VdbToTetReport&) {
     fail<ConversionError>(region.path(), ": grid '", region.name(),
                           "': the surface boundary (a level set, or fog at a --cutoff) needs "
                           "TetGen, and this build has none (TETCAST_WITH_TETGEN=OFF); use "
