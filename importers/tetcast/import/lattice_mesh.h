@@ -33,20 +33,11 @@
 #include <unordered_set>
 #include <vector>
 
+#include <tetcast/import/lattice_region.h>
 #include <tetcast/import/vdb_volume.h>
 #include <tetcast/tet/tet_mesh.h>
 
 namespace tetcast {
-
-/// The region: voxel value < iso (insideBelow, level sets) or > iso (fog).
-struct LatticeRegion {
-    const VdbScalarGrid* grid = nullptr;
-    double iso = 0.0;
-    bool insideBelow = false;
-    /// Cover the voxel cells that touch the region (any corner inside, the cells of the voxel
-    /// split), all with templates, instead of templating only blocks wholly inside it.
-    bool cells = false;
-};
 
 /// Templated tets and what the caller must mesh around them. World space.
 struct LatticeParts {
@@ -83,12 +74,6 @@ class LatticeOctree {
 
     /// Leaves (ids from LatticeParts::tetLeaf of the last build) go to the caller's part.
     void demote(const std::vector<std::size_t>& leafIds);
-    /// The level of a leaf (id as for demote).
-    int leafLevel(std::size_t leafId) const;
-
-    /// Splits leaves (ids as for demote) into their 8 children and rebalances; one-voxel
-    /// leaves stay as they are.
-    void refine(const std::vector<std::size_t>& leafIds);
 
   private:
     using Key = std::uint64_t;
