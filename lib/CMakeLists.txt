@@ -26,6 +26,17 @@ add_subdirectory(tetcast/tet)
 add_subdirectory(tetcast/io)
 add_subdirectory(tetcast/render)
 
+# tetcast::mpi (distributed rendering) only where CMake finds MPI; everything else without it.
+option(TETCAST_WITH_MPI "Build the MPI distributed renderer (tetcast::mpi)" ON)
+if(TETCAST_WITH_MPI)
+    find_package(MPI COMPONENTS CXX)
+    if(MPI_CXX_FOUND)
+        add_subdirectory(tetcast/mpi)
+    else()
+        message(STATUS "tetcast: MPI not found (Debian: libopenmpi-dev); no distributed render")
+    endif()
+endif()
+
 include(GNUInstallDirs)
 install(TARGETS tetcast_core tetcast_render EXPORT tetcastTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -23,7 +23,7 @@ function(tetcast_add_gtest name)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-foreach(dir core tet io render import tools python install)
+foreach(dir core tet io render import tools python install mpi)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
         add_subdirectory(${dir})
     endif()

@@ -10,3 +10,6 @@ tetcast_add_gtest(test_exact_side
 tetcast_add_gtest(test_lanes
     SOURCES lanes_test.cpp reference.cpp
     LIBS tetcast_render tetcast_core Boost::headers)
+tetcast_add_gtest(test_fragments
+    SOURCES fragment_test.cpp reference.cpp
+    LIBS tetcast_render tetcast_core Boost::headers)

@@ -25,6 +25,9 @@
 #include <tetcast/tet/validation.h>
 
 #include "commands.h"
+#ifdef TETCAST_HAVE_MPI
+#include "render_mpi.h"
+#endif
 
 namespace tetcast::cli {
 
@@ -197,6 +200,12 @@ void run(const RenderCmdOptions& o) {
     for (const std::string* p : {&o.stats, &o.preview})
         if (!p->empty() && !hasFramePattern(*p)) checkReplaceableOutput(*p);
     if (!hasFramePattern(o.output)) checkReplaceableOutput(o.output);
+#ifdef TETCAST_HAVE_MPI
+    // Under mpirun / srun: sort-last frames of a .pvtu, or the frames farmed out (render_mpi.h).
+    if (underMpiLauncher())
+        return runRenderUnderMpi(
+            {scene, first, last, o.output, o.stats, o.preview, o.resume, o.quiet, o.json});
+#endif
     const bool tty = isatty(STDERR_FILENO) && !o.quiet;
     LoadedMesh lm;
     // A still's outputs (EXR, preview), removed again if a later one fails: all or none.

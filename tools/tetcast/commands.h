@@ -11,6 +11,7 @@ namespace tetcast::cli {
 void addInfoCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addPartitionCommand(CLI::App& app);
 void addMesh2TetCommand(CLI::App& app);
 void addVdb2TetCommand(CLI::App& app);
 /// `tetcast example-vdb`: writes a procedural VDB (for the demo); lives in cmd_vdb2tet.cpp.

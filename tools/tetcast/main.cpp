@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     tetcast::cli::addInfoCommand(app);
     tetcast::cli::addRenderCommand(app);
     tetcast::cli::addBenchCommand(app);
+    tetcast::cli::addPartitionCommand(app);
 #ifdef TETCAST_HAVE_MESH2TET
     tetcast::cli::addMesh2TetCommand(app);
 #endif

@@ -4,6 +4,7 @@ target_sources(tetcast_core PRIVATE
     base64.cpp
     file_bytes.cpp
     mesh_io.cpp
+    pvtu_io.cpp
     tetgen_files_io.cpp
     vtk_legacy_io.cpp
     vtk_cells.cpp

@@ -4,6 +4,7 @@
 #include <cctype>
 
 #include <tetcast/core/error.h>
+#include <tetcast/io/pvtu_io.h>
 #include <tetcast/io/tetgen_files_io.h>
 #include <tetcast/io/vtk_legacy_io.h>
 #include <tetcast/io/vtu_io.h>
@@ -29,11 +30,12 @@ TetMesh readMesh(const std::string& path, MeshReadReport* report) {
     const std::string ext = extensionOf(path);
     if (ext == ".vtu" || ext == ".vts" || ext == ".vtr" || ext == ".vti")
         return readVtu(path, report);
+    if (ext == ".pvtu") return readPvtu(path);
     if (ext == ".vtk") return readVtkLegacy(path, report);
     if (ext == ".node" || ext == ".ele")
         return readTetGenFiles(stem(path) + ".node", stem(path) + ".ele");
     fail<IoError>(path, ": unknown mesh file extension '", ext,
-                  "' (expected .vtu, .vts, .vtr, .vti, .vtk, .node or .ele)");
+                  "' (expected .vtu, .pvtu, .vts, .vtr, .vti, .vtk, .node or .ele)");
 }
 
 void writeMesh(const TetMesh& mesh, const std::string& path, const MeshWriteOptions& options) {

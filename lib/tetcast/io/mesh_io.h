@@ -32,10 +32,10 @@ struct MeshWriteOptions {
     bool float64Fields = true;  ///< Write fields as Float64 (else Float32, lossy).
 };
 
-/// Reads a grid by extension: .vtu, .vts, .vtr, .vti (VTK XML), .vtk (legacy), .node or .ele
-/// (TetGen pair: x.node + x.ele). Cells other than tets become tets (cell_splitter.h);
-/// `report`, if given, receives the cell types read, the tets made and a line for each thing
-/// left out.
+/// Reads a grid by extension: .vtu, .vts, .vtr, .vti (VTK XML), .pvtu (every piece, joined:
+/// pvtu_io.h), .vtk (legacy), .node or .ele (TetGen pair: x.node + x.ele). Cells other than
+/// tets become tets (cell_splitter.h); `report`, if given, receives the cell types read, the
+/// tets made and a line for each thing left out (not for .pvtu).
 /// @throws IoError naming the file and the problem.
 TetMesh readMesh(const std::string& path, MeshReadReport* report = nullptr);
 

@@ -474,6 +474,17 @@ void Renderer::Impl::projectVertices(walk::View& V, int threads) {
 }
 
 Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
+    return renderImpl(s, statsOut, nullptr);
+}
+
+std::vector<Fragment> Renderer::renderFragments(const RenderSettings& s, RenderStats* statsOut) {
+    std::vector<Fragment> out;
+    renderImpl(s, statsOut, &out);
+    return out;
+}
+
+Image Renderer::renderImpl(const RenderSettings& s, RenderStats* statsOut,
+                           std::vector<Fragment>* fragments) {
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
     Impl& I = *mImpl;
@@ -486,6 +497,11 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     if (s.options.tile < 0 || s.options.tile > 256)
         fail<ValueError>("tile must be in 0..256 (0: auto), got ", s.options.tile);
     if (s.transferFunction.size() == 0) fail<ValueError>("the transfer function is empty");
+    if (fragments && (s.options.aovDepth || s.options.aovCrossings))
+        fail<ValueError>("fragments (a render of grid pieces): the depth and crossings channels "
+                         "are not available");
+    if (fragments && std::uint64_t(s.width) * std::uint64_t(s.height) > 0xffffffffull)
+        fail<ValueError>("fragments: ", s.width, "x", s.height, " is more than 2^32-1 pixels");
     const CameraFrame cam(s.camera, s.width, s.height);
     const int threads = resolveThreadCount(s.options.threads);
     const SegmentIntegrator integrator(s.transferFunction, s.options.integrator);
@@ -523,7 +539,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     V.ways = s.options.ways;
     V.exitHints = s.options.exitHints;
     V.integrator = &integrator;
-    V.termination = s.termination;
+    V.termination = fragments ? 0.0 : s.termination;
     V.wantDepth = s.options.aovDepth;
     V.wantCrossings = s.options.aovCrossings;
     V.depthThreshold = s.options.depthThreshold;
@@ -601,7 +617,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     if (I.scratch.size() < std::size_t(threads)) I.scratch.resize(std::size_t(threads));
     for (auto& sc : I.scratch) sc.resetForView(V.slots, V.ways);
 
-    Image image(s.width, s.height);
+    Image image = fragments ? Image() : Image(s.width, s.height);
     const std::size_t npix = std::size_t(s.width) * std::size_t(s.height);
     if (V.wantDepth) V.depthOut = (image.extra["Z"] = std::vector<float>(npix, INFINITY)).data();
     if (V.wantCrossings)
@@ -611,6 +627,7 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
     std::vector<walk::WalkCounters> counters(static_cast<std::size_t>(threads));
     std::atomic<bool> stop{false};
     const int nTiles = V.tilesX * V.tilesY;
+    std::vector<std::vector<Fragment>> tileFragments(fragments ? std::size_t(nTiles) : 0);
     parallelFor(
         0, nTiles, 1,
         [&](std::int64_t b, std::int64_t e) {
@@ -622,11 +639,22 @@ Image Renderer::render(const RenderSettings& s, RenderStats* statsOut) {
                     return;
                 }
                 K.castTile(V, int(tile), I.scratch[std::size_t(ti)], image,
-                           counters[std::size_t(ti)]);
+                           counters[std::size_t(ti)],
+                           fragments ? &tileFragments[std::size_t(tile)] : nullptr);
             }
         },
         threads);
     if (stop) throw InterruptedError("render interrupted");
+    if (fragments) {
+        std::size_t total = 0;
+        for (const auto& f : tileFragments) total += f.size();
+        fragments->clear();
+        fragments->reserve(total);
+        for (auto& f : tileFragments) {
+            fragments->insert(fragments->end(), f.begin(), f.end());
+            std::vector<Fragment>().swap(f);
+        }
+    }
     const auto t2 = Clock::now();
 
     if (statsOut) {

@@ -20,6 +20,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include <tetcast/render/camera.h>
+#include <tetcast/render/fragment.h>
 #include <tetcast/render/image.h>
 #include <tetcast/render/scene.h>
 #include <tetcast/tet/tet_adjacency.h>
@@ -97,11 +98,25 @@ class Renderer {
     /// Renders one frame. @throws ValueError (missing field, bad settings), InterruptedError.
     Image render(const RenderSettings& settings, RenderStats* stats = nullptr);
 
+    /// Fragment mode, for a mesh that is part of a grid (sort-last compositing, fragment.h):
+    /// the same walk, but each run of each ray inside this mesh becomes a fragment instead of
+    /// going into a pixel; runs that leave a ray unchanged are left out. Fragments come in tile
+    /// order, each tile's in its rays' order: deterministic for any thread count. Early ray
+    /// termination is off (a run cannot know the light in front of it), and the depth and
+    /// crossings channels are not available. Composited (compositeFragments) with the other
+    /// parts' fragments, they give render's image of the whole grid within rounding.
+    /// @throws ValueError as render, or if an AOV is asked for or the image has 2^32 pixels or
+    /// more.
+    std::vector<Fragment> renderFragments(const RenderSettings& settings,
+                                          RenderStats* stats = nullptr);
+
     /// Bytes of data the renderer holds beyond the mesh (adjacency, orientation bits, boundary
     /// list, and bunyk's face slots and full VDFI while it is the method).
     std::size_t memoryBytes() const;
 
   private:
+    Image renderImpl(const RenderSettings& settings, RenderStats* stats,
+                     std::vector<Fragment>* fragments);
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };

@@ -689,7 +689,19 @@ struct RayState {
     float depth;
     bool lost;
     bool alive;  // group traversal: still walking
+    // Fragment mode (castTile given a fragment list): the run the ray is in, from runT0.
+    bool inRun;
+    double runT0;
+    std::uint32_t pixel;  // row-major index in the image
 };
+
+// Fragment mode: ends R's run at R.t, its accumulator the run's own (a run with no effect,
+// transparent, adds nothing to any composite and is left out).
+void closeRun(const RayState& R, std::vector<Fragment>& out) {
+    const RayAccumulator& a = R.acc;
+    if (a.r == 0 && a.g == 0 && a.b == 0 && a.transmittance == 1) return;
+    out.push_back({R.pixel, float(a.r), float(a.g), float(a.b), R.runT0, R.t, a.transmittance});
+}
 
 // A queued segment's part of the walk's state (kDeferred): what the depth channel needs (queued
 // only when it is wanted).
@@ -1144,9 +1156,18 @@ template <class Store, bool kHints, bool kDeferred = false>
 class Walker {
   public:
     /// kDeferred: `jobs` and `pending` hold a segment for every ray of the tile.
+    /// `fragments`: fragment mode, each run of a ray inside the mesh goes there (the walk then
+    /// never terminates a ray early).
     Walker(const View& v, Store& s, const Entry* entries, WalkCounters& c,
-           SegmentJob* jobs = nullptr, PendingSegment* pending = nullptr)
-        : V(v), mStore(s), mEntries(entries), mC(c), mJobs(jobs), mPending(pending) {}
+           SegmentJob* jobs = nullptr, PendingSegment* pending = nullptr,
+           std::vector<Fragment>* fragments = nullptr)
+        : V(v),
+          mStore(s),
+          mEntries(entries),
+          mC(c),
+          mJobs(jobs),
+          mPending(pending),
+          mFragments(fragments) {}
 
     // One crossing of ray R (taking its next boundary entry first if it is outside).
     // Returns false once the ray is finished: left for good, terminated, or lost. Not inlined
@@ -1156,6 +1177,15 @@ class Walker {
         if (R.tet == kNoIndex) {
             const Entry* e = nextEntry(R, R.t);
             if (!e) return false;
+            // Fragment mode: a new run. The last one's segments are integrated by now (group
+            // traversal integrates a round's before the next; the lanes walk takes re-entries
+            // here, never in enterLane, see walkLanes).
+            if (mFragments) {
+                if (R.inRun) closeRun(R, *mFragments);
+                R.acc = RayAccumulator{};
+                R.runT0 = std::max(e->t, R.t);
+                R.inRun = true;
+            }
             R.tet = e->tet;
             R.entryK = e->k;
             R.t = std::max(e->t, R.t);
@@ -1391,8 +1421,10 @@ class Walker {
                         alive &=
                             commitLanes(R, base, ok, L[p], tIn[p], q, integ, segments[g], round);
                         // Lanes that left the mesh take their next entry now, so that their next
-                        // crossing can be a lane step.
-                        for (int m = ok & alive & boundaryLanes(L[p].across); m; m &= m - 1) {
+                        // crossing can be a lane step. Fragment mode: in step, next round, once
+                        // the run's last segment is integrated.
+                        const int left = mFragments ? 0 : ok & alive & boundaryLanes(L[p].across);
+                        for (int m = left; m; m &= m - 1) {
                             const int k = __builtin_ctz(unsigned(m));
                             if (!enterLane(R[base + k], q, k, known)) alive &= ~(1 << k);
                         }
@@ -1456,6 +1488,10 @@ class Walker {
         q.t[k] = std::max(e->t, q.t[k]);
         q.v[k] = e->v;
         q.pattern[k] = e->pattern;
+        if (mFragments) {  // only a ray's first entry comes here in fragment mode
+            R.runT0 = q.t[k];
+            R.inRun = true;
+        }
         if (setLaneFace(V, q, k, q.tet[k], q.entryK[k])) known |= 1 << k;
         return true;
     }
@@ -1711,6 +1747,7 @@ class Walker {
     ExitHint mHints[kHints ? kHintSlots : 1];
     SegmentJob* mJobs;
     PendingSegment* mPending;
+    std::vector<Fragment>* mFragments;
     int mQueued = 0;
 };
 
@@ -1769,7 +1806,8 @@ void gatherEntries(const View& V, int tx, int ty, int x0, int y0, int w, int h, 
 
 template <class Store>
 void castRays(const View& V, Store& store, int x0, int y0, int w, int h, Scratch& S,
-              const std::vector<std::uint32_t>& offsets, Image& image, WalkCounters& C) {
+              const std::vector<std::uint32_t>& offsets, Image& image, WalkCounters& C,
+              std::vector<Fragment>* fragments) {
     const int n = w * h;
     if (S.rays.size() < std::size_t(n)) {
         S.rays.resize(std::size_t(n));
@@ -1795,6 +1833,9 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, Scratch
             r.depth = -1.f;
             r.lost = false;
             r.entryPattern = 0;
+            r.inRun = V.startTet != kNoIndex;
+            r.runT0 = 0;
+            r.pixel = std::uint32_t(std::size_t(y0 + j) * std::size_t(V.width) + std::size_t(x0 + i));
             if (V.startTet != kNoIndex) {
                 r.tet = V.startTet;
                 r.entryK = 4;
@@ -1867,27 +1908,35 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, Scratch
     const bool grouped = V.method == TraversalMethod::Group || V.method == TraversalMethod::Lanes;
     if (V.method == TraversalMethod::Lanes && V.exitHints) {
         Walker<Store, true, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
-                                         S.pending.data());
+                                         S.pending.data(), fragments);
         walker.walkLanes(R, n, S);
     } else if (V.method == TraversalMethod::Lanes) {
         Walker<Store, false, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
-                                          S.pending.data());
+                                          S.pending.data(), fragments);
         walker.walkLanes(R, n, S);
     } else if (grouped && V.exitHints) {
         Walker<Store, true, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
-                                         S.pending.data());
+                                         S.pending.data(), fragments);
         walkGroup(walker);
     } else if (grouped) {
         Walker<Store, false, true> walker(V, store, S.entries.data(), C, S.jobs.data(),
-                                          S.pending.data());
+                                          S.pending.data(), fragments);
         walkGroup(walker);
     } else {
-        Walker<Store, false> walker(V, store, S.entries.data(), C);
+        Walker<Store, false> walker(V, store, S.entries.data(), C, nullptr, nullptr, fragments);
         for (int i = 0; i < n; ++i)
             while (walker.step(R[i])) {
             }
     }
 
+    if (fragments) {
+        for (int i = 0; i < n; ++i) {
+            if (R[i].inRun) closeRun(R[i], *fragments);
+            if (R[i].lost) ++C.lostRays;
+        }
+        C.rays += std::uint64_t(n);
+        return;
+    }
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
             const RayState& r = R[j * w + i];
@@ -1911,7 +1960,7 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, Scratch
 }  // namespace
 
 void castTileImpl(const View& V, int tileIndex, ThreadScratch& scratch, Image& image,
-                  WalkCounters& C) {
+                  WalkCounters& C, std::vector<Fragment>* fragments) {
     const int tx = tileIndex % V.tilesX, ty = tileIndex / V.tilesX;
     const int x0 = tx * V.tile, y0 = ty * V.tile;
     const int w = std::min(V.tile, V.width - x0), h = std::min(V.tile, V.height - y0);
@@ -1921,19 +1970,19 @@ void castTileImpl(const View& V, int tileIndex, ThreadScratch& scratch, Image& i
     switch (V.method) {
         case TraversalMethod::Bunyk: {
             FullStore store(V, C);
-            castRays(V, store, x0, y0, w, h, S, offsets, image, C);
+            castRays(V, store, x0, y0, w, h, S, offsets, image, C, fragments);
             break;
         }
         case TraversalMethod::Vf: {
             HashStore<true> store(V, S, C);
-            castRays(V, store, x0, y0, w, h, S, offsets, image, C);
+            castRays(V, store, x0, y0, w, h, S, offsets, image, C, fragments);
             break;
         }
         case TraversalMethod::Index:
         case TraversalMethod::Group:
         case TraversalMethod::Lanes: {
             HashStore<false> store(V, S, C);
-            castRays(V, store, x0, y0, w, h, S, offsets, image, C);
+            castRays(V, store, x0, y0, w, h, S, offsets, image, C, fragments);
             break;
         }
     }
@@ -1949,8 +1998,8 @@ extern const bool kLaneSteps = true;
 extern const bool kLaneSteps = false;
 #endif
 void castTile(const walk::View& view, int tileIndex, walk::ThreadScratch& scratch, Image& image,
-              walk::WalkCounters& counters) {
-    walk::TETCAST_ISA_NS::castTileImpl(view, tileIndex, scratch, image, counters);
+              walk::WalkCounters& counters, std::vector<Fragment>* fragments) {
+    walk::TETCAST_ISA_NS::castTileImpl(view, tileIndex, scratch, image, counters, fragments);
 }
 void computeVdfi(const walk::View& view, Index face, const Triangle& corners, walk::FaceVdfi& out) {
     walk::TETCAST_ISA_NS::computeVdfi(view, face, corners, out);

@@ -16,6 +16,7 @@
 #include <smmintrin.h>
 #endif
 
+#include <tetcast/render/fragment.h>
 #include <tetcast/render/image.h>
 #include <tetcast/render/integrator.h>
 #include <tetcast/render/scene.h>
@@ -256,9 +257,11 @@ class ThreadScratch {
 };
 
 /// Casts every ray of tile `tileIndex` into `image`, with the running level's kernel (the
-/// renderer calls its own table's, chosen once per frame).
+/// renderer calls its own table's, chosen once per frame); or, given `fragments` (fragment
+/// mode), appends each run of each ray inside the mesh to it instead and leaves `image` alone.
+/// The walk takes the same crossings either way; fragment mode needs View::termination 0.
 void castTile(const View& view, int tileIndex, ThreadScratch& scratch, Image& image,
-              WalkCounters& counters);
+              WalkCounters& counters, std::vector<Fragment>* fragments = nullptr);
 
 /// The ways per set a buffer of `slots` slots uses when asked for `ways`: the largest divisor of
 /// `slots` not above `ways`, so that every slot is used.

@@ -63,8 +63,8 @@ std::size_t hashedBufferBytes(int slots) {
 }
 
 void castTile(const View& view, int tileIndex, ThreadScratch& scratch, Image& image,
-              WalkCounters& counters) {
-    kernels::active().castTile(view, tileIndex, scratch, image, counters);
+              WalkCounters& counters, std::vector<Fragment>* fragments) {
+    kernels::active().castTile(view, tileIndex, scratch, image, counters, fragments);
 }
 
 }  // namespace tetcast::walk

@@ -6,6 +6,7 @@ target_sources(tetcast_core PRIVATE
     mesh_ops.cpp
     mesh_reorder.cpp
     mesh_stats.cpp
+    partition.cpp
     tet_mesh.cpp
     face_matching.cpp
     tet_adjacency.cpp

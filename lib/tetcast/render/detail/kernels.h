@@ -19,7 +19,8 @@ struct Table {
     /// walk::View::laneVertices need not be built).
     bool laneSteps;
     void (*castTile)(const walk::View& view, int tileIndex, walk::ThreadScratch& scratch,
-                     Image& image, walk::WalkCounters& counters);
+                     Image& image, walk::WalkCounters& counters,
+                     std::vector<Fragment>* fragments);
     void (*computeVdfi)(const walk::View& view, Index face, const Triangle& corners,
                         walk::FaceVdfi& out);
     void (*integrateBatch)(const SegmentIntegrator& self, const SegmentJob* jobs, std::size_t n);
@@ -37,7 +38,8 @@ const Table& active();
     namespace tetcast::ns {                                                                      \
     extern const bool kLaneSteps;                                                                \
     void castTile(const walk::View& view, int tileIndex, walk::ThreadScratch& scratch,           \
-                  Image& image, walk::WalkCounters& counters);                                   \
+                  Image& image, walk::WalkCounters& counters,                                    \
+                  std::vector<Fragment>* fragments);                                             \
     void computeVdfi(const walk::View& view, Index face, const Triangle& corners,                \
                      walk::FaceVdfi& out);                                                       \
     void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::size_t n);   \
