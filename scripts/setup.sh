@@ -15,9 +15,10 @@ PKGS=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-openvdb   # Python module
   python3-matplotlib python3-mpmath         # benchmark plots, quadrature error tables
   libcgal-demo                              # CGAL's data set: the real surfaces of the tests
-  python3-vtk9                              # VTK's writers make test files at test time
+  python3-vtk9                              # VTK's writers make test files; VTK opens our .pvtu
   qemu-user                                 # tests: the tool on CPUs without AVX2 / AVX-512
   libsimde-dev                              # the SSE level runs the AVX2 kernels on SSE4.2
+  libopenmpi-dev openmpi-bin                # distributed render (tetcast::mpi), mpirun
 )
 missing=()
 for p in "${PKGS[@]}"; do

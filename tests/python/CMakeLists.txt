@@ -19,7 +19,7 @@ set(_tetcast_py_env
 if(TARGET tetcast_tool)
     list(APPEND _tetcast_py_env "TETCAST_TOOL=$<TARGET_FILE:tetcast_tool>")
 endif()
-foreach(name mesh render interrupt exr import install example vtk_corpus)
+foreach(name mesh render interrupt exr import install example vtk_corpus pvtu)
     add_test(NAME python_${name}
         COMMAND ${TETCAST_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                 --basetemp=${_tetcast_py_tmp}/${name}
