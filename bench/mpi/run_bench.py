@@ -12,6 +12,7 @@ Usage (from the repository root, after building with MPI):
   --quick   a 200K-tet box grid only, 256^2 (a minute)
   --large   also the 41.8M-tet box grid (4 pieces, 4 ranks against 1 process; about 8 GB
             at peak: partition, then each run alone)
+  --only matrix|pairs|large   one part of it, written to results_<part>.json
 Grids: d1 = bench_paper's 3.77M-tet Delaunay ball (560K points, seed 2017, Morton order;
 generated once into $CACHE, default /tmp/tetcast-bench-mpi); box41 = a 191^3 Kuhn box grid.
 Environment: BUILD (default build), CACHE.
@@ -112,7 +113,10 @@ def run_mpi(pvtu, size, frames, ranks, threads, tag):
     st = os.path.join(d, f"{tag}.stats.json")
     out = os.path.join(d, f"{tag}.####.exr" if frames > 1 else f"{tag}.exr")
     t0 = time.time()
-    sh(["mpirun", "--oversubscribe", "-np", str(ranks), TOOL, "render", sp, "-o", out,
+    # --bind-to none: mpirun binds a rank to one core by default, where its threads would
+    # share that core (and a loaded machine cannot move it).
+    sh(["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), TOOL, "render",
+        sp, "-o", out,
         "--stats", st, "--quiet"])
     wall = time.time() - t0
     js = json.load(open(st))
@@ -176,20 +180,27 @@ def main():
     ap.add_argument("--large", action="store_true")
     ap.add_argument("--frames", type=int, default=3)
     ap.add_argument("--pairs", type=int, default=3)
+    ap.add_argument("--only", choices=["matrix", "pairs", "large"],
+                    help="one part (results_<part>.json), to keep each run a few minutes")
     a = ap.parse_args()
+    if a.only == "large":
+        a.large = True
     os.makedirs(CACHE, exist_ok=True)
     results = []
     combos = [(1, 1), (2, 1), (2, 2), (4, 1), (4, 2), (4, 4)]
     if a.quick:
         bench_grid("box200k", grid_box(32, "box200k"), 256, a.frames, combos, results)
-    else:
+    elif a.only != "large":
         d1 = grid_d1()
-        bench_grid("d1", d1, 512, a.frames, combos, results)
-        speed_pairs("d1", d1, 1024, a.frames, a.pairs, results)
+        if a.only in (None, "matrix"):
+            bench_grid("d1", d1, 512, a.frames, combos, results)
+        if a.only in (None, "pairs"):
+            speed_pairs("d1", d1, 1024, a.frames, a.pairs, results)
     if a.large:
         box = grid_box(191, "box41m")
         bench_grid("box41m", box, 256, 1, [(4, 4)], results)
-    out = os.path.join(os.path.dirname(__file__), "results.json")
+    out = os.path.join(os.path.dirname(__file__),
+                       f"results_{a.only}.json" if a.only else "results.json")
     if a.quick:
         out = os.path.join(CACHE, "results_quick.json")
     with open(out, "w") as f:

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <thread>
 
+#include <sched.h>
+
 #include <nlohmann/json.hpp>
 
 #include <tetcast/core/atomic_file.h>
@@ -219,10 +221,18 @@ bool underMpiLauncher() {
 void runRenderUnderMpi(const MpiRenderJob& jobIn) {
     mpi::Session session;
     MpiRenderJob job = jobIn;
-    // A rank's threads default to its share of the node's cores.
-    if (job.scene.render.threads == 0)
+    // A rank's threads default to the cores it is bound to (mpirun binds a rank to one core
+    // unless told --bind-to none or --map-by ...:PE=n: more threads there only share it), or
+    // unbound, to its share of the node's cores.
+    if (job.scene.render.threads == 0) {
+        const int cores = int(std::thread::hardware_concurrency());
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        const int bound =
+            sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : cores;
         job.scene.render.threads =
-            std::max(1, int(std::thread::hardware_concurrency()) / session.localSize());
+            bound < cores ? std::max(1, bound) : std::max(1, cores / session.localSize());
+    }
     try {
         if (isPvtu(job.scene.meshPath(job.first)))
             runDistributed(job, session);

@@ -1,10 +1,22 @@
 #include <tetcast/mpi/collective.h>
 
+#include <ctime>
 #include <vector>
 
 namespace tetcast::mpi {
 
+void waitForAll(MPI_Comm comm) {
+    MPI_Request request;
+    MPI_Ibarrier(comm, &request);
+    int done = 0;
+    const timespec nap{0, 100000};  // 0.1 ms
+    for (MPI_Test(&request, &done, MPI_STATUS_IGNORE); !done;
+         MPI_Test(&request, &done, MPI_STATUS_IGNORE))
+        nanosleep(&nap, nullptr);
+}
+
 void agree(MPI_Comm comm, const std::string& error) {
+    waitForAll(comm);
     int rank = 0, size = 1;
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);

@@ -18,9 +18,15 @@ class JobError : public Error {
     using Error::Error;
 };
 
+/// Collective: returns once every rank has called it, sleeping meanwhile. A blocking MPI call
+/// spins while it waits for a slower rank: on a node whose cores the job shares (ranks, threads,
+/// other jobs) the spinning rank takes cycles from the one it waits for.
+void waitForAll(MPI_Comm comm);
+
 /// Collective: each rank gives its error ("" for none). If any rank has one, every rank
 /// throws JobError with the message of the lowest such rank ("rank R: message" when the job
-/// has several ranks); else all return.
+/// has several ranks); else all return. Waits with waitForAll first: the ranks arrive here
+/// from work of different lengths (a render).
 void agree(MPI_Comm comm, const std::string& error);
 
 /// Collective: every rank's `mine`, by rank, on rank 0 (empty elsewhere).
