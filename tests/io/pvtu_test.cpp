@@ -1,11 +1,11 @@
 // Partitioned grids: tetcast's .pvtu writer and reader, the join by global ids and by
 // coordinates, and their errors.
-#include <cmath>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <filesystem>
-#include <map>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -62,7 +62,7 @@ TEST(Partition, BalancedAndCompact) {
             ++count[std::size_t(owner[t])];
         }
         const auto [lo, hi] = std::minmax_element(count.begin(), count.end());
-        EXPECT_LE(*hi - *lo, std::size_t(n));  // within a tet per cut
+        EXPECT_LE(*hi - *lo, std::size_t(n));      // within a tet per cut
         EXPECT_EQ(owner, partitionTets(m, n, 1));  // deterministic, any threads
     }
     // Two pieces of a box long in x are cut across x: their centroids' x ranges do not overlap.
@@ -72,8 +72,10 @@ TEST(Partition, BalancedAndCompact) {
     for (std::size_t t = 0; t < two.size(); ++t) {
         double cx = 0;
         for (Index v : longBox.tets[t]) cx += longBox.points[std::size_t(v)].x / 4;
-        if (two[t] == 0) max0 = std::max(max0, cx);
-        else min1 = std::min(min1, cx);
+        if (two[t] == 0)
+            max0 = std::max(max0, cx);
+        else
+            min1 = std::min(min1, cx);
     }
     EXPECT_LE(max0, min1);
     EXPECT_THROW(partitionTets(m, 0), ValueError);
@@ -108,7 +110,8 @@ TEST(Pvtu, RoundTripIsTheGridInEveryEncoding) {
             std::size_t expect = 0;
             for (int o : owner) expect += o != 1;
             EXPECT_EQ(two.numTets(), expect);
-            for (std::size_t v = 1; v < two.points.size(); ++v) ASSERT_TRUE(two.points[v] != two.points[v - 1]);
+            for (std::size_t v = 1; v < two.points.size(); ++v)
+                ASSERT_TRUE(two.points[v] != two.points[v - 1]);
         }
 }
 
@@ -184,7 +187,8 @@ TEST(Pvtu, ErrorsNameTheFileAndTheProblem) {
     fs::remove(files[2]);
     expectError(path, "e_2.vtu");
     // Not a partitioned grid; no pieces.
-    writeBytesAtomically(dir + "/x.pvtu", "<?xml version=\"1.0\"?><VTKFile type=\"UnstructuredGrid\"/>");
+    writeBytesAtomically(dir + "/x.pvtu",
+                         "<?xml version=\"1.0\"?><VTKFile type=\"UnstructuredGrid\"/>");
     expectError(dir + "/x.pvtu", "only PUnstructuredGrid");
     writeBytesAtomically(dir + "/y.pvtu",
                          "<VTKFile type=\"PUnstructuredGrid\"><PUnstructuredGrid/></VTKFile>");

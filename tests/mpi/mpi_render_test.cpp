@@ -53,9 +53,8 @@ RenderSettings settings(const Camera& cam, const std::string& field) {
     s.width = 64;
     s.height = 50;
     s.field = field;
-    s.transferFunction = TransferFunction({0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 2.0},
-                                                            {0.9, 0.6, 0.2, 5.0},
-                                                            {1.0, 1.0, 0.3, 3.0}});
+    s.transferFunction = TransferFunction(
+        {0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 2.0}, {0.9, 0.6, 0.2, 5.0}, {1.0, 1.0, 0.3, 3.0}});
     s.options.threads = 1;
     return s;
 }
@@ -74,15 +73,15 @@ void checkGrid(const TetMesh& whole, const std::string& name) {
         const std::string path = writeGrid(whole, pieces, name + std::to_string(pieces));
         mpi::RankPieces rp;
         mpi::loadRankPieces(MPI_COMM_WORLD, rp, path, 1);
-        for (const Camera& cam : {reftest::perspective({3.1, -2.2, 1.7}, {0, 0, 0}),
-                                  reftest::ortho({0.3, 5, 0.2}, {0, 0, 0}, 3.2, {0, 0, 1}),
-                                  reftest::perspective({0.85, 0.02, 0.01}, {0, 1, 0.2}, {0, 0, 1},
-                                                       70)})
+        for (const Camera& cam :
+             {reftest::perspective({3.1, -2.2, 1.7}, {0, 0, 0}),
+              reftest::ortho({0.3, 5, 0.2}, {0, 0, 0}, 3.2, {0, 0, 1}),
+              reftest::perspective({0.85, 0.02, 0.01}, {0, 1, 0.2}, {0, 0, 1}, 70)})
             for (const char* field : {"f", "cell"}) {
                 const RenderSettings s = settings(cam, field);
                 nlohmann::json perRank, summed;
-                const Image img = mpi::renderDistributed(MPI_COMM_WORLD, rp, s, nullptr,
-                                                         &perRank, &summed);
+                const Image img =
+                    mpi::renderDistributed(MPI_COMM_WORLD, rp, s, nullptr, &perRank, &summed);
                 if (worldRank() != 0) {
                     EXPECT_EQ(img.width, 0);
                     continue;
@@ -120,8 +119,9 @@ TEST(MpiRender, OneRanksErrorIsEveryRanksError) {
         mpi::agree(MPI_COMM_WORLD, worldRank() == last ? "piece 7 is bad" : "");
         ADD_FAILURE() << "no error";
     } catch (const mpi::JobError& e) {
-        const std::string want =
-            worldSize() > 1 ? "rank " + std::to_string(last) + ": piece 7 is bad" : "piece 7 is bad";
+        const std::string want = worldSize() > 1
+                                     ? "rank " + std::to_string(last) + ": piece 7 is bad"
+                                     : "piece 7 is bad";
         EXPECT_EQ(std::string(e.what()), want);
     }
     EXPECT_NO_THROW(mpi::agree(MPI_COMM_WORLD, ""));

@@ -68,15 +68,16 @@ std::string freshDir() {
 }
 
 json scene(const std::string& mesh, const std::string& field) {
-    return {{"mesh", mesh},
-            {"field", field},
-            {"camera", {{"eye", {3.1, -2.2, 1.7}}, {"target", {0, 0, 0}}, {"up", {0, 0, 1}},
-                        {"fov_y", 40.0}}},
-            {"image", {{"width", 48}, {"height", 40}}},
-            {"transfer_function",
-             {{"points", {{0.0, 0.1, 0.2, 0.9, 2.0}, {0.5, 0.9, 0.6, 0.2, 5.0},
-                          {1.0, 1.0, 1.0, 0.3, 3.0}}}}},
-            {"render", {{"threads", 1}}}};
+    return {
+        {"mesh", mesh},
+        {"field", field},
+        {"camera",
+         {{"eye", {3.1, -2.2, 1.7}}, {"target", {0, 0, 0}}, {"up", {0, 0, 1}}, {"fov_y", 40.0}}},
+        {"image", {{"width", 48}, {"height", 40}}},
+        {"transfer_function",
+         {{"points",
+           {{0.0, 0.1, 0.2, 0.9, 2.0}, {0.5, 0.9, 0.6, 0.2, 5.0}, {1.0, 1.0, 1.0, 0.3, 3.0}}}}},
+        {"render", {{"threads", 1}}}};
 }
 
 std::string writeScene(const std::string& path, const json& s) {
@@ -149,7 +150,8 @@ TEST(MpiTool, FramesAreDealtToRanksWithResumeAndTheFailedFrameReport) {
     writeMesh(box, dir + "/box.vtu");
     json s = scene("box.vtu", "f");
     s.erase("camera");
-    s["frames"] = {{"orbit", {{"center", {0, 0, 0}}, {"radius", 5.0}, {"count", 5}, {"up", {0, 0, 1}}}}};
+    s["frames"] = {
+        {"orbit", {{"center", {0, 0, 0}}, {"radius", 5.0}, {"count", 5}, {"up", {0, 0, 1}}}}};
     const std::string sp = writeScene(dir + "/orbit.json", s);
     RunResult r = run(tool() + " render " + sp + " -o " + dir + "/ref.####.exr --quiet");
     ASSERT_EQ(r.exitCode, 0) << r.out;

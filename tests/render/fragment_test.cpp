@@ -43,9 +43,8 @@ RenderSettings settings(const Camera& cam, const std::string& field, TraversalMe
     s.width = 56;
     s.height = 48;
     s.field = field;
-    s.transferFunction = TransferFunction({0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 2.0},
-                                                            {0.9, 0.6, 0.2, 5.0},
-                                                            {1.0, 1.0, 0.3, 3.0}});
+    s.transferFunction = TransferFunction(
+        {0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 2.0}, {0.9, 0.6, 0.2, 5.0}, {1.0, 1.0, 0.3, 3.0}});
     s.options.method = method;
     s.options.threads = 2;
     return s;
@@ -62,7 +61,8 @@ Image composite(std::vector<Loaded>& pieces, const RenderSettings& s, RenderStat
         total.crossings += st.crossings;
     }
     Image img(s.width, s.height);
-    total.nanPixels = compositeFragments(all, 0, std::uint64_t(s.width) * s.height, img.rgba.data());
+    total.nanPixels =
+        compositeFragments(all, 0, std::uint64_t(s.width) * s.height, img.rgba.data());
     return img;
 }
 

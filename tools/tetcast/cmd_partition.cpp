@@ -57,8 +57,9 @@ void addPartitionCommand(CLI::App& app) {
     cmd->add_option("input", o->input, "Input grid (.vtu, .pvtu, .vtk, .node/.ele)")->required();
     cmd->add_option("output", o->output, "Output .pvtu (pieces go to <stem>/<stem>_<k>.vtu)")
         ->required();
-    cmd->add_option("--pieces", o->pieces, "Number of pieces")->required()->check(
-        CLI::Range(1, 1 << 20));
+    cmd->add_option("--pieces", o->pieces, "Number of pieces")
+        ->required()
+        ->check(CLI::Range(1, 1 << 20));
     cmd->add_option("--encoding", o->encoding, "Pieces' arrays: ascii, binary or appended");
     cmd->add_flag("--no-compress", o->noCompress, "Do not zlib-compress binary arrays");
     cmd->add_option("--threads", o->threads, "Threads (0 = all cores)");

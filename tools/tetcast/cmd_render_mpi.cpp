@@ -53,9 +53,8 @@ void writeFrame(const MpiRenderJob& job, const std::string& out, int frame, cons
               {"tetcast:version", kVersion},
               {"software", std::string("tetcast ") + kVersion}});
     if (!job.preview.empty())
-        writePngPreview(job.scene.frameCount() > 1 ? applyFramePattern(job.preview, frame)
-                                                   : job.preview,
-                        img);
+        writePngPreview(
+            job.scene.frameCount() > 1 ? applyFramePattern(job.preview, frame) : job.preview, img);
 }
 
 void warnLost(const std::string& out, std::uint64_t lost, std::uint64_t nan) {
@@ -82,9 +81,9 @@ void finish(const MpiRenderJob& job, const nlohmann::json& frameStats,
         std::printf("%s: %dx%d, %d ranks (%s), %llu crossings, %.3f s\n", job.output.c_str(),
                     job.scene.width, job.scene.height, ranks, mode,
                     (unsigned long long)s["crossings"].get<std::uint64_t>(),
-                    s.contains("frame_seconds") ? s["frame_seconds"].get<double>()
-                                                : s["setup_seconds"].get<double>() +
-                                                      s["cast_seconds"].get<double>());
+                    s.contains("frame_seconds")
+                        ? s["frame_seconds"].get<double>()
+                        : s["setup_seconds"].get<double>() + s["cast_seconds"].get<double>());
     }
     if (!failures.empty()) {
         if (!sequence) throw Error(failures[0].second);
@@ -115,7 +114,8 @@ void runDistributed(const MpiRenderJob& job, const mpi::Session& mpiSession) {
             const RenderSettings settings =
                 RenderSettings::fromScene(job.scene, frame - job.scene.firstFrame);
             nlohmann::json perRank, summed;
-            const Image img = mpi::renderDistributed(comm, rp, settings, nullptr, &perRank, &summed);
+            const Image img =
+                mpi::renderDistributed(comm, rp, settings, nullptr, &perRank, &summed);
             mpi::together(comm, [&] {
                 if (rank != 0) return;
                 writeFrame(job, out, frame, img, summed["method"].get<std::string>(),
@@ -143,9 +143,8 @@ void runFarm(const MpiRenderJob& job, const mpi::Session& mpiSession) {
     std::string loadedPath;
     TetMesh mesh;
     std::unique_ptr<Renderer> renderer;
-    nlohmann::json mine = {{"frames", nlohmann::json::array()},
-                           {"failures", nlohmann::json::array()},
-                           {"skipped", 0}};
+    nlohmann::json mine = {
+        {"frames", nlohmann::json::array()}, {"failures", nlohmann::json::array()}, {"skipped", 0}};
     for (int frame = job.first; frame <= job.last; ++frame) {
         if ((frame - job.first) % size != rank) continue;
         const std::string out = outputOf(job, frame);
@@ -228,8 +227,7 @@ void runRenderUnderMpi(const MpiRenderJob& jobIn) {
         const int cores = int(std::thread::hardware_concurrency());
         cpu_set_t set;
         CPU_ZERO(&set);
-        const int bound =
-            sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : cores;
+        const int bound = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : cores;
         job.scene.render.threads =
             bound < cores ? std::max(1, bound) : std::max(1, cores / session.localSize());
     }

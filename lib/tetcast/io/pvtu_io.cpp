@@ -103,15 +103,14 @@ std::vector<std::int64_t> takeIds(TetMesh& mesh, const char* name, FieldAssociat
         fail<IoError>(file, ": array ", name, " has ", it->components, " components (expected 1)");
     if (it->association != assoc)
         fail<IoError>(file, ": array ", name, " is ",
-                      assoc == FieldAssociation::Point ? "cell" : "point",
-                      " data (expected ", assoc == FieldAssociation::Point ? "point" : "cell",
-                      " data)");
+                      assoc == FieldAssociation::Point ? "cell" : "point", " data (expected ",
+                      assoc == FieldAssociation::Point ? "point" : "cell", " data)");
     ids.resize(it->values.size());
     for (std::size_t i = 0; i < ids.size(); ++i) {
         const double v = it->values[i];
         if (!(v >= 0 && v < double(kMaxElements)) || v != std::floor(v))
-            fail<IoError>(file, ": ", name, "[", i, "] = ", v,
-                          " is not an id (an integer in 0..", kMaxElements - 1, ")");
+            fail<IoError>(file, ": ", name, "[", i, "] = ", v, " is not an id (an integer in 0..",
+                          kMaxElements - 1, ")");
         ids[i] = std::int64_t(v);
     }
     mesh.fields.erase(it);
@@ -186,8 +185,8 @@ TetMesh join(std::vector<ReadPiece>& pieces, const std::string& pvtu) {
                 if (used[id] && (pos[id].x != x.x || pos[id].y != x.y || pos[id].z != x.z))
                     fail<IoError>(p.file, ": point ", i, " (", kGlobalPointIds, " ", id,
                                   ") is at (", x.x, ", ", x.y, ", ", x.z,
-                                  "), another piece has it at (", pos[id].x, ", ", pos[id].y,
-                                  ", ", pos[id].z, ")");
+                                  "), another piece has it at (", pos[id].x, ", ", pos[id].y, ", ",
+                                  pos[id].z, ")");
                 used[id] = 1;
                 pos[id] = x;
             }
@@ -205,9 +204,7 @@ TetMesh join(std::vector<ReadPiece>& pieces, const std::string& pvtu) {
         // Weld by exact coordinates, in order of first appearance.
         struct Key {
             double x, y, z;
-            bool operator==(const Key& o) const {
-                return std::memcmp(this, &o, sizeof(Key)) == 0;
-            }
+            bool operator==(const Key& o) const { return std::memcmp(this, &o, sizeof(Key)) == 0; }
         };
         struct Hash {
             std::size_t operator()(const Key& k) const {
@@ -400,8 +397,9 @@ void writePvtu(const TetMesh& mesh, const std::vector<int>& owner, int pieces,
     }
 
     const char* fieldType = options.float64Fields ? "Float64" : "Float32";
-    std::string x = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" "
-                    "byte_order=\"";
+    std::string x =
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" "
+        "byte_order=\"";
     x += hostIsBigEndian() ? "BigEndian" : "LittleEndian";
     x += "\" header_type=\"UInt64\">\n  <PUnstructuredGrid GhostLevel=\"0\">\n";
     auto declare = [&](FieldAssociation a) {
@@ -410,11 +408,16 @@ void writePvtu(const TetMesh& mesh, const std::vector<int>& owner, int pieces,
                 continue;
             std::string name;
             for (char c : f.name) {
-                if (c == '&') name += "&amp;";
-                else if (c == '<') name += "&lt;";
-                else if (c == '>') name += "&gt;";
-                else if (c == '"') name += "&quot;";
-                else name += c;
+                if (c == '&')
+                    name += "&amp;";
+                else if (c == '<')
+                    name += "&lt;";
+                else if (c == '>')
+                    name += "&gt;";
+                else if (c == '"')
+                    name += "&quot;";
+                else
+                    name += c;
             }
             x += std::string("      <PDataArray type=\"") + fieldType + "\" Name=\"" + name + "\"" +
                  (f.components == 1

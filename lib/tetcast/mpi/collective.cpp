@@ -40,7 +40,8 @@ std::vector<std::string> gatherToRoot(MPI_Comm comm, const std::string& mine) {
     MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, comm);
     std::string all;
     if (rank == 0) {
-        for (int r = 1; r < size; ++r) displs[std::size_t(r)] = displs[std::size_t(r - 1)] + lens[std::size_t(r - 1)];
+        for (int r = 1; r < size; ++r)
+            displs[std::size_t(r)] = displs[std::size_t(r - 1)] + lens[std::size_t(r - 1)];
         all.resize(std::size_t(displs.back() + lens.back()));
     }
     MPI_Gatherv(mine.data(), len, MPI_CHAR, all.data(), lens.data(), displs.data(), MPI_CHAR, 0,
@@ -48,7 +49,8 @@ std::vector<std::string> gatherToRoot(MPI_Comm comm, const std::string& mine) {
     std::vector<std::string> out;
     if (rank == 0)
         for (int r = 0; r < size; ++r)
-            out.push_back(all.substr(std::size_t(displs[std::size_t(r)]), std::size_t(lens[std::size_t(r)])));
+            out.push_back(
+                all.substr(std::size_t(displs[std::size_t(r)]), std::size_t(lens[std::size_t(r)])));
     return out;
 }
 

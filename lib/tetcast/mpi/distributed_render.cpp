@@ -105,7 +105,8 @@ Image renderDistributed(MPI_Comm comm, RankPieces& rp, const RenderSettings& s,
     std::vector<int> sendCounts(std::size_t(size), 0), recvCounts(std::size_t(size), 0);
     std::vector<int> owner(static_cast<std::size_t>(H));
     for (int r = 0; r < size; ++r)
-        for (int y = rowStart(r, size, H); y < rowStart(r + 1, size, H); ++y) owner[std::size_t(y)] = r;
+        for (int y = rowStart(r, size, H); y < rowStart(r + 1, size, H); ++y)
+            owner[std::size_t(y)] = r;
     for (const Fragment& f : frags) ++sendCounts[std::size_t(owner[f.pixel / std::uint32_t(W)])];
     std::vector<int> sendDispl(std::size_t(size), 0), recvDispl(std::size_t(size), 0);
     for (int r = 1; r < size; ++r)

@@ -29,10 +29,10 @@ std::vector<int> piecesOfRank(int numPieces, int rank, int ranks);
 
 /// A rank's part of a partitioned grid, ready to render.
 struct RankPieces {
-    std::string path;          ///< the .pvtu
-    std::vector<int> pieces;   ///< which of its pieces
-    int numPieces = 0;         ///< how many it has
-    TetMesh mesh;              ///< the pieces joined (empty when `pieces` is)
+    std::string path;         ///< the .pvtu
+    std::vector<int> pieces;  ///< which of its pieces
+    int numPieces = 0;        ///< how many it has
+    TetMesh mesh;             ///< the pieces joined (empty when `pieces` is)
     std::unique_ptr<Renderer> renderer;
     double loadSeconds = 0;
 };
@@ -45,7 +45,7 @@ void loadRankPieces(MPI_Comm comm, RankPieces& rp, const std::string& pvtu, int 
 /// One rank's figures for one distributed frame.
 struct DistributedStats {
     RenderStats render;  ///< the rank's own walk (rays: the whole screen; fragments' crossings)
-    std::uint64_t fragments = 0;  ///< made by this rank
+    std::uint64_t fragments = 0;                     ///< made by this rank
     std::uint64_t bytesSent = 0, bytesReceived = 0;  ///< fragments to / from other ranks
     double renderSeconds = 0, exchangeSeconds = 0, compositeSeconds = 0, gatherSeconds = 0;
     double frameSeconds = 0;  ///< all of it, on this rank

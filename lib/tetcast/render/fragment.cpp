@@ -39,7 +39,9 @@ std::uint64_t compositeFragments(std::vector<Fragment>& fragments, std::uint64_t
         for (Fragment* i = b + 1; i < e; ++i) {
             const Fragment x = *i;
             Fragment* j = i;
-            for (; j > b && (x.tIn < (j - 1)->tIn || (x.tIn == (j - 1)->tIn && x.tOut < (j - 1)->tOut)); --j)
+            for (; j > b &&
+                   (x.tIn < (j - 1)->tIn || (x.tIn == (j - 1)->tIn && x.tOut < (j - 1)->tOut));
+                 --j)
                 *j = *(j - 1);
             *j = x;
         }

@@ -14,9 +14,9 @@
 namespace tetcast {
 
 struct Fragment {
-    std::uint32_t pixel;  ///< row-major index, row 0 at the top
-    float r, g, b;        ///< premultiplied colour of the run alone
-    double tIn, tOut;     ///< view-axis ray parameter where the run enters and leaves
+    std::uint32_t pixel;   ///< row-major index, row 0 at the top
+    float r, g, b;         ///< premultiplied colour of the run alone
+    double tIn, tOut;      ///< view-axis ray parameter where the run enters and leaves
     double transmittance;  ///< of the run alone
 };
 static_assert(sizeof(Fragment) == 40, "Fragment layout: 40 bytes on the wire");

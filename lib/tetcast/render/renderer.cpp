@@ -498,8 +498,9 @@ Image Renderer::renderImpl(const RenderSettings& s, RenderStats* statsOut,
         fail<ValueError>("tile must be in 0..256 (0: auto), got ", s.options.tile);
     if (s.transferFunction.size() == 0) fail<ValueError>("the transfer function is empty");
     if (fragments && (s.options.aovDepth || s.options.aovCrossings))
-        fail<ValueError>("fragments (a render of grid pieces): the depth and crossings channels "
-                         "are not available");
+        fail<ValueError>(
+            "fragments (a render of grid pieces): the depth and crossings channels "
+            "are not available");
     if (fragments && std::uint64_t(s.width) * std::uint64_t(s.height) > 0xffffffffull)
         fail<ValueError>("fragments: ", s.width, "x", s.height, " is more than 2^32-1 pixels");
     const CameraFrame cam(s.camera, s.width, s.height);

@@ -1835,7 +1835,8 @@ void castRays(const View& V, Store& store, int x0, int y0, int w, int h, Scratch
             r.entryPattern = 0;
             r.inRun = V.startTet != kNoIndex;
             r.runT0 = 0;
-            r.pixel = std::uint32_t(std::size_t(y0 + j) * std::size_t(V.width) + std::size_t(x0 + i));
+            r.pixel =
+                std::uint32_t(std::size_t(y0 + j) * std::size_t(V.width) + std::size_t(x0 + i));
             if (V.startTet != kNoIndex) {
                 r.tet = V.startTet;
                 r.entryK = 4;
