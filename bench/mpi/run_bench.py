@@ -12,7 +12,9 @@ Usage (from the repository root, after building with MPI):
   --quick   a 200K-tet box grid only, 256^2 (a minute)
   --large   also the 41.8M-tet box grid (4 pieces, 4 ranks against 1 process; about 8 GB
             at peak: partition, then each run alone)
-  --only matrix|pairs|large   one part of it, written to results_<part>.json
+  --only matrix|pairs|large|knot   one part of it, written to results_<part>.json
+  --knot SURFACE   for --only knot: a closed surface (the shared knot1.off) made into a
+            ~400K-tet grid with `tetcast mesh2tet` (strongly non-convex: 4 pieces, 4 ranks)
 Grids: d1 = bench_paper's 3.77M-tet Delaunay ball (560K points, seed 2017, Morton order;
 generated once into $CACHE, default /tmp/tetcast-bench-mpi); box41 = a 191^3 Kuhn box grid.
 Environment: BUILD (default build), CACHE.
@@ -180,7 +182,8 @@ def main():
     ap.add_argument("--large", action="store_true")
     ap.add_argument("--frames", type=int, default=3)
     ap.add_argument("--pairs", type=int, default=3)
-    ap.add_argument("--only", choices=["matrix", "pairs", "large"],
+    ap.add_argument("--knot", help="a closed surface (e.g. knot1.off) for --only knot")
+    ap.add_argument("--only", choices=["matrix", "pairs", "large", "knot"],
                     help="one part (results_<part>.json), to keep each run a few minutes")
     a = ap.parse_args()
     if a.only == "large":
@@ -190,6 +193,14 @@ def main():
     combos = [(1, 1), (2, 1), (2, 2), (4, 1), (4, 2), (4, 4)]
     if a.quick:
         bench_grid("box200k", grid_box(32, "box200k"), 256, a.frames, combos, results)
+    elif a.only == "knot":
+        if not a.knot:
+            ap.error("--only knot needs --knot SURFACE")
+        vtu = os.path.join(CACHE, "knot.vtu")
+        if not os.path.exists(vtu):
+            sh([TOOL, "mesh2tet", a.knot, vtu, "--target-tets", "400000", "--field", "f=noise",
+                "--quiet"])
+        bench_grid("knot", vtu, 512, a.frames, [(4, 4)], results)
     elif a.only != "large":
         d1 = grid_d1()
         if a.only in (None, "matrix"):
