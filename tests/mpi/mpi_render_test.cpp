@@ -13,6 +13,7 @@
 #include <tetcast/mpi/distributed_render.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/partition.h>
 #include <tetcast/tet/validation.h>
 

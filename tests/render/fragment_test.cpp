@@ -11,6 +11,7 @@
 #include <tetcast/render/fragment.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/partition.h>
 #include <tetcast/tet/validation.h>
 

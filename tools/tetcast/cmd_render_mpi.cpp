@@ -22,6 +22,7 @@
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/validation.h>
 
 #include "commands.h"

@@ -9,6 +9,7 @@
 #include <tetcast/mpi/collective.h>
 #include <tetcast/render/fragment.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/validation.h>
 
 namespace tetcast::mpi {
