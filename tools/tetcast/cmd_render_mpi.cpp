@@ -104,7 +104,11 @@ void runDistributed(const MpiRenderJob& job, const mpi::Session& mpiSession) {
     int skipped = 0;
     for (int frame = job.first; frame <= job.last; ++frame) {
         const std::string out = outputOf(job, frame);
-        int skip = rank == 0 && job.resume && isCompleteExr(out);
+        int skip = 0;
+        if (rank == 0 && job.resume) {
+            removeStaleTempFiles(out);
+            skip = isCompleteExr(out, job.scene.width, job.scene.height);
+        }
         MPI_Bcast(&skip, 1, MPI_INT, 0, comm);
         if (skip) {
             ++skipped;
@@ -149,7 +153,8 @@ void runFarm(const MpiRenderJob& job, const mpi::Session& mpiSession) {
     for (int frame = job.first; frame <= job.last; ++frame) {
         if ((frame - job.first) % size != rank) continue;
         const std::string out = outputOf(job, frame);
-        if (job.resume && isCompleteExr(out)) {
+        if (job.resume) removeStaleTempFiles(out);
+        if (job.resume && isCompleteExr(out, job.scene.width, job.scene.height)) {
             mine["skipped"] = mine["skipped"].get<int>() + 1;
             continue;
         }
