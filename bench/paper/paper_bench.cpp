@@ -9,9 +9,11 @@
 // Experiments (one process, methods side by side, CSV rows on stdout or --csv):
 //   fig1     hit ratio vs buffer slots for vf, index, group; 1 thread, one render each (the
 //            counts do not depend on timing; a second render checks they repeat).
-//   fig3     setup and cast time vs slots for vf and group, bunyk once (flat line); median of
-//            --runs renders after one warm-up render per method.
-//   scaling  group (32 slots) and bunyk with 1 and 2 threads, median of --runs.
+//   fig3     setup and cast time vs slots for vf and group; bunyk and lanes once each (flat
+//            lines: bunyk keeps no buffer, lanes' buffer serves only the crossings its SIMD
+//            lanes leave to group's step, see lane_steps); median of --runs renders after one
+//            warm-up render per method.
+//   scaling  group (32 slots) and bunyk (or --methods) with 1 and 2 threads, median of --runs.
 //   memory   --only METHOD: one method in this process, so that the (monotone, process-wide)
 //            peak RSS belongs to it; "none" loads and prepares without rendering.
 //   generate only makes (or finds) the cached grid.
@@ -262,7 +264,7 @@ class Bench {
                "setup_s,cast_s,total_s,cast_min_s,warmup_total_s,rays,crossings,mcross_per_s,"
                "lookups,"
                "hits,hit_ratio,vdfi_bytes,vdfi_bytes_full,degenerate_exits,lost_rays,cpu_s,tile,"
-               "exit_hints\n";
+               "exit_hints,ways,lane_steps\n";
     }
 
     std::string csv(const Row& r) const {
@@ -270,7 +272,7 @@ class Bench {
         std::snprintf(
             buf, sizeof buf,
             "%s,%s,%zu,%zu,%zu,%d,%d,%s,%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%llu,%llu,%.3f,%llu,"
-            "%llu,%.6f,%llu,%llu,%llu,%llu,%.6f,%d,%d\n",
+            "%llu,%.6f,%llu,%llu,%llu,%llu,%.6f,%d,%d,%d,%llu\n",
             mO.grid.c_str(), mO.order.c_str(), mG.mesh.points.size(), mG.mesh.tets.size(),
             mG.adjacency.numFaces, mO.width, mO.height, r.experiment.c_str(), r.method.c_str(),
             r.slots, r.threads, r.runs, r.setup, r.cast, r.total, r.castMin, r.warmupTotal,
@@ -279,7 +281,8 @@ class Bench {
             (unsigned long long)r.st.bufferLookups, (unsigned long long)r.st.bufferHits,
             r.st.hitRatio(), (unsigned long long)r.st.vdfiBytes,
             (unsigned long long)r.st.vdfiBytesFull, (unsigned long long)r.st.degenerateExits,
-            (unsigned long long)r.st.lostRays, r.cpu, r.st.tile, int(mO.exitHints));
+            (unsigned long long)r.st.lostRays, r.cpu, r.st.tile, int(mO.exitHints), r.st.bufferWays,
+            (unsigned long long)r.st.laneSteps);
         return buf;
     }
 
@@ -358,11 +361,14 @@ int main(int argc, char** argv) {
     app.add_option("--cache", o.cacheDir, "directory of the cached grids");
     app.add_option("--experiment", o.experiment, "generate, fig1, fig3, scaling, memory")
         ->check(CLI::IsMember({"generate", "fig1", "fig3", "scaling", "memory"}));
-    app.add_option("--only", o.only, "memory: method to run alone (bunyk, vf, index, group, none)")
-        ->check(CLI::IsMember({"bunyk", "vf", "index", "group", "none"}));
+    app.add_option("--only", o.only,
+                   "memory: method to run alone (bunyk, vf, index, group, lanes, none)")
+        ->check(CLI::IsMember({"bunyk", "vf", "index", "group", "lanes", "none"}));
     app.add_option("--csv", o.csv, "output CSV (default stdout)");
     app.add_option("--slots", slotList, "comma-separated slot counts");
-    app.add_option("--methods", methodList, "comma-separated methods (default per experiment)");
+    app.add_option("--methods", methodList,
+                   "comma-separated methods: bunyk, vf, index, group, lanes (default per "
+                   "experiment)");
     app.add_option("--size", o.width, "image width and height")->check(CLI::Range(16, 8192));
     app.add_option("--runs", o.runs, "timed renders per point (median)")->check(CLI::Range(1, 100));
     app.add_option("--threads", o.threads, "threads for fig3/memory")->check(CLI::Range(1, 256));
@@ -409,7 +415,7 @@ int main(int argc, char** argv) {
                 for (int s : o.slots) out += b.csv(b.measure("fig1", m, s, 1, 1, false));
         } else if (o.experiment == "fig3") {
             for (TM m : methodsOr(o, {TM::Bunyk, TM::Vf, TM::Group})) {
-                if (m == TM::Bunyk) {
+                if (m == TM::Bunyk || m == TM::Lanes) {
                     out += b.csv(b.measure("fig3", m, o.scalingSlots, o.threads, o.runs, true));
                     continue;
                 }

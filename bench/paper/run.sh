@@ -9,10 +9,12 @@
 #   --full      the paper's configuration: 1024x1024, all 11 slot counts, d2 swept as d1
 #   --quick     a 20K-point grid at 128x128, few slot counts (a minute or two): checks the chain
 #   --no-large  skip the large grids (d2, d3)
-#   --key       only group (32 slots) against bunyk, with process CPU time: d1 at 256, 512 and
-#               1024, group's thread scaling at 1024, d1 1024 without exit hints, d2 and d3
-#               (6.2M points, 41.9M tets) at 256 (files key_*; about 20 minutes, 4 more the
-#               first time for d3's TetGen run)
+#   --key       the run summary.md is written from (files key_*): d1's Figure 1 at 256 (vf,
+#               index, group; 1 thread), bunyk, group (32 slots) and lanes side by side at 256,
+#               512 and 1024, group's and lanes' thread scaling at 1024, d1 1024 without exit
+#               hints, d1's memory per method, and d2 and d3 (6.2M points, 41.9M tets) at 256
+#               unless --no-large (about 15 minutes with --no-large; d3's TetGen run needs
+#               14.4 GiB)
 #   --force     redo every step (otherwise a step whose CSV exists is skipped, so an
 #               interrupted run resumes)
 # Environment: BUILD (build dir, default build-paper), BIN (the bench_paper to run), CACHE (grid cache, /tmp/tetcast-bench),
@@ -77,38 +79,56 @@ step() {
         echo "[run.sh] $csv exists, skipped" >&2
         return
     fi
+    echo "step $(basename "$csv"): start $(date -u +%TZ), load average $(cut -d' ' -f1-3 /proc/loadavg)" \
+        >> "$OUT/machine.txt"
     "$BIN" --cache "$CACHE" "$@" --csv "$csv"
 }
 
+# machine.txt describes the run the CSVs come from: a forced run starts it afresh, a resumed
+# one appends.
+((FORCE)) && : > "$OUT/machine.txt"
 {
     echo "date: $(date -u +%FT%TZ)"
+    echo "command: BIN=$BIN OUT=$OUT RUNS=$RUNS bench/paper/run.sh $*"
     echo "cpu: $(lscpu | sed -n 's/^Model name: *//p') x $(nproc)"
     echo "memory: $(free -g | awk '/Mem:/{print $2}') GiB"
     echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
-    echo "commit: $(git -C "$ROOT" rev-parse --short HEAD)," \
-        "uncommitted lib/ diff sha1 $(git -C "$ROOT" diff HEAD -- lib | sha1sum | cut -c1-12)"
+    echo "commit: $(git -C "$ROOT" rev-parse --short HEAD)"
+    echo "uncommitted lib/ and bench/ diff: $(git -C "$ROOT" diff HEAD -- lib bench | wc -l) lines"
     echo "binary: $BIN ($(stat -c %y "$BIN"))"
 } >> "$OUT/machine.txt"
 
 if ((KEY)); then
+    # One run, every method side by side in one process (ratios within a process are what a
+    # loaded machine leaves comparable): summary.md is written from these files alone.
+    D1=(--grid d1 --points "$D1_POINTS")
+    step "$OUT/key_d1_generate.csv" "${D1[@]}" --experiment generate --order morton
+    # Figure 1 in the paper's lookup stream (no exit hints), 1 thread: the counts repeat exactly.
+    step "$OUT/key_d1_fig1_256.csv" "${D1[@]}" --size 256 --exit-hints 0 --experiment fig1 \
+        --methods vf,index,group --slots 1,16,32,64,1024
     for size in 256 512 1024; do
-        step "$OUT/key_d1_fig3_$size.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size $size \
-            --experiment fig3 --methods bunyk,group --slots 32
+        step "$OUT/key_d1_fig3_$size.csv" "${D1[@]}" --runs "$RUNS" --size $size \
+            --experiment fig3 --methods bunyk,group,lanes --slots 32
     done
     # Thread scaling where the buffer matters most (1024^2: the target is 2 threads >= 1.8x one).
-    step "$OUT/key_d1_scaling_1024.csv" --grid d1 --points "$D1_POINTS" --runs 1 --size 1024 \
-        --experiment scaling --methods group
+    step "$OUT/key_d1_scaling_1024.csv" "${D1[@]}" --runs 1 --size 1024 \
+        --experiment scaling --methods group,lanes
     # The paper's lookup stream: group without exit hints (the hit ratio the paper defines),
     # against bunyk again in the same run.
-    step "$OUT/key_d1_fig3_1024_nohints.csv" --grid d1 --points "$D1_POINTS" --runs "$RUNS" --size 1024 \
+    step "$OUT/key_d1_fig3_1024_nohints.csv" "${D1[@]}" --runs "$RUNS" --size 1024 \
         --exit-hints 0 --experiment fig3 --methods bunyk,group --slots 32
+    # Whole-process peak RSS: one method per process (peak RSS is process-wide and monotone).
+    for m in none bunyk group lanes; do
+        step "$OUT/key_d1_memory_$m.csv" "${D1[@]}" --size 256 --experiment memory --only "$m"
+    done
     if ((LARGE)); then
         step "$OUT/key_d2_fig3_256.csv" --grid d2 --points "$D2_POINTS" --runs "$RUNS" --size 256 \
-            --experiment fig3 --methods bunyk,group --slots 32
+            --experiment fig3 --methods bunyk,group,lanes --slots 32
         # The paper's dataset 2 at full size (41.9M tets; TetGen about 90 s, 14.4 GiB peak).
         step "$OUT/key_d3_fig3_256.csv" --grid d3 --points "$D3_POINTS" --runs "$RUNS" --size 256 \
-            --experiment fig3 --methods bunyk,group --slots 32
+            --experiment fig3 --methods bunyk,group,lanes --slots 32
     fi
+    echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$OUT/machine.txt"
     /usr/bin/python3 "$ROOT/bench/paper/plot.py" "$OUT"
     exit 0
 fi
