@@ -106,6 +106,10 @@ if ((KEY)); then
     # Figure 1 in the paper's lookup stream (no exit hints), 1 thread: the counts repeat exactly.
     step "$OUT/key_d1_fig1_256.csv" "${D1[@]}" --size 256 --exit-hints 0 --experiment fig1 \
         --methods vf,index,group --slots 1,16,32,64,1024
+    # The same with the paper's direct-mapped buffer: with 16 ways a 16-slot buffer is one set,
+    # so the hash picks no slot and cannot matter.
+    step "$OUT/key_d1_fig1_256_ways1.csv" "${D1[@]}" --size 256 --exit-hints 0 --ways 1 \
+        --experiment fig1 --methods vf,index,group --slots 16,32
     for size in 256 512 1024; do
         step "$OUT/key_d1_fig3_$size.csv" "${D1[@]}" --runs "$RUNS" --size $size \
             --experiment fig3 --methods bunyk,group,lanes --slots 32
