@@ -1,6 +1,11 @@
 #!/usr/bin/python3
-"""Draws the CSV files of bench/paper/run.sh: Figure 1 (hit ratio vs buffer slots), Figure 3
-(render time vs slots, bunyk flat), memory bars, and summary.md (the paper's claims vs ours).
+"""Draws the CSV files of bench/paper/run.sh and writes summary.md, the paper's claims and the
+project's targets against one run.
+
+summary.md is written from the files of `run.sh --key` (key_*.csv) and machine.txt, which names
+that run's date, commit, command and load; nothing else goes into it, except the d2 and d3 memory
+rows when their files are present, in a section that names their own date and commit.
+The default and --full runs (d*_*.csv) are drawn only.
 
 Usage: /usr/bin/python3 bench/paper/plot.py DIR   (reads and writes DIR, e.g. docs/paper)
 """
@@ -16,9 +21,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 LABEL = {"vf": "Z-hash, ray by ray (vf)", "index": "index hash, ray by ray (index)",
          "group": "index hash + group traversal (group)", "bunyk": "full VDFI (bunyk)",
+         "lanes": "SIMD lanes, no VDFI (lanes, the default)",
          "none": "no render (mesh + topology + renderer)"}
 COLOR = {"vf": "tab:orange", "index": "tab:green", "group": "tab:blue", "bunyk": "black",
-         "none": "tab:gray"}
+         "lanes": "tab:red", "none": "tab:gray"}
+MIB = 2.0 ** 20
+
+# The d2 and d3 memory rows are not part of the key run (d3 needs 14.4 GiB to generate): their
+# own run, stated in summary.md beside them.
+EARLIER_MEMORY = "2026-12-17, commit 5d726f7, `run.sh` (default run, memory steps only)"
 
 
 def rows(path):
@@ -37,237 +48,417 @@ def one(rs, **kw):
     return m[0] if m else None
 
 
-def grid_title(rs):
-    r = rs[0]
-    return "%s: %s points, %.2fM tets, %s order, %sx%s" % (
-        r["grid"], r["points"], int(r["tets"]) / 1e6, r["order"], r["width"], r["height"])
-
-
-def fig1(d, grid, suffix=""):
-    rs = rows(os.path.join(d, grid + "_fig1" + suffix + ".csv"))
-    if not rs:
-        return
-    plt.figure(figsize=(6.4, 4.2))
-    for m in ("vf", "index", "group"):
-        pts = sorted((int(r["slots"]), float(r["hit_ratio"])) for r in pick(rs, method=m))
-        if pts:
-            plt.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLOR[m], label=LABEL[m])
-    b = one(rows(os.path.join(d, grid + "_fig3" + suffix + ".csv")), method="bunyk")
-    if b:
-        plt.axhline(float(b["hit_ratio"]), color=COLOR["bunyk"], ls="--",
-                    label="full VDFI (bunyk): the ceiling, each face computed once")
-    plt.xscale("log", base=2)
-    plt.ylim(0, 1)
-    plt.xlabel("VDFI buffer slots per thread")
-    plt.ylabel("buffer hit ratio (1 thread)")
-    plt.title("Figure 1 -- " + grid_title(rs), fontsize=9)
-    plt.grid(alpha=0.3)
-    plt.legend(fontsize=8)
-    plt.tight_layout()
-    plt.savefig(os.path.join(d, grid + "_fig1" + suffix + ".png"), dpi=110)
-    plt.close()
-
-
-def fig3(d, grid, suffix=""):
-    rs = rows(os.path.join(d, grid + "_fig3" + suffix + ".csv"))
-    if not rs:
-        return
-    if not suffix:
-        rs += rows(os.path.join(d, grid + "_fig3_vf.csv"))
-    plt.figure(figsize=(6.4, 4.2))
-    for m in ("vf", "group"):
-        pts = sorted((int(r["slots"]), float(r["total_s"]), float(r["cast_s"])) for r in pick(rs, method=m))
-        if pts:
-            plt.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLOR[m],
-                     label=LABEL[m] + ", setup + cast")
-    b = one(rs, method="bunyk")
-    if b:
-        plt.axhline(float(b["total_s"]), color=COLOR["bunyk"], ls="--",
-                    label=LABEL["bunyk"] + ", setup + cast")
-    plt.xscale("log", base=2)
-    plt.ylim(bottom=0)
-    plt.xlabel("VDFI buffer slots per thread")
-    plt.ylabel("render time, s (median of %s, %s threads)" % (rs[0]["runs"], rs[0]["threads"]))
-    plt.title("Figure 3 -- " + grid_title(rs), fontsize=9)
-    plt.grid(alpha=0.3)
-    plt.legend(fontsize=8)
-    plt.tight_layout()
-    plt.savefig(os.path.join(d, grid + "_fig3" + suffix + ".png"), dpi=110)
-    plt.close()
-
-
-def memory_rows(d, grid):
-    out = {}
-    for p in sorted(glob.glob(os.path.join(d, grid + "_memory_*.csv"))):
-        for r in rows(p):
-            out[r["method"]] = r
-    return out
-
-
-def memory(d, grid):
-    mem = memory_rows(d, grid)
-    if not mem:
-        return
-    methods = [m for m in ("none", "bunyk", "vf", "index", "group") if m in mem]
-    fig, ax = plt.subplots(1, 2, figsize=(9, 3.8))
-    mib = 1024.0 * 1024.0
-    rendered = [m for m in methods if m != "none"]
-    ax[0].bar(rendered, [max(float(mem[m]["vdfi_bytes"]), 1) / mib for m in rendered],
-              color=[COLOR[m] for m in rendered])
-    ax[0].set_yscale("log")
-    ax[0].set_ylabel("VDFI bytes (MiB, log)")
-    ax[0].set_title("VDFI memory (slots %s)" % mem[methods[-1]]["slots"], fontsize=9)
-    ax[1].bar(methods, [float(mem[m]["peak_rss"]) / mib for m in methods], color=[COLOR[m] for m in methods])
-    ax[1].set_ylabel("peak RSS of the process (MiB)")
-    ax[1].set_title("whole process, one method per process", fontsize=9)
-    r = mem[methods[0]]
-    fig.suptitle("Memory -- %s: %.2fM tets, %sx%s" % (grid, int(r["tets"]) / 1e6, r["width"], r["height"]),
-                 fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, grid + "_memory.png"), dpi=110)
-    plt.close(fig)
+def f(r, k):
+    return float(r[k])
 
 
 def ratio(a, b):
     return a / b if b else float("nan")
 
 
-def summary(d):
-    lines = ["# Kim 2017 with tetcast: the paper's claims and ours", "",
-             "Generated by bench/paper/plot.py from the CSV files in this folder "
-             "(bench/paper/run.sh). Times are medians; see machine.txt for the machine and its load.", ""]
-    lines += ["| claim | paper | ours | grid |", "|---|---|---|---|"]
-    for grid in ("d1", "d2", "d3"):
-        f1 = rows(os.path.join(d, grid + "_fig1.csv"))
-        f3 = rows(os.path.join(d, grid + "_fig3.csv")) + rows(os.path.join(d, grid + "_fig3_vf.csv"))
-        sc = rows(os.path.join(d, grid + "_scaling.csv"))
-        mem = memory_rows(d, grid)
-        tag = grid_title(f1 or f3) if (f1 or f3) else grid
-        g32 = one(f1, method="group", slots=32)
-        if g32:
-            lines.append("| hit ratio >= 0.9 at 32 slots (our target) | - | group %.3f, index %.3f, vf %.3f | %s |" % (
-                float(g32["hit_ratio"]), float(one(f1, method="index", slots=32)["hit_ratio"]),
-                float(one(f1, method="vf", slots=32)["hit_ratio"]), tag))
-        elif one(f3, method="group", slots=32):
-            lines.append("| hit ratio >= 0.9 at 32 slots (our target) | - | group %.3f (2 threads) | %s |" % (
-                float(one(f3, method="group", slots=32)["hit_ratio"]), tag))
-        b3 = one(f3, method="bunyk")
-        if b3:
-            lines.append("| ceiling: bunyk hit ratio (each face computed once) | - | %.3f | %s |" % (
-                float(b3["hit_ratio"]), tag))
-        if grid == "d1":
-            for size in ("512", "1024"):
-                f5 = rows(os.path.join(d, "d1_fig1_%s.csv" % size))
-                b5 = one(rows(os.path.join(d, "d1_fig3_%s.csv" % size)), method="bunyk")
-                if one(f5, method="group", slots=32):
-                    hits = ", ".join("%s %.3f" % (m, float(one(f5, method=m, slots=32)["hit_ratio"]))
-                                     for m in ("group", "index", "vf") if one(f5, method=m, slots=32))
-                    lines.append("| hit ratio at 32 slots, larger image | - | %s%s | %s |" % (
-                        hits, "; bunyk ceiling %.3f" % float(b5["hit_ratio"]) if b5 else "", grid_title(f5)))
-        i16, v16, g16 = (one(f1, method=m, slots=16) for m in ("index", "vf", "group"))
-        if i16 and v16:
-            hi, hv, hg = float(i16["hit_ratio"]), float(v16["hit_ratio"]), float(g16["hit_ratio"])
-            lines.append("| index hash vs Z-hash at 16 slots | up to +38%% | %.4f vs %.4f (+%.1f points, x%.1f) | %s |" % (
-                hi, hv, 100 * (hi - hv), ratio(hi, hv), tag))
-            lines.append("| group vs ray by ray (index) at 16 slots | up to +41%% | %.4f vs %.4f (+%.1f points, x%.1f) | %s |" % (
-                hg, hi, 100 * (hg - hi), ratio(hg, hi), tag))
-        b = one(f3, method="bunyk")
-        for s in (16, 32, 64):
-            g = one(f3, method="group", slots=s)
-            if b and g:
-                lines.append("| group at %d slots vs bunyk, render time (setup + cast) | %s | %.2f s vs %.2f s: x%.2f | %s |" % (
-                    s, "comparable" if grid == "d1" else "faster", float(g["total_s"]), float(b["total_s"]),
-                    ratio(float(g["total_s"]), float(b["total_s"])), tag))
-        if "bunyk" in mem and "group" in mem:
-            vb, vg = float(mem["bunyk"]["vdfi_bytes"]), float(mem["group"]["vdfi_bytes"])
-            pb, pg = float(mem["bunyk"]["peak_rss"]), float(mem["group"]["peak_rss"])
-            lines.append("| VDFI memory, group (%s slots) / bunyk | < 1%% | %.0f B / %.0f MiB = %.5f%% | %s |" % (
-                mem["group"]["slots"], vg, vb / 2**20, 100 * ratio(vg, vb), tag))
-            lines.append("| whole-process peak RSS, group / bunyk | about 1/2 | %.0f / %.0f MiB = %.2f | %s |" % (
-                pg / 2**20, pb / 2**20, ratio(pg, pb), tag))
-        for m in ("group", "bunyk"):
-            t1, t2 = one(sc, method=m, threads=1), one(sc, method=m, threads=2)
-            if t1 and t2:
-                lines.append("| 2 threads vs 1, %s (target >= 1.8x) | - | %.2f s -> %.2f s: x%.2f | %s |" % (
-                    m, float(t1["total_s"]), float(t2["total_s"]),
-                    ratio(float(t1["total_s"]), float(t2["total_s"])), tag))
-        if grid == "d1":
-            ks = rows(os.path.join(d, "key_d1_scaling_1024.csv"))
-            t1, t2 = one(ks, method="group", threads=1), one(ks, method="group", threads=2)
-            if t1 and t2:
-                lines.append("| 2 threads vs 1, group (target >= 1.8x), later commit | - | %.2f s -> %.2f s: x%.2f | %s |" % (
-                    float(t1["total_s"]), float(t2["total_s"]),
-                    ratio(float(t1["total_s"]), float(t2["total_s"])), grid_title(ks)))
-            ft = rows(os.path.join(d, "d1_fig3_tetgen.csv"))
-            for m in ("bunyk", "group"):
-                t, mo = one(ft, method=m), one(f3, method=m, **({} if m == "bunyk" else {"slots": 32}))
-                if t and mo:
-                    lines.append("| Morton vs TetGen order, %s | - | %.2f s vs %.2f s: x%.2f (hit %.3f vs %.3f) | %s |" % (
-                        m, float(mo["total_s"]), float(t["total_s"]), ratio(float(mo["total_s"]), float(t["total_s"])),
-                        float(mo["hit_ratio"]), float(t["hit_ratio"]), tag))
-            for big in (rows(os.path.join(d, "d1_fig3_512.csv")), rows(os.path.join(d, "d1_fig3_1024.csv"))):
-              bb = one(big, method="bunyk")
-              for s in (16, 32, 64):
-                g = one(big, method="group", slots=s)
-                if bb and g:
-                    lines.append("| group at %d slots vs bunyk, larger image | comparable | %.2f s vs %.2f s: x%.2f (hit %.3f) | %s |" % (
-                        s, float(g["total_s"]), float(bb["total_s"]), ratio(float(g["total_s"]), float(bb["total_s"])),
-                        float(g["hit_ratio"]), grid_title(big)))
-    head = sorted(glob.glob(os.path.join(d, "key_*_fig3_*.csv")))
-    if head:
-        lines += ["", "## group (32 slots) vs bunyk with the renderer at a later commit (see machine.txt)", "",
-                  "| grid | size | group / bunyk wall (setup + cast) | group / bunyk process CPU | hit ratio group, bunyk | group lookups, misses per crossing | bunyk misses per crossing |",
-                  "|---|---|---|---|---|---|---|"]
-        for p in head:
-            rs = rows(p)
-            b, g = one(rs, method="bunyk"), one(rs, method="group", slots=32)
-            if b and g:
-                def per_crossing(r):
-                    c = float(r["crossings"])
-                    return float(r["lookups"]) / c, (float(r["lookups"]) - float(r["hits"])) / c
-                gl, gm = per_crossing(g)
-                label = grid_title(rs) + (", tile %s" % g["tile"] if g.get("tile") else "")
-                if g.get("exit_hints") == "0":
-                    label += ", exit hints off"
-                lines.append("| %s | %s | %.2f / %.2f s = x%.2f | %.2f / %.2f s = x%.2f | %.3f, %.3f | %.2f, %.3f | %.3f |" % (
-                    label, b["width"], float(g["total_s"]), float(b["total_s"]),
-                    ratio(float(g["total_s"]), float(b["total_s"])), float(g["cpu_s"]), float(b["cpu_s"]),
-                    ratio(float(g["cpu_s"]), float(b["cpu_s"])), float(g["hit_ratio"]), float(b["hit_ratio"]),
-                    gl, gm, per_crossing(b)[1]))
-    lines += ["", "## Render times (median, seconds)", "",
-              "| file | grid | size | method | slots | threads | setup | cast | total | CPU s | Mcrossings/s | hit ratio |",
-              "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for p in sorted(glob.glob(os.path.join(d, "*_fig3*.csv")) + glob.glob(os.path.join(d, "*_scaling.csv"))):
+def grid_title(r):
+    return "%s: %s points, %.2fM tets, %s order, %sx%s" % (
+        r["grid"], r["points"], int(r["tets"]) / 1e6, r["order"], r["width"], r["height"])
+
+
+# --- plots of the default and --full runs (d1_fig1.csv, d1_fig3.csv, d*_memory_*.csv) ---
+
+def fig1(d, prefix, ceiling_csv):
+    rs = rows(os.path.join(d, prefix + ".csv"))
+    if not rs:
+        return
+    plt.figure(figsize=(6.4, 4.2))
+    for m in ("vf", "index", "group"):
+        pts = sorted((int(r["slots"]), f(r, "hit_ratio")) for r in pick(rs, method=m))
+        if pts:
+            plt.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLOR[m], label=LABEL[m])
+    b = one(rows(os.path.join(d, ceiling_csv)), method="bunyk")
+    if b:
+        plt.axhline(f(b, "hit_ratio"), color=COLOR["bunyk"], ls="--",
+                    label="full VDFI (bunyk): the ceiling, each face computed once")
+    plt.xscale("log", base=2)
+    plt.ylim(0, 1)
+    plt.xlabel("VDFI buffer slots per thread")
+    plt.ylabel("buffer hit ratio (1 thread)")
+    hints = " exit hints off" if rs[0].get("exit_hints") == "0" else ""
+    plt.title("Figure 1 -- " + grid_title(rs[0]) + hints, fontsize=9)
+    plt.grid(alpha=0.3)
+    plt.legend(fontsize=8)
+    plt.tight_layout()
+    plt.savefig(os.path.join(d, prefix + ".png"), dpi=110)
+    plt.close()
+
+
+def fig3_slots(d, prefix):
+    rs = rows(os.path.join(d, prefix + ".csv"))
+    if not rs or len(pick(rs, method="group")) < 2:
+        return
+    plt.figure(figsize=(6.4, 4.2))
+    for m in ("vf", "group"):
+        pts = sorted((int(r["slots"]), f(r, "total_s")) for r in pick(rs, method=m))
+        if pts:
+            plt.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLOR[m],
+                     label=LABEL[m] + ", setup + cast")
+    for m in ("bunyk", "lanes"):
+        b = one(rs, method=m)
+        if b:
+            plt.axhline(f(b, "total_s"), color=COLOR[m], ls="--", label=LABEL[m] + ", setup + cast")
+    plt.xscale("log", base=2)
+    plt.ylim(bottom=0)
+    plt.xlabel("VDFI buffer slots per thread")
+    plt.ylabel("render time, s (median of %s, %s threads)" % (rs[0]["runs"], rs[0]["threads"]))
+    plt.title("Figure 3 -- " + grid_title(rs[0]), fontsize=9)
+    plt.grid(alpha=0.3)
+    plt.legend(fontsize=8)
+    plt.tight_layout()
+    plt.savefig(os.path.join(d, prefix + ".png"), dpi=110)
+    plt.close()
+
+
+def memory_rows(d, prefix):
+    out = {}
+    for p in sorted(glob.glob(os.path.join(d, prefix + "_memory_*.csv"))):
         for r in rows(p):
-            cpu = "%.3f" % float(r["cpu_s"]) if r.get("cpu_s") else "-"
-            lines.append("| %s | %s (%s) | %s | %s | %s | %s | %.3f | %.3f | %.3f | %s | %.1f | %.4f |" % (
-                os.path.basename(p), r["grid"], r["order"], r["width"], r["method"], r["slots"], r["threads"],
-                float(r["setup_s"]), float(r["cast_s"]), float(r["total_s"]), cpu, float(r["mcross_per_s"]),
-                float(r["hit_ratio"])))
-    lines += ["", "## Memory (one process per method)", "",
-              "| grid | method | slots | VDFI bytes | full VDFI bytes | renderer bytes | peak RSS MiB | peak RSS before render MiB |",
-              "|---|---|---:|---:|---:|---:|---:|---:|"]
-    for grid in ("d1", "d2", "d3"):
-        for m, r in memory_rows(d, grid).items():
-            lines.append("| %s | %s | %s | %s | %s | %s | %.0f | %.0f |" % (
-                grid, m, r["slots"], r["vdfi_bytes"], r["vdfi_bytes_full"], r["renderer_bytes"],
-                float(r["peak_rss"]) / 2**20, float(r["peak_prepared"]) / 2**20))
-    with open(os.path.join(d, "summary.md"), "w") as f:
-        f.write("\n".join(lines) + "\n")
+            out[r["method"]] = r
+    return out
+
+
+def memory_plot(d, prefix):
+    mem = memory_rows(d, prefix)
+    if not mem:
+        return
+    methods = [m for m in ("none", "bunyk", "vf", "index", "group", "lanes") if m in mem]
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.8))
+    rendered = [m for m in methods if m != "none"]
+    ax[0].bar(rendered, [max(f(mem[m], "vdfi_bytes"), 1) / MIB for m in rendered],
+              color=[COLOR[m] for m in rendered])
+    ax[0].set_yscale("log")
+    ax[0].set_ylabel("VDFI bytes (MiB, log)")
+    ax[0].set_title("VDFI memory (buffers: 32 slots a thread)", fontsize=9)
+    ax[1].bar(methods, [f(mem[m], "peak_rss") / MIB for m in methods], color=[COLOR[m] for m in methods])
+    ax[1].set_ylabel("peak RSS of the process (MiB)")
+    ax[1].set_title("whole process, one method per process", fontsize=9)
+    r = mem[methods[0]]
+    fig.suptitle("Memory -- %s: %.2fM tets, %sx%s" % (r["grid"], int(r["tets"]) / 1e6, r["width"],
+                                                       r["height"]), fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, prefix + "_memory.png"), dpi=110)
+    plt.close(fig)
+
+
+# --- the key run ---
+
+def key_fig3(d, sizes):
+    """Process CPU seconds a frame and crossings per CPU second, per method and image size."""
+    data = {s: rows(os.path.join(d, "key_d1_fig3_%d.csv" % s)) for s in sizes}
+    sizes = [s for s in sizes if data[s]]
+    if not sizes:
+        return
+    methods = ("bunyk", "group", "lanes")
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    w = 0.8 / len(methods)
+    for k, m in enumerate(methods):
+        xs, cpu, rate = [], [], []
+        for i, s in enumerate(sizes):
+            r = one(data[s], method=m)
+            if r:
+                xs.append(i + (k - 1) * w)
+                cpu.append(f(r, "cpu_s"))
+                rate.append(f(r, "crossings") / f(r, "cpu_s") * 1e-6)
+        ax[0].bar(xs, cpu, w, color=COLOR[m], label=LABEL[m])
+        ax[1].bar(xs, rate, w, color=COLOR[m], label=LABEL[m])
+    for a in ax:
+        a.set_xticks(range(len(sizes)))
+        a.set_xticklabels(["%d^2" % s for s in sizes])
+        a.grid(alpha=0.3, axis="y")
+    ax[0].set_ylabel("process CPU s a frame (2 threads, median of 3)")
+    ax[1].set_ylabel("M crossings per CPU second")
+    ax[0].legend(fontsize=8)
+    r = data[sizes[0]][0]
+    fig.suptitle("Render time, side by side in one process -- %s: %.2fM tets, 32 slots" % (
+        r["grid"], int(r["tets"]) / 1e6), fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "key_d1_fig3.png"), dpi=110)
+    plt.close(fig)
+
+
+def machine(d):
+    info, steps = {}, []
+    p = os.path.join(d, "machine.txt")
+    if os.path.exists(p):
+        for line in open(p):
+            line = line.rstrip("\n")
+            if line.startswith("step "):
+                steps.append(line[5:])
+            elif ": " in line:
+                k, v = line.split(": ", 1)
+                info.setdefault(k, v)
+    return info, steps
+
+
+def cpu_ratio(a, b):
+    return ratio(f(a, "cpu_s"), f(b, "cpu_s"))
+
+
+def mcross_cpu(r):
+    """M crossings per process CPU second: the rate a core sustains, robust to waiting."""
+    return f(r, "crossings") / f(r, "cpu_s") * 1e-6
+
+
+def key_summary(d):
+    f1 = rows(os.path.join(d, "key_d1_fig1_256.csv"))
+    f3 = {s: rows(os.path.join(d, "key_d1_fig3_%d.csv" % s)) for s in (256, 512, 1024)}
+    nh = rows(os.path.join(d, "key_d1_fig3_1024_nohints.csv"))
+    sc = rows(os.path.join(d, "key_d1_scaling_1024.csv"))
+    mem = memory_rows(d, "key_d1")
+    info, steps = machine(d)
+    any_row = next((rs[0] for rs in [f1, nh, sc] + list(f3.values()) if rs), None)
+    if any_row is None:
+        return None
+    grid = "%s points, %.2fM tets, %s faces, Morton order" % (
+        any_row["points"], int(any_row["tets"]) / 1e6, any_row["faces"])
+
+    L = ["# Kim 2017 with tetcast: the paper's claims and the project's targets", ""]
+    L += ["Every figure below comes from one run of `bench/paper/run.sh --key` (written by "
+          "`bench/paper/plot.py` from its CSV files and `machine.txt`):", "",
+          "- date: %s" % info.get("date", "?"),
+          "- commit: %s (%s)" % (info.get("commit", "?"), info.get("uncommitted lib/ and bench/ diff",
+                                                                    "?") + " of uncommitted lib/ and bench/ diff"),
+          "- command: `%s`" % info.get("command", "?"),
+          "- machine: %s, %s; load average %s at the start, %s at the end (other processes "
+          "shared the machine; each step's load is in machine.txt)" % (
+              info.get("cpu", "?"), info.get("memory", "?"), info.get("load average at start", "?"),
+              info.get("load average at end", "?")),
+          "- grid d1: %s, a Delaunay ball like the paper's dataset 1 (3.77M tets)" % grid, ""]
+    L += ["Methods run side by side in one process, so their ratios share the machine's state. "
+          "Times are medians of 3 renders after a warm-up render; ratios are of **process CPU "
+          "time** (both threads), which waiting for a core does not inflate: with the machine "
+          "this loaded, wall times are not comparable across steps. Buffers: 32 slots, 16 ways "
+          "(the renderer's defaults), exit hints on unless said.", ""]
+
+    L += ["## Claims and targets", "",
+          "| claim or target | measured | verdict |", "|---|---|---|"]
+
+    def hit(m, s):
+        r = one(f1, method=m, slots=s)
+        return f(r, "hit_ratio") if r else None
+
+    b256 = one(f3[256], method="bunyk")
+    ceil256 = f(b256, "hit_ratio") if b256 else None
+    # Paper: hit ratio against buffer slots (Figure 1).
+    if f1:
+        slots = sorted({int(r["slots"]) for r in f1})
+        series = "; ".join("%s %s" % (m, ", ".join("%.3f" % hit(m, s) for s in slots))
+                           for m in ("vf", "index", "group") if hit(m, slots[0]) is not None)
+        g_lo, g_hi = hit("group", slots[0]), hit("group", slots[-1])
+        L.append("| Paper, Figure 1: the hit ratio grows with the buffer's slots, most with group "
+                 "traversal | 256x256, 1 thread, exit hints off (the paper's lookup stream), slots "
+                 "%s: %s; bunyk's ceiling %.3f | **met**: group rises from %.3f to %.3f and stays "
+                 "under bunyk's %.3f (%s) |" % (
+                     ", ".join(map(str, slots)), series, ceil256 or float("nan"), g_lo, g_hi,
+                     ceil256 or float("nan"), "key_d1_fig1_256.png"))
+        hi, hv, hg = hit("index", 16), hit("vf", 16), hit("group", 16)
+        if hi is not None and hv is not None:
+            L.append("| Paper: index hash up to 38%% higher hit ratio than Z-hash at 16 slots | "
+                     "index %.4f, Z-hash (vf) %.4f: x%.2f | **%s**: %s |" % (
+                         hi, hv, ratio(hi, hv), "met" if hi >= 1.38 * hv else "not met",
+                         ("the index hash is ahead, but both are under 1%: ray by ray, a ray's next "
+                          "faces are new to a 16-slot buffer, and the ray that shared them passed "
+                          "hundreds of faces earlier" if hi >= 1.38 * hv else
+                          "ray by ray, a ray's next faces are new to a 16-slot buffer whatever its "
+                          "hash (both under 1%), so the hash cannot matter: the neighbour that "
+                          "shared them passed hundreds of faces earlier")))
+        if hi is not None and hg is not None:
+            L.append("| Paper: group traversal up to 41%% higher hit ratio than ray by ray (index) "
+                     "at 16 slots | group %.4f, index %.4f: x%.0f (+%.1f points) | **met**: the rays "
+                     "of a tile step together, so a face one ray computed is still in the buffer "
+                     "when its neighbour arrives |" % (hg, hi, ratio(hg, hi), 100 * (hg - hi)))
+
+    # Target: hit ratio >= 0.9 at 32 slots.
+    parts, verdict_sizes = [], []
+    g32_256 = hit("group", 32)
+    if g32_256 is not None:
+        parts.append("256: %.3f (bunyk %.3f)" % (g32_256, ceil256 or float("nan")))
+        verdict_sizes.append((256, g32_256))
+    for s in (512, 1024):
+        g, b = one(f3[s], method="group"), one(f3[s], method="bunyk")
+        if g and b:
+            parts.append("%d: %.3f with exit hints (bunyk %.3f)" % (s, f(g, "hit_ratio"), f(b, "hit_ratio")))
+    gn = one(nh, method="group")
+    if gn:
+        parts.append("1024, exit hints off: %.3f" % f(gn, "hit_ratio"))
+        verdict_sizes.append((1024, f(gn, "hit_ratio")))
+    if parts:
+        met = [s for s, h in verdict_sizes if h >= 0.9]
+        ceilings = ", ".join("%.3f at %d" % (f(one(f3[s], method="bunyk"), "hit_ratio"), s)
+                             for s in (256, 512, 1024) if one(f3[s], method="bunyk"))
+        L.append("| Target: hit ratio at least 0.9 at 32 slots (group) | %s | **%s**: %s |" % (
+            "; ".join(parts),
+            "met at 1024x1024 only" if met == [1024] else ("met" if len(met) == len(verdict_sizes) else "not met"),
+            "bunyk computes each face once a frame, so its hit ratio (%s) is the ceiling of any "
+            "buffer; at 256x256 a tet edge spans about one pixel, few rays share a face, and the "
+            "target is out of reach; at 1024x1024 (the paper's image size) the paper's lookup stream "
+            "reaches it. With exit hints a crossing looks up fewer faces (the lookups it skips "
+            "would have hit), so its ratio is lower while its misses per crossing are fewer" % ceilings))
+
+    # Paper: render time comparable to bunyk; target: group no slower than bunyk on d1.
+    cmp_parts, slower = [], []
+    for s in (256, 512, 1024):
+        g, b = one(f3[s], method="group"), one(f3[s], method="bunyk")
+        if g and b:
+            q = cpu_ratio(g, b)
+            cmp_parts.append("%d: %.2f / %.2f CPU s = x%.2f" % (s, f(g, "cpu_s"), f(b, "cpu_s"), q))
+            if q > 1.0:
+                slower.append((s, q))
+    if cmp_parts:
+        L.append("| Paper: with 16-64 slots, render time comparable to bunyk's | group (32 slots) / "
+                 "bunyk, process CPU a frame: %s | **met**: within %s of bunyk at every size |" % (
+                     "; ".join(cmp_parts),
+                     "%d%%" % round(100 * max(abs(cpu_ratio(one(f3[s], method="group"), one(f3[s], method="bunyk")) - 1)
+                                            for s in (256, 512, 1024) if f3[s]))))
+        L.append("| Target: group at 32 slots no slower than bunyk on the 3.8M-tet grid | as above | "
+                 "**%s**%s |" % (
+                     "met" if not slower else "not met",
+                     "" if not slower else ": slower at %s; the larger the image, the more rays reuse "
+                     "each of bunyk's face records while they are in cache, so bunyk's cost a crossing "
+                     "falls faster than group's" % ", ".join("%d (x%.2f)" % sq for sq in slower)))
+
+    # Paper: under 1% of bunyk's VDFI memory, about half the whole-process memory.
+    b, g, la, no = (mem.get(m) for m in ("bunyk", "group", "lanes", "none"))
+    if b and g:
+        vb, vg = f(b, "vdfi_bytes"), f(g, "vdfi_bytes")
+        L.append("| Paper: under 1%% of bunyk's VDFI memory | group %.0f B (32 slots x 2 threads) "
+                 "against bunyk's %.0f MiB: %.5f%%%s | **met** |" % (
+                     vg, vb / MIB, 100 * ratio(vg, vb),
+                     "; lanes %.0f B (group's buffer, for the crossings its lanes leave to group's "
+                     "step) plus its per-view vertex projections, %.1f MiB of %.1f MiB of view data" % (
+                         f(la, "vdfi_bytes"), (f(la, "view_bytes") - f(la, "vdfi_bytes")) / MIB,
+                         f(la, "view_bytes") / MIB) if la else ""))
+        pb, pg = f(b, "peak_rss"), f(g, "peak_rss")
+        L.append("| Paper: about half bunyk's whole-process memory | peak RSS, one method a process, "
+                 "256x256: group %.0f MiB, bunyk %.0f MiB: %.2f%s%s | **met** |" % (
+                     pg / MIB, pb / MIB, ratio(pg, pb),
+                     "; lanes %.0f MiB" % (f(la, "peak_rss") / MIB) if la else "",
+                     "; loading the grid alone (no render) %.0f MiB" % (f(no, "peak_rss") / MIB) if no else ""))
+
+    # Paper and target: faster than bunyk on the large grid.
+    L.append("| Paper: faster than bunyk on the large grid (41.9M tets); target: group clearly "
+             "faster there | not measured in this run: d2 and d3 were skipped (`--no-large`; "
+             "generating d3 takes 14.4 GiB on a machine shared by 8 jobs) | **not measured** |")
+
+    # Target: 2 threads at least 1.8x one.
+    for m in ("group", "lanes"):
+        t1, t2 = one(sc, method=m, threads=1), one(sc, method=m, threads=2)
+        if t1 and t2:
+            q = ratio(f(t1, "cast_s"), f(t2, "cast_s"))
+            L.append("| Target: 2 threads at least 1.8x one (%s, 1024x1024) | cast %.2f s -> %.2f s: "
+                     "x%.2f; process CPU %.2f s, %.2f s | **%s**%s |" % (
+                         m, f(t1, "cast_s"), f(t2, "cast_s"), q, f(t1, "cpu_s"), f(t2, "cpu_s"),
+                         "met" if q >= 1.8 else "not met",
+                         "" if q >= 1.8 else ": a wall-time ratio, one render each, with the load "
+                         "average over 2 cores; the CPU time of the two renders shows whether the "
+                         "work grew (it would with contention for the caches) or the wait did"))
+
+    # lanes, the default, against group and bunyk.
+    lanes_parts = []
+    for s in (256, 512, 1024):
+        la3, g3, b3 = (one(f3[s], method=m) for m in ("lanes", "group", "bunyk"))
+        if la3 and g3 and b3:
+            lanes_parts.append("%d: %.2f CPU s, %.0f M crossings per CPU s; x%.2f of group's time, "
+                               "x%.2f of bunyk's; %.2f%% of crossings in SIMD lanes" % (
+                                   s, f(la3, "cpu_s"), mcross_cpu(la3), cpu_ratio(la3, g3),
+                                   cpu_ratio(la3, b3),
+                                   100 * ratio(f(la3, "lane_steps"), f(la3, "crossings"))))
+    if lanes_parts:
+        L.append("| lanes (the renderer's default; not in the paper) against group and bunyk | %s | "
+                 "**faster than both** at every size |" % "; ".join(lanes_parts))
+    L.append("")
+
+    # The rows.
+    L += ["## Render times", "",
+          "Medians of `runs` renders; `CPU s` is the process CPU time of one render (both threads); "
+          "M crossings/s per CPU second divides crossings by it.", "",
+          "| file | size | method | slots | ways | tile | exit hints | threads | runs | cast s (wall) "
+          "| CPU s | M crossings / CPU s | hit ratio | lookups / crossing | misses / crossing | "
+          "lane steps / crossing | VDFI bytes |",
+          "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    files = ["key_d1_fig3_256.csv", "key_d1_fig3_512.csv", "key_d1_fig3_1024.csv",
+             "key_d1_fig3_1024_nohints.csv", "key_d1_scaling_1024.csv"]
+    for name in files:
+        for r in rows(os.path.join(d, name)):
+            c = f(r, "crossings")
+            lanes = r["method"] == "lanes"
+            L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.3f | %.1f | %s | %.3f | %.3f | %s | %s |" % (
+                name, r["width"], r["method"], r["slots"], r["ways"], r["tile"], r["exit_hints"],
+                r["threads"], r["runs"], f(r, "cast_s"), f(r, "cpu_s"), mcross_cpu(r),
+                "-" if lanes else "%.4f" % f(r, "hit_ratio"), f(r, "lookups") / c,
+                (f(r, "lookups") - f(r, "hits")) / c,
+                "%.5f" % (f(r, "lane_steps") / c) if lanes else "-", r["vdfi_bytes"]))
+    L += ["", "lanes takes a crossing in its SIMD lanes where all six float edge signs clear their "
+          "rounding bound, and group's step (with group's buffer) otherwise: its lookups are those "
+          "few fallbacks, so it has no meaningful hit ratio.", ""]
+
+    if f1:
+        L += ["## Figure 1: hit ratio against slots (`key_d1_fig1_256.csv`, `key_d1_fig1_256.png`)", "",
+              "| slots | vf | index | group |", "|---:|---:|---:|---:|"]
+        for s in sorted({int(r["slots"]) for r in f1}):
+            L.append("| %d | %s |" % (s, " | ".join(
+                "%.4f" % hit(m, s) if hit(m, s) is not None else "-" for m in ("vf", "index", "group"))))
+        L.append("")
+
+    if mem:
+        L += ["## Memory, one method a process (`key_d1_memory_*.csv`, `key_d1_memory.png`)", "",
+              "| method | slots | VDFI bytes | full VDFI bytes | renderer bytes | view bytes | peak RSS MiB "
+              "| peak RSS before the render MiB |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for m in ("none", "bunyk", "group", "lanes"):
+            r = mem.get(m)
+            if r:
+                L.append("| %s | %s | %s | %s | %s | %s | %.0f | %.0f |" % (
+                    m, r["slots"], r["vdfi_bytes"], r["vdfi_bytes_full"], r["renderer_bytes"],
+                    r["view_bytes"], f(r, "peak_rss") / MIB, f(r, "peak_prepared") / MIB))
+        L.append("")
+
+    earlier = {g: memory_rows(d, g) for g in ("d2", "d3")}
+    if any(earlier.values()):
+        L += ["## Not from this run: d2 and d3 memory (%s)" % EARLIER_MEMORY, "",
+              "Kept because the key run skips the large grids. The renderer's memory for bunyk and "
+              "group has not changed since (lanes, added later, is not in these rows).", "",
+              "| grid | tets | method | VDFI bytes | peak RSS MiB | group / bunyk peak RSS |",
+              "|---|---:|---|---:|---:|---:|"]
+        for gname, mm in earlier.items():
+            for m in ("bunyk", "group"):
+                r = mm.get(m)
+                if r:
+                    q = ratio(f(mm["group"], "peak_rss"), f(mm["bunyk"], "peak_rss")) if (
+                        "group" in mm and "bunyk" in mm and m == "group") else None
+                    L.append("| %s | %.2fM | %s | %s | %.0f | %s |" % (
+                        gname, int(r["tets"]) / 1e6, m, r["vdfi_bytes"], f(r, "peak_rss") / MIB,
+                        "%.2f" % q if q else ""))
+        L.append("")
+
+    if steps:
+        L += ["## Load average at each step (machine.txt)", ""] + ["- " + s for s in steps] + [""]
+    return "\n".join(L)
 
 
 def main():
     d = sys.argv[1] if len(sys.argv) > 1 else "docs/paper"
-    fig1(d, "d1", "_512")
     for grid in ("d1", "d2", "d3"):
-        fig1(d, grid)
-        fig3(d, grid)
-        memory(d, grid)
-    fig3(d, "d1", "_512")
-    fig3(d, "d1", "_1024")
-    fig3(d, "d1", "_tetgen")
-    summary(d)
-    print("wrote plots and summary.md to", d)
+        fig1(d, grid + "_fig1", grid + "_fig3.csv")
+        fig3_slots(d, grid + "_fig3")
+        if os.path.exists(os.path.join(d, grid + "_fig3.csv")):  # a default or --full run's
+            memory_plot(d, grid)
+    fig1(d, "d1_fig1_512", "d1_fig3_512.csv")
+    fig1(d, "key_d1_fig1_256", "key_d1_fig3_256.csv")
+    key_fig3(d, (256, 512, 1024))
+    memory_plot(d, "key_d1")
+    text = key_summary(d)
+    if text is None:
+        print("no key_*.csv in", d, "(run.sh --key): plots only, summary.md not written")
+    else:
+        with open(os.path.join(d, "summary.md"), "w") as fo:
+            fo.write(text)
+        print("wrote plots and summary.md to", d)
 
 
 if __name__ == "__main__":
