@@ -80,7 +80,7 @@ def fig1(d, prefix, ceiling_csv):
     plt.ylim(0, 1)
     plt.xlabel("VDFI buffer slots per thread")
     plt.ylabel("buffer hit ratio (1 thread)")
-    hints = " exit hints off" if rs[0].get("exit_hints") == "0" else ""
+    hints = ", exit hints off" if rs[0].get("exit_hints") == "0" else ""
     plt.title("Figure 1 -- " + grid_title(rs[0]) + hints, fontsize=9)
     plt.grid(alpha=0.3)
     plt.legend(fontsize=8)
@@ -173,7 +173,7 @@ def key_fig3(d, sizes):
         a.grid(alpha=0.3, axis="y")
     ax[0].set_ylabel("process CPU s a frame (2 threads, median of 3)")
     ax[1].set_ylabel("M crossings per CPU second")
-    ax[0].legend(fontsize=8)
+    ax[1].legend(fontsize=8, loc="upper left")
     r = data[sizes[0]][0]
     fig.suptitle("Render time, side by side in one process -- %s: %.2fM tets, 32 slots" % (
         r["grid"], int(r["tets"]) / 1e6), fontsize=9)
@@ -258,21 +258,31 @@ def key_summary(d):
                      ", ".join(map(str, slots)), series, ceil256 or float("nan"), g_lo, g_hi,
                      ceil256 or float("nan"), "key_d1_fig1_256.png"))
         hi, hv, hg = hit("index", 16), hit("vf", 16), hit("group", 16)
-        if hi is not None and hv is not None:
+        w1 = rows(os.path.join(d, "key_d1_fig1_256_ways1.csv"))
+        wi, wv, wg = (one(w1, method=m, slots=16) for m in ("index", "vf", "group"))
+        if wi and wv:
+            qi, qv = f(wi, "hit_ratio"), f(wv, "hit_ratio")
             L.append("| Paper: index hash up to 38%% higher hit ratio than Z-hash at 16 slots | "
-                     "index %.4f, Z-hash (vf) %.4f: x%.2f | **%s**: %s |" % (
-                         hi, hv, ratio(hi, hv), "met" if hi >= 1.38 * hv else "not met",
-                         ("the index hash is ahead, but both are under 1%: ray by ray, a ray's next "
-                          "faces are new to a 16-slot buffer, and the ray that shared them passed "
-                          "hundreds of faces earlier" if hi >= 1.38 * hv else
-                          "ray by ray, a ray's next faces are new to a 16-slot buffer whatever its "
-                          "hash (both under 1%), so the hash cannot matter: the neighbour that "
-                          "shared them passed hundreds of faces earlier")))
+                     "direct-mapped (the paper's buffer, `key_d1_fig1_256_ways1.csv`): index %.4f, "
+                     "Z-hash (vf) %.4f, x%.0f; with 16 ways (one set of 16: no hash at all) both "
+                     "%.4f and %.4f | **%s**: %s |" % (
+                         qi, qv, ratio(qi, qv), hi, hv, "met" if qi >= 1.38 * qv else "not met",
+                         "the index hash is far ahead, but ray by ray both stay under 1%: a ray's next "
+                         "faces are new to a 16-slot buffer, and the neighbour that shared them passed "
+                         "hundreds of faces earlier" if qi >= 1.38 * qv else
+                         "ray by ray, a ray's next faces are new to a 16-slot buffer whatever its "
+                         "hash (both under 1%): the neighbour that shared them passed hundreds of "
+                         "faces earlier, so the hash has nothing to keep"))
         if hi is not None and hg is not None:
+            gi = f(wi, "hit_ratio") if wi else hi
+            gg = f(wg, "hit_ratio") if wg else hg
             L.append("| Paper: group traversal up to 41%% higher hit ratio than ray by ray (index) "
-                     "at 16 slots | group %.4f, index %.4f: x%.0f (+%.1f points) | **met**: the rays "
+                     "at 16 slots | group %.4f, index %.4f: x%.0f (+%.1f points)%s | **%s**: the rays "
                      "of a tile step together, so a face one ray computed is still in the buffer "
-                     "when its neighbour arrives |" % (hg, hi, ratio(hg, hi), 100 * (hg - hi)))
+                     "when its neighbour arrives |" % (
+                         hg, hi, ratio(hg, hi), 100 * (hg - hi),
+                         "; direct-mapped: group %.4f, index %.4f" % (gg, gi) if wi and wg else "",
+                         "met" if hg >= 1.41 * hi else "not met"))
 
     # Target: hit ratio >= 0.9 at 32 slots.
     parts, verdict_sizes = [], []
@@ -296,10 +306,11 @@ def key_summary(d):
             "; ".join(parts),
             "met at 1024x1024 only" if met == [1024] else ("met" if len(met) == len(verdict_sizes) else "not met"),
             "bunyk computes each face once a frame, so its hit ratio (%s) is the ceiling of any "
-            "buffer; at 256x256 a tet edge spans about one pixel, few rays share a face, and the "
-            "target is out of reach; at 1024x1024 (the paper's image size) the paper's lookup stream "
-            "reaches it. With exit hints a crossing looks up fewer faces (the lookups it skips "
-            "would have hit), so its ratio is lower while its misses per crossing are fewer" % ceilings))
+            "buffer: at 256x256 a tet edge spans about one pixel, few rays share a face, and 0.9 is "
+            "above the ceiling; at 1024x1024 (the paper's image size) the paper's lookup stream "
+            "%s. With exit hints a crossing looks up fewer faces (the lookups it skips would have "
+            "hit), so the ratio is lower while the misses per crossing are fewer (Render times)" % (
+                ceilings, "reaches it" if 1024 in met else "stays under it")))
 
     # Paper: render time comparable to bunyk; target: group no slower than bunyk on d1.
     cmp_parts, slower = [], []
@@ -311,11 +322,13 @@ def key_summary(d):
             if q > 1.0:
                 slower.append((s, q))
     if cmp_parts:
+        worst = max(cpu_ratio(one(f3[s], method="group"), one(f3[s], method="bunyk"))
+                    for s in (256, 512, 1024) if one(f3[s], method="group") and one(f3[s], method="bunyk"))
         L.append("| Paper: with 16-64 slots, render time comparable to bunyk's | group (32 slots) / "
-                 "bunyk, process CPU a frame: %s | **met**: within %s of bunyk at every size |" % (
-                     "; ".join(cmp_parts),
-                     "%d%%" % round(100 * max(abs(cpu_ratio(one(f3[s], method="group"), one(f3[s], method="bunyk")) - 1)
-                                            for s in (256, 512, 1024) if f3[s]))))
+                 "bunyk, process CPU a frame: %s | **%s**: %s |" % (
+                     "; ".join(cmp_parts), "met" if worst <= 1.15 else "not met",
+                     "group is at most %d%% slower than bunyk at any size" % max(0, round(100 * (worst - 1)))
+                     if worst > 1 else "group is faster than bunyk at every size"))
         L.append("| Target: group at 32 slots no slower than bunyk on the 3.8M-tet grid | as above | "
                  "**%s**%s |" % (
                      "met" if not slower else "not met",
@@ -365,13 +378,16 @@ def key_summary(d):
         la3, g3, b3 = (one(f3[s], method=m) for m in ("lanes", "group", "bunyk"))
         if la3 and g3 and b3:
             lanes_parts.append("%d: %.2f CPU s, %.0f M crossings per CPU s; x%.2f of group's time, "
-                               "x%.2f of bunyk's; %.2f%% of crossings in SIMD lanes" % (
+                               "x%.2f of bunyk's; %.3f%% of crossings in SIMD lanes" % (
                                    s, f(la3, "cpu_s"), mcross_cpu(la3), cpu_ratio(la3, g3),
                                    cpu_ratio(la3, b3),
                                    100 * ratio(f(la3, "lane_steps"), f(la3, "crossings"))))
     if lanes_parts:
+        faster = all(cpu_ratio(one(f3[s], method="lanes"), one(f3[s], method=m)) < 1
+                     for s in (256, 512, 1024) if one(f3[s], method="lanes") for m in ("group", "bunyk"))
         L.append("| lanes (the renderer's default; not in the paper) against group and bunyk | %s | "
-                 "**faster than both** at every size |" % "; ".join(lanes_parts))
+                 "**%s** |" % ("; ".join(lanes_parts), "faster than both at every size" if faster
+                               else "not faster than both at every size"))
     L.append("")
 
     # The rows.
