@@ -29,7 +29,7 @@ MIB = 2.0 ** 20
 
 # The d2 and d3 memory rows are not part of the key run (d3 needs 14.4 GiB to generate): their
 # own run, stated in summary.md beside them.
-EARLIER_MEMORY = "2026-12-17, commit 5d726f7, `run.sh` (default run, memory steps only)"
+EARLIER_MEMORY = "2026-12-17, commit 5d726f7, the memory steps of `bench/paper/run.sh`"
 
 
 def rows(path):
@@ -190,6 +190,8 @@ def machine(d):
             line = line.rstrip("\n")
             if line.startswith("step "):
                 steps.append(line[5:])
+            elif line.startswith("note: "):
+                info.setdefault("notes", []).append(line[6:])
             elif ": " in line:
                 k, v = line.split(": ", 1)
                 info.setdefault(k, v)
@@ -224,6 +226,8 @@ def key_summary(d):
           "- date: %s" % info.get("date", "?"),
           "- commit: %s (%s)" % (info.get("commit", "?"), info.get("uncommitted lib/ and bench/ diff",
                                                                     "?") + " of uncommitted lib/ and bench/ diff"),
+          ] + ["- note: %s" % n for n in info.get("notes", [])] + [
+          "- renderer (lib/) as of commit %s" % info.get("lib/ at", "?"),
           "- command: `%s`" % info.get("command", "?"),
           "- machine: %s, %s; load average %s at the start, %s at the end (other processes "
           "shared the machine; each step's load is in machine.txt)" % (
@@ -343,34 +347,43 @@ def key_summary(d):
         L.append("| Paper: under 1%% of bunyk's VDFI memory | group %.0f B (32 slots x 2 threads) "
                  "against bunyk's %.0f MiB: %.5f%%%s | **met** |" % (
                      vg, vb / MIB, 100 * ratio(vg, vb),
-                     "; lanes %.0f B (group's buffer, for the crossings its lanes leave to group's "
-                     "step) plus its per-view vertex projections, %.1f MiB of %.1f MiB of view data" % (
+                     "; lanes %.0f B (group's buffer, for the few crossings its lanes leave to "
+                     "group's step) and %.1f MiB of vertex projections a view, %.1f%% of bunyk's VDFI" % (
                          f(la, "vdfi_bytes"), (f(la, "view_bytes") - f(la, "vdfi_bytes")) / MIB,
-                         f(la, "view_bytes") / MIB) if la else ""))
+                         100 * ratio(f(la, "view_bytes"), vb)) if la else ""))
         pb, pg = f(b, "peak_rss"), f(g, "peak_rss")
         L.append("| Paper: about half bunyk's whole-process memory | peak RSS, one method a process, "
                  "256x256: group %.0f MiB, bunyk %.0f MiB: %.2f%s%s | **met** |" % (
                      pg / MIB, pb / MIB, ratio(pg, pb),
                      "; lanes %.0f MiB" % (f(la, "peak_rss") / MIB) if la else "",
-                     "; loading the grid alone (no render) %.0f MiB" % (f(no, "peak_rss") / MIB) if no else ""))
+                     "; loading and preparing the grid alone (no render) %.0f MiB: group's and lanes' "
+                     "peak is the grid's loading" % (f(no, "peak_rss") / MIB) if no else ""))
 
     # Paper and target: faster than bunyk on the large grid.
     L.append("| Paper: faster than bunyk on the large grid (41.9M tets); target: group clearly "
              "faster there | not measured in this run: d2 and d3 were skipped (`--no-large`; "
              "generating d3 takes 14.4 GiB on a machine shared by 8 jobs) | **not measured** |")
 
-    # Target: 2 threads at least 1.8x one.
+    # Target: 2 threads at least 1.8x one. A wall-time ratio means something only if the
+    # 2-thread render had about two cores (cores used = CPU time / wall time).
     for m in ("group", "lanes"):
         t1, t2 = one(sc, method=m, threads=1), one(sc, method=m, threads=2)
         if t1 and t2:
             q = ratio(f(t1, "cast_s"), f(t2, "cast_s"))
+            c1, c2 = ratio(f(t1, "cpu_s"), f(t1, "cast_s")), ratio(f(t2, "cpu_s"), f(t2, "cast_s"))
+            bound = 2 * ratio(f(t1, "cpu_s"), f(t2, "cpu_s"))
+            measured = c2 >= 1.6
             L.append("| Target: 2 threads at least 1.8x one (%s, 1024x1024) | cast %.2f s -> %.2f s: "
-                     "x%.2f; process CPU %.2f s, %.2f s | **%s**%s |" % (
-                         m, f(t1, "cast_s"), f(t2, "cast_s"), q, f(t1, "cpu_s"), f(t2, "cpu_s"),
-                         "met" if q >= 1.8 else "not met",
-                         "" if q >= 1.8 else ": a wall-time ratio, one render each, with the load "
-                         "average over 2 cores; the CPU time of the two renders shows whether the "
-                         "work grew (it would with contention for the caches) or the wait did"))
+                     "x%.2f, with %.2f and %.2f cores in use; CPU time a frame %.2f s -> %.2f s | "
+                     "**%s**%s |" % (
+                         m, f(t1, "cast_s"), f(t2, "cast_s"), q, c1, c2, f(t1, "cpu_s"), f(t2, "cpu_s"),
+                         ("met" if q >= 1.8 else "not met") if measured else "not measured",
+                         "" if measured else
+                         ": the 2-thread render had %.2f cores, not 2: the kernel shares the cores "
+                         "between sessions (autogroup), so under this load a process gets the same "
+                         "share whatever its thread count. The CPU time a frame changed x%.2f with "
+                         "two threads, so two free cores would give about x%.2f (an estimate, not a "
+                         "measurement)" % (c2, ratio(f(t2, "cpu_s"), f(t1, "cpu_s")), min(bound, 2.0))))
 
     # lanes, the default, against group and bunyk.
     lanes_parts = []
@@ -437,8 +450,11 @@ def key_summary(d):
     earlier = {g: memory_rows(d, g) for g in ("d2", "d3")}
     if any(earlier.values()):
         L += ["## Not from this run: d2 and d3 memory (%s)" % EARLIER_MEMORY, "",
-              "Kept because the key run skips the large grids. The renderer's memory for bunyk and "
-              "group has not changed since (lanes, added later, is not in these rows).", "",
+              "Kept because the key run skips the large grids; lanes is not in these rows. That "
+              "run's d1 rows (peak RSS group 244 MiB, bunyk 841 MiB) match this run's (%s)." % (
+                  "group %.0f MiB, bunyk %.0f MiB" % (f(mem["group"], "peak_rss") / MIB,
+                                                       f(mem["bunyk"], "peak_rss") / MIB)
+                  if "group" in mem and "bunyk" in mem else "not measured"), "",
               "| grid | tets | method | VDFI bytes | peak RSS MiB | group / bunyk peak RSS |",
               "|---|---:|---|---:|---:|---:|"]
         for gname, mm in earlier.items():

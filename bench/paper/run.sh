@@ -94,6 +94,7 @@ step() {
     echo "memory: $(free -g | awk '/Mem:/{print $2}') GiB"
     echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
     echo "commit: $(git -C "$ROOT" rev-parse --short HEAD)"
+    echo "lib/ at: $(git -C "$ROOT" log -1 --format='%h %cs' -- lib) (the last commit that changed the renderer)"
     echo "uncommitted lib/ and bench/ diff: $(git -C "$ROOT" diff HEAD -- lib bench | wc -l) lines"
     echo "binary: $BIN ($(stat -c %y "$BIN"))"
 } >> "$OUT/machine.txt"
