@@ -13,9 +13,9 @@ mkdir -p "$out"
 echo "== 1. a procedural smoke volume (OpenVDB fog grids 'density' and 'temperature')"
 "$tetcast" example-vdb "$out/smoke.vdb" --kind smoke
 
-echo "== 2. VDB -> tet grid, refined until linear interpolation matches the VDB within 0.02"
+echo "== 2. VDB -> tet grid, within 2% of the value range at every voxel sample"
 "$tetcast" vdb2tet "$out/smoke.vdb" "$out/smoke.vtu" --grid density --sample density,temperature \
-  --tolerance 0.02 --quiet --json > "$out/vdb2tet.json"
+  --tolerance 2% --quiet --json > "$out/vdb2tet.json"
 cat "$out/vdb2tet.json"
 
 echo "== 3. what is in it"
