@@ -1,7 +1,7 @@
 # tetcast_real_meshes(<dir-var> <name>...): extracts the named surfaces of CGAL's data set
 # (Debian package libcgal-demo, installed by scripts/setup.sh) into the build tree once, and
 # sets <dir-var> to the folder holding data/meshes/<name>, or to "" if the tarball is absent.
-# For the tests (tests/support) and the benchmarks: neither reads ../shared.
+# For the tests (tests/support) and the benchmarks: nothing outside the repository is read.
 set(TETCAST_CGAL_DATA "/usr/share/doc/libcgal-dev/data.tar.gz" CACHE FILEPATH
     "CGAL's data set (Debian package libcgal-demo): real surfaces for the tests and benchmarks")
 
