@@ -8,6 +8,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "support/run_command.h"
 #include <nlohmann/json.hpp>
 
 #include <tetcast/io/mesh_io.h>
@@ -21,23 +23,11 @@
 namespace tetcast {
 namespace {
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out;
-};
+using tetcast::test::RunResult;
 
 // Runs the tool with `args`, stdout captured, stderr merged into it.
 RunResult runTool(const std::string& args) {
-    RunResult r;
-    const std::string cmd = std::string("\"") + TETCAST_TOOL + "\" " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return tetcast::test::runCommand(std::string("\"") + TETCAST_TOOL + "\" " + args);
 }
 
 std::string tmpPath(const std::string& name) {

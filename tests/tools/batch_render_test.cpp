@@ -13,6 +13,8 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "support/run_command.h"
 #include <nlohmann/json.hpp>
 
 #include <tetcast/io/mesh_io.h>
@@ -28,22 +30,10 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out;  ///< stdout and stderr
-};
+using tetcast::test::RunResult;
 
 RunResult runTool(const std::string& args) {
-    RunResult r;
-    const std::string cmd = std::string("\"") + TETCAST_TOOL + "\" " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return tetcast::test::runCommand(std::string("\"") + TETCAST_TOOL + "\" " + args);
 }
 
 /// A fresh scratch folder per test.

@@ -14,6 +14,8 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "support/run_command.h"
 #include <nlohmann/json.hpp>
 
 #include <tetcast/core/error.h>
@@ -28,24 +30,12 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out;  ///< stdout and stderr
-};
+using tetcast::test::RunResult;
 
 // Under a 2 GB address-space limit and a 60 s timeout, so a regression fails, not hangs.
 RunResult runTool(const std::string& args) {
-    RunResult r;
-    const std::string cmd =
-        std::string("ulimit -v 2000000; timeout 60 \"") + TETCAST_TOOL + "\" " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return tetcast::test::runCommand(std::string("ulimit -v 2000000; timeout 60 \"") +
+                                     TETCAST_TOOL + "\" " + args);
 }
 
 std::string freshDir() {

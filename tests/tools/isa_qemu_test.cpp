@@ -22,6 +22,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/run_command.h"
+
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/isa.h>
@@ -31,24 +33,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out;  ///< stdout and stderr
-};
+using tetcast::test::RunResult;
 
 // `prefix` (the emulator and its CPU, or nothing) runs the tool with `args`, in `dir`.
 RunResult runTool(const std::string& prefix, const std::string& dir, const std::string& args) {
-    RunResult r;
-    const std::string cmd =
-        "cd \"" + dir + "\" && " + prefix + " \"" + TETCAST_TOOL + "\" " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return tetcast::test::runCommand("cd \"" + dir + "\" && " + prefix + " \"" + TETCAST_TOOL +
+                                     "\" " + args);
 }
 
 bool haveQemu() {
