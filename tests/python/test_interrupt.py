@@ -103,7 +103,7 @@ def test_renderer_works_after_an_interrupt(slow):
 
 def test_gil_is_released_while_rendering():
     r = tetcast.Renderer(box_mesh(8))
-    scene = box_scene(width=128, height=128, integrator="reference", threads=1)
+    scene = box_scene(width=256, height=256, integrator="reference", threads=1)
     del scene["mesh"]
     count = 0
     stop = False
