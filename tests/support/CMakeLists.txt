@@ -17,7 +17,7 @@ endif()
 
 list(JOIN TETCAST_REAL_MESHES "," _real_names)
 add_library(tetcast_test_support STATIC ${CMAKE_CURRENT_LIST_DIR}/real_meshes.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/run_command.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/run_command.cpp ${CMAKE_CURRENT_LIST_DIR}/test_dirs.cpp)
 target_include_directories(tetcast_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(tetcast_test_support PRIVATE
     TETCAST_REAL_MESH_DIR="${_real_dir}"

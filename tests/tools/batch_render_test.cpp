@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "support/run_command.h"
+#include "support/test_dirs.h"
 #include <nlohmann/json.hpp>
 
 #include <tetcast/io/mesh_io.h>
@@ -38,19 +39,10 @@ RunResult runTool(const std::string& args) {
 
 /// A fresh scratch folder per test.
 std::string freshDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const fs::path dir = fs::path(TETCAST_TEST_TMP) / "batch" / info->name();
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir.string();
+    return tetcast::test::freshTestDir(TETCAST_TEST_TMP, "batch");
 }
 
-/// Names of the files in `dir`.
-std::set<std::string> listDir(const std::string& dir) {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
-    return names;
-}
+using tetcast::test::listDir;
 
 /// [-1,1]^3 with a field that is not symmetric (so every view differs), scaled by `scale`.
 void writeBox(const std::string& path, double scale = 1.0) {

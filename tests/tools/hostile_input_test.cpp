@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "support/run_command.h"
+#include "support/test_dirs.h"
 #include <nlohmann/json.hpp>
 
 #include <tetcast/core/error.h>
@@ -38,19 +39,12 @@ RunResult runTool(const std::string& args) {
                                      TETCAST_TOOL + "\" " + args);
 }
 
+/// A fresh scratch folder per test.
 std::string freshDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const fs::path dir = fs::path(TETCAST_TEST_TMP) / "hostile" / info->name();
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir.string();
+    return tetcast::test::freshTestDir(TETCAST_TEST_TMP, "hostile");
 }
 
-std::set<std::string> listDir(const std::string& dir) {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
-    return names;
-}
+using tetcast::test::listDir;
 
 void writeText(const std::string& path, const std::string& text) {
     std::ofstream(path, std::ios::binary) << text;

@@ -8,23 +8,11 @@
 #include <tuple>
 
 #include <tetcast/core/error.h>
+#include <tetcast/import/id_list.h>
 #include <tetcast/import/surface_intersections.h>
 
 namespace tetcast {
 namespace {
-
-/// Lists up to `limit` ids as "a, b, c and d" (or "a, b, ... (n in all)").
-template <typename T>
-std::string listIds(const std::vector<T>& ids, std::size_t limit = 8) {
-    std::ostringstream os;
-    const std::size_t shown = std::min(ids.size(), limit);
-    for (std::size_t i = 0; i < shown; ++i) {
-        if (i > 0) os << (i + 1 == shown && shown == ids.size() ? " and " : ", ");
-        os << ids[i];
-    }
-    if (shown < ids.size()) os << ", ... (" << ids.size() << " in all)";
-    return os.str();
-}
 
 /// True if all points lie in one plane (tested against a well-spread base triangle).
 bool allCoplanar(const std::vector<Vec3d>& points) {

@@ -6,22 +6,11 @@
 #include <sstream>
 #include <tuple>
 
+#include <tetcast/import/id_list.h>
 #include <tetcast/import/surface_check.h>
 
 namespace tetcast {
 namespace {
-
-/// "a, b, c and d" or "a, b, ... (n in all)".
-std::string listIds(const std::vector<Index>& ids, std::size_t limit = 8) {
-    std::ostringstream os;
-    const std::size_t shown = std::min(ids.size(), limit);
-    for (std::size_t i = 0; i < shown; ++i) {
-        if (i > 0) os << (i + 1 == shown && shown == ids.size() ? " and " : ", ");
-        os << ids[i];
-    }
-    if (shown < ids.size()) os << ", ... (" << ids.size() << " in all)";
-    return os.str();
-}
 
 std::string plural(std::int64_t n, const char* word) {
     return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
