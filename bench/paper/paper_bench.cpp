@@ -35,6 +35,7 @@
 #include <tetcast/core/memory.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/io/mesh_io.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/mesh_reorder.h>
@@ -148,10 +149,16 @@ Grid loadGrid(const Options& o, bool log = true) {
         }
     }
     const auto v0 = Clock::now();
-    ValidationOptions vo;
-    vo.name = path;
-    vo.threads = o.threads;
-    const ValidationReport rep = validateMesh(g.mesh, vo, nullptr, &g.adjacency);
+    // The cache holds the mesh in the order studied: validated and its adjacency kept as the
+    // tool does it, the renderers built per method below.
+    PrepareOptions po;
+    po.name = path;
+    po.threads = o.threads;
+    po.reorder = false;
+    po.buildRenderer = false;
+    PreparedMesh prepared = prepareMesh(g.mesh, po);
+    g.adjacency = std::move(prepared.adjacency);
+    const ValidationReport& rep = prepared.validation;
     g.validateSeconds = seconds(v0, Clock::now());
     if (log)
         std::fprintf(stderr,

@@ -12,10 +12,10 @@
 #include <exception>
 #include <string>
 
+#include <tetcast/render/exr_attributes.h>
 #include <tetcast/render/exr_io.h>
-#include <tetcast/render/renderer.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/tet/generators.h>
-#include <tetcast/tet/validation.h>
 
 int main(int argc, char** argv) {
     using namespace tetcast;
@@ -26,12 +26,11 @@ int main(int argc, char** argv) {
         TetMesh mesh = makeBoxGrid(16, 16, 16, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Six);
         addPointField(mesh, "f", [](const Vec3d& p) { return p.x; });
 
-        // 2. Validate once after loading (errors name the element); the call also gives the
-        //    adjacency the renderer walks, so it is built once.
-        TetAdjacency adjacency;
-        ValidationOptions vo;
-        vo.name = "box grid";
-        validateMesh(mesh, vo, nullptr, &adjacency);
+        // 2. Prepare it once after loading, as `tetcast render` does: validate (errors name the
+        //    element), put it in Morton order (the walk's locality), build the renderer.
+        PrepareOptions po;
+        po.name = "box grid";
+        const PreparedMesh prepared = prepareMesh(mesh, po);
 
         // 3. The frame: an orthographic camera looking down -z, 128 x 128 pixels, and a
         //    transfer function of control points (value, r, g, b, extinction).
@@ -47,11 +46,13 @@ int main(int argc, char** argv) {
             {-1.0, 1.0}, {TfSample{0.1, 0.3, 1.0, 2.0}, TfSample{1.0, 0.5, 0.1, 2.0}});
 
         // 4. Render (the default method, lanes, and the exact integrator) and write the EXR
-        //    (float R, G, B, A premultiplied; the file appears complete or not at all).
-        Renderer renderer(mesh, std::move(adjacency));
+        //    (float R, G, B, A premultiplied; the file appears complete or not at all) with the
+        //    header `tetcast render` writes (camera, method, isa, ...).
         RenderStats stats;
-        const Image image = renderer.render(settings, &stats);
-        writeExr(out, image, {{"tetcast:example", "render_exr"}});
+        const Image image = prepared.renderer->render(settings, &stats);
+        auto attributes = exrAttributes(settings, stats);
+        attributes["tetcast:example"] = "render_exr";
+        writeExr(out, image, attributes);
         std::printf("%s: %dx%d, %llu crossings, %llu lost rays, method %s\n", out.c_str(),
                     image.width, image.height, (unsigned long long)stats.crossings,
                     (unsigned long long)stats.lostRays, stats.method.c_str());

@@ -21,13 +21,12 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/io/mesh_io.h>
+#include <tetcast/render/exr_attributes.h>
 #include <tetcast/render/exr_io.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/render/scene.h>
 #include <tetcast/tet/field_selector.h>
-#include <tetcast/tet/mesh_reorder.h>
-#include <tetcast/tet/tet_adjacency.h>
-#include <tetcast/tet/validation.h>
 
 #include "bindings.h"
 
@@ -124,15 +123,10 @@ void checkFieldIsInCopy(const RenderState& st, const std::string& field) {
 std::shared_ptr<RenderState> prepareState(TetMesh mesh, const std::string& name, int threads) {
     auto st = std::make_shared<RenderState>();
     st->mesh = std::move(mesh);
-    ValidationOptions vo;
-    vo.name = name;
-    vo.threads = threads;
-    // Errors name the mesh's elements, so the order comes after validation (and renumbers the
-    // adjacency validation built); the renderer walks the copy in that order.
-    TetAdjacency adjacency;
-    validateMesh(st->mesh, vo, nullptr, &adjacency);
-    mortonOrder(st->mesh, &adjacency, threads);
-    st->renderer = std::make_unique<Renderer>(st->mesh, std::move(adjacency));
+    PrepareOptions po;
+    po.name = name;
+    po.threads = threads;
+    st->renderer = prepareMesh(st->mesh, po).renderer;  // the copy, validated and reordered
     return st;
 }
 
@@ -140,6 +134,7 @@ struct RenderOutput {
     Image image;
     RenderStats stats;
     int frame = 1;
+    std::map<std::string, std::string> exrAttributes;  ///< what `tetcast render` writes
 };
 
 RenderOutput renderFrame(RenderState& st, const Scene& scene, int frame,
@@ -151,7 +146,14 @@ RenderOutput renderFrame(RenderState& st, const Scene& scene, int frame,
     RenderOutput out;
     out.frame = frame;
     out.image = st.renderer->render(settings, &out.stats);
+    out.exrAttributes = exrAttributes(settings, out.stats);
     return out;
+}
+
+// The `output` argument of render: the frame written as `tetcast render -o` writes it (header
+// attributes included), atomically, before Python sees it.
+void writeOutput(const RenderOutput& out, const std::string& path) {
+    if (!path.empty()) writeExr(path, out.image, out.exrAttributes);
 }
 
 // Lets json.dumps take numpy arrays and scalars in a scene dict.
@@ -232,7 +234,7 @@ void bindRender(pyb::module_& m) {
     m.def(
         "render",
         [](const pyb::object& sceneObj, const pyb::object& meshObj, std::optional<int> frame,
-           const pyb::object& baseDir) {
+           const pyb::object& baseDir, const pyb::object& output) {
             const bool meshGiven = !meshObj.is_none();
             std::shared_ptr<PyMesh> pm;
             if (meshGiven) pm = meshObj.cast<std::shared_ptr<PyMesh>>();
@@ -242,16 +244,19 @@ void bindRender(pyb::module_& m) {
                     "the scene has no \"mesh\": give it a mesh file (\"mesh\": "
                     "\"grid.vtu\") or pass one: tetcast.render(scene, mesh)");
             const int f = frameArg(scene, frame);
+            const std::string outPath = output.is_none() ? std::string() : pathArg(output);
             RenderOutput out = runInterruptible([&](const std::function<bool()>& interrupted) {
                 const std::string name = meshGiven ? std::string("mesh") : scene.meshPath(f);
                 TetMesh mesh = meshGiven ? pm->mesh : readMesh(name);
                 const auto st = prepareState(std::move(mesh), name, scene.render.threads);
-                return renderFrame(*st, scene, f, interrupted);
+                RenderOutput o = renderFrame(*st, scene, f, interrupted);
+                writeOutput(o, outPath);
+                return o;
             });
             return outputToPython(std::move(out));
         },
         pyb::arg("scene"), pyb::arg("mesh") = pyb::none(), pyb::arg("frame") = pyb::none(),
-        pyb::arg("base_dir") = pyb::none(), R"doc(
+        pyb::arg("base_dir") = pyb::none(), pyb::arg("output") = pyb::none(), R"doc(
 Renders one frame of a scene, as `tetcast render` does.
 
 Args:
@@ -263,6 +268,8 @@ Args:
     frame: frame number of a sequence (first_frame + k); default the first.
     base_dir: directory that a relative mesh path is resolved against (default: the scene
         file's directory, or the current directory for a dict).
+    output: if given, an EXR path: the frame is also written there as `tetcast render -o`
+        writes it (extra channels and header attributes: camera, method, isa, ...), atomically.
 
 Returns:
     (image, stats): image is an (H, W, 4) float32 array of premultiplied R, G, B, A, row 0 at
@@ -305,17 +312,22 @@ Raises:
         .def(
             "render",
             [](const std::shared_ptr<RenderState>& st, const pyb::object& sceneObj,
-               std::optional<int> frame, const pyb::object& baseDir) {
+               std::optional<int> frame, const pyb::object& baseDir, const pyb::object& output) {
                 const Scene scene = sceneArg(sceneObj, baseDir, true);
                 checkFieldIsInCopy(*st, scene.field);
                 const int f = frameArg(scene, frame);
+                const std::string outPath = output.is_none() ? std::string() : pathArg(output);
                 return outputToPython(
                     runInterruptible([&](const std::function<bool()>& interrupted) {
-                        return renderFrame(*st, scene, f, interrupted);
+                        RenderOutput o = renderFrame(*st, scene, f, interrupted);
+                        writeOutput(o, outPath);
+                        return o;
                     }));
             },
             pyb::arg("scene"), pyb::arg("frame") = pyb::none(), pyb::arg("base_dir") = pyb::none(),
-            "Renders one frame of `scene` (its \"mesh\" key is ignored); as tetcast.render.")
+            pyb::arg("output") = pyb::none(),
+            "Renders one frame of `scene` (its \"mesh\" key is ignored); as tetcast.render "
+            "(output: an EXR written as `tetcast render -o` writes it).")
         .def_property_readonly(
             "mesh", [](const RenderState& st) { return wrapMesh(TetMesh(st.mesh)); },
             "A copy of the validated mesh the renderer uses.")

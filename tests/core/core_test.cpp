@@ -16,7 +16,7 @@
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/bounds3.h>
 #include <tetcast/core/error.h>
-#include <tetcast/core/exact_dyadic.h>
+#include <tetcast/core/detail/exact_dyadic.h>
 #include <tetcast/core/memory.h>
 #include <tetcast/core/parallel.h>
 

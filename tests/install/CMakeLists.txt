@@ -5,12 +5,18 @@ add_test(NAME install_find_package
     COMMAND ${CMAKE_COMMAND}
         -DBUILD_DIR=${PROJECT_BINARY_DIR}
         -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/find_package
+        -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
         -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
         -DGENERATOR=${CMAKE_GENERATOR}
         -DCXX=${CMAKE_CXX_COMPILER}
         -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
         -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 300 LABELS install)
+# The header check of install_find_package catches each fault it looks for.
+add_test(NAME install_header_check_self_test
+    COMMAND ${CMAKE_COMMAND} -DSELF_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/header_check_self_test
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/check_installed_headers.cmake)
+set_tests_properties(install_header_check_self_test PROPERTIES LABELS install)
 
 # The installed static libraries carry AVX only inside the dispatched kernels (portable builds).
 if(NOT TETCAST_NATIVE)

@@ -1,8 +1,11 @@
-# cmake -DBUILD_DIR=.. -DEXAMPLE_DIR=.. -DWORK_DIR=.. -DGENERATOR=.. -DCXX=.. -DBUILD_TYPE=..
-#       -P install_consumer.cmake
-# 1. cmake --install BUILD_DIR into WORK_DIR/prefix; 2. configure EXAMPLE_DIR against that
-# prefix only (no package registry, no build tree); 3. build it; 4. run it.
-foreach(var BUILD_DIR EXAMPLE_DIR WORK_DIR GENERATOR CXX)
+# cmake -DBUILD_DIR=.. -DEXAMPLE_DIR=.. -DCONSUMER_DIR=.. -DWORK_DIR=.. -DGENERATOR=.. -DCXX=..
+#       -DBUILD_TYPE=.. -P install_consumer.cmake
+# 1. cmake --install BUILD_DIR into WORK_DIR/prefix; 2. check that the installed headers are a
+# closed set without instruction-set branches (check_installed_headers.cmake); 3. configure
+# EXAMPLE_DIR against that prefix only (no package registry, no build tree), build it, run it;
+# 4. the same for CONSUMER_DIR (every installed header, built with -mavx2 and without): both
+# builds link and render the same bits.
+foreach(var BUILD_DIR EXAMPLE_DIR CONSUMER_DIR WORK_DIR GENERATOR CXX)
     if(NOT DEFINED ${var})
         message(FATAL_ERROR "install_consumer.cmake: ${var} is not set")
     endif()
@@ -33,6 +36,9 @@ foreach(header tetcast/tet/topology.h tetcast/core/version.h)
     endif()
 endforeach()
 
+set(INCLUDE_DIR ${prefix}/include)
+include(${CMAKE_CURRENT_LIST_DIR}/check_installed_headers.cmake)
+
 run("configure" ${CMAKE_COMMAND} -S ${EXAMPLE_DIR} -B ${build} -G ${GENERATOR}
     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CXX}
     -DCMAKE_PREFIX_PATH=${prefix}
@@ -48,4 +54,26 @@ run("run" ${build}/find_package_example)
 message(STATUS "${run_output}")
 if(NOT run_output MATCHES "counts ok")
     message(FATAL_ERROR "unexpected output of the consumer:\n${run_output}")
+endif()
+
+set(consumer ${WORK_DIR}/consumer)
+run("configure the consumer" ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${consumer} -G ${GENERATOR}
+    -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CXX}
+    -DCMAKE_PREFIX_PATH=${prefix} -DTETCAST_INCLUDE_DIR=${prefix}/include
+    -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+run("build the consumer" ${CMAKE_COMMAND} --build ${consumer})
+run("run the consumer" ${consumer}/consumer_plain)
+set(plain "${run_output}")
+message(STATUS "consumer (default flags): ${plain}")
+if(NOT plain MATCHES "consumer ok")
+    message(FATAL_ERROR "unexpected output of the consumer:\n${plain}")
+endif()
+# Built either way; run with -mavx2 only where the CPU has AVX2 (it would be SIGILL elsewhere).
+file(READ /proc/cpuinfo cpuinfo LIMIT 65536)
+if(cpuinfo MATCHES "[ \t]avx2[ \t\n]" AND cpuinfo MATCHES "[ \t]fma[ \t\n]")
+    run("run the -mavx2 consumer" ${consumer}/consumer_avx2)
+    message(STATUS "consumer (-mavx2 -mfma): ${run_output}")
+    if(NOT run_output STREQUAL plain)
+        message(FATAL_ERROR "the -mavx2 consumer differs:\n${run_output}\nfrom:\n${plain}")
+    endif()
 endif()

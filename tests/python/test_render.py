@@ -69,6 +69,29 @@ def test_same_image_as_the_tool_bit_for_bit(tmp_path, box):
     assert tool[..., 3].max() > 0.5
 
 
+def test_output_is_the_exr_the_tool_writes(tmp_path, box):
+    box.save(tmp_path / "box.vtu")
+    scene = box_scene(width=40, height=30, aov_depth=True)
+    path = write_scene(tmp_path / "scene.json", scene)
+    run_tool("render", path, "-o", tmp_path / "tool.exr", "--quiet")
+    tool, tool_attrs, tool_channels = tetcast.read_exr(tmp_path / "tool.exr")
+    img, stats = tetcast.render(path, output=tmp_path / "py.exr")
+    img2, _ = tetcast.Renderer(box).render(scene, output=str(tmp_path / "py2.exr"))
+    for name, want in [("py.exr", img), ("py2.exr", img2)]:
+        got, attrs, channels = tetcast.read_exr(tmp_path / name)
+        assert np.array_equal(got, want) and np.array_equal(got, tool)
+        assert set(channels) == set(tool_channels) == {"Z"}
+        assert np.array_equal(channels["Z"], tool_channels["Z"])
+        # One function writes both headers; only the time differs.
+        assert set(attrs) == set(tool_attrs)
+        for key in tool_attrs:
+            if key != "tetcast:renderSeconds":
+                assert attrs[key] == tool_attrs[key], key
+    assert attrs["tetcast:method"] == stats["method"] == "lanes"
+    assert attrs["tetcast:isa"] == stats["isa"]
+    assert attrs["tetcast:camera"].startswith("eye ")
+
+
 @pytest.mark.parametrize("method", ["bunyk", "vf", "index", "group", "lanes"])
 def test_threads_and_methods_agree(box, method):
     one, _ = tetcast.render(box_scene(method=method, threads=1), mesh=box)

@@ -17,8 +17,8 @@
 #include <tetcast/core/error.h>
 #include <tetcast/render/integrator.h>
 #include <tetcast/render/isa.h>
-#include <tetcast/render/preintegration_table.h>
-#include <tetcast/render/segment_weights.h>
+#include <tetcast/render/detail/preintegration_table.h>
+#include <tetcast/render/detail/segment_weights.h>
 #include <tetcast/render/transfer_function.h>
 
 using namespace tetcast;

@@ -12,11 +12,9 @@
 #include <tetcast/core/memory.h>
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/isa.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
-#include <tetcast/tet/mesh_reorder.h>
-#include <tetcast/tet/tet_adjacency.h>
-#include <tetcast/tet/validation.h>
 
 #include "commands.h"
 
@@ -39,7 +37,6 @@ struct BenchOptions {
 struct Grid {
     std::string name;
     TetMesh mesh;
-    TetAdjacency adjacency;
 };
 
 // A box grid of about n tets (Kuhn split) with a smooth field "f" in [0, 1].
@@ -93,12 +90,11 @@ void run(const BenchOptions& o) {
     for (auto& make : makers) {
         Grid g;
         make(g);
-        ValidationOptions vo;
-        vo.name = g.name;
-        validateMesh(g.mesh, vo, nullptr, &g.adjacency);
-        mortonOrder(g.mesh, &g.adjacency);
+        PrepareOptions po;
+        po.name = g.name;
+        const std::unique_ptr<Renderer> prepared = prepareMesh(g.mesh, po).renderer;
+        Renderer& renderer = *prepared;
         const std::string field = o.field.empty() ? g.mesh.fields.at(0).name : o.field;
-        Renderer renderer(g.mesh, std::move(g.adjacency));
         const Bounds3d bb = g.mesh.bounds();
         const Vec3d c = bb.center();
         const double r = length(bb.diagonal());

@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <utility>
 
 #include <unistd.h>
@@ -15,14 +14,12 @@
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
-#include <tetcast/core/version.h>
 #include <tetcast/io/mesh_io.h>
+#include <tetcast/render/exr_attributes.h>
 #include <tetcast/render/exr_io.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/render/scene_limits.h>
-#include <tetcast/tet/mesh_reorder.h>
-#include <tetcast/tet/tet_adjacency.h>
-#include <tetcast/tet/validation.h>
 
 #include "commands.h"
 #ifdef TETCAST_HAVE_MPI
@@ -113,16 +110,6 @@ void applyOverrides(Scene& s, const RenderCmdOptions& o) {
     s.validate();
 }
 
-std::string cameraText(const Camera& c) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "eye " << c.eye.x << " " << c.eye.y << " " << c.eye.z << "; target " << c.target.x << " "
-       << c.target.y << " " << c.target.z << "; up " << c.up.x << " " << c.up.y << " " << c.up.z
-       << "; " << (c.orthographic ? "ortho_height " : "fov_y ")
-       << (c.orthographic ? c.orthoHeight : c.fovY);
-    return os.str();
-}
-
 // The mesh, validated, and its renderer; reloaded only when the path changes.
 struct LoadedMesh {
     std::string path;
@@ -147,27 +134,15 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     lm.read = secondsSince(t0);
     for (const std::string& note : readReport.notes)
         std::fprintf(stderr, "tetcast: note: %s\n", note.c_str());
-    ValidationOptions vo;
-    vo.name = path;
-    vo.threads = threads;
-    // Errors name the file's elements, so the order comes after validation (and renumbers the
-    // adjacency validation built); the renderer walks the mesh in that order.
-    TetAdjacency adjacency;
-    t0 = std::chrono::steady_clock::now();
-    const ValidationReport report = validateMesh(lm.mesh, vo, nullptr, &adjacency);
-    const double checked = secondsSince(t0);
-    lm.topology = report.faceSeconds;
-    lm.validate = checked - report.faceSeconds;
-    t0 = std::chrono::steady_clock::now();
-    mortonOrder(lm.mesh, &adjacency, threads);
-    lm.reorder = secondsSince(t0);
-    t0 = std::chrono::steady_clock::now();
-    try {
-        lm.renderer = std::make_unique<Renderer>(lm.mesh, std::move(adjacency));
-    } catch (const ValueError& e) {
-        fail<ValueError>(path, ": ", e.what());  // "the mesh has no tets" names the mesh
-    }
-    lm.build = secondsSince(t0);
+    PrepareOptions po;
+    po.name = path;
+    po.threads = threads;
+    PreparedMesh prepared = prepareMesh(lm.mesh, po);
+    lm.renderer = std::move(prepared.renderer);
+    lm.validate = prepared.validateSeconds;
+    lm.topology = prepared.topologySeconds;
+    lm.reorder = prepared.reorderSeconds;
+    lm.build = prepared.buildSeconds;
     lm.path = path;
 }
 
@@ -239,17 +214,7 @@ void run(const RenderCmdOptions& o) {
             }
             const double renderSeconds = secondsSince(t0);
             t0 = std::chrono::steady_clock::now();
-            std::ostringstream secs;
-            secs << stats.setupSeconds + stats.castSeconds;
-            writeExr(out, img,
-                     {{"tetcast:camera", cameraText(settings.camera)},
-                      {"tetcast:method", stats.method},
-                      {"tetcast:integrator", stats.integrator},
-                      {"tetcast:isa", stats.isa},
-                      {"tetcast:field", settings.field},
-                      {"tetcast:renderSeconds", secs.str()},
-                      {"tetcast:version", kVersion},
-                      {"software", std::string("tetcast ") + kVersion}});
+            writeExr(out, img, exrAttributes(settings, stats));
             if (!sequence) stillOutputs.push_back(out);
             if (!o.preview.empty()) {
                 const std::string preview =

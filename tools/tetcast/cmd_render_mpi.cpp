@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <memory>
-#include <sstream>
 #include <thread>
 
 #include <sched.h>
@@ -14,16 +14,15 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
-#include <tetcast/core/version.h>
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/mpi/collective.h>
 #include <tetcast/mpi/distributed_render.h>
 #include <tetcast/mpi/mpi_session.h>
+#include <tetcast/render/exr_attributes.h>
 #include <tetcast/render/exr_io.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
-#include <tetcast/tet/mesh_reorder.h>
-#include <tetcast/tet/validation.h>
 
 #include "commands.h"
 
@@ -42,17 +41,10 @@ std::string outputOf(const MpiRenderJob& job, int frame) {
 }
 
 void writeFrame(const MpiRenderJob& job, const std::string& out, int frame, const Image& img,
-                const std::string& method, double seconds, int ranks) {
-    std::ostringstream secs;
-    secs << seconds;
-    writeExr(out, img,
-             {{"tetcast:method", method},
-              {"tetcast:integrator", job.scene.render.integrator.toString()},
-              {"tetcast:field", job.scene.field},
-              {"tetcast:renderSeconds", secs.str()},
-              {"tetcast:ranks", std::to_string(ranks)},
-              {"tetcast:version", kVersion},
-              {"software", std::string("tetcast ") + kVersion}});
+                const RenderSettings& settings, const RenderStats& stats, int ranks) {
+    std::map<std::string, std::string> attributes = exrAttributes(settings, stats);
+    attributes["tetcast:ranks"] = std::to_string(ranks);
+    writeExr(out, img, attributes);
     if (!job.preview.empty())
         writePngPreview(
             job.scene.frameCount() > 1 ? applyFramePattern(job.preview, frame) : job.preview, img);
@@ -123,8 +115,13 @@ void runDistributed(const MpiRenderJob& job, const mpi::Session& mpiSession) {
                 mpi::renderDistributed(comm, rp, settings, nullptr, &perRank, &summed);
             mpi::together(comm, [&] {
                 if (rank != 0) return;
-                writeFrame(job, out, frame, img, summed["method"].get<std::string>(),
-                           summed["frame_seconds"].get<double>(), mpiSession.size());
+                // The header's stats: what ran on the ranks, the slowest rank's frame time.
+                RenderStats st;
+                st.method = summed["method"].get<std::string>();
+                st.integrator = summed["integrator"].get<std::string>();
+                st.isa = perRank.empty() ? "" : perRank[0].value("isa", "");
+                st.castSeconds = summed["frame_seconds"].get<double>();
+                writeFrame(job, out, frame, img, settings, st, mpiSession.size());
                 warnLost(out, summed["lost_rays"].get<std::uint64_t>(),
                          summed["nan_pixels"].get<std::uint64_t>());
             });
@@ -164,21 +161,17 @@ void runFarm(const MpiRenderJob& job, const mpi::Session& mpiSession) {
                 renderer.reset();
                 loadedPath.clear();
                 mesh = readMesh(path);
-                ValidationOptions vo;
-                vo.name = path;
-                vo.threads = job.scene.render.threads;
-                TetAdjacency adjacency;
-                validateMesh(mesh, vo, nullptr, &adjacency);
-                mortonOrder(mesh, &adjacency, job.scene.render.threads);
-                renderer = std::make_unique<Renderer>(mesh, std::move(adjacency));
+                PrepareOptions po;
+                po.name = path;
+                po.threads = job.scene.render.threads;
+                renderer = prepareMesh(mesh, po).renderer;
                 loadedPath = path;
             }
             const RenderSettings settings =
                 RenderSettings::fromScene(job.scene, frame - job.scene.firstFrame);
             RenderStats stats;
             const Image img = renderer->render(settings, &stats);
-            writeFrame(job, out, frame, img, stats.method, stats.setupSeconds + stats.castSeconds,
-                       size);
+            writeFrame(job, out, frame, img, settings, stats, size);
             warnLost(out, stats.lostRays, stats.nanPixels);
             nlohmann::json js = stats.toJson();
             js["frame"] = frame;

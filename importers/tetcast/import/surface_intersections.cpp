@@ -6,7 +6,7 @@
 #include <mutex>
 #include <utility>
 
-#include <tetcast/core/exact_dyadic.h>
+#include <tetcast/core/detail/exact_dyadic.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/import/triangle_bvh.h>
 

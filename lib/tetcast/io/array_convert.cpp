@@ -1,4 +1,4 @@
-#include "array_convert.h"
+#include <tetcast/io/detail/array_convert.h>
 
 #include <algorithm>
 #include <atomic>

@@ -1,4 +1,4 @@
-#include <tetcast/io/base64.h>
+#include <tetcast/io/detail/base64.h>
 
 #include <algorithm>
 #include <array>

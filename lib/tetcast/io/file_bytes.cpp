@@ -1,4 +1,4 @@
-#include "file_bytes.h"
+#include <tetcast/io/detail/file_bytes.h>
 
 #include <utility>
 

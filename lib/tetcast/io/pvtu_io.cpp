@@ -11,7 +11,7 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
-#include <tetcast/io/base64.h>
+#include <tetcast/io/detail/base64.h>
 #include <tetcast/io/vtk_types.h>
 #include <tetcast/io/vtu_io.h>
 

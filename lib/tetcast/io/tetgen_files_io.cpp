@@ -8,7 +8,7 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
-#include <tetcast/io/ascii_numbers.h>
+#include <tetcast/io/detail/ascii_numbers.h>
 
 namespace tetcast {
 

@@ -1,4 +1,4 @@
-#include <tetcast/io/vtk_cells.h>
+#include <tetcast/io/detail/vtk_cells.h>
 
 #include <tetcast/core/error.h>
 #include <tetcast/io/vtk_types.h>

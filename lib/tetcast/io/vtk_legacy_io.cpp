@@ -12,12 +12,12 @@
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
-#include <tetcast/io/ascii_numbers.h>
-#include <tetcast/io/vtk_cells.h>
+#include <tetcast/io/detail/ascii_numbers.h>
+#include <tetcast/io/detail/vtk_cells.h>
 #include <tetcast/io/vtk_types.h>
 
-#include "array_convert.h"
-#include "file_bytes.h"
+#include <tetcast/io/detail/array_convert.h>
+#include <tetcast/io/detail/file_bytes.h>
 
 namespace tetcast {
 

@@ -8,9 +8,8 @@
 #include <tetcast/io/pvtu_io.h>
 #include <tetcast/mpi/collective.h>
 #include <tetcast/render/fragment.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/tet/generators.h>
-#include <tetcast/tet/mesh_reorder.h>
-#include <tetcast/tet/validation.h>
 
 namespace tetcast::mpi {
 
@@ -35,14 +34,11 @@ void loadRankPieces(MPI_Comm comm, RankPieces& rp, const std::string& pvtu, int 
         rp.pieces = piecesOfRank(rp.numPieces, rank, size);
         if (rp.pieces.empty()) return;
         rp.mesh = readPvtuPieces(pvtu, rp.pieces);
-        ValidationOptions vo;
-        vo.name = pvtu + " pieces " + std::to_string(rp.pieces.front()) + "-" +
+        PrepareOptions po;
+        po.name = pvtu + " pieces " + std::to_string(rp.pieces.front()) + "-" +
                   std::to_string(rp.pieces.back());
-        vo.threads = threads;
-        TetAdjacency adjacency;
-        validateMesh(rp.mesh, vo, nullptr, &adjacency);
-        mortonOrder(rp.mesh, &adjacency, threads);
-        rp.renderer = std::make_unique<Renderer>(rp.mesh, std::move(adjacency));
+        po.threads = threads;
+        rp.renderer = prepareMesh(rp.mesh, po).renderer;
     });
     rp.path = pvtu;
     rp.loadSeconds = MPI_Wtime() - t0;

@@ -1,11 +1,14 @@
 target_sources(tetcast_render PRIVATE
     camera.cpp
+    exr_attributes.cpp
     exr_io.cpp
     fragment.cpp
     integrator.cpp
     isa.cpp
     kernels.cpp
+    prepare_mesh.cpp
     preintegration_table.cpp segment_weights.cpp
+    render_options.cpp
     renderer.cpp
     scene.cpp
     scene_limits.cpp

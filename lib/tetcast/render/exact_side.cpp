@@ -1,6 +1,6 @@
 #include "exact_side.h"
 
-#include <tetcast/core/exact_dyadic.h>
+#include <tetcast/core/detail/exact_dyadic.h>
 
 #include "tet_walk.h"
 

@@ -14,8 +14,8 @@
 #include <tetcast/core/error.h>
 #include <tetcast/render/detail/integrator_access.h>
 #include <tetcast/render/detail/kernels.h>
-#include <tetcast/render/preintegration_table.h>
-#include <tetcast/render/segment_weights.h>
+#include <tetcast/render/detail/preintegration_table.h>
+#include <tetcast/render/detail/segment_weights.h>
 
 namespace tetcast {
 

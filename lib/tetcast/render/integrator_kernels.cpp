@@ -6,7 +6,7 @@
 #include <tetcast/render/detail/integrator_access.h>
 #include <tetcast/render/detail/isa_begin.h>
 
-#include <tetcast/render/segment_weights.h>
+#include <tetcast/render/detail/segment_weights.h>
 #include <tetcast/render/simd_transpose.h>
 
 namespace tetcast {

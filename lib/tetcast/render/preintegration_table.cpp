@@ -1,10 +1,10 @@
-#include <tetcast/render/preintegration_table.h>
+#include <tetcast/render/detail/preintegration_table.h>
 
 #include <map>
 #include <mutex>
 
 #include <tetcast/core/error.h>
-#include <tetcast/render/segment_weights.h>
+#include <tetcast/render/detail/segment_weights.h>
 
 namespace tetcast {
 

@@ -11,6 +11,7 @@
 ///   tetcast::RenderStats stats;
 ///   tetcast::Image img = r.render(settings, &stats);
 /// @endcode
+/// prepareMesh (prepare_mesh.h) does the first three steps in one call.
 #include <cstdint>
 #include <functional>
 #include <memory>

@@ -10,36 +10,11 @@
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
 #include <tetcast/render/scene_limits.h>
-#include <tetcast/render/strict_json.h>
+#include <tetcast/render/detail/strict_json.h>
 
 namespace tetcast {
 
 using nlohmann::json;
-
-TraversalMethod parseMethod(const std::string& text) {
-    if (text == "bunyk") return TraversalMethod::Bunyk;
-    if (text == "vf") return TraversalMethod::Vf;
-    if (text == "index") return TraversalMethod::Index;
-    if (text == "group") return TraversalMethod::Group;
-    if (text == "lanes") return TraversalMethod::Lanes;
-    fail<ValueError>("unknown method '", text, "' (expected bunyk, vf, index, group or lanes)");
-}
-
-const char* methodName(TraversalMethod m) {
-    switch (m) {
-        case TraversalMethod::Bunyk:
-            return "bunyk";
-        case TraversalMethod::Vf:
-            return "vf";
-        case TraversalMethod::Index:
-            return "index";
-        case TraversalMethod::Group:
-            return "group";
-        case TraversalMethod::Lanes:
-            return "lanes";
-    }
-    return "?";
-}
 
 namespace {
 

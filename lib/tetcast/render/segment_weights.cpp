@@ -1,4 +1,4 @@
-#include <tetcast/render/segment_weights.h>
+#include <tetcast/render/detail/segment_weights.h>
 
 #include <cerf.h>
 

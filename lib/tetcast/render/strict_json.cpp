@@ -1,4 +1,4 @@
-#include <tetcast/render/strict_json.h>
+#include <tetcast/render/detail/strict_json.h>
 
 #include <set>
 #include <vector>

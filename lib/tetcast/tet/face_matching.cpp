@@ -9,7 +9,7 @@
 //    half-faces by lowest vertex, sort each bucket (a few dozen) by face and code, pair.
 // The order of codes within a partition depends on nothing but the mesh (blocks are fixed),
 // and every bucket is fully sorted anyway, so the result is the same for any thread count.
-#include "face_matching.h"
+#include <tetcast/tet/detail/face_matching.h>
 
 #include <algorithm>
 #include <atomic>
@@ -17,10 +17,10 @@
 #include <mutex>
 #include <vector>
 
-#include <tetcast/core/huge_pages.h>
+#include <tetcast/core/detail/huge_pages.h>
 #include <tetcast/core/parallel.h>
 
-#include "sorted_faces.h"
+#include <tetcast/tet/detail/sorted_faces.h>
 
 namespace tetcast::detail {
 

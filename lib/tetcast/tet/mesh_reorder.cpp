@@ -11,7 +11,7 @@
 #include <vector>
 
 #include <tetcast/core/error.h>
-#include <tetcast/core/huge_pages.h>
+#include <tetcast/core/detail/huge_pages.h>
 #include <tetcast/core/parallel.h>
 
 namespace tetcast {

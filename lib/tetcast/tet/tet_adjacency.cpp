@@ -3,9 +3,9 @@
 #include <tetcast/tet/tet_adjacency.h>
 
 #include <tetcast/core/error.h>
-#include <tetcast/core/huge_pages.h>
+#include <tetcast/core/detail/huge_pages.h>
 
-#include "face_matching.h"
+#include <tetcast/tet/detail/face_matching.h>
 
 namespace tetcast {
 

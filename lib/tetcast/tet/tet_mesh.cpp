@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include <tetcast/core/error.h>
-#include <tetcast/core/exact_dyadic.h>
+#include <tetcast/core/detail/exact_dyadic.h>
 
 namespace tetcast {
 

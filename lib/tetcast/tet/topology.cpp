@@ -16,11 +16,11 @@
 #include <numeric>
 
 #include <tetcast/core/error.h>
-#include <tetcast/core/huge_pages.h>
+#include <tetcast/core/detail/huge_pages.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/tet/tet_adjacency.h>
 
-#include "sorted_faces.h"
+#include <tetcast/tet/detail/sorted_faces.h>
 
 namespace tetcast {
 

@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include <tetcast/core/error.h>
-#include <tetcast/core/huge_pages.h>
+#include <tetcast/core/detail/huge_pages.h>
 #include <tetcast/core/parallel.h>
 
-#include "face_matching.h"
+#include <tetcast/tet/detail/face_matching.h>
 
 namespace tetcast {
 
