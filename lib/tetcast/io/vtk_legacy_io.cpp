@@ -11,6 +11,7 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/core/huge_pages.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/io/detail/ascii_numbers.h>
 #include <tetcast/io/detail/vtk_cells.h>
@@ -107,7 +108,7 @@ class LegacyReader {
                 np = count("POINTS");
                 const ScalarType type = typeToken("POINTS");
                 const LegacyArray a = readArray(type, np * 3, "POINTS");
-                mesh.points.resize(std::size_t(np));
+                detail::allocateHuge(mesh.points, std::size_t(np));
                 detail::convertToDoubleParallel(a.data(), a.type, a.swap, a.count,
                                                 reinterpret_cast<double*>(mesh.points.data()));
                 havePoints = true;
@@ -393,7 +394,8 @@ class LegacyReader {
     // but POINT_DATA can come before CELLS in hand-written files).
     void addField(TetMesh&, const std::string& name, int section, const LegacyArray& a,
                   int components) {
-        std::vector<double> values(a.count);
+        std::vector<double> values;
+        detail::allocateHuge(values, a.count);
         detail::convertToDoubleParallel(a.data(), a.type, a.swap, a.count, values.data());
         const FieldAssociation assoc =
             section == 1 ? FieldAssociation::Point : FieldAssociation::Cell;
@@ -446,23 +448,37 @@ class LegacyReader {
         mNumCells = std::size_t(nc);
     }
 
+    // Whether ok(i, value) holds for every value i of `a` with i % stride == 0, in parallel.
+    template <typename Ok>
+    static bool allValues(const LegacyArray& a, std::size_t stride, const Ok& ok) {
+        const std::size_t size = scalarTypeSize(a.type);
+        const std::int64_t n = std::int64_t((a.count + stride - 1) / stride);
+        std::atomic<bool> all{true};
+        parallelFor(0, n, 1 << 18, [&](std::int64_t b, std::int64_t e) {
+            if (!all.load(std::memory_order_relaxed)) return;
+            bool good = true;
+            for (std::int64_t j = b; j < e; ++j)
+                visitScalars(a.data() + std::size_t(j) * stride * size, a.type, a.swap, 1,
+                             [&](std::size_t, auto v) {
+                                 good &= ok(std::size_t(j) * stride, toInt64(v));
+                             });
+            if (!good) all.store(false, std::memory_order_relaxed);
+        });
+        return all.load();
+    }
+
+    // Tets only (all types VTK_TETRA, every cell 4 ids): checked in parallel, no copy.
     static bool isTetCells(std::uint64_t nc, bool newCells, const LegacyArray& cells,
                            const LegacyArray& offsets, const LegacyArray& types) {
-        bool ok = true;
-        visitScalars(types.data(), types.type, types.swap, types.count,
-                     [&](std::size_t, auto v) { ok &= toInt64(v) == kVtkTetra; });
-        if (!ok) return false;
-        if (newCells) {
-            visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
-                         [&](std::size_t i, auto v) { ok &= toInt64(v) == std::int64_t(4 * i); });
-            return ok && cells.count == 4 * nc;
-        }
-        if (cells.count != 5 * nc) return false;
-        const std::size_t size = scalarTypeSize(cells.type);
-        for (std::size_t i = 0; i < nc && ok; ++i)
-            visitScalars(cells.data() + i * 5 * size, cells.type, cells.swap, 1,
-                         [&](std::size_t, auto v) { ok &= toInt64(v) == 4; });
-        return ok;
+        if (!allValues(types, 1, [](std::size_t, std::int64_t v) { return v == kVtkTetra; }))
+            return false;
+        if (newCells)
+            return cells.count == 4 * nc &&
+                   allValues(offsets, 1, [](std::size_t i, std::int64_t v) {
+                       return v == std::int64_t(4 * i);
+                   });
+        return cells.count == 5 * nc &&
+               allValues(cells, 5, [](std::size_t, std::int64_t v) { return v == 4; });
     }
 
     void buildTets(TetMesh& mesh, std::uint64_t np, std::uint64_t nc, bool newCells,
@@ -473,38 +489,7 @@ class LegacyReader {
             mReport->cellsOfType[kVtkTetra] += nc;
             mReport->tetsMade += nc;
         }
-        std::vector<std::int64_t> ids;
-        if (newCells) {
-            std::int64_t prev = -1;
-            visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
-                         [&](std::size_t i, auto v) {
-                             const std::int64_t x = toInt64(v);
-                             if (x != std::int64_t(4 * i)) {
-                                 if (i == 0) error("OFFSETS: first value ", x, ", expected 0");
-                                 error("cell ", i - 1, ": VTK_TETRA with ", differenceText(x, prev),
-                                       " vertices (OFFSETS value ", x, ")");
-                             }
-                             prev = x;
-                         });
-            if (cells.count != 4 * nc)
-                error("CONNECTIVITY: ", cells.count, " values, expected ", 4 * nc);
-        } else {
-            if (cells.count != 5 * nc) {
-                // Find the first record that is not "4 a b c d" for a precise message.
-                std::size_t pos = 0;
-                for (std::size_t i = 0; i < nc; ++i) {
-                    std::int64_t npts = -1;
-                    if (pos < cells.count)
-                        visitScalars(cells.data() + pos * scalarTypeSize(cells.type), cells.type,
-                                     cells.swap, 1,
-                                     [&](std::size_t, auto v) { npts = toInt64(v); });
-                    if (npts != 4) error("cell ", i, ": VTK_TETRA with ", npts, " vertices");
-                    pos += 5;
-                }
-                error("CELLS: ", cells.count, " values, expected ", 5 * nc, " (5 per tet)");
-            }
-        }
-        mesh.tets.resize(std::size_t(nc));
+        detail::allocateHuge(mesh.tets, std::size_t(nc));
         Index* out = reinterpret_cast<Index*>(mesh.tets.data());
         const std::int64_t n = std::int64_t(np);
         // In parallel chunks of whole records; on any problem the serial pass below finds the

@@ -12,6 +12,7 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/core/huge_pages.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/io/detail/ascii_numbers.h>
 #include <tetcast/io/detail/base64.h>
@@ -527,6 +528,33 @@ class VtuReader {
         return v;
     }
 
+    // Whether ok(i, value) holds for the first `needed` values of a cell array (which may hold
+    // more, see storedCount), visited in parallel pieces as they are decoded.
+    template <typename Ok>
+    bool allValues(const ArrayInfo& a, std::uint64_t needed, const std::string& label,
+                   const Ok& ok) const {
+        std::atomic<bool> all{true};
+        auto check = [&](const char* d, ScalarType t, bool swap, std::size_t first,
+                         std::size_t n) {
+            if (!all.load(std::memory_order_relaxed)) return;
+            bool good = true;
+            visitScalars(d, t, swap, n,
+                         [&](std::size_t i, auto v) { good &= ok(first + i, toInt64(v)); });
+            if (!good) all.store(false, std::memory_order_relaxed);
+        };
+        if (storedCount(a) <= needed) {
+            visitArray(a, needed, label, check);
+        } else {
+            const ArrayBytes v = decodeAtLeast(a, needed, label);
+            const std::size_t size = scalarTypeSize(v.type);
+            parallelFor(0, std::int64_t(v.count), 1 << 18, [&](std::int64_t b, std::int64_t e) {
+                check(v.data() + std::size_t(b) * size, v.type, v.swap, std::size_t(b),
+                      std::size_t(e - b));
+            });
+        }
+        return all.load();
+    }
+
     TetMesh readPiece(pugi::xml_node piece, const std::string& label) const {
         const std::uint64_t np = countAttribute(piece, "NumberOfPoints", label);
         const std::uint64_t nc = countAttribute(piece, "NumberOfCells", label);
@@ -546,15 +574,14 @@ class VtuReader {
                 info[k] = arrayInfo(node, label);
                 requireIntegerType(info[k], label);
             }
-            const ArrayBytes types = decodeAtLeast(info[0], nc, label);
-            const ArrayBytes offsets = decodeAtLeast(info[1], nc, label);
-            bool tetsOnly = true;
-            visitScalars(types.data(), types.type, types.swap, types.count,
-                         [&](std::size_t, auto v) { tetsOnly &= toInt64(v) == kVtkTetra; });
-            visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
-                         [&](std::size_t i, auto v) {
-                             tetsOnly &= toInt64(v) == std::int64_t(4 * (i + 1));
-                         });
+            // All tets (types all VTK_TETRA, offsets 4, 8, 12, ...): checked as the values stream
+            // by, in parallel, with no copy of either array; anything else is CellSplitter's.
+            const bool tetsOnly =
+                allValues(info[0], nc, label,
+                          [](std::size_t, std::int64_t v) { return v == kVtkTetra; }) &&
+                allValues(info[1], nc, label, [](std::size_t i, std::int64_t v) {
+                    return v == std::int64_t(4 * (i + 1));
+                });
             if (tetsOnly) {
                 readTetConnectivity(info[2], np, nc, label, mesh);
                 if (mReport) {
@@ -562,19 +589,18 @@ class VtuReader {
                     mReport->tetsMade += nc;
                 }
             } else {
+                const ArrayBytes types = decodeAtLeast(info[0], nc, label);
+                const ArrayBytes offsets = decodeAtLeast(info[1], nc, label);
                 VtkCellArrays arrays;
                 arrays.types.resize(std::size_t(nc));
                 arrays.offsets.resize(std::size_t(nc) + 1);
-                visitScalars(types.data(), types.type, types.swap, types.count,
-                             [&](std::size_t i, auto v) { arrays.types[i] = toInt64(v); });
-                visitScalars(offsets.data(), offsets.type, offsets.swap, offsets.count,
-                             [&](std::size_t i, auto v) { arrays.offsets[i + 1] = toInt64(v); });
+                toInt64Parallel(types, arrays.types.data());
+                toInt64Parallel(offsets, arrays.offsets.data() + 1);
                 const std::int64_t total =
                     *std::max_element(arrays.offsets.begin(), arrays.offsets.end());
                 const ArrayBytes conn = decodeAtLeast(info[2], std::uint64_t(total), label);
                 arrays.connectivity.resize(conn.count);
-                visitScalars(conn.data(), conn.type, conn.swap, conn.count,
-                             [&](std::size_t i, auto v) { arrays.connectivity[i] = toInt64(v); });
+                toInt64Parallel(conn, arrays.connectivity.data());
                 split.emplace(splitVtkCells(mesh.points, arrays, mName + ": " + label, mReport));
             }
         }
@@ -590,6 +616,15 @@ class VtuReader {
         else
             mesh.fields = std::move(fields);
         return mesh;
+    }
+
+    // An integer array's values as int64, in parallel pieces.
+    static void toInt64Parallel(const ArrayBytes& a, std::int64_t* dst) {
+        const std::size_t size = scalarTypeSize(a.type);
+        parallelFor(0, std::int64_t(a.count), 1 << 18, [&](std::int64_t b, std::int64_t e) {
+            visitScalars(a.data() + std::size_t(b) * size, a.type, a.swap, std::size_t(e - b),
+                         [&](std::size_t i, auto v) { dst[std::size_t(b) + i] = toInt64(v); });
+        });
     }
 
     // The integer value at position i of an array.
@@ -612,7 +647,7 @@ class VtuReader {
             error(label, "Points DataArray has type ", a.typeName, ", expected a number type");
         if (a.components != 3)
             error(label, "Points DataArray has ", a.components, " components, expected 3");
-        mesh.points.resize(std::size_t(np));
+        detail::allocateHuge(mesh.points, std::size_t(np));
         double* xyz = reinterpret_cast<double*>(mesh.points.data());
         visitArray(a, np * 3, label,
                    [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {
@@ -622,7 +657,7 @@ class VtuReader {
 
     void readTetConnectivity(const ArrayInfo& info, std::uint64_t np, std::uint64_t nc,
                              const std::string& label, TetMesh& mesh) const {
-        mesh.tets.resize(std::size_t(nc));
+        detail::allocateHuge(mesh.tets, std::size_t(nc));
         Index* ids = reinterpret_cast<Index*>(mesh.tets.data());
         const std::uint64_t stored = storedCount(info);
         std::atomic<std::size_t> bad{std::size_t(nc * 4)};
@@ -787,8 +822,8 @@ class VtuReader {
                      kMaxFieldComponents, ")");
                 continue;
             }
-            ScalarField f{name, association, std::vector<double>(std::size_t(count * a.components)),
-                          int(a.components)};
+            ScalarField f{name, association, {}, int(a.components)};
+            detail::allocateHuge(f.values, std::size_t(count * a.components));
             visitArray(
                 a, count * a.components, label,
                 [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {

@@ -51,7 +51,7 @@ void sortByHigh32(std::vector<std::uint64_t>& a, int threads) {
     const std::int64_t blockSize = std::max<std::int64_t>(std::int64_t(1) << 16, n / 64);
     const std::int64_t nb = (n + blockSize - 1) / blockSize;
     std::vector<std::uint64_t> tmp;
-    detail::allocateHuge(tmp, std::size_t(n));
+    detail::allocateHuge(tmp, std::size_t(n), threads);
     std::vector<std::uint64_t> counts(std::size_t(nb * kRadix));
     for (int pass = 0; pass < 3; ++pass) {
         const int shift = 32 + kBits * pass;
@@ -100,7 +100,7 @@ template <typename Row, typename NewOf, typename Map>
 void scatter(std::vector<Row>& rows, const NewOf& newOf, const Map& map, int threads) {
     const std::int64_t n = std::int64_t(rows.size());
     std::vector<Row> out;
-    detail::allocateHuge(out, std::size_t(n));
+    detail::allocateHuge(out, std::size_t(n), threads);
     parallelFor(
         0, n, kBlock,
         [&](std::int64_t b, std::int64_t e) {
@@ -120,7 +120,7 @@ void scatterField(ScalarField& f, const NewOf& newOf, int threads) {
     const std::size_t c = std::size_t(f.components);
     const std::int64_t n = std::int64_t(f.tuples());
     std::vector<double> out;
-    detail::allocateHuge(out, f.values.size());
+    detail::allocateHuge(out, f.values.size(), threads);
     parallelFor(
         0, n, kBlock,
         [&](std::int64_t b, std::int64_t e) {
@@ -177,7 +177,7 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
         if (isFinite(p)) box.extend(p);
     const Vec3d extent = box.empty() ? Vec3d{1, 1, 1} : box.diagonal();
     std::vector<std::uint64_t> word;
-    detail::allocateHuge(word, nt);
+    detail::allocateHuge(word, nt, threads);
     parallelFor(
         0, std::int64_t(nt), 1 << 15,
         [&](std::int64_t b, std::int64_t e) {

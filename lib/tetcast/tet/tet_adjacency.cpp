@@ -16,7 +16,7 @@ TetAdjacency buildAdjacency(const TetMesh& mesh, int threads, std::int64_t slice
         fail<ValueError>("topology: ", nt, " tets and ", nv, " vertices: more than ",
                          TetAdjacency::kMaxTets, " tets or a 32-bit vertex index can address");
     TetAdjacency adj;
-    detail::allocateHuge(adj.across, std::size_t(nt));
+    detail::allocateHuge(adj.across, std::size_t(nt), threads);
     detail::FaceMatchOptions options;
     options.partitionHalfFaces = sliceHalfFaces;
     const detail::FaceMatchResult r = detail::matchFaces(

@@ -49,7 +49,7 @@ Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads
     if (adj.across.size() != mesh.tets.size())
         fail<ValueError>("topology: the adjacency has ", adj.across.size(), " tets, the mesh ", nt);
     Topology topo;
-    detail::allocateHuge(topo.tetNeighbors, std::size_t(nt));
+    detail::allocateHuge(topo.tetNeighbors, std::size_t(nt), threads);
     parallelFor(
         0, nt, kBlock,
         [&](std::int64_t b, std::int64_t e) {
@@ -86,9 +86,9 @@ Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads
     if (nf > kMaxElements)
         fail<ValueError>("topology: ", nf, " faces: more than a 32-bit index can address");
 
-    detail::allocateHuge(topo.faceVertices, std::size_t(nf));
-    detail::allocateHuge(topo.faceTets, std::size_t(nf));
-    detail::allocateHuge(topo.tetFaces, std::size_t(nt));
+    detail::allocateHuge(topo.faceVertices, std::size_t(nf), threads);
+    detail::allocateHuge(topo.faceTets, std::size_t(nf), threads);
+    detail::allocateHuge(topo.tetFaces, std::size_t(nt), threads);
     parallelFor(
         0, nBlocks, 1,
         [&](std::int64_t b, std::int64_t e) {
@@ -137,7 +137,7 @@ Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads
         },
         threads);
     std::partial_sum(blockBoundary.begin(), blockBoundary.end(), blockBoundary.begin());
-    detail::allocateHuge(topo.boundaryFaces, std::size_t(blockBoundary.back()));
+    detail::allocateHuge(topo.boundaryFaces, std::size_t(blockBoundary.back()), threads);
     parallelFor(
         0, nfBlocks, 1,
         [&](std::int64_t b, std::int64_t e) {

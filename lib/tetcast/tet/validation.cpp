@@ -213,7 +213,7 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
                          TetAdjacency::kMaxTets, " tets or a 32-bit vertex index can address");
     const auto faceStart = std::chrono::steady_clock::now();
     TetAdjacency adj;
-    if (topology || adjacency) detail::allocateHuge(adj.across, std::size_t(nt));
+    if (topology || adjacency) detail::allocateHuge(adj.across, std::size_t(nt), threads);
     detail::FaceMatchOptions match;
     match.swapped = options.fixOrientation && inverted > 0 ? swapBits.data() : nullptr;
     match.findDuplicates = true;
