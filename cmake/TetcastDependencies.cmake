@@ -11,6 +11,12 @@ find_package(PNG REQUIRED)
 find_package(Boost 1.70 REQUIRED)   # header-only parts: multiprecision (exact predicates), math
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CERF REQUIRED IMPORTED_TARGET libcerf)
+pkg_check_modules(DEFLATE QUIET IMPORTED_TARGET libdeflate)   # optional: faster .vtu inflate
+if(DEFLATE_FOUND)
+    set(TETCAST_HAVE_LIBDEFLATE ON)
+else()
+    set(TETCAST_HAVE_LIBDEFLATE OFF)
+endif()
 if(TETCAST_BUILD_TOOLS OR TETCAST_BUILD_BENCH)
     find_package(CLI11 2 REQUIRED CONFIG)
 endif()

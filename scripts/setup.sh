@@ -9,6 +9,7 @@ PKGS=(
   libopenexr-dev libimath-dev               # float EXR output
   libtbb-dev                                # threads
   libpugixml-dev zlib1g-dev                 # .vtu XML and compression
+  libdeflate-dev                            # .vtu zlib blocks inflated faster (optional)
   nlohmann-json3-dev libcli11-dev           # scenes / --json, the command line
   libcerf-dev libboost-dev libpng-dev       # erfcx and Dawson, exact predicates, PNG preview
   libgtest-dev libbenchmark-dev             # tests, micro-benchmarks

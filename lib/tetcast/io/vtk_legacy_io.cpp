@@ -10,8 +10,8 @@
 #include <vector>
 
 #include <tetcast/core/atomic_file.h>
+#include <tetcast/core/detail/huge_pages.h>
 #include <tetcast/core/error.h>
-#include <tetcast/core/huge_pages.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/io/detail/ascii_numbers.h>
 #include <tetcast/io/detail/vtk_cells.h>

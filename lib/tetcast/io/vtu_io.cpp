@@ -11,8 +11,8 @@
 #include <pugixml.hpp>
 
 #include <tetcast/core/atomic_file.h>
+#include <tetcast/core/detail/huge_pages.h>
 #include <tetcast/core/error.h>
-#include <tetcast/core/huge_pages.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/io/detail/ascii_numbers.h>
 #include <tetcast/io/detail/base64.h>
@@ -22,6 +22,7 @@
 
 #include <tetcast/io/detail/array_convert.h>
 #include <tetcast/io/detail/file_bytes.h>
+#include <tetcast/io/detail/zlib_block.h>
 
 namespace tetcast {
 
@@ -362,14 +363,17 @@ class VtuReader {
         parallelFor(0, std::int64_t(nblocks), 4, [&](std::int64_t b, std::int64_t e) {
             // No block holds more than the array (the header's block size may say more).
             std::vector<char> buffer(streamed ? std::size_t(std::min(blockSize, total)) : 0);
+            detail::ZlibInflater inflater;
             for (std::int64_t i = b; i < e; ++i) {
                 const std::uint64_t want = std::uint64_t(i) + 1 == nblocks ? lastSize : blockSize;
                 char* to = streamed ? buffer.data() : dst + std::uint64_t(i) * blockSize;
-                uLongf got = uLongf(want);
-                const int rc = uncompress(reinterpret_cast<Bytef*>(to), &got,
-                                          reinterpret_cast<const Bytef*>(p + start[std::size_t(i)]),
-                                          uLong(start[std::size_t(i) + 1] - start[std::size_t(i)]));
-                status[std::size_t(i)] = rc == Z_OK && got != want ? Z_DATA_ERROR : rc;
+                const detail::InflateStatus rc =
+                    inflater.inflate(p + start[std::size_t(i)],
+                                     std::size_t(start[std::size_t(i) + 1] - start[std::size_t(i)]),
+                                     to, std::size_t(want));
+                status[std::size_t(i)] = rc == detail::InflateStatus::Ok         ? Z_OK
+                                         : rc == detail::InflateStatus::Overflow ? Z_BUF_ERROR
+                                                                                 : Z_DATA_ERROR;
                 if (streamed && status[std::size_t(i)] == Z_OK)
                     (*sink)(to, *a.type, mSwap,
                             std::size_t(std::uint64_t(i) * blockSize / typeSize),
