@@ -41,9 +41,9 @@ struct Phases {
     Mark last = now(), first = last;
     void step(const char* name) {
         const Mark m = now();
-        std::printf("%-16s wall %7.3f s  cpu %7.3f s (sys %6.3f)  faults %8ld\n", name,
-                    m.wall - last.wall, m.cpu - last.cpu, m.sys - last.sys,
-                    m.faults - last.faults);
+        std::printf("%-16s wall %7.3f s  cpu %7.3f s (sys %6.3f)  faults %8ld  peak RSS %5.0f MB\n",
+                    name, m.wall - last.wall, m.cpu - last.cpu, m.sys - last.sys,
+                    m.faults - last.faults, double(tetcast::peakRssBytes()) / 1e6);
         last = m;
     }
     void total() const {

@@ -4,7 +4,7 @@
 // the peak resident memory of a validation beyond the mesh (the kernel's high-water mark, reset
 // through /proc/self/clear_refs before it). Prints a markdown table.
 // Usage: bench_topology [max_tets (default 40000000)] [min_tets (default 0)] [runs (default:
-// 9, 7, 5, 3 by size)].
+// 9, 7, 5, 3 by size)] [topology: 1 (default) or 0 to skip buildTopology].
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
     const double maxTets = argc > 1 ? std::atof(argv[1]) : 4.0e7;
     const double minTets = argc > 2 ? std::atof(argv[2]) : 0.0;
     const int runsOverride = argc > 3 ? std::atoi(argv[3]) : 0;
+    const bool withTopology = argc > 4 ? std::atoi(argv[4]) != 0 : true;
     struct Size {
         int n;     // cubes per axis (6 tets each)
         int runs;  // timed runs per thread count
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
                 adj = buildAdjacency(mesh, threads);
                 adjacency.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
                 adj = TetAdjacency{};
-                if (r < 2) {
+                if (withTopology && r < 2) {
                     t0 = Clock::now();
                     const Topology topo = buildTopology(mesh, threads);
                     topology.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
@@ -100,7 +101,7 @@ int main(int argc, char** argv) {
             const double v = median(validate), a = median(adjacency);
             std::printf("| %zu | %d | %.4f | %.4f | %.1f | %.4f | %.1f | %.4f | %.1f | %.1f |\n",
                         mesh.numTets(), threads, v, median(cpu), nt / v / 1e6, a, nt / a / 1e6,
-                        median(topology), double(bytes) / nt, peak);
+                        topology.empty() ? 0.0 : median(topology), double(bytes) / nt, peak);
             std::fflush(stdout);
         }
     }

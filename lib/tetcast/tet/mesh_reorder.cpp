@@ -170,8 +170,8 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
         fail<ValueError>("morton order: the adjacency has ", adjacency->across.size(),
                          " tets, the mesh ", nt);
     // One 64-bit word per tet: first the sort key (the centroid's Morton code on a 2^21 lattice
-    // over the finite bounds, its top 32 bits, then the old id: ties keep the old order), then
-    // the old id at each new position (bits 0-29) and the new id of each old tet (bits 32-61).
+    // over the finite bounds, its top 32 bits, then the old id: ties keep the old order);
+    // sorted, the low bits are the old id at each new position.
     Bounds3d box;
     for (const auto& p : mesh.points)
         if (isFinite(p)) box.extend(p);
@@ -198,32 +198,40 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
         },
         threads);
     sortByHigh32(word, threads);
+    // The new id of each old tet (4 bytes a tet: the sorted words go before the scatters, so
+    // they hold no more than one array beside the mesh and the adjacency).
     constexpr std::uint64_t kId = (std::uint64_t(1) << 30) - 1;
-    // From here each old tet's word holds its new id (bits 32-61) beside the old id at its
-    // position (bits 0-29).
+    std::vector<std::uint32_t> newIdOf;
+    detail::allocateHuge(newIdOf, nt, threads);
     parallelFor(
         0, std::int64_t(nt), kBlock,
         [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i) word[std::size_t(i)] &= 0xffffffffu;
+            for (std::int64_t i = b; i < e; ++i)
+                newIdOf[std::size_t(word[std::size_t(i)] & kId)] = std::uint32_t(i);
         },
         threads);
-    // Each word has one writer (the permutation's), while others read its low bits: relaxed
-    // atomic loads and stores (plain moves), no locked operation.
-    parallelFor(
-        0, std::int64_t(nt), kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i) {
-                const std::uint64_t own = __atomic_load_n(&word[std::size_t(i)], __ATOMIC_RELAXED);
-                std::uint64_t* slot = &word[own & kId];
-                const std::uint64_t w = __atomic_load_n(slot, __ATOMIC_RELAXED);
-                __atomic_store_n(slot, w | std::uint64_t(i) << 32, __ATOMIC_RELAXED);
-            }
-        },
-        threads);
-    auto newOf = [&](std::size_t old) { return std::uint32_t((word[old] >> 32) & kId); };
+    std::vector<std::uint64_t>().swap(word);
+    auto newOf = [&](std::size_t old) { return newIdOf[old]; };
 
-    // The tets into their new order first (still with the old vertex ids), so the passes
-    // below read them in order.
+    // The adjacency first: the tets' new array then takes the old adjacency's place in the heap
+    // (the same size), and the old tets' place is left for the vertex arrays and the rest, so
+    // the reorder needs no fresh pages beyond its 4-byte map.
+    if (adjacency)
+        scatter(
+            adjacency->across, newOf,
+            [&](const std::array<std::uint32_t, 4>& row) {
+                std::array<std::uint32_t, 4> out;
+                for (int k = 0; k < 4; ++k) {
+                    const std::uint32_t h = row[std::size_t(k)];
+                    out[std::size_t(k)] = h == TetAdjacency::kBoundary
+                                              ? h
+                                              : newOf(std::size_t(h >> 2)) * 4u + (h & 3u);
+                }
+                return out;
+            },
+            threads);
+    // The tets into their new order (still with the old vertex ids), so the passes below read
+    // them in order.
     scatter(
         mesh.tets, newOf, [](const Tet& t) { return t; }, threads);
 
@@ -297,23 +305,9 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
                 for (Index& v : mesh.tets[std::size_t(i)]) v = newId[std::size_t(v)];
         },
         threads);
-    if (adjacency)
-        scatter(
-            adjacency->across, newOf,
-            [&](const std::array<std::uint32_t, 4>& row) {
-                std::array<std::uint32_t, 4> out;
-                for (int k = 0; k < 4; ++k) {
-                    const std::uint32_t h = row[std::size_t(k)];
-                    out[std::size_t(k)] = h == TetAdjacency::kBoundary
-                                              ? h
-                                              : newOf(std::size_t(h >> 2)) * 4u + (h & 3u);
-                }
-                return out;
-            },
-            threads);
     for (auto& f : mesh.fields)
         if (f.association == FieldAssociation::Cell) scatterField(f, newOf, threads);
-    std::vector<std::uint64_t>().swap(word);
+    std::vector<std::uint32_t>().swap(newIdOf);
     auto newVertex = [&](std::size_t v) { return std::size_t(newId[v]); };
     scatter(
         mesh.points, newVertex, [](const Vec3d& p) { return p; }, threads);
