@@ -30,9 +30,8 @@ Mark now() {
     getrusage(RUSAGE_SELF, &u);
     const double cpu = double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
                        1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-    const double wall = std::chrono::duration<double>(
-                            std::chrono::steady_clock::now().time_since_epoch())
-                            .count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
     const double sys = double(u.ru_stime.tv_sec) + 1e-6 * double(u.ru_stime.tv_usec);
     return {wall, cpu, sys, u.ru_minflt};
 }

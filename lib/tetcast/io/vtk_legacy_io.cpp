@@ -458,10 +458,9 @@ class LegacyReader {
             if (!all.load(std::memory_order_relaxed)) return;
             bool good = true;
             for (std::int64_t j = b; j < e; ++j)
-                visitScalars(a.data() + std::size_t(j) * stride * size, a.type, a.swap, 1,
-                             [&](std::size_t, auto v) {
-                                 good &= ok(std::size_t(j) * stride, toInt64(v));
-                             });
+                visitScalars(
+                    a.data() + std::size_t(j) * stride * size, a.type, a.swap, 1,
+                    [&](std::size_t, auto v) { good &= ok(std::size_t(j) * stride, toInt64(v)); });
             if (!good) all.store(false, std::memory_order_relaxed);
         });
         return all.load();

@@ -538,8 +538,7 @@ class VtuReader {
     bool allValues(const ArrayInfo& a, std::uint64_t needed, const std::string& label,
                    const Ok& ok) const {
         std::atomic<bool> all{true};
-        auto check = [&](const char* d, ScalarType t, bool swap, std::size_t first,
-                         std::size_t n) {
+        auto check = [&](const char* d, ScalarType t, bool swap, std::size_t first, std::size_t n) {
             if (!all.load(std::memory_order_relaxed)) return;
             bool good = true;
             visitScalars(d, t, swap, n,

@@ -40,8 +40,8 @@ ZlibInflater::~ZlibInflater() = default;
 InflateStatus ZlibInflater::inflate(const void* src, std::size_t srcBytes, void* dst,
                                     std::size_t dstBytes) {
     uLongf got = uLongf(dstBytes);
-    const int rc = uncompress(static_cast<Bytef*>(dst), &got, static_cast<const Bytef*>(src),
-                              uLong(srcBytes));
+    const int rc =
+        uncompress(static_cast<Bytef*>(dst), &got, static_cast<const Bytef*>(src), uLong(srcBytes));
     if (rc == Z_BUF_ERROR) return InflateStatus::Overflow;
     return rc == Z_OK && got == dstBytes ? InflateStatus::Ok : InflateStatus::Bad;
 }

@@ -5,8 +5,8 @@
 /// Page faults are expensive on virtual machines (a third of a topology build's time with
 /// 4 KiB pages), so large buffers ask for huge pages before their first touch, and the kernel's
 /// clearing of fresh pages (2 s a GB on this VM under load) is shared by every thread.
-#include <cstddef>
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -58,8 +58,7 @@ void allocateHuge(std::vector<T>& v, std::size_t n, int threads = 0) {
     static_assert(std::is_trivially_copyable<T>::value, "storage written before construction");
     v.reserve(n);
     adviseHugePages(v.data(), n * sizeof(T));
-    if (v.size() < n)
-        touchPagesParallel(v.data() + v.size(), (n - v.size()) * sizeof(T), threads);
+    if (v.size() < n) touchPagesParallel(v.data() + v.size(), (n - v.size()) * sizeof(T), threads);
     v.resize(n);
 }
 
