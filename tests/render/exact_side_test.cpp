@@ -11,7 +11,7 @@
 #include <boost/multiprecision/cpp_bin_float.hpp>
 
 #include <tetcast/render/exact_side.h>
-#include <tetcast/render/tet_walk.h>
+#include <tetcast/render/detail/tet_walk.h>
 
 namespace tetcast::walk {
 namespace {

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include <tetcast/render/renderer.h>
-#include <tetcast/render/tet_walk.h>
+#include <tetcast/render/detail/tet_walk.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>

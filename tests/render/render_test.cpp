@@ -12,7 +12,7 @@
 #include <tetcast/core/error.h>
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
-#include <tetcast/render/tet_walk.h>
+#include <tetcast/render/detail/tet_walk.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/mesh_ops.h>
 #include <tetcast/tet/topology.h>

@@ -19,7 +19,7 @@ target_sources(tetcast_render PRIVATE
 
 # The kernels, once per instruction-set level (detail/isa_begin.h): each an object library
 # whose objects go into tetcast_render. TETCAST_NATIVE=ON: once, for the build machine.
-set(_tetcast_kernel_sources tet_walk.cpp integrator_kernels.cpp)
+set(_tetcast_kernel_sources tet_walk.cpp tet_walk_vdfi.cpp integrator_kernels.cpp)
 if(TETCAST_NATIVE)
     set(_tetcast_isa_levels native)
 else()

@@ -2,7 +2,7 @@
 
 #include <tetcast/core/detail/exact_dyadic.h>
 
-#include "tet_walk.h"
+#include <tetcast/render/detail/tet_walk.h>
 
 namespace tetcast::walk {
 

@@ -7,7 +7,7 @@
 #include <tetcast/render/detail/isa_begin.h>
 
 #include <tetcast/render/detail/segment_weights.h>
-#include <tetcast/render/simd_transpose.h>
+#include <tetcast/render/detail/simd_transpose.h>
 
 namespace tetcast {
 namespace TETCAST_ISA_NS {

@@ -17,7 +17,7 @@
 #include <tetcast/tet/field_selector.h>
 #include <tetcast/tet/folds.h>
 
-#include "tet_walk.h"
+#include <tetcast/render/detail/tet_walk.h>
 
 #include <tetcast/render/detail/kernels.h>
 

@@ -1,6 +1,6 @@
 // The parts of the walk that are the same on every instruction-set level (baseline code): the
 // view's frame, counters, the scratch's settings, and the dispatch to the running level's kernel.
-#include "tet_walk.h"
+#include <tetcast/render/detail/tet_walk.h>
 
 #include <algorithm>
 

@@ -9,7 +9,7 @@
 #include <tetcast/render/image.h>
 #include <tetcast/render/integrator.h>
 #include <tetcast/render/isa.h>
-#include <tetcast/render/tet_walk.h>
+#include <tetcast/render/detail/tet_walk.h>
 
 namespace tetcast::kernels {
 

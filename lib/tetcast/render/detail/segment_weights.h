@@ -32,7 +32,7 @@
 #include <type_traits>
 
 #include <tetcast/render/detail/isa_namespace.h>
-#include <tetcast/render/simd_lanes.h>
+#include <tetcast/render/detail/simd_lanes.h>
 
 namespace tetcast {
 
