@@ -1,6 +1,7 @@
 // tetcast bench: render timing side by side (methods, sizes, threads) on generated or given grids.
 #include <algorithm>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <sstream>
 
@@ -32,6 +33,9 @@ struct BenchOptions {
     std::string field;
     int slots = 32, ways = RenderOptions{}.ways, repeat = 3, tile = 0;
     std::string csv, json;
+    /// Levels timed side by side in this process: each repeat renders at each in turn, so their
+    /// medians come from interleaved renders (empty: the running level only).
+    std::vector<std::string> isas;
 };
 
 struct Grid {
@@ -61,6 +65,14 @@ TransferFunction benchTf(const TetMesh& mesh, const std::string& field) {
         {{0.1, 0.3, 0.9, 0.5 * s}, {0.9, 0.7, 0.2, 1.5 * s}, {1.0, 0.2, 0.1, 2.5 * s}});
 }
 
+// CPU seconds of this process (all threads): less disturbed than wall time where other work
+// shares the cores.
+double processCpuSeconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
@@ -71,12 +83,16 @@ void run(const BenchOptions& o) {
     std::ostringstream csv;
     csv << "mesh,tets,width,threads,method,slots,setup_s,cast_s,crossings,mcrossings_per_s,hit_"
            "ratio,"
-           "vdfi_bytes,vdfi_bytes_full,peak_rss_bytes\n";
+           "vdfi_bytes,vdfi_bytes_full,peak_rss_bytes,isa\n";
     std::printf("Render kernels: %s\n\n", isaName(activeIsa()));
     std::printf(
-        "| mesh | tets | image | threads | method | setup s | cast s | crossings | M cross/s | hit "
-        "ratio | VDFI MB | peak RSS MB |\n");
-    std::printf("|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+        "| mesh | tets | image | threads | method | isa | setup s | cast s | CPU s | crossings | M "
+        "cross/s | hit ratio | VDFI MB | peak RSS MB |\n");
+    std::printf("|---|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    const IsaLevel running = activeIsa();
+    std::vector<IsaLevel> levels;
+    for (const std::string& name : o.isas) levels.push_back(parseIsa(name));
+    if (levels.empty()) levels.push_back(running);
     std::vector<std::function<void(Grid&)>> makers;
     if (!o.meshes.empty()) {
         for (const std::string& path : o.meshes)
@@ -87,6 +103,33 @@ void run(const BenchOptions& o) {
     } else {
         for (long n : o.tets) makers.push_back([n](Grid& g) { makeGrid(g, n); });
     }
+    auto printRow = [&](const Grid& g, int size, int th, const std::string& m, const char* isa,
+                        const std::vector<double>& setup, const std::vector<double>& cast,
+                        const std::vector<double>& cpu, const RenderStats& st) {
+        const double ms = median(setup), mc = median(cast);
+        const double rate = double(st.crossings) / mc / 1e6;
+        std::printf(
+            "| %s | %zu | %d | %d | %s | %s | %.3f | %.3f | %.3f | %llu | %.1f | %s | %.2f | %.0f "
+            "|\n",
+            g.name.c_str(), g.mesh.numTets(), size, th, m.c_str(), isa, ms, mc, median(cpu),
+            (unsigned long long)st.crossings, rate,
+            m == "bunyk" ? "-" : std::to_string(st.hitRatio()).substr(0, 5).c_str(),
+            double(st.vdfiBytes) / 1e6, double(peakRssBytes()) / 1e6);
+        std::fflush(stdout);
+        csv << g.name << "," << g.mesh.numTets() << "," << size << "," << th << "," << m << ","
+            << o.slots << "," << ms << "," << mc << "," << st.crossings << "," << rate << ","
+            << st.hitRatio() << "," << st.vdfiBytes << "," << st.vdfiBytesFull << ","
+            << peakRssBytes() << "," << isa << "\n";
+        nlohmann::json row = st.toJson();
+        row["mesh"] = g.name;
+        row["tets"] = g.mesh.numTets();
+        row["width"] = size;
+        row["setup_seconds_median"] = ms;
+        row["cast_seconds_median"] = mc;
+        row["cast_seconds_each"] = cast;
+        row["render_cpu_seconds_each"] = cpu;  // the process's CPU time per timed render
+        rows.push_back(row);
+    };
     for (auto& make : makers) {
         Grid g;
         make(g);
@@ -115,35 +158,26 @@ void run(const BenchOptions& o) {
                     s.options.tile = o.tile;
                     s.options.threads = th;
                     s.options.integrator = IntegratorSpec::parse(o.integrator);
-                    RenderStats st;
-                    renderer.render(s, &st);  // warm-up
-                    std::vector<double> setup, cast;
-                    for (int k = 0; k < o.repeat; ++k) {
-                        renderer.render(s, &st);
-                        setup.push_back(st.setupSeconds);
-                        cast.push_back(st.castSeconds);
+                    const std::size_t nl = levels.size();
+                    std::vector<RenderStats> st(nl);
+                    for (std::size_t l = 0; l < nl; ++l) {  // warm-up
+                        forceIsa(levels[l]);
+                        renderer.render(s, &st[l]);
                     }
-                    const double ms = median(setup), mc = median(cast);
-                    const double rate = double(st.crossings) / mc / 1e6;
-                    std::printf(
-                        "| %s | %zu | %d | %d | %s | %.3f | %.3f | %llu | %.1f | %s | %.2f | %.0f "
-                        "|\n",
-                        g.name.c_str(), g.mesh.numTets(), size, th, m.c_str(), ms, mc,
-                        (unsigned long long)st.crossings, rate,
-                        m == "bunyk" ? "-" : std::to_string(st.hitRatio()).substr(0, 5).c_str(),
-                        double(st.vdfiBytes) / 1e6, double(peakRssBytes()) / 1e6);
-                    std::fflush(stdout);
-                    csv << g.name << "," << g.mesh.numTets() << "," << size << "," << th << "," << m
-                        << "," << o.slots << "," << ms << "," << mc << "," << st.crossings << ","
-                        << rate << "," << st.hitRatio() << "," << st.vdfiBytes << ","
-                        << st.vdfiBytesFull << "," << peakRssBytes() << "\n";
-                    nlohmann::json row = st.toJson();
-                    row["mesh"] = g.name;
-                    row["tets"] = g.mesh.numTets();
-                    row["width"] = size;
-                    row["setup_seconds_median"] = ms;
-                    row["cast_seconds_median"] = mc;
-                    rows.push_back(row);
+                    std::vector<std::vector<double>> setup(nl), cast(nl), cpu(nl);
+                    for (int k = 0; k < o.repeat; ++k)
+                        for (std::size_t l = 0; l < nl; ++l) {
+                            forceIsa(levels[l]);
+                            const double cpu0 = processCpuSeconds();
+                            renderer.render(s, &st[l]);
+                            cpu[l].push_back(processCpuSeconds() - cpu0);
+                            setup[l].push_back(st[l].setupSeconds);
+                            cast[l].push_back(st[l].castSeconds);
+                        }
+                    forceIsa(running);
+                    for (std::size_t l = 0; l < nl; ++l)
+                        printRow(g, size, th, m, isaName(levels[l]), setup[l], cast[l], cpu[l],
+                                 st[l]);
                 }
     }
     if (!o.csv.empty()) writeBytesAtomically(o.csv, csv.str());
@@ -170,6 +204,10 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("--field", o->field, "Field to render (default: the first)");
     cmd->add_option("--repeat", o->repeat,
                     "Timed renders per row (median reported), after one warm-up");
+    cmd->add_option("--isas", o->isas,
+                    "Instruction-set levels to time side by side (sse4, avx2, avx512): each "
+                    "repeat renders at each level in turn (default: the running level)")
+        ->delimiter(',');
     cmd->add_option("--csv", o->csv, "Also write the rows as CSV");
     cmd->add_option("--json", o->json, "Also write the rows (full statistics) as JSON");
     cmd->callback([o] { run(*o); });
