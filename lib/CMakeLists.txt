@@ -41,11 +41,9 @@ include(GNUInstallDirs)
 install(TARGETS tetcast_core tetcast_render EXPORT tetcastTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # The public headers only: detail/ folders hold the internals (walk, SIMD lanes, exact
-# predicates, segment weights), which may branch on the ISA and are never installed; so do the
-# walk's headers still outside detail/. tetcast::mpi is not installed, nor its headers.
+# predicates, segment weights), which may branch on the ISA and are never installed.
+# tetcast::mpi is not installed, nor its headers.
 install(DIRECTORY tetcast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h"
-        PATTERN "detail" EXCLUDE PATTERN "mpi" EXCLUDE
-        PATTERN "tet_walk.h" EXCLUDE PATTERN "exact_side.h" EXCLUDE
-        PATTERN "simd_lanes.h" EXCLUDE PATTERN "simd_transpose.h" EXCLUDE)
+        PATTERN "detail" EXCLUDE PATTERN "mpi" EXCLUDE)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/tetcast/core/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tetcast/core)

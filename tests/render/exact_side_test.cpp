@@ -1,4 +1,4 @@
-// The exact side predicate the traversal falls back on (lib/tetcast/render/exact_side.h):
+// The exact side predicate the traversal falls back on (lib/tetcast/render/detail/exact_side.h):
 // agreement with high-precision evaluation, antisymmetry, and the symbolic perturbation's
 // meaning (an exact zero takes the sign of the ray moved by eps along r, eps^2 along u).
 #include <algorithm>
@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <boost/multiprecision/cpp_bin_float.hpp>
 
-#include <tetcast/render/exact_side.h>
+#include <tetcast/render/detail/exact_side.h>
 #include <tetcast/render/detail/tet_walk.h>
 
 namespace tetcast::walk {

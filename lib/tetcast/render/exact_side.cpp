@@ -1,4 +1,4 @@
-#include "exact_side.h"
+#include <tetcast/render/detail/exact_side.h>
 
 #include <tetcast/core/detail/exact_dyadic.h>
 

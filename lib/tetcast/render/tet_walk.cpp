@@ -121,7 +121,7 @@
 #include <memory>
 #include <utility>
 
-#include "exact_side.h"
+#include <tetcast/render/detail/exact_side.h>
 
 #include <tetcast/render/detail/kernels.h>
 #include <tetcast/render/detail/tet_walk.h>
