@@ -2,7 +2,7 @@
 /// @file lane_group.h
 /// @brief Internal: the lanes walk's state of eight rays, a row of eight a field (LaneGroup).
 ///
-/// A walk kernel unit's header (tet_walk.cpp, tet_walk_vdfi.cpp): included after
+/// A header of the walk kernel unit tet_walk.cpp (of no other unit): included after
 /// detail/isa_begin.h, its code is in walk::TETCAST_ISA_NS and carries the unit's level; the
 /// baseline headers it uses (tet_walk.h, exact_side.h, integrator.h, the standard library) the
 /// unit includes before isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
@@ -12,6 +12,9 @@
 
 namespace tetcast::walk {
 namespace TETCAST_ISA_NS {
+// Internal linkage, as when the walk was one file (tet_walk.cpp alone includes this): GCC
+// inlines a function of internal linkage that is called once, whatever its size.
+namespace {
 
 // A group's eight lanes of the lanes walk (LaneWalk::walkLanes): its rays' hot state, a row of
 // eight per field, contiguous, so a step loads and stores each row as a vector.
@@ -28,5 +31,6 @@ struct alignas(64) LaneGroup {
     int alive = 0, faceKnown = 0;    // the lanes walking; those whose entry face is known
 };
 
+}  // namespace
 }  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::walk

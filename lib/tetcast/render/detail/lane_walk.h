@@ -4,10 +4,10 @@
 /// view's vertex projections (laneSteps), their commits (LaneWalk::commitLanes) and the driver of a
 /// tile (LaneWalk::walkLanes), group's step for every lane it declines.
 ///
-/// A walk kernel unit's header (tet_walk.cpp): included after detail/isa_begin.h, its code is
-/// in walk::TETCAST_ISA_NS and carries the unit's level; the baseline headers it uses
-/// (tet_walk.h, exact_side.h, integrator.h, the standard library) the unit includes before
-/// isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
+/// A header of the walk kernel unit tet_walk.cpp (of no other unit): included after
+/// detail/isa_begin.h, its code is in walk::TETCAST_ISA_NS and carries the unit's level; the
+/// baseline headers it uses (tet_walk.h, exact_side.h, integrator.h, the standard library) the unit
+/// includes before isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
 #if !defined(TETCAST_ISA_REGION)
 #error "lane_walk.h: a kernel unit's header, included after detail/isa_begin.h"
 #endif
@@ -21,6 +21,9 @@
 
 namespace tetcast::walk {
 namespace TETCAST_ISA_NS {
+// Internal linkage, as when the walk was one file (tet_walk.cpp alone includes this): GCC
+// inlines a function of internal linkage that is called once, whatever its size.
+namespace {
 
 // The lanes walk (method lanes): eight rays, one step each, in the lanes of AVX2 registers.
 //
@@ -820,5 +823,6 @@ class LaneWalk {
     std::vector<Fragment>* mFragments;
 };
 
+}  // namespace
 }  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::walk

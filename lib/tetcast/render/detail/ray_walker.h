@@ -3,10 +3,10 @@
 /// @brief Internal: the walker of group's and the ray-by-ray methods (Walker: one crossing of a
 /// ray, its segment and its move to the next tet) and their drivers, walkRays and walkGroup.
 ///
-/// A walk kernel unit's header (tet_walk.cpp): included after detail/isa_begin.h, its code is
-/// in walk::TETCAST_ISA_NS and carries the unit's level; the baseline headers it uses
-/// (tet_walk.h, exact_side.h, integrator.h, the standard library) the unit includes before
-/// isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
+/// A header of the walk kernel unit tet_walk.cpp (of no other unit): included after
+/// detail/isa_begin.h, its code is in walk::TETCAST_ISA_NS and carries the unit's level; the
+/// baseline headers it uses (tet_walk.h, exact_side.h, integrator.h, the standard library) the unit
+/// includes before isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
 #if !defined(TETCAST_ISA_REGION)
 #error "ray_walker.h: a kernel unit's header, included after detail/isa_begin.h"
 #endif
@@ -17,6 +17,9 @@
 
 namespace tetcast::walk {
 namespace TETCAST_ISA_NS {
+// Internal linkage, as when the walk was one file (tet_walk.cpp alone includes this): GCC
+// inlines a function of internal linkage that is called once, whatever its size.
+namespace {
 
 // The faces a ray may leave a tet by, in the order it tests them: order[e][h] lists the faces
 // other than the entry face e (4: none, the ray started inside), the hinted face h first (4: no
@@ -352,5 +355,6 @@ void walkGroup(W& walker, RayState* R, int n, Scratch& S) {
     }
 }
 
+}  // namespace
 }  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::walk

@@ -4,7 +4,7 @@
 /// record per face for the frame) and HashStore (vf, index, group: a small per-thread buffer). Both
 /// give View::computeVdfi's bits.
 ///
-/// A walk kernel unit's header (tet_walk.cpp, tet_walk_vdfi.cpp): included after
+/// A header of the walk kernel unit tet_walk.cpp (of no other unit): included after
 /// detail/isa_begin.h, its code is in walk::TETCAST_ISA_NS and carries the unit's level; the
 /// baseline headers it uses (tet_walk.h, exact_side.h, integrator.h, the standard library) the
 /// unit includes before isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
@@ -16,6 +16,9 @@
 
 namespace tetcast::walk {
 namespace TETCAST_ISA_NS {
+// Internal linkage, as when the walk was one file (tet_walk.cpp alone includes this): GCC
+// inlines a function of internal linkage that is called once, whatever its size.
+namespace {
 
 // bunyk: one record per face for the whole frame, computed by whichever thread needs it first.
 class FullStore {
@@ -180,5 +183,6 @@ class HashStore {
     double mZScale = 1;
 };
 
+}  // namespace
 }  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::walk

@@ -4,7 +4,7 @@
 /// exact fallback (rules 1-2), hit points from barycentrics (rules 3, 9), and the double hit point
 /// of entries and exits (rule 3b).
 ///
-/// A walk kernel unit's header (tet_walk.cpp, tet_walk_vdfi.cpp): included after
+/// A header of the walk kernel unit tet_walk.cpp (of no other unit): included after
 /// detail/isa_begin.h, its code is in walk::TETCAST_ISA_NS and carries the unit's level; the
 /// baseline headers it uses (tet_walk.h, exact_side.h, integrator.h, the standard library) the
 /// unit includes before isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
@@ -14,6 +14,9 @@
 
 namespace tetcast::walk {
 namespace TETCAST_ISA_NS {
+// Internal linkage, as when the walk was one file (tet_walk.cpp alone includes this): GCC
+// inlines a function of internal linkage that is called once, whatever its size.
+namespace {
 
 // Sides of the ray against the cycle a->b->c of a face, and the crossing pattern:
 // +1 the ray passes the face with the cycle counter-clockwise seen from where it goes,
@@ -174,5 +177,6 @@ inline bool preciseHit(const View& V, const Triangle& tri, double X, double Y, i
            std::isfinite(w.sum);
 }
 
+}  // namespace
 }  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::walk

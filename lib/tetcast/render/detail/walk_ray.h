@@ -3,7 +3,7 @@
 /// @brief Internal: a ray's state in the walk (RayState), fragment mode's runs, and a queued
 /// segment of group traversal.
 ///
-/// A walk kernel unit's header (tet_walk.cpp, tet_walk_vdfi.cpp): included after
+/// A header of the walk kernel unit tet_walk.cpp (of no other unit): included after
 /// detail/isa_begin.h, its code is in walk::TETCAST_ISA_NS and carries the unit's level; the
 /// baseline headers it uses (tet_walk.h, exact_side.h, integrator.h, the standard library) the
 /// unit includes before isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
@@ -13,6 +13,9 @@
 
 namespace tetcast::walk {
 namespace TETCAST_ISA_NS {
+// Internal linkage, as when the walk was one file (tet_walk.cpp alone includes this): GCC
+// inlines a function of internal linkage that is called once, whatever its size.
+namespace {
 
 struct RayState {
     float X, Y;        // screen position of the pixel centre, as the side tests see it
@@ -53,5 +56,6 @@ struct PendingSegment {
     double t0, t1, tBefore;
 };
 
+}  // namespace
 }  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::walk

@@ -3,7 +3,7 @@
 /// @brief Internal: one thread's buffers of a walk kernel (Scratch): the hashed VDFI buffer, the
 /// tile's entries, rays and lane groups, kept across the tiles of a frame.
 ///
-/// A walk kernel unit's header (tet_walk.cpp, tet_walk_vdfi.cpp): included after
+/// A header of the walk kernel unit tet_walk.cpp (of no other unit): included after
 /// detail/isa_begin.h, its code is in walk::TETCAST_ISA_NS and carries the unit's level; the
 /// baseline headers it uses (tet_walk.h, exact_side.h, integrator.h, the standard library) the
 /// unit includes before isa_begin.h. The numbered rules it cites are in tet_walk.cpp's header.
@@ -15,6 +15,9 @@
 
 namespace tetcast::walk {
 namespace TETCAST_ISA_NS {
+// Internal linkage, as when the walk was one file (tet_walk.cpp alone includes this): GCC
+// inlines a function of internal linkage that is called once, whatever its size.
+namespace {
 
 // Division-free modulo by a constant (Lemire, Kaser, Kurz 2019).
 struct FastMod {
@@ -85,5 +88,6 @@ inline Scratch& scratchOf(ThreadScratch& scratch) {
     return S;
 }
 
+}  // namespace
 }  // namespace TETCAST_ISA_NS
 }  // namespace tetcast::walk
