@@ -20,6 +20,7 @@ PKGS=(
   qemu-user                                 # tests: the tool on CPUs without AVX2 / AVX-512
   libsimde-dev                              # the SSE level runs the AVX2 kernels on SSE4.2
   libopenmpi-dev openmpi-bin                # distributed render (tetcast::mpi), mpirun
+  clang-14 libclang-rt-14-dev               # scripts/fuzz.sh: clang and libFuzzer's runtime
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -146,3 +146,80 @@ TEST(SurfaceReader, ClearErrors) {
               "property list uchar int vertex_indices\nend_header\n0 0 0\n");
     EXPECT_NE(readError(tmpPath("huge.ply")).find("more than the"), std::string::npos);
 }
+
+// Found by the fuzz harnesses (fuzz/fuzz_off.cpp, fuzz_ply.cpp, fuzz_obj.cpp; the inputs are
+// in tests/data/fuzz_regressions/ and replayed by the fuzz_* ctest entries).
+namespace {
+
+const char* const kCubeOffBody =
+    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+    "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
+
+}  // namespace
+
+TEST(SurfaceReader, OffCommentsAnywhereAreIgnored) {
+    // OpenMesh 9 read a comment after the keyword as the counts (gigabytes reserved), and one
+    // after the counts or among the vertices shifted every later line.
+    const std::string body = kCubeOffBody;
+    const std::string cases[] = {
+        "OFF\n# after the keyword\n8 6 0\n" + body, "OFF # on the keyword line\n8 6 0\n" + body,
+        "OFF\n8 6 0 # after the counts\n" + body,
+        "OFF\n8 6 0\n" + body.substr(0, 12) + "  # among the vertices\n" + body.substr(12),
+        "# before\nOFF\n8 6 0\n" + body.substr(0, 48) + "4 0 3 2 1 # a face\n" + body.substr(58)};
+    for (std::size_t k = 0; k < std::size(cases); ++k) {
+        const std::string path = tmpPath("comments" + std::to_string(k) + ".off");
+        writeText(path, cases[k]);
+        const SurfaceMesh s = readSurface(path);
+        EXPECT_EQ(s.points.size(), 8u) << cases[k];
+        EXPECT_EQ(s.triangles.size(), 12u) << cases[k];
+        EXPECT_TRUE(checkSurface(s).ok()) << cases[k];
+    }
+}
+
+TEST(SurfaceReader, OffColoursAndExtraNumbersDoNotShiftTheReading) {
+    // A vertex line with more numbers than its colour needs made OpenMesh read the faces out
+    // of step (a 4 GiB corner list).
+    const std::string path = tmpPath("long_lines.off");
+    writeText(path,
+              "COFF\n8 6 0\n0 0 0 1 0 0 1 9 9 9\n1 0 0 0 1 0 1\n1 1 0 0 0 1 1\n0 1 0 1 1 0 1\n"
+              "0 0 1 1 0 1 1\n1 0 1 0 1 1 1\n1 1 1 1 1 1 1 -1 0 1\n0 1 1 0 0 0 1\n" +
+                  std::string(kCubeOffBody).substr(48));
+    const SurfaceMesh s = readSurface(path);
+    EXPECT_EQ(s.points.size(), 8u);
+    EXPECT_EQ(s.triangles.size(), 12u);
+    EXPECT_EQ(s.points[6].x, 1.0);
+}
+
+TEST(SurfaceReader, PlyVersionAndControlCharactersAreRefused) {
+    // A version OpenMesh cannot read as a float left it looping forever.
+    const std::string head = "ply\nformat ascii ";
+    const std::string rest =
+        "\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    const std::string path = tmpPath("version.ply");
+    writeText(path, head + "1e300" + rest);
+    EXPECT_NE(readError(path).find("PLY format version '1e300', expected 1.0"), std::string::npos)
+        << readError(path);
+    writeText(path, head + "abc" + rest);
+    EXPECT_NE(readError(path).find("version 'abc'"), std::string::npos) << readError(path);
+    std::string nul = head + "1.0" + rest;
+    nul[nul.find("vertex_indices") + 6] = '\0';
+    writeText(path, nul);
+    EXPECT_NE(readError(path).find("control character (byte 0)"), std::string::npos)
+        << readError(path);
+}
+
+TEST(SurfaceReader, ObjFaceCornersAreChecked) {
+    // OpenMesh 9 asserts (aborts the process) on "f /1 ...".
+    const std::string verts = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
+    const std::string path = tmpPath("corners.obj");
+    writeText(path, verts + "f 1 2 3\nf /1 2 4\n");
+    EXPECT_NE(readError(path).find("line 6: face corner '/1'"), std::string::npos)
+        << readError(path);
+    writeText(path, verts + "f 1 2\n");
+    EXPECT_NE(readError(path).find("a face of 2 corners, need at least 3"), std::string::npos)
+        << readError(path);
+    writeText(path, verts + "f 1/1/1 2//1 3/2 -1\nf 1 2 4 # comment\n");
+    EXPECT_EQ(readError(path), "");
+}

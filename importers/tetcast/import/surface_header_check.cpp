@@ -1,5 +1,6 @@
 #include <tetcast/import/surface_header_check.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -103,7 +104,7 @@ bool parseNumber(std::string_view t) {
 
 // ---- OFF -----------------------------------------------------------------------------------
 
-void checkOff(const std::string& path, std::string_view bytes) {
+void checkOff(const std::string& path, std::string_view bytes, std::string* canonical) {
     Cursor c(bytes);
     auto bad = [&](const std::string& what) { fail<IoError>(path, ": ", what); };
     // Comments may precede the keyword.
@@ -120,6 +121,10 @@ void checkOff(const std::string& path, std::string_view bytes) {
         if (std::strchr("STCN4n", ch) == nullptr) bad("unknown OFF header keyword " + shown(key));
     std::vector<std::string_view> words;
     for (std::string_view t = c.tokenOnLine(); !t.empty(); t = c.tokenOnLine()) words.push_back(t);
+    // "OFF # comment": the comment holds no counts (found by fuzz/fuzz_off.cpp).
+    words.erase(
+        std::find_if(words.begin(), words.end(), [](std::string_view w) { return w[0] == '#'; }),
+        words.end());
     if (!words.empty() && words[0] == "BINARY")
         bad("binary OFF is not supported (OpenMesh reads it without bounds): convert it to ASCII "
             "OFF or PLY");
@@ -155,6 +160,12 @@ void checkOff(const std::string& path, std::string_view bytes) {
                 ", expected a non-negative integer");
     }
     c.line();
+    if (canonical) *canonical = "OFF\n" + std::to_string(nv) + " " + std::to_string(nf) + " 0\n";
+    auto emit = [&](std::string_view t, char end) {
+        if (!canonical) return;
+        canonical->append(t.data(), t.size());
+        canonical->push_back(end);
+    };
     // A vertex needs at least "0 0 0" and a face "1 0": bound the counts by the bytes left.
     const std::uint64_t left = c.left();
     if (nv > left / 5 || nf > left / 3 || nv * 5 + nf * 3 > left + 2)
@@ -178,6 +189,7 @@ void checkOff(const std::string& path, std::string_view bytes) {
             if (!parseNumber(t))
                 bad("vertex " + std::to_string(v) + ": coordinate " + std::to_string(k) + " is " +
                     shown(t) + ", expected a finite number");
+            emit(t, k < 2 ? ' ' : '\n');
         }
         c.line();
     }
@@ -199,12 +211,14 @@ void checkOff(const std::string& path, std::string_view bytes) {
         if (std::uint64_t(n) > c.left() / 2 + 1)
             bad("face " + std::to_string(f) + ": " + std::to_string(n) +
                 " corners, more than the rest of the file can hold");
+        emit(t, ' ');
         for (std::int64_t k = 0; k < n; ++k) {
             const std::string_view id = c.token();
             std::int64_t i = 0;
             if (!parseInteger(id, i) || i < 0 || std::uint64_t(i) >= nv)
                 bad("face " + std::to_string(f) + ": vertex id " + shown(id) + " is not in 0.." +
                     std::to_string(nv == 0 ? 0 : nv - 1));
+            emit(id, k + 1 < n ? ' ' : '\n');
         }
         c.line();
     }
@@ -257,7 +271,14 @@ void checkPly(const std::string& path, std::string_view bytes) {
     // The header is text; a megabyte of it is far more than any real file has.
     const std::size_t headerLimit = std::size_t(1) << 20;
     while (!c.atEnd() && c.pos() < headerLimit) {
-        Cursor l(c.line());
+        const std::string_view text = c.line();
+        // Header lines are text; OpenMesh compares names as C strings (a NUL cuts them).
+        for (char ch : text)
+            if ((static_cast<unsigned char>(ch) < 32 && ch != '\t') || ch == 127)
+                bad("the PLY header holds a control character (byte " +
+                    std::to_string(int(static_cast<unsigned char>(ch))) + ") in line " +
+                    shown(text));
+        Cursor l(text);
         const std::string_view word = l.token();
         if (word == "end_header") {
             ended = true;
@@ -274,6 +295,11 @@ void checkPly(const std::string& path, std::string_view bytes) {
                 format = Big;
             else
                 bad("unknown PLY format " + shown(f));
+            // OpenMesh reads the version as a float: one that does not parse (1e300, abc) left
+            // its stream failed and its header loop spinning (found by fuzz/fuzz_ply.cpp).
+            const std::string_view v = l.token();
+            if (!parseNumber(v) || std::strtod(std::string(v).c_str(), nullptr) != 1.0)
+                bad("PLY format version " + shown(v) + ", expected 1.0");
             haveFormat = true;
         } else if (word == "element") {
             PlyElement e;
@@ -410,11 +436,55 @@ void checkPly(const std::string& path, std::string_view bytes) {
     }
 }
 
+// ---- OBJ -----------------------------------------------------------------------------------
+
+/// Every face line ("f" or "fo") has at least three corners, each v, v/vt, v//vn or v/vt/vn
+/// with integer (perhaps negative) indices: OpenMesh 9 asserts (aborts the process) on a
+/// face whose corners it cannot parse, such as "f /1 2 3" (found by fuzz/fuzz_obj.cpp).
+void checkObj(const std::string& path, std::string_view bytes) {
+    Cursor c(bytes);
+    auto isIndex = [](std::string_view t, bool optional) {
+        if (t.empty()) return optional;
+        std::int64_t v = 0;
+        return parseInteger(t, v) && v != 0;
+    };
+    for (std::uint64_t lineNo = 1; !c.atEnd(); ++lineNo) {
+        Cursor l(c.line());
+        const std::string_view word = l.token();
+        if (word != "f" && word != "fo") continue;
+        int corners = 0;
+        for (std::string_view t = l.token(); !t.empty() && t[0] != '#'; t = l.token()) {
+            const std::size_t s1 = t.find('/');
+            const std::size_t s2 = s1 == std::string_view::npos ? s1 : t.find('/', s1 + 1);
+            const bool ok =
+                isIndex(t.substr(0, s1), false) &&
+                (s1 == std::string_view::npos ||
+                 (isIndex(t.substr(s1 + 1, s2 == std::string_view::npos ? s2 : s2 - s1 - 1),
+                          s2 != std::string_view::npos) &&
+                  (s2 == std::string_view::npos || isIndex(t.substr(s2 + 1), false))));
+            if (!ok)
+                fail<IoError>(path, ": line ", lineNo, ": face corner ", shown(t),
+                              ", expected v, v/vt, v//vn or v/vt/vn with non-zero integers");
+            ++corners;
+        }
+        if (corners < 3)
+            fail<IoError>(path, ": line ", lineNo, ": a face of ", corners,
+                          " corners, need at least 3");
+    }
+}
+
 }  // namespace
 
+std::string checkedOffText(const std::string& path, const std::string& bytes) {
+    std::string text;
+    checkOff(path, bytes, &text);
+    return text;
+}
+
 void checkSurfaceHeader(const std::string& path, const std::string& ext, const std::string& bytes) {
-    if (ext == "off") checkOff(path, bytes);
+    if (ext == "off") checkOff(path, bytes, nullptr);
     if (ext == "ply") checkPly(path, bytes);
+    if (ext == "obj") checkObj(path, bytes);
 }
 
 }  // namespace tetcast

@@ -133,7 +133,14 @@ SurfaceMesh readSurface(const std::string& path) {
         if (probe.peek() == std::ifstream::traits_type::eof())
             fail<IoError>(path, ": the file is empty");
     }
-    if (ext == "off" || ext == "ply") checkSurfaceHeader(path, ext, readFileBytes(path));
+    std::string offText;
+    if (ext == "off" || ext == "ply" || ext == "obj") {
+        const std::string bytes = readFileBytes(path);
+        if (ext == "off")
+            offText = checkedOffText(path, bytes);
+        else
+            checkSurfaceHeader(path, ext, bytes);
+    }
     OmMesh mesh;
     RecordingImporter importer(mesh);
     bool ok = false;
@@ -144,7 +151,13 @@ SurfaceMesh readSurface(const std::string& path) {
         OpenMeshQuiet quiet;
         OpenMesh::IO::Options opt;
         try {
-            ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+            if (ext == "off") {
+                // What the check read (checkedOffText), not the file: the two parse alike.
+                std::istringstream in(offText, std::ios::in | std::ios::binary);
+                ok = OpenMesh::IO::IOManager().read(in, ".off", importer, opt);
+            } else {
+                ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+            }
         } catch (const std::exception& e) {
             fail<IoError>(path, ": cannot parse the surface (", e.what(), ")");
         }

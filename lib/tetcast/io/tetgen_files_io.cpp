@@ -284,7 +284,10 @@ std::pair<std::string, std::string> tetGenTexts(const TetMesh& mesh) {
 
 void writeTetGenFiles(const TetMesh& mesh, const std::string& nodePath,
                       const std::string& elePath) {
-    const auto [node, ele] = tetGenTexts(mesh);
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+    const std::pair<std::string, std::string> texts = tetGenTexts(mesh);
+    const std::string& node = texts.first;
+    const std::string& ele = texts.second;
     // Both or neither: the .node goes to its temp name, the .ele is written, then the .node
     // is renamed; if anything fails after the .ele landed, it is removed again.
     bool eleWritten = false;

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include <zlib.h>
@@ -705,7 +706,14 @@ class VtuReader {
             p = r.ptr;
         }
         for (int k = 0; k < 3; ++k) {
-            if (e[2 * k + 1] < e[2 * k] || e[2 * k + 1] - e[2 * k] >= kMaxElements) {
+            // VTK's extents are ints; within them the difference cannot overflow (an Extent of
+            // "-9223372036854775808 2" did: found by fuzz/fuzz_vtu.cpp).
+            const auto outside = [](std::int64_t v) {
+                return v < std::numeric_limits<std::int32_t>::min() ||
+                       v > std::numeric_limits<std::int32_t>::max();
+            };
+            if (outside(e[2 * k]) || outside(e[2 * k + 1]) || e[2 * k + 1] < e[2 * k] ||
+                e[2 * k + 1] - e[2 * k] >= kMaxElements) {
                 if (strict) error(label, "<Piece> has a bad Extent ('", text, "')");
                 return false;
             }
