@@ -1,7 +1,7 @@
-# Fuzz harnesses, one per reader (docs/fuzzing.md). Each harness_<name>.cpp defines
+# Fuzz harnesses, one per reader (docs/fuzzing.md). Each fuzz_<name>.cpp defines
 # LLVMFuzzerTestOneInput and is linked two ways:
 #  - fuzz_<name>_replay (every build with tests): with replay_main.cpp, a standalone driver that
-#    replays the seed corpus, the saved regressions and a few thousand deterministic mutations;
+#    replays the seed corpus, the saved regressions and a fixed count of deterministic mutations;
 #    ctest runs it (label fuzz), so the normal gcc suite and the sanitizer build both run it.
 #  - fuzz_<name> (TETCAST_FUZZ=ON, clang): the libFuzzer executable, with ASan and UBSan;
 #    ctest runs each for a short coverage-guided session (label fuzz), scripts/fuzz.sh longer.
@@ -71,6 +71,7 @@ foreach(entry IN LISTS _tetcast_fuzz_harnesses)
         # libFuzzer adds new inputs to its first corpus folder: a scratch copy of the seeds.
         add_test(NAME fuzz_${name}_libfuzzer
                  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+                         LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp
                          $<TARGET_FILE:${exe}> -max_total_time=${TETCAST_FUZZ_CTEST_SECONDS}
                          -rss_limit_mb=2048 -timeout=30 -max_len=${maxlen} -seed=1
                          -print_final_stats=1 -artifact_prefix=${_artifacts}/${name}-

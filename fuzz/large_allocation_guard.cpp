@@ -33,15 +33,6 @@ namespace {
 std::atomic<std::size_t> gContainBytes{0};
 std::atomic<unsigned long> gContained{0};
 
-std::size_t limitBytes() {
-    static const std::size_t limit = [] {
-        const char* e = std::getenv("TETCAST_FUZZ_MALLOC_LIMIT_MB");
-        const unsigned long mb = e && *e ? std::strtoul(e, nullptr, 10) : 2048ul;
-        return std::size_t(mb) << 20;
-    }();
-    return limit;
-}
-
 void reportContained() {
     const unsigned long n = gContained.load();
     if (n)
@@ -63,6 +54,15 @@ void containLargeAllocations(std::size_t limitMiB) {
 
 #ifdef TETCAST_FUZZ_GUARD
 namespace {
+
+std::size_t limitBytes() {
+    static const std::size_t limit = [] {
+        const char* e = std::getenv("TETCAST_FUZZ_MALLOC_LIMIT_MB");
+        const unsigned long mb = e && *e ? std::strtoul(e, nullptr, 10) : 2048ul;
+        return std::size_t(mb) << 20;
+    }();
+    return limit;
+}
 
 void* guardedAlloc(std::size_t size, bool nothrow) {
     using namespace tetcast::fuzz;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/fuzz.sh [--seconds N] [--jobs J] [--build-only] [HARNESS...]
+# scripts/fuzz.sh [--seconds N] [--jobs J] [--build-only | --report] [HARNESS...]
 #
 # The libFuzzer runs (docs/fuzzing.md): configures a clang build with TETCAST_FUZZ=ON
 # (ASan + UBSan + libFuzzer) in build-fuzz/ (or $TETCAST_FUZZ_BUILD_DIR), builds the harnesses,
@@ -8,19 +8,21 @@
 # with -rss_limit_mb=2048 -timeout=30 and the harness's -max_len. New inputs go to
 # build-fuzz/fuzz/work/<harness>, findings to build-fuzz/fuzz/artifacts/<harness>-*, logs to
 # build-fuzz/fuzz/logs/<harness>.log. Prints per harness: executions, coverage (edges and
-# features), corpus size, findings. Exit status 1 if any harness had a finding.
+# features), corpus size, findings. Exit status 1 if any harness had a finding. --report
+# prints that table again from the last run's logs (nothing built or run).
 # Only what the harnesses link is built, for this machine (TETCAST_NATIVE: the render kernels
 # once, not per level). Extra CMake arguments: $TETCAST_FUZZ_CMAKE_ARGS (e.g. ccache launchers).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${TETCAST_FUZZ_BUILD_DIR:-$root/build-fuzz}"
-seconds=60 jobs=1 buildOnly=0 want=()
+seconds=60 jobs=1 buildOnly=0 reportOnly=0 want=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --build-only) buildOnly=1; shift ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    --report) reportOnly=1; shift ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) want+=("$1"); shift ;;
   esac
@@ -31,6 +33,8 @@ if [ -z "$cxx" ]; then
   echo "fuzz.sh: clang not found (scripts/setup.sh installs clang-14 and libclang-rt-14-dev)" >&2
   exit 2
 fi
+fz="$build/fuzz"
+if [ "$reportOnly" -eq 0 ]; then
 gen=()
 command -v ninja >/dev/null && [ ! -f "$build/Makefile" ] && gen=(-G Ninja)
 # shellcheck disable=SC2086
@@ -39,7 +43,7 @@ cmake -S "$root" -B "$build" "${gen[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DTETCAST_BUILD_TESTS=OFF -DTETCAST_BUILD_TOOLS=OFF -DTETCAST_BUILD_BENCH=OFF \
   -DTETCAST_BUILD_PYTHON=OFF -DTETCAST_BUILD_EXAMPLES=OFF -DTETCAST_WITH_MPI=OFF \
   -DTETCAST_WITH_TETGEN=OFF -DTETCAST_NATIVE=ON ${TETCAST_FUZZ_CMAKE_ARGS:-} >/dev/null
-fz="$build/fuzz"
+fi
 all=()
 while read -r name maxlen; do all+=("$name"); declare "maxlen_$name=$maxlen"; done < "$fz/harnesses.txt"
 [ ${#want[@]} -gt 0 ] || want=("${all[@]}")
@@ -49,6 +53,7 @@ for h in "${want[@]}"; do
   [ -n "${!v:-}" ] || { echo "fuzz.sh: no harness '$h' (have: ${all[*]})" >&2; exit 2; }
   targets+=("fuzz_$h")
 done
+if [ "$reportOnly" -eq 0 ]; then
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}"
 [ "$buildOnly" -eq 0 ] || exit 0
 "$fz/fuzz_make_seeds" "$fz/corpus" "${want[@]}"
@@ -60,7 +65,8 @@ run_one() {
   mkdir -p "$fz/work/$h"
   rm -f "$fz/artifacts/$h-"*
   local rc=0
-  ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" "$fz/fuzz_$h" -max_total_time="$seconds" \
+  ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" \
+  LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/fuzz/lsan.supp}" "$fz/fuzz_$h" -max_total_time="$seconds" \
     -rss_limit_mb=2048 -timeout=30 -max_len="${!v}" -print_final_stats=1 \
     -artifact_prefix="$fz/artifacts/$h-" "$fz/work/$h" "${inputs[@]}" >"$fz/logs/$h.log" 2>&1 || rc=$?
   echo "$rc" >"$fz/logs/$h.rc"
@@ -73,6 +79,7 @@ for h in "${want[@]}"; do
   if [ "$running" -ge "$jobs" ]; then wait -n || true; running=$((running - 1)); fi
 done
 wait || true
+fi
 
 status=0
 printf '%-8s %10s %8s %8s %12s %9s  %s\n' harness execs cov ft corpus findings result
