@@ -42,6 +42,13 @@ else()
     return()
 endif()
 
+if(TETCAST_FUZZ)
+    # Third-party header code left uninstrumented, with the reasons (ubsan_ignorelist.txt).
+    set_source_files_properties(${PROJECT_SOURCE_DIR}/importers/tetcast/import/vdb_volume.cpp
+        TARGET_DIRECTORY tetcast_vdb PROPERTIES COMPILE_OPTIONS
+        "-fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/ubsan_ignorelist.txt")
+endif()
+
 set(_corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 set(_artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)
 file(MAKE_DIRECTORY ${_artifacts})

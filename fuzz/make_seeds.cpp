@@ -4,7 +4,7 @@
 /// .node/.ele, example-vdb, EXR) and, for the surface formats tetcast only reads, small
 /// writers here: a cube and an icosphere in every variant the readers take. Small files, so
 /// that libFuzzer's -max_len (fuzz/CMakeLists.txt) covers them. Deterministic: the same
-/// bytes on every run (the EXR and VDB writers store no time).
+/// bytes on every run (the EXR writer stores no time; the VDB's UUID is fixed here).
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -309,6 +309,21 @@ void sceneSeeds(const fs::path& d) {
  "render": {"method": "bunyk", "integrator": "vf"}, "first_frame": -3})");
 }
 
+/// OpenVDB writes a random UUID into every file (36 characters after the magic, the versions
+/// and the offsets flag): a fixed one keeps the seeds, and so the replays' mutations, the same
+/// bytes on every run.
+void fixVdbUuid(const fs::path& file) {
+    std::FILE* fp = std::fopen(file.c_str(), "r+b");
+    char uuid[36];
+    if (!fp || std::fseek(fp, 21, SEEK_SET) != 0 || std::fread(uuid, 1, 36, fp) != 36 ||
+        uuid[8] != '-' || uuid[13] != '-' || uuid[18] != '-' || uuid[23] != '-')
+        fail<IoError>(file.string(), ": no UUID where OpenVDB 10 writes it");
+    const char fixed[] = "00000000-0000-4000-8000-000000000000";
+    if (std::fseek(fp, 21, SEEK_SET) != 0 || std::fwrite(fixed, 1, 36, fp) != 36 ||
+        std::fclose(fp) != 0)
+        fail<IoError>(file.string(), ": cannot write");
+}
+
 void vdbSeeds(const fs::path& d) {
     // Coarse voxels: a VDB's size is its leaves (512 voxels each), so these stay at 20-40 KB.
     ExampleVdbOptions o;
@@ -318,6 +333,7 @@ void vdbSeeds(const fs::path& d) {
     o.kind = ExampleVdbKind::Cloud;
     o.voxelSize = 0.7;
     writeExampleVdb((d / "cloud.vdb").string(), o);
+    for (const char* f : {"smoke.vdb", "cloud.vdb"}) fixVdbUuid(d / f);
 }
 
 void exrSeeds(const fs::path& d) {
