@@ -12,6 +12,7 @@
 #include <tetcast/core/parallel.h>
 
 #include "lattice_key.h"
+#include "voxel_split_reference.h"
 
 namespace tetcast {
 namespace {
@@ -219,6 +220,9 @@ struct BisectionMesh::Impl {
     /// fiveSplit orders them).
     std::uint8_t regionMask(const Pt& centre) const;
     void addWithParents(const Pt& centre);
+    /// Splits the 2-voxel cube holding this one-voxel Kuhn tet down to one voxel everywhere, so
+    /// that it becomes 8 5-splits (the interpolant measure). False if it already was.
+    bool forceVoxelCube(const Leaf& t);
     void sweep();
     void run();
     /// Drops merged cubes that no longer hold their 48 Kuhn tets (their tets go back to the
@@ -334,6 +338,26 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
                         return false;
                 }
             }
+        if (!tolerance.interpolant) continue;
+        // Between the samples: the voxel split's tets this one cuts, at their outer corners.
+        vdb_reference::I3 vox[4];
+        for (int c = 0; c < 4; ++c)
+            for (std::size_t a = 0; a < 3; ++a)
+                vox[c][a] = (p[c][a] - kBias) / unit + kShift[a];
+        const bool ok =
+            vdb_reference::forEachOutsideReferenceCorner(vox, [&](const vdb_reference::I3& q) {
+                const std::int64_t x = kBias + (q[0] - kShift[0]) * unit,
+                                   y = kBias + (q[1] - kShift[1]) * unit,
+                                   z = kBias + (q[2] - kShift[2]) * unit;
+                const double lin =
+                    (double(tet.at(0, x, y, z)) * f[0] + double(tet.at(1, x, y, z)) * f[1] +
+                     double(tet.at(2, x, y, z)) * f[2] + double(tet.at(3, x, y, z)) * f[3]) *
+                    inv;
+                const double v = voxelValue(g, q[0] - kShift[0] - boxLo[0],
+                                            q[1] - kShift[1] - boxLo[1], q[2] - kShift[2] - boxLo[2]);
+                return tolerance.tf ? tolerance.error(lin, v, h) <= tol : std::abs(lin - v) <= tol;
+            });
+        if (!ok) return false;
     }
     return true;
 }
@@ -390,8 +414,27 @@ TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
             return withinTolerance(corners(t)) ? TestResult::PassBeyond : TestResult::Fail;
         }
     }
-    if (!refinable(t)) return TestResult::Pass;
+    // A one-voxel tet holds no sample but its corners; between them it may still differ from
+    // the voxel split (a Kuhn split of the cell, not its 5-split).
+    if (!refinable(t) && !tolerance.interpolant) return TestResult::Pass;
     return withinTolerance(corners(t)) ? TestResult::Pass : TestResult::Fail;
+}
+
+bool BisectionMesh::Impl::forceVoxelCube(const Leaf& t) {
+    // The 2-voxel cube's centre, face centres and edge midpoints: split, they leave its 48
+    // one-voxel Kuhn tets, which merge into the voxel split's 5-splits.
+    const Pt c = unpack(cubeOf(t, unit));
+    bool added = false;
+    for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz) {
+                if (dx != 0 && dy != 0 && dz != 0) continue;
+                const Pt q{c[0] + dx * unit, c[1] + dy * unit, c[2] + dz * unit};
+                if (split.contains(pack(q))) continue;
+                addWithParents(q);
+                added = true;
+            }
+    return added;
 }
 
 std::array<std::array<Pt, 4>, 40> BisectionMesh::Impl::fiveSplit(const Pt& centre,
@@ -569,6 +612,9 @@ void BisectionMesh::Impl::run() {
                 drop[id] = 1;
             } else if (result[i] == TestResult::PassBeyond) {
                 state[id] = kKeptBeyond;
+            } else if (result[i] == TestResult::Fail && !refinable(t) &&
+                       !mergedSet.contains(cubeOf(t, unit)) && forceVoxelCube(t)) {
+                added = true;
             } else if (result[i] == TestResult::Pass || !refinable(t) ||
                        (voxelKuhn(t) && mergedSet.contains(cubeOf(t, unit)))) {
                 state[id] = kKept;

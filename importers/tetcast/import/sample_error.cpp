@@ -9,6 +9,8 @@
 #include <tetcast/core/parallel.h>
 #include <tetcast/import/vdb_volume.h>
 
+#include "voxel_split_reference.h"
+
 namespace tetcast {
 
 double SampleTolerance::error(double interpolated, double v, double h) const {
@@ -100,38 +102,67 @@ SampleError measureSampleError(const TetMesh& mesh, const std::vector<const VdbS
                     const std::int64_t k0 = std::int64_t(std::ceil(lo.z - 1e-6)),
                                        k1 = std::int64_t(std::floor(hi.z + 1e-6));
                     bool tetOver = false;
+                    // One lattice point: the linear function there (barycentric weights, outside
+                    // the tet too) against the sample.
+                    auto measure = [&](std::int64_t i, std::int64_t j, std::int64_t k,
+                                       const double (&w)[4]) {
+                        const VoxelCoord v{std::int32_t(i), std::int32_t(j), std::int32_t(k)};
+                        for (std::size_t g = 0; g < grids.size(); ++g) {
+                            if (!tol.measured(g)) continue;
+                            const std::vector<double>& f = *fields[g];
+                            double lin = 0.0;
+                            for (int m = 0; m < 4; ++m)
+                                lin += w[m] * f[std::size_t(t[std::size_t(m)])];
+                            const double truth =
+                                same[g] ? samplers[g].voxel(v)
+                                        : samplers[g].sample(lattice.indexToWorld(
+                                              Vec3d(double(i), double(j), double(k))));
+                            const double err = tol.error(lin, truth, h);
+                            const double ratio = err / tol.of(g);
+                            ++out.samples;
+                            out.sumSq += err * err;
+                            out.max = std::max(out.max, err);
+                            out.maxRatio = std::max(out.maxRatio, ratio);
+                            if (ratio > 1.0) {
+                                ++out.over;
+                                tetOver = true;
+                            }
+                        }
+                    };
+                    auto weights = [&](std::int64_t i, std::int64_t j, std::int64_t k,
+                                       double (&w)[4]) {
+                        const Vec3d q = Vec3d(double(i), double(j), double(k)) - p[0];
+                        w[1] = dot(r1, q);
+                        w[2] = dot(r2, q);
+                        w[3] = dot(r3, q);
+                        w[0] = 1.0 - w[1] - w[2] - w[3];
+                    };
                     for (std::int64_t i = i0; i <= i1; ++i)
                         for (std::int64_t j = j0; j <= j1; ++j)
                             for (std::int64_t k = k0; k <= k1; ++k) {
-                                const Vec3d q = Vec3d(double(i), double(j), double(k)) - p[0];
-                                const double w1 = dot(r1, q), w2 = dot(r2, q), w3 = dot(r3, q);
-                                const double w0 = 1.0 - w1 - w2 - w3;
-                                if (w0 < -eps || w1 < -eps || w2 < -eps || w3 < -eps) continue;
-                                const double w[4] = {w0, w1, w2, w3};
-                                const VoxelCoord v{std::int32_t(i), std::int32_t(j),
-                                                   std::int32_t(k)};
-                                for (std::size_t g = 0; g < grids.size(); ++g) {
-                                    if (!tol.measured(g)) continue;
-                                    const std::vector<double>& f = *fields[g];
-                                    double lin = 0.0;
-                                    for (int m = 0; m < 4; ++m)
-                                        lin += w[m] * f[std::size_t(t[std::size_t(m)])];
-                                    const double truth =
-                                        same[g] ? samplers[g].voxel(v)
-                                                : samplers[g].sample(lattice.indexToWorld(
-                                                      Vec3d(double(i), double(j), double(k))));
-                                    const double err = tol.error(lin, truth, h);
-                                    const double ratio = err / tol.of(g);
-                                    ++out.samples;
-                                    out.sumSq += err * err;
-                                    out.max = std::max(out.max, err);
-                                    out.maxRatio = std::max(out.maxRatio, ratio);
-                                    if (ratio > 1.0) {
-                                        ++out.over;
-                                        tetOver = true;
-                                    }
-                                }
+                                double w[4];
+                                weights(i, j, k, w);
+                                if (w[0] < -eps || w[1] < -eps || w[2] < -eps || w[3] < -eps)
+                                    continue;
+                                measure(i, j, k, w);
                             }
+                    // Between the samples (lattice corners only): the voxel split's tets it cuts.
+                    vdb_reference::I3 corner[4];
+                    bool onLattice = tol.interpolant;
+                    for (int ci = 0; ci < 4 && onLattice; ++ci)
+                        for (std::size_t a = 0; a < 3; ++a) {
+                            const double r = std::round(p[ci][a]);
+                            onLattice = onLattice && std::abs(p[ci][a] - r) < 1e-6;
+                            corner[ci][a] = std::int64_t(r);
+                        }
+                    if (onLattice)
+                        vdb_reference::forEachOutsideReferenceCorner(
+                            corner, [&](const vdb_reference::I3& q) {
+                                double w[4];
+                                weights(q[0], q[1], q[2], w);
+                                measure(q[0], q[1], q[2], w);
+                                return true;
+                            });
                     if (tetOver) ++out.tetsOver;
                 }
             }

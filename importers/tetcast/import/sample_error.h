@@ -39,6 +39,11 @@ struct SampleTolerance {
     const TransferFunction* tf = nullptr;
     std::size_t tfGrid = 0;
     double tfTolerance = 0.0;
+    /// Also bound the difference to the voxel split's interpolation between the samples: the
+    /// tet's linear function, extended, against the samples at the corners of every voxel-split
+    /// tet its interior meets (the two differ linearly on each such piece, so these corners
+    /// bound it everywhere in the tet). What a ray sees; on with a transfer function.
+    bool interpolant = false;
 
     static SampleTolerance values(std::vector<double> perGrid) {
         SampleTolerance t;
@@ -66,8 +71,9 @@ struct SampleError {
     std::size_t tetsOver = 0;     ///< Tets with a sample over the tolerance.
 };
 
-/// Measures every lattice point of the first grid's lattice inside or on each tet, for every
-/// measured grid; `fields[g]` are the mesh's point values of grid g. Grids on another lattice are
+/// Measures every lattice point of the first grid's lattice inside or on each tet (and, with
+/// tolerance.interpolant, the corners of the voxel split's tets it meets), for every measured
+/// grid; `fields[g]` are the mesh's point values of grid g. Grids on another lattice are
 /// measured at the first grid's lattice points against their trilinear value. Parallel; the
 /// result is the same for any thread count.
 /// @throws ValueError if a field's size is not the mesh's vertex count.

@@ -234,6 +234,8 @@ SampleTolerance resolveTolerance(const VdbToTetOptions& o,
             fail<ValueError>(path, ": the transfer function's field '", field,
                              "' is not among the grids converted (use --sample or --grid)");
         t.tf = &*o.transferFunction;
+        // A ray sees the interpolation everywhere, not only at the samples.
+        t.interpolant = true;
         t.tfGrid = g;
         // Relative: of the largest opacity or premultiplied colour a ray through one voxel cell
         // (its diagonal) can see, the measure's range at the voxel split's scale.
