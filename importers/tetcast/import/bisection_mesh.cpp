@@ -135,7 +135,8 @@ class KeySet {
 /// same samples).
 constexpr std::int64_t kShift[3] = {1, 0, 0};
 
-enum class TestResult : std::uint8_t { Empty, Pass, PassBeyond, Fail };
+/// FailInside: over the tolerance, every cell it meets in the region (so are its children's).
+enum class TestResult : std::uint8_t { Empty, Pass, PassBeyond, Fail, FailInside };
 /// Leaf states: not tested (region unknown), not tested but inside the region, kept (inside),
 /// kept though it also covers cells outside the region.
 enum : std::uint8_t { kUntested = 0, kUntestedInside = 1, kKept = 2, kKeptBeyond = 3 };
@@ -306,8 +307,20 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
     for (std::size_t g = 0; g < grids.size(); ++g) {
         if (!tolerance.measured(g)) continue;
         const double tol = tolerance.of(g);
+        const double sure = tolerance.surelyWithin(g, h);
+        auto within = [&](double lin, double v) {
+            const double d = std::abs(lin - v);
+            return d <= sure || (tolerance.tf ? tolerance.error(lin, v, h) <= tol : d <= tol);
+        };
         double f[4];
         for (int c = 0; c < 4; ++c) f[c] = latticeValue(g, p[c]);
+        {
+            // The refinement edge's midpoint first: where a tet that fails usually does.
+            const Pt m{(p[0][0] + p[1][0]) / 2, (p[0][1] + p[1][1]) / 2, (p[0][2] + p[1][2]) / 2};
+            if ((m[0] - kBias) % unit == 0 && (m[1] - kBias) % unit == 0 &&
+                (m[2] - kBias) % unit == 0 && !within(0.5 * (f[0] + f[1]), latticeValue(g, m)))
+                return false;
+        }
         for (std::int64_t i = firstLattice(tet.lo[0]); kBias + i * unit <= tet.hi[0]; ++i)
             for (std::int64_t j = firstLattice(tet.lo[1]); kBias + j * unit <= tet.hi[1]; ++j) {
                 const std::int64_t x = kBias + i * unit, y = kBias + j * unit;
@@ -334,8 +347,7 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
                          double(a[2] + bz[2] * dz) * f[2] + double(a[3] + bz[3] * dz) * f[3]) *
                         inv;
                     const double v = voxelValue(g, vx, vy, k - boxLo[2]);
-                    if (tolerance.tf ? tolerance.error(lin, v, h) > tol : std::abs(lin - v) > tol)
-                        return false;
+                    if (!within(lin, v)) return false;
                 }
             }
         if (!tolerance.interpolant) continue;
@@ -355,7 +367,7 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
                     inv;
                 const double v = voxelValue(g, q[0] - kShift[0] - boxLo[0],
                                             q[1] - kShift[1] - boxLo[1], q[2] - kShift[2] - boxLo[2]);
-                return tolerance.tf ? tolerance.error(lin, v, h) <= tol : std::abs(lin - v) <= tol;
+                return within(lin, v);
             });
         if (!ok) return false;
     }
@@ -417,7 +429,7 @@ TestResult BisectionMesh::Impl::test(const Leaf& t, bool knownInside) const {
     // A one-voxel tet holds no sample but its corners; between them it may still differ from
     // the voxel split (a Kuhn split of the cell, not its 5-split).
     if (!refinable(t) && !tolerance.interpolant) return TestResult::Pass;
-    return withinTolerance(corners(t)) ? TestResult::Pass : TestResult::Fail;
+    return withinTolerance(corners(t)) ? TestResult::Pass : TestResult::FailInside;
 }
 
 bool BisectionMesh::Impl::forceVoxelCube(const Leaf& t) {
@@ -612,13 +624,14 @@ void BisectionMesh::Impl::run() {
                 drop[id] = 1;
             } else if (result[i] == TestResult::PassBeyond) {
                 state[id] = kKeptBeyond;
-            } else if (result[i] == TestResult::Fail && !refinable(t) &&
+            } else if (result[i] >= TestResult::Fail && !refinable(t) &&
                        !mergedSet.contains(cubeOf(t, unit)) && forceVoxelCube(t)) {
                 added = true;
             } else if (result[i] == TestResult::Pass || !refinable(t) ||
                        (voxelKuhn(t) && mergedSet.contains(cubeOf(t, unit)))) {
                 state[id] = kKept;
             } else {
+                if (result[i] == TestResult::FailInside) state[id] = kUntestedInside;
                 addWithParents(midpoint(t));
                 added = true;
             }

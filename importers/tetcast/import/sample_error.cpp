@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
@@ -19,6 +20,28 @@ double SampleTolerance::error(double interpolated, double v, double h) const {
     const double alphaA = -std::expm1(-a.sigma * h), alphaB = -std::expm1(-b.sigma * h);
     return std::max({std::abs(alphaA - alphaB), std::abs(a.r * alphaA - b.r * alphaB),
                      std::abs(a.g * alphaA - b.g * alphaB), std::abs(a.b * alphaA - b.b * alphaB)});
+}
+
+double SampleTolerance::surelyWithin(std::size_t g, double h) const {
+    if (!tf) return of(g);
+    // |d alpha| <= h |d sigma| and |d(c alpha)| <= alpha |dc| + c |d alpha|, alpha <= sigma h.
+    const auto& v = tf->values();
+    const auto& s = tf->samples();
+    double sigmaSlope = 0.0, colourSlope = 0.0;
+    for (std::size_t k = 1; k < v.size(); ++k) {
+        const double w = v[k] - v[k - 1];
+        const double ds = std::abs(s[k].sigma - s[k - 1].sigma);
+        const double dc = std::max({std::abs(s[k].r - s[k - 1].r), std::abs(s[k].g - s[k - 1].g),
+                                    std::abs(s[k].b - s[k - 1].b)});
+        if (ds == 0 && dc == 0) continue;
+        if (!(w > 0)) return 0.0;
+        sigmaSlope = std::max(sigmaSlope, ds / w);
+        colourSlope = std::max(colourSlope, dc / w);
+    }
+    const double alphaMax = std::min(1.0, tf->maxSigma() * h);
+    const double lipschitz =
+        std::max(1.0, tf->maxColour()) * h * sigmaSlope + colourSlope * alphaMax;
+    return lipschitz > 0 ? tfTolerance / lipschitz * (1.0 - 1e-9) : std::numeric_limits<double>::infinity();
 }
 
 SampleTolerance SampleTolerance::scaled(double factor) const {

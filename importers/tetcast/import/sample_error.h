@@ -57,6 +57,10 @@ struct SampleTolerance {
     double of(std::size_t g) const { return tf ? tfTolerance : absolute[g]; }
     /// The error of one sample: true value v, interpolated l, tet size h (world units).
     double error(double interpolated, double v, double h) const;
+    /// A value difference |interpolated - v| at or below which error() is within of(g) for a
+    /// tet of size h: of(g) itself without a transfer function, else of(g) over the function's
+    /// Lipschitz bound (0 where it has a jump). Lets a test skip the function where it can.
+    double surelyWithin(std::size_t g, double h) const;
     /// Every grid's tolerance, loosened by a factor (how the tet cap is met, reported).
     SampleTolerance scaled(double factor) const;
 };
