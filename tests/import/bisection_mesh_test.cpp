@@ -291,19 +291,134 @@ TEST_F(Bisection, TransferFunctionMeasureAndTransparentRegion) {
 }
 
 TEST_F(Bisection, DeterministicForAnyThreadCount) {
-    VdbToTetOptions o = bisection(0.03);
-    o.threads = 1;
-    VdbToTetReport r1, r2;
-    const TetMesh a = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &r1);
-    o.threads = 2;
-    const TetMesh b = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &r2);
-    ASSERT_EQ(a.points.size(), b.points.size());
-    ASSERT_EQ(a.tets, b.tets);
-    for (std::size_t i = 0; i < a.points.size(); ++i) ASSERT_TRUE(a.points[i] == b.points[i]);
-    EXPECT_EQ(a.findField("density")->values, b.findField("density")->values);
-    EXPECT_EQ(r1.maxError, r2.maxError);
-    EXPECT_EQ(r1.rmsError, r2.rmsError);
-    EXPECT_EQ(r1.errorSamples, r2.errorSamples);
+    // The sample measure, and the transfer function's (with the interpolant between samples).
+    for (const bool tf : {false, true}) {
+        SCOPED_TRACE(tf);
+        VdbToTetOptions o = bisection(0.03);
+        if (tf) {
+            o.transferFunction =
+                tetcast::TransferFunction({0.1, 1.0}, {{0, 0, 0, 0}, {1.0, 0.8, 0.5, 30.0}});
+            o.tolerance = tetcast::parseVdbTolerance("1%");
+        }
+        o.threads = 1;
+        VdbToTetReport r1, r2;
+        const TetMesh a = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &r1);
+        o.threads = 2;
+        const TetMesh b = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &r2);
+        ASSERT_EQ(a.points.size(), b.points.size());
+        ASSERT_EQ(a.tets, b.tets);
+        for (std::size_t i = 0; i < a.points.size(); ++i) ASSERT_TRUE(a.points[i] == b.points[i]);
+        EXPECT_EQ(a.findField("density")->values, b.findField("density")->values);
+        EXPECT_EQ(r1.maxError, r2.maxError);
+        EXPECT_EQ(r1.rmsError, r2.rmsError);
+        EXPECT_EQ(r1.errorSamples, r2.errorSamples);
+    }
+}
+
+/// The voxel split's interpolation at index-space point x: its cell's 5-split (central tet on
+/// the odd corners where the cell's lower corner sums to an odd number), written out here.
+double voxelSplitValue(tetcast::VdbSampler& s, const Vec3d& x) {
+    static const int even5[5][4] = {
+        {0, 1, 2, 4}, {1, 2, 3, 7}, {1, 4, 5, 7}, {2, 4, 6, 7}, {1, 2, 4, 7}};
+    static const int odd5[5][4] = {
+        {0, 1, 3, 5}, {0, 2, 3, 6}, {0, 4, 5, 6}, {3, 5, 6, 7}, {0, 3, 5, 6}};
+    const long c[3] = {long(std::floor(x.x)), long(std::floor(x.y)), long(std::floor(x.z))};
+    const bool odd = ((c[0] + c[1] + c[2]) & 1) != 0;
+    double best = -1e300, value = 0.0;
+    for (const auto& t : odd ? odd5 : even5) {
+        Vec3d p[4];
+        double f[4];
+        for (int k = 0; k < 4; ++k) {
+            const int d = t[k];
+            const std::int32_t v[3] = {std::int32_t(c[0] + (d & 1)),
+                                       std::int32_t(c[1] + ((d >> 1) & 1)),
+                                       std::int32_t(c[2] + ((d >> 2) & 1))};
+            p[k] = {double(v[0]), double(v[1]), double(v[2])};
+            f[k] = s.voxel({v[0], v[1], v[2]});
+        }
+        const double vol = tetcast::dot(p[1] - p[0], tetcast::cross(p[2] - p[0], p[3] - p[0]));
+        double w[4], lin = 0.0, worst = 1e300;
+        for (int k = 0; k < 4; ++k) {
+            Vec3d r[4] = {p[0], p[1], p[2], p[3]};
+            r[k] = x;
+            w[k] = tetcast::dot(r[1] - r[0], tetcast::cross(r[2] - r[0], r[3] - r[0])) / vol;
+            worst = std::min(worst, w[k]);
+            lin += w[k] * f[k];
+        }
+        // The tet that holds x (the least negative weight, for points on shared faces).
+        if (worst > best) best = worst, value = lin;
+    }
+    return value;
+}
+
+/// Max over random points of every tet (seeded) of |the mesh's interpolation - the voxel
+/// split's|, in value units.
+double errorAgainstVoxelSplit(const TetMesh& m, const tetcast::VdbScalarGrid& g,
+                              const std::vector<double>& values, int pointsPerTet) {
+    tetcast::VdbSampler s = g.sampler();
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    double worst = 0.0;
+    for (const auto& t : m.tets) {
+        for (int n = 0; n < pointsPerTet; ++n) {
+            double w[4], sum = 0.0;
+            for (double& x : w) sum += (x = -std::log(u(rng) + 1e-300));
+            Vec3d x{};
+            double lin = 0.0;
+            for (int k = 0; k < 4; ++k) {
+                x += g.worldToIndex(m.points[std::size_t(t[std::size_t(k)])]) * (w[k] / sum);
+                lin += w[k] / sum * values[std::size_t(t[std::size_t(k)])];
+            }
+            worst = std::max(worst, std::abs(lin - voxelSplitValue(s, x)));
+        }
+    }
+    return worst;
+}
+
+TEST_F(Bisection, InterpolantMeasureBoundsTheVoxelSplitBetweenTheSamples) {
+    // The cloud's soft edge is a few voxels wide: there, coarse tets and one-voxel Kuhn splits
+    // interpolate between the samples differently from the voxel split's 5-splits.
+    tetcast::VdbFile f(tmpPath("cloud.vdb"));
+    const tetcast::VdbScalarGrid g = f.readScalarGrid("density");
+    tetcast::LatticeRegion region{&g, 0.0, false};
+    region.coverBeyond = true;
+    const double tol = 0.01;
+    auto build = [&](bool interpolant, TetMesh& m, std::vector<double>& v) {
+        tetcast::SampleTolerance t = tetcast::SampleTolerance::values({tol});
+        t.interpolant = interpolant;
+        tetcast::BisectionMesh mesh(region, {&g}, t, 4'000'000);
+        ASSERT_FALSE(mesh.overLimit());
+        tetcast::BisectionParts parts = mesh.build();
+        m.points = parts.points;
+        m.tets = parts.tets;
+        tetcast::VdbSampler s = g.sampler();
+        for (const Vec3d& p : m.points) {
+            const Vec3d x = g.worldToIndex(p);
+            v.push_back(s.voxel({std::int32_t(std::lround(x.x)), std::int32_t(std::lround(x.y)),
+                                 std::int32_t(std::lround(x.z))}));
+        }
+    };
+    TetMesh samples, between;
+    std::vector<double> vs, vb;
+    build(false, samples, vs);
+    build(true, between, vb);
+    // Under the sample measure the interpolation strays from the voxel split's between the
+    // samples; under the interpolant measure it stays within the tolerance everywhere.
+    EXPECT_GT(errorAgainstVoxelSplit(samples, g, vs, 8), 2 * tol);
+    EXPECT_LE(errorAgainstVoxelSplit(between, g, vb, 8), tol * (1 + 1e-6));
+    EXPECT_GT(between.tets.size(), samples.tets.size());
+    VdbToTetReport vox;
+    voxelSplit(tmpPath("cloud.vdb"), &vox);
+    EXPECT_LT(between.tets.size(), vox.tets);
+    // The library's own measure of the result agrees: nothing over, samples between counted.
+    VdbToTetOptions o = bisection(tol);
+    VdbToTetReport rep;
+    o.transferFunction = tetcast::TransferFunction({0.0, 1.0}, {{1, 1, 1, 0}, {1, 1, 1, 40.0}});
+    o.tolerance = tetcast::parseVdbTolerance("1%");
+    tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &rep);
+    EXPECT_EQ(rep.samplesOverTolerance, 0u);
+    EXPECT_LE(rep.maxError, rep.tolerance);
+    EXPECT_LT(rep.tets, rep.voxelSplitTets);
 }
 
 TEST_F(Bisection, RefineKeepsItConforming) {
