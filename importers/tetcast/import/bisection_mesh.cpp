@@ -321,6 +321,27 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
                 (m[2] - kBias) % unit == 0 && !within(0.5 * (f[0] + f[1]), latticeValue(g, m)))
                 return false;
         }
+        // Between the samples: the voxel split's tets this one cuts, at their outer corners
+        // (before the samples inside: for a large tet the cut cells are far fewer).
+        vdb_reference::I3 vox[4];
+        for (int c = 0; c < 4; ++c)
+            for (std::size_t a = 0; a < 3; ++a)
+                vox[c][a] = (p[c][a] - kBias) / unit + kShift[a];
+        const bool ok =
+            !tolerance.interpolant ||
+            vdb_reference::forEachOutsideReferenceCorner(vox, [&](const vdb_reference::I3& q) {
+                const std::int64_t x = kBias + (q[0] - kShift[0]) * unit,
+                                   y = kBias + (q[1] - kShift[1]) * unit,
+                                   z = kBias + (q[2] - kShift[2]) * unit;
+                const double lin =
+                    (double(tet.at(0, x, y, z)) * f[0] + double(tet.at(1, x, y, z)) * f[1] +
+                     double(tet.at(2, x, y, z)) * f[2] + double(tet.at(3, x, y, z)) * f[3]) *
+                    inv;
+                const double v = voxelValue(g, q[0] - kShift[0] - boxLo[0],
+                                            q[1] - kShift[1] - boxLo[1], q[2] - kShift[2] - boxLo[2]);
+                return within(lin, v);
+            });
+        if (!ok) return false;
         for (std::int64_t i = firstLattice(tet.lo[0]); kBias + i * unit <= tet.hi[0]; ++i)
             for (std::int64_t j = firstLattice(tet.lo[1]); kBias + j * unit <= tet.hi[1]; ++j) {
                 const std::int64_t x = kBias + i * unit, y = kBias + j * unit;
@@ -350,26 +371,6 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
                     if (!within(lin, v)) return false;
                 }
             }
-        if (!tolerance.interpolant) continue;
-        // Between the samples: the voxel split's tets this one cuts, at their outer corners.
-        vdb_reference::I3 vox[4];
-        for (int c = 0; c < 4; ++c)
-            for (std::size_t a = 0; a < 3; ++a)
-                vox[c][a] = (p[c][a] - kBias) / unit + kShift[a];
-        const bool ok =
-            vdb_reference::forEachOutsideReferenceCorner(vox, [&](const vdb_reference::I3& q) {
-                const std::int64_t x = kBias + (q[0] - kShift[0]) * unit,
-                                   y = kBias + (q[1] - kShift[1]) * unit,
-                                   z = kBias + (q[2] - kShift[2]) * unit;
-                const double lin =
-                    (double(tet.at(0, x, y, z)) * f[0] + double(tet.at(1, x, y, z)) * f[1] +
-                     double(tet.at(2, x, y, z)) * f[2] + double(tet.at(3, x, y, z)) * f[3]) *
-                    inv;
-                const double v = voxelValue(g, q[0] - kShift[0] - boxLo[0],
-                                            q[1] - kShift[1] - boxLo[1], q[2] - kShift[2] - boxLo[2]);
-                return within(lin, v);
-            });
-        if (!ok) return false;
     }
     return true;
 }
