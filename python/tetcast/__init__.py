@@ -68,7 +68,8 @@ if HAVE_VDB2TET:
             threads: threads for sampling and error measurement (0 = all cores).
             progress: callable(fraction in [0, 1]) called as the conversion goes.
             transfer_function: a scene (dict or file path): measure the error after its
-                transfer function on its field, and end the region where it is transparent.
+                transfer function on its field, at the samples and between them against the
+                voxel split's interpolation, and end the region where it is transparent.
 
         A conversion that hits max_tets or leaves samples over the tolerance warns
         (tetcast.ConversionWarning) with the achieved max error and the count; the report has

@@ -123,9 +123,11 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
             r.tetgenRuns == 1 ? "" : "s");
     std::printf(")%s\n", r.capped ? ", stopped at the tet cap" : "");
     std::printf(
-        "  error at the VDB's samples (%s): max %.3g, rms %.3g over %zu samples (tolerance %s = "
+        "  error at the VDB's samples (%s%s): max %.3g, rms %.3g over %zu samples (tolerance %s = "
         "%.3g, %zu samples over)\n",
-        r.measure.c_str(), r.maxError, r.rmsError, r.errorSamples, r.toleranceText.c_str(),
+        r.measure.c_str(),
+        r.measure == "samples after the transfer function" ? ", and between them" : "",
+        r.maxError, r.rmsError, r.errorSamples, r.toleranceText.c_str(),
         r.tolerance, r.samplesOverTolerance);
     std::printf("  volume %.6g, %.2f s, peak memory %.0f MiB\n", r.volume, r.seconds,
                 double(peakRssBytes()) / (1024.0 * 1024.0));
@@ -152,7 +154,8 @@ void addVdb2TetCommand(CLI::App& app) {
                     "the most a ray through one voxel cell sees)")
         ->capture_default_str();
     cmd->add_option("--transfer-function", a->transferFunction,
-                    "Scene file: measure the error after its transfer function (on its field) "
+                    "Scene file: measure the error after its transfer function (on its field), "
+                    "at the samples and between them against the voxel split's interpolation, "
                     "and end the region where it is transparent (adaptive, cells boundary)");
     cmd->add_option("--max-tets", a->maxTets, "Cap on the tet count")->capture_default_str();
     cmd->add_option("--adaptivity", a->adaptivity, "Boundary mesh adaptivity in [0, 1]")

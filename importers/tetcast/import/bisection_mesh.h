@@ -24,7 +24,10 @@
 /// has zero error, as the voxel split. A tet is kept when every cell its interior meets touches
 /// the region (the cells `--mode voxels` splits; with a transfer function, only those where it
 /// is not transparent over the cell's values) and its linear interpolation is within the
-/// tolerance (sample_error.h) at every lattice point in it. Where a cube's 8 sub-cubes are all
+/// tolerance (sample_error.h) at every lattice point in it (with SampleTolerance::interpolant,
+/// also against the voxel split's interpolation between them; a one-voxel Kuhn tet that misses
+/// it has its 2-voxel cube split to one voxel everywhere, which then becomes the voxel split's
+/// own 5-splits). Where a cube's 8 sub-cubes are all
 /// split into their 6 Kuhn tets, their outer faces carry the diagonals an even-parity 5-split of
 /// each sub-cube has too, so the 48 tets are replaced by 40 (8 5-splits, central tet on the even
 /// corners) when those pass the same test (always, for one-voxel cubes: the voxel split's

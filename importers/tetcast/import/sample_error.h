@@ -16,7 +16,12 @@
 /// of value v interpolated as l, in a tet whose longest edge is h (world units), is
 /// max(|a(l) - a(v)|, max over r, g, b of |c(l) a(l) - c(v) a(v)|), a(x) = 1 - exp(-sigma(x) h):
 /// the opacity and the premultiplied colour of a ray crossing the tet at that value, so value
-/// ranges the transfer function makes transparent or flat cost nothing.
+/// ranges the transfer function makes transparent or flat cost nothing. With
+/// SampleTolerance::interpolant (vdb2tet sets it with a transfer function) the measure also
+/// visits the corners of the voxel split's tets that a tet cuts, against the tet's linear
+/// function extended there: a ray sees the interpolation between the samples too, and this
+/// bounds its difference to the voxel split's everywhere in the tet (in value units exactly;
+/// after the transfer function, at those corners).
 #include <cstddef>
 #include <cstdint>
 #include <functional>

@@ -20,8 +20,9 @@
 /// fog at the default cutoff) covers the same cells by longest-edge bisection of lattice cubes
 /// (bisection_mesh.h), never below one voxel; it never makes more tets than the voxel split
 /// (where it would, the voxel split is returned). With a transfer function the error is
-/// measured after it (opacity and premultiplied colour across the tet) and the region ends where
-/// it is transparent. The surface boundary (a level set, or fog at a cutoff; needs TetGen)
+/// measured after it (opacity and premultiplied colour across the tet), at the samples and
+/// between them against the voxel split's interpolation (what a ray sees), and the region ends
+/// where it is transparent. The surface boundary (a level set, or fog at a cutoff; needs TetGen)
 /// meshes between the region's boundary surface and lattice blocks with TetGen, refined by the
 /// older trilinear measure; its result is measured and reported the same way. Positions are
 /// world space (the grid's transform).
