@@ -18,6 +18,7 @@ with --plot (matplotlib).
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -36,14 +37,23 @@ def run(cmd):
     return p
 
 
+def children_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def convert(tool, vdb, out, repeats, extra):
-    runs, warn = [], ""
+    runs, warn, cpu = [], "", []
     for _ in range(repeats):
+        c0 = children_cpu()
         p = run([tool, "vdb2tet", vdb, out, "--json", "--quiet"] + extra)
+        cpu.append(children_cpu() - c0)
         runs.append(json.loads(p.stdout))
         warn = p.stderr.strip()
     first = dict(runs[0])
     first["seconds"] = statistics.median(r["seconds"] for r in runs)
+    # Whole-process CPU seconds (user + system): steadier than wall time on a loaded machine.
+    first["cpu_seconds"] = statistics.median(cpu)
     first["peak_rss_mib"] = statistics.median(r["peak_rss_bytes"] for r in runs) / 2**20
     first["warning"] = warn
     return first
@@ -134,16 +144,19 @@ def main():
                              "ratio": vox["tets"] / r["tets"], "img_max": imax,
                              "img_mean": imean,
                              "time_ratio": r["seconds"] / vox["seconds"],
+                             "cpu_ratio": r["cpu_seconds"] / vox["cpu_seconds"],
                              "rss_ratio": r["peak_rss_mib"] / vox["peak_rss_mib"]})
         print(f"done {name}", file=sys.stderr, flush=True)
     print("| volume | mode | TF | tets | voxels/this | max sample err | samples over | "
-          "time s | x voxels' | peak RSS MiB | x voxels' | image max | image mean |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "time s | x voxels' | CPU s | x voxels' | peak RSS MiB | x voxels' | image max "
+          "| image mean |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['volume']} | {r['mode']} | {'yes' if r['tf'] else 'no'} | {r['tets']} "
               f"| **{r['ratio']:.2f}x** | {r['max_error']:.3g} ({r['measure']}) "
               f"| {r['samples_over_tolerance']} | {r['seconds']:.2f} "
-              f"| {r.get('time_ratio', 1):.2f} | {r['peak_rss_mib']:.0f} "
+              f"| {r.get('time_ratio', 1):.2f} | {r['cpu_seconds']:.2f} "
+              f"| {r.get('cpu_ratio', 1):.2f} | {r['peak_rss_mib']:.0f} "
               f"| {r.get('rss_ratio', 1):.2f} | {r['img_max']:.2e} | {r['img_mean']:.2e} |")
     if a.json_out:
         with open(a.json_out, "w") as f:
