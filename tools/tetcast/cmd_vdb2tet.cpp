@@ -126,9 +126,8 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
         "  error at the VDB's samples (%s%s): max %.3g, rms %.3g over %zu samples (tolerance %s = "
         "%.3g, %zu samples over)\n",
         r.measure.c_str(),
-        r.measure == "samples after the transfer function" ? ", and between them" : "",
-        r.maxError, r.rmsError, r.errorSamples, r.toleranceText.c_str(),
-        r.tolerance, r.samplesOverTolerance);
+        r.measure == "samples after the transfer function" ? ", and between them" : "", r.maxError,
+        r.rmsError, r.errorSamples, r.toleranceText.c_str(), r.tolerance, r.samplesOverTolerance);
     std::printf("  volume %.6g, %.2f s, peak memory %.0f MiB\n", r.volume, r.seconds,
                 double(peakRssBytes()) / (1024.0 * 1024.0));
 }

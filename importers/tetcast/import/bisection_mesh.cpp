@@ -325,8 +325,7 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
         // (before the samples inside: for a large tet the cut cells are far fewer).
         vdb_reference::I3 vox[4];
         for (int c = 0; c < 4; ++c)
-            for (std::size_t a = 0; a < 3; ++a)
-                vox[c][a] = (p[c][a] - kBias) / unit + kShift[a];
+            for (std::size_t a = 0; a < 3; ++a) vox[c][a] = (p[c][a] - kBias) / unit + kShift[a];
         const bool ok =
             !tolerance.interpolant ||
             vdb_reference::forEachOutsideReferenceCorner(vox, [&](const vdb_reference::I3& q) {
@@ -337,8 +336,9 @@ bool BisectionMesh::Impl::withinTolerance(const std::array<Pt, 4>& corners) cons
                     (double(tet.at(0, x, y, z)) * f[0] + double(tet.at(1, x, y, z)) * f[1] +
                      double(tet.at(2, x, y, z)) * f[2] + double(tet.at(3, x, y, z)) * f[3]) *
                     inv;
-                const double v = voxelValue(g, q[0] - kShift[0] - boxLo[0],
-                                            q[1] - kShift[1] - boxLo[1], q[2] - kShift[2] - boxLo[2]);
+                const double v =
+                    voxelValue(g, q[0] - kShift[0] - boxLo[0], q[1] - kShift[1] - boxLo[1],
+                               q[2] - kShift[2] - boxLo[2]);
                 return within(lin, v);
             });
         if (!ok) return false;

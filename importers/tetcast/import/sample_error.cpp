@@ -41,7 +41,8 @@ double SampleTolerance::surelyWithin(std::size_t g, double h) const {
     const double alphaMax = std::min(1.0, tf->maxSigma() * h);
     const double lipschitz =
         std::max(1.0, tf->maxColour()) * h * sigmaSlope + colourSlope * alphaMax;
-    return lipschitz > 0 ? tfTolerance / lipschitz * (1.0 - 1e-9) : std::numeric_limits<double>::infinity();
+    return lipschitz > 0 ? tfTolerance / lipschitz * (1.0 - 1e-9)
+                         : std::numeric_limits<double>::infinity();
 }
 
 SampleTolerance SampleTolerance::scaled(double factor) const {
@@ -128,7 +129,7 @@ SampleError measureSampleError(const TetMesh& mesh, const std::vector<const VdbS
                     // One lattice point: the linear function there (barycentric weights, outside
                     // the tet too) against the sample.
                     auto measure = [&](std::int64_t i, std::int64_t j, std::int64_t k,
-                                       const double (&w)[4]) {
+                                       const double(&w)[4]) {
                         const VoxelCoord v{std::int32_t(i), std::int32_t(j), std::int32_t(k)};
                         for (std::size_t g = 0; g < grids.size(); ++g) {
                             if (!tol.measured(g)) continue;
@@ -136,10 +137,10 @@ SampleError measureSampleError(const TetMesh& mesh, const std::vector<const VdbS
                             double lin = 0.0;
                             for (int m = 0; m < 4; ++m)
                                 lin += w[m] * f[std::size_t(t[std::size_t(m)])];
-                            const double truth =
-                                same[g] ? samplers[g].voxel(v)
-                                        : samplers[g].sample(lattice.indexToWorld(
-                                              Vec3d(double(i), double(j), double(k))));
+                            const double truth = same[g]
+                                                     ? samplers[g].voxel(v)
+                                                     : samplers[g].sample(lattice.indexToWorld(
+                                                           Vec3d(double(i), double(j), double(k))));
                             const double err = tol.error(lin, truth, h);
                             const double ratio = err / tol.of(g);
                             ++out.samples;
@@ -153,7 +154,7 @@ SampleError measureSampleError(const TetMesh& mesh, const std::vector<const VdbS
                         }
                     };
                     auto weights = [&](std::int64_t i, std::int64_t j, std::int64_t k,
-                                       double (&w)[4]) {
+                                       double(&w)[4]) {
                         const Vec3d q = Vec3d(double(i), double(j), double(k)) - p[0];
                         w[1] = dot(r1, q);
                         w[2] = dot(r2, q);

@@ -85,7 +85,8 @@ bool forEachOutsideReferenceCorner(const I3 (&t)[4], Fn&& fn) {
         // One of the cell's own 5 tets: the others meet it in faces at most.
         std::uint8_t mine = 0;
         for (const I3& p : t)
-            mine |= std::uint8_t(1u << ((p[0] - lo[0]) | (p[1] - lo[1]) << 1 | (p[2] - lo[2]) << 2));
+            mine |=
+                std::uint8_t(1u << ((p[0] - lo[0]) | (p[1] - lo[1]) << 1 | (p[2] - lo[2]) << 2));
         for (const auto& v : fiveSplitOf(lo))
             if (mine == std::uint8_t((1u << v[0]) | (1u << v[1]) | (1u << v[2]) | (1u << v[3])))
                 return true;
@@ -103,7 +104,8 @@ bool forEachOutsideReferenceCorner(const I3 (&t)[4], Fn&& fn) {
             for (int i = 0; i < 4; ++i) {
                 std::int64_t aMax = 0, aMin = 0;
                 for (int k = 0; k < 4; ++k) {
-                    const std::int64_t v = n[i][0] * (x + (k & 1)) + n[i][1] * (y + (k >> 1)) + d[i];
+                    const std::int64_t v =
+                        n[i][0] * (x + (k & 1)) + n[i][1] * (y + (k >> 1)) + d[i];
                     aMax = k == 0 || v > aMax ? v : aMax;
                     aMin = k == 0 || v < aMin ? v : aMin;
                 }
