@@ -17,6 +17,7 @@ namespace tetcast {
 double SampleTolerance::error(double interpolated, double v, double h) const {
     if (!tf) return std::abs(interpolated - v);
     const TfSample a = (*tf)(interpolated), b = (*tf)(v);
+    if (a.sigma == b.sigma && a.r == b.r && a.g == b.g && a.b == b.b) return 0.0;
     const double alphaA = -std::expm1(-a.sigma * h), alphaB = -std::expm1(-b.sigma * h);
     return std::max({std::abs(alphaA - alphaB), std::abs(a.r * alphaA - b.r * alphaB),
                      std::abs(a.g * alphaA - b.g * alphaB), std::abs(a.b * alphaA - b.b * alphaB)});
