@@ -5,6 +5,11 @@ include(CMakePackageConfigHelpers)
 
 set(TETCAST_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/tetcast)
 install(EXPORT tetcastTargets NAMESPACE tetcast:: DESTINATION ${TETCAST_CMAKE_DIR})
+if(TARGET tetcast_mpi)
+    set(TETCAST_WITH_MPI_COMPONENT ON)
+else()
+    set(TETCAST_WITH_MPI_COMPONENT OFF)
+endif()
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/tetcastConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/tetcastConfig.cmake INSTALL_DESTINATION ${TETCAST_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tetcastConfigVersion.cmake

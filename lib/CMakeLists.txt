@@ -42,8 +42,13 @@ install(TARGETS tetcast_core tetcast_render EXPORT tetcastTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # The public headers only: detail/ folders hold the internals (walk, SIMD lanes, exact
 # predicates, segment weights), which may branch on the ISA and are never installed.
-# tetcast::mpi is not installed, nor its headers.
+# tetcast::mpi's headers only where it is built (and installed: lib/tetcast/mpi/CMakeLists.txt).
+if(TARGET tetcast_mpi)
+    set(_tetcast_no_mpi_headers)
+else()
+    set(_tetcast_no_mpi_headers PATTERN "mpi" EXCLUDE)
+endif()
 install(DIRECTORY tetcast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h"
-        PATTERN "detail" EXCLUDE PATTERN "mpi" EXCLUDE)
+        PATTERN "detail" EXCLUDE ${_tetcast_no_mpi_headers})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/tetcast/core/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tetcast/core)

@@ -31,7 +31,8 @@ for path in sorted(glob.glob(os.path.join(HERE, "results_*.json"))):
         print()
     for r in d["results"]:
         if r.get("experiment") == "speed_pairs":
-            print(f"Speed pairs ({r['grid']}, {r['size']}^2, 2 ranks x 1 thread on 2 pieces "
+            print(f"Speed pairs ({r['grid']}, {r['size']}^2, {r.get('mode', 'pieces')}, "
+                  f"2 ranks x 1 thread on 2 pieces "
                   f"against 1 process x 2 threads, alternated): ratios "
                   f"{', '.join(f'{x:.3f}' for x in r['ratios'])}, median "
                   f"{r['median_ratio']:.3f}\n")

@@ -109,7 +109,7 @@ def run_single(vtu, size, frames, threads, tag):
             "image": out.replace("####", f"{frames:04d}") if frames > 1 else out}
 
 
-def run_mpi(pvtu, size, frames, ranks, threads, tag):
+def run_mpi(pvtu, size, frames, ranks, threads, tag, mode="pieces"):
     d = os.path.join(CACHE, "out")
     sp = scene(pvtu, size, frames, threads, os.path.join(d, f"{tag}.json"))
     st = os.path.join(d, f"{tag}.stats.json")
@@ -118,26 +118,29 @@ def run_mpi(pvtu, size, frames, ranks, threads, tag):
     # --bind-to none: mpirun binds a rank to one core by default, where its threads would
     # share that core (and a loaded machine cannot move it).
     sh(["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), TOOL, "render",
-        sp, "-o", out,
-        "--stats", st, "--quiet"])
+        sp, "-o", out, "--mpi-mode", mode, "--stats", st, "--quiet"])
     wall = time.time() - t0
     js = json.load(open(st))
     fr = js["frames"] if "frames" in js else [js]
     secs = [f["frame_seconds"] for f in fr]
     last = fr[-1]
     ranks_js = last["per_rank"]
-    return {"frame_seconds": statistics.median(secs), "frame_seconds_all": secs,
-            "rank_peak_rss_bytes": [r["peak_rss_bytes"] for r in ranks_js],
-            "rank_render_seconds": [r["render_seconds"] for r in ranks_js],
-            "rank_cast_seconds": [r["cast_seconds"] for r in ranks_js],
-            "fragments": last["fragments"],
-            "fragment_bytes_exchanged": last["fragment_bytes_exchanged"],
-            "compositing_share": statistics.median(f["compositing_share"] for f in fr),
-            "exchange_seconds_max": last["exchange_seconds_max"],
-            "composite_seconds_max": last["composite_seconds_max"],
-            "crossings": last["crossings"], "lost_rays": last["lost_rays"],
-            "wall_seconds": wall,
-            "image": out.replace("####", f"{frames:04d}") if frames > 1 else out}
+    r = {"mode": js["mpi"]["mode"], "frame_seconds": statistics.median(secs),
+         "frame_seconds_all": secs,
+         "rank_peak_rss_bytes": [r["peak_rss_bytes"] for r in ranks_js],
+         "rank_render_seconds": [r["render_seconds"] for r in ranks_js],
+         "rank_cast_seconds": [r["cast_seconds"] for r in ranks_js],
+         "rank_crossings": [r["crossings"] for r in ranks_js],
+         "compositing_share": statistics.median(f["compositing_share"] for f in fr),
+         "crossings": last["crossings"], "lost_rays": last["lost_rays"],
+         "wall_seconds": wall,
+         "image": out.replace("####", f"{frames:04d}") if frames > 1 else out}
+    # Sort-last's fragments, or image space's tiles and gather.
+    for k in ("fragments", "fragment_bytes_exchanged", "exchange_seconds_max",
+              "composite_seconds_max", "tiles", "gather_seconds_max"):
+        if k in last:
+            r[k] = last[k]
+    return r
 
 
 def max_diff(a, b):
@@ -163,17 +166,20 @@ def bench_grid(name, vtu, size, frames, combos, results):
 
 def speed_pairs(name, vtu, size, frames, pairs, results):
     """The 0.85x target: 2 ranks x 1 thread on 2 pieces against 1 process x 2 threads,
-    alternated, median of the per-pair ratios."""
+    alternated, median of the per-pair ratios; the 2 ranks in image space (what auto picks
+    for this grid) and in pieces (sort-last)."""
     pvtu = partition(vtu, 2)
-    ratios = []
-    for i in range(pairs):
-        a = run_single(vtu, size, frames, 2, f"{name}_pair_single")
-        b = run_mpi(pvtu, size, frames, 2, 1, f"{name}_pair_mpi")
-        ratios.append(a["frame_seconds"] / b["frame_seconds"])
-        print(f"[mpi bench] pair {i}: single {a['frame_seconds']:.3f} s, 2 ranks "
-              f"{b['frame_seconds']:.3f} s, ratio {ratios[-1]:.3f}", flush=True)
-    results.append({"grid": name, "size": size, "experiment": "speed_pairs",
-                    "ratios": ratios, "median_ratio": statistics.median(ratios)})
+    for mode in ("image", "pieces"):
+        ratios = []
+        for i in range(pairs):
+            a = run_single(vtu, size, frames, 2, f"{name}_pair_single")
+            b = run_mpi(pvtu, size, frames, 2, 1, f"{name}_pair_mpi_{mode}", mode)
+            ratios.append(a["frame_seconds"] / b["frame_seconds"])
+            print(f"[mpi bench] {mode} pair {i}: single {a['frame_seconds']:.3f} s, 2 ranks "
+                  f"{b['frame_seconds']:.3f} s, ratio {ratios[-1]:.3f}", flush=True)
+        results.append({"grid": name, "size": size, "experiment": "speed_pairs", "mode": mode,
+                        "ratios": ratios, "median_ratio": statistics.median(ratios),
+                        "rank_crossings": b["rank_crossings"]})
 
 
 def main():

@@ -18,6 +18,27 @@ add_test(NAME install_header_check_self_test
         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_installed_headers.cmake)
 set_tests_properties(install_header_check_self_test PROPERTIES LABELS install)
 
+# The optional component mpi, where tetcast was built with MPI: a consumer of tetcast::mpi
+# run under mpirun -np 2 (as root and on shared memory only, as tests/mpi runs).
+find_program(TETCAST_INSTALL_MPIRUN NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
+if(TARGET tetcast_mpi AND TETCAST_INSTALL_MPIRUN)
+    add_test(NAME install_find_package_mpi
+        COMMAND ${CMAKE_COMMAND}
+            -DBUILD_DIR=${PROJECT_BINARY_DIR}
+            -DEXAMPLE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/mpi_consumer
+            -DCONSUMER_DIR=
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_mpi
+            -DGENERATOR=${CMAKE_GENERATOR}
+            -DCXX=${CMAKE_CXX_COMPILER}
+            -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+            -DEXAMPLE_EXE=mpi_consumer
+            "-DEXPECT=2 ranks: mpi ok"
+            "-DLAUNCHER=${TETCAST_INSTALL_MPIRUN} --oversubscribe -np 2"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
+    set_tests_properties(install_find_package_mpi PROPERTIES TIMEOUT 300 LABELS "install;mpi"
+        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+endif()
+
 # The installed static libraries carry AVX only inside the dispatched kernels (portable builds).
 if(NOT TETCAST_NATIVE)
     find_program(TETCAST_OBJDUMP objdump)

@@ -4,7 +4,7 @@
 # closed set without instruction-set branches (check_installed_headers.cmake); 3. configure
 # EXAMPLE_DIR against that prefix only (no package registry, no build tree), build it, run it;
 # 4. the same for CONSUMER_DIR (every installed header, built with -mavx2 and without): both
-# builds link and render the same bits.
+# builds link and render the same bits (skipped with an empty CONSUMER_DIR).
 foreach(var BUILD_DIR EXAMPLE_DIR CONSUMER_DIR WORK_DIR GENERATOR CXX)
     if(NOT DEFINED ${var})
         message(FATAL_ERROR "install_consumer.cmake: ${var} is not set")
@@ -13,6 +13,14 @@ endforeach()
 if(NOT BUILD_TYPE)
     set(BUILD_TYPE Release)
 endif()
+# Optional: the consumer's executable, what its output must contain, a launcher (mpirun ...).
+if(NOT EXAMPLE_EXE)
+    set(EXAMPLE_EXE find_package_example)
+endif()
+if(NOT EXPECT)
+    set(EXPECT "counts ok")
+endif()
+separate_arguments(launcher UNIX_COMMAND "${LAUNCHER}")
 set(prefix ${WORK_DIR}/prefix)
 set(build ${WORK_DIR}/build)
 file(REMOVE_RECURSE ${WORK_DIR})
@@ -50,12 +58,15 @@ if(at EQUAL -1)
     message(FATAL_ERROR "tetcast was found outside the install prefix: ${dir_line}")
 endif()
 run("build" ${CMAKE_COMMAND} --build ${build})
-run("run" ${build}/find_package_example)
+run("run" ${launcher} ${build}/${EXAMPLE_EXE})
 message(STATUS "${run_output}")
-if(NOT run_output MATCHES "counts ok")
+if(NOT run_output MATCHES "${EXPECT}")
     message(FATAL_ERROR "unexpected output of the consumer:\n${run_output}")
 endif()
 
+if(NOT CONSUMER_DIR)  # -DCONSUMER_DIR= : the example only
+    return()
+endif()
 set(consumer ${WORK_DIR}/consumer)
 run("configure the consumer" ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${consumer} -G ${GENERATOR}
     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CXX}

@@ -13,8 +13,8 @@
 
 #include <gtest/gtest.h>
 
-#include "support/run_command.h"
 #include <nlohmann/json.hpp>
+#include "support/run_command.h"
 
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/io/pvtu_io.h>
@@ -109,7 +109,8 @@ TEST(MpiTool, PartitionedGridRendersAsTheWholeInOneAndInManyProcesses) {
     for (int np : {1, 2, 4}) {
         const std::string out = dir + "/mpi" + std::to_string(np) + ".exr";
         const std::string stats = dir + "/mpi" + std::to_string(np) + ".json";
-        r = run(mpirun(np) + " render " + parts + " -o " + out + " --stats " + stats + " --quiet");
+        r = run(mpirun(np) + " render " + parts + " -o " + out + " --stats " + stats +
+                " --quiet --mpi-mode pieces");
         ASSERT_EQ(r.exitCode, 0) << r.out;
         EXPECT_LE(maxDiff(readExr(out), ref), 1e-6) << np;
         std::ifstream in(stats);
@@ -124,7 +125,7 @@ TEST(MpiTool, PartitionedGridRendersAsTheWholeInOneAndInManyProcesses) {
     }
     // A missing piece: the job fails, once, naming the file; nothing is written.
     fs::remove(dir + "/knot4/knot4_3.vtu");
-    r = run(mpirun(2) + " render " + parts + " -o " + dir + "/bad.exr --quiet");
+    r = run(mpirun(2) + " render " + parts + " -o " + dir + "/bad.exr --quiet --mpi-mode pieces");
     EXPECT_NE(r.exitCode, 0);
     EXPECT_NE(r.exitCode, 124) << "the job hung";
     const std::string needle = "rank 1: " + dir + "/knot4/knot4_3.vtu";
@@ -183,6 +184,58 @@ TEST(MpiTool, FramesAreDealtToRanksWithResumeAndTheFailedFrameReport) {
     EXPECT_NE(r.out.find("2 of 5 frames failed: 3, 5"), std::string::npos) << r.out;
     EXPECT_TRUE(fs::exists(dir + "/p.0004.exr"));
     EXPECT_FALSE(fs::exists(dir + "/p.0003.exr"));
+}
+
+TEST(MpiTool, ImageSpaceIsTheSingleProcessImageBitForBit) {
+    const std::string dir = freshDir();
+    TetMesh knot = testdata::voxelKnot(22);
+    addPointField(knot, "f", [](const Vec3d& q) { return 0.5 + 0.5 * std::sin(3 * q.x) * q.y; });
+    writeMesh(knot, dir + "/knot.vtu");
+    RunResult r = run(tool() + " partition " + dir + "/knot.vtu " + dir + "/knot3.pvtu --pieces 3");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    json whole = scene("knot.vtu", "f");
+    whole["termination"] = 0.01;  // on in image space, as in one process
+    json parts = whole;
+    parts["mesh"] = "knot3.pvtu";
+    const std::string ws = writeScene(dir + "/whole.json", whole);
+    const std::string ps = writeScene(dir + "/parts.json", parts);
+    r = run(tool() + " render " + ws + " -o " + dir + "/whole.exr --quiet --aov depth,crossings");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    const Image ref = readExr(dir + "/whole.exr");
+    ASSERT_EQ(ref.extra.size(), 2u);
+    // A small .pvtu (auto: every rank holds it) and a still of a .vtu: image space.
+    for (const std::string& sp : {ps, ws})
+        for (int np : {1, 2, 4}) {
+            const std::string out = dir + "/img" + std::to_string(np) + ".exr";
+            const std::string stats = dir + "/img" + std::to_string(np) + ".json";
+            r = run(mpirun(np) + " render " + sp + " -o " + out + " --stats " + stats +
+                    " --quiet --aov depth,crossings --threads " + (np == 2 ? "2" : "1"));
+            ASSERT_EQ(r.exitCode, 0) << r.out;
+            const Image img = readExr(out);
+            EXPECT_TRUE(img.rgba == ref.rgba) << sp << " " << np;
+            EXPECT_TRUE(img.extra == ref.extra) << sp << " " << np;
+            std::ifstream in(stats);
+            const json st = json::parse(in);
+            EXPECT_EQ(st["mpi"]["mode"], "image");
+            EXPECT_EQ(st["lost_rays"].get<int>(), 0);
+            EXPECT_EQ(st["per_rank"].size(), std::size_t(np));
+        }
+    // --mpi-mode pieces on an unpartitioned grid: one clear error.
+    r = run(mpirun(2) + " render " + ws + " -o " + dir + "/bad.exr --quiet --mpi-mode pieces");
+    EXPECT_EQ(r.exitCode, 1) << r.out;
+    const std::string needle = "--mpi-mode pieces: ";
+    const std::size_t at = r.out.find(needle);
+    EXPECT_NE(at, std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find(needle, at + 1), std::string::npos) << "reported twice: " << r.out;
+    // A missing piece: every rank loads every piece; one message, no hang, nothing written.
+    fs::remove(dir + "/knot3/knot3_2.vtu");
+    r = run(mpirun(2) + " render " + ps + " -o " + dir + "/bad.exr --quiet --mpi-mode image");
+    EXPECT_EQ(r.exitCode, 1) << r.out;
+    const std::string missing = "rank 0: " + dir + "/knot3/knot3_2.vtu";
+    const std::size_t m = r.out.find(missing);
+    EXPECT_NE(m, std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find(missing, m + 1), std::string::npos) << "reported twice: " << r.out;
+    EXPECT_FALSE(fs::exists(dir + "/bad.exr"));
 }
 
 }  // namespace

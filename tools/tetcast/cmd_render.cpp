@@ -39,6 +39,7 @@ struct RenderCmdOptions {
     std::vector<double> eye, target, up;
     std::vector<std::string> aovs;
     bool resume = false, quiet = false, json = false;
+    std::string mpiMode = "auto";
 };
 
 // Parses "A-B" or "A" into an inclusive range of frame numbers.
@@ -176,10 +177,10 @@ void run(const RenderCmdOptions& o) {
         if (!p->empty() && !hasFramePattern(*p)) checkReplaceableOutput(*p);
     if (!hasFramePattern(o.output)) checkReplaceableOutput(o.output);
 #ifdef TETCAST_HAVE_MPI
-    // Under mpirun / srun: sort-last frames of a .pvtu, or the frames farmed out (render_mpi.h).
+    // Under mpirun / srun: frames shared by the ranks, or farmed out to them (render_mpi.h).
     if (underMpiLauncher())
-        return runRenderUnderMpi(
-            {scene, first, last, o.output, o.stats, o.preview, o.resume, o.quiet, o.json});
+        return runRenderUnderMpi({scene, first, last, o.output, o.stats, o.preview, o.resume,
+                                  o.quiet, o.json, o.mpiMode});
 #endif
     const bool tty = isatty(STDERR_FILENO) && !o.quiet;
     LoadedMesh lm;
@@ -338,6 +339,9 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_flag("--resume", o->resume, "Skip frames whose output is a complete EXR");
     cmd->add_flag("--quiet", o->quiet, "No summary, no progress");
     cmd->add_flag("--json", o->json, "Print the statistics as JSON");
+    cmd->add_option("--mpi-mode", o->mpiMode,
+                    "Under mpirun: auto, pieces (sort-last), image (sort-first) or frames")
+        ->check(CLI::IsMember({"auto", "pieces", "image", "frames"}));
     cmd->callback([o] { run(*o); });
 }
 

@@ -1,5 +1,5 @@
-// tetcast render under mpirun / srun: distributed (sort-last) frames of a partitioned grid,
-// or frames farmed out to the ranks.
+// tetcast render under mpirun / srun: frames rendered by all ranks (image space: the tiles
+// dealt; sort-last: each rank its pieces), or frames farmed out to the ranks.
 #include "render_mpi.h"
 
 #include <algorithm>
@@ -17,6 +17,8 @@
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/mpi/collective.h>
 #include <tetcast/mpi/distributed_render.h>
+#include <tetcast/mpi/image_space_render.h>
+#include <tetcast/mpi/mesh_broadcast.h>
 #include <tetcast/mpi/mpi_session.h>
 #include <tetcast/render/exr_attributes.h>
 #include <tetcast/render/exr_io.h>
@@ -84,6 +86,108 @@ void finish(const MpiRenderJob& job, const nlohmann::json& frameStats,
         for (const auto& f : failures) list += (list.empty() ? "" : ", ") + std::to_string(f.first);
         fail<Error>(failures.size(), " of ", job.last - job.first + 1, " frames failed: ", list);
     }
+}
+
+// The whole grid on every rank, loaded once: rank 0 prepares it as a single process does (so
+// every rank renders its bits) with `loadThreads` while the others wait, sleeping, then
+// broadcasts the mesh and its adjacency, from which each rank builds its renderer.
+struct SharedGrid {
+    std::string path;
+    TetMesh mesh;
+    std::unique_ptr<Renderer> renderer;
+
+    void load(MPI_Comm comm, const std::string& p, int loadThreads) {
+        if (renderer && path == p) return;
+        int rank = 0;
+        MPI_Comm_rank(comm, &rank);
+        renderer.reset();
+        path.clear();
+        TetAdjacency adjacency;
+        mpi::together(comm, [&] {
+            if (rank != 0) return;
+            mesh = readMesh(p);
+            PrepareOptions po;
+            po.name = p;
+            po.threads = loadThreads;
+            po.buildRenderer = false;
+            adjacency = std::move(prepareMesh(mesh, po).adjacency);
+        });
+        mpi::broadcastMesh(comm, 0, mesh, adjacency);
+        mpi::together(comm, [&] {
+            try {
+                renderer = std::make_unique<Renderer>(mesh, std::move(adjacency));
+            } catch (const ValueError& e) {
+                fail<ValueError>(p, ": ", e.what());  // "the mesh has no tets" names the mesh
+            }
+        });
+        path = p;
+    }
+};
+
+// Threads for a load that the node's other ranks wait for: theirs too, within this rank's cores.
+int loadThreadsOf(const mpi::Session& session, int threads) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    const int cores = sched_getaffinity(0, sizeof set, &set) == 0
+                          ? CPU_COUNT(&set)
+                          : int(std::thread::hardware_concurrency());
+    return std::max(1, std::min(cores, threads * session.localSize()));
+}
+
+void runImageSpace(const MpiRenderJob& job, const mpi::Session& mpiSession) {
+    const MPI_Comm comm = mpiSession.comm();
+    const int rank = mpiSession.rank();
+    const bool sequence = job.scene.frameCount() > 1;
+    mpi::TileDealer dealer(comm);
+    const int loadThreads = loadThreadsOf(mpiSession, job.scene.render.threads);
+    SharedGrid grid;
+    std::vector<std::pair<int, std::string>> failures;
+    nlohmann::json frameStats = nlohmann::json::array();
+    int skipped = 0;
+    for (int frame = job.first; frame <= job.last; ++frame) {
+        const std::string out = outputOf(job, frame);
+        int skip = 0;
+        if (rank == 0 && job.resume) {
+            removeStaleTempFiles(out);
+            skip = isCompleteExr(out, job.scene.width, job.scene.height);
+        }
+        MPI_Bcast(&skip, 1, MPI_INT, 0, comm);
+        if (skip) {
+            ++skipped;
+            continue;
+        }
+        try {
+            grid.load(comm, job.scene.meshPath(frame), loadThreads);
+            const RenderSettings settings =
+                RenderSettings::fromScene(job.scene, frame - job.scene.firstFrame);
+            nlohmann::json perRank, summed;
+            const Image img = mpi::renderImageSpace(comm, *grid.renderer, dealer, settings, nullptr,
+                                                    &perRank, &summed);
+            mpi::together(comm, [&] {
+                if (rank != 0) return;
+                RenderStats st;
+                st.method = summed["method"].get<std::string>();
+                st.integrator = summed["integrator"].get<std::string>();
+                st.isa = perRank.empty() ? "" : perRank[0].value("isa", "");
+                st.setupSeconds = summed["setup_seconds"].get<double>();
+                st.castSeconds = summed["cast_seconds"].get<double>();
+                writeFrame(job, out, frame, img, settings, st, mpiSession.size());
+                warnLost(out, summed["lost_rays"].get<std::uint64_t>(),
+                         summed["nan_pixels"].get<std::uint64_t>());
+            });
+            if (rank == 0) {
+                summed["frame"] = frame;
+                summed["output"] = out;
+                summed["per_rank"] = perRank;
+                frameStats.push_back(summed);
+            }
+        } catch (const mpi::JobError& e) {
+            if (!sequence) throw;
+            failures.emplace_back(frame, e.what());
+            if (rank == 0) std::fprintf(stderr, "tetcast: frame %d: %s\n", frame, e.what());
+        }
+    }
+    if (rank == 0) finish(job, frameStats, failures, skipped, mpiSession.size(), "image");
 }
 
 void runDistributed(const MpiRenderJob& job, const mpi::Session& mpiSession) {
@@ -231,8 +335,32 @@ void runRenderUnderMpi(const MpiRenderJob& jobIn) {
             bound < cores ? std::max(1, bound) : std::max(1, cores / session.localSize());
     }
     try {
-        if (isPvtu(job.scene.meshPath(job.first)))
+        const std::string first = job.scene.meshPath(job.first);
+        std::string mode = job.mode;
+        if (mode == "pieces" && !isPvtu(first))
+            fail<mpi::JobError>("--mpi-mode pieces: ", first, " is not a partitioned grid (.pvtu)");
+        if (mode == "auto") {
+            if (isPvtu(first)) {
+                // Image space where every rank can hold the whole grid: it balances as threads
+                // do and is the single process's image bit for bit; else the pieces.
+                std::uint64_t sizes[2] = {0, 0};
+                if (session.rank() == 0) {
+                    const auto [tets, points] = mpi::gridSizeFromHeaders(first);
+                    sizes[0] = tets;
+                    sizes[1] = points;
+                }
+                MPI_Bcast(sizes, 2, MPI_UINT64_T, 0, session.comm());
+                mode = mpi::everyRankHolds(session.comm(), mpi::gridPeakBytes(sizes[0], sizes[1]))
+                           ? "image"
+                           : "pieces";
+            } else {
+                mode = job.last > job.first ? "frames" : "image";
+            }
+        }
+        if (mode == "pieces")
             runDistributed(job, session);
+        else if (mode == "image")
+            runImageSpace(job, session);
         else
             runFarm(job, session);
     } catch (const mpi::JobError&) {

@@ -14,13 +14,17 @@ struct MpiRenderJob {
     int first = 0, last = 0;
     std::string output, stats, preview;
     bool resume = false, quiet = false, json = false;
+    /// --mpi-mode: auto, pieces (sort-last), image (sort-first) or frames (farming).
+    std::string mode = "auto";
 };
 
 /// Whether an MPI launcher started this process.
 bool underMpiLauncher();
 
-/// A scene whose grid is a .pvtu: every frame rendered by all ranks, each its pieces (sort-last);
-/// any other grid: the frames dealt to the ranks round-robin, each rank loading the grid once.
+/// How the ranks share the work (docs/mpi.md), by `job.mode`; auto: a .pvtu that every rank
+/// can hold, and a still of any other grid, image (every rank the whole grid, the frame's tiles
+/// dealt to the ranks as they ask); a .pvtu too large for that, pieces (each rank its pieces,
+/// sort-last); a sequence of another grid, frames (dealt to the ranks round-robin).
 /// Rank 0 writes the stats and reports; it throws on failure, the other ranks set gExitCode.
 void runRenderUnderMpi(const MpiRenderJob& job);
 

@@ -1,5 +1,6 @@
 #include <tetcast/mpi/collective.h>
 
+#include <algorithm>
 #include <ctime>
 #include <vector>
 
@@ -9,10 +10,15 @@ void waitForAll(MPI_Comm comm) {
     MPI_Request request;
     MPI_Ibarrier(comm, &request);
     int done = 0;
-    const timespec nap{0, 100000};  // 0.1 ms
+    // Naps from 0.05 ms, doubling to 1 ms: a short wait ends promptly, and a long one (a rank
+    // loading the grid for all) costs few wake-ups on the cores the others work on.
+    long nanoseconds = 50000;
     for (MPI_Test(&request, &done, MPI_STATUS_IGNORE); !done;
-         MPI_Test(&request, &done, MPI_STATUS_IGNORE))
+         MPI_Test(&request, &done, MPI_STATUS_IGNORE)) {
+        const timespec nap{0, nanoseconds};
         nanosleep(&nap, nullptr);
+        nanoseconds = std::min(2 * nanoseconds, 1000000L);
+    }
 }
 
 void agree(MPI_Comm comm, const std::string& error) {

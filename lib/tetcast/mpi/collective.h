@@ -18,9 +18,10 @@ class JobError : public Error {
     using Error::Error;
 };
 
-/// Collective: returns once every rank has called it, sleeping meanwhile. A blocking MPI call
-/// spins while it waits for a slower rank: on a node whose cores the job shares (ranks, threads,
-/// other jobs) the spinning rank takes cycles from the one it waits for.
+/// Collective: returns once every rank has called it, sleeping meanwhile (naps of 0.05 ms
+/// growing to 1 ms). A blocking MPI call spins while it waits for a slower rank: on a node whose
+/// cores the job shares (ranks, threads, other jobs) the spinning rank takes cycles from the one
+/// it waits for.
 void waitForAll(MPI_Comm comm);
 
 /// Collective: each rank gives its error ("" for none). If any rank has one, every rank

@@ -629,22 +629,41 @@ Image Renderer::renderImpl(const RenderSettings& s, RenderStats* statsOut,
     std::atomic<bool> stop{false};
     const int nTiles = V.tilesX * V.tilesY;
     std::vector<std::vector<Fragment>> tileFragments(fragments ? std::size_t(nTiles) : 0);
-    parallelFor(
-        0, nTiles, 1,
-        [&](std::int64_t b, std::int64_t e) {
-            const int ti = currentThreadIndex();
-            for (std::int64_t tile = b; tile < e; ++tile) {
-                if (stop.load(std::memory_order_relaxed)) return;
-                if (s.interrupted && s.interrupted()) {
-                    stop = true;
-                    return;
-                }
-                K.castTile(V, int(tile), I.scratch[std::size_t(ti)], image,
-                           counters[std::size_t(ti)],
-                           fragments ? &tileFragments[std::size_t(tile)] : nullptr);
+    // Casts tiles [b, e) on the calling worker; false once the render is to stop.
+    auto castTiles = [&](std::int64_t b, std::int64_t e) {
+        const int ti = currentThreadIndex();
+        for (std::int64_t tile = b; tile < e; ++tile) {
+            if (stop.load(std::memory_order_relaxed)) return false;
+            if (s.interrupted && s.interrupted()) {
+                stop = true;
+                return false;
             }
-        },
-        threads);
+            K.castTile(V, int(tile), I.scratch[std::size_t(ti)], image, counters[std::size_t(ti)],
+                       fragments ? &tileFragments[std::size_t(tile)] : nullptr);
+        }
+        return true;
+    };
+    std::atomic<bool> badDeal{false};
+    if (s.takeTiles) {
+        parallelFor(
+            0, threads, 1,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t w = b; w < e; ++w) {
+                    std::int64_t tb = 0, te = 0;
+                    while (s.takeTiles(nTiles, tb, te))
+                        if (tb < 0 || te > nTiles || tb > te) {
+                            badDeal = stop = true;
+                            return;
+                        } else if (!castTiles(tb, te)) {
+                            return;
+                        }
+                }
+            },
+            threads);
+    } else {
+        parallelFor(0, nTiles, 1, castTiles, threads);
+    }
+    if (badDeal) fail<ValueError>("takeTiles dealt tiles outside 0..", nTiles);
     if (stop) throw InterruptedError("render interrupted");
     if (fragments) {
         std::size_t total = 0;

@@ -40,6 +40,12 @@ struct RenderSettings {
     RenderOptions options;
     /// Polled between tiles; returning true aborts the render with InterruptedError.
     std::function<bool()> interrupted;
+    /// When set, deals the frame's tiles instead of the threads splitting them: each thread
+    /// calls takeTiles(numTiles, begin, end) for its next range of tile indices (row-major,
+    /// tiles of RenderStats::tile pixels) until it returns false. Tiles never dealt stay 0 in
+    /// the image; a dealt tile's pixels are those of a normal render, bit for bit. For sharing
+    /// one frame's tiles among processes (image-space distribution). Called concurrently.
+    std::function<bool(std::int64_t numTiles, std::int64_t& begin, std::int64_t& end)> takeTiles;
 
     /// Settings of frame index k of a scene.
     static RenderSettings fromScene(const Scene& scene, int k = 0);
