@@ -24,6 +24,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(TetcastDependencies)
 include(TetcastWarnings)
 include(TetcastFuzz)
+include(TetcastSanitize)
 
 add_subdirectory(lib)
 if(TETCAST_WITH_TETGEN)

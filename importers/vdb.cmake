@@ -10,6 +10,7 @@ add_library(tetcast_vdb STATIC
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/bisection_mesh.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/sample_error.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_header_check.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_tree_check.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_import.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_volume.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/voxel_split.cpp)

@@ -221,8 +221,9 @@ def one_case(r: Runner, seedDir, root, reader, k):
         outcome = "resumed"
     if peak > 2 * 1024 * 1024:
         outcome = "memory"
-    shutil.rmtree(d, ignore_errors=True)
-    return reader, outcome, peak, err.split("\n")[0][:160] if err else ""
+    if not (r.a.keep and outcome in ("crash", "hang", "memory")):
+        shutil.rmtree(d, ignore_errors=True)
+    return reader, outcome, peak, err.split("\n")[0][:160] if err else "", k
 
 
 def main():
@@ -235,6 +236,8 @@ def main():
     ap.add_argument("--out", default="/tmp/tetcast_malformed")
     ap.add_argument("--readers", default=",".join(READERS))
     ap.add_argument("--markdown", help="also write the table to this file")
+    ap.add_argument("--keep", action="store_true",
+                    help="keep the folders of the cases that crashed, hung or ran out of memory")
     a = ap.parse_args()
     r = Runner(a)
     seedDir = f"{a.out}/seeds"
@@ -257,7 +260,7 @@ def main():
                     f" | {peak:.0f} |")
         for res in mine:
             if res[1] in ("unclear", "stale", "crash", "hang", "memory") and len(bad_examples) < 40:
-                bad_examples.append(f"- {x}: {res[1]}: {res[3]}")
+                bad_examples.append(f"- {x} case {res[4]}: {res[1]}: {res[3]}")
     table = "\n".join(rows)
     print(table)
     if bad_examples:

@@ -19,6 +19,13 @@ set(_tetcast_py_env
 if(TARGET tetcast_tool)
     list(APPEND _tetcast_py_env "TETCAST_TOOL=$<TARGET_FILE:tetcast_tool>")
 endif()
+# A sanitizer build's module needs the ASan runtime loaded before anything else, and Debian's
+# python is not linked with it: preload it (scripts/sanitize.sh runs these tests this way).
+if(TETCAST_SANITIZE MATCHES "address")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE _tetcast_asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND _tetcast_py_env "LD_PRELOAD=${_tetcast_asan_rt}")
+endif()
 foreach(name mesh render interrupt exr import install example vtk_corpus pvtu)
     add_test(NAME python_${name}
         COMMAND ${TETCAST_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider

@@ -5,13 +5,16 @@
 
 #include <array>
 #include <climits>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -286,6 +289,66 @@ TEST(HostileInput, VdbLengthFieldsThatLieAreRefusedBeforeOpenVdbAllocates) {
     writeText(dir + "/cut.vdb", bytes.substr(0, 200));
     r = runTool("vdb2tet " + dir + "/cut.vdb " + dir + "/out.vtu --quiet");
     expectCleanFailure(r, "cut.vdb", "not a readable VDB file");
+}
+
+// The counts inside a grid's tree (issue 30's 2/150 runaway cases): the root's child count
+// and a node's chunk sizes, which OpenVDB allocates before reading; the pre-check's tree walk
+// refuses each before OpenVDB reads the tree.
+TEST(HostileInput, VdbTreeCountsThatLieAreRefusedBeforeOpenVdbAllocates) {
+    const std::string dir = freshDir();
+    RunResult r = runTool("example-vdb " + dir + "/s.vdb --kind sphere --voxel-size 0.25");
+    if (r.exitCode != 0) GTEST_SKIP() << "tetcast built without the VDB importer";
+    std::string bytes;
+    {
+        std::ifstream in(dir + "/s.vdb", std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    r = runTool("vdb2tet " + dir + "/s.vdb " + dir + "/out.vtu --mode voxels --quiet");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    fs::remove(dir + "/out.vtu");
+    // The first grid's tree follows its transform: the type name, then 5 Vec3d.
+    const std::string map("\x0f\0\0\0UniformScaleMap", 19);
+    const std::size_t at = bytes.find(map);
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t topo = at + map.size() + 5 * 24;
+    auto u32 = [&](std::size_t pos) {
+        std::uint32_t v = 0;
+        std::memcpy(&v, &bytes[pos], 4);
+        return v;
+    };
+    // Buffer count, background, then the root's tile and child counts.
+    ASSERT_EQ(u32(topo), 1u);
+    ASSERT_EQ(u32(topo + 8), 0u) << "the example sphere has no root tiles";
+    ASSERT_GE(u32(topo + 12), 1u);
+    // The first child: origin, child and value masks of 32^3 bits, the chunk flag, then
+    // (after any inactive values and selection mask) the chunk size.
+    const std::size_t flagAt = topo + 16 + 12 + 2 * 4096;
+    const int flag = bytes[flagAt];
+    std::size_t chunkAt = flagAt + 1;
+    if (flag == 2 || flag == 4 || flag == 5) chunkAt += 4;
+    if (flag == 5) chunkAt += 4;
+    if (flag == 3 || flag == 4 || flag == 5) chunkAt += 4096;
+    struct Lie {
+        std::size_t at;
+        std::string value, needle;
+    };
+    const std::int64_t huge = std::int64_t(1) << 40;
+    const std::int64_t minusHuge = -huge;
+    const std::vector<Lie> lies = {
+        {topo + 12, std::string("\xff\xff\xff\x7f"), "children, more than"},
+        {chunkAt, std::string(reinterpret_cast<const char*>(&huge), 8), "compressed chunk of"},
+        {chunkAt, std::string(reinterpret_cast<const char*>(&minusHuge), 8),
+         "uncompressed chunk of 1099511627776 bytes"},
+    };
+    for (const Lie& lie : lies) {
+        std::string bad = bytes;
+        bad.replace(lie.at, lie.value.size(), lie.value);
+        writeText(dir + "/bad.vdb", bad);
+        r = runTool("vdb2tet " + dir + "/bad.vdb " + dir + "/out.vtu --mode voxels --quiet");
+        expectCleanFailure(r, "bad.vdb", lie.needle);
+        EXPECT_NE(r.out.find("grid 0 ('sdf')"), std::string::npos) << r.out;
+        EXPECT_FALSE(fs::exists(dir + "/out.vtu"));
+    }
 }
 
 TEST(HostileInput, TetGenIdsNearTheIntegerLimits) {

@@ -7,79 +7,46 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/import/vdb_scanner.h>
+#include <tetcast/import/vdb_tree_check.h>
 
 namespace tetcast {
 namespace {
 
-// The file format versions of OpenVDB's version.h that change the header's layout.
-constexpr std::uint32_t kLibraryVersionStored = 211, kGridOffsetsFlag = 212, kGridInstancing = 216,
-                        kAsciiUuid = 218, kSelectiveCompression = 220, kPerGridCompression = 222;
+using detail::VdbScanner;
+
+// The oldest format read: 222 (OpenVDB 3.0, 2014) has per-grid compression and the node
+// layout the tree walk knows; the older layouts are refused rather than read unbounded.
+constexpr std::uint32_t kOldestVersion = 222;
 // The newest format OpenVDB 10 writes is 224; leave room for a few more.
 constexpr std::uint32_t kNewestKnownVersion = 300;
 
-class VdbScanner {
-  public:
-    VdbScanner(const std::string& path, std::uint64_t size)
-        : mPath(path), mSize(size), mIn(path, std::ios::binary) {
-        if (!mIn) fail<IoError>(path, ": cannot open: ", std::strerror(errno));
+/// The bytes of a transform's map after its type name (math/Maps.h, each read()); frustum
+/// maps hold a second map. Unknown types are refused (OpenVDB would throw KeyError too).
+void skipMap(VdbScanner& s, const std::string& type, const std::string& grid, int depth = 0) {
+    constexpr std::uint64_t kVec3d = 24, kMat4d = 128;
+    if (type == "AffineMap" || type == "UnitaryMap") {
+        s.skip(kMat4d, grid + " transform");
+    } else if (type == "ScaleMap" || type == "UniformScaleMap") {
+        s.skip(5 * kVec3d, grid + " transform");
+    } else if (type == "ScaleTranslateMap" || type == "UniformScaleTranslateMap") {
+        s.skip(6 * kVec3d, grid + " transform");
+    } else if (type == "TranslationMap") {
+        s.skip(kVec3d, grid + " transform");
+    } else if (type == "NonlinearFrustumMap" && depth == 0) {
+        s.skip(2 * kVec3d + 16, grid + " transform");  // a BBoxd, the taper and the depth
+        skipMap(s, s.string(grid + " transform's second map type"), grid, 1);
+    } else {
+        s.bad(grid + ": unknown transform type '" + type + "'");
     }
-    [[noreturn]] void bad(const std::string& what) const {
-        fail<IoError>(mPath, ": not a readable VDB file (", what, " at byte ", mPos, ")");
-    }
-    std::uint64_t left() const { return mSize - mPos; }
-    void read(void* p, std::uint64_t n, const char* what) {
-        if (n > left()) bad(std::string("truncated in ") + what);
-        mIn.read(static_cast<char*>(p), std::streamsize(n));
-        if (!mIn) bad(std::string("cannot read ") + what);
-        mPos += n;
-    }
-    template <typename T>
-    T value(const char* what) {
-        T v{};
-        read(&v, sizeof(T), what);  // VDB files are little-endian, as the machines it runs on
-        return v;
-    }
-    void skip(std::uint64_t n, const std::string& what) {
-        if (n > left())
-            bad(what + ": " + std::to_string(n) + " bytes, " + std::to_string(left()) + " left");
-        seek(mPos + n);
-    }
-    void seek(std::uint64_t pos) {
-        if (pos > mSize) bad("an offset past the end of the file");
-        mIn.seekg(std::streamoff(pos));
-        mPos = pos;
-    }
-    std::uint64_t pos() const { return mPos; }
-    /// A length-prefixed string (uint32 length): its length must fit in the bytes left.
-    std::string string(const std::string& what, std::uint64_t maxKeep = 256) {
-        const std::uint32_t n = value<std::uint32_t>(what.c_str());
-        if (n > left())
-            bad(what + " length " + std::to_string(n) + " exceeds the " + std::to_string(left()) +
-                " bytes left");
-        std::string s(std::size_t(std::min<std::uint64_t>(n, maxKeep)), '\0');
-        if (!s.empty()) read(s.data(), s.size(), what.c_str());
-        skip(n - s.size(), what);
-        return s;
-    }
-    /// OpenVDB's MetaMap: a count, then name, type name and a sized value per entry.
-    void metaMap(const std::string& what) {
-        const std::uint32_t count = value<std::uint32_t>(what.c_str());
-        // Each entry holds three 4-byte lengths at least.
-        if (count > left() / 12)
-            bad(what + ": " + std::to_string(count) + " entries, more than the file can hold");
-        for (std::uint32_t i = 0; i < count; ++i) {
-            string(what + " name");
-            string(what + " type name");
-            string(what + " value");
-        }
-    }
+}
 
-  private:
-    std::string mPath;
-    std::uint64_t mSize;
-    std::ifstream mIn;
-    std::uint64_t mPos = 0;
-};
+/// The value size of the grids whose trees tetcast reads (0 for the others).
+std::uint32_t scalarValueBytes(const std::string& type) {
+    if (type == "Tree_float_5_4_3") return 4;
+    if (type == "Tree_double_5_4_3") return 8;
+    return 0;
+}
 
 }  // namespace
 
@@ -94,25 +61,26 @@ void checkVdbFileLayout(const std::string& path) {
     VdbScanner s(path, size);
     if (s.value<std::int64_t>("the magic number") != 0x56444220) s.bad("no VDB magic number");
     const std::uint32_t version = s.value<std::uint32_t>("the format version");
-    if (version < kLibraryVersionStored || version > kNewestKnownVersion)
-        s.bad("format version " + std::to_string(version) + " is not supported");
+    if (version < kOldestVersion || version > kNewestKnownVersion)
+        s.bad("format version " + std::to_string(version) + " is not supported (" +
+              std::to_string(kOldestVersion) + ".." + std::to_string(kNewestKnownVersion) +
+              "; re-save older files with a current OpenVDB)");
     s.skip(8, "the library version");
-    bool offsets = true;
-    if (version >= kGridOffsetsFlag) offsets = s.value<char>("the grid offsets flag") != 0;
-    if (version >= kSelectiveCompression && version < kPerGridCompression)
-        s.skip(1, "the compression flag");
-    s.skip(version >= kAsciiUuid ? 36 : 16, "the UUID");
+    // Without grid offsets (a file written as a stream) OpenVDB reads every grid front to
+    // back; tetcast reads only files written by openvdb::io::File.
+    if (s.value<char>("the grid offsets flag") == 0)
+        s.bad("no grid offsets (written as a stream); re-save it with openvdb::io::File");
+    s.skip(36, "the UUID");
     s.metaMap("file metadata");
-    // A stream without offsets is read front to back by OpenVDB; nothing more to bound here.
-    if (!offsets) return;
     const std::int32_t grids = s.value<std::int32_t>("the grid count");
     if (grids < 0 || std::uint64_t(grids) > s.left() / 36)
         s.bad("grid count " + std::to_string(grids) + " does not fit in the file");
     for (std::int32_t g = 0; g < grids; ++g) {
-        const std::string grid = "grid " + std::to_string(g);
-        s.string(grid + " name");
-        s.string(grid + " type");
-        if (version >= kGridInstancing) s.string(grid + " instance parent");
+        std::string grid = "grid " + std::to_string(g);
+        const std::string name = s.string(grid + " name");
+        grid += " ('" + name.substr(0, 64) + "')";
+        std::string type = s.string(grid + " type");
+        const bool instance = !s.string(grid + " instance parent").empty();
         const auto gridPos = s.value<std::int64_t>("a grid offset");
         const auto blockPos = s.value<std::int64_t>("a grid offset");
         const auto endPos = s.value<std::int64_t>("a grid offset");
@@ -122,13 +90,25 @@ void checkVdbFileLayout(const std::string& path) {
             s.bad(grid + ": offsets " + std::to_string(gridPos) + ", " + std::to_string(blockPos) +
                   ", " + std::to_string(endPos) + " are out of order or past the end (" +
                   std::to_string(size) + " bytes)");
-        // The grid's own header: compression flags, metadata, the transform's type name.
+        // The grid's own header: compression flags, metadata, the transform.
         s.seek(std::uint64_t(gridPos));
-        if (version >= kPerGridCompression) s.skip(4, grid + " compression");
+        detail::VdbTreeSection tree;
+        tree.grid = grid;
+        tree.compression = s.value<std::uint32_t>("a grid's compression flags");
         s.metaMap(grid + " metadata");
-        s.string(grid + " transform type");
+        skipMap(s, s.string(grid + " transform type"), grid);
         if (s.pos() > std::uint64_t(blockPos))
             s.bad(grid + ": its metadata runs past its data offset");
+        // The float and double trees are read by OpenVDB when the grid is: walk them first.
+        const std::string half = "_HalfFloat";
+        tree.half = type.size() > half.size() &&
+                    type.compare(type.size() - half.size(), half.size(), half) == 0;
+        if (tree.half) type.resize(type.size() - half.size());
+        tree.valueBytes = scalarValueBytes(type);
+        tree.dataPos = std::uint64_t(blockPos);
+        tree.endPos = std::uint64_t(endPos);
+        if (tree.valueBytes != 0 && !instance) detail::checkVdbTree(s, tree);
+        s.setLimit(size);
         s.seek(std::uint64_t(endPos));
     }
 }
