@@ -37,9 +37,16 @@ using nlohmann::json;
 using tetcast::test::RunResult;
 
 // Under a 2 GB address-space limit and a 60 s timeout, so a regression fails, not hangs.
+// An AddressSanitizer build reserves terabytes of shadow memory at start: no limit there
+// (its allocator reports any allocation that fails).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr const char* kMemoryLimit = "";
+#else
+constexpr const char* kMemoryLimit = "ulimit -v 2000000; ";
+#endif
 RunResult runTool(const std::string& args) {
-    return tetcast::test::runCommand(std::string("ulimit -v 2000000; timeout 60 \"") +
-                                     TETCAST_TOOL + "\" " + args);
+    return tetcast::test::runCommand(std::string(kMemoryLimit) + "timeout 60 \"" + TETCAST_TOOL +
+                                     "\" " + args);
 }
 
 /// A fresh scratch folder per test.
@@ -375,6 +382,42 @@ TEST(HostileInput, VtkOffsetsNearTheIntegerLimits) {
 }
 
 // ---- contract slips -----------------------------------------------------------------------
+
+// Long legitimate renders: a still shows its progress on a terminal (here a pty from
+// util-linux's script), and SIGINT stops it cleanly: one line, exit 130, nothing left.
+TEST(HostileInput, AStillShowsProgressOnATerminal) {
+    if (std::system("command -v script >/dev/null 2>&1") != 0)
+        GTEST_SKIP() << "script (util-linux) not installed";
+    const SceneDir d;
+    json j = baseScene();
+    j["image"] = {{"width", 256}, {"height", 192}};
+    const std::string sp = d.scene(j);
+    const RunResult r = tetcast::test::runCommand("script -qfec '\"" + std::string(TETCAST_TOOL) +
+                                                  "\" render " + sp + " -o " + d.dir +
+                                                  "/out.exr' /dev/null");
+    EXPECT_EQ(r.exitCode, 0) << r.out;
+    EXPECT_NE(r.out.find("out.exr:   0%"), std::string::npos) << r.out;
+    EXPECT_TRUE(fs::exists(d.dir + "/out.exr"));
+}
+
+TEST(HostileInput, SigintStopsARenderCleanly) {
+    const std::string dir = freshDir();
+    TetMesh m = makeBoxGrid(30, 30, 30, {-1, -1, -1}, {1, 1, 1});
+    addPointField(m, "density", [](const Vec3d& p) { return 0.5 + 0.2 * p.x; });
+    writeMesh(m, dir + "/box.vtu");
+    json j = baseScene();
+    j["image"] = {{"width", 3000}, {"height", 3000}};
+    writeText(dir + "/scene.json", j.dump());
+    // The tool loads the mesh and renders for seconds; the signal comes after 0.5 s.
+    const RunResult r = tetcast::test::runCommand(
+        "cd " + dir + " && (\"" + std::string(TETCAST_TOOL) +
+        "\" render scene.json -o out.exr --preview out.png --stats s.json & p=$!; sleep 0.5; "
+        "kill -INT $p; wait $p; echo rc=$?)");
+    EXPECT_NE(r.out.find("tetcast: scene.json: interrupted; nothing written\nrc=130"),
+              std::string::npos)
+        << r.out;
+    EXPECT_EQ(listDir(dir), (std::set<std::string>{"box.vtu", "scene.json"}));
+}
 
 TEST(HostileInput, AFailedStatsOrPreviewWriteLeavesNoExr) {
     const SceneDir d;

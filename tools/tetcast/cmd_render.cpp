@@ -1,5 +1,7 @@
 // tetcast render SCENE.json -o OUT.exr: one frame, or every frame of a sequence.
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -147,6 +149,60 @@ void loadMesh(LoadedMesh& lm, const std::string& path, int threads) {
     lm.path = path;
 }
 
+// Ctrl-C (SIGINT) or SIGTERM: the render stops between tiles, a still's outputs are
+// removed, and the tool exits 130 (main.cpp); writes are atomic, so no temp file stays. The
+// handler only sets the flag; a second signal ends the process at once, as usual.
+std::atomic<bool> gInterrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+void onInterrupt(int sig) {
+    if (gInterrupted.exchange(true)) {
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+    }
+}
+
+void installInterruptHandler() {
+    struct sigaction sa {};
+    sa.sa_handler = onInterrupt;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
+
+/// "out.exr: 42%" on a terminal while a still renders, at most four times a second, printed
+/// by whichever worker thread finishes a tile then.
+class StillProgress {
+  public:
+    explicit StillProgress(std::string label) : mLabel(std::move(label)) {}
+    void operator()(double fraction) {
+        using namespace std::chrono;
+        const auto now = duration_cast<milliseconds>(steady_clock::now().time_since_epoch());
+        long long last = mLastMs.load(std::memory_order_relaxed);
+        if (now.count() - last < 250 || !mLastMs.compare_exchange_strong(last, now.count()))
+            return;
+        std::fprintf(stderr, "\r%s: %3.0f%%", mLabel.c_str(), 100.0 * fraction);
+        mShown = true;
+    }
+    /// Clears the line once the render is over.
+    ~StillProgress() {
+        if (mShown) std::fprintf(stderr, "\r%*s\r", int(mLabel.size()) + 6, "");
+    }
+    StillProgress(const StillProgress&) = delete;
+    StillProgress& operator=(const StillProgress&) = delete;
+
+  private:
+    std::string mLabel;
+    std::atomic<long long> mLastMs{0};
+    std::atomic<bool> mShown{false};
+};
+
+[[noreturn]] void failInterrupted(const std::string& scene, bool sequence) {
+    fail<InterruptedError>(scene, ": interrupted; ",
+                           sequence ? "the finished frames are kept (--resume goes on from there)"
+                                    : "nothing written");
+}
+
 void removeOutputs(const std::vector<std::string>& paths) {
     for (const std::string& p : paths) std::remove(p.c_str());
 }
@@ -183,6 +239,7 @@ void run(const RenderCmdOptions& o) {
                                   o.quiet, o.json, o.mpiMode});
 #endif
     const bool tty = isatty(STDERR_FILENO) && !o.quiet;
+    installInterruptHandler();
     LoadedMesh lm;
     // A still's outputs (EXR, preview), removed again if a later one fails: all or none.
     std::vector<std::string> stillOutputs;
@@ -191,6 +248,7 @@ void run(const RenderCmdOptions& o) {
     const auto jobStart = std::chrono::steady_clock::now();
     int done = 0, skipped = 0;
     for (int frame = first; frame <= last; ++frame) {
+        if (gInterrupted) failInterrupted(o.scene, sequence);
         const int k = frame - scene.firstFrame;
         const std::string out =
             sequence || hasFramePattern(o.output) ? applyFramePattern(o.output, frame) : o.output;
@@ -203,11 +261,17 @@ void run(const RenderCmdOptions& o) {
         }
         try {
             loadMesh(lm, scene.meshPath(frame), scene.render.threads);
-            const RenderSettings settings = RenderSettings::fromScene(scene, k);
+            RenderSettings settings = RenderSettings::fromScene(scene, k);
+            settings.interrupted = [] { return gInterrupted.load(std::memory_order_relaxed); };
             RenderStats stats;
             auto t0 = std::chrono::steady_clock::now();
             Image img;
             try {
+                std::optional<StillProgress> progress;
+                if (tty && !sequence) {
+                    progress.emplace(out);
+                    settings.progress = [&progress](double f) { (*progress)(f); };
+                }
                 img = lm.renderer->render(settings, &stats);
             } catch (const ValueError& e) {
                 // A missing field or a bad camera: name the scene and the mesh.
@@ -223,6 +287,7 @@ void run(const RenderCmdOptions& o) {
                 writePngPreview(preview, img);
                 if (!sequence) stillOutputs.push_back(preview);
             }
+            if (gInterrupted && !sequence) throw InterruptedError("interrupted while writing");
             const double writeSeconds = secondsSince(t0);
             nlohmann::json js = stats.toJson();
             // Where the frame's time went, the mesh's load included when this frame loaded it.
@@ -249,6 +314,9 @@ void run(const RenderCmdOptions& o) {
                 std::fprintf(stderr, "tetcast: %s: warning: %llu lost rays, %llu NaN pixels\n",
                              out.c_str(), (unsigned long long)stats.lostRays,
                              (unsigned long long)stats.nanPixels);
+        } catch (const InterruptedError&) {
+            removeOutputs(stillOutputs);
+            failInterrupted(o.scene, sequence);
         } catch (const std::exception& e) {
             if (!sequence) {
                 removeOutputs(stillOutputs);

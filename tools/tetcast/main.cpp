@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <tetcast/core/error.h>
 #include <tetcast/core/memory.h>
 #include <tetcast/core/version.h>
 #include <tetcast/render/isa.h>
@@ -59,6 +60,9 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         std::fprintf(stderr, "tetcast: %s\n", e.what());
         return 2;
+    } catch (const tetcast::InterruptedError& e) {
+        std::fprintf(stderr, "tetcast: %s\n", e.what());
+        return 130;  // as a shell reports SIGINT
     } catch (const std::exception& e) {
         std::fprintf(stderr, "tetcast: %s\n", e.what());
         return 1;

@@ -627,6 +627,7 @@ Image Renderer::renderImpl(const RenderSettings& s, RenderStats* statsOut,
     const auto t1 = Clock::now();
     std::vector<walk::WalkCounters> counters(static_cast<std::size_t>(threads));
     std::atomic<bool> stop{false};
+    std::atomic<int> tilesDone{0};
     const int nTiles = V.tilesX * V.tilesY;
     std::vector<std::vector<Fragment>> tileFragments(fragments ? std::size_t(nTiles) : 0);
     // Casts tiles [b, e) on the calling worker; false once the render is to stop.
@@ -640,6 +641,7 @@ Image Renderer::renderImpl(const RenderSettings& s, RenderStats* statsOut,
             }
             K.castTile(V, int(tile), I.scratch[std::size_t(ti)], image, counters[std::size_t(ti)],
                        fragments ? &tileFragments[std::size_t(tile)] : nullptr);
+            if (s.progress) s.progress(double(++tilesDone) / nTiles);
         }
         return true;
     };

@@ -46,6 +46,8 @@ struct RenderSettings {
     /// the image; a dealt tile's pixels are those of a normal render, bit for bit. For sharing
     /// one frame's tiles among processes (image-space distribution). Called concurrently.
     std::function<bool(std::int64_t numTiles, std::int64_t& begin, std::int64_t& end)> takeTiles;
+    /// Called after each tile with the fraction of tiles done, from the worker threads.
+    std::function<void(double)> progress;
 
     /// Settings of frame index k of a scene.
     static RenderSettings fromScene(const Scene& scene, int k = 0);
