@@ -10,6 +10,7 @@ add_test(NAME install_find_package
         -DGENERATOR=${CMAKE_GENERATOR}
         -DCXX=${CMAKE_CXX_COMPILER}
         -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+        -DSANITIZE=${TETCAST_SANITIZE}
         -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 300 LABELS install)
 # The header check of install_find_package catches each fault it looks for.

@@ -47,8 +47,14 @@ endforeach()
 set(INCLUDE_DIR ${prefix}/include)
 include(${CMAKE_CURRENT_LIST_DIR}/check_installed_headers.cmake)
 
+# A sanitizer build's archives need the sanitizer runtimes at the consumer's link.
+set(link_flags "")
+if(SANITIZE)
+    set(link_flags "-fsanitize=${SANITIZE}")
+endif()
 run("configure" ${CMAKE_COMMAND} -S ${EXAMPLE_DIR} -B ${build} -G ${GENERATOR}
     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CXX}
+    "-DCMAKE_EXE_LINKER_FLAGS=${link_flags}"
     -DCMAKE_PREFIX_PATH=${prefix}
     -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
 # The package must come from the prefix, never from a build tree.
@@ -70,6 +76,7 @@ endif()
 set(consumer ${WORK_DIR}/consumer)
 run("configure the consumer" ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${consumer} -G ${GENERATOR}
     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CXX}
+    "-DCMAKE_EXE_LINKER_FLAGS=${link_flags}"
     -DCMAKE_PREFIX_PATH=${prefix} -DTETCAST_INCLUDE_DIR=${prefix}/include
     -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
 run("build the consumer" ${CMAKE_COMMAND} --build ${consumer})

@@ -392,9 +392,9 @@ TEST(HostileInput, AStillShowsProgressOnATerminal) {
     json j = baseScene();
     j["image"] = {{"width", 256}, {"height", 192}};
     const std::string sp = d.scene(j);
-    const RunResult r = tetcast::test::runCommand("script -qfec '\"" + std::string(TETCAST_TOOL) +
-                                                  "\" render " + sp + " -o " + d.dir +
-                                                  "/out.exr' /dev/null");
+    const RunResult r =
+        tetcast::test::runCommand("script -qfec '\"" + std::string(TETCAST_TOOL) + "\" render " +
+                                  sp + " -o " + d.dir + "/out.exr' /dev/null");
     EXPECT_EQ(r.exitCode, 0) << r.out;
     EXPECT_NE(r.out.find("out.exr:   0%"), std::string::npos) << r.out;
     EXPECT_TRUE(fs::exists(d.dir + "/out.exr"));

@@ -18,7 +18,7 @@ namespace tetcast::detail {
 
 /// One grid's tree as its descriptor and header place it.
 struct VdbTreeSection {
-    std::string grid;              ///< names the grid in messages: "grid 1 ('density')"
+    std::string grid;               ///< names the grid in messages: "grid 1 ('density')"
     std::uint32_t compression = 0;  ///< the grid's io::COMPRESS_* flags
     std::uint32_t valueBytes = 4;   ///< 4 (float) or 8 (double)
     bool half = false;              ///< saved as half floats (type name suffix _HalfFloat)
