@@ -179,8 +179,7 @@ class StillProgress {
         using namespace std::chrono;
         const auto now = duration_cast<milliseconds>(steady_clock::now().time_since_epoch());
         long long last = mLastMs.load(std::memory_order_relaxed);
-        if (now.count() - last < 250 || !mLastMs.compare_exchange_strong(last, now.count()))
-            return;
+        if (now.count() - last < 250 || !mLastMs.compare_exchange_strong(last, now.count())) return;
         std::fprintf(stderr, "\r%s: %3.0f%%", mLabel.c_str(), 100.0 * fraction);
         mShown = true;
     }
