@@ -77,7 +77,10 @@ int main(int argc, char** argv) {
         std::printf("  (faces %.3f s wall)\n", report.faceSeconds);
         mortonOrder(mesh, &adjacency, threads);
         ph.step("reorder");
-        Renderer renderer(mesh, std::move(adjacency));
+        const bool positive = report.zeroVolume == 0 && report.nonFinitePoints == 0;
+        Renderer renderer(mesh, std::move(adjacency),
+                          positive ? Renderer::Orientation::AllPositive
+                                   : Renderer::Orientation::Unknown);  // as prepareMesh
         ph.step("renderer build");
         RenderStats stats;
         const Image img = renderer.render(RenderSettings::fromScene(scene, 0), &stats);

@@ -293,6 +293,35 @@ TEST(FoldedGrid, DetectedAndReportedByValidationAndRender) {
                 folds.foldedTets, folds.foldedFaces, spread);
 }
 
+// prepareMesh tells the renderer validation's verdict (every tet positive) so that it tests no
+// tet's orientation: the same folds and the same bits as the renderer that tests them all.
+TEST(FoldedGrid, KnownOrientationRendersTheSameBits) {
+    TetMesh grid = makeBoxGrid(4, 4, 4, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+    grid.points[(2 * 5 + 2) * 5 + 2] = {0.55, 0.47, 0.83};
+    addPointField(grid, "f", [](const Vec3d& q) { return 0.2 + 0.5 * q.x * q.y + 0.3 * q.z; });
+    TetAdjacency adj;
+    const ValidationReport report = validateMesh(grid, ValidationOptions{}, nullptr, &adj);
+    ASSERT_EQ(report.zeroVolume, 0u);
+    ASSERT_GT(report.invertedFixed, 0u);
+    Renderer tested(grid, adj, Renderer::Orientation::Unknown);
+    Renderer told(grid, adj, Renderer::Orientation::AllPositive);
+    RenderSettings s;
+    s.camera = reftest::perspective({2.2, -1.6, 1.9}, {0.5, 0.5, 0.55});
+    s.width = 33;
+    s.height = 31;
+    s.field = "f";
+    s.transferFunction = TransferFunction({0.0, 1.0}, {{0.2, 0.4, 0.9, 1.5}, {1.0, 0.8, 0.3, 2.5}});
+    for (const TraversalMethod m : kMethods) {
+        s.options.method = m;
+        RenderStats a, b;
+        const Image x = tested.render(s, &a), y = told.render(s, &b);
+        EXPECT_GT(a.foldedTets, 0u);
+        EXPECT_EQ(a.foldedTets, b.foldedTets) << methodName(m);
+        EXPECT_EQ(a.foldedTetIds, b.foldedTetIds) << methodName(m);
+        EXPECT_EQ(0, std::memcmp(x.rgba.data(), y.rgba.data(), x.rgba.size() * 4)) << methodName(m);
+    }
+}
+
 // Item 4 of issue 23's targets (README's "lanes lies within 1e-6 of the VDFI methods"): the
 // largest |lanes - group| on the accuracy benchmark's smooth ball (82944 tets, smooth field,
 // smooth and spike transfer functions) from several views, recorded; lanes' exit points are the

@@ -36,7 +36,12 @@ PreparedMesh prepareMesh(TetMesh& mesh, const PrepareOptions& options) {
     if (!options.buildRenderer) return p;
     t0 = std::chrono::steady_clock::now();
     try {
-        p.renderer = std::make_unique<Renderer>(mesh, std::move(p.adjacency));
+        // Validation made every tet positive but the zero-volume ones (and those at a
+        // non-finite point): without those the renderer needs no test per tet.
+        const bool positive = p.validation.zeroVolume == 0 && p.validation.nonFinitePoints == 0;
+        p.renderer = std::make_unique<Renderer>(
+            mesh, std::move(p.adjacency),
+            positive ? Renderer::Orientation::AllPositive : Renderer::Orientation::Unknown);
     } catch (const ValueError& e) {
         if (options.name.empty()) throw;
         fail<ValueError>(options.name, ": ", e.what());  // "the mesh has no tets" names the mesh

@@ -99,7 +99,7 @@ struct Renderer::Impl {
 
     FoldReport folds;  ///< reported in the stats
     explicit Impl(const TetMesh& m) : mesh(m) {}
-    void build(TetAdjacency adj);
+    void build(TetAdjacency adj, Renderer::Orientation orientation);
     void binBoundaryFaces(walk::View& V, const CameraFrame& cam, int threads) const;
     void locateEye(walk::View& V, const ScalarField* field, int threads) const;
     void projectVertices(walk::View& V, int threads);
@@ -173,7 +173,7 @@ TetAdjacency adjacencyOf(const Topology& topo, std::size_t n, int threads) {
 }
 }  // namespace
 
-void Renderer::Impl::build(TetAdjacency adj) {
+void Renderer::Impl::build(TetAdjacency adj, Renderer::Orientation orientation) {
     const std::size_t n = mesh.numTets();
     if (n == 0) fail<ValueError>("renderer: the mesh has no tets");
     if (std::int64_t(n) > walk::kMaxWalkTets)
@@ -183,33 +183,41 @@ void Renderer::Impl::build(TetAdjacency adj) {
                          " tets vs ", n, ")");
     adjacency = std::move(adj);
     bounds = mesh.bounds();
+    // The caller's signs stand where orient3dSign's filter cannot overflow.
+    const double reach =
+        std::max({std::fabs(bounds.lo.x), std::fabs(bounds.lo.y), std::fabs(bounds.lo.z),
+                  std::fabs(bounds.hi.x), std::fabs(bounds.hi.y), std::fabs(bounds.hi.z)});
+    const bool known = orientation == Renderer::Orientation::AllPositive && reach <= 1e100;
+
+    // One pass: each tet's flags and six times its volume, summed per fixed block and the
+    // blocks in order (the same sum for any thread count). Three bytes of padding: the lanes
+    // walk gathers a tet's byte as a 4-byte word.
+    static_assert(walk::kFlatTet == kFoldFlatTet, "the walk's flags are folds.h's bytes");
+    flags.resize(n + 3);
+    constexpr std::int64_t kBlock = 1 << 14;
+    const std::int64_t nBlocks = (std::int64_t(n) + kBlock - 1) / kBlock;
+    std::vector<double> blockVolume(std::size_t(nBlocks), 0.0);
+    const Vec3d* P = mesh.points.data();
+    parallelFor(0, nBlocks, 1, [&](std::int64_t bb, std::int64_t be) {
+        for (std::int64_t blk = bb; blk < be; ++blk) {
+            double sixVolume = 0;
+            for (std::int64_t t = blk * kBlock, te = std::min(std::int64_t(n), t + kBlock); t < te;
+                 ++t) {
+                const Tet& tv = mesh.tets[std::size_t(t)];
+                const Vec3d &a = P[tv[0]], &b = P[tv[1]], &c = P[tv[2]], &d = P[tv[3]];
+                sixVolume += std::fabs(orient3dFast(a, b, c, d));
+                flags[std::size_t(t)] =
+                    tetOrientationBits(tv, known ? 1 : orient3dSign(a, b, c, d));
+            }
+            blockVolume[std::size_t(blk)] = sixVolume;
+        }
+    });
     {
         double sixVolume = 0;
-        for (const Tet& tv : mesh.tets) {
-            const auto p = [&](int k) -> const Vec3d& { return mesh.points[std::size_t(tv[k])]; };
-            sixVolume += std::fabs(orient3dFast(p(0), p(1), p(2), p(3)));
-        }
+        for (double v : blockVolume) sixVolume += v;
         // A regular tet of edge a has volume a^3 / (6 sqrt 2).
         typicalEdge = std::cbrt(std::sqrt(2.0) * sixVolume / double(n));
     }
-
-    // Three bytes of padding: the lanes walk gathers a tet's byte as a 4-byte word.
-    flags.resize(n + 3);
-    parallelFor(0, std::int64_t(n), 1 << 14, [&](std::int64_t b, std::int64_t e) {
-        for (std::int64_t t = b; t < e; ++t) {
-            const Tet& tv = mesh.tets[std::size_t(t)];
-            const int orientation = orient3dSign(mesh.points[tv[0]], mesh.points[tv[1]],
-                                                 mesh.points[tv[2]], mesh.points[tv[3]]);
-            std::uint8_t bits = orientation == 0 ? std::uint8_t(walk::kFlatTet) : 0;
-            for (int k = 0; k < 4; ++k) {
-                const int* c = kTetFaceCorners[k];
-                bool match = sortedMatchesCycle(tv[c[0]], tv[c[1]], tv[c[2]]);
-                if (orientation < 0) match = !match;  // outward is the other way round
-                if (match) bits |= std::uint8_t(1u << k);
-            }
-            flags[std::size_t(t)] = bits;
-        }
-    });
 
     // Folds (folds.h): every method renders the mesh as if cut along its folded faces. Each
     // becomes two boundary faces, one of each tet: a ray leaves the mesh there and goes on from
@@ -217,7 +225,7 @@ void Renderer::Impl::build(TetAdjacency adj) {
     // ray runs back and forth between two tets on one side of a face. Space that overlapping
     // tets cover twice may count twice, or once where an entry lies behind the ray.
     std::vector<std::uint8_t> folded;
-    folds = findFolds(mesh, adjacency, 0, &folded);
+    folds = findFoldsByOrientation(adjacency, flags.data(), 0, &folded);
     for (std::size_t t = 0; folds.foldedFaces > 0 && t < n; ++t)
         for (int k = 0; k < 4; ++k)
             if ((folded[t] >> k) & 1u) {
@@ -266,18 +274,23 @@ void Renderer::Impl::build(TetAdjacency adj) {
 
 Renderer::Renderer(const TetMesh& mesh, const Topology& topology)
     : mImpl(std::make_unique<Impl>(mesh)) {
-    mImpl->build(adjacencyOf(topology, mesh.numTets(), 0));
+    mImpl->build(adjacencyOf(topology, mesh.numTets(), 0), Orientation::Unknown);
 }
 
 Renderer::Renderer(const TetMesh& mesh, Topology&& topology) : mImpl(std::make_unique<Impl>(mesh)) {
     TetAdjacency adj = adjacencyOf(topology, mesh.numTets(), 0);
     topology = Topology{};
-    mImpl->build(std::move(adj));
+    mImpl->build(std::move(adj), Orientation::Unknown);
 }
 
 Renderer::Renderer(const TetMesh& mesh, TetAdjacency adjacency)
     : mImpl(std::make_unique<Impl>(mesh)) {
-    mImpl->build(std::move(adjacency));
+    mImpl->build(std::move(adjacency), Orientation::Unknown);
+}
+
+Renderer::Renderer(const TetMesh& mesh, TetAdjacency adjacency, Orientation orientation)
+    : mImpl(std::make_unique<Impl>(mesh)) {
+    mImpl->build(std::move(adjacency), orientation);
 }
 
 Renderer::~Renderer() = default;

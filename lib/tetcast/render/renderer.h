@@ -100,6 +100,15 @@ class Renderer {
     /// a space-filling order first (mortonOrder, which renumbers the adjacency along): an
     /// unordered mesh renders the same image, more slowly.
     Renderer(const TetMesh& mesh, TetAdjacency adjacency);
+    /// What the caller knows of the tets' orientations.
+    enum class Orientation {
+        Unknown,      ///< the renderer finds each tet's sign (an exact test per tet)
+        AllPositive,  ///< every tet has orient3dSign > 0 (validateMesh fixed the inverted ones
+                      ///< and found no zero-volume tet nor non-finite point): no test per tet
+    };
+    /// The same, told the orientations (prepareMesh passes validation's verdict). A wrong
+    /// AllPositive gives wrong images; meshes with coordinates beyond 1e100 are tested anyway.
+    Renderer(const TetMesh& mesh, TetAdjacency adjacency, Orientation orientation);
     ~Renderer();
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
