@@ -194,15 +194,15 @@ void Renderer::Impl::build(TetAdjacency adj, Renderer::Orientation orientation) 
     // walk gathers a tet's byte as a 4-byte word.
     static_assert(walk::kFlatTet == kFoldFlatTet, "the walk's flags are folds.h's bytes");
     flags.resize(n + 3);
-    constexpr std::int64_t kBlock = 1 << 14;
-    const std::int64_t nBlocks = (std::int64_t(n) + kBlock - 1) / kBlock;
+    constexpr std::int64_t kTetBlock = 1 << 14;
+    const std::int64_t nBlocks = (std::int64_t(n) + kTetBlock - 1) / kTetBlock;
     std::vector<double> blockVolume(std::size_t(nBlocks), 0.0);
     const Vec3d* P = mesh.points.data();
     parallelFor(0, nBlocks, 1, [&](std::int64_t bb, std::int64_t be) {
         for (std::int64_t blk = bb; blk < be; ++blk) {
             double sixVolume = 0;
-            for (std::int64_t t = blk * kBlock, te = std::min(std::int64_t(n), t + kBlock); t < te;
-                 ++t) {
+            for (std::int64_t t = blk * kTetBlock, te = std::min(std::int64_t(n), t + kTetBlock);
+                 t < te; ++t) {
                 const Tet& tv = mesh.tets[std::size_t(t)];
                 const Vec3d &a = P[tv[0]], &b = P[tv[1]], &c = P[tv[2]], &d = P[tv[3]];
                 sixVolume += std::fabs(orient3dFast(a, b, c, d));
