@@ -183,11 +183,13 @@ void Renderer::Impl::build(TetAdjacency adj, Renderer::Orientation orientation) 
                          " tets vs ", n, ")");
     adjacency = std::move(adj);
     bounds = mesh.bounds();
-    // The caller's signs stand where orient3dSign's filter cannot overflow.
+    // The caller's signs, and the folds from the signs, stand where orient3dSign's filter
+    // cannot overflow (its sign then is the exact one, whatever the corners' order).
     const double reach =
         std::max({std::fabs(bounds.lo.x), std::fabs(bounds.lo.y), std::fabs(bounds.lo.z),
                   std::fabs(bounds.hi.x), std::fabs(bounds.hi.y), std::fabs(bounds.hi.z)});
-    const bool known = orientation == Renderer::Orientation::AllPositive && reach <= 1e100;
+    const bool moderate = reach <= 1e100;  // false for NaN too
+    const bool known = orientation == Renderer::Orientation::AllPositive && moderate;
 
     // One pass: each tet's flags and six times its volume, summed per fixed block and the
     // blocks in order (the same sum for any thread count). Three bytes of padding: the lanes
@@ -225,7 +227,8 @@ void Renderer::Impl::build(TetAdjacency adj, Renderer::Orientation orientation) 
     // ray runs back and forth between two tets on one side of a face. Space that overlapping
     // tets cover twice may count twice, or once where an entry lies behind the ray.
     std::vector<std::uint8_t> folded;
-    folds = findFoldsByOrientation(adjacency, flags.data(), 0, &folded);
+    folds = moderate ? findFoldsByOrientation(adjacency, flags.data(), 0, &folded)
+                     : findFolds(mesh, adjacency, 0, &folded);
     for (std::size_t t = 0; folds.foldedFaces > 0 && t < n; ++t)
         for (int k = 0; k < 4; ++k)
             if ((folded[t] >> k) & 1u) {
