@@ -36,8 +36,10 @@
 #include <tetcast/tetgen/tetgen_bridge.h>
 
 #include "render/reference.h"  // the tests' brute-force double-precision renderer
+#include "support/transfer_functions.h"
 
 using namespace tetcast;
+using namespace tetcast::test;
 
 namespace {
 
@@ -49,39 +51,6 @@ struct Options {
     int threads = 0;
     bool quick = false;
 };
-
-TransferFunction makeTf(const std::vector<std::vector<double>>& rows) {
-    std::vector<double> v;
-    std::vector<TfSample> s;
-    for (const auto& r : rows) {
-        v.push_back(r[0]);
-        s.push_back({r[1], r[2], r[3], r[4]});
-    }
-    return TransferFunction(v, s);
-}
-
-TransferFunction smoothTf(double sigma) {
-    return makeTf({{0.0, 0.1, 0.2, 0.9, 0.2 * sigma},
-                   {0.2, 0.3, 0.8, 0.4, 1.0 * sigma},
-                   {0.45, 1.0, 0.6, 0.1, 0.5 * sigma},
-                   {0.7, 0.2, 0.3, 0.7, 2.0 * sigma},
-                   {1.0, 0.9, 0.9, 0.2, 0.1 * sigma}});
-}
-
-TransferFunction spikeTf(double sigma) {
-    return makeTf({{0.0, 0.05, 0.05, 0.1, 0.02 * sigma},
-                   {0.4995, 0.05, 0.05, 0.1, 0.02 * sigma},
-                   {0.5, 1.0, 0.5, 0.25, sigma},
-                   {0.5005, 0.05, 0.05, 0.1, 0.02 * sigma},
-                   {1.0, 0.05, 0.05, 0.1, 0.02 * sigma}});
-}
-
-TransferFunction stepTf(double sigma) {
-    return makeTf({{0.0, 0.1, 0.3, 0.8, 0.1 * sigma},
-                   {0.55, 0.1, 0.3, 0.8, 0.1 * sigma},
-                   {0.5501, 0.9, 0.5, 0.1, 1.0 * sigma},
-                   {1.0, 0.9, 0.5, 0.1, 1.0 * sigma}});
-}
 
 struct BenchScene {
     std::string name, what;
@@ -129,8 +98,8 @@ std::vector<BenchScene> makeScenes(const Options& o) {
         scenes.push_back(std::move(s));
     };
     ballScene("smooth", "ball, smooth field, smooth TF, sigma scale 2", smoothTf(2.0), false);
-    ballScene("spike", "ball, smooth field, spike TF (width 1e-3)", spikeTf(40.0), false);
-    ballScene("step", "ball, smooth field, step TF (jump over 1e-4)", stepTf(3.0), false);
+    ballScene("spike", "ball, smooth field, spike TF (width 1e-3)", hazeSpikeTf(40.0), false);
+    ballScene("step", "ball, smooth field, step TF (jump over 1e-4)", narrowStepTf(3.0), false);
     ballScene("high_ext", "ball, smooth TF, sigma scale 200 (opaque)", smoothTf(200.0), false);
     ballScene("low_ext", "ball, smooth TF, sigma scale 0.02 (faint)", smoothTf(0.02), false);
     ballScene("cell", "ball, cell data, smooth TF, sigma scale 2", smoothTf(2.0), true);

@@ -14,7 +14,10 @@
 #include <tetcast/render/integrator.h>
 #include <tetcast/render/transfer_function.h>
 
+#include "support/transfer_functions.h"  // shared with the tests
+
 using namespace tetcast;
+using namespace tetcast::test;
 
 namespace {
 
@@ -27,32 +30,6 @@ struct Scenario {
     TransferFunction tf;
     double lenMin, lenMax;  ///< segment lengths, uniform
 };
-
-TransferFunction makeTf(const std::vector<std::vector<double>>& rows) {
-    std::vector<double> v;
-    std::vector<TfSample> s;
-    for (const auto& r : rows) {
-        v.push_back(r[0]);
-        s.push_back({r[1], r[2], r[3], r[4]});
-    }
-    return TransferFunction(v, s);
-}
-
-TransferFunction smoothTf(double sigma) {
-    return makeTf({{0.0, 0.1, 0.2, 0.9, 0.2 * sigma},
-                   {0.2, 0.3, 0.8, 0.4, 1.0 * sigma},
-                   {0.45, 1.0, 0.6, 0.1, 0.5 * sigma},
-                   {0.7, 0.2, 0.3, 0.7, 2.0 * sigma},
-                   {1.0, 0.9, 0.9, 0.2, 0.1 * sigma}});
-}
-
-TransferFunction spikeTf(double sigma) {
-    return makeTf({{0.0, 0.05, 0.05, 0.1, 0.02 * sigma},
-                   {0.4995, 0.05, 0.05, 0.1, 0.02 * sigma},
-                   {0.5, 1.0, 0.5, 0.25, sigma},
-                   {0.5005, 0.05, 0.05, 0.1, 0.02 * sigma},
-                   {1.0, 0.05, 0.05, 0.1, 0.02 * sigma}});
-}
 
 /// Rays as random walks of the scalar (as through a mesh: small steps per tet).
 std::vector<std::vector<Segment>> makeRays(int rays, int perRay, double lenMin, double lenMax,
@@ -118,7 +95,7 @@ int main(int argc, char** argv) {
     Scenario scenarios[] = {
         {"smooth-thin", smoothTf(2.0), 0.005, 0.02},
         {"smooth-dense", smoothTf(60.0), 0.005, 0.1},
-        {"spike", spikeTf(400.0), 0.005, 0.02},
+        {"spike", hazeSpikeTf(400.0), 0.005, 0.02},
     };
     const char* kinds[] = {"constant",  "exact",      "preintegrated", "preintegrated:1024",
                            "sampled:4", "sampled:16", "reference"};

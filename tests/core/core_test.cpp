@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -20,23 +20,16 @@
 #include <tetcast/core/memory.h>
 #include <tetcast/core/parallel.h>
 
-namespace fs = std::filesystem;
+#include <support/test_dirs.h>
+
 using namespace tetcast;
 
 namespace {
 
-std::string freshDir(const std::string& name) {
-    const fs::path dir = fs::path(TETCAST_TEST_TMP) / ("core_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir.string();
-}
+using test::listDir;
 
-std::vector<std::string> listDir(const std::string& dir) {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
+std::string freshDir() {
+    return test::freshTestDir(TETCAST_TEST_TMP, "core");
 }
 
 }  // namespace
@@ -116,15 +109,15 @@ TEST(ParallelFor, AnExceptionInTheBodyReachesTheCaller) {
 }
 
 TEST(AtomicFile, WritesTheWholeFileAndLeavesNoTemporary) {
-    const std::string dir = freshDir("write");
+    const std::string dir = freshDir();
     const std::string path = dir + "/out.bin";
     writeBytesAtomically(path, std::string("abc\0def", 7));
     EXPECT_EQ(readFileBytes(path), std::string("abc\0def", 7));
-    EXPECT_EQ(listDir(dir), std::vector<std::string>{"out.bin"});
+    EXPECT_EQ(listDir(dir), std::set<std::string>{"out.bin"});
 }
 
 TEST(AtomicFile, AFailingWriterLeavesTheOldFileAndNoTemporary) {
-    const std::string dir = freshDir("fail");
+    const std::string dir = freshDir();
     const std::string path = dir + "/out.txt";
     writeBytesAtomically(path, "old");
     EXPECT_THROW(writeFileAtomically(path,
@@ -134,11 +127,11 @@ TEST(AtomicFile, AFailingWriterLeavesTheOldFileAndNoTemporary) {
                                      }),
                  IoError);
     EXPECT_EQ(readFileBytes(path), "old");
-    EXPECT_EQ(listDir(dir), std::vector<std::string>{"out.txt"});
+    EXPECT_EQ(listDir(dir), std::set<std::string>{"out.txt"});
 }
 
 TEST(AtomicFile, ErrorsNameTheFile) {
-    const std::string dir = freshDir("errors");
+    const std::string dir = freshDir();
     const std::string missing = dir + "/no/such/dir/out.txt";
     try {
         writeBytesAtomically(missing, "x");

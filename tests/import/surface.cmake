@@ -8,4 +8,4 @@ tetcast_add_gtest(test_import_surface
             ${CMAKE_CURRENT_LIST_DIR}/surface_repair_test.cpp
             ${CMAKE_CURRENT_LIST_DIR}/surface_tetgen_test.cpp
             ${CMAKE_CURRENT_LIST_DIR}/surface_tool_test.cpp
-    LIBS tetcast_surface tetcast_tetgen)
+    LIBS tetcast_surface tetcast_tetgen tetcast_test_real_surfaces)

@@ -12,7 +12,7 @@
 #include "surface_test_util.h"
 
 using namespace tetcast;
-using tetcast::test::meshPath;
+using tetcast::test::realSurface;
 
 namespace {
 
@@ -94,7 +94,7 @@ TEST(SurfaceReader, RealMeshes) {
     };
     for (const Case& c : {Case{"knot1.off", 3200, 6400}, Case{"rotor.off", 600, 1200},
                           Case{"sphere.ply", 162, 320}, Case{"elephant.off", 2775, 5558}}) {
-        const SurfaceMesh s = readSurface(meshPath(c.name));
+        const SurfaceMesh& s = realSurface(c.name);
         EXPECT_EQ(s.points.size(), c.points) << c.name;
         EXPECT_EQ(s.triangles.size(), c.triangles) << c.name;
         const SurfaceCheck check = checkSurface(s);
@@ -105,7 +105,7 @@ TEST(SurfaceReader, RealMeshes) {
 
 TEST(SurfaceReader, OpenCubeSaysHowManyBoundaryEdges) {
     TETCAST_REQUIRE_REAL_MESHES("open_cube.off");
-    const SurfaceMesh s = readSurface(meshPath("open_cube.off"));
+    const SurfaceMesh& s = realSurface("open_cube.off");
     EXPECT_EQ(s.triangles.size(), 10u);  // 5 quads
     const SurfaceCheck c = checkSurface(s);
     EXPECT_EQ(c.numBoundaryEdges, 4);
@@ -117,7 +117,7 @@ TEST(SurfaceReader, OpenCubeSaysHowManyBoundaryEdges) {
 // (no near-duplicate corners, no T-junctions). The reader must keep that visible.
 TEST(SurfaceReader, PigStlIsReadAndItsHolesReported) {
     TETCAST_REQUIRE_REAL_MESHES("pig.stl");
-    const SurfaceMesh s = readSurface(meshPath("pig.stl"));
+    const SurfaceMesh& s = realSurface("pig.stl");
     EXPECT_EQ(s.triangles.size(), 16848u);
     EXPECT_EQ(s.points.size(), 8642u);
     const SurfaceCheck c = checkSurface(s);

@@ -363,7 +363,7 @@ TEST(SurfaceIntersections, AgreesWithTetgenOnOverlappingShapes) {
 TEST(SurfaceIntersections, RealCadSurfacesAreClean) {
     TETCAST_REQUIRE_REAL_MESHES("fandisk.off", "cheese.off");
     for (const char* name : {"fandisk.off", "cheese.off"}) {
-        const SurfaceMesh s = readSurface(test::meshPath(name));
+        const SurfaceMesh& s = test::realSurface(name);
         const SurfaceCheck c = checkSurface(s);
         EXPECT_TRUE(c.ok()) << name << ": " << c.message();
         EXPECT_TRUE(c.selfIntersectionsChecked);
@@ -372,7 +372,7 @@ TEST(SurfaceIntersections, RealCadSurfacesAreClean) {
 
 TEST(SurfaceRepair, RealSurfaceScrambledAndSouped) {
     TETCAST_REQUIRE_REAL_MESHES("elephant.off");
-    const SurfaceMesh original = readSurface(test::meshPath("elephant.off"));
+    const SurfaceMesh& original = test::realSurface("elephant.off");
     SurfaceMesh s = original;
     std::mt19937 rng(26);
     std::size_t flipped = 0;

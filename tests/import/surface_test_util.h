@@ -6,7 +6,7 @@
 #include <set>
 #include <string>
 
-#include <support/real_meshes.h>
+#include <support/real_surfaces.h>
 #include <tetcast/tet/surface_mesh.h>
 #include <tetcast/tet/tet_mesh.h>
 
@@ -63,12 +63,6 @@ inline void writeOff(const SurfaceMesh& s, const std::string& path) {
     f << "OFF\n" << s.points.size() << " " << s.triangles.size() << " 0\n";
     for (const auto& p : s.points) f << p.x << " " << p.y << " " << p.z << "\n";
     for (const auto& t : s.triangles) f << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
-}
-
-/// A real surface from CGAL's data set (tests/support/real_meshes.h); the test must start
-/// with TETCAST_REQUIRE_REAL_MESHES(name).
-inline std::string meshPath(const std::string& name) {
-    return realMeshPath(name);
 }
 
 }  // namespace tetcast::test

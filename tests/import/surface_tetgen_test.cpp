@@ -69,7 +69,7 @@ TEST(TetgenBridge, RealMeshesKeepTheirVolume) {
     options.preserveSurface = true;
     options.radiusEdgeRatio = 2.0;
     for (const char* name : {"knot1.off", "rotor.off", "sphere.ply"})
-        expectFaithful(readSurface(test::meshPath(name)), options, name);
+        expectFaithful(test::realSurface(name), options, name);
 }
 
 TEST(TetgenBridge, MaxVolumeBoundsEveryTet) {

@@ -1,17 +1,15 @@
 // `tetcast mesh2tet`: exit codes, the one-line error, no output file on error, the summary.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include <tetcast/import/surface_shapes.h>
 
+#include "support/run_command.h"
 #include "surface_test_util.h"
 
 #ifdef TETCAST_TOOL
@@ -24,28 +22,14 @@ std::string tmpPath(const std::string& name) {
     return std::string(TETCAST_TEST_TMP) + "/" + name;
 }
 
-std::string slurp(const std::string& path) {
-    std::ifstream f(path);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
 bool exists(const std::string& path) {
     return std::ifstream(path).good();
 }
 
-struct ToolRun {
-    int exitCode;
-    std::string out, err;
-};
+using ToolRun = test::SplitRunResult;
 
-ToolRun mesh2tet(const std::string& args, const std::string& tag) {
-    const std::string out = tmpPath(tag + ".stdout"), err = tmpPath(tag + ".stderr");
-    const std::string cmd =
-        std::string("'") + TETCAST_TOOL + "' mesh2tet " + args + " >'" + out + "' 2>'" + err + "'";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+ToolRun mesh2tet(const std::string& args) {
+    return test::runToolSplit("mesh2tet " + args);
 }
 
 int countLines(const std::string& s) {
@@ -60,8 +44,8 @@ TEST(Mesh2TetTool, ConvertsAGeneratedTorusWithJsonSummary) {
     const std::string in = tmpPath("tool_torus.off"), out = tmpPath("tool_torus.vtu");
     std::remove(out.c_str());
     test::writeOff(makeTorus(2, 0.5, 24, 12), in);
-    const ToolRun r = mesh2tet(
-        "'" + in + "' '" + out + "' -q 1.5 --analytic radial --field f=noise --json", "torus");
+    const ToolRun r =
+        mesh2tet("'" + in + "' '" + out + "' -q 1.5 --analytic radial --field f=noise --json");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(exists(out));
     const auto j = nlohmann::json::parse(r.out);
@@ -74,8 +58,7 @@ TEST(Mesh2TetTool, ConvertsAGeneratedTorusWithJsonSummary) {
 TEST(Mesh2TetTool, TargetTetsLandsWithin20Percent) {
     const std::string in = tmpPath("tool_sphere.off"), out = tmpPath("tool_sphere.vtk");
     test::writeOff(makeIcosphere({0, 0, 0}, 1, 2), in);
-    const ToolRun r =
-        mesh2tet("'" + in + "' '" + out + "' --target-tets 20000 -q 2 --json", "target");
+    const ToolRun r = mesh2tet("'" + in + "' '" + out + "' --target-tets 20000 -q 2 --json");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     const double tets = j["tets"].get<double>();
@@ -88,7 +71,7 @@ TEST(Mesh2TetTool, UnreachableTargetWarns) {
     const std::string in = tmpPath("tool_sphere_small.off"), out = tmpPath("tool_small.vtu");
     std::remove(out.c_str());
     test::writeOff(makeIcosphere({0, 0, 0}, 1, 2), in);
-    const ToolRun r = mesh2tet("'" + in + "' '" + out + "' --target-tets 10 --json", "unreached");
+    const ToolRun r = mesh2tet("'" + in + "' '" + out + "' --target-tets 10 --json");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(exists(out));
     EXPECT_NE(r.err.find("warning: --target-tets: target of 10 tets not reached"),
@@ -98,7 +81,7 @@ TEST(Mesh2TetTool, UnreachableTargetWarns) {
     EXPECT_TRUE(j["target_missed"].get<bool>());
     EXPECT_GT(j["tets"].get<long>(), 12);
     // A reachable target gives no warning.
-    const ToolRun ok = mesh2tet("'" + in + "' '" + out + "' --target-tets 20000", "reached");
+    const ToolRun ok = mesh2tet("'" + in + "' '" + out + "' --target-tets 20000");
     ASSERT_EQ(ok.exitCode, 0) << ok.err;
     EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
 }
@@ -107,7 +90,7 @@ TEST(Mesh2TetTool, OpenCubeFailsWithOneLineAndNoFile) {
     TETCAST_REQUIRE_REAL_MESHES("open_cube.off");
     const std::string out = tmpPath("open_cube.vtu");
     std::remove(out.c_str());
-    const ToolRun r = mesh2tet("'" + test::meshPath("open_cube.off") + "' '" + out + "'", "open");
+    const ToolRun r = mesh2tet("'" + test::realMeshPath("open_cube.off") + "' '" + out + "'");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_EQ(countLines(r.err), 1) << r.err;
     EXPECT_NE(r.err.find("open_cube.off: not closed: 4 boundary edges"), std::string::npos)
@@ -122,7 +105,7 @@ TEST(Mesh2TetTool, SelfIntersectionNamesFacesAndLeavesNoFile) {
     test::writeOff(test::merged(makeCubeSurface({0, 0, 0}, {1, 1, 1}),
                                 makeCubeSurface({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5})),
                    in);
-    const ToolRun r = mesh2tet("'" + in + "' '" + out + "'", "cubes");
+    const ToolRun r = mesh2tet("'" + in + "' '" + out + "'");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_EQ(countLines(r.err), 1) << r.err;
     EXPECT_NE(r.err.find("self-intersecting: triangles "), std::string::npos) << r.err;
@@ -135,7 +118,7 @@ TEST(Mesh2TetTool, RepairsWindingWithANoteAndRefusesWithoutRepairs) {
     for (std::size_t t = 0; t < s.triangles.size(); t += 3)
         std::swap(s.triangles[t][1], s.triangles[t][2]);
     test::writeOff(s, in);
-    ToolRun r = mesh2tet("'" + in + "' '" + out + "' --json", "flipped");
+    ToolRun r = mesh2tet("'" + in + "' '" + out + "' --json");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(countLines(r.err), 1) << r.err;
     EXPECT_NE(r.err.find("mesh2tet: note: " + in + ": re-wound "), std::string::npos) << r.err;
@@ -144,7 +127,7 @@ TEST(Mesh2TetTool, RepairsWindingWithANoteAndRefusesWithoutRepairs) {
     EXPECT_EQ(j["repairs"]["notes"].size(), 1u);
     EXPECT_GT(j["enclosed_volume"].get<double>(), 4.0);
     std::remove(out.c_str());
-    r = mesh2tet("'" + in + "' '" + out + "' --no-repair", "flipped_strict");
+    r = mesh2tet("'" + in + "' '" + out + "' --no-repair");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("inconsistent orientation"), std::string::npos) << r.err;
     EXPECT_FALSE(exists(out));
@@ -153,17 +136,17 @@ TEST(Mesh2TetTool, RepairsWindingWithANoteAndRefusesWithoutRepairs) {
 TEST(Mesh2TetTool, MissingFileAndBadOptions) {
     const std::string out = tmpPath("missing.vtu"), cube = tmpPath("options_cube.off");
     test::writeOff(makeCubeSurface({0, 0, 0}, {1, 1, 1}), cube);
-    ToolRun r = mesh2tet("'" + tmpPath("nope.off") + "' '" + out + "'", "missing");
+    ToolRun r = mesh2tet("'" + tmpPath("nope.off") + "' '" + out + "'");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("nope.off: cannot open"), std::string::npos) << r.err;
     EXPECT_FALSE(exists(out));
-    r = mesh2tet("'" + cube + "' '" + tmpPath("x.png") + "'", "badext");
+    r = mesh2tet("'" + cube + "' '" + tmpPath("x.png") + "'");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("unknown output format"), std::string::npos) << r.err;
-    r = mesh2tet("'" + cube + "' '" + out + "' -q 0.5", "badq");
+    r = mesh2tet("'" + cube + "' '" + out + "' -q 0.5");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("quality must be >= 1"), std::string::npos) << r.err;
-    r = mesh2tet("'" + cube + "' '" + out + "' --analytic nonsense", "badfield");
+    r = mesh2tet("'" + cube + "' '" + out + "' --analytic nonsense");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("unknown analytic field 'nonsense'"), std::string::npos) << r.err;
     EXPECT_FALSE(exists(out));
@@ -172,19 +155,16 @@ TEST(Mesh2TetTool, MissingFileAndBadOptions) {
 TEST(Mesh2TetTool, SamplesVdbGridsOntoTheVertices) {
     TETCAST_REQUIRE_REAL_MESHES("knot1.off");
     const std::string vdb = tmpPath("tool_smoke.vdb"), out = tmpPath("tool_knot.vtu");
-    const std::string make =
-        std::string("'") + TETCAST_TOOL + "' example-vdb '" + vdb + "' >/dev/null 2>&1";
-    if (std::system(make.c_str()) != 0) GTEST_SKIP() << "tetcast built without the VDB importer";
-    ToolRun r = mesh2tet("'" + test::meshPath("knot1.off") + "' '" + out + "' --sample '" + vdb +
-                             "' --grids density,temperature --json",
-                         "sample");
+    if (test::runTool("example-vdb '" + vdb + "'").exitCode != 0)
+        GTEST_SKIP() << "tetcast built without the VDB importer";
+    ToolRun r = mesh2tet("'" + test::realMeshPath("knot1.off") + "' '" + out + "' --sample '" +
+                         vdb + "' --grids density,temperature --json");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(nlohmann::json::parse(r.out)["fields"],
               nlohmann::json::array({"density", "temperature"}));
     std::remove(out.c_str());
-    r = mesh2tet("'" + test::meshPath("knot1.off") + "' '" + out + "' --sample '" + vdb +
-                     "' --grids nonexistent",
-                 "sample_bad");
+    r = mesh2tet("'" + test::realMeshPath("knot1.off") + "' '" + out + "' --sample '" + vdb +
+                 "' --grids nonexistent");
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("nonexistent"), std::string::npos) << r.err;
     EXPECT_FALSE(exists(out));
@@ -193,8 +173,7 @@ TEST(Mesh2TetTool, SamplesVdbGridsOntoTheVertices) {
 TEST(Mesh2TetTool, QuietPrintsNothing) {
     TETCAST_REQUIRE_REAL_MESHES("rotor.off");
     const std::string out = tmpPath("rotor.vtu");
-    const ToolRun r =
-        mesh2tet("'" + test::meshPath("rotor.off") + "' '" + out + "' --quiet", "quiet");
+    const ToolRun r = mesh2tet("'" + test::realMeshPath("rotor.off") + "' '" + out + "' --quiet");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.out, "");
     EXPECT_EQ(r.err, "");

@@ -2,12 +2,9 @@
 // stdout, and no output file left behind on any error.
 #include <unistd.h>
 
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -15,14 +12,13 @@
 
 #include <tetcast/io/mesh_io.h>
 
+#include "support/run_command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out, err;
-};
+using RunResult = tetcast::test::SplitRunResult;
 
 std::string tmpPath(const std::string& name) {
     // Per process: ctest runs the tests of a suite as parallel processes.
@@ -30,25 +26,9 @@ std::string tmpPath(const std::string& name) {
         .string();
 }
 
-std::string slurp(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
 /// Runs the tool with stdout and stderr captured separately (stdin closed).
 RunResult runTool(const std::string& args) {
-    fs::create_directories(TETCAST_TEST_TMP);
-    const std::string out = tmpPath("stdout.txt"), err = tmpPath("stderr.txt");
-    const std::string cmd = std::string("\"") + TETCAST_TOOL + "\" " + args + " >\"" + out +
-                            "\" 2>\"" + err + "\" </dev/null";
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return tetcast::test::runToolSplit(args);
 }
 
 TEST(VdbTool, ExampleThenConvertWithJson) {

@@ -10,21 +10,19 @@
 #include <tetcast/tet/generators.h>
 #include <tetcast/tetgen/tetgen_bridge.h>
 
+#include "render_fixtures.h"
+
 namespace tetcast::degen {
 
-PreparedMesh::PreparedMesh(TetMesh m) : mesh(std::move(m)) {
+namespace {
+ValidationOptions withFolds() {
     ValidationOptions options;
     options.checkFolds = true;
-    report = validateMesh(mesh, options, &topo);
+    return options;
 }
+}  // namespace
 
-double hash01(std::uint64_t k) {
-    k += 0x9E3779B97F4A7C15ull;
-    k = (k ^ (k >> 30)) * 0xBF58476D1CE4E5B9ull;
-    k = (k ^ (k >> 27)) * 0x94D049BB133111EBull;
-    k ^= k >> 31;
-    return double(k >> 11) * 0x1.0p-53;
-}
+PreparedMesh::PreparedMesh(TetMesh m) : test::PreparedMesh(std::move(m), withFolds()) {}
 
 std::vector<std::string> degenerateFamilies() {
     return {"lattice5",           "lattice6",        "delaunay-1e-6", "delaunay-1e-9",
@@ -62,26 +60,14 @@ std::function<double(const Vec3d&)> boxField(const Lattice& L, bool linear = fal
     };
 }
 
-// Extinction about 1 over the box's size: rays see the whole chord.
-TransferFunction boxTf(const Lattice& L) {
-    const double s = 1.5 / L.size();
-    return TransferFunction(
-        {0.0, 0.5, 1.0},
-        {{0.1, 0.2, 0.9, 0.5 * s}, {0.9, 0.6, 0.2, 1.5 * s}, {1.0, 1.0, 0.3, 0.8 * s}});
-}
-
 std::shared_ptr<const PreparedMesh> prepare(TetMesh m, const Lattice& L, bool linear = false) {
     addPointField(m, "f", boxField(L, linear));
     return std::make_shared<const PreparedMesh>(std::move(m));
 }
 
 RenderSettings settingsFor(const Camera& cam, int w, int h, const Lattice& L) {
-    RenderSettings s;
-    s.camera = cam;
-    s.width = w;
-    s.height = h;
-    s.field = "f";
-    s.transferFunction = boxTf(L);
+    // Extinction about 1 over the box's size: rays see the whole chord.
+    RenderSettings s = reftest::imageSettings(cam, w, h, "f", test::threeStopTf(1.5 / L.size()));
     s.options.threads = 2;
     return s;
 }

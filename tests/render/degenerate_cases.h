@@ -9,17 +9,16 @@
 #include <string>
 #include <vector>
 
+#include <support/hash01.h>
+#include <support/prepared_mesh.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
 
 namespace tetcast::degen {
 
-/// A validated mesh with its topology.
-struct PreparedMesh {
-    TetMesh mesh;
-    Topology topo;
-    ValidationReport report;
+/// A validated mesh (folds checked too) with its topology.
+struct PreparedMesh : test::PreparedMesh {
     explicit PreparedMesh(TetMesh m);
 };
 
@@ -37,7 +36,6 @@ std::vector<std::string> degenerateFamilies();
 /// jitters, picks the eyes and the views).
 std::vector<DegenerateCase> degenerateCases(std::uint64_t seed, const std::string& family);
 
-/// Deterministic pseudo-random numbers in [0, 1) (splitmix64; the same on every platform).
-double hash01(std::uint64_t k);
+using test::hash01;
 
 }  // namespace tetcast::degen

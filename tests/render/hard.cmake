@@ -3,7 +3,8 @@
 if(TARGET tetcast_tetgen AND TARGET tetcast_surface)
     tetcast_add_gtest(test_hard_cases
         SOURCES hard_cases_test.cpp reference.cpp
-        LIBS tetcast_render tetcast_tetgen tetcast_surface tetcast_core Boost::headers)
+        LIBS tetcast_render tetcast_tetgen tetcast_surface tetcast_test_real_surfaces tetcast_core
+             Boost::headers)
 endif()
 # Issue 23: the generator of degenerate configurations, every method against the reference.
 if(TARGET tetcast_tetgen)

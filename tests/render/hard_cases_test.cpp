@@ -12,8 +12,10 @@
 #include <limits>
 #include <sstream>
 
-#include <support/real_meshes.h>
-#include <tetcast/import/surface_reader.h>
+#include <support/hash01.h>
+#include <support/keep_tets.h>
+#include <support/prepared_mesh.h>
+#include <support/real_surfaces.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/mesh_ops.h>
@@ -22,6 +24,7 @@
 #include <tetcast/tetgen/tetgen_bridge.h>
 
 #include "reference.h"
+#include "render_fixtures.h"
 
 using tetcast::reftest::ortho;
 using tetcast::reftest::perspective;
@@ -38,37 +41,15 @@ constexpr TraversalMethod kMethods[] = {TraversalMethod::Bunyk, TraversalMethod:
                                         TraversalMethod::Index, TraversalMethod::Group,
                                         TraversalMethod::Lanes};
 
-struct Prepared {
-    TetMesh mesh;
-    Topology topo;
-    ValidationReport report;
-    explicit Prepared(TetMesh m, bool allowNonFinite = false) : mesh(std::move(m)) {
-        ValidationOptions vo;
-        vo.allowNonFinite = allowNonFinite;
-        report = validateMesh(mesh, vo, &topo);
-    }
-};
-
-TransferFunction rampTf(double sigmaScale = 2.0) {
-    return TransferFunction({0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 0.5 * sigmaScale},
-                                              {0.9, 0.6, 0.2, 1.5 * sigmaScale},
-                                              {1.0, 1.0, 0.3, 0.8 * sigmaScale}});
-}
+using Prepared = test::PreparedMesh;
+using reftest::linearField;
+using test::threeStopTf;
 
 RenderSettings settings(const Camera& cam, int w, int h, const std::string& field,
-                        TransferFunction tf = rampTf()) {
-    RenderSettings s;
-    s.camera = cam;
-    s.width = w;
-    s.height = h;
-    s.field = field;
-    s.transferFunction = std::move(tf);
+                        TransferFunction tf = threeStopTf()) {
+    RenderSettings s = reftest::imageSettings(cam, w, h, field, std::move(tf));
     s.options.threads = 2;
     return s;
-}
-
-double linearField(const Vec3d& p) {
-    return 0.15 + 0.3 * p.x + 0.45 * p.y + 0.1 * p.z;
 }
 
 /// "pixel (i, j): got r g b a, want r g b a" for the pixel where a and b differ most.
@@ -167,24 +148,20 @@ struct Expected {
 /// the field itself): the 1D integral along the box chord.
 Expected boxChordImage(const RenderSettings& s, const Vec3d& lo, const Vec3d& hi,
                        const std::function<double(const Vec3d&)>& field) {
-    const CameraFrame cam(s.camera, s.width, s.height);
     Expected e{Image(s.width, s.height), Image(s.width, s.height)};
-    for (int j = 0; j < s.height; ++j)
-        for (int i = 0; i < s.width; ++i) {
-            const Vec3d o = cam.origin(cam.screenX(i), cam.screenY(j));
-            const Vec3d d = normalize(cam.rawDirection(cam.screenX(i), cam.screenY(j)));
-            double s0, s1;
-            bool grazing = false;
-            std::array<double, 4> v{0, 0, 0, 0};
-            if (boxChord(lo, hi, o, d, s0, s1, &grazing)) {
-                const RefInterval iv{s0, s1, field(o + d * s0), field(o + d * s1)};
-                v = reftest::integrateIntervals({iv}, s.transferFunction);
-            }
-            for (int c = 0; c < 4; ++c) {
-                e.want.pixel(i, j)[c] = float(v[std::size_t(c)]);
-                e.alt.pixel(i, j)[c] = grazing ? 0.f : float(v[std::size_t(c)]);
-            }
+    reftest::forEachPixelRay(s, [&](int i, int j, const Vec3d& o, const Vec3d& d) {
+        double s0, s1;
+        bool grazing = false;
+        std::array<double, 4> v{0, 0, 0, 0};
+        if (boxChord(lo, hi, o, d, s0, s1, &grazing)) {
+            const RefInterval iv{s0, s1, field(o + d * s0), field(o + d * s1)};
+            v = reftest::integrateIntervals({iv}, s.transferFunction);
         }
+        for (int c = 0; c < 4; ++c) {
+            e.want.pixel(i, j)[c] = float(v[std::size_t(c)]);
+            e.alt.pixel(i, j)[c] = grazing ? 0.f : float(v[std::size_t(c)]);
+        }
+    });
     return e;
 }
 
@@ -204,49 +181,8 @@ double maxErrEither(const Image& img, const Expected& e) {
     return worst;
 }
 
-/// The tets of `m` for which keep(centroid) holds, unused vertices dropped, fields kept.
-TetMesh filterTets(const TetMesh& m,
-                   const std::function<bool(std::size_t tet, const Vec3d&)>& keep) {
-    TetMesh out;
-    std::vector<Index> remap(m.points.size(), kNoIndex);
-    std::vector<std::size_t> keptTets;
-    for (std::size_t t = 0; t < m.tets.size(); ++t) {
-        Vec3d c{};
-        for (Index i : m.tets[t]) c += m.points[std::size_t(i)];
-        if (!keep(t, c * 0.25)) continue;
-        Tet tet = m.tets[t];
-        for (Index& i : tet) {
-            if (remap[std::size_t(i)] == kNoIndex) {
-                remap[std::size_t(i)] = Index(out.points.size());
-                out.points.push_back(m.points[std::size_t(i)]);
-            }
-            i = remap[std::size_t(i)];
-        }
-        out.tets.push_back(tet);
-        keptTets.push_back(t);
-    }
-    for (const ScalarField& f : m.fields) {
-        std::vector<double> v;
-        if (f.association == FieldAssociation::Cell) {
-            for (std::size_t t : keptTets) v.push_back(f.values[t]);
-        } else {
-            v.assign(out.points.size(), 0.0);
-            for (std::size_t i = 0; i < m.points.size(); ++i)
-                if (remap[i] != kNoIndex) v[std::size_t(remap[i])] = f.values[i];
-        }
-        out.addField(f.name, f.association, std::move(v));
-    }
-    return out;
-}
-
-/// Deterministic pseudo-random numbers in [0, 1) (no global state, same on every platform).
-double hash01(std::uint64_t k) {
-    k += 0x9E3779B97F4A7C15ull;
-    k = (k ^ (k >> 30)) * 0xBF58476D1CE4E5B9ull;
-    k = (k ^ (k >> 27)) * 0x94D049BB133111EBull;
-    k ^= k >> 31;
-    return double(k >> 11) * 0x1.0p-53;
-}
+using test::hash01;
+using test::keepTets;
 
 }  // namespace
 
@@ -315,7 +251,7 @@ TEST(HardCases, GrazingRaysStayBetweenOneSidedLimits) {
                            ortho({0.5, 0.5, 3}, {0.5, 0.5, 0}, 21.0 / 16.0, {0, 1, 0})};
     for (const Camera& cam : cams)
         for (const char* field : {"f", "cell"}) {
-            RenderSettings s = settings(cam, 21, 21, field, rampTf(3.0));
+            RenderSettings s = settings(cam, 21, 21, field, threeStopTf(3.0));
             const Image img = renderAllMethods(p, s);
             const CameraFrame cf(s.camera, s.width, s.height);
             const ScalarField& fld = *p.mesh.findField(field);
@@ -411,15 +347,11 @@ std::array<double, 4> slabIntegral(const std::vector<Slab>& slabs,
 
 Image slabImage(const RenderSettings& s, const std::vector<Slab>& slabs,
                 const std::vector<Slab>& cavities) {
-    const CameraFrame cam(s.camera, s.width, s.height);
     Image img(s.width, s.height);
-    for (int j = 0; j < s.height; ++j)
-        for (int i = 0; i < s.width; ++i) {
-            const Vec3d o = cam.origin(cam.screenX(i), cam.screenY(j));
-            const Vec3d d = normalize(cam.rawDirection(cam.screenX(i), cam.screenY(j)));
-            const auto v = slabIntegral(slabs, cavities, o, d);
-            for (int c = 0; c < 4; ++c) img.pixel(i, j)[c] = float(v[std::size_t(c)]);
-        }
+    reftest::forEachPixelRay(s, [&](int i, int j, const Vec3d& o, const Vec3d& d) {
+        const auto v = slabIntegral(slabs, cavities, o, d);
+        for (int c = 0; c < 4; ++c) img.pixel(i, j)[c] = float(v[std::size_t(c)]);
+    });
     return img;
 }
 }  // namespace
@@ -466,7 +398,7 @@ TEST(HardCases, CombOfThinSlabs) {
 TEST(HardCases, BoxWithCavityAndCameraInCavity) {
     const Vec3d clo{1.0 / 3, 1.0 / 3, 1.0 / 3}, chi{2.0 / 3, 2.0 / 3, 2.0 / 3};
     TetMesh g = makeBoxGrid(6, 6, 6, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
-    TetMesh m = filterTets(g, [&](std::size_t, const Vec3d& c) {
+    TetMesh m = keepTets(g, [&](std::size_t, const Vec3d& c) {
         return !(c.x > clo.x && c.x < chi.x && c.y > clo.y && c.y < chi.y && c.z > clo.z &&
                  c.z < chi.z);
     });
@@ -488,7 +420,7 @@ TEST(HardCases, BoxWithCavityAndCameraInCavity) {
                               slabImage(s, {{{0, 0, 0}, {1, 1, 1}, look}}, {{clo, chi, look}})}),
             kExactTol);
         s.field = "g";
-        s.transferFunction = rampTf(3.0);
+        s.transferFunction = threeStopTf(3.0);
         const Image img2 = renderAllMethods(p, s);
         EXPECT_LE(maxAbsDiff(img2, referenceImage(p.mesh, s)), kExactTol);
     }
@@ -498,7 +430,7 @@ TEST(HardCases, BoxWithCavityAndCameraInCavity) {
 // with many exits and re-entries per ray, against the reference.
 TEST(HardCases, TorusKnotFromTetgen) {
     TETCAST_REQUIRE_REAL_MESHES("knot1.off");
-    const SurfaceMesh surf = readSurface(test::realMeshPath("knot1.off"));
+    const SurfaceMesh& surf = test::realSurface("knot1.off");
     TetgenOptions opt;
     opt.preserveSurface = true;
     TetMesh m = tetrahedralize(surf, opt);
@@ -513,7 +445,7 @@ TEST(HardCases, TorusKnotFromTetgen) {
     RecordProperty("tets", int(p.mesh.numTets()));
     for (const Camera& cam : {perspective(c + Vec3d{0.3, -0.4, 1.6} * size, c),
                               perspective(c + Vec3d{1.7, 0.2, 0.3} * size, c)}) {
-        RenderSettings s = settings(cam, 32, 32, "f", rampTf(6.0 / size));
+        RenderSettings s = settings(cam, 32, 32, "f", threeStopTf(6.0 / size));
         RenderStats st;
         const Image img = renderAllMethods(p, s, &st);
         EXPECT_GT(st.entries, st.rays / 4);
@@ -535,7 +467,7 @@ TEST(HardCases, FarOriginAxisAlignedGrid) {
     // coordinates near 1e6, which is the point).
     for (const Camera& cam : {ortho(c + Vec3d{0, 0, 0.05}, c, 41 * h / 32, {0, 1, 0}),
                               ortho(c + Vec3d{0.05, 0, 0}, c, 41 * h / 32, {0, 0, 1})}) {
-        RenderSettings s = settings(cam, 41, 41, "f", rampTf(100.0));
+        RenderSettings s = settings(cam, 41, 41, "f", threeStopTf(100.0));
         const Image img = renderAllMethods(p, s);
         EXPECT_LE(maxErrEither(img, boxChordImage(s, off, off + Vec3d{h, h, h}, local)), kExactTol);
     }
@@ -632,7 +564,7 @@ TEST(HardCases, TwoPyramidsGluedByFlatTet) {
         perspective({1.9, -1.2, 0.7}, {0.5, 0.5, 0}),
         perspective({-1.5, -1.5, 0}, {1, 1, 0}, {0, 0, 1}, 50)};  // along diagonal 0-2
     for (const Camera& cam : cams) {
-        RenderSettings s = settings(cam, 41, 41, "f", rampTf(3.0));
+        RenderSettings s = settings(cam, 41, 41, "f", threeStopTf(3.0));
         const Image a = renderAllMethods(p, s);
         const Image b = renderAllMethods(q, s);
         // Rays in the base plane graze both pyramids (either one-sided limit is right): skip them.
@@ -664,7 +596,7 @@ void opticalDepthCase(const std::vector<double>& scales, bool risingFalling) {
     const Camera cam = perspective({2.0, -1.4, 1.2}, {0.5, 0.5, 0.5});
     // A typical segment is ~0.07 long; sigma scale s gives depths of ~0.07 s.
     for (double scale : scales) {
-        RenderSettings s = settings(cam, 24, 24, "f", rampTf(scale));
+        RenderSettings s = settings(cam, 24, 24, "f", threeStopTf(scale));
         const Image img = renderAllMethods(p, s);
         const Image ref0 = referenceImage(p.mesh, s);
         EXPECT_LE(maxAbsDiff(img, ref0), kExactTol)
@@ -716,7 +648,9 @@ TEST(HardCases, NonFiniteFieldValuesAreTransparent) {
     for (std::size_t k = 0; k < 12; ++k) f.values[(k * 97 + 40) % f.values.size()] = bad[k % 3];
     for (std::size_t k = 0; k < 40; ++k)
         cell.values[(k * 331 + 7) % cell.values.size()] = bad[k % 3];
-    Prepared p(std::move(m), true);
+    ValidationOptions nonFinite;
+    nonFinite.allowNonFinite = true;
+    Prepared p(std::move(m), nonFinite);
     EXPECT_GT(p.report.nonFiniteValues, 40u);
     auto finiteTet = [&](const ScalarField& fld, std::size_t t) {
         if (fld.association == FieldAssociation::Cell) return std::isfinite(fld.values[t]);
@@ -727,14 +661,14 @@ TEST(HardCases, NonFiniteFieldValuesAreTransparent) {
     for (const char* field : {"f", "cell"}) {
         const ScalarField& fld = *p.mesh.findField(field);
         const TetMesh kept =
-            filterTets(p.mesh, [&](std::size_t t, const Vec3d&) { return finiteTet(fld, t); });
+            keepTets(p.mesh, [&](std::size_t t, const Vec3d&) { return finiteTet(fld, t); });
         ASSERT_LT(kept.numTets(), p.mesh.numTets());
         for (const Camera& cam :
              {perspective({2.0, -1.4, 1.2}, {0.5, 0.5, 0.5}),
               // shifted so no ray lies in a diagonal face plane x - y = m/6
               // (there the cell field has no single right answer)
               ortho({0.5123, 0.5071, 3}, {0.5123, 0.5071, 0}, 1.3, {0, 1, 0})}) {
-            RenderSettings s = settings(cam, 32, 32, field, rampTf(3.0));
+            RenderSettings s = settings(cam, 32, 32, field, threeStopTf(3.0));
             const Image img = renderAllMethods(p, s);
             const Image ref = referenceImage(kept, s);
             EXPECT_LE(maxAbsDiff(img, ref), kExactTol)
@@ -778,7 +712,7 @@ TEST(HardCases, LongRaysOfAHundredThousandSegments) {
     Prepared p(std::move(m));
     RenderSettings s =
         settings(ortho({-1, 0.37 * h, 0.61 * h}, {0, 0.37 * h, 0.61 * h}, 0.5 * h, {0, 0, 1}), 4, 4,
-                 "f", rampTf(1.0));
+                 "f", threeStopTf(1.0));
     RenderStats st;
     const auto t0 = std::chrono::steady_clock::now();
     const Image img = renderAllMethods(p, s, &st);

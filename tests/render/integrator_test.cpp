@@ -21,7 +21,11 @@
 #include <tetcast/render/detail/segment_weights.h>
 #include <tetcast/render/transfer_function.h>
 
+#include <support/isa_levels.h>
+#include <support/transfer_functions.h>
+
 using namespace tetcast;
+using namespace tetcast::test;
 
 namespace {
 
@@ -29,42 +33,6 @@ using Real = long double;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-
-TransferFunction makeTf(const std::vector<std::vector<double>>& rows) {
-    std::vector<double> v;
-    std::vector<TfSample> s;
-    for (const auto& r : rows) {
-        v.push_back(r[0]);
-        s.push_back({r[1], r[2], r[3], r[4]});
-    }
-    return TransferFunction(v, s);
-}
-
-/// Smooth: several control points, sigma scaled by `sigma`.
-TransferFunction smoothTf(double sigma) {
-    return makeTf({{0.0, 0.1, 0.2, 0.9, 0.2 * sigma},
-                   {0.2, 0.3, 0.8, 0.4, 1.0 * sigma},
-                   {0.45, 1.0, 0.6, 0.1, 0.5 * sigma},
-                   {0.7, 0.2, 0.3, 0.7, 2.0 * sigma},
-                   {1.0, 0.9, 0.9, 0.2, 0.1 * sigma}});
-}
-
-/// A spike of width 1e-3 at v = 0.5, zero elsewhere.
-TransferFunction spikeTf(double sigma) {
-    return makeTf({{0.0, 0, 0, 0, 0},
-                   {0.4995, 0, 0, 0, 0},
-                   {0.5, 1.0, 0.5, 0.25, sigma},
-                   {0.5005, 0, 0, 0, 0},
-                   {1.0, 0, 0, 0, 0}});
-}
-
-/// A step at v = 0.5 (1e-9 wide): dim blue and thin below, bright red and dense above.
-TransferFunction stepTf(double sigma) {
-    return makeTf({{0.0, 0.1, 0.1, 0.8, 0.1 * sigma},
-                   {0.5, 0.1, 0.1, 0.8, 0.1 * sigma},
-                   {0.5 + 1e-9, 1.0, 0.2, 0.1, sigma},
-                   {1.0, 1.0, 0.2, 0.1, sigma}});
-}
 
 /// Integral of f on [0, end] by long double adaptive Gauss-Kronrod.
 template <typename F>
@@ -186,7 +154,7 @@ TEST(TransferFunction, RejectsBadControlPoints) {
 }
 
 TEST(TransferFunction, EvaluatesWithClamping) {
-    const TransferFunction tf = makeTf({{0, 0, 0, 0, 0}, {1, 1, 2, 3, 4}, {3, 1, 0, 1, 0}});
+    const TransferFunction tf = tfFromRows({{0, 0, 0, 0, 0}, {1, 1, 2, 3, 4}, {3, 1, 0, 1, 0}});
     EXPECT_DOUBLE_EQ(tf(-5).sigma, 0);
     EXPECT_DOUBLE_EQ(tf(0.25).g, 0.5);
     EXPECT_DOUBLE_EQ(tf(1).b, 3);
@@ -196,7 +164,7 @@ TEST(TransferFunction, EvaluatesWithClamping) {
     EXPECT_DOUBLE_EQ(tf.maxSigma(), 4);
     EXPECT_DOUBLE_EQ(tf.maxColour(), 3);
     EXPECT_EQ(tf.upperIndex(kNan), 0u);
-    const TransferFunction one = makeTf({{0.5, 0.2, 0.3, 0.4, 7}});
+    const TransferFunction one = tfFromRows({{0.5, 0.2, 0.3, 0.4, 7}});
     EXPECT_DOUBLE_EQ(one(-1e300).sigma, 7);
     EXPECT_DOUBLE_EQ(one(1e300).g, 0.3);
 }
@@ -204,11 +172,11 @@ TEST(TransferFunction, EvaluatesWithClamping) {
 TEST(TransferFunction, IntervalSampleIsTheLerpBitForBit) {
     // evalInterval keeps per-interval slopes and evaluates the channels in one register: the
     // bits must be those of the textbook lerp between the interval's two control points.
-    const TransferFunction tf = makeTf({{-1, 0.3, 1.0, 0.2, 0},
-                                        {-0.2, 0.0, 0.7, 1e-300, 5},
-                                        {0.3, 1e300, 0.1, 0.0, 1e-12},
-                                        {0.3 + 1e-12, 0.25, 0.5, 0.75, 2},
-                                        {4, 1.0, 0.0, 0.0, 0.5}});
+    const TransferFunction tf = tfFromRows({{-1, 0.3, 1.0, 0.2, 0},
+                                            {-0.2, 0.0, 0.7, 1e-300, 5},
+                                            {0.3, 1e300, 0.1, 0.0, 1e-12},
+                                            {0.3 + 1e-12, 0.25, 0.5, 0.75, 2},
+                                            {4, 1.0, 0.0, 0.0, 0.5}});
     const std::vector<double>& x = tf.values();
     const std::vector<TfSample>& c = tf.samples();
     std::mt19937_64 rng(5);
@@ -529,8 +497,8 @@ TEST(IntegratorSpec, ParseAndPrint) {
 TEST(Integrator, ReferenceMatchesIndependentQuadrature) {
     for (int which = 0; which < 3; ++which) {
         const TransferFunction tf = which == 0   ? smoothTf(3)
-                                    : which == 1 ? spikeTf(300)
-                                                 : stepTf(5);
+                                    : which == 1 ? isolatedSpikeTf(300)
+                                                 : jumpTf(5);
         const SegmentIntegrator ref(tf, spec("reference"));
         std::mt19937_64 rng(11 + which);
         std::uniform_real_distribution<double> uni(-0.1, 1.1), ex(-3, 1);
@@ -580,8 +548,8 @@ TEST(Integrator, EveryKindAgainstReference) {
     for (const Bound& bound : bounds) {
         const double smoothShort = kindError(smoothTf(3), bound.kind, 21, 300, 0.05);
         const double smoothLong = kindError(smoothTf(3), bound.kind, 24, 300, 1.2);
-        const double spike = kindError(spikeTf(300), bound.kind, 22, 300, 1.2);
-        const double step = kindError(stepTf(5), bound.kind, 23, 300, 1.2);
+        const double spike = kindError(isolatedSpikeTf(300), bound.kind, 22, 300, 1.2);
+        const double step = kindError(jumpTf(5), bound.kind, 23, 300, 1.2);
         std::printf(
             "%-20s max abs error vs reference: smooth short %.2e long %.2e, spike %.2e, "
             "step %.2e\n",
@@ -614,7 +582,7 @@ TEST(Integrator, CursorGivesTheSameBits) {
     // nothing. Values land on control points exactly, repeat (constant segments), run up and
     // down across several intervals, and leave the range; a segment now and then starts
     // elsewhere (the walk clips a segment at the eye) or has no length.
-    for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
+    for (const TransferFunction& tf : {smoothTf(3), isolatedSpikeTf(40), jumpTf(5)}) {
         for (const char* kind : {"exact", "preintegrated"}) {
             const SegmentIntegrator in(tf, spec(kind));
             const std::vector<double>& cps = tf.values();
@@ -668,17 +636,6 @@ class SegmentChains {
     std::uniform_real_distribution<double> mUni{-0.3, 1.3}, mU01{0, 1}, mDecades{-4, 2};
 };
 
-// The instruction-set levels this CPU runs, each forced in turn (the best one restored after).
-std::vector<IsaLevel> supportedLevels() {
-    std::vector<IsaLevel> out;
-    for (IsaLevel l : {IsaLevel::Sse4, IsaLevel::Avx2, IsaLevel::Avx512})
-        if (isaSupported(l)) out.push_back(l);
-    return out;
-}
-struct RestoreIsa {
-    ~RestoreIsa() { forceIsa(bestIsa()); }
-};
-
 TEST(Integrator, BatchGivesTheSameBits) {
     // Rays of a group: each round a random subset of seven rays takes one segment of its
     // chain (seven, so the last lanes of a batch are often empty), integrated in one batch;
@@ -688,7 +645,7 @@ TEST(Integrator, BatchGivesTheSameBits) {
     constexpr int kRays = 7;
     RestoreIsa restore;
     for (IsaLevel level : supportedLevels()) {
-        for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
+        for (const TransferFunction& tf : {smoothTf(3), isolatedSpikeTf(40), jumpTf(5)}) {
             for (const char* kind : {"exact", "preintegrated", "constant"}) {
                 const SegmentIntegrator in(tf, spec(kind));
                 SegmentChains chains(tf, 23);
@@ -747,7 +704,7 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
     constexpr int kLanes = 16;
     RestoreIsa restore;
     for (IsaLevel level : supportedLevels()) {
-        for (const TransferFunction& tf : {smoothTf(3), spikeTf(40), stepTf(5)}) {
+        for (const TransferFunction& tf : {smoothTf(3), isolatedSpikeTf(40), jumpTf(5)}) {
             for (const char* kind : {"exact", "preintegrated", "constant"}) {
                 const SegmentIntegrator in(tf, spec(kind));
                 SegmentChains chains(tf, 29);
@@ -883,7 +840,7 @@ TEST(Integrator, ExtremeSegments) {
 
 TEST(Integrator, ThinRayMatchesFirstOrder) {
     // H9: 1e4 segments of optical depth ~1e-8 each; TF linear on [0,1], values in [0.2, 0.8].
-    const TransferFunction tf = makeTf({{0, 0.2, 0.9, 0.5, 0.5}, {1, 1.0, 0.1, 0.5, 2.0}});
+    const TransferFunction tf = tfFromRows({{0, 0.2, 0.9, 0.5, 0.5}, {1, 1.0, 0.1, 0.5, 2.0}});
     std::mt19937_64 rng(9);
     std::uniform_real_distribution<double> uni(0.2, 0.8);
     struct Seg {
@@ -951,10 +908,10 @@ TEST(Integrator, EarlyTerminationBound) {
 }
 
 TEST(Integrator, NeverNanAndEnergyBounded) {
-    const TransferFunction tf = makeTf({{-1, 0.3, 1.0, 0.2, 0},
-                                        {0, 1.0, 0.5, 0.0, 1e6},
-                                        {1e-12, 0.0, 0.0, 1.0, 0},
-                                        {1, 0.5, 0.5, 0.5, 3}});
+    const TransferFunction tf = tfFromRows({{-1, 0.3, 1.0, 0.2, 0},
+                                            {0, 1.0, 0.5, 0.0, 1e6},
+                                            {1e-12, 0.0, 0.0, 1.0, 0},
+                                            {1, 0.5, 0.5, 0.5, 3}});
     const double values[] = {-2, -1,    0,      1e-12,    5e-13, 0.5,  1,
                              2,  1e308, -1e308, 4.9e-324, kNan,  kInf, -kInf};
     const double lengths[] = {0, -1, 4.9e-324, 1e-300, 1e-8, 1, 1e6, 1e300, kInf, kNan};

@@ -20,28 +20,15 @@
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
 
+#include <support/isa_levels.h>
+#include <support/prepared_mesh.h>
+#include <support/transfer_functions.h>
+
 #include "reference.h"
 
 using namespace tetcast;
 
 namespace {
-
-std::vector<IsaLevel> supportedLevels() {
-    std::vector<IsaLevel> out;
-    for (IsaLevel l : {IsaLevel::Sse4, IsaLevel::Avx2, IsaLevel::Avx512})
-        if (isaSupported(l)) out.push_back(l);
-    return out;
-}
-
-struct RestoreIsa {
-    ~RestoreIsa() { forceIsa(bestIsa()); }
-};
-
-struct Prepared {
-    TetMesh mesh;
-    Topology topo;
-    explicit Prepared(TetMesh m) : mesh(std::move(m)) { validateMesh(mesh, {}, &topo); }
-};
 
 RenderSettings settings(const Camera& cam, TraversalMethod method) {
     RenderSettings s;
@@ -49,8 +36,7 @@ RenderSettings settings(const Camera& cam, TraversalMethod method) {
     s.width = 96;
     s.height = 80;
     s.field = "f";
-    s.transferFunction = TransferFunction(
-        {0.0, 0.4, 1.0}, {{0.1, 0.2, 0.9, 1.0}, {0.9, 0.6, 0.2, 3.0}, {1.0, 1.0, 0.3, 1.6}});
+    s.transferFunction = test::skewedThreeStopTf();
     s.options.threads = 2;
     s.options.method = method;
     return s;
@@ -76,13 +62,13 @@ void floatGap(const Image& a, const Image& b, double& ulps, double& absolute) {
     }
 }
 
-std::vector<Prepared*> scenes() {
-    static Prepared ball([] {
+std::vector<test::PreparedMesh*> scenes() {
+    static test::PreparedMesh ball([] {
         TetMesh m = makeBall(7, 1.0);
         addPointField(m, "f", [](const Vec3d& p) { return 0.5 + 0.4 * std::sin(3 * p.x) * p.y; });
         return m;
     }());
-    static Prepared box([] {
+    static test::PreparedMesh box([] {
         TetMesh m = makeBoxGrid(9, 8, 7, {-1, -1, -1}, {1, 1, 1}, CubeSplit::Six);
         addPointField(m, "f", [](const Vec3d& p) {
             return 0.5 + 0.25 * std::sin(3 * p.x) * std::cos(2 * p.y) + 0.2 * p.z;
@@ -118,10 +104,10 @@ TEST(Isa, NamesParseAndTheBestLevelIsSupported) {
 }
 
 TEST(Isa, StatsNameTheLevelThatRan) {
-    RestoreIsa restore;
-    Prepared& sc = *scenes()[0];
+    test::RestoreIsa restore;
+    test::PreparedMesh& sc = *scenes()[0];
     Renderer r(sc.mesh, sc.topo);
-    for (IsaLevel level : supportedLevels()) {
+    for (IsaLevel level : test::supportedLevels()) {
         forceIsa(level);
         RenderStats st;
         r.render(settings(cameras()[0], TraversalMethod::Lanes), &st);
@@ -132,11 +118,11 @@ TEST(Isa, StatsNameTheLevelThatRan) {
 }
 
 TEST(Isa, ForcedLevelsGiveTheSameOrBoundedImages) {
-    RestoreIsa restore;
-    const std::vector<IsaLevel> levels = supportedLevels();
+    test::RestoreIsa restore;
+    const std::vector<IsaLevel> levels = test::supportedLevels();
     if (levels.size() < 2) GTEST_SKIP() << "one instruction-set level on this CPU or build";
     double worstUlps = 0, worstAbs = 0;
-    for (Prepared* sc : scenes()) {
+    for (test::PreparedMesh* sc : scenes()) {
         Renderer r(sc->mesh, sc->topo);
         for (const Camera& cam : cameras()) {
             for (TraversalMethod m :

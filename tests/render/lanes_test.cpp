@@ -13,6 +13,9 @@
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
 
+#include <support/prepared_mesh.h>
+#include <support/transfer_functions.h>
+
 #include "reference.h"
 
 using namespace tetcast;
@@ -24,12 +27,7 @@ namespace {
 constexpr double kLanesTol = 1e-6;  // lanes against group where faces are well shaped
 constexpr double kExactTol = 1e-5;  // any method against the reference
 
-struct Prepared {
-    TetMesh mesh;
-    Topology topo;
-    ValidationReport report;
-    explicit Prepared(TetMesh m) : mesh(std::move(m)) { report = validateMesh(mesh, {}, &topo); }
-};
+using Prepared = test::PreparedMesh;
 
 RenderSettings settings(const Camera& cam, int w, int h, const std::string& field) {
     RenderSettings s;
@@ -37,8 +35,7 @@ RenderSettings settings(const Camera& cam, int w, int h, const std::string& fiel
     s.width = w;
     s.height = h;
     s.field = field;
-    s.transferFunction = TransferFunction(
-        {0.0, 0.4, 1.0}, {{0.1, 0.2, 0.9, 1.0}, {0.9, 0.6, 0.2, 3.0}, {1.0, 1.0, 0.3, 1.6}});
+    s.transferFunction = test::skewedThreeStopTf();
     s.options.threads = 2;
     return s;
 }

@@ -18,7 +18,11 @@
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
 
+#include <support/keep_tets.h>
+#include <support/prepared_mesh.h>
+
 #include "reference.h"
+#include "render_fixtures.h"
 
 using tetcast::reftest::ortho;
 using tetcast::reftest::perspective;
@@ -29,39 +33,18 @@ using tetcast::reftest::referenceImage;
 
 namespace {
 
-struct Prepared {
-    TetMesh mesh;
-    Topology topo;
-    explicit Prepared(TetMesh m) : mesh(std::move(m)) {
-        ValidationOptions vo;
-        validateMesh(mesh, vo, &topo);
-    }
-};
-
-TransferFunction rampTf(double sigmaScale = 2.0) {
-    return TransferFunction({0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 0.5 * sigmaScale},
-                                              {0.9, 0.6, 0.2, 1.5 * sigmaScale},
-                                              {1.0, 1.0, 0.3, 0.8 * sigmaScale}});
-}
+using Prepared = test::PreparedMesh;
+using reftest::linearField;
+using test::threeStopTf;
 
 RenderSettings settings(const Camera& cam, int w, int h, const std::string& field,
-                        TransferFunction tf = rampTf()) {
-    RenderSettings s;
-    s.camera = cam;
-    s.width = w;
-    s.height = h;
-    s.field = field;
-    s.transferFunction = std::move(tf);
-    return s;
+                        TransferFunction tf = threeStopTf()) {
+    return reftest::imageSettings(cam, w, h, field, std::move(tf));
 }
 
 Image render(const Prepared& p, const RenderSettings& s, RenderStats* st = nullptr) {
     Renderer r(p.mesh, p.topo);
     return r.render(s, st);
-}
-
-double linearField(const Vec3d& p) {
-    return 0.15 + 0.3 * p.x + 0.45 * p.y + 0.1 * p.z;
 }
 
 void expectClean(const RenderStats& st) {
@@ -80,22 +63,18 @@ TEST(Render, SingleTetConstantMatchesClosedForm) {
     RenderStats st;
     const Image img = render(p, s, &st);
     expectClean(st);
-    const CameraFrame cam(s.camera, s.width, s.height);
     double worst = 0;
     int covered = 0;
-    for (int j = 0; j < s.height; ++j)
-        for (int i = 0; i < s.width; ++i) {
-            const Vec3d o = cam.origin(cam.screenX(i), cam.screenY(j));
-            const Vec3d d = normalize(cam.rawDirection(cam.screenX(i), cam.screenY(j)));
-            const auto iv = reftest::clipRay(p.mesh, *p.mesh.findField("c"), o, d);
-            double L = 0;
-            for (const auto& x : iv) L += x.s1 - x.s0;
-            covered += L > 0;
-            const double a = -std::expm1(-3.0 * L);
-            const float* px = img.pixel(i, j);
-            worst = std::max({worst, std::fabs(px[0] - a), std::fabs(px[1] - 0.5 * a),
-                              std::fabs(px[2] - 0.25 * a), std::fabs(px[3] - a)});
-        }
+    reftest::forEachPixelRay(s, [&](int i, int j, const Vec3d& o, const Vec3d& d) {
+        const auto iv = reftest::clipRay(p.mesh, *p.mesh.findField("c"), o, d);
+        double L = 0;
+        for (const auto& x : iv) L += x.s1 - x.s0;
+        covered += L > 0;
+        const double a = -std::expm1(-3.0 * L);
+        const float* px = img.pixel(i, j);
+        worst = std::max({worst, std::fabs(px[0] - a), std::fabs(px[1] - 0.5 * a),
+                          std::fabs(px[2] - 0.25 * a), std::fabs(px[3] - a)});
+    });
     EXPECT_GT(covered, 100);
     EXPECT_LE(worst, 1e-5);
 }
@@ -116,34 +95,31 @@ TEST_P(AxisAlignedGrid, EveryRayMatchesAnalyticChord) {
         RenderStats st;
         const Image img = render(p, s, &st);
         expectClean(st);
-        const CameraFrame cam(s.camera, s.width, s.height);
         double worst = 0;
         int inside = 0;
-        for (int j = 0; j < s.height; ++j)
-            for (int i = 0; i < s.width; ++i) {
-                const Vec3d o = cam.origin(cam.screenX(i), cam.screenY(j));
-                const bool in = o.x >= 0 && o.x <= 1 && o.y >= 0 && o.y <= 1;
-                const bool onBoundary = o.x == 0 || o.x == 1 || o.y == 0 || o.y == 1;
-                std::array<double, 4> want{0, 0, 0, 0};
-                if (in) {
-                    // Chord from z = 1 (s = 2) to z = 0 (s = 3).
-                    const reftest::RefInterval iv{2.0, 3.0, linearField({o.x, o.y, 1.0}),
-                                                  linearField({o.x, o.y, 0.0})};
-                    want = reftest::integrateIntervals({iv}, s.transferFunction);
-                    ++inside;
-                }
-                const float* px = img.pixel(i, j);
-                double err = 0;
-                for (int c = 0; c < 4; ++c)
-                    err = std::max(err, std::fabs(px[c] - want[std::size_t(c)]));
-                if (onBoundary) {
-                    // A ray in a boundary face plane: either one-sided limit is right.
-                    double errOut = 0;
-                    for (int c = 0; c < 4; ++c) errOut = std::max(errOut, double(std::fabs(px[c])));
-                    err = std::min(err, errOut);
-                }
-                worst = std::max(worst, err);
+        reftest::forEachPixelRay(s, [&](int i, int j, const Vec3d& o, const Vec3d&) {
+            const bool in = o.x >= 0 && o.x <= 1 && o.y >= 0 && o.y <= 1;
+            const bool onBoundary = o.x == 0 || o.x == 1 || o.y == 0 || o.y == 1;
+            std::array<double, 4> want{0, 0, 0, 0};
+            if (in) {
+                // Chord from z = 1 (s = 2) to z = 0 (s = 3).
+                const reftest::RefInterval iv{2.0, 3.0, linearField({o.x, o.y, 1.0}),
+                                              linearField({o.x, o.y, 0.0})};
+                want = reftest::integrateIntervals({iv}, s.transferFunction);
+                ++inside;
             }
+            const float* px = img.pixel(i, j);
+            double err = 0;
+            for (int c = 0; c < 4; ++c)
+                err = std::max(err, std::fabs(px[c] - want[std::size_t(c)]));
+            if (onBoundary) {
+                // A ray in a boundary face plane: either one-sided limit is right.
+                double errOut = 0;
+                for (int c = 0; c < 4; ++c) errOut = std::max(errOut, double(std::fabs(px[c])));
+                err = std::min(err, errOut);
+            }
+            worst = std::max(worst, err);
+        });
         EXPECT_EQ(inside, 33 * 33);
         EXPECT_LE(worst, 1e-5) << methodName(method);
     }
@@ -194,29 +170,10 @@ namespace {
 // hole; rays leave and re-enter.
 TetMesh voxelTorus(int n) {
     TetMesh g = makeBoxGrid(n, n, n / 2, {-1, -1, -0.5}, {1, 1, 0.5}, CubeSplit::Six);
-    TetMesh t;
-    t.points = g.points;
-    for (const Tet& tet : g.tets) {
-        Vec3d c{};
-        for (Index i : tet) c += g.points[std::size_t(i)];
-        c = c * 0.25;
+    return test::keepTets(g, [](std::size_t, const Vec3d& c) {
         const double q = std::sqrt(c.x * c.x + c.y * c.y) - 0.6;
-        if (q * q + c.z * c.z < 0.3 * 0.3) t.tets.push_back(tet);
-    }
-    // Drop unused vertices.
-    std::vector<Index> remap(t.points.size(), kNoIndex);
-    TetMesh out;
-    for (Tet tet : t.tets) {
-        for (Index& i : tet) {
-            if (remap[std::size_t(i)] == kNoIndex) {
-                remap[std::size_t(i)] = Index(out.points.size());
-                out.points.push_back(t.points[std::size_t(i)]);
-            }
-            i = remap[std::size_t(i)];
-        }
-        out.tets.push_back(tet);
-    }
-    return out;
+        return q * q + c.z * c.z < 0.3 * 0.3;
+    });
 }
 }  // namespace
 
@@ -265,7 +222,7 @@ TEST(Render, FarFromOriginEqualsTranslatedImage) {
     addPointField(near, "f", fld);
     addPointField(far, "f", [&](const Vec3d& q) { return fld(q - off); });
     Prepared pn(std::move(near)), pf(std::move(far));
-    const TransferFunction tf = rampTf(200.0);
+    const TransferFunction tf = threeStopTf(200.0);
     RenderSettings sn =
         settings(perspective({0.05, -0.03, 0.04}, {0.008, 0.008, 0.008}), 32, 32, "f", tf);
     RenderSettings sf = sn;
@@ -288,7 +245,7 @@ TEST(Render, HighAndNearZeroExtinctionAndCellData) {
     for (double scale : {1e4, 1e-6, 1.0})
         for (const char* field : {"f", "cell"}) {
             RenderSettings s = settings(perspective({1.9, -1.1, 1.6}, {0.5, 0.5, 0.5}), 24, 24,
-                                        field, rampTf(scale));
+                                        field, threeStopTf(scale));
             RenderStats st;
             const Image img = render(p, s, &st);
             expectClean(st);
@@ -416,7 +373,7 @@ TEST(Render, EveryMethodGivesTheSameBitsWithTerminationAndAovs) {
     Prepared p(std::move(m));
     for (const char* field : {"f", "cell"}) {
         RenderSettings s =
-            settings(perspective({2.0, 1.1, 1.3}, {0, 0, 0}), 48, 40, field, rampTf(40.0));
+            settings(perspective({2.0, 1.1, 1.3}, {0, 0, 0}), 48, 40, field, threeStopTf(40.0));
         s.termination = 0.3;
         s.options.aovDepth = true;
         s.options.aovCrossings = true;
@@ -477,7 +434,7 @@ TEST(Render, RendererThatConsumesItsTopologyGivesTheSameBits) {
                            perspective(inTube, bb.center() + Vec3d{0.1, 0.2, 0.05})};
     for (int c = 0; c < 2; ++c)
         for (const char* field : {"f", "cell"}) {
-            RenderSettings s = settings(cams[c], 40, 36, field, rampTf(8.0));
+            RenderSettings s = settings(cams[c], 40, 36, field, threeStopTf(8.0));
             for (TraversalMethod method : {TraversalMethod::Group, TraversalMethod::Bunyk}) {
                 s.options.method = method;
                 RenderStats a, b;
@@ -500,7 +457,7 @@ TEST(Render, EarlyTerminationErrorIsBounded) {
     addPointField(m, "f", linearField);
     Prepared p(std::move(m));
     RenderSettings s =
-        settings(perspective({2.0, -1.4, 1.2}, {0.5, 0.5, 0.5}), 32, 32, "f", rampTf(6.0));
+        settings(perspective({2.0, -1.4, 1.2}, {0.5, 0.5, 0.5}), 32, 32, "f", threeStopTf(6.0));
     RenderStats full, early;
     const Image a = render(p, s, &full);
     s.termination = 0.02;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include <support/keep_tets.h>
 #include <tetcast/tet/generators.h>
 
 namespace tetcast::testdata {
@@ -17,24 +18,11 @@ inline TetMesh voxelKnot(int n) {
         const double s = 2 * M_PI * i / 600, r = 0.85 + 0.35 * std::cos(3 * s);
         curve.push_back({r * std::cos(2 * s), r * std::sin(2 * s), 0.35 * std::sin(3 * s)});
     }
-    TetMesh out;
-    std::vector<Index> remap(g.points.size(), kNoIndex);
-    for (Tet t : g.tets) {
-        Vec3d c{};
-        for (Index i : t) c += g.points[std::size_t(i)] * 0.25;
+    return test::keepTets(g, [&](std::size_t, const Vec3d& c) {
         double d = 1e300;
         for (const Vec3d& p : curve) d = std::min(d, length(c - p));
-        if (d > 0.27) continue;
-        for (Index& i : t) {
-            if (remap[std::size_t(i)] == kNoIndex) {
-                remap[std::size_t(i)] = Index(out.points.size());
-                out.points.push_back(g.points[std::size_t(i)]);
-            }
-            i = remap[std::size_t(i)];
-        }
-        out.tets.push_back(t);
-    }
-    return out;
+        return d <= 0.27;
+    });
 }
 
 }  // namespace tetcast::testdata

@@ -23,3 +23,11 @@ target_compile_definitions(tetcast_test_support PRIVATE
     TETCAST_REAL_MESH_DIR="${_real_dir}"
     TETCAST_REAL_MESH_NAMES="${_real_names}")
 target_link_libraries(tetcast_test_support PUBLIC GTest::gtest PRIVATE tetcast_flags)
+
+# The real surfaces read once per test binary (real_surfaces.h), for the tests that link the
+# OpenMesh reader.
+if(TARGET tetcast_surface)
+    add_library(tetcast_test_real_surfaces STATIC ${CMAKE_CURRENT_LIST_DIR}/real_surfaces.cpp)
+    target_link_libraries(tetcast_test_real_surfaces PUBLIC tetcast_test_support tetcast_core
+        PRIVATE tetcast_surface tetcast_flags)
+endif()

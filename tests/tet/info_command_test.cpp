@@ -25,10 +25,7 @@ namespace {
 
 using tetcast::test::RunResult;
 
-// Runs the tool with `args`, stdout captured, stderr merged into it.
-RunResult runTool(const std::string& args) {
-    return tetcast::test::runCommand(std::string("\"") + TETCAST_TOOL + "\" " + args);
-}
+using tetcast::test::runTool;
 
 std::string tmpPath(const std::string& name) {
     return std::string(TETCAST_TEST_TMP) + "/" + name;

@@ -33,9 +33,7 @@ using nlohmann::json;
 
 using tetcast::test::RunResult;
 
-RunResult runTool(const std::string& args) {
-    return tetcast::test::runCommand(std::string("\"") + TETCAST_TOOL + "\" " + args);
-}
+using tetcast::test::runTool;
 
 /// A fresh scratch folder per test.
 std::string freshDir() {

@@ -45,8 +45,7 @@ constexpr const char* kMemoryLimit = "";
 constexpr const char* kMemoryLimit = "ulimit -v 2000000; ";
 #endif
 RunResult runTool(const std::string& args) {
-    return tetcast::test::runCommand(std::string(kMemoryLimit) + "timeout 60 \"" + TETCAST_TOOL +
-                                     "\" " + args);
+    return tetcast::test::runTool(args, std::string(kMemoryLimit) + "timeout 60");
 }
 
 /// A fresh scratch folder per test.

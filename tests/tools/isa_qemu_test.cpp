@@ -23,6 +23,7 @@
 #include <gtest/gtest.h>
 
 #include "support/run_command.h"
+#include "support/test_dirs.h"
 
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/exr_io.h>
@@ -37,8 +38,7 @@ using tetcast::test::RunResult;
 
 // `prefix` (the emulator and its CPU, or nothing) runs the tool with `args`, in `dir`.
 RunResult runTool(const std::string& prefix, const std::string& dir, const std::string& args) {
-    return tetcast::test::runCommand("cd \"" + dir + "\" && " + prefix + " \"" + TETCAST_TOOL +
-                                     "\" " + args);
+    return tetcast::test::runTool(args, "cd \"" + dir + "\" && " + prefix);
 }
 
 bool haveQemu() {
@@ -53,11 +53,7 @@ int qemuMajor() {
 }
 
 std::string freshDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const fs::path dir = fs::path(TETCAST_TEST_TMP) / "isa" / info->name();
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir.string();
+    return tetcast::test::freshTestDir(TETCAST_TEST_TMP, "isa");
 }
 
 double maxDifference(const Image& a, const Image& b) {
