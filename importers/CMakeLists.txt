@@ -1,6 +1,7 @@
 # Adapters that read third-party formats into tetcast types; each is its own target so the
 # heavy headers (OpenVDB, OpenMesh) stay in few translation units.
-if(TETCAST_WITH_OPENMESH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/surface.cmake)
+# surface.cmake always defines the OpenMesh-free surface_core; the reader only with OpenMesh.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/surface.cmake)
     include(surface.cmake)
 endif()
 if(TETCAST_WITH_OPENVDB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vdb.cmake)
