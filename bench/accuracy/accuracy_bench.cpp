@@ -36,6 +36,7 @@
 #include <tetcast/tetgen/tetgen_bridge.h>
 
 #include "render/reference.h"  // the tests' brute-force double-precision renderer
+#include "support/bench_timing.h"
 #include "support/transfer_functions.h"
 
 using namespace tetcast;
@@ -263,11 +264,6 @@ struct Row {
     bool bitsEqualGroup = true;
 };
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
 std::string fmt(const char* f, double x) {
     char buf[64];
     std::snprintf(buf, sizeof buf, f, x);
@@ -388,8 +384,8 @@ int main(int argc, char** argv) {
                 r.method = methodName(configs[c].method);
                 r.tets = sc.mesh.numTets();
                 r.pixels = sc.settings.width * sc.settings.height;
-                r.medianMs = 1e3 * median(wall[c]);
-                r.castMs = 1e3 * median(cast[c]);
+                r.medianMs = 1e3 * bench::median(wall[c]);
+                r.castMs = 1e3 * bench::median(cast[c]);
                 r.rays = stats[c].rays;
                 r.crossings = stats[c].crossings;
                 r.nsPerCrossing = r.crossings ? 1e6 * r.castMs / double(r.crossings) : 0;

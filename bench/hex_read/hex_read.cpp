@@ -18,11 +18,9 @@
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/io/vtu_io.h>
 
-namespace {
+#include "support/bench_timing.h"
 
-double seconds(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+namespace {
 
 template <typename T>
 void append(std::string& out, const std::vector<T>& v) {
@@ -127,13 +125,13 @@ int main(int argc, char** argv) {
     for (int r = 0; r < runs; ++r) {
         auto t0 = std::chrono::steady_clock::now();
         const TetMesh a = readMesh(tetPath);
-        tTet.push_back(seconds(t0));
+        tTet.push_back(bench::secondsSince(t0));
         t0 = std::chrono::steady_clock::now();
         const TetMesh b = readMesh(hexPath);
-        tHex.push_back(seconds(t0));
+        tHex.push_back(bench::secondsSince(t0));
         t0 = std::chrono::steady_clock::now();
         const TetMesh c = readMesh(vtsPath);
-        tVts.push_back(seconds(t0));
+        tVts.push_back(bench::secondsSince(t0));
         if (a.numTets() != b.numTets() || b.numTets() != c.numTets()) {
             std::fprintf(stderr, "tet counts differ\n");
             return 1;
@@ -141,15 +139,11 @@ int main(int argc, char** argv) {
         ratio.push_back(tHex.back() / tTet.back());
         ratioVts.push_back(tVts.back() / tTet.back());
     }
-    auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v[v.size() / 2];
-    };
-    std::printf("read tets .vtu  median %.3f s\n", median(tTet));
+    std::printf("read tets .vtu  median %.3f s\n", bench::median(tTet));
     std::printf("read hex .vtu   median %.3f s  ratio to tets %.2f (median of %d per-run ratios)\n",
-                median(tHex), median(ratio), runs);
-    std::printf("read .vts       median %.3f s  ratio to tets %.2f\n", median(tVts),
-                median(ratioVts));
+                bench::median(tHex), bench::median(ratio), runs);
+    std::printf("read .vts       median %.3f s  ratio to tets %.2f\n", bench::median(tVts),
+                bench::median(ratioVts));
     std::printf("peak RSS %.0f MB\n", double(peakRssBytes()) / 1e6);
     std::filesystem::remove(hexPath);
     std::filesystem::remove(tetPath);

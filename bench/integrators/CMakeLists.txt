@@ -3,4 +3,4 @@
 add_executable(bench_integrators integrators_bench.cpp)
 # The transfer functions come from the tests' support headers (tests/support).
 target_include_directories(bench_integrators PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(bench_integrators PRIVATE tetcast_render tetcast_flags)
+target_link_libraries(bench_integrators PRIVATE tetcast_bench_support tetcast_render tetcast_flags)

@@ -14,6 +14,7 @@
 #include <tetcast/render/integrator.h>
 #include <tetcast/render/transfer_function.h>
 
+#include "support/bench_timing.h"
 #include "support/transfer_functions.h"  // shared with the tests
 
 using namespace tetcast;
@@ -49,28 +50,21 @@ std::vector<std::vector<Segment>> makeRays(int rays, int perRay, double lenMin, 
     return out;
 }
 
-double cpuNanoseconds() {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) * 1e9 + double(ts.tv_nsec);
-}
-
 double nsPerSegment(const SegmentIntegrator& in, const std::vector<std::vector<Segment>>& rays,
                     int passes, double& sink) {
     std::size_t count = 0;
     for (const auto& r : rays) count += r.size();
     std::vector<double> times;
     for (int p = 0; p < passes; ++p) {
-        const double t0 = cpuNanoseconds();
+        const double t0 = bench::threadCpuSeconds();
         for (const auto& ray : rays) {
             RayAccumulator acc;
             for (const Segment& s : ray) in.integrate(s.vf, s.vb, s.len, acc);
             sink += acc.r + acc.g + acc.b + acc.transmittance;
         }
-        times.push_back((cpuNanoseconds() - t0) / double(count));
+        times.push_back(1e9 * (bench::threadCpuSeconds() - t0) / double(count));
     }
-    std::sort(times.begin(), times.end());
-    return times[times.size() / 2];
+    return bench::median(times);
 }
 
 struct ErrorStats {

@@ -10,30 +10,13 @@
 #include <string>
 #include <vector>
 
-#include <sys/resource.h>
-
 #include <tbb/global_control.h>
 
 #include <tetcast/core/memory.h>
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/tet/generators.h>
 
-namespace {
-
-double seconds(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// User + system CPU seconds of this process (all threads): on a loaded shared machine this
-// is steadier than the wall clock.
-double cpuSeconds() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-           1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-}  // namespace
+#include "support/bench_timing.h"
 
 int main(int argc, char** argv) {
     using namespace tetcast;
@@ -71,7 +54,7 @@ int main(int argc, char** argv) {
         const std::string path = dir + "/" + c.file;
         auto t0 = std::chrono::steady_clock::now();
         writeMesh(mesh, path, c.options);
-        const double writeS = seconds(t0);
+        const double writeS = bench::secondsSince(t0);
         const double mb = double(std::filesystem::file_size(path)) / 1e6;
         std::vector<double> times[2], cpu, ratios;
         for (int r = 0; r < runs; ++r) {
@@ -80,11 +63,11 @@ int main(int argc, char** argv) {
                 tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                                           std::size_t(threads));
                 t0 = std::chrono::steady_clock::now();
-                const double c0 = cpuSeconds();
+                const double c0 = bench::processCpuSeconds();
                 const TetMesh back = readMesh(path);
-                pair[threads - 1] = seconds(t0);
+                pair[threads - 1] = bench::secondsSince(t0);
                 times[threads - 1].push_back(pair[threads - 1]);
-                if (threads == 2) cpu.push_back(cpuSeconds() - c0);
+                if (threads == 2) cpu.push_back(bench::processCpuSeconds() - c0);
                 if (back.numTets() != mesh.numTets() || back.points != mesh.points ||
                     back.tets != mesh.tets) {
                     std::fprintf(stderr, "%s: read back differs\n", c.name);

@@ -42,6 +42,8 @@
 #include <tetcast/tet/validation.h>
 #include <tetcast/tetgen/tetgen_bridge.h>
 
+#include "support/bench_timing.h"
+
 namespace {
 
 using namespace tetcast;
@@ -49,12 +51,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 struct Options {
@@ -249,10 +245,10 @@ class Bench {
             cast.push_back(st.castSeconds);
             total.push_back(st.setupSeconds + st.castSeconds);
         }
-        row.setup = median(setup);
-        row.cast = median(cast);
-        row.total = median(total);
-        row.cpu = median(cpu);
+        row.setup = bench::median(setup);
+        row.cast = bench::median(cast);
+        row.total = bench::median(total);
+        row.cpu = bench::median(cpu);
         row.castMin = *std::min_element(cast.begin(), cast.end());
         if (row.st.lostRays || row.st.nanPixels)
             std::fprintf(stderr, "[bench_paper] warning: %s lost %llu rays, %llu NaN pixels\n",

@@ -63,6 +63,19 @@ def grid_title(r):
 
 # --- plots of the default and --full runs (d1_fig1.csv, d1_fig3.csv, d*_memory_*.csv) ---
 
+def finish_slots_figure(path, title):
+    """The slot-count axis (log 2), title, grid and legend of a figure over the buffer size;
+    writes it to `path`."""
+    plt.xscale("log", base=2)
+    plt.xlabel("VDFI buffer slots per thread")
+    plt.title(title, fontsize=9)
+    plt.grid(alpha=0.3)
+    plt.legend(fontsize=8)
+    plt.tight_layout()
+    plt.savefig(path, dpi=110)
+    plt.close()
+
+
 def fig1(d, prefix, ceiling_csv):
     rs = rows(os.path.join(d, prefix + ".csv"))
     if not rs:
@@ -76,17 +89,11 @@ def fig1(d, prefix, ceiling_csv):
     if b:
         plt.axhline(f(b, "hit_ratio"), color=COLOR["bunyk"], ls="--",
                     label="full VDFI (bunyk): the ceiling, each face computed once")
-    plt.xscale("log", base=2)
     plt.ylim(0, 1)
-    plt.xlabel("VDFI buffer slots per thread")
     plt.ylabel("buffer hit ratio (1 thread)")
     hints = ", exit hints off" if rs[0].get("exit_hints") == "0" else ""
-    plt.title("Figure 1 -- " + grid_title(rs[0]) + hints, fontsize=9)
-    plt.grid(alpha=0.3)
-    plt.legend(fontsize=8)
-    plt.tight_layout()
-    plt.savefig(os.path.join(d, prefix + ".png"), dpi=110)
-    plt.close()
+    finish_slots_figure(os.path.join(d, prefix + ".png"),
+                        "Figure 1 -- " + grid_title(rs[0]) + hints)
 
 
 def fig3_slots(d, prefix):
@@ -103,16 +110,9 @@ def fig3_slots(d, prefix):
         b = one(rs, method=m)
         if b:
             plt.axhline(f(b, "total_s"), color=COLOR[m], ls="--", label=LABEL[m] + ", setup + cast")
-    plt.xscale("log", base=2)
     plt.ylim(bottom=0)
-    plt.xlabel("VDFI buffer slots per thread")
     plt.ylabel("render time, s (median of %s, %s threads)" % (rs[0]["runs"], rs[0]["threads"]))
-    plt.title("Figure 3 -- " + grid_title(rs[0]), fontsize=9)
-    plt.grid(alpha=0.3)
-    plt.legend(fontsize=8)
-    plt.tight_layout()
-    plt.savefig(os.path.join(d, prefix + ".png"), dpi=110)
-    plt.close()
+    finish_slots_figure(os.path.join(d, prefix + ".png"), "Figure 3 -- " + grid_title(rs[0]))
 
 
 def memory_rows(d, prefix):

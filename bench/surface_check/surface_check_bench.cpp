@@ -19,22 +19,14 @@
 #include <tetcast/import/triangle_bvh.h>
 #include <tetcast/tetgen/tetgen_bridge.h>
 
-namespace {
+#include "support/bench_timing.h"
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+namespace {
 
 bool gCpuTime = false;
 
 double now() {
-    if (gCpuTime) {
-        timespec ts{};
-        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-        return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-    }
+    if (gCpuTime) return tetcast::bench::threadCpuSeconds();
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
 }
@@ -95,8 +87,10 @@ int main(int argc, char** argv) {
                                     [&](tetcast::Index) { ++candidates; });
             const std::string name = file.substr(file.find_last_of('/') + 1);
             std::printf("%-28s %7zu %10zu %9.4f %9.4f %9.4f %9.4f %7.1fx %s\n", name.c_str(),
-                        s.triangles.size(), candidates, median(repair), median(check), median(bvh),
-                        median(tetgen), median(ratio), mine == theirs ? "yes" : "NO");
+                        s.triangles.size(), candidates, tetcast::bench::median(repair),
+                        tetcast::bench::median(check), tetcast::bench::median(bvh),
+                        tetcast::bench::median(tetgen), tetcast::bench::median(ratio),
+                        mine == theirs ? "yes" : "NO");
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_surface_check: %s\n", e.what());

@@ -21,13 +21,9 @@
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
 
-namespace {
+#include "support/bench_timing.h"
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+namespace {
 
 // Resets the peak RSS to the current RSS (Linux 4.0+); false where it cannot.
 bool resetPeakRss() {
@@ -98,10 +94,12 @@ int main(int argc, char** argv) {
                     topology.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
                 }
             }
-            const double v = median(validate), a = median(adjacency);
+            const double v = tetcast::bench::median(validate),
+                         a = tetcast::bench::median(adjacency);
             std::printf("| %zu | %d | %.4f | %.4f | %.1f | %.4f | %.1f | %.4f | %.1f | %.1f |\n",
-                        mesh.numTets(), threads, v, median(cpu), nt / v / 1e6, a, nt / a / 1e6,
-                        topology.empty() ? 0.0 : median(topology), double(bytes) / nt, peak);
+                        mesh.numTets(), threads, v, tetcast::bench::median(cpu), nt / v / 1e6, a,
+                        nt / a / 1e6, topology.empty() ? 0.0 : tetcast::bench::median(topology),
+                        double(bytes) / nt, peak);
             std::fflush(stdout);
         }
     }

@@ -41,6 +41,15 @@ def box_scene(mesh="box.vtu", width=33, height=33, **render):
     return scene
 
 
+def assert_same_mesh(back, m):
+    """`back` (a mesh read back) holds m's points, tets and fields, bit for bit."""
+    np.testing.assert_array_equal(back.points, m.points)
+    np.testing.assert_array_equal(back.tets, m.tets)
+    assert back.field_associations == m.field_associations
+    for k in m.fields:
+        np.testing.assert_array_equal(back.fields[k], m.fields[k])
+
+
 def write_scene(path, scene):
     with open(path, "w") as f:
         json.dump(scene, f)

@@ -15,6 +15,18 @@ SIGNAL_AFTER = 0.3   # seconds into the render
 PROMPT = 1.0         # the render must stop within this much after the signal
 
 
+def render_interrupted(r, scene, after):
+    """Renders `scene` with a SIGINT sent `after` seconds in; the render must raise
+    KeyboardInterrupt."""
+    timer = threading.Timer(after, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            r.render(scene)
+    finally:
+        timer.cancel()
+
+
 @pytest.fixture(scope="module")
 def slow():
     """A Renderer and a scene that would take about 5 s uninterrupted (reference quadrature):
@@ -36,14 +48,8 @@ def slow():
 
 def test_sigint_raises_keyboard_interrupt_promptly(slow):
     r, scene = slow
-    timer = threading.Timer(SIGNAL_AFTER, os.kill, (os.getpid(), signal.SIGINT))
     t0 = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            r.render(scene)
-    finally:
-        timer.cancel()
+    render_interrupted(r, scene, SIGNAL_AFTER)
     elapsed = time.monotonic() - t0
     assert elapsed < SIGNAL_AFTER + PROMPT, f"stopped after {elapsed:.2f} s"
 
@@ -89,13 +95,7 @@ def test_a_handler_that_does_not_raise_lets_the_render_finish():
 def test_renderer_works_after_an_interrupt(slow):
     r, scene = slow
     small = dict(scene, image={"width": 24, "height": 24})
-    timer = threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            r.render(scene)
-    finally:
-        timer.cancel()
+    render_interrupted(r, scene, 0.1)
     after, _ = r.render(small)
     fresh, _ = tetcast.Renderer(box_mesh(8)).render(small)
     assert np.array_equal(after, fresh) and after[..., 3].max() > 0.5

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tetcast
-from conftest import box_mesh
+from conftest import assert_same_mesh, box_mesh
 
 
 def test_numpy_round_trip_and_views_share_memory():
@@ -117,11 +117,7 @@ def test_save_load_round_trip(tmp_path, name, kw):
     path = tmp_path / name
     m.save(path, **kw)
     back = tetcast.load(str(path))
-    np.testing.assert_array_equal(back.points, m.points)
-    np.testing.assert_array_equal(back.tets, m.tets)
-    assert back.field_associations == m.field_associations
-    for k in m.fields:
-        np.testing.assert_array_equal(back.fields[k], m.fields[k])
+    assert_same_mesh(back, m)
 
 
 def test_load_errors_are_io_errors(tmp_path):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import tetcast
-from conftest import TOOL, box_mesh, box_scene
+from conftest import TOOL, assert_same_mesh, box_mesh, box_scene
 
 
 def partition(tmp_path, pieces=4):
@@ -28,11 +28,7 @@ def partition(tmp_path, pieces=4):
 def test_module_loads_and_renders_a_pvtu_as_the_whole_grid(tmp_path):
     m, pvtu = partition(tmp_path)
     back = tetcast.load(str(pvtu))
-    np.testing.assert_array_equal(back.points, m.points)
-    np.testing.assert_array_equal(back.tets, m.tets)
-    assert back.field_associations == m.field_associations
-    for k in m.fields:
-        np.testing.assert_array_equal(back.fields[k], m.fields[k])
+    assert_same_mesh(back, m)
     whole, _ = tetcast.render(box_scene(), mesh=m)
     scene = box_scene(mesh=str(pvtu))
     (tmp_path / "s.json").write_text(json.dumps(scene))

@@ -22,7 +22,7 @@ struct RefCell {
     std::size_t tets;  // expected for a convex cell
 };
 
-std::vector<Vec3d> withMids(std::vector<Vec3d> c, std::initializer_list<std::pair<int, int>> e) {
+std::vector<Vec3d> withMids(std::vector<Vec3d> c, const std::vector<std::pair<int, int>>& e) {
     for (auto [a, b] : e) c.push_back((c[std::size_t(a)] + c[std::size_t(b)]) * 0.5);
     return c;
 }
@@ -46,18 +46,11 @@ std::vector<RefCell> referenceCells() {
     const std::vector<Vec3d> wedge = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0},
                                       {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
     const std::vector<Vec3d> pyramid = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.4, 0.3, 1}};
-    std::vector<Vec3d> tri27 = withMids(hex, {{0, 1},
-                                              {1, 2},
-                                              {2, 3},
-                                              {3, 0},
-                                              {4, 5},
-                                              {5, 6},
-                                              {6, 7},
-                                              {7, 4},
-                                              {0, 4},
-                                              {1, 5},
-                                              {2, 6},
-                                              {3, 7}});
+    // The hexahedron's edges, in VTK's order for the quadratic cells' mid-edge nodes.
+    const std::vector<std::pair<int, int>> hexEdges = {{0, 1}, {1, 2}, {2, 3}, {3, 0},
+                                                       {4, 5}, {5, 6}, {6, 7}, {7, 4},
+                                                       {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+    std::vector<Vec3d> tri27 = withMids(hex, hexEdges);
     for (const Vec3d c : {Vec3d{0, .5, .5}, Vec3d{1, .5, .5}, Vec3d{.5, 0, .5}, Vec3d{.5, 1, .5},
                           Vec3d{.5, .5, 0}, Vec3d{.5, .5, 1}, Vec3d{.5, .5, .5}})
         tri27.push_back(c);
@@ -71,20 +64,7 @@ std::vector<RefCell> referenceCells() {
         {15, prism(5), pentagon, 9},
         {16, prism(6), hexagon, 12},
         {24, withMids(tet, {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}}), 1.0 / 6, 8},
-        {25,
-         withMids(hex, {{0, 1},
-                        {1, 2},
-                        {2, 3},
-                        {3, 0},
-                        {4, 5},
-                        {5, 6},
-                        {6, 7},
-                        {7, 4},
-                        {0, 4},
-                        {1, 5},
-                        {2, 6},
-                        {3, 7}}),
-         1, 0},
+        {25, withMids(hex, hexEdges), 1, 0},
         {26,
          withMids(wedge, {{0, 1}, {1, 2}, {2, 0}, {3, 4}, {4, 5}, {5, 3}, {0, 3}, {1, 4}, {2, 5}}),
          0.5, 0},

@@ -19,6 +19,16 @@ inline TetMesh cubeSix() {
     return makeBoxGrid(1, 1, 1, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
 }
 
+/// The unit tet and two more tets on its face (0, 1, 2), one on each side: three tets share it.
+inline TetMesh threeTetsOnOneFace() {
+    TetMesh m = makeSingleTet();
+    m.points.push_back({0, 0, -1});
+    m.points.push_back({0.2, 0.2, 2});
+    m.tets.push_back({0, 2, 1, 4});
+    m.tets.push_back({0, 1, 2, 5});
+    return m;
+}
+
 /// Shuffles the tets and rotates each tet's corners (orientation kept: an even permutation).
 inline void shuffleTets(TetMesh& m, std::uint32_t seed) {
     std::mt19937 rng(seed);

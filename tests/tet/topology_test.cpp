@@ -154,11 +154,7 @@ TEST(Topology, EmptyMesh) {
 }
 
 TEST(Topology, FaceSharedByThreeTetsNamesFaceAndTets) {
-    TetMesh m = makeSingleTet();
-    m.points.push_back({0, 0, -1});
-    m.points.push_back({0.2, 0.2, 2});
-    m.tets.push_back({0, 2, 1, 4});
-    m.tets.push_back({0, 1, 2, 5});
+    TetMesh m = test::threeTetsOnOneFace();
     for (int threads : {1, 2}) {
         try {
             buildTopology(m, threads);

@@ -91,11 +91,7 @@ TEST(Validation, DuplicateTet) {
 }
 
 TEST(Validation, FaceSharedByThreeTets) {
-    TetMesh m = makeSingleTet();
-    m.points.push_back({0, 0, -1});
-    m.points.push_back({0.2, 0.2, 2});
-    m.tets.push_back({0, 2, 1, 4});
-    m.tets.push_back({0, 1, 2, 5});
+    TetMesh m = test::threeTetsOnOneFace();
     EXPECT_EQ(errorOf(m, named("s.vtu")),
               "s.vtu: face (0, 1, 2) is shared by 3 tets (0, 1, 2); at most two may share a face");
     ValidationOptions noFaces;

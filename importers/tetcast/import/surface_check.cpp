@@ -9,6 +9,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/import/id_list.h>
+#include <tetcast/import/surface_edges.h>
 #include <tetcast/import/surface_intersections.h>
 
 namespace tetcast {
@@ -38,15 +39,6 @@ bool allCoplanar(const std::vector<Vec3d>& points) {
         if (std::fabs(dot(points[i] - p0, n)) > tol) return false;
     return true;
 }
-
-struct HalfEdge {
-    Index lo, hi;  // sorted endpoints
-    Index face;
-    bool forward;  // the face runs lo -> hi
-    bool operator<(const HalfEdge& o) const {
-        return std::tie(lo, hi, face) < std::tie(o.lo, o.hi, o.face);
-    }
-};
 
 struct DisjointSets {
     std::vector<int> parent;
@@ -146,25 +138,15 @@ SurfaceCheck checkSurface(const SurfaceMesh& surface, const SurfaceCheckOptions&
     }
     if (surface.triangles.empty()) r.problems.push_back("no triangles");
 
-    // Edges: each triangle contributes its three edges, sorted so equal edges are adjacent.
-    std::vector<HalfEdge> edges;
-    edges.reserve(surface.triangles.size() * 3);
-    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
-        if (std::binary_search(degenerate.begin(), degenerate.end(), Index(t))) continue;
-        const Triangle& tri = surface.triangles[t];
-        for (int k = 0; k < 3; ++k) {
-            const Index a = tri[std::size_t(k)], b = tri[std::size_t((k + 1) % 3)];
-            edges.push_back({std::min(a, b), std::max(a, b), Index(t), a < b});
-        }
-    }
-    std::sort(edges.begin(), edges.end());
+    // Edges: each non-degenerate triangle contributes its three sides, equal edges adjacent.
+    const std::vector<SurfaceEdge> edges = sortedEdges(surface.triangles, degenerate);
     std::vector<std::string> boundaryExamples, nonManifoldExamples, inconsistentExamples;
-    auto edgeName = [&](const HalfEdge& e) {
+    auto edgeName = [&](const SurfaceEdge& e) {
         return std::to_string(pointName(e.lo)) + "-" + std::to_string(pointName(e.hi));
     };
     for (std::size_t i = 0; i < edges.size();) {
         std::size_t j = i + 1;
-        while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
+        while (j < edges.size() && edges[j].sameEdge(edges[i])) ++j;
         const std::size_t count = j - i;
         if (count == 1) {
             ++r.numBoundaryEdges;

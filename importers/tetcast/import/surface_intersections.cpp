@@ -70,17 +70,6 @@ void tripleProduct(double x, double y, double z, double sign, double* out) {
     out[0] = sign * p2, out[1] = sign * e2, out[2] = sign * p3, out[3] = sign * e3;
 }
 
-/// orient3d's sign where the floating-point filter is sure, else 0.
-int orient3dFiltered(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
-    const Vec3d u = b - a, v = c - a, w = d - a;
-    const double det = u.x * (v.y * w.z - v.z * w.y) - u.y * (v.x * w.z - v.z * w.x) +
-                       u.z * (v.x * w.y - v.y * w.x);
-    const double perm = std::fabs(u.x) * (std::fabs(v.y * w.z) + std::fabs(v.z * w.y)) +
-                        std::fabs(u.y) * (std::fabs(v.x * w.z) + std::fabs(v.z * w.x)) +
-                        std::fabs(u.z) * (std::fabs(v.x * w.y) + std::fabs(v.y * w.x));
-    return det > 1e-14 * perm ? 1 : (det < -1e-14 * perm ? -1 : 0);
-}
-
 /// Whether p, q (and r) lie strictly on one side of the plane of abc, by the filter alone.
 bool filteredOneSide(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& p, const Vec3d& q,
                      const Vec3d& r) {

@@ -8,37 +8,13 @@
 
 #include <tetcast/import/id_list.h>
 #include <tetcast/import/surface_check.h>
+#include <tetcast/import/surface_edges.h>
 
 namespace tetcast {
 namespace {
 
 std::string plural(std::int64_t n, const char* word) {
     return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
-}
-
-struct Edge {
-    Index lo, hi;  // sorted endpoints
-    Index face;
-    bool forward;  // the face runs lo -> hi
-    bool operator<(const Edge& o) const {
-        return std::tie(lo, hi, face) < std::tie(o.lo, o.hi, o.face);
-    }
-};
-
-std::vector<Edge> sortedEdges(const std::vector<Triangle>& tris) {
-    std::vector<Edge> edges;
-    edges.reserve(3 * tris.size());
-    for (std::size_t t = 0; t < tris.size(); ++t)
-        for (int k = 0; k < 3; ++k) {
-            const Index a = tris[t][std::size_t(k)], b = tris[t][std::size_t((k + 1) % 3)];
-            edges.push_back({std::min(a, b), std::max(a, b), Index(t), a < b});
-        }
-    std::sort(edges.begin(), edges.end());
-    return edges;
-}
-
-bool sameEdge(const Edge& a, const Edge& b) {
-    return a.lo == b.lo && a.hi == b.hi;
 }
 
 /// Merges exactly coincident points into the first of them; returns each point's keeper.
@@ -76,7 +52,7 @@ std::vector<Index> splitAwayZeroArea(const std::vector<Vec3d>& points, std::vect
         bool any = false;
         for (std::size_t t = 0; t < tris.size(); ++t) any |= bad[t] = degenerate(tris[t]);
         if (!any) break;
-        const std::vector<Edge> edges = sortedEdges(tris);
+        const std::vector<SurfaceEdge> edges = sortedEdges(tris);
         std::vector<char> touched(tris.size(), 0), removed(tris.size(), 0);
         bool progress = false;
         const std::size_t before = tris.size();
@@ -93,11 +69,11 @@ std::vector<Index> splitAwayZeroArea(const std::vector<Vec3d>& points, std::vect
             }
             const Index mid = t[std::size_t(m)], u = t[std::size_t((m + 1) % 3)],
                         w = t[std::size_t((m + 2) % 3)];
-            const Edge key{std::min(u, w), std::max(u, w), 0, false};
-            auto range =
-                std::equal_range(edges.begin(), edges.end(), key, [](const Edge& a, const Edge& b) {
-                    return std::tie(a.lo, a.hi) < std::tie(b.lo, b.hi);
-                });
+            const SurfaceEdge key{std::min(u, w), std::max(u, w), 0, false};
+            auto range = std::equal_range(edges.begin(), edges.end(), key,
+                                          [](const SurfaceEdge& a, const SurfaceEdge& b) {
+                                              return std::tie(a.lo, a.hi) < std::tie(b.lo, b.hi);
+                                          });
             if (range.second - range.first != 2) continue;  // open or non-manifold: refused later
             const auto nb = std::size_t(range.first->face == Index(k) ? (range.first + 1)->face
                                                                       : range.first->face);
@@ -147,7 +123,7 @@ double windingNumber(const std::vector<Vec3d>& points, const std::vector<Triangl
 std::tuple<std::int64_t, std::int64_t, std::int64_t> orient(const std::vector<Vec3d>& points,
                                                             std::vector<Triangle>& tris) {
     const std::size_t n = tris.size();
-    const std::vector<Edge> edges = sortedEdges(tris);
+    const std::vector<SurfaceEdge> edges = sortedEdges(tris);
     // Across each edge shared by exactly two triangles: the neighbour, and whether the two
     // run along it the same way (then one of them must be flipped).
     std::vector<Index> nbr(3 * n, kNoIndex);
@@ -155,9 +131,9 @@ std::tuple<std::int64_t, std::int64_t, std::int64_t> orient(const std::vector<Ve
     std::vector<int> slots(n, 0);
     for (std::size_t i = 0; i < edges.size();) {
         std::size_t j = i + 1;
-        while (j < edges.size() && sameEdge(edges[j], edges[i])) ++j;
+        while (j < edges.size() && edges[j].sameEdge(edges[i])) ++j;
         if (j - i == 2) {
-            const Edge &e = edges[i], &f = edges[i + 1];
+            const SurfaceEdge &e = edges[i], &f = edges[i + 1];
             const std::size_t se =
                 3 * std::size_t(e.face) + std::size_t(slots[std::size_t(e.face)]++);
             const std::size_t sf =

@@ -67,7 +67,7 @@ int orient3dExact(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d
 }
 }  // namespace
 
-int orient3dSign(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
+int orient3dFiltered(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
     const Vec3d u = b - a, v = c - a, w = d - a;
     const double det = u.x * (v.y * w.z - v.z * w.y) - u.y * (v.x * w.z - v.z * w.x) +
                        u.z * (v.x * w.y - v.y * w.x);
@@ -79,7 +79,12 @@ int orient3dSign(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d)
     const double bound = 1.0e-14 * perm;
     if (det > bound) return 1;
     if (det < -bound) return -1;
-    if (!std::isfinite(det)) return 0;
+    return 0;
+}
+
+int orient3dSign(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
+    if (const int s = orient3dFiltered(a, b, c, d)) return s;
+    if (!std::isfinite(orient3dFast(a, b, c, d))) return 0;
     return orient3dExact(a, b, c, d);
 }
 
