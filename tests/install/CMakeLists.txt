@@ -1,5 +1,5 @@
 # Installs this build tree into a scratch prefix, then configures, builds and runs the
-# standalone consumer examples/find_package against it (issue 2). Needs the whole tree built
+# standalone consumer examples/find_package against it. Needs the whole tree built
 # (cmake --install installs every target), as the test suite does.
 add_test(NAME install_find_package
     COMMAND ${CMAKE_COMMAND}

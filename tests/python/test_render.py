@@ -10,7 +10,8 @@ from conftest import box_mesh, box_scene, run_tool, write_scene
 
 def centre_ray_reference():
     """R and A of the ray along the z axis through [-1, 1]^3 with v = 0.5 + 0.25 z, TF
-    c = (v, 0.6 v, 0.2 v), sigma = 4 v, by quadrature of the spec integral (section 4)."""
+    c = (v, 0.6 v, 0.2 v), sigma = 4 v, by quadrature of the render model's integral
+    (docs/render-model.md section 4)."""
     s = np.linspace(0.0, 2.0, 200001)         # distance into the box from z = 1
     v = 0.5 + 0.25 * (1.0 - s)
     sigma = 4.0 * v
@@ -35,7 +36,7 @@ def test_image_properties(box):
     assert a == pytest.approx(1.0 - np.exp(-4.0), abs=1e-9)
     assert img[16, 16, 0] == pytest.approx(red, rel=1e-5)
     assert img[16, 16, 1] == pytest.approx(0.6 * red, rel=1e-5)
-    # The spec's statistics keys.
+    # The statistics keys of docs/render-model.md section 6.
     for key in ["rays", "crossings", "lost_rays", "nan_pixels", "threads", "method",
                 "setup_seconds", "cast_seconds", "vdfi_bytes", "vdfi_bytes_full",
                 "peak_rss_bytes"]:

@@ -1,5 +1,5 @@
 #pragma once
-// A seeded generator of degenerate render configurations (issue 23): lattices split in 5 and 6,
+// A seeded generator of degenerate render configurations: lattices split in 5 and 6,
 // TetGen Delaunay meshes of jittered lattices, the eye on (or within 1e-12 of) a vertex, edge or
 // face, inside a sliver, rays grazing sliver faces, big coordinates with small cells. Each case
 // is a mesh (shared between the cases that view it) and the settings of one small image, made

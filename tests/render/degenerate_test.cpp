@@ -1,4 +1,4 @@
-// Issue 23: every degenerate configuration of degenerate_cases.h, rendered with every method,
+// Every degenerate configuration of degenerate_cases.h, rendered with every method,
 // against the brute-force double reference (reference.h: per-tet plane clipping, no traversal,
 // none of the walk's predicates). Targets: max abs error <= 1e-6 for lanes (the default) and
 // <= 1e-5 for every method, no lost ray, no NaN, no degenerate exit on a mesh without flat
@@ -198,7 +198,7 @@ INSTANTIATE_TEST_SUITE_P(Issue23, DegenerateFamily, ::testing::ValuesIn(degenera
                              return n;
                          });
 
-// Item 4 of issue 23: a folded grid (an interior vertex of a Kuhn grid pushed through the lattice
+// A folded grid (an interior vertex of a Kuhn grid pushed through the lattice
 // plane above it: the tets above it turn inside out, validation makes them positive, and they
 // then overlap their neighbours). Validation counts and names the folds apart from the flips,
 // from the topology as from the adjacency; the render reports them and renders the mesh as if
@@ -322,7 +322,7 @@ TEST(FoldedGrid, KnownOrientationRendersTheSameBits) {
     }
 }
 
-// Item 4 of issue 23's targets (README's "lanes lies within 1e-6 of the VDFI methods"): the
+// The bound README states ("lanes lies within 1e-6 of the VDFI methods"): the
 // largest |lanes - group| on the accuracy benchmark's smooth ball (82944 tets, smooth field,
 // smooth and spike transfer functions) from several views, recorded; lanes' exit points are the
 // double ones of the pixel centre's ray, group's the float ones, so the bound is measured, and

@@ -6,7 +6,7 @@ if(TARGET tetcast_tetgen AND TARGET tetcast_surface)
         LIBS tetcast_render tetcast_tetgen tetcast_surface tetcast_test_real_surfaces tetcast_core
              Boost::headers)
 endif()
-# Issue 23: the generator of degenerate configurations, every method against the reference.
+# The generator of degenerate configurations, every method against the reference.
 if(TARGET tetcast_tetgen)
     tetcast_add_gtest(test_degenerate
         SOURCES degenerate_test.cpp degenerate_cases.cpp reference.cpp

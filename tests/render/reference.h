@@ -1,7 +1,8 @@
 #pragma once
 // An independent double-precision reference renderer for tests: no traversal. Each ray is
 // clipped against every tet (plane tests in double), the intervals are merged along the ray,
-// and the spec integral is evaluated on each linear piece by adaptive Gauss-Kronrod quadrature.
+// and the render model's integral (docs/render-model.md section 4) is evaluated on each linear
+// piece by adaptive Gauss-Kronrod quadrature.
 #include <array>
 #include <vector>
 
@@ -18,7 +19,7 @@ struct RefInterval {
 std::vector<RefInterval> clipRay(const TetMesh& mesh, const ScalarField& field, const Vec3d& o,
                                  const Vec3d& dir);
 
-/// (R, G, B, A) of the spec integral over the intervals.
+/// (R, G, B, A) of the render model's integral over the intervals.
 std::array<double, 4> integrateIntervals(const std::vector<RefInterval>& iv,
                                          const TransferFunction& tf);
 

@@ -191,8 +191,9 @@ inline SegmentWeights tableWeights(const PreintegrationTable& table, double a, d
     return w;
 }
 
-/// The spec integral of one linear piece by adaptive Gauss-Kronrod, per channel, with the
-/// optical depth tau(u) = u (a + (b - a) u / 2) in closed form (exact for linear sigma).
+/// The render model's integral (docs/render-model.md section 4) of one linear piece by adaptive
+/// Gauss-Kronrod, per channel, with the optical depth tau(u) = u (a + (b - a) u / 2) in closed
+/// form (exact for linear sigma).
 void referencePiece(const TfSample& f, const TfSample& bk, double length, RayAccumulator& acc) {
     const double a = std::fmin(f.sigma * length, 1e200);
     const double b = std::fmin(bk.sigma * length, 1e200);
