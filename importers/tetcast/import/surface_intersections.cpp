@@ -9,6 +9,7 @@
 #include <tetcast/core/detail/exact_dyadic.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/import/triangle_bvh.h>
+#include <tetcast/tet/detail/orient3d_filter.h>
 
 namespace tetcast {
 namespace {

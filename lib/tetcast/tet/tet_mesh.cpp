@@ -4,6 +4,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/core/detail/exact_dyadic.h>
+#include <tetcast/tet/detail/orient3d_filter.h>
 
 namespace tetcast {
 

@@ -83,11 +83,7 @@ inline double orient3dFast(const Vec3d& a, const Vec3d& b, const Vec3d& c, const
     return dot(b - a, cross(c - a, d - a));
 }
 
-/// The sign of (b-a).((c-a)x(d-a)) where the floating-point filter is sure of it; 0 where it
-/// is not (the sign may be anything) or the determinant is not finite.
-int orient3dFiltered(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d);
-
-/// Exact sign (-1, 0, +1) of (b-a).((c-a)x(d-a)): the floating-point filter, then exact
+/// Exact sign (-1, 0, +1) of (b-a).((c-a)x(d-a)): a floating-point filter, then exact
 /// rational arithmetic when the filter cannot decide.
 int orient3dSign(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d);
 
