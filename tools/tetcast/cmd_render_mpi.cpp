@@ -134,13 +134,21 @@ int loadThreadsOf(const mpi::Session& session, int threads) {
     return std::max(1, std::min(cores, threads * session.localSize()));
 }
 
-void runImageSpace(const MpiRenderJob& job, const mpi::Session& mpiSession) {
+// What one frame of a whole-communicator mode (image or pieces) gives back.
+struct FrameResult {
+    Image image;
+    nlohmann::json perRank, summed;
+};
+
+// The frame loop the image and pieces modes share: every rank takes part in every frame; rank 0
+// decides --resume skips, writes each EXR and the stats. `castKey` names the summed seconds the
+// EXR header reports as the cast time.
+template <class RenderFrame>
+void runFrames(const MpiRenderJob& job, const mpi::Session& mpiSession, const char* mode,
+               const char* castKey, RenderFrame&& renderFrame) {
     const MPI_Comm comm = mpiSession.comm();
     const int rank = mpiSession.rank();
     const bool sequence = job.scene.frameCount() > 1;
-    mpi::TileDealer dealer(comm);
-    const int loadThreads = loadThreadsOf(mpiSession, job.scene.render.threads);
-    SharedGrid grid;
     std::vector<std::pair<int, std::string>> failures;
     nlohmann::json frameStats = nlohmann::json::array();
     int skipped = 0;
@@ -157,29 +165,27 @@ void runImageSpace(const MpiRenderJob& job, const mpi::Session& mpiSession) {
             continue;
         }
         try {
-            grid.load(comm, job.scene.meshPath(frame), loadThreads);
             const RenderSettings settings =
                 RenderSettings::fromScene(job.scene, frame - job.scene.firstFrame);
-            nlohmann::json perRank, summed;
-            const Image img = mpi::renderImageSpace(comm, *grid.renderer, dealer, settings, nullptr,
-                                                    &perRank, &summed);
+            FrameResult r = renderFrame(frame, settings);
             mpi::together(comm, [&] {
                 if (rank != 0) return;
+                // The header's stats: what ran on the ranks and the mode's cast time.
                 RenderStats st;
-                st.method = summed["method"].get<std::string>();
-                st.integrator = summed["integrator"].get<std::string>();
-                st.isa = perRank.empty() ? "" : perRank[0].value("isa", "");
-                st.setupSeconds = summed["setup_seconds"].get<double>();
-                st.castSeconds = summed["cast_seconds"].get<double>();
-                writeFrame(job, out, frame, img, settings, st, mpiSession.size());
-                warnLost(out, summed["lost_rays"].get<std::uint64_t>(),
-                         summed["nan_pixels"].get<std::uint64_t>());
+                st.method = r.summed["method"].get<std::string>();
+                st.integrator = r.summed["integrator"].get<std::string>();
+                st.isa = r.perRank.empty() ? "" : r.perRank[0].value("isa", "");
+                st.setupSeconds = r.summed["setup_seconds"].get<double>();
+                st.castSeconds = r.summed[castKey].get<double>();
+                writeFrame(job, out, frame, r.image, settings, st, mpiSession.size());
+                warnLost(out, r.summed["lost_rays"].get<std::uint64_t>(),
+                         r.summed["nan_pixels"].get<std::uint64_t>());
             });
             if (rank == 0) {
-                summed["frame"] = frame;
-                summed["output"] = out;
-                summed["per_rank"] = perRank;
-                frameStats.push_back(summed);
+                r.summed["frame"] = frame;
+                r.summed["output"] = out;
+                r.summed["per_rank"] = r.perRank;
+                frameStats.push_back(r.summed);
             }
         } catch (const mpi::JobError& e) {
             if (!sequence) throw;
@@ -187,61 +193,35 @@ void runImageSpace(const MpiRenderJob& job, const mpi::Session& mpiSession) {
             if (rank == 0) std::fprintf(stderr, "tetcast: frame %d: %s\n", frame, e.what());
         }
     }
-    if (rank == 0) finish(job, frameStats, failures, skipped, mpiSession.size(), "image");
+    if (rank == 0) finish(job, frameStats, failures, skipped, mpiSession.size(), mode);
+}
+
+void runImageSpace(const MpiRenderJob& job, const mpi::Session& mpiSession) {
+    const MPI_Comm comm = mpiSession.comm();
+    mpi::TileDealer dealer(comm);
+    const int loadThreads = loadThreadsOf(mpiSession, job.scene.render.threads);
+    SharedGrid grid;
+    runFrames(job, mpiSession, "image", "cast_seconds",
+              [&](int frame, const RenderSettings& settings) {
+                  grid.load(comm, job.scene.meshPath(frame), loadThreads);
+                  FrameResult r;
+                  r.image = mpi::renderImageSpace(comm, *grid.renderer, dealer, settings, nullptr,
+                                                  &r.perRank, &r.summed);
+                  return r;
+              });
 }
 
 void runDistributed(const MpiRenderJob& job, const mpi::Session& mpiSession) {
     const MPI_Comm comm = mpiSession.comm();
-    const int rank = mpiSession.rank();
-    const bool sequence = job.scene.frameCount() > 1;
     mpi::RankPieces rp;
-    std::vector<std::pair<int, std::string>> failures;
-    nlohmann::json frameStats = nlohmann::json::array();
-    int skipped = 0;
-    for (int frame = job.first; frame <= job.last; ++frame) {
-        const std::string out = outputOf(job, frame);
-        int skip = 0;
-        if (rank == 0 && job.resume) {
-            removeStaleTempFiles(out);
-            skip = isCompleteExr(out, job.scene.width, job.scene.height);
-        }
-        MPI_Bcast(&skip, 1, MPI_INT, 0, comm);
-        if (skip) {
-            ++skipped;
-            continue;
-        }
-        try {
+    // The slowest rank's frame time is the pieces mode's cast time.
+    runFrames(
+        job, mpiSession, "pieces", "frame_seconds", [&](int frame, const RenderSettings& settings) {
             mpi::loadRankPieces(comm, rp, job.scene.meshPath(frame), job.scene.render.threads);
-            const RenderSettings settings =
-                RenderSettings::fromScene(job.scene, frame - job.scene.firstFrame);
-            nlohmann::json perRank, summed;
-            const Image img =
-                mpi::renderDistributed(comm, rp, settings, nullptr, &perRank, &summed);
-            mpi::together(comm, [&] {
-                if (rank != 0) return;
-                // The header's stats: what ran on the ranks, the slowest rank's frame time.
-                RenderStats st;
-                st.method = summed["method"].get<std::string>();
-                st.integrator = summed["integrator"].get<std::string>();
-                st.isa = perRank.empty() ? "" : perRank[0].value("isa", "");
-                st.castSeconds = summed["frame_seconds"].get<double>();
-                writeFrame(job, out, frame, img, settings, st, mpiSession.size());
-                warnLost(out, summed["lost_rays"].get<std::uint64_t>(),
-                         summed["nan_pixels"].get<std::uint64_t>());
-            });
-            if (rank == 0) {
-                summed["frame"] = frame;
-                summed["output"] = out;
-                summed["per_rank"] = perRank;
-                frameStats.push_back(summed);
-            }
-        } catch (const mpi::JobError& e) {
-            if (!sequence) throw;
-            failures.emplace_back(frame, e.what());
-            if (rank == 0) std::fprintf(stderr, "tetcast: frame %d: %s\n", frame, e.what());
-        }
-    }
-    if (rank == 0) finish(job, frameStats, failures, skipped, mpiSession.size(), "pieces");
+            FrameResult r;
+            r.image = mpi::renderDistributed(comm, rp, settings, nullptr, &r.perRank, &r.summed);
+            return r;
+        });
 }
 
 void runFarm(const MpiRenderJob& job, const mpi::Session& mpiSession) {
