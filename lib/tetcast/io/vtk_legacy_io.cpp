@@ -19,6 +19,7 @@
 
 #include <tetcast/io/detail/array_convert.h>
 #include <tetcast/io/detail/file_bytes.h>
+#include <tetcast/io/detail/reader_messages.h>
 
 namespace tetcast {
 
@@ -71,10 +72,10 @@ std::string encodeName(const std::string& s) {
     return out.empty() ? std::string("field") : out;
 }
 
-class LegacyReader {
+class LegacyReader : detail::ReaderMessages {
   public:
     LegacyReader(std::string_view bytes, const std::string& name, MeshReadReport* report)
-        : mText(bytes), mName(name), mReport(report) {}
+        : ReaderMessages(name, report), mText(bytes) {}
 
     TetMesh read() {
         // Header: version line, title line, ASCII|BINARY, DATASET UNSTRUCTURED_GRID.
@@ -231,16 +232,6 @@ class LegacyReader {
     }
 
   private:
-    template <typename... Args>
-    [[noreturn]] void error(Args&&... args) const {
-        fail<IoError>(mName, ": ", std::forward<Args>(args)...);
-    }
-
-    template <typename... Args>
-    void note(Args&&... args) const {
-        if (mReport) mReport->notes.push_back(detail::concat(mName, ": ", args...));
-    }
-
     std::string_view line() {
         const std::size_t e = mText.find('\n', mPos);
         const std::size_t end = e == std::string_view::npos ? mText.size() : e;
@@ -554,11 +545,9 @@ class LegacyReader {
 
   private:
     std::string_view mText;
-    std::string mName;
     std::size_t mPos = 0;
     bool mBinary = false;
     std::vector<ScalarField> mPending;
-    MeshReadReport* mReport = nullptr;
     std::optional<CellSplitter> mSplit;
     std::size_t mNumCells = 0;
 };

@@ -23,6 +23,7 @@
 
 #include <tetcast/io/detail/array_convert.h>
 #include <tetcast/io/detail/file_bytes.h>
+#include <tetcast/io/detail/reader_messages.h>
 #include <tetcast/io/detail/zlib_block.h>
 
 namespace tetcast {
@@ -76,10 +77,10 @@ std::optional<std::uint64_t> parseUnsigned(std::string_view s) {
     return v;
 }
 
-class VtuReader {
+class VtuReader : detail::ReaderMessages {
   public:
     VtuReader(detail::FileBytes bytes, std::string name, MeshReadReport* report)
-        : mBytes(std::move(bytes)), mName(std::move(name)), mReport(report) {}
+        : ReaderMessages(std::move(name), report), mBytes(std::move(bytes)) {}
 
     TetMesh read() {
         parseXml();
@@ -123,16 +124,6 @@ class VtuReader {
     }
 
   private:
-    template <typename... Args>
-    [[noreturn]] void error(Args&&... args) const {
-        fail<IoError>(mName, ": ", std::forward<Args>(args)...);
-    }
-
-    template <typename... Args>
-    void note(Args&&... args) const {
-        if (mReport) mReport->notes.push_back(detail::concat(mName, ": ", args...));
-    }
-
     enum class GridKind { Unknown, Unstructured, Structured, Rectilinear, Image };
     static GridKind gridKindOf(const std::string& type) {
         if (type == "UnstructuredGrid") return GridKind::Unstructured;
@@ -853,7 +844,6 @@ class VtuReader {
     }
 
     detail::FileBytes mBytes;
-    std::string mName;
     std::string mHead;
     pugi::xml_document mDoc;
     bool mSwap = false;
@@ -863,7 +853,6 @@ class VtuReader {
     std::size_t mAppendedSize = 0;
     bool mAppendedBase64 = false;
     std::vector<std::uint64_t> mAppendedOffsets;
-    MeshReadReport* mReport = nullptr;
     GridKind mGridKind = GridKind::Unstructured;
     pugi::xml_node mGrid;
 };
