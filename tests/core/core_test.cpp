@@ -15,8 +15,8 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/bounds3.h>
-#include <tetcast/core/error.h>
 #include <tetcast/core/detail/exact_dyadic.h>
+#include <tetcast/core/error.h>
 #include <tetcast/core/memory.h>
 #include <tetcast/core/parallel.h>
 
@@ -53,6 +53,24 @@ TEST(ParallelFor, CoversTheRangeOnceForAnyThreadCountAndGrain) {
             for (std::size_t i = 0; i < hits.size(); ++i)
                 ASSERT_EQ(hits[i].load(), 1) << "threads " << threads << " grain " << grain;
             EXPECT_LE(maxChunk.load(), grain) << "threads " << threads;
+        }
+}
+
+TEST(BlockOffsets, CountsEachBlockAndSumsForAnyThreadCount) {
+    for (const std::int64_t n :
+         {std::int64_t(0), std::int64_t(1), std::int64_t(64), std::int64_t(10007)})
+        for (const int threads : {1, 2}) {
+            auto keep = [](std::int64_t i) { return (i * 7919) % 3 == 0; };
+            const std::vector<std::int64_t> off = tetcast::blockOffsets(n, 64, keep, threads);
+            ASSERT_EQ(off.size(), std::size_t((n + 63) / 64) + 1) << n;
+            std::int64_t before = 0;
+            for (std::int64_t i = 0; i < n; ++i) {
+                if (i % 64 == 0) {
+                    EXPECT_EQ(off[std::size_t(i / 64)], before) << n << " at " << i;
+                }
+                before += keep(i) ? 1 : 0;
+            }
+            EXPECT_EQ(off.back(), before) << n;
         }
 }
 

@@ -8,8 +8,11 @@
 /// `threads` = 0 uses every core, 1 runs the body on the calling thread in order (handy in a
 /// debugger), N > 1 runs in an arena of N threads. Results must never depend on which thread
 /// ran which range: seed by element, never by thread.
+#include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <numeric>
+#include <vector>
 
 namespace tetcast {
 
@@ -31,5 +34,29 @@ int currentThreadIndex();
 /// elements (and at least one), possibly concurrently.
 void parallelFor(std::int64_t begin, std::int64_t end, std::int64_t grain,
                  const std::function<void(std::int64_t, std::int64_t)>& body, int threads = 0);
+
+/// The offsets of a parallel compaction of [0, n) in blocks of `block` elements: element k of
+/// the result is how many i in the blocks before block k have keep(i) true, and the last
+/// element is the total, so a second pass over block k writes from there. The same for any
+/// thread count.
+template <class Keep>
+std::vector<std::int64_t> blockOffsets(std::int64_t n, std::int64_t block, const Keep& keep,
+                                       int threads = 0) {
+    const std::int64_t nBlocks = (n + block - 1) / block;
+    std::vector<std::int64_t> offsets(std::size_t(nBlocks) + 1, 0);
+    parallelFor(
+        0, nBlocks, 1,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t blk = b; blk < e; ++blk) {
+                std::int64_t count = 0;
+                for (std::int64_t i = blk * block, ie = std::min(n, i + block); i < ie; ++i)
+                    count += keep(i) ? 1 : 0;
+                offsets[std::size_t(blk) + 1] = count;
+            }
+        },
+        threads);
+    std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+    return offsets;
+}
 
 }  // namespace tetcast

@@ -15,8 +15,8 @@
 #include <memory>
 #include <numeric>
 
-#include <tetcast/core/error.h>
 #include <tetcast/core/detail/huge_pages.h>
+#include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/tet/tet_adjacency.h>
 
@@ -68,20 +68,8 @@ Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads
         return o == TetAdjacency::kBoundary || std::int64_t(o) > code;
     };
     const std::int64_t nCodes = nt * 4;
-    const std::int64_t nBlocks = (nCodes + kBlock - 1) / kBlock;
-    std::vector<std::int64_t> blockFaces(std::size_t(nBlocks) + 1, 0);
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t blk = b; blk < e; ++blk) {
-                std::int64_t n = 0;
-                for (std::int64_t c = blk * kBlock, ce = std::min(nCodes, c + kBlock); c < ce; ++c)
-                    n += owns(c);
-                blockFaces[std::size_t(blk) + 1] = n;
-            }
-        },
-        threads);
-    std::partial_sum(blockFaces.begin(), blockFaces.end(), blockFaces.begin());
+    const std::vector<std::int64_t> blockFaces = blockOffsets(nCodes, kBlock, owns, threads);
+    const std::int64_t nBlocks = std::int64_t(blockFaces.size()) - 1;
     const std::int64_t nf = blockFaces.back();
     if (nf > kMaxElements)
         fail<ValueError>("topology: ", nf, " faces: more than a 32-bit index can address");
@@ -123,20 +111,10 @@ Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads
         threads);
 
     // Boundary faces, ascending: per-block counts, then a fill.
-    const std::int64_t nfBlocks = (nf + kBlock - 1) / kBlock;
-    std::vector<std::int64_t> blockBoundary(std::size_t(nfBlocks) + 1, 0);
-    parallelFor(
-        0, nfBlocks, 1,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t blk = b; blk < e; ++blk) {
-                std::int64_t n = 0;
-                for (std::int64_t f = blk * kBlock, fe = std::min(nf, f + kBlock); f < fe; ++f)
-                    n += topo.faceTets[std::size_t(f)][1] == kNoIndex;
-                blockBoundary[std::size_t(blk) + 1] = n;
-            }
-        },
+    const std::vector<std::int64_t> blockBoundary = blockOffsets(
+        nf, kBlock, [&](std::int64_t f) { return topo.faceTets[std::size_t(f)][1] == kNoIndex; },
         threads);
-    std::partial_sum(blockBoundary.begin(), blockBoundary.end(), blockBoundary.begin());
+    const std::int64_t nfBlocks = std::int64_t(blockBoundary.size()) - 1;
     detail::allocateHuge(topo.boundaryFaces, std::size_t(blockBoundary.back()), threads);
     parallelFor(
         0, nfBlocks, 1,
