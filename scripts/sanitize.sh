@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The sanitizer run (issue 30): an ASan+UBSan build of the library, tools, Python module and
+# The sanitizer run: an ASan+UBSan build of the library, tools, Python module and
 # tests in build-asan/ (or $TETCAST_ASAN_BUILD_DIR), then the whole test suite under it.
 # Idempotent: setup.sh installs nothing when the packages are there, and a second run only
 # rebuilds what changed. Extra arguments go to CMake's configure step.
@@ -33,6 +33,6 @@ cd "$build"
 ctest --output-on-failure -j "$(nproc)" --timeout 900
 t2=$(date +%s)
 
-# (The fuzz step, scripts/fuzz.sh's short run, goes here when it lands: issue 30's part 3.)
+# The fuzz step: scripts/fuzz.sh runs libFuzzer in its own clang build (docs/fuzzing.md).
 
 echo "sanitize: build $((t1 - t0)) s, tests $((t2 - t1)) s, total $((t2 - t0)) s"

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Malformed-input report (issue 30): for every reader, generates N malformed files from seed
+"""Malformed-input report (docs/robustness.md): for every reader, generates N malformed files from seed
 files the tools write, runs the release `tetcast` on each under a memory limit and a timeout,
 and tabulates how each run ended.
 

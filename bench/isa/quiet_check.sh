@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 24's speed targets, measured with alternating pairs (about 4 minutes on a quiet 2-core
+# The ISA speed targets (docs/isa.md), measured with alternating pairs (about 4 minutes on a quiet 2-core
 # machine; run it when the machine is quiet). Prints medians of per-pair ratios:
 #   1. forced avx2 / avx512 speed (lanes): in one process, `bench --isas avx2,avx512` renders at
 #      the two levels in turn, so each repeat is a pair (target >= 0.9);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 28's wall-clock targets, for a quiet machine (about 3 to 4 minutes on 2 cores):
+# The time-to-first-image wall-clock targets (docs/time-to-first-image.md), for a quiet machine (about 3 to 4 minutes on 2 cores):
 #   - the whole `tetcast render` process / its render time (time_split.render_seconds: setup and
 #     cast), 3.8M- and 40M-tet box grids (zlib .vtu, `tetcast bench`'s grid), 1024^2, lanes,
 #     2 threads, runs alternating between the grids, medians of per-run ratios; peak RSS per tet;

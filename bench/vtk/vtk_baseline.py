@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """VTK 9.1's Bunyk ray caster against tetcast, on the same grid, view and transfer function.
 
-Issue #3 sets tetcast's speed and memory targets relative to VTK's
+tetcast's speed and memory are measured against VTK's
 vtkUnstructuredGridVolumeRayCastMapper on this machine. This script measures that baseline here
 instead of quoting it: the grid is `tetcast bench`'s generated box grid (Kuhn split, field "f"),
 the camera and transfer function are `tetcast bench`'s, and every mode runs in its own process,

@@ -513,7 +513,7 @@ TEST_F(VdbImport, ErrorPaths) {
 
 namespace {
 
-// Issue 30: grids whose transform or values would give degenerate tets or NaN fields.
+// Grids whose transform or values would give degenerate tets or NaN fields.
 TEST_F(VdbImport, ZeroAndNanScalesAndInfiniteValuesAreRefused) {
     // OpenVDB refuses to build a singular transform in memory; files carry whatever bytes
     // they hold, so write a valid one and patch its scale and voxel size.

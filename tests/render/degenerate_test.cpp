@@ -190,7 +190,7 @@ TEST_P(DegenerateFamily, EveryMethodMatchesTheReference) {
     RecordProperty("summary", os.str());
 }
 
-INSTANTIATE_TEST_SUITE_P(Issue23, DegenerateFamily, ::testing::ValuesIn(degenerateFamilies()),
+INSTANTIATE_TEST_SUITE_P(Generated, DegenerateFamily, ::testing::ValuesIn(degenerateFamilies()),
                          [](const ::testing::TestParamInfo<std::string>& i) {
                              std::string n = i.param;
                              for (char& ch : n)

@@ -4,7 +4,7 @@ if(TARGET tetcast_tool)
     tetcast_add_gtest(test_batch_render SOURCES batch_render_test.cpp
         LIBS tetcast_render tetcast_core nlohmann_json::nlohmann_json)
 endif()
-# Hostile input (issue 30): the issue's malformed cases through the built tool.
+# Hostile input: the malformed cases of docs/robustness.md through the built tool.
 if(TARGET tetcast_tool)
     tetcast_add_gtest(test_hostile_input SOURCES hostile_input_test.cpp
         LIBS tetcast_render tetcast_core nlohmann_json::nlohmann_json)

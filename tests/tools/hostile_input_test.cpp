@@ -1,4 +1,4 @@
-// Hostile input (issue 30): each case of the issue's table, run through the built `tetcast`
+// Hostile input: each malformed case of docs/robustness.md, run through the built `tetcast`
 // as a user would. Every failure is one line naming the file, exit 1, and no output left;
 // the thread-count cases succeed with a note.
 #include <sys/wait.h>
@@ -18,9 +18,9 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include "support/run_command.h"
 #include "support/test_dirs.h"
-#include <nlohmann/json.hpp>
 
 #include <tetcast/core/error.h>
 #include <tetcast/io/mesh_io.h>
@@ -297,9 +297,9 @@ TEST(HostileInput, VdbLengthFieldsThatLieAreRefusedBeforeOpenVdbAllocates) {
     expectCleanFailure(r, "cut.vdb", "not a readable VDB file");
 }
 
-// The counts inside a grid's tree (issue 30's 2/150 runaway cases): the root's child count
-// and a node's chunk sizes, which OpenVDB allocates before reading; the pre-check's tree walk
-// refuses each before OpenVDB reads the tree.
+// The counts inside a grid's tree (files whose tree data made OpenVDB allocate gigabytes): the
+// root's child count and a node's chunk sizes, which OpenVDB allocates before reading; the
+// pre-check's tree walk refuses each before OpenVDB reads the tree.
 TEST(HostileInput, VdbTreeCountsThatLieAreRefusedBeforeOpenVdbAllocates) {
     const std::string dir = freshDir();
     RunResult r = runTool("example-vdb " + dir + "/s.vdb --kind sphere --voxel-size 0.25");
@@ -421,8 +421,8 @@ TEST(HostileInput, SigintStopsARenderCleanly) {
 TEST(HostileInput, AFailedStatsOrPreviewWriteLeavesNoExr) {
     const SceneDir d;
     const std::string sp = d.scene(baseScene());
-    for (const std::string opt : {"--stats " + d.dir + "/no/such/dir/s.json",
-                                  "--preview " + d.dir + "/no/such/dir/p.png"}) {
+    for (const std::string& opt : {"--stats " + d.dir + "/no/such/dir/s.json",
+                                   "--preview " + d.dir + "/no/such/dir/p.png"}) {
         const RunResult r = runTool("render " + sp + " -o " + d.dir + "/out.exr --quiet " + opt);
         EXPECT_EQ(r.exitCode, 1) << r.out;
         EXPECT_NE(r.out.find("no/such/dir"), std::string::npos) << r.out;

@@ -78,7 +78,7 @@
 //    AVX-512, the double arithmetic of a step, its commit and its segments' integral take a
 //    group's eight lanes in one register instead of two: the same operations, so the same
 //    bits, except where a register's lanes need a Gauss-Legendre tier (one rule per register).
-// 9. Hit points are as exact as the signs (issue 23). (a) A symbolic side (rule 2's shifted-eye
+// 9. Hit points are as exact as the signs. (a) A symbolic side (rule 2's shifted-eye
 //    or tilted-view function, FaceVdfi::symbolic) has a real sign but no real size: a hit point
 //    takes it as zero. Case: a Kuhn grid, the perspective eye exactly on an interior vertex, the
 //    centre column (odd width) in a lattice plane through the eye: its rays lie in faces through
