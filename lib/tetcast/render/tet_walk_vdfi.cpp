@@ -64,9 +64,15 @@ void computeVdfi(const View& V, Index face, const Triangle& tri, FaceVdfi& out) 
                       hand = _mm256_set1_pd(V.handedness);
         __m256d P[3], Pyzx[3], Pzxy[3];
         for (int k = 0; k < 3; ++k) {
-            // Lane 3 is not loaded (0): the frame's dot products ignore it.
+            // Lane 3 is not loaded (0): the frame's dot products ignore it. SIMDe's maskload
+            // reads all four lanes, past the last point's end, so the SSE level sets the lanes.
+#if TETCAST_ISA_LEVEL == 0
+            const Vec3d& q = V.points[tri[k]];
+            const __m256d d = _mm256_sub_pd(_mm256_setr_pd(q.x, q.y, q.z, 0.0), o);
+#else
             const __m256d d = _mm256_sub_pd(
                 _mm256_maskload_pd(&V.points[tri[k]].x, _mm256_setr_epi64x(-1, -1, -1, 0)), o);
+#endif
             const __m256d p =
                 _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_permute4x64_pd(d, 0x00), cx),
                                             _mm256_mul_pd(_mm256_permute4x64_pd(d, 0x55), cy)),
