@@ -7,6 +7,7 @@
 #include <tetcast/core/memory.h>
 #include <tetcast/io/pvtu_io.h>
 #include <tetcast/mpi/collective.h>
+#include <tetcast/mpi/detail/rank_totals.h>
 #include <tetcast/render/fragment.h>
 #include <tetcast/render/prepare_mesh.h>
 #include <tetcast/tet/generators.h>
@@ -171,38 +172,25 @@ Image renderDistributed(MPI_Comm comm, RankPieces& rp, const RenderSettings& s,
     if (st.render.method.empty()) st.render.method = methodName(s.options.method);
     const std::vector<std::string> all = gatherToRoot(comm, st.toJson().dump());
     if (rank == 0) {
-        nlohmann::json ranks = nlohmann::json::array();
-        nlohmann::json sum = {{"ranks", size}, {"pieces", rp.numPieces}};
-        std::uint64_t rays = 0, crossings = 0, lost = 0, nan = 0, fragments = 0, bytes = 0, rss = 0;
-        double frame = 0, render = 0, exchange = 0, composite = 0, gather = 0;
-        for (const std::string& text : all) {
-            const nlohmann::json j = nlohmann::json::parse(text);
-            rays += j["rays"].get<std::uint64_t>();
-            crossings += j["crossings"].get<std::uint64_t>();
-            lost += j["lost_rays"].get<std::uint64_t>();
-            nan += j["nan_pixels"].get<std::uint64_t>();
-            fragments += j["fragments"].get<std::uint64_t>();
-            bytes += j["fragment_bytes_sent"].get<std::uint64_t>();
-            rss = std::max(rss, j["peak_rss_bytes"].get<std::uint64_t>());
-            frame = std::max(frame, j["frame_seconds"].get<double>());
-            render = std::max(render, j["render_seconds"].get<double>());
-            exchange = std::max(exchange, j["exchange_seconds"].get<double>());
-            composite = std::max(composite, j["composite_seconds"].get<double>());
-            gather = std::max(gather, j["gather_seconds"].get<double>());
-            ranks.push_back(j);
-        }
-        sum["rays"] = rays;
-        sum["crossings"] = crossings;
-        sum["lost_rays"] = lost;
-        sum["nan_pixels"] = nan;
-        sum["fragments"] = fragments;
-        sum["fragment_bytes_exchanged"] = bytes;
-        sum["peak_rss_bytes_max"] = rss;
-        sum["frame_seconds"] = frame;
-        sum["render_seconds_max"] = render;
-        sum["exchange_seconds_max"] = exchange;
-        sum["composite_seconds_max"] = composite;
-        sum["gather_seconds_max"] = gather;
+        auto [ranks, sum] =
+            detail::totalRankStats(all,
+                                   {{"rays", "rays"},
+                                    {"crossings", "crossings"},
+                                    {"lost_rays", "lost_rays"},
+                                    {"nan_pixels", "nan_pixels"},
+                                    {"fragments", "fragments"},
+                                    {"fragment_bytes_sent", "fragment_bytes_exchanged"}},
+                                   {{"peak_rss_bytes", "peak_rss_bytes_max"}},
+                                   {{"frame_seconds", "frame_seconds"},
+                                    {"render_seconds", "render_seconds_max"},
+                                    {"exchange_seconds", "exchange_seconds_max"},
+                                    {"composite_seconds", "composite_seconds_max"},
+                                    {"gather_seconds", "gather_seconds_max"}});
+        sum["ranks"] = size;
+        sum["pieces"] = rp.numPieces;
+        const double frame = sum["frame_seconds"].get<double>();
+        const double render = sum["render_seconds_max"].get<double>();
+        const auto crossings = sum["crossings"].get<std::uint64_t>();
         // Compositing's share: what the slowest rank spent past its own walk.
         sum["compositing_share"] = frame > 0 ? (frame - render) / frame : 0.0;
         sum["method"] = ranks.empty() ? "" : ranks[0]["method"];

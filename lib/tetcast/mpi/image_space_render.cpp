@@ -11,6 +11,7 @@
 #include <tetcast/core/memory.h>
 #include <tetcast/io/pvtu_io.h>
 #include <tetcast/mpi/collective.h>
+#include <tetcast/mpi/detail/rank_totals.h>
 #include <tetcast/mpi/shared_window.h>
 
 namespace tetcast::mpi {
@@ -183,47 +184,30 @@ Image renderImageSpace(MPI_Comm comm, Renderer& renderer, TileDealer& dealer,
     st.peakRssBytes = peakRssBytes();
     const std::vector<std::string> all = gatherToRoot(comm, st.toJson().dump());
     if (rank == 0) {
-        nlohmann::json ranks = nlohmann::json::array();
-        nlohmann::json sum = {{"ranks", size}};
-        std::uint64_t rays = 0, crossings = 0, lost = 0, nan = 0, tiles = 0, bytes = 0, rss = 0;
-        std::uint64_t entries = 0, degenerate = 0;
-        double frame = 0, render = 0, gather = 0, setup = 0;
-        for (const std::string& text : all) {
-            const nlohmann::json j = nlohmann::json::parse(text);
-            rays += j["rays"].get<std::uint64_t>();
-            crossings += j["crossings"].get<std::uint64_t>();
-            lost += j["lost_rays"].get<std::uint64_t>();
-            nan += j["nan_pixels"].get<std::uint64_t>();
-            tiles += j["tiles"].get<std::uint64_t>();
-            bytes += j["pixel_bytes_sent"].get<std::uint64_t>();
-            if (j.contains("entries")) entries += j["entries"].get<std::uint64_t>();
-            if (j.contains("degenerate_exits"))
-                degenerate += j["degenerate_exits"].get<std::uint64_t>();
-            rss = std::max(rss, j["peak_rss_bytes"].get<std::uint64_t>());
-            frame = std::max(frame, j["frame_seconds"].get<double>());
-            render = std::max(render, j["render_seconds"].get<double>());
-            gather = std::max(gather, j["gather_seconds"].get<double>());
-            setup = std::max(setup, j["setup_seconds"].get<double>());
-            ranks.push_back(j);
-        }
-        sum["rays"] = rays;
-        sum["crossings"] = crossings;
-        sum["lost_rays"] = lost;
-        sum["nan_pixels"] = nan;
-        sum["entries"] = entries;
-        sum["degenerate_exits"] = degenerate;
-        sum["tiles"] = tiles;
-        sum["pixel_bytes_gathered"] = bytes;
-        sum["peak_rss_bytes_max"] = rss;
-        sum["frame_seconds"] = frame;
-        sum["render_seconds_max"] = render;
-        sum["gather_seconds_max"] = gather;
+        auto [ranks, sum] = detail::totalRankStats(all,
+                                                   {{"rays", "rays"},
+                                                    {"crossings", "crossings"},
+                                                    {"lost_rays", "lost_rays"},
+                                                    {"nan_pixels", "nan_pixels"},
+                                                    {"entries", "entries"},
+                                                    {"degenerate_exits", "degenerate_exits"},
+                                                    {"tiles", "tiles"},
+                                                    {"pixel_bytes_sent", "pixel_bytes_gathered"}},
+                                                   {{"peak_rss_bytes", "peak_rss_bytes_max"}},
+                                                   {{"frame_seconds", "frame_seconds"},
+                                                    {"render_seconds", "render_seconds_max"},
+                                                    {"gather_seconds", "gather_seconds_max"},
+                                                    {"setup_seconds", "setup_seconds"}});
+        sum["ranks"] = size;
+        const double frame = sum["frame_seconds"].get<double>();
+        const double render = sum["render_seconds_max"].get<double>();
+        const double setup = sum["setup_seconds"].get<double>();
+        const auto crossings = sum["crossings"].get<std::uint64_t>();
         // The distribution's share: what the slowest rank spent past its own render.
         sum["compositing_share"] = frame > 0 ? (frame - render) / frame : 0.0;
         sum["method"] = ranks.empty() ? "" : ranks[0]["method"];
         sum["integrator"] = s.options.integrator.toString();
         sum["tile"] = tile;
-        sum["setup_seconds"] = setup;
         sum["cast_seconds"] = frame - setup;
         sum["crossings_per_second"] = frame > 0 ? double(crossings) / frame : 0.0;
         if (perRank) *perRank = ranks;
