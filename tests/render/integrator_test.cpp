@@ -15,10 +15,10 @@
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 
 #include <tetcast/core/error.h>
-#include <tetcast/render/integrator.h>
-#include <tetcast/render/isa.h>
 #include <tetcast/render/detail/preintegration_table.h>
 #include <tetcast/render/detail/segment_weights.h>
+#include <tetcast/render/integrator.h>
+#include <tetcast/render/isa.h>
 #include <tetcast/render/transfer_function.h>
 
 #include <support/isa_levels.h>
@@ -383,12 +383,12 @@ TEST(SegmentWeights, LaneSeriesMatchesLongDoubleQuadrature) {
     for (std::size_t i = 0; i < pairs.size(); i += 8) {
         alignas(32) double a[8], b[8], out[3][8];
         for (int k = 0; k < 8; ++k) a[k] = pairs[i + k].first, b[k] = pairs[i + k].second;
-        detail::Lanes4 f0(0.0), k0(0.0), z0(0.0), f1(0.0), k1(0.0), z1(0.0);
-        detail::LaneSeriesWeights{}(_mm256_load_pd(a), _mm256_load_pd(b), _mm256_load_pd(a + 4),
-                                    _mm256_load_pd(b + 4), f0, k0, z0, f1, k1, z1);
-        f0.store(out[0]), f1.store(out[0] + 4);
-        k0.store(out[1]), k1.store(out[1] + 4);
-        z0.store(out[2]), z1.store(out[2] + 4);
+        const detail::Lanes4 la[2] = {detail::Lanes4::load(a), detail::Lanes4::load(a + 4)};
+        const detail::Lanes4 lb[2] = {detail::Lanes4::load(b), detail::Lanes4::load(b + 4)};
+        detail::Lanes4 f[2], k[2], z[2];
+        detail::LaneSeriesWeights{}(la, lb, f, k, z);
+        for (int p = 0; p < 2; ++p)
+            f[p].store(out[0] + 4 * p), k[p].store(out[1] + 4 * p), z[p].store(out[2] + 4 * p);
         for (int k = 0; k < 8; ++k) {
             const RefWeights r = refWeights(a[k], b[k]);
             const Real taken = -std::expm1(-(Real(a[k]) + b[k]) / 2);

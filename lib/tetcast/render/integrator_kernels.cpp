@@ -19,167 +19,162 @@ constexpr double kMinTransmittance = detail::IntegratorAccess::kMinTransmittance
 
 #if TETCAST_SIMD_AVX2
 namespace {
-inline __m256d select(__m256d mask, __m256d yes, __m256d no) {
-    return _mm256_blendv_pd(no, yes, mask);
-}
+using detail::Lanes4;
+using detail::Mask4;
+
+// integrate's fast path, lane by lane, written once over the register (Lanes4 or Lanes8,
+// detail/simd_lanes.h): the interval check (continues), the back sample (intervalPosition,
+// sampleAt), the compositing (compositeChannel, nextTransmittance), each the scalar operations in
+// their order, so integrate's bits; the weights differ by caller (integrateBatch: the scalar
+// tiers' bits, sameBitsWeights4; integrateLanes: one rule a group, tierWeights).
 
 /// x > 0 ? (x < hi ? x : hi) : 0, lane by lane (NaN: 0): clampDepth's and evalInterval's clamps.
-/// max_pd(x, 0) is x > 0 ? x : 0 (0 for NaN) and min_pd(y, hi) is y < hi ? y : hi, so the two
-/// give those bits.
-inline __m256d clampTo(__m256d x, double hi) {
-    return _mm256_min_pd(_mm256_max_pd(x, _mm256_setzero_pd()), _mm256_set1_pd(hi));
+/// max(x, 0) is x > 0 ? x : 0 (0 for NaN) and min(y, hi) is y < hi ? y : hi, so the two give
+/// those bits.
+template <class L>
+inline L clampTo(L x, double hi) {
+    return min(max(x, L(0.0)), L(hi));
 }
 
-/// All ones in the lanes of the low four bits of `mask`.
-inline __m256d laneMask(int mask) {
-    const __m256i bits = _mm256_setr_epi64x(1, 2, 4, 8);
-    return _mm256_castsi256_pd(
-        _mm256_cmpeq_epi64(_mm256_and_si256(_mm256_set1_epi64x(mask), bits), bits));
+/// continuesInInterval: the segment (vf, vb, len) stays in the cursor's interval [lo, hi] from
+/// the cursor's value cv, is finite and not empty, and light is left (t).
+template <class L>
+__attribute__((always_inline)) inline typename L::Mask continues(L cv, L vf, L vb, L lo, L hi,
+                                                                 L len, L t) {
+    const L zero(0.0), huge(DBL_MAX);
+    typename L::Mask c = cv == vf;
+    c = c & (lo <= vf);
+    c = c & (vf < hi);
+    c = c & (lo <= vb);
+    c = c & (vb <= hi);
+    c = c & (abs(vb) <= huge);
+    c = c & (len > zero);
+    c = c & (len <= huge);
+    return c & (t > zero);
 }
 
-/// Four rays' segments, one a lane, channels in registers: the segment (vFront, vBack, length),
+/// evalInterval(interval, v): the position u of v in the interval, and a channel's sample there.
+template <class L>
+inline L intervalPosition(L v, L lo, L invWidth) {
+    return clampTo((v - lo) * invWidth, 1.0);
+}
+template <class L>
+inline L sampleAt(L base, L slope, L u) {
+    return max(base + u * slope, L(0.0));
+}
+
+/// compositeWeights: a channel's accumulator, and the transmittance after the segment.
+template <class L>
+inline L compositeChannel(L acc, L front, L back, L wf, L wb, L t) {
+    return acc + t * (front * wf + back * wb);
+}
+template <class L>
+inline L nextTransmittance(L t, L wt) {
+    const L next = t * wt;
+    return select(next >= L(kMinTransmittance), next, L(0.0));
+}
+
+/// The lanes of mDeep (of P parts of L, clamped depths a and b) take the closed form, lane by
+/// lane (deepWeights); the other lanes keep their weights.
+template <int P, class L>
+void deepLanes(const L* a, const L* b, int mDeep, L* wf, L* wb, L* wt) {
+    constexpr int W = L::kWidth;
+    alignas(64) double fa[P * W], fb[P * W], ff[P * W], fk[P * W], fz[P * W];
+    for (int p = 0; p < P; ++p) {
+        a[p].store(fa + W * p);
+        b[p].store(fb + W * p);
+        wf[p].store(ff + W * p);
+        wb[p].store(fk + W * p);
+        wt[p].store(fz + W * p);
+    }
+    for (int m = mDeep; m; m &= m - 1) {
+        const int k = __builtin_ctz(unsigned(m));
+        const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
+        ff[k] = w.front;
+        fk[k] = w.back;
+        fz[k] = w.transmittance;
+    }
+    for (int p = 0; p < P; ++p) {
+        wf[p] = L::load(ff + W * p);
+        wb[p] = L::load(fk + W * p);
+        wt[p] = L::load(fz + W * p);
+    }
+}
+
+/// Four jobs' segments, one a lane, channels in registers: the segment (vFront, vBack, length),
 /// the ray's accumulator (r, g, b, t) and cursor (v and sample), and the cursor interval's lo,
 /// hi, invWidth, base and slope.
 struct Batch4 {
-    __m256d vf, vb, len;
-    __m256d r, g, b, t;
-    __m256d cv, fr, fg, fb, fs;
-    __m256d lo, hi, inv;
-    __m256d br, bg, bb, bs;  ///< the interval's base; on return, the sample at vBack
-    __m256d sr, sg, sb, ss;
+    Lanes4 vf, vb, len;
+    Lanes4 r, g, b, t;
+    Lanes4 cv, fr, fg, fb, fs;
+    Lanes4 lo, hi, inv;
+    Lanes4 br, bg, bb, bs;  ///< the interval's base; on return, the sample at vBack
+    Lanes4 sr, sg, sb, ss;
 };
 
-// integrate's fast path, lane by lane, in three parts. prepare4: the interval check
-// (continuesInInterval), the back sample and the raw depths; returns the lanes of `candidates`
-// that take the fast path (the others must take integrateImpl), their back samples (br..bs)
-// updated. tierWeights4: segmentWeights' tiers (the closed form, depth > 1, lane by lane).
-// composite4: the compositing into r, g, b, t.
-// kSameBits (integrateBatch): the scalar operations in their order, so integrate's bits; each
-// tier present among the four is computed for all four and kept where it applies. Otherwise
-// (integrateLanes): one rule for all four, with fused multiply-adds, the deepest Gauss-Legendre
-// tier present; the lanes' common case, every lane shallow enough for the series (99.7% of
-// registers on the 4M-tet bench box, a throwaway build's count), integrateLanes takes to
-// detail::LaneSeriesWeights before this is called.
-// A tier is exact to its depth bound and beyond it for shallower pieces, so the accuracy is the
-// same (Integrator.LanesAgreeWithIntegrate); the interval logic and back sample are integrate's
-// bits.
-__attribute__((always_inline)) inline int prepare4(Batch4& q, int candidates, __m256d& aRaw,
-                                                   __m256d& bRaw) {
-    const __m256d zero = _mm256_setzero_pd();
-    const __m256d absMask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
-    __m256d cont = _mm256_cmp_pd(q.cv, q.vf, _CMP_EQ_OQ);
-    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.lo, q.vf, _CMP_LE_OQ));
-    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.vf, q.hi, _CMP_LT_OQ));
-    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.lo, q.vb, _CMP_LE_OQ));
-    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.vb, q.hi, _CMP_LE_OQ));
-    cont = _mm256_and_pd(
-        cont, _mm256_cmp_pd(_mm256_and_pd(q.vb, absMask), _mm256_set1_pd(DBL_MAX), _CMP_LE_OQ));
-    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.len, zero, _CMP_GT_OQ));
-    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.len, _mm256_set1_pd(DBL_MAX), _CMP_LE_OQ));
-    cont = _mm256_and_pd(cont, _mm256_cmp_pd(q.t, zero, _CMP_GT_OQ));
-    const int fast = _mm256_movemask_pd(cont) & candidates;
+// integrateBatch's fast path in three parts. prepare4: the interval check, the back sample and
+// the raw depths; returns the lanes of `candidates` that take the fast path (the others must
+// take integrateImpl), their back samples (br..bs) updated. sameBitsWeights4: segmentWeights'
+// tiers lane by lane, each tier present among the four computed for all four and kept where it
+// applies, so integrate's bits. composite4: the compositing into r, g, b, t.
+__attribute__((always_inline)) inline int prepare4(Batch4& q, int candidates, Lanes4& aRaw,
+                                                   Lanes4& bRaw) {
+    const int fast = continues(q.cv, q.vf, q.vb, q.lo, q.hi, q.len, q.t).bits() & candidates;
     if (!fast) return 0;
-    // evalInterval(interval, vBack).
-    const __m256d u = clampTo(_mm256_mul_pd(_mm256_sub_pd(q.vb, q.lo), q.inv), 1.0);
-    q.br = _mm256_max_pd(_mm256_add_pd(q.br, _mm256_mul_pd(u, q.sr)), zero);
-    q.bg = _mm256_max_pd(_mm256_add_pd(q.bg, _mm256_mul_pd(u, q.sg)), zero);
-    q.bb = _mm256_max_pd(_mm256_add_pd(q.bb, _mm256_mul_pd(u, q.sb)), zero);
-    q.bs = _mm256_max_pd(_mm256_add_pd(q.bs, _mm256_mul_pd(u, q.ss)), zero);
+    const Lanes4 u = intervalPosition(q.vb, q.lo, q.inv);
+    q.br = sampleAt(q.br, q.sr, u);
+    q.bg = sampleAt(q.bg, q.sg, u);
+    q.bb = sampleAt(q.bb, q.sb, u);
+    q.bs = sampleAt(q.bs, q.ss, u);
     // segmentWeights' depths.
-    aRaw = _mm256_mul_pd(q.fs, q.len);
-    bRaw = _mm256_mul_pd(q.bs, q.len);
+    aRaw = q.fs * q.len;
+    bRaw = q.bs * q.len;
     return fast;
 }
 
-/// The lanes of `fast` whose mean depth is within the series tier (their depths are then finite
-/// and >= 0: the samples' sigma >= 0, 0 < length <= DBL_MAX).
-inline int seriesLanes(__m256d aRaw, __m256d bRaw, int fast) {
-    return _mm256_movemask_pd(_mm256_cmp_pd(_mm256_add_pd(aRaw, bRaw),
-                                            _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ)) &
-           fast;
-}
-
-template <bool kSameBits>
-__attribute__((always_inline)) inline void tierWeights4(__m256d aRaw, __m256d bRaw, int fast,
-                                                        detail::Lanes4& wf, detail::Lanes4& wb,
-                                                        detail::Lanes4& wt) {
-    const __m256d a = clampTo(aRaw, detail::kMaxDepth), b = clampTo(bRaw, detail::kMaxDepth);
-    const __m256d depth = select(_mm256_cmp_pd(a, b, _CMP_GT_OQ), a, b);
+__attribute__((always_inline)) inline void sameBitsWeights4(Lanes4 aRaw, Lanes4 bRaw, int fast,
+                                                            Lanes4& wf, Lanes4& wb, Lanes4& wt) {
+    const Lanes4 a = clampTo(aRaw, detail::kMaxDepth), b = clampTo(bRaw, detail::kMaxDepth);
+    const Lanes4 depth = select(a > b, a, b);
     // segmentWeights' tiers: the series by mean depth, then Gauss-Legendre by max depth.
-    const __m256d inSeries =
-        _mm256_cmp_pd(_mm256_add_pd(a, b), _mm256_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
-    const __m256d le6 = _mm256_andnot_pd(
-        inSeries, _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl6Depth), _CMP_LE_OQ));
-    const __m256d le8 = _mm256_cmp_pd(depth, _mm256_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
-    const __m256d in8 = _mm256_andnot_pd(_mm256_or_pd(inSeries, le6), le8);
-    const int mSeries = _mm256_movemask_pd(inSeries) & fast;
-    const int m6 = _mm256_movemask_pd(le6) & fast;
-    const int m8 = _mm256_movemask_pd(in8) & fast;
+    const Mask4 inSeries = a + b <= Lanes4(2 * detail::kSeriesDepth);
+    const Mask4 le6 = andNot(depth <= Lanes4(detail::kGl6Depth), inSeries);
+    const Mask4 le8 = depth <= Lanes4(detail::kGl8Depth);
+    const Mask4 in8 = andNot(le8, inSeries | le6);
+    const int mSeries = inSeries.bits() & fast;
+    const int m6 = le6.bits() & fast;
+    const int m8 = in8.bits() & fast;
     const int mDeep = fast & ~(mSeries | m6 | m8);
-    const detail::Lanes4 A(a), Bd(b);
-    wf = wb = wt = detail::Lanes4(0.0);
-    auto keep = [&](__m256d m, const detail::Lanes4& f, const detail::Lanes4& k,
-                    const detail::Lanes4& z) {
-        wf = detail::Lanes4(select(m, f.v, wf.v));
-        wb = detail::Lanes4(select(m, k.v, wb.v));
-        wt = detail::Lanes4(select(m, z.v, wt.v));
+    wf = wb = wt = Lanes4(0.0);
+    auto keep = [&](Mask4 m, Lanes4 f, Lanes4 k, Lanes4 z) {
+        wf = select(m, f, wf);
+        wb = select(m, k, wb);
+        wt = select(m, z, wt);
     };
-    if constexpr (kSameBits) {
-        if (mSeries) {
-            detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::SeriesWeights{}(A, Bd, f, k, z);
-            keep(inSeries, f, k, z);
-        }
-        if (m6) {
-            detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeightsLanes<false>(detail::kGl6, A, Bd, detail::ExpSmall9{}, f, k, z);
-            keep(le6, f, k, z);
-        }
-        if (m8) {
-            detail::Lanes4 f(0.0), k(0.0), z(0.0);
-            detail::glWeightsLanes<false>(detail::kGl8, A, Bd, detail::ExpUnit{}, f, k, z);
-            keep(in8, f, k, z);
-        }
-    } else if (m8) {
-        detail::glWeightsLanes<true>(detail::kGl8, A, Bd, detail::ExpUnitRule<true>{}, wf, wb, wt);
-    } else if (m6 | mSeries) {
-        detail::glWeightsLanes<true>(detail::kGl6, A, Bd, detail::ExpSmall9Rule<true>{}, wf, wb,
-                                     wt);
+    if (mSeries) {
+        Lanes4 f(0.0), k(0.0), z(0.0);
+        detail::SeriesWeights{}(a, b, f, k, z);
+        keep(inSeries, f, k, z);
     }
-    if (mDeep) {
-        alignas(32) double fa[4], fb[4], ff[4], fk[4], fz[4];
-        _mm256_store_pd(fa, a);
-        _mm256_store_pd(fb, b);
-        wf.store(ff);
-        wb.store(fk);
-        wt.store(fz);
-        for (int k = 0; k < 4; ++k)
-            if ((mDeep >> k) & 1) {
-                const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
-                ff[k] = w.front;
-                fk[k] = w.back;
-                fz[k] = w.transmittance;
-            }
-        wf = detail::Lanes4::load(ff);
-        wb = detail::Lanes4::load(fk);
-        wt = detail::Lanes4::load(fz);
+    if (m6) {
+        Lanes4 f(0.0), k(0.0), z(0.0);
+        detail::glWeightsLanes<false>(detail::kGl6, a, b, detail::ExpSmall9{}, f, k, z);
+        keep(le6, f, k, z);
     }
+    if (m8) {
+        Lanes4 f(0.0), k(0.0), z(0.0);
+        detail::glWeightsLanes<false>(detail::kGl8, a, b, detail::ExpUnit{}, f, k, z);
+        keep(in8, f, k, z);
+    }
+    if (mDeep) deepLanes<1>(&a, &b, mDeep, &wf, &wb, &wt);
 }
 
-// compositeWeights, lane by lane.
-__attribute__((always_inline)) inline void composite4(Batch4& q, const detail::Lanes4& wf,
-                                                      const detail::Lanes4& wb,
-                                                      const detail::Lanes4& wt) {
-    auto channel = [&](__m256d acc, __m256d f, __m256d bk) {
-        const __m256d c = _mm256_add_pd(_mm256_mul_pd(f, wf.v), _mm256_mul_pd(bk, wb.v));
-        return _mm256_add_pd(acc, _mm256_mul_pd(q.t, c));
-    };
-    q.r = channel(q.r, q.fr, q.br);
-    q.g = channel(q.g, q.fg, q.bg);
-    q.b = channel(q.b, q.fb, q.bb);
-    const __m256d next = _mm256_mul_pd(q.t, wt.v);
-    q.t = select(_mm256_cmp_pd(next, _mm256_set1_pd(kMinTransmittance), _CMP_GE_OQ), next,
-                 _mm256_setzero_pd());
+__attribute__((always_inline)) inline void composite4(Batch4& q, Lanes4 wf, Lanes4 wb, Lanes4 wt) {
+    q.r = compositeChannel(q.r, q.fr, q.br, wf, wb, q.t);
+    q.g = compositeChannel(q.g, q.fg, q.bg, wf, wb, q.t);
+    q.b = compositeChannel(q.b, q.fb, q.bb, wf, wb, q.t);
+    q.t = nextTransmittance(q.t, wt);
 }
 }  // namespace
 #endif
@@ -212,7 +207,7 @@ void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::
             // Built in registers (set), not stored a double at a time and loaded as a vector:
             // that load would wait for the four stores to retire (no store forwarding).
             auto lanes = [&](auto field) {
-                return _mm256_setr_pd(field(0), field(1), field(2), field(3));
+                return Lanes4(_mm256_setr_pd(field(0), field(1), field(2), field(3)));
             };
             Batch4 q;
             q.vf = lanes([&](int k) { return J[k]->vFront; });
@@ -222,33 +217,29 @@ void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::
             q.lo = lanes([&](int k) { return I[k]->lo; });
             q.hi = lanes([&](int k) { return I[k]->hi; });
             q.inv = lanes([&](int k) { return I[k]->invWidth; });
-            q.r = _mm256_loadu_pd(&J[0]->acc->r), q.g = _mm256_loadu_pd(&J[1]->acc->r),
-            q.b = _mm256_loadu_pd(&J[2]->acc->r), q.t = _mm256_loadu_pd(&J[3]->acc->r);
-            simd::transpose4(q.r, q.g, q.b, q.t);
-            q.fr = _mm256_loadu_pd(&J[0]->cursor->sample.r);
-            q.fg = _mm256_loadu_pd(&J[1]->cursor->sample.r);
-            q.fb = _mm256_loadu_pd(&J[2]->cursor->sample.r);
-            q.fs = _mm256_loadu_pd(&J[3]->cursor->sample.r);
-            simd::transpose4(q.fr, q.fg, q.fb, q.fs);
-            q.br = _mm256_loadu_pd(&I[0]->base.r), q.bg = _mm256_loadu_pd(&I[1]->base.r);
-            q.bb = _mm256_loadu_pd(&I[2]->base.r), q.bs = _mm256_loadu_pd(&I[3]->base.r);
-            simd::transpose4(q.br, q.bg, q.bb, q.bs);
-            q.sr = _mm256_loadu_pd(&I[0]->slope.r), q.sg = _mm256_loadu_pd(&I[1]->slope.r);
-            q.sb = _mm256_loadu_pd(&I[2]->slope.r), q.ss = _mm256_loadu_pd(&I[3]->slope.r);
-            simd::transpose4(q.sr, q.sg, q.sb, q.ss);
-            __m256d aRaw, bRaw;
+            // Four rows of four (a ray or an interval each), transposed to channels.
+            auto rows = [](Lanes4& a, Lanes4& b, Lanes4& c, Lanes4& d, auto row) {
+                a = Lanes4::load(row(0)), b = Lanes4::load(row(1));
+                c = Lanes4::load(row(2)), d = Lanes4::load(row(3));
+                simd::transpose4(a.v, b.v, c.v, d.v);
+            };
+            rows(q.r, q.g, q.b, q.t, [&](int k) { return &J[k]->acc->r; });
+            rows(q.fr, q.fg, q.fb, q.fs, [&](int k) { return &J[k]->cursor->sample.r; });
+            rows(q.br, q.bg, q.bb, q.bs, [&](int k) { return &I[k]->base.r; });
+            rows(q.sr, q.sg, q.sb, q.ss, [&](int k) { return &I[k]->slope.r; });
+            Lanes4 aRaw, bRaw;
             const int fast = prepare4(q, laneOk, aRaw, bRaw);
             if (fast) {
-                detail::Lanes4 wf(0.0), wb(0.0), wt(0.0);
-                tierWeights4<true>(aRaw, bRaw, fast, wf, wb, wt);
+                Lanes4 wf(0.0), wb(0.0), wt(0.0);
+                sameBitsWeights4(aRaw, bRaw, fast, wf, wb, wt);
                 composite4(q, wf, wb, wt);
-                simd::transpose4(q.r, q.g, q.b, q.t);
-                simd::transpose4(q.br, q.bg, q.bb, q.bs);
-                const __m256d rows[4] = {q.r, q.g, q.b, q.t}, backs[4] = {q.br, q.bg, q.bb, q.bs};
+                simd::transpose4(q.r.v, q.g.v, q.b.v, q.t.v);
+                simd::transpose4(q.br.v, q.bg.v, q.bb.v, q.bs.v);
+                const Lanes4 accs[4] = {q.r, q.g, q.b, q.t}, backs[4] = {q.br, q.bg, q.bb, q.bs};
                 for (int k = 0; k < 4; ++k)
                     if ((fast >> k) & 1) {
-                        _mm256_storeu_pd(&J[k]->acc->r, rows[k]);
-                        _mm256_storeu_pd(&J[k]->cursor->sample.r, backs[k]);
+                        accs[k].store(&J[k]->acc->r);
+                        backs[k].store(&J[k]->cursor->sample.r);
                         J[k]->cursor->v = J[k]->vBack;
                     }
             }
@@ -267,191 +258,106 @@ void integrateBatch(const SegmentIntegrator& self, const SegmentJob* jobs, std::
 
 #if TETCAST_SIMD_AVX2
 namespace {
-#if TETCAST_AVX512
-// max and min through their masked forms (see detail::toFloat8).
-inline __m512d max8(__m512d x, __m512d y) {
-    return _mm512_mask_max_pd(x, __mmask8(0xff), x, y);
-}
-inline __m512d min8(__m512d x, __m512d y) {
-    return _mm512_mask_min_pd(x, __mmask8(0xff), x, y);
-}
-
-// tierWeights4<false> for eight lanes: one rule for all eight, the deepest Gauss-Legendre tier
-// present.
-inline void tierWeights8(__m512d aRaw, __m512d bRaw, int fast, detail::Lanes8& wf,
-                         detail::Lanes8& wb, detail::Lanes8& wt) {
-    const __m512d zero = _mm512_setzero_pd(), hi = _mm512_set1_pd(detail::kMaxDepth);
-    const __m512d a = min8(max8(aRaw, zero), hi), b = min8(max8(bRaw, zero), hi);
-    const __m512d depth = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(a, b, _CMP_GT_OQ), b, a);
-    const int inSeries = _mm512_cmp_pd_mask(_mm512_add_pd(a, b),
-                                            _mm512_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ);
-    const int le6 =
-        ~inSeries & _mm512_cmp_pd_mask(depth, _mm512_set1_pd(detail::kGl6Depth), _CMP_LE_OQ);
-    const int le8 = _mm512_cmp_pd_mask(depth, _mm512_set1_pd(detail::kGl8Depth), _CMP_LE_OQ);
+// integrateLanes' weights where not every fast lane is in the series tier: one rule for the
+// group, the deepest Gauss-Legendre tier among its fast lanes (with fused multiply-adds), the
+// closed form lane by lane beyond. The group's eight lanes are 8 / L::kWidth parts of L.
+template <class L>
+__attribute__((always_inline)) inline void tierWeights(const L* aRaw, const L* bRaw, int fast,
+                                                       L* wf, L* wb, L* wt) {
+    constexpr int W = L::kWidth, P = 8 / W;
+    L a[P], b[P];
+    int inSeries = 0, le6 = 0, le8 = 0;
+    for (int p = 0; p < P; ++p) {
+        a[p] = clampTo(aRaw[p], detail::kMaxDepth);
+        b[p] = clampTo(bRaw[p], detail::kMaxDepth);
+        const L depth = select(a[p] > b[p], a[p], b[p]);
+        inSeries |= (a[p] + b[p] <= L(2 * detail::kSeriesDepth)).bits() << (W * p);
+        le6 |= (depth <= L(detail::kGl6Depth)).bits() << (W * p);
+        le8 |= (depth <= L(detail::kGl8Depth)).bits() << (W * p);
+        wf[p] = wb[p] = wt[p] = L(0.0);
+    }
+    le6 &= ~inSeries;
     const int m8 = ~(inSeries | le6) & le8 & fast;
     const int mDeep = fast & ~(inSeries | le6 | le8);
-    const detail::Lanes8 A(a), Bd(b);
-    if (m8)
-        detail::glWeightsLanes<true>(detail::kGl8, A, Bd, detail::ExpUnitRule<true>{}, wf, wb, wt);
-    else if (fast & ~mDeep)
-        detail::glWeightsLanes<true>(detail::kGl6, A, Bd, detail::ExpSmall9Rule<true>{}, wf, wb,
-                                     wt);
-    if (mDeep) {
-        alignas(64) double fa[8], fb[8], ff[8], fk[8], fz[8];
-        _mm512_store_pd(fa, a);
-        _mm512_store_pd(fb, b);
-        _mm512_store_pd(ff, wf.v);
-        _mm512_store_pd(fk, wb.v);
-        _mm512_store_pd(fz, wt.v);
-        for (int m = mDeep; m; m &= m - 1) {
-            const int k = __builtin_ctz(unsigned(m));
-            const SegmentWeights w = detail::deepWeights(fa[k], fb[k]);
-            ff[k] = w.front;
-            fk[k] = w.back;
-            fz[k] = w.transmittance;
-        }
-        wf = detail::Lanes8(_mm512_load_pd(ff));
-        wb = detail::Lanes8(_mm512_load_pd(fk));
-        wt = detail::Lanes8(_mm512_load_pd(fz));
+    if (m8) {
+        for (int p = 0; p < P; ++p)
+            detail::glWeightsLanes<true>(detail::kGl8, a[p], b[p], detail::ExpUnitRule<true>{},
+                                         wf[p], wb[p], wt[p]);
+    } else if (fast & ~mDeep) {
+        for (int p = 0; p < P; ++p)
+            detail::glWeightsLanes<true>(detail::kGl6, a[p], b[p], detail::ExpSmall9Rule<true>{},
+                                         wf[p], wb[p], wt[p]);
     }
+    if (mDeep) deepLanes<P>(a, b, mDeep, wf, wb, wt);
 }
 
-// integrateLanes' fast path for a group's eight lanes, one register each: prepare4, the weights
-// (LaneSeriesWeights where every fast lane is in the series tier, else tierWeights8) and
-// composite4, with the same operations; so where the series applies, the bits of the two
-// halves. Returns the fast lanes of `candidates`.
-__attribute__((always_inline)) inline int fastGroup8(double* d, int candidates) {
-    auto load = [&](int f) { return _mm512_loadu_pd(d + 8 * f); };
-    const __m512d zero = _mm512_setzero_pd();
-    const __m512d vf = load(LaneIntegrals::SegFront), vb = load(LaneIntegrals::SegBack);
-    const __m512d len = load(LaneIntegrals::SegLength), t = load(LaneIntegrals::T);
-    const __m512d lo = load(LaneIntegrals::Lo), hi = load(LaneIntegrals::Hi);
-    __mmask8 cont = _mm512_cmp_pd_mask(load(LaneIntegrals::CursorV), vf, _CMP_EQ_OQ);
-    cont = _mm512_mask_cmp_pd_mask(cont, lo, vf, _CMP_LE_OQ);
-    cont = _mm512_mask_cmp_pd_mask(cont, vf, hi, _CMP_LT_OQ);
-    cont = _mm512_mask_cmp_pd_mask(cont, lo, vb, _CMP_LE_OQ);
-    cont = _mm512_mask_cmp_pd_mask(cont, vb, hi, _CMP_LE_OQ);
-    cont = _mm512_mask_cmp_pd_mask(cont, _mm512_abs_pd(vb), _mm512_set1_pd(DBL_MAX), _CMP_LE_OQ);
-    cont = _mm512_mask_cmp_pd_mask(cont, len, zero, _CMP_GT_OQ);
-    cont = _mm512_mask_cmp_pd_mask(cont, len, _mm512_set1_pd(DBL_MAX), _CMP_LE_OQ);
-    cont = _mm512_mask_cmp_pd_mask(cont, t, zero, _CMP_GT_OQ);
-    const int fast = cont & candidates;
+// integrateLanes' fast path for a group's eight lanes (the block d of LaneIntegrals' rows), as
+// 8 / L::kWidth parts of L: the interval check, the back samples, the weights
+// (detail::LaneSeriesWeights where every fast lane is in the series tier, else tierWeights) and
+// the compositing; the lanes that take it get their new state (masked stores), the others keep
+// theirs. One rule for the whole group, so the same bits at either width. Returns the fast lanes
+// of `candidates`.
+template <class L>
+__attribute__((always_inline)) inline int fastGroup(double* d, int candidates) {
+    using M = typename L::Mask;
+    constexpr int W = L::kWidth, P = 8 / W, kPart = (1 << W) - 1;
+    using LI = LaneIntegrals;
+    auto load = [&](int p, int f) { return L::load(d + 8 * f + W * p); };
+    int fast = 0;
+    for (int p = 0; p < P; ++p)
+        fast |= continues(load(p, LI::CursorV), load(p, LI::SegFront), load(p, LI::SegBack),
+                          load(p, LI::Lo), load(p, LI::Hi), load(p, LI::SegLength), load(p, LI::T))
+                    .bits()
+                << (W * p);
+    fast &= candidates;
     if (!fast) return 0;
-    // evalInterval(interval, vBack); clampTo's min(max(x, 0), 1).
-    const __m512d u =
-        min8(max8(_mm512_mul_pd(_mm512_sub_pd(vb, lo), load(LaneIntegrals::InvWidth)), zero),
-             _mm512_set1_pd(1.0));
-    auto back = [&](int base, int slope) {
-        return max8(_mm512_add_pd(load(base), _mm512_mul_pd(u, load(slope))), zero);
-    };
-    const __m512d bs = back(LaneIntegrals::BaseSigma, LaneIntegrals::SlopeSigma);
-    const __m512d aRaw = _mm512_mul_pd(load(LaneIntegrals::CursorSigma), len);
-    const __m512d bRaw = _mm512_mul_pd(bs, len);
-    const int series = _mm512_cmp_pd_mask(_mm512_add_pd(aRaw, bRaw),
-                                          _mm512_set1_pd(2 * detail::kSeriesDepth), _CMP_LE_OQ) &
-                       fast;
-    detail::Lanes8 wf(0.0), wb(0.0), wt(0.0);
+    L u[P], bs[P], aRaw[P], bRaw[P];
+    int series = 0;
+    for (int p = 0; p < P; ++p) {
+        u[p] = intervalPosition(load(p, LI::SegBack), load(p, LI::Lo), load(p, LI::InvWidth));
+        bs[p] = sampleAt(load(p, LI::BaseSigma), load(p, LI::SlopeSigma), u[p]);
+        const L len = load(p, LI::SegLength);
+        aRaw[p] = load(p, LI::CursorSigma) * len;
+        bRaw[p] = bs[p] * len;
+        series |= (aRaw[p] + bRaw[p] <= L(2 * detail::kSeriesDepth)).bits() << (W * p);
+    }
+    series &= fast;
+    L wf[P], wb[P], wt[P];
     if (series == fast)
         detail::LaneSeriesWeights{}(aRaw, bRaw, wf, wb, wt);
     else
-        tierWeights8(aRaw, bRaw, fast, wf, wb, wt);
-    const __mmask8 m = __mmask8(fast);
-    auto store = [&](int f, __m512d x) { _mm512_mask_storeu_pd(d + 8 * f, m, x); };
-    auto channel = [&](int acc, int front, __m512d bk) {
-        const __m512d c = _mm512_add_pd(_mm512_mul_pd(load(front), wf.v), _mm512_mul_pd(bk, wb.v));
-        store(acc, _mm512_add_pd(load(acc), _mm512_mul_pd(t, c)));
-    };
-    const __m512d br = back(LaneIntegrals::BaseR, LaneIntegrals::SlopeR);
-    const __m512d bg = back(LaneIntegrals::BaseG, LaneIntegrals::SlopeG);
-    const __m512d bb = back(LaneIntegrals::BaseB, LaneIntegrals::SlopeB);
-    channel(LaneIntegrals::R, LaneIntegrals::CursorR, br);
-    channel(LaneIntegrals::G, LaneIntegrals::CursorG, bg);
-    channel(LaneIntegrals::B, LaneIntegrals::CursorB, bb);
-    const __m512d next = _mm512_mul_pd(t, wt.v);
-    store(LaneIntegrals::T,
-          _mm512_maskz_mov_pd(
-              _mm512_cmp_pd_mask(next, _mm512_set1_pd(kMinTransmittance), _CMP_GE_OQ), next));
-    store(LaneIntegrals::CursorV, vb);
-    store(LaneIntegrals::CursorR, br);
-    store(LaneIntegrals::CursorG, bg);
-    store(LaneIntegrals::CursorB, bb);
-    store(LaneIntegrals::CursorSigma, bs);
+        tierWeights(aRaw, bRaw, fast, wf, wb, wt);
+    for (int p = 0; p < P; ++p) {
+        const int part = (fast >> (W * p)) & kPart;
+        if (!part) continue;
+        const M m = M::fromBits(part);
+        auto store = [&](int f, L x) { storeLanes(d + 8 * f + W * p, m, x); };
+        auto back = [&](int base, int slope) {
+            return sampleAt(load(p, base), load(p, slope), u[p]);
+        };
+        const L t = load(p, LI::T);
+        const L br = back(LI::BaseR, LI::SlopeR);
+        const L bg = back(LI::BaseG, LI::SlopeG);
+        const L bb = back(LI::BaseB, LI::SlopeB);
+        store(LI::R, compositeChannel(load(p, LI::R), load(p, LI::CursorR), br, wf[p], wb[p], t));
+        store(LI::G, compositeChannel(load(p, LI::G), load(p, LI::CursorG), bg, wf[p], wb[p], t));
+        store(LI::B, compositeChannel(load(p, LI::B), load(p, LI::CursorB), bb, wf[p], wb[p], t));
+        store(LI::T, nextTransmittance(t, wt[p]));
+        store(LI::CursorV, load(p, LI::SegBack));
+        store(LI::CursorR, br);
+        store(LI::CursorG, bg);
+        store(LI::CursorB, bb);
+        store(LI::CursorSigma, bs[p]);
+    }
     return fast;
 }
-#else
-// Half a group of the lanes walk between prepareHalf and finishHalf: its fast lanes, those of
-// them in the series tier, their depths and back samples.
-struct LaneHalf {
-    // A constructor of its own, not default member initializers: GCC does not give an implicit
-    // constructor the unit's #pragma GCC target, and the AVX intrinsics would not inline there.
-    LaneHalf() {
-        aRaw = bRaw = br = bg = bb = bs = _mm256_setzero_pd();
-        fast = series = 0;
-    }
-    __m256d aRaw, bRaw;
-    __m256d br, bg, bb, bs;
-    int fast, series;
-};
-
-// prepare4 on the lanes `candidates` of the half whose rows start at d.
-__attribute__((always_inline)) inline LaneHalf prepareHalf(const double* d, int candidates) {
-    auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
-    Batch4 b;
-    b.vf = load(LaneIntegrals::SegFront);
-    b.vb = load(LaneIntegrals::SegBack);
-    b.len = load(LaneIntegrals::SegLength);
-    b.t = load(LaneIntegrals::T);
-    b.cv = load(LaneIntegrals::CursorV);
-    b.fs = load(LaneIntegrals::CursorSigma);
-    b.lo = load(LaneIntegrals::Lo), b.hi = load(LaneIntegrals::Hi);
-    b.inv = load(LaneIntegrals::InvWidth);
-    b.br = load(LaneIntegrals::BaseR), b.bg = load(LaneIntegrals::BaseG);
-    b.bb = load(LaneIntegrals::BaseB), b.bs = load(LaneIntegrals::BaseSigma);
-    b.sr = load(LaneIntegrals::SlopeR), b.sg = load(LaneIntegrals::SlopeG);
-    b.sb = load(LaneIntegrals::SlopeB), b.ss = load(LaneIntegrals::SlopeSigma);
-    LaneHalf h;
-    h.fast = prepare4(b, candidates, h.aRaw, h.bRaw);
-    h.series = seriesLanes(h.aRaw, h.bRaw, h.fast);
-    h.br = b.br, h.bg = b.bg, h.bb = b.bb, h.bs = b.bs;
-    return h;
-}
-
-// The rest of the fast path for the half's fast lanes: the tiers' weights where the series'
-// (wf, wb, wt) do not apply, the compositing, and the new state (the other lanes keep theirs).
-__attribute__((always_inline)) inline void finishHalf(double* d, const LaneHalf& h,
-                                                      detail::Lanes4 wf, detail::Lanes4 wb,
-                                                      detail::Lanes4 wt) {
-    if (h.series != h.fast) tierWeights4<false>(h.aRaw, h.bRaw, h.fast, wf, wb, wt);
-    auto load = [&](int f) { return _mm256_loadu_pd(d + 8 * f); };
-    Batch4 b;
-    b.r = load(LaneIntegrals::R), b.g = load(LaneIntegrals::G);
-    b.b = load(LaneIntegrals::B), b.t = load(LaneIntegrals::T);
-    b.fr = load(LaneIntegrals::CursorR), b.fg = load(LaneIntegrals::CursorG);
-    b.fb = load(LaneIntegrals::CursorB);
-    b.br = h.br, b.bg = h.bg, b.bb = h.bb;
-    composite4(b, wf, wb, wt);
-    const __m256d m = laneMask(h.fast);
-    auto store = [&](int f, __m256d now) {
-        _mm256_storeu_pd(d + 8 * f, h.fast == 15 ? now : select(m, now, load(f)));
-    };
-    store(LaneIntegrals::R, b.r);
-    store(LaneIntegrals::G, b.g);
-    store(LaneIntegrals::B, b.b);
-    store(LaneIntegrals::T, b.t);
-    store(LaneIntegrals::CursorV, load(LaneIntegrals::SegBack));
-    store(LaneIntegrals::CursorR, h.br);
-    store(LaneIntegrals::CursorG, h.bg);
-    store(LaneIntegrals::CursorB, h.bb);
-    store(LaneIntegrals::CursorSigma, h.bs);
-}
-#endif
 }  // namespace
 #endif
 
-// Exact kind with AVX2: each half of a group's eight lanes through prepare4, the state loaded
-// and stored as vectors (no transposes, no pointers); the weights of the two halves together by
-// detail::LaneSeriesWeights where every lane's mean depth allows (eight lanes a float register),
-// else by tierWeights4; a lane that leaves its interval takes integrate on its unpacked state.
+// Exact kind with AVX2: a group's eight lanes through fastGroup, in the unit's widest registers
+// (detail::WideLanes: one of eight at AVX-512, two of four below), the state loaded and stored
+// as vectors (no transposes, no pointers); a lane that leaves its interval takes integrate on its
+// unpacked state.
 void integrateLanes(const SegmentIntegrator& self, const LaneIntegrals& s, const int* masks,
                     std::size_t groups) {
     [[maybe_unused]] const IntegratorSpec& mSpec = self.spec();
@@ -460,25 +366,8 @@ void integrateLanes(const SegmentIntegrator& self, const LaneIntegrals& s, const
         if (!mask) continue;
         int slow = mask;
 #if TETCAST_SIMD_AVX2
-        if (mSpec.kind == IntegratorKind::Exact) {
-            double* block = s.data + g * LaneIntegrals::kFields * 8;
-#if TETCAST_AVX512
-            slow &= ~fastGroup8(block, mask);  // the whole group in one register
-#else
-            LaneHalf h0, h1;
-            if (mask & 15) h0 = prepareHalf(block, mask & 15);
-            if (mask >> 4) h1 = prepareHalf(block + 4, mask >> 4);
-            if (h0.fast | h1.fast) {
-                detail::Lanes4 f0(0.0), k0(0.0), z0(0.0), f1(0.0), k1(0.0), z1(0.0);
-                if (h0.series | h1.series)
-                    detail::LaneSeriesWeights{}(h0.aRaw, h0.bRaw, h1.aRaw, h1.bRaw, f0, k0, z0, f1,
-                                                k1, z1);
-                if (h0.fast) finishHalf(block, h0, f0, k0, z0);
-                if (h1.fast) finishHalf(block + 4, h1, f1, k1, z1);
-                slow &= ~(h0.fast | (h1.fast << 4));
-            }
-#endif
-        }
+        if (mSpec.kind == IntegratorKind::Exact)
+            slow &= ~fastGroup<detail::WideLanes>(s.data + g * LaneIntegrals::kFields * 8, mask);
 #endif
         for (; slow; slow &= slow - 1) {
             const std::size_t i = 8 * g + std::size_t(__builtin_ctz(unsigned(slow)));

@@ -74,10 +74,11 @@
 //    group's blocks (LaneGroup, LaneIntegrals), the RayState only while group's step works on the
 //    ray. Four groups step at once (laneSteps): their loads interleaved phase by phase, so the
 //    chains of dependent loads overlap, and each group's arithmetic one phase, in registers.
-//    Each lane's arithmetic is its own, so the order changes no bits. Where the compiler has
-//    AVX-512, the double arithmetic of a step, its commit and its segments' integral take a
-//    group's eight lanes in one register instead of two: the same operations, so the same
-//    bits, except where a register's lanes need a Gauss-Legendre tier (one rule per register).
+//    Each lane's arithmetic is its own, so the order changes no bits. The double arithmetic of
+//    a step (its exit point), its commit and its segments' integral is written once over the
+//    SIMD wrapper's register (detail/simd_lanes.h, simd_mask.h): at AVX-512 a group's eight
+//    lanes in one register, below in two; the same operations, and the integral's one rule for
+//    the group's eight lanes (its Gauss-Legendre tier included), so the same bits.
 // 9. Hit points are as exact as the signs. (a) A symbolic side (rule 2's shifted-eye
 //    or tilted-view function, FaceVdfi::symbolic) has a real sign but no real size: a hit point
 //    takes it as zero. Case: a Kuhn grid, the perspective eye exactly on an interior vertex, the
@@ -110,8 +111,9 @@
 // tet_walk_vdfi.cpp (the VDFI), detail/walk_face_test.h (face tests and hit points),
 // detail/vdfi_store.h (the VDFI stores), detail/walk_ray.h and detail/walk_scratch.h (a ray's and
 // a thread's state), detail/ray_walker.h (the walker, the ray-by-ray and group drivers),
-// detail/lane_group.h and detail/lane_walk.h (the lanes walk), and this unit: the entries, the
-// rays of a tile, and the (store, driver) pair of each method, chosen in one place
+// detail/lane_group.h and detail/lane_walk.h (the lanes walk; its SIMD wrapper:
+// detail/simd_lanes.h, simd_mask.h, simd_lanes32.h, simd_transpose.h), and this unit: the entries,
+// the rays of a tile, and the (store, driver) pair of each method, chosen in one place
 // (tileCaster). The rules above are the one statement of the walk's invariants; the other files
 // cite them by number.
 #include <algorithm>

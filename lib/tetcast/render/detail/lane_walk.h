@@ -14,6 +14,8 @@
 #include <tetcast/render/detail/lane_group.h>
 #include <tetcast/render/detail/ray_walker.h>
 #include <tetcast/render/detail/simd_lanes.h>
+#include <tetcast/render/detail/simd_lanes32.h>
+#include <tetcast/render/detail/simd_mask.h>
 #include <tetcast/render/detail/simd_transpose.h>
 #include <tetcast/render/detail/walk_face_test.h>
 #include <tetcast/render/detail/walk_ray.h>
@@ -150,6 +152,42 @@ struct LaneStepState {
     alignas(64) double dRec[4][8];  // d's record by field (x, y, a, w) and lane
 };
 
+// A group's exit points (lanes 0-7, parts of L: Lanes4 or Lanes8, the same operations, so the
+// same bits): the exit face is the entry face (g.face: its corners' offsets from the pixel
+// centre's screen point (Xd, Yd), 1/z and v/z) with the replaced corner (repl: int32 lane masks
+// by face position) taken by d (S.dRec: its record), which is also the next entry face g keeps.
+template <class L>
+__attribute__((always_inline)) inline void exitPoints(LaneGroup& g, const LaneStepState& S,
+                                                      const __m256i* repl, bool ortho,
+                                                      LaneResult& res) {
+    constexpr int W = L::kWidth;
+    for (int o = 0; o < 8; o += W) {
+        // Field f of corner c (0-2: the entry face's, 3: d), lanes o..o+W-1.
+        auto field = [&](int c, int f) {
+            return L::load((c < 3 ? g.face[4 * c + f] : S.dRec[f]) + o);
+        };
+        // The entry face keeps its corners' offsets from (Xd, Yd); d's are taken here.
+        const L dex = field(3, 0) - L::load(g.Xd + o);
+        const L dey = field(3, 1) - L::load(g.Yd + o);
+        L ex[3], ey[3], fa[3], fw[3];
+        for (int j = 0; j < 3; ++j) {
+            const typename L::Mask r = L::Mask::fromLanes32(repl[j], o / W);
+            ex[j] = select(r, dex, field(j, 0));
+            ey[j] = select(r, dey, field(j, 1));
+            fa[j] = select(r, field(3, 2), field(j, 2));
+            fw[j] = select(r, field(3, 3), field(j, 3));
+            ex[j].store(g.face[4 * j] + o);
+            ey[j].store(g.face[4 * j + 1] + o);
+            fa[j].store(g.face[4 * j + 2] + o);
+            fw[j].store(g.face[4 * j + 3] + o);
+        }
+        L t, v;
+        exitPoint(ex, ey, fa, fw, ortho, t, v);
+        t.store(res.t + o);
+        v.store(res.v + o);
+    }
+}
+
 // One step of the eight lanes of each of the G groups q[s] (tets tetIn[s], entered through the
 // group's faces, opposite corners entryIn[s]). Writes every lane's next entry face back to its
 // group (meaningful for the lanes of out[s]->ok only). A step is a chain of dependent loads and
@@ -202,18 +240,7 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
             for (int i = 0; i < 4; ++i) r[h][i] = _mm256_load_pd(&V.laneVertices[d[i]].x);
             simd::transpose4(r[h][0], r[h][1], r[h][2], r[h][3]);
         }
-        for (int f = 0; f < 4; ++f) {
-#if TETCAST_AVX512
-            // One store a field, which the 512-bit loads of the exit point forward from.
-            // (_mm512_insertf64x4 through its masked form: see detail::toFloat8.)
-            const __m512d low = _mm512_castpd256_pd512(r[0][f]);
-            _mm512_store_pd(st[s].dRec[f],
-                            _mm512_mask_insertf64x4(low, __mmask8(0xff), low, r[1][f], 1));
-#else
-            _mm256_store_pd(st[s].dRec[f], r[0][f]);
-            _mm256_store_pd(st[s].dRec[f] + 4, r[1][f]);
-#endif
-        }
+        for (int f = 0; f < 4; ++f) detail::WideLanes::storePair(st[s].dRec[f], r[0][f], r[1][f]);
     }
     // Per group, in registers: the corners' offsets from the ray's point and their N (the entry
     // face's from the step before, d's from its double point: one rounding of the double
@@ -285,68 +312,13 @@ void laneSteps(const View& V, const std::int32_t* const* tetIn, const std::int32
                 S.exitK,
                 _mm256_and_si256(_mm256_cmpeq_epi32(S.corner[k], dropped), _mm256_set1_epi32(k)));
 
-#if TETCAST_AVX512
         // The exit point: the exit face's o's recomputed in double, from the double screen points
         // and the pixel centre's exact screen point (the float o's above only decide signs;
         // rounding the corners and the ray to float would move the point by up to ~1e-7 of the
         // view's extent, which a narrow transfer-function spike turns into 1e-5 of colour). The
         // replaced corner takes no part: its value may be NaN or infinite (a tet with a
-        // non-finite scalar is transparent, its neighbours are not). Eight lanes a register; the
-        // AVX2 code below does the same operations four at a time.
-        {
-            auto field = [&](int c, int f) {
-                return _mm512_loadu_pd(c < 3 ? g.face[4 * c + f] : S.dRec[f]);
-            };
-            const __m512d dex = _mm512_sub_pd(field(3, 0), _mm512_loadu_pd(g.Xd));
-            const __m512d dey = _mm512_sub_pd(field(3, 1), _mm512_loadu_pd(g.Yd));
-            using detail::Lanes8;
-            Lanes8 ex[3], ey[3], fa[3], fw[3];
-            for (int j = 0; j < 3; ++j) {
-                const __mmask8 r = __mmask8(_mm256_movemask_ps(_mm256_castsi256_ps(repl[j])));
-                ex[j] = Lanes8(_mm512_mask_blend_pd(r, field(j, 0), dex));
-                ey[j] = Lanes8(_mm512_mask_blend_pd(r, field(j, 1), dey));
-                fa[j] = Lanes8(_mm512_mask_blend_pd(r, field(j, 2), field(3, 2)));
-                fw[j] = Lanes8(_mm512_mask_blend_pd(r, field(j, 3), field(3, 3)));
-                _mm512_storeu_pd(g.face[4 * j], ex[j].v);
-                _mm512_storeu_pd(g.face[4 * j + 1], ey[j].v);
-                _mm512_storeu_pd(g.face[4 * j + 2], fa[j].v);
-                _mm512_storeu_pd(g.face[4 * j + 3], fw[j].v);
-            }
-            Lanes8 t, v;
-            exitPoint(ex, ey, fa, fw, V.ortho, t, v);
-            _mm512_storeu_pd(res.t, t.v);
-            _mm512_storeu_pd(res.v, v.v);
-        }
-#else
-        // The exit point as above. Field f of corner c (0-2: the entry face's, 3: d), lanes
-        // 4h..4h+3.
-        auto field = [&](int c, int f, int h) {
-            return _mm256_load_pd((c < 3 ? g.face[4 * c + f] : S.dRec[f]) + 4 * h);
-        };
-        for (int h = 0; h < 2; ++h) {
-            // The entry face keeps its corners' offsets from (Xd, Yd); d's are taken here.
-            const __m256d dex = _mm256_sub_pd(field(3, 0, h), _mm256_load_pd(g.Xd + 4 * h));
-            const __m256d dey = _mm256_sub_pd(field(3, 1, h), _mm256_load_pd(g.Yd + 4 * h));
-            using detail::Lanes4;
-            Lanes4 ex[3], ey[3], fa[3], fw[3];
-            for (int j = 0; j < 3; ++j) {
-                const __m256d r = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(
-                    h ? _mm256_extracti128_si256(repl[j], 1) : _mm256_castsi256_si128(repl[j])));
-                ex[j] = Lanes4(_mm256_blendv_pd(field(j, 0, h), dex, r));
-                ey[j] = Lanes4(_mm256_blendv_pd(field(j, 1, h), dey, r));
-                fa[j] = Lanes4(_mm256_blendv_pd(field(j, 2, h), field(3, 2, h), r));
-                fw[j] = Lanes4(_mm256_blendv_pd(field(j, 3, h), field(3, 3, h), r));
-                _mm256_store_pd(g.face[4 * j] + 4 * h, ex[j].v);
-                _mm256_store_pd(g.face[4 * j + 1] + 4 * h, ey[j].v);
-                _mm256_store_pd(g.face[4 * j + 2] + 4 * h, fa[j].v);
-                _mm256_store_pd(g.face[4 * j + 3] + 4 * h, fw[j].v);
-            }
-            Lanes4 t, v;
-            exitPoint(ex, ey, fa, fw, V.ortho, t, v);
-            _mm256_store_pd(res.t + 4 * h, t.v);
-            _mm256_store_pd(res.v + 4 * h, v.v);
-        }
-#endif
+        // non-finite scalar is transparent, its neighbours are not).
+        exitPoints<detail::WideLanes>(g, S, repl, V.ortho, res);
     }
     // The neighbours across the exits, and which lanes take the step.
     for (int s = 0; s < G; ++s) {
@@ -396,12 +368,11 @@ inline int boundaryLanes(const std::int32_t* across) {
 
 // The lanes i of the eight doubles at x with x[i] < limit (not NaN), as bits.
 inline int lanesBelow(const double* x, double limit) {
-#if TETCAST_AVX512
-    return _mm512_cmp_pd_mask(_mm512_loadu_pd(x), _mm512_set1_pd(limit), _CMP_LT_OQ);
-#elif TETCAST_SIMD_AVX2
-    const __m256d l = _mm256_set1_pd(limit);
-    return _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(x), l, _CMP_LT_OQ)) |
-           (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(x + 4), l, _CMP_LT_OQ)) << 4);
+#if TETCAST_SIMD_AVX2
+    using L = detail::WideLanes;
+    int m = 0;
+    for (int o = 0; o < 8; o += L::kWidth) m |= (L::load(x + o) < L(limit)).bits() << o;
+    return m;
 #else
     int m = 0;
     for (int i = 0; i < 8; ++i) m |= int(x[i] < limit) << i;
@@ -672,8 +643,8 @@ class LaneWalk {
     }
 
     // advance for the lanes in `ok` of group q (rays base..base+7, their tets in tIn), the
-    // arithmetic in registers, four lanes a register (eight with AVX-512): the same operations,
-    // so the same bits.
+    // arithmetic in the unit's widest registers (detail::WideLanes: eight lanes at AVX-512, four
+    // below): the same operations, so the same bits.
     // Point data: the segments go to the lanes' SegFront, SegBack, SegLength, their lanes to
     // `segments`, for the round's integrateLanes. Returns the lanes that go on.
     int commitLanes(RayState* R, int base, int ok, const LaneResult& L, const std::int32_t* tIn,
@@ -682,88 +653,48 @@ class LaneWalk {
         double *v0s = row + 8 * LaneIntegrals::SegFront, *v1s = row + 8 * LaneIntegrals::SegBack,
                *lens = row + 8 * LaneIntegrals::SegLength, *t0s = q.t0, *t1s = q.t1;
         int mask = 0;  // the lanes with a segment (t1 > 0)
-#if TETCAST_AVX512
-        {  // the AVX2 code's operations, eight lanes a register
-            const __m512d zero = _mm512_setzero_pd();
-            const __mmask8 okm = __mmask8(ok);
-            const __m512d t0 = _mm512_loadu_pd(q.t), v0 = _mm512_loadu_pd(q.v);
-            __m512d t1 = _mm512_loadu_pd(L.t);
-            const __m512d v1 = V.pointField() ? _mm512_loadu_pd(L.v) : zero;
-            t1 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(t1, t0, _CMP_GE_OQ), t0, t1);
-            const __mmask8 clip = _mm512_cmp_pd_mask(t0, zero, _CMP_LT_OQ);
-            __m512d v0c = v0;
-            if (V.pointField() && clip) {
-                const __m512d frac = _mm512_div_pd(_mm512_sub_pd(zero, t0), _mm512_sub_pd(t1, t0));
-                v0c = _mm512_mask_blend_pd(
-                    clip, v0, _mm512_add_pd(v0, _mm512_mul_pd(_mm512_sub_pd(v1, v0), frac)));
-            }
-            const __m512d t0c = _mm512_mask_blend_pd(clip, t0, zero);
-            mask = _mm512_cmp_pd_mask(t1, zero, _CMP_GT_OQ) & ok;
-            _mm512_storeu_pd(lens, _mm512_mul_pd(_mm512_sub_pd(t1, t0c), _mm512_loadu_pd(q.scale)));
-            _mm512_storeu_pd(t0s, t0c);
-            _mm512_storeu_pd(t1s, t1);
-            _mm512_storeu_pd(v0s, v0c);
-            _mm512_storeu_pd(v1s, v1);
-            _mm512_mask_storeu_pd(q.t, okm, t1);
-            _mm512_mask_storeu_pd(q.v, okm, v1);
-            const __m256i across = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.across));
-            _mm256_mask_storeu_epi32(q.tet, okm, nextTets(across));
-            _mm256_mask_storeu_epi32(q.entryK, okm,
-                                     _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
-            _mm256_mask_storeu_epi32(q.pattern, okm,
-                                     _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
-            const __m256i crossings = _mm256_loadu_si256(reinterpret_cast<__m256i*>(q.crossings));
-            _mm256_mask_storeu_epi32(q.crossings, okm,
-                                     _mm256_add_epi32(crossings, _mm256_set1_epi32(1)));
-        }
-#elif TETCAST_SIMD_AVX2
-        const __m256d zero = _mm256_setzero_pd();
-        for (int h = 0; h < 2; ++h) {
-            const int o = 4 * h;
-            const __m256d t0 = _mm256_load_pd(q.t + o), v0 = _mm256_load_pd(q.v + o);
-            __m256d t1 = _mm256_load_pd(L.t + o);
-            const __m256d v1 = V.pointField() ? _mm256_load_pd(L.v + o) : zero;
-            t1 = _mm256_blendv_pd(t0, t1, _mm256_cmp_pd(t1, t0, _CMP_GE_OQ));  // also NaN
+#if TETCAST_SIMD_AVX2
+        using D = detail::WideLanes;
+        const D zero(0.0);
+        for (int o = 0; o < 8; o += D::kWidth) {
+            const D t0 = D::load(q.t + o), v0 = D::load(q.v + o);
+            D t1 = D::load(L.t + o);
+            const D v1 = V.pointField() ? D::load(L.v + o) : zero;
+            t1 = select(t1 >= t0, t1, t0);  // also NaN
             // Nothing behind the ray origin counts.
-            const __m256d clip = _mm256_cmp_pd(t0, zero, _CMP_LT_OQ);
-            __m256d v0c = v0;
-            if (V.pointField() && _mm256_movemask_pd(clip)) {  // rare: the divide costs
-                const __m256d frac = _mm256_div_pd(_mm256_sub_pd(zero, t0), _mm256_sub_pd(t1, t0));
-                v0c = _mm256_blendv_pd(
-                    v0, _mm256_add_pd(v0, _mm256_mul_pd(_mm256_sub_pd(v1, v0), frac)), clip);
+            const auto clip = t0 < zero;
+            D v0c = v0;
+            if (V.pointField() && clip.any()) {  // rare: the divide costs
+                const D frac = (zero - t0) / (t1 - t0);
+                v0c = select(clip, v0 + (v1 - v0) * frac, v0);
             }
-            const __m256d t0c = _mm256_blendv_pd(t0, zero, clip);
-            mask |= (_mm256_movemask_pd(_mm256_cmp_pd(t1, zero, _CMP_GT_OQ)) << o) & ok;
-            _mm256_storeu_pd(lens + o,
-                             _mm256_mul_pd(_mm256_sub_pd(t1, t0c), _mm256_load_pd(q.scale + o)));
-            _mm256_store_pd(t0s + o, t0c);
-            _mm256_store_pd(t1s + o, t1);
-            _mm256_storeu_pd(v0s + o, v0c);
-            _mm256_storeu_pd(v1s + o, v1);
+            const D t0c = select(clip, zero, t0);
+            mask |= ((t1 > zero).bits() << o) & ok;
+            ((t1 - t0c) * D::load(q.scale + o)).store(lens + o);
+            t0c.store(t0s + o);
+            t1.store(t1s + o);
+            v0c.store(v0s + o);
+            v1.store(v1s + o);
             // The lane rows are written as vectors: the next round loads them as vectors,
             // which scalar stores would stall (no store forwarding from several stores).
-            const __m256d okd = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
-                _mm256_and_si256(_mm256_set1_epi64x(ok >> o), _mm256_setr_epi64x(1, 2, 4, 8)),
-                _mm256_setr_epi64x(1, 2, 4, 8)));
-            _mm256_store_pd(q.t + o, _mm256_blendv_pd(t0, t1, okd));
-            _mm256_store_pd(q.v + o, _mm256_blendv_pd(v0, v1, okd));
+            const auto okd = D::Mask::fromBits(ok >> o);
+            storeLanes(q.t + o, okd, t1, t0);
+            storeLanes(q.v + o, okd, v1, v0);
         }
         {
-            const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-            const __m256i ok32 =
-                _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(ok), bit), bit);
-            const __m256i across = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.across));
-            auto update = [&](std::int32_t* p, __m256i value) {
-                const __m256i old = _mm256_load_si256(reinterpret_cast<const __m256i*>(p));
-                _mm256_store_si256(reinterpret_cast<__m256i*>(p),
-                                   _mm256_blendv_epi8(old, value, ok32));
+            using detail::storeLanes32;
+            auto lanes32 = [](const std::int32_t* p) {
+                return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
             };
-            update(q.tet, nextTets(across));
-            update(q.entryK, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
-            update(q.pattern, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.want)));
+            const __m256i across = lanes32(L.across);
+            storeLanes32(q.tet, ok, nextTets(across));
+            storeLanes32(q.entryK, ok, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
+            storeLanes32(q.pattern, ok, lanes32(L.want));
             // One crossing more for each lane taken.
-            __m256i* crossings = reinterpret_cast<__m256i*>(q.crossings);
-            _mm256_storeu_si256(crossings, _mm256_sub_epi32(_mm256_loadu_si256(crossings), ok32));
+            storeLanes32(
+                reinterpret_cast<std::int32_t*>(q.crossings), ok,
+                _mm256_add_epi32(lanes32(reinterpret_cast<const std::int32_t*>(q.crossings)),
+                                 _mm256_set1_epi32(1)));
         }
 #endif
         // This round's step is each lane's (round + 1)-th: past maxSteps, the lanes are lost.

@@ -283,8 +283,8 @@ struct SeriesWeights {
 
 #if TETCAST_SIMD_AVX2
 /// The series tier for the eight lanes of the lanes walk (SegmentIntegrator::integrateLanes),
-/// as two registers of four: SeriesWeights' expansion with its terms of degree <= 2 in
-/// (s, beta) in double and the rest, at most s^3 / 12 of the weights (s <= kSeriesDepth), in
+/// as two registers of four or one of eight: SeriesWeights' expansion with its terms of degree <= 2
+/// in (s, beta) in double and the rest, at most s^3 / 12 of the weights (s <= kSeriesDepth), in
 /// float, eight lanes a register:
 ///   1 - zeta = s - s^2 / 2 + s^3 E(s),  E = 1/6 - s/24 + s^2/120 - s^3/720  (float),
 ///   sum = s/2 + beta/6 + s^2/6 + s beta/12 + beta^2/60 + T(s, beta),  T: degrees 3..5 (float).
@@ -296,37 +296,24 @@ struct SeriesWeights {
 /// rounding: front = (1 - zeta) - back. About half the instructions of SeriesWeights on two
 /// registers.
 struct LaneSeriesWeights {
-    /// Lanes 0-3 from a0, b0 into front0, back0, transmittance0; lanes 4-7 from a1, b1.
-    __attribute__((always_inline)) void operator()(__m256d a0, __m256d b0, __m256d a1, __m256d b1,
-                                                   Lanes4& front0, Lanes4& back0,
-                                                   Lanes4& transmittance0, Lanes4& front1,
-                                                   Lanes4& back1, Lanes4& transmittance1) const {
-        const Lanes4 s0 = Lanes4(0.5) * (Lanes4(a0) + Lanes4(b0));
-        const Lanes4 beta0 = Lanes4(0.5) * (Lanes4(b0) - Lanes4(a0));
-        const Lanes4 s1 = Lanes4(0.5) * (Lanes4(a1) + Lanes4(b1));
-        const Lanes4 beta1 = Lanes4(0.5) * (Lanes4(b1) - Lanes4(a1));
+    /// The group's eight lanes as 8 / L::kWidth parts of L (Lanes4 or Lanes8: the same
+    /// operations, so the same bits): front, back and transmittance from depths a and b.
+    template <class L>
+    __attribute__((always_inline)) void operator()(const L* a, const L* b, L* front, L* back,
+                                                   L* transmittance) const {
+        constexpr int P = 8 / L::kWidth;
+        L s[P], beta[P], Td[P], Ed[P];
+        for (int p = 0; p < P; ++p) {
+            s[p] = L(0.5) * (a[p] + b[p]);
+            beta[p] = L(0.5) * (b[p] - a[p]);
+        }
         __m256 T, E;
-        floatTerms(_mm256_set_m128(_mm256_cvtpd_ps(s1.v), _mm256_cvtpd_ps(s0.v)),
-                   _mm256_set_m128(_mm256_cvtpd_ps(beta1.v), _mm256_cvtpd_ps(beta0.v)), T, E);
-        doubleTerms(s0, beta0, Lanes4(_mm256_cvtps_pd(_mm256_castps256_ps128(T))),
-                    Lanes4(_mm256_cvtps_pd(_mm256_castps256_ps128(E))), front0, back0,
-                    transmittance0);
-        doubleTerms(s1, beta1, Lanes4(_mm256_cvtps_pd(_mm256_extractf128_ps(T, 1))),
-                    Lanes4(_mm256_cvtps_pd(_mm256_extractf128_ps(E, 1))), front1, back1,
-                    transmittance1);
+        floatTerms(toFloat8(s), toFloat8(beta), T, E);
+        fromFloat8(T, Td);
+        fromFloat8(E, Ed);
+        for (int p = 0; p < P; ++p)
+            doubleTerms(s[p], beta[p], Td[p], Ed[p], front[p], back[p], transmittance[p]);
     }
-#if TETCAST_AVX512
-    /// The eight lanes in one register: the same operations, so the same bits.
-    __attribute__((always_inline)) void operator()(__m512d a, __m512d b, Lanes8& front,
-                                                   Lanes8& back, Lanes8& transmittance) const {
-        const Lanes8 s = Lanes8(0.5) * (Lanes8(a) + Lanes8(b));
-        const Lanes8 beta = Lanes8(0.5) * (Lanes8(b) - Lanes8(a));
-        __m256 T, E;
-        floatTerms(toFloat8(s.v), toFloat8(beta.v), T, E);
-        doubleTerms(s, beta, Lanes8(toDouble8(T)), Lanes8(toDouble8(E)), front, back,
-                    transmittance);
-    }
-#endif
 
   private:
     /// T(s, beta) and E(s) of eight lanes, in float.
