@@ -691,10 +691,7 @@ class LaneWalk {
             storeLanes32(q.entryK, ok, _mm256_and_si256(across, _mm256_set1_epi32(3)));  // cornerOf
             storeLanes32(q.pattern, ok, lanes32(L.want));
             // One crossing more for each lane taken.
-            storeLanes32(
-                reinterpret_cast<std::int32_t*>(q.crossings), ok,
-                _mm256_add_epi32(lanes32(reinterpret_cast<const std::int32_t*>(q.crossings)),
-                                 _mm256_set1_epi32(1)));
+            detail::incrementLanes32(reinterpret_cast<std::int32_t*>(q.crossings), ok);
         }
 #endif
         // This round's step is each lane's (round + 1)-th: past maxSteps, the lanes are lost.
