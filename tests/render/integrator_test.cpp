@@ -385,10 +385,10 @@ TEST(SegmentWeights, LaneSeriesMatchesLongDoubleQuadrature) {
         for (int k = 0; k < 8; ++k) a[k] = pairs[i + k].first, b[k] = pairs[i + k].second;
         const detail::Lanes4 la[2] = {detail::Lanes4::load(a), detail::Lanes4::load(a + 4)};
         const detail::Lanes4 lb[2] = {detail::Lanes4::load(b), detail::Lanes4::load(b + 4)};
-        detail::Lanes4 f[2], k[2], z[2];
-        detail::LaneSeriesWeights{}(la, lb, f, k, z);
+        detail::Lanes4 lf[2], lk[2], lz[2];
+        detail::LaneSeriesWeights{}(la, lb, lf, lk, lz);
         for (int p = 0; p < 2; ++p)
-            f[p].store(out[0] + 4 * p), k[p].store(out[1] + 4 * p), z[p].store(out[2] + 4 * p);
+            lf[p].store(out[0] + 4 * p), lk[p].store(out[1] + 4 * p), lz[p].store(out[2] + 4 * p);
         for (int k = 0; k < 8; ++k) {
             const RefWeights r = refWeights(a[k], b[k]);
             const Real taken = -std::expm1(-(Real(a[k]) + b[k]) / 2);
