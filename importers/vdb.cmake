@@ -8,6 +8,7 @@ if(NOT TETCAST_WITH_OPENVDB OR TARGET tetcast_vdb)
 endif()
 add_library(tetcast_vdb STATIC
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/bisection_mesh.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/edge_collapse.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/sample_error.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_header_check.cpp
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_tree_check.cpp
@@ -25,6 +26,7 @@ target_link_libraries(tetcast_vdb
     PRIVATE OpenVDB::openvdb $<BUILD_INTERFACE:tetcast_flags>)
 set(_tetcast_vdb_headers
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/bisection_mesh.h
+    ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/edge_collapse.h
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/lattice_region.h
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/sample_error.h
     ${CMAKE_CURRENT_LIST_DIR}/tetcast/import/vdb_example.h

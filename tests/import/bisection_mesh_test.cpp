@@ -142,9 +142,12 @@ TEST_F(Bisection, ConformingLatticeVerticesAndEverySampleWithinTheTolerance) {
         EXPECT_EQ(rep.tetgenRuns, 0);
         EXPECT_EQ(rep.voxelSplitTets, voxels.tets.size());
         EXPECT_LT(double(m.tets.size()), 0.8 * double(voxels.tets.size()));
+        // Tets per depth are the bisection's, before the edge collapses.
         std::size_t perDepth = 0;
         for (std::size_t n : rep.bisectionLeaves) perDepth += n;
-        EXPECT_EQ(perDepth, m.tets.size());
+        EXPECT_EQ(perDepth, rep.bisectionTets);
+        EXPECT_GT(rep.collapses, 0u);
+        EXPECT_LT(m.tets.size(), rep.bisectionTets);
         for (const auto& t : m.tets) ASSERT_GT(tetVolume(m, t), 0.0);
         // Conforming: buildTopology throws on a face with three tets, and a hanging vertex
         // would show as boundary faces inside, which the cells check below excludes.
@@ -232,6 +235,7 @@ TEST_F(Bisection, TransferFunctionMeasureAndTransparentRegion) {
     const tetcast::TransferFunction tf({0.3, 0.8}, {{0, 0, 0, 0}, {1.0, 0.5, 0.2, 20.0}});
     VdbToTetOptions o = bisection(0.01);
     o.tolerance = tetcast::parseVdbTolerance("1%");
+    o.collapse = VdbToTetOptions::Collapse::Off;  // Bisection against bisection.
     VdbToTetReport plain, rep;
     const TetMesh a = tetcast::vdbToTet(tmpPath("blobs.vdb"), o, &plain);
     o.transferFunction = tf;
@@ -299,6 +303,7 @@ TEST_F(Bisection, DeterministicForAnyThreadCount) {
             o.transferFunction =
                 tetcast::TransferFunction({0.1, 1.0}, {{0, 0, 0, 0}, {1.0, 0.8, 0.5, 30.0}});
             o.tolerance = tetcast::parseVdbTolerance("1%");
+            o.collapse = VdbToTetOptions::Collapse::On;  // Auto leaves it off with a TF.
         }
         o.threads = 1;
         VdbToTetReport r1, r2;
@@ -312,6 +317,45 @@ TEST_F(Bisection, DeterministicForAnyThreadCount) {
         EXPECT_EQ(r1.maxError, r2.maxError);
         EXPECT_EQ(r1.rmsError, r2.rmsError);
         EXPECT_EQ(r1.errorSamples, r2.errorSamples);
+        EXPECT_GT(r1.collapses, 0u);
+        EXPECT_EQ(r1.collapses, r2.collapses);
+    }
+}
+
+TEST_F(Bisection, EdgeCollapsesKeepTheRegionConformityAndTheTolerance) {
+    // The cloud's soft shell: collapses stretch tets along it. Same region (volume, boundary
+    // area), conforming (buildTopology throws on a face in three tets), positive tets, every
+    // sample within the tolerance (independently), fewer tets; with a transfer function too.
+    tetcast::VdbFile f(tmpPath("cloud.vdb"));
+    const tetcast::VdbScalarGrid g = f.readScalarGrid("density");
+    for (const bool tf : {false, true}) {
+        SCOPED_TRACE(tf);
+        VdbToTetOptions o = bisection(0.01);
+        if (tf) {
+            o.transferFunction =
+                tetcast::TransferFunction({0.1, 1.0}, {{0, 0, 0, 0}, {1.0, 0.8, 0.5, 30.0}});
+            o.tolerance = tetcast::parseVdbTolerance("1%");
+        }
+        o.collapse = VdbToTetOptions::Collapse::Off;
+        VdbToTetReport off, on;
+        const TetMesh a = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &off);
+        o.collapse = VdbToTetOptions::Collapse::On;
+        const TetMesh b = tetcast::vdbToTet(tmpPath("cloud.vdb"), o, &on);
+        EXPECT_EQ(off.collapses, 0u);
+        EXPECT_EQ(on.bisectionTets, a.tets.size());
+        EXPECT_GT(on.collapses, 0u);
+        EXPECT_LT(double(b.tets.size()), 0.9 * double(a.tets.size()));
+        for (const auto& t : b.tets) ASSERT_GT(tetVolume(b, t), 0.0);
+        EXPECT_NEAR(meshVolume(b), meshVolume(a), 1e-9 * meshVolume(a));
+        const double area = boundaryArea(a);
+        EXPECT_NEAR(boundaryArea(b), area, 1e-9 * area);
+        EXPECT_EQ(on.samplesOverTolerance, 0u);
+        EXPECT_LE(on.maxError, on.tolerance);
+        EXPECT_TRUE(on.warning().empty()) << on.warning();
+        if (!tf) EXPECT_LE(independentSampleError(b, g, "density"), 0.01 * (1 + 1e-9));
+        const auto j = on.toJson();
+        EXPECT_EQ(j["collapses"], on.collapses);
+        EXPECT_EQ(j["bisection_tets"], on.bisectionTets);
     }
 }
 

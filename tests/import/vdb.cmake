@@ -7,6 +7,7 @@ if(TARGET tetcast_vdb)
         tetcast_add_gtest(test_vdb_import SOURCES vdb_import_test.cpp
                           LIBS tetcast_vdb OpenVDB::openvdb)
     endif()
+    tetcast_add_gtest(test_edge_collapse SOURCES edge_collapse_test.cpp LIBS tetcast_vdb)
     tetcast_add_gtest(test_bisection_mesh SOURCES bisection_mesh_test.cpp
                       LIBS tetcast_vdb nlohmann_json::nlohmann_json)
     if(TARGET tetcast_tool)

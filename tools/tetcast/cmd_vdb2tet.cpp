@@ -39,6 +39,7 @@ struct Vdb2TetArgs {
     int threads = 0;
     bool quiet = false;
     bool json = false;
+    std::string collapse = "auto";
 };
 
 bool hasMeshExtension(const std::string& path) {
@@ -72,6 +73,9 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
     if (!a.transferFunction.empty()) loadTransferFunction(a.transferFunction, o);
     o.maxTets = a.maxTets;
     o.adaptivity = a.adaptivity;
+    o.collapse = a.collapse == "on"    ? VdbToTetOptions::Collapse::On
+                 : a.collapse == "off" ? VdbToTetOptions::Collapse::Off
+                                       : VdbToTetOptions::Collapse::Auto;
     o.mode = a.mode == "voxels" ? VdbToTetOptions::Mode::Voxels : VdbToTetOptions::Mode::Adaptive;
     o.boundary = a.boundary == "cells"     ? VdbToTetOptions::Boundary::Cells
                  : a.boundary == "surface" ? VdbToTetOptions::Boundary::Surface
@@ -113,7 +117,8 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
     if (o.mode == VdbToTetOptions::Mode::Adaptive && r.boundary == "cells")
         std::printf(", cells boundary, %s; the voxel split: %zu tets, %.2fx as many",
                     r.voxelFallback ? "the voxel split (fewer tets than bisection)"
-                                    : "bisection of Kuhn cubes",
+                    : r.collapses > 0 ? "bisection of Kuhn cubes, edge collapses"
+                                      : "bisection of Kuhn cubes",
                     r.voxelSplitTets, double(r.voxelSplitTets) / double(r.tets));
     else if (o.mode == VdbToTetOptions::Mode::Adaptive)
         std::printf(
@@ -170,6 +175,12 @@ void addVdb2TetCommand(CLI::App& app) {
                     "at the cutoff, with TetGen) or auto (cells for fog at the default cutoff)")
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "cells", "surface"}));
+    cmd->add_option("--collapse", a->collapse,
+                    "adaptive mode, cells boundary: edge collapses that stretch the bisection "
+                    "mesh's tets along the field, within the tolerance: on, off, or auto (on "
+                    "without --transfer-function)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "on", "off"}));
     cmd->add_option("--threads", a->threads, "Threads (0 = all cores)")->capture_default_str();
     cmd->add_flag("--quiet", a->quiet, "No progress and no summary");
     cmd->add_flag("--json", a->json, "Print the report as JSON");

@@ -177,6 +177,13 @@ struct BisectionMesh::Impl {
     KeySet rejected;
     /// Per tet of the last build: its leaf, or -1 - (index in merged) for a 5-split tet.
     mutable std::vector<std::int64_t> source;
+    /// After collapse(): the decimated mesh build() outputs.
+    bool collapsed = false;
+    collapse::LatticeTets collapsedMesh;
+
+    /// The leaves' tets as corner keys, the merged cubes' 5-splits in place of their Kuhn tets
+    /// (source says which is which).
+    void keyTets(std::vector<std::array<Key, 4>>& tets) const;
 
     std::size_t boxIndex(std::int64_t x, std::int64_t y, std::int64_t z) const {
         return std::size_t((x * boxN[1] + y) * boxN[2] + z);
@@ -952,9 +959,45 @@ bool BisectionMesh::overLimit() const {
     return mImpl->over;
 }
 std::size_t BisectionMesh::size() const {
+    if (mImpl->collapsed) return mImpl->collapsedMesh.tets.size();
     std::size_t n = mImpl->leaves.size();
     for (std::uint8_t mask : mImpl->mergedMask) n -= std::size_t(__builtin_popcount(mask));
     return n;
+}
+
+void BisectionMesh::Impl::keyTets(std::vector<std::array<Key, 4>>& tets) const {
+    // Tets in leaf order; a merged cube's 40 tets where its first Kuhn tet was.
+    tets.reserve(leaves.size());
+    source.clear();
+    KeySet emitted;
+    std::vector<std::pair<Key, std::int64_t>> order;
+    for (std::size_t i = 0; i < merged.size(); ++i) order.push_back({merged[i], std::int64_t(i)});
+    std::sort(order.begin(), order.end());
+    auto indexOf = [&](Key c) {
+        return std::lower_bound(order.begin(), order.end(), std::pair<Key, std::int64_t>{c, -1})
+            ->second;
+    };
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+        const Leaf& t = leaves[i];
+        const Shape sh = shapeOf(t);
+        if (sh.type == 0 && sh.s < root) {
+            const Key c = cubeOf(t, sh.s);
+            if (mergedSet.contains(c)) {
+                if (!emitted.insert(c)) continue;
+                const std::int64_t idx = indexOf(c);
+                const auto five = fiveSplit(unpack(c), sh.s);
+                for (std::size_t k = 0; k < five.size(); ++k) {
+                    if (((mergedMask[std::size_t(idx)] >> (k / 5)) & 1) == 0) continue;
+                    const auto& q = five[k];
+                    tets.push_back({pack(q[0]), pack(q[1]), pack(q[2]), pack(q[3])});
+                    source.push_back(-1 - idx);
+                }
+                continue;
+            }
+        }
+        tets.push_back(t.v);
+        source.push_back(std::int64_t(i));
+    }
 }
 
 BisectionParts BisectionMesh::build() const {
@@ -962,11 +1005,19 @@ BisectionParts BisectionMesh::build() const {
     if (m.over) fail<ConversionError>("bisection mesh: refinement stopped at the leaf limit");
     BisectionParts out;
     std::vector<Key> keys;
-    keys.reserve(m.leaves.size() * 4);
-    for (const Leaf& t : m.leaves) keys.insert(keys.end(), t.v.begin(), t.v.end());
+    std::vector<std::array<Key, 4>> tets;
+    if (m.collapsed) {
+        for (const Pt& p : m.collapsedMesh.points) keys.push_back(pack(p));
+        for (const auto& t : m.collapsedMesh.tets)
+            tets.push_back({keys[t[0]], keys[t[1]], keys[t[2]], keys[t[3]]});
+    } else {
+        m.keyTets(tets);
+        keys.reserve(tets.size() * 4);
+        for (const auto& t : tets) keys.insert(keys.end(), t.begin(), t.end());
+    }
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    if (keys.size() > std::size_t(kMaxElements) || m.leaves.size() > std::size_t(kMaxElements))
+    if (keys.size() > std::size_t(kMaxElements) || tets.size() > std::size_t(kMaxElements))
         fail<ConversionError>("bisection mesh: more elements than a 32-bit index can address");
     out.points.resize(keys.size());
     parallelFor(
@@ -981,43 +1032,6 @@ BisectionParts BisectionMesh::build() const {
             }
         },
         m.threads);
-    // Tets in leaf order; a merged cube's 40 tets where its first Kuhn tet was.
-    std::vector<std::array<Key, 4>> tets;
-    tets.reserve(m.leaves.size());
-    m.source.clear();
-    std::vector<std::int64_t> mergedIndex;
-    KeySet emitted;
-    {
-        std::vector<std::pair<Key, std::int64_t>> order;
-        for (std::size_t i = 0; i < m.merged.size(); ++i)
-            order.push_back({m.merged[i], std::int64_t(i)});
-        std::sort(order.begin(), order.end());
-        auto indexOf = [&](Key c) {
-            return std::lower_bound(order.begin(), order.end(), std::pair<Key, std::int64_t>{c, -1})
-                ->second;
-        };
-        for (std::size_t i = 0; i < m.leaves.size(); ++i) {
-            const Leaf& t = m.leaves[i];
-            const Shape sh = shapeOf(t);
-            if (sh.type == 0 && sh.s < m.root) {
-                const Key c = m.cubeOf(t, sh.s);
-                if (m.mergedSet.contains(c)) {
-                    if (!emitted.insert(c)) continue;
-                    const std::int64_t idx = indexOf(c);
-                    const auto five = m.fiveSplit(unpack(c), sh.s);
-                    for (std::size_t k = 0; k < five.size(); ++k) {
-                        if (((m.mergedMask[std::size_t(idx)] >> (k / 5)) & 1) == 0) continue;
-                        const auto& q = five[k];
-                        tets.push_back({pack(q[0]), pack(q[1]), pack(q[2]), pack(q[3])});
-                        m.source.push_back(-1 - idx);
-                    }
-                    continue;
-                }
-            }
-            tets.push_back(t.v);
-            m.source.push_back(std::int64_t(i));
-        }
-    }
     out.tets.resize(tets.size());
     parallelFor(
         0, std::int64_t(tets.size()), 4096,
@@ -1039,9 +1053,70 @@ BisectionParts BisectionMesh::build() const {
     return out;
 }
 
+collapse::Stats BisectionMesh::collapse(const collapse::Options& options) {
+    Impl& m = *mImpl;
+    if (m.over) fail<ConversionError>("bisection mesh: refinement stopped at the leaf limit");
+    if (m.collapsed) fail<ConversionError>("bisection mesh: already collapsed");
+    std::vector<std::array<Key, 4>> tets;
+    m.keyTets(tets);
+    std::vector<Key> keys;
+    keys.reserve(tets.size() * 4);
+    for (const auto& t : tets) keys.insert(keys.end(), t.begin(), t.end());
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    collapse::LatticeTets& lt = m.collapsedMesh;
+    lt.points.resize(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) lt.points[i] = unpack(keys[i]);
+    lt.tets.resize(tets.size());
+    parallelFor(
+        0, std::int64_t(tets.size()), 4096,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i) {
+                std::array<std::uint32_t, 4> q;
+                for (int c = 0; c < 4; ++c)
+                    q[std::size_t(c)] = std::uint32_t(
+                        std::lower_bound(keys.begin(), keys.end(),
+                                         tets[std::size_t(i)][std::size_t(c)]) -
+                        keys.begin());
+                if (collapse::orient(lt.points[q[0]], lt.points[q[1]], lt.points[q[2]],
+                                     lt.points[q[3]]) < 0)
+                    std::swap(q[2], q[3]);
+                lt.tets[std::size_t(i)] = q;
+            }
+        },
+        m.threads);
+    tets.clear();
+    tets.shrink_to_fit();
+    keys.clear();
+    keys.shrink_to_fit();
+    m.source.clear();
+    // Flat along the edge first: the second difference of each measured grid through a along
+    // ab, against its tolerance (long tets go where the field is linear along them).
+    auto cost = [&m](const Pt& a, const Pt& b) {
+        const Pt c{2 * a[0] - b[0], 2 * a[1] - b[1], 2 * a[2] - b[2]};
+        const Pt e{2 * b[0] - a[0], 2 * b[1] - a[1], 2 * b[2] - a[2]};
+        double worst = 0.0;
+        for (std::size_t g = 0; g < m.grids.size(); ++g) {
+            if (!m.tolerance.measured(g)) continue;
+            const double fa = m.latticeValue(g, a), fb = m.latticeValue(g, b);
+            const double d = std::max(std::abs(fb + m.latticeValue(g, c) - 2.0 * fa),
+                                      std::abs(fa + m.latticeValue(g, e) - 2.0 * fb));
+            worst = std::max(worst, d / m.tolerance.of(g));
+        }
+        return worst;
+    };
+    auto ok = [&m](const std::array<Pt, 4>& c) { return m.withinTolerance(c); };
+    collapse::Options o = options;
+    if (o.threads == 0) o.threads = m.threads;
+    const collapse::Stats s = collapse::collapseEdges(lt, ok, cost, o);
+    m.collapsed = true;
+    return s;
+}
+
 std::size_t BisectionMesh::refine(const std::vector<std::size_t>& tetIds) {
     Impl& m = *mImpl;
     if (m.over) return 0;
+    if (m.collapsed) fail<ConversionError>("bisection mesh: refine() after collapse()");
     std::size_t n = 0;
     std::vector<Key> undo;
     for (std::size_t id : tetIds) {

@@ -38,6 +38,7 @@
 #include <memory>
 #include <vector>
 
+#include <tetcast/import/edge_collapse.h>
 #include <tetcast/import/lattice_region.h>
 #include <tetcast/import/sample_error.h>
 #include <tetcast/import/vdb_volume.h>
@@ -73,6 +74,13 @@ class BisectionMesh {
     /// Points and tets (ids for refine()).
     /// @throws ConversionError if overLimit().
     BisectionParts build() const;
+
+    /// Decimates the mesh by edge collapses onto its own vertices (edge_collapse.h), each new
+    /// tet within the same tolerance at every lattice sample in it (and, with
+    /// SampleTolerance::interpolant, against the voxel split between them); the covered region
+    /// stays the same. build() then outputs the decimated mesh; refine() is an error.
+    /// @throws ConversionError if overLimit() or already collapsed.
+    collapse::Stats collapse(const collapse::Options& options = {});
 
     /// Bisects the leaves behind the given tets of the last build (those already one voxel
     /// stay; a 5-split cube goes back to its 48 Kuhn tets), with the closure, then

@@ -48,6 +48,10 @@ nlohmann::json VdbToTetReport::toJson() const {
             {"octree_leaves", octreeLeaves},
             {"bisection_leaves", bisectionLeaves},
             {"five_split_cubes", fiveSplitCubes},
+            {"bisection_tets", bisectionTets},
+            {"collapses", collapses},
+            {"collapse_rounds", collapseRounds},
+            {"collapse_seconds", collapseSeconds},
             {"tetgen_runs", tetgenRuns},
             {"volume", volume},
             {"max_error", maxError},
@@ -287,6 +291,21 @@ TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToT
     rep.voxelSplitTets = 5 * tree->regionCells();
     rep.bisectionLeaves = tree->leavesPerDepth();
     rep.fiveSplitCubes = tree->fiveSplitCubes();
+    rep.bisectionTets = tree->size();
+    // Auto: without a transfer function (with one, the measure between the samples makes the
+    // pass several times the voxel split's time).
+    const bool collapse = o.collapse == VdbToTetOptions::Collapse::On ||
+                          (o.collapse == VdbToTetOptions::Collapse::Auto && !tol.tf);
+    if (collapse) {
+        const auto t0 = std::chrono::steady_clock::now();
+        collapse::Options co;
+        co.threads = o.threads;
+        const collapse::Stats cs = tree->collapse(co);
+        rep.collapses = cs.collapses;
+        rep.collapseRounds = cs.rounds;
+        rep.collapseSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
     if (tree->size() > rep.voxelSplitTets && rep.voxelSplitTets <= o.maxTets) {
         // Kuhn tets of one-voxel cubes cost 6 a cell where the 5-split cannot replace them (at
         // the region's edge): where that outweighs the coarse parts, the voxel split is smaller.
@@ -294,6 +313,10 @@ TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToT
         rep.voxelFallback = true;
         rep.bisectionLeaves.clear();
         rep.fiveSplitCubes = 0;
+        rep.bisectionTets = 0;
+        rep.collapses = 0;
+        rep.collapseRounds = 0;
+        rep.collapseSeconds = 0.0;
         return voxelSplit(region, r, o, grids, bank, progress);
     }
     BisectionParts parts = tree->build();

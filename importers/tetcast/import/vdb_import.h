@@ -79,6 +79,12 @@ struct VdbToTetOptions {
     /// for a fog volume at the default cutoff (its region is where the fog is at all), surface
     /// for a level set or a cutoff.
     enum class Boundary { Auto, Cells, Surface } boundary = Boundary::Auto;
+    /// Cells boundary: decimate the bisection mesh by edge collapses onto its own lattice
+    /// vertices (edge_collapse.h), within the same tolerance: long tets where the field is
+    /// linear along them (a soft shell, smoke's sheets). Auto: without a transfer function
+    /// (with one, the measure between the samples makes the pass slow). Off: the bisection
+    /// mesh as it is.
+    enum class Collapse { Auto, On, Off } collapse = Collapse::Auto;
     /// Surface boundary: random interior points per tet for its repair passes.
     int errorSamplesPerTet = 8;
     /// Surface boundary: extra TetGen runs that add points where the error exceeds the tolerance.
@@ -124,6 +130,12 @@ struct VdbToTetReport {
     std::vector<std::size_t> bisectionLeaves;
     /// Cubes of 2 x 2 x 2 Kuhn-split cubes output as 8 5-splits instead (bisection).
     std::size_t fiveSplitCubes = 0;
+    /// Tets of the bisection mesh before the edge collapses, the collapses made and their
+    /// rounds (bisection; 0 with the pass off).
+    std::size_t bisectionTets = 0;
+    std::size_t collapses = 0;
+    int collapseRounds = 0;
+    double collapseSeconds = 0.0;
     /// Tets `--mode voxels` makes of this region (the most an adaptive mesh has).
     std::size_t voxelSplitTets = 0;
     std::size_t tets = 0;

@@ -1,0 +1,313 @@
+// Edge-collapse decimation of a lattice tet mesh: the star tests (boundary flatness, orientation,
+// tolerance), the rounds of tet-disjoint collapses and the final compaction.
+#include <tetcast/import/edge_collapse.h>
+
+#include <algorithm>
+#include <limits>
+
+#include <tetcast/core/parallel.h>
+
+namespace tetcast::collapse {
+
+Wide orient(const Coord& a, const Coord& b, const Coord& c, const Coord& d) {
+    const Wide bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
+    const Wide cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
+    const Wide dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
+    return bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+}
+
+namespace {
+
+constexpr std::uint32_t kDead = std::numeric_limits<std::uint32_t>::max();
+
+Coord minus(const Coord& a, const Coord& b) {
+    return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+
+constexpr int kMaxTargets = 32;  // In practice: every neighbour.
+
+/// What a vertex may collapse onto: its targets, cheapest first (valid while its star stays).
+struct Plan {
+    std::array<std::uint32_t, kMaxTargets> targets;
+    std::uint8_t count = 0;
+    double priority = std::numeric_limits<double>::infinity();
+};
+
+struct Collapser {
+    LatticeTets& m;
+    const TetTest& tetOk;
+    const CollapseCost& cost;
+    const Options& o;
+    std::vector<std::uint32_t> start, star;  ///< CSR: the live tets round each vertex.
+    std::vector<std::uint32_t> fill;
+
+    void buildStars() {
+        const std::size_t n = m.points.size();
+        start.assign(n + 1, 0);
+        for (const auto& t : m.tets)
+            if (t[0] != kDead)
+                for (std::uint32_t v : t) ++start[v + 1];
+        for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+        star.resize(start[n]);
+        fill.assign(start.begin(), start.end() - 1);
+        for (std::size_t t = 0; t < m.tets.size(); ++t)
+            if (m.tets[t][0] != kDead)
+                for (std::uint32_t v : m.tets[t]) star[fill[v]++] = std::uint32_t(t);
+    }
+
+    /// How a vertex may move: anywhere (interior), within the plane of its boundary faces
+    /// (coplanar, the mesh on one side) or not at all. The covered region never changes, so
+    /// neither does this (the region's boundary near the vertex is what decides it).
+    struct Kind {
+        enum : std::uint8_t { kInterior, kFlat, kFixed } kind = kFixed;
+        Coord normal{0, 0, 0};
+    };
+    std::vector<Kind> kinds;
+
+    Kind classify(std::uint32_t a) const {
+        Kind k;
+        const Coord& pa = m.points[a];
+        struct Face {
+            std::uint32_t x, y, opposite;
+        };
+        std::vector<Face> faces;
+        for (std::uint32_t q = start[a]; q < start[a + 1]; ++q) {
+            const auto& t = m.tets[star[q]];
+            std::uint32_t o3[3];
+            int n = 0;
+            for (std::uint32_t v : t)
+                if (v != a) o3[n++] = v;
+            for (int i = 0; i < 3; ++i) {
+                const std::uint32_t x = o3[(i + 1) % 3], y = o3[(i + 2) % 3];
+                faces.push_back({std::min(x, y), std::max(x, y), o3[i]});
+            }
+        }
+        std::sort(faces.begin(), faces.end(),
+                  [](const Face& l, const Face& r) { return l.x != r.x ? l.x < r.x : l.y < r.y; });
+        bool boundary = false;
+        Coord& normal = k.normal;
+        int side = 0;
+        auto dot = [&](const Coord& v) {
+            return Wide(normal[0]) * v[0] + Wide(normal[1]) * v[1] + Wide(normal[2]) * v[2];
+        };
+        for (std::size_t i = 0; i < faces.size();) {
+            std::size_t j = i + 1;
+            while (j < faces.size() && faces[j].x == faces[i].x && faces[j].y == faces[i].y) ++j;
+            if (j - i > 2) return k;  // Not a manifold star: leave it.
+            if (j - i == 1) {
+                const Coord ex = minus(m.points[faces[i].x], pa);
+                const Coord ey = minus(m.points[faces[i].y], pa);
+                const Coord eo = minus(m.points[faces[i].opposite], pa);
+                if (!boundary) {
+                    boundary = true;
+                    normal = {ex[1] * ey[2] - ex[2] * ey[1], ex[2] * ey[0] - ex[0] * ey[2],
+                              ex[0] * ey[1] - ex[1] * ey[0]};
+                    // Lattice directions: reduce so that the products below stay small.
+                    std::int64_t g = 0;
+                    for (std::int64_t c : normal) {
+                        std::int64_t u = c < 0 ? -c : c, w = g;
+                        while (u != 0) {
+                            const std::int64_t r = w % u;
+                            w = u;
+                            u = r;
+                        }
+                        g = w;
+                    }
+                    if (g > 1)
+                        for (auto& c : normal) c /= g;
+                }
+                const Wide so = dot(eo);
+                const int sd = so > 0 ? 1 : so < 0 ? -1 : 0;
+                if (dot(ex) != 0 || dot(ey) != 0 || sd == 0 || (side != 0 && sd != side)) return k;
+                side = sd;
+            }
+            i = j;
+        }
+        k.kind = boundary ? Kind::kFlat : Kind::kInterior;
+        return k;
+    }
+
+    /// Targets of vertex a: every neighbour if a is interior, those in its boundary plane if
+    /// it is flat, none if it is fixed.
+    Plan plan(std::uint32_t a) const {
+        Plan p;
+        const Kind& kind = kinds[a];
+        if (kind.kind == Kind::kFixed) return p;
+        const Coord& pa = m.points[a];
+        const bool boundary = kind.kind == Kind::kFlat;
+        const Coord& normal = kind.normal;
+        std::vector<std::uint32_t> link;
+        for (std::uint32_t q = start[a]; q < start[a + 1]; ++q)
+            for (std::uint32_t v : m.tets[star[q]])
+                if (v != a) link.push_back(v);
+        std::sort(link.begin(), link.end());
+        link.erase(std::unique(link.begin(), link.end()), link.end());
+        std::vector<std::pair<double, std::uint32_t>> ranked;
+        for (std::uint32_t b : link) {
+            if (boundary) {
+                const Coord eb = minus(m.points[b], pa);
+                if (Wide(normal[0]) * eb[0] + Wide(normal[1]) * eb[1] + Wide(normal[2]) * eb[2] !=
+                    0)
+                    continue;
+            }
+            ranked.push_back({cost(pa, m.points[b]), b});
+        }
+        std::sort(ranked.begin(), ranked.end());
+        const std::size_t keep = std::size_t(std::clamp(o.maxTargets, 1, kMaxTargets));
+        if (ranked.size() > keep) ranked.resize(keep);
+        for (const auto& r : ranked) p.targets[p.count++] = r.second;
+        if (!ranked.empty()) p.priority = ranked.front().first;
+        return p;
+    }
+
+    /// The first target whose collapse passes, or kDead.
+    std::uint32_t tryCollapse(std::uint32_t a, const Plan& p) const {
+        std::vector<std::array<Coord, 4>> fresh;
+        for (std::uint8_t ti = 0; ti < p.count; ++ti) {
+            const std::uint32_t b = p.targets[ti];
+            fresh.clear();
+            bool ok = true;
+            for (std::uint32_t k = start[a]; k < start[a + 1] && ok; ++k) {
+                const auto& t = m.tets[star[k]];
+                if (t[0] == b || t[1] == b || t[2] == b || t[3] == b) continue;
+                std::array<Coord, 4> c;
+                for (int i = 0; i < 4; ++i)
+                    c[std::size_t(i)] = m.points[t[std::size_t(i)] == a ? b : t[std::size_t(i)]];
+                ok = orient(c[0], c[1], c[2], c[3]) > 0;
+                fresh.push_back(c);
+            }
+            if (!ok) continue;
+            // The new tet that holds a first: its sample there is the one most likely missed.
+            const Coord& pa = m.points[a];
+            for (std::size_t f = 0; f < fresh.size(); ++f) {
+                const auto& c = fresh[f];
+                if (orient(pa, c[1], c[2], c[3]) >= 0 && orient(c[0], pa, c[2], c[3]) >= 0 &&
+                    orient(c[0], c[1], pa, c[3]) >= 0 && orient(c[0], c[1], c[2], pa) >= 0) {
+                    std::swap(fresh[0], fresh[f]);
+                    break;
+                }
+            }
+            for (const auto& c : fresh)
+                if (!tetOk(c)) {
+                    ok = false;
+                    break;
+                }
+            if (ok) return b;
+        }
+        return kDead;
+    }
+
+    Stats run() {
+        Stats s;
+        s.tetsBefore = m.tets.size();
+        const std::size_t n = m.points.size();
+        // dirty: to be tried (its star changed since it last failed). Priorities order the
+        // round's candidates and may be stale (a neighbour's collapse changed the star): the
+        // chosen ones are planned afresh before they are tried.
+        std::vector<std::uint8_t> dirty(n, 1), stale(n, 0), used(m.tets.size(), 0);
+        std::vector<Plan> plans(n);
+        buildStars();
+        kinds.resize(n);
+        parallelFor(
+            0, std::int64_t(n), 1024,
+            [&](std::int64_t b, std::int64_t e) {
+                for (std::int64_t v = b; v < e; ++v) {
+                    kinds[std::size_t(v)] = classify(std::uint32_t(v));
+                    plans[std::size_t(v)] = plan(std::uint32_t(v));
+                }
+            },
+            o.threads);
+        for (; s.rounds < o.maxRounds; ++s.rounds) {
+            if (s.rounds > 0) buildStars();
+            std::vector<std::uint32_t> cand;
+            for (std::uint32_t v = 0; v < n; ++v)
+                if (dirty[v] && start[v + 1] > start[v]) cand.push_back(v);
+            if (cand.empty()) break;
+            std::vector<std::uint32_t> order;
+            for (std::uint32_t i = 0; i < cand.size(); ++i) {
+                if (plans[cand[i]].count == 0 && !stale[cand[i]])
+                    dirty[cand[i]] = 0;
+                else
+                    order.push_back(i);
+            }
+            if (order.empty()) break;
+            std::sort(order.begin(), order.end(), [&](std::uint32_t l, std::uint32_t r) {
+                const double pl = plans[cand[l]].priority, pr = plans[cand[r]].priority;
+                return pl != pr ? pl < pr : cand[l] < cand[r];
+            });
+            // Tet-disjoint stars: no tet holds two of the chosen vertices, so their collapses
+            // touch disjoint tets and meet only in faces both keep.
+            std::vector<std::uint32_t> chosen;
+            for (std::uint32_t i : order) {
+                const std::uint32_t a = cand[i];
+                bool free = true;
+                for (std::uint32_t k = start[a]; k < start[a + 1] && free; ++k)
+                    free = !used[star[k]];
+                if (!free) continue;
+                for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) used[star[k]] = 1;
+                chosen.push_back(i);
+            }
+            std::vector<std::uint32_t> onto(chosen.size(), kDead);
+            parallelFor(
+                0, std::int64_t(chosen.size()), 8,
+                [&](std::int64_t b, std::int64_t e) {
+                    for (std::int64_t i = b; i < e; ++i) {
+                        const std::uint32_t v = cand[chosen[std::size_t(i)]];
+                        if (stale[v]) plans[v] = plan(v);
+                        stale[v] = 0;
+                        onto[std::size_t(i)] = tryCollapse(v, plans[v]);
+                    }
+                },
+                o.threads);
+            for (std::size_t i = 0; i < chosen.size(); ++i) {
+                const std::uint32_t a = cand[chosen[i]], b = onto[i];
+                for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) used[star[k]] = 0;
+                dirty[a] = 0;
+                if (b == kDead) continue;
+                ++s.collapses;
+                for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) {
+                    auto& t = m.tets[star[k]];
+                    for (std::uint32_t v : t)
+                        if (v != a) dirty[v] = stale[v] = 1;
+                    if (t[0] == b || t[1] == b || t[2] == b || t[3] == b) {
+                        t[0] = kDead;
+                        continue;
+                    }
+                    for (auto& v : t)
+                        if (v == a) v = b;
+                }
+            }
+        }
+        // Compaction: live tets in order, the points they use in order.
+        std::vector<std::uint32_t> remap(n, kDead);
+        std::size_t nt = 0, np = 0;
+        for (const auto& t : m.tets) {
+            if (t[0] == kDead) continue;
+            for (std::uint32_t v : t)
+                if (remap[v] == kDead) remap[v] = 0;
+        }
+        for (std::size_t v = 0; v < n; ++v)
+            if (remap[v] != kDead) {
+                m.points[np] = m.points[v];
+                remap[v] = std::uint32_t(np++);
+            }
+        m.points.resize(np);
+        for (const auto& t : m.tets) {
+            if (t[0] == kDead) continue;
+            m.tets[nt++] = {remap[t[0]], remap[t[1]], remap[t[2]], remap[t[3]]};
+        }
+        m.tets.resize(nt);
+        s.tetsAfter = nt;
+        return s;
+    }
+};
+
+}  // namespace
+
+Stats collapseEdges(LatticeTets& mesh, const TetTest& tetOk, const CollapseCost& cost,
+                    const Options& options) {
+    Collapser c{mesh, tetOk, cost, options, {}, {}, {}, {}};
+    return c.run();
+}
+
+}  // namespace tetcast::collapse
