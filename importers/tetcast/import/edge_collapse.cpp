@@ -136,13 +136,16 @@ struct Collapser {
         const Coord& pa = m.points[a];
         const bool boundary = kind.kind == Kind::kFlat;
         const Coord& normal = kind.normal;
-        std::vector<std::uint32_t> link;
+        // Per-thread scratch: plan and tryCollapse run millions of times.
+        thread_local std::vector<std::uint32_t> link;
+        link.clear();
         for (std::uint32_t q = start[a]; q < start[a + 1]; ++q)
             for (std::uint32_t v : m.tets[star[q]])
                 if (v != a) link.push_back(v);
         std::sort(link.begin(), link.end());
         link.erase(std::unique(link.begin(), link.end()), link.end());
-        std::vector<std::pair<double, std::uint32_t>> ranked;
+        thread_local std::vector<std::pair<double, std::uint32_t>> ranked;
+        ranked.clear();
         for (std::uint32_t b : link) {
             if (boundary) {
                 const Coord eb = minus(m.points[b], pa);
@@ -162,7 +165,7 @@ struct Collapser {
 
     /// The first target whose collapse passes, or kDead.
     std::uint32_t tryCollapse(std::uint32_t a, const Plan& p) const {
-        std::vector<std::array<Coord, 4>> fresh;
+        thread_local std::vector<std::array<Coord, 4>> fresh;
         for (std::uint8_t ti = 0; ti < p.count; ++ti) {
             const std::uint32_t b = p.targets[ti];
             fresh.clear();
