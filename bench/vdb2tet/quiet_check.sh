@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The time target of vdb2tet's adaptive mode (at most twice the voxel split's time), on a quiet
 # machine: per volume, alternating pairs (voxel split, adaptive 1%) and (voxel split, adaptive 1%
-# with the bench's transfer function), the median of the per-pair ratios of whole-process wall
-# time and of the in-process conversion time ("seconds" of --json). About 2-3 minutes.
+# with the bench's transfer function), and (voxel split, adaptive 1% --collapse on: the full
+# edge-collapse pass, beyond the default's budget), the median of the per-pair ratios of
+# whole-process wall time and of the in-process conversion time ("seconds" of --json). About 3-4
+# minutes with 3 pairs.
 #
 #   bench/vdb2tet/quiet_check.sh [build/tools/tetcast/tetcast] [mantaflow_smoke_0190.vdb] [pairs]
 set -euo pipefail
@@ -52,7 +54,8 @@ for name, vdb in vols:
                                       pts.max(0).tolist(), float(vals.min()),
                                       float(vals.max())), f)
     for label, args in (("1%", ["--tolerance", "1%"]),
-                        ("1% + TF", ["--tolerance", "1%", "--transfer-function", scene])):
+                        ("1% + TF", ["--tolerance", "1%", "--transfer-function", scene]),
+                        ("1% --collapse on", ["--tolerance", "1%", "--collapse", "on"])):
         walls, convs, tets = [], [], 0
         for _ in range(pairs):
             wv, jv = convert(vdb, ["--mode", "voxels"])

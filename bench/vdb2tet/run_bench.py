@@ -131,21 +131,26 @@ def main():
             json.dump(scene, f)
         rows.append({**vox, "volume": name, "mode": "voxels", "tf": False,
                      "ratio": 1.0, "img_max": 0.0, "img_mean": 0.0})
-        for tf in (False, True):
-            for tol in TOLERANCES:
-                out = os.path.join(tmp, "adaptive.vtu")
-                extra = base + ["--tolerance", tol]
-                if tf:
-                    extra += ["--transfer-function", scene_path]
-                r = convert(a.tool, vdb, out, a.repeats, extra)
-                s = dict(scene, mesh=out)
-                imax, imean = image_error(render(a.tool, s, tmp, "ada"), ref)
-                rows.append({**r, "volume": name, "mode": f"adaptive {tol}", "tf": tf,
-                             "ratio": vox["tets"] / r["tets"], "img_max": imax,
-                             "img_mean": imean,
-                             "time_ratio": r["seconds"] / vox["seconds"],
-                             "cpu_ratio": r["cpu_seconds"] / vox["cpu_seconds"],
-                             "rss_ratio": r["peak_rss_mib"] / vox["peak_rss_mib"]})
+        # The default (auto: budgeted edge collapses without a TF, none with one), then the
+        # full collapse pass at 1% (--collapse on).
+        runs = [(tf, tol, []) for tf in (False, True) for tol in TOLERANCES]
+        runs.append((False, "1%", ["--collapse", "on"]))
+        for tf, tol, more in runs:
+            out = os.path.join(tmp, "adaptive.vtu")
+            extra = base + ["--tolerance", tol] + more
+            if tf:
+                extra += ["--transfer-function", scene_path]
+            r = convert(a.tool, vdb, out, a.repeats, extra)
+            s = dict(scene, mesh=out)
+            imax, imean = image_error(render(a.tool, s, tmp, "ada"), ref)
+            rows.append({**r, "volume": name,
+                         "mode": f"adaptive {tol}" + (" collapse on" if more else ""),
+                         "tf": tf,
+                         "ratio": vox["tets"] / r["tets"], "img_max": imax,
+                         "img_mean": imean,
+                         "time_ratio": r["seconds"] / vox["seconds"],
+                         "cpu_ratio": r["cpu_seconds"] / vox["cpu_seconds"],
+                         "rss_ratio": r["peak_rss_mib"] / vox["peak_rss_mib"]})
         print(f"done {name}", file=sys.stderr, flush=True)
     print("| volume | mode | TF | tets | voxels/this | max sample err | samples over | "
           "time s | x voxels' | CPU s | x voxels' | peak RSS MiB | x voxels' | image max "
@@ -169,7 +174,7 @@ def main():
         for name in dict.fromkeys(r["volume"] for r in rows):
             for tf, mk in ((False, "o-"), (True, "s--")):
                 sel = [r for r in rows if r["volume"] == name and r["tf"] == tf
-                       and r["mode"] != "voxels"]
+                       and r["mode"] != "voxels" and "collapse on" not in r["mode"]]
                 ax.plot([r["tets"] for r in sel], [max(r["img_max"], 1e-6) for r in sel], mk,
                         label=f"{name}{' + TF' if tf else ''}")
         ax.axhline(1 / 255, color="k", lw=0.8, ls=":")

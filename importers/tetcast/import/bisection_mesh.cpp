@@ -1074,10 +1074,10 @@ collapse::Stats BisectionMesh::collapse(const collapse::Options& options) {
             for (std::int64_t i = b; i < e; ++i) {
                 std::array<std::uint32_t, 4> q;
                 for (int c = 0; c < 4; ++c)
-                    q[std::size_t(c)] = std::uint32_t(
-                        std::lower_bound(keys.begin(), keys.end(),
-                                         tets[std::size_t(i)][std::size_t(c)]) -
-                        keys.begin());
+                    q[std::size_t(c)] =
+                        std::uint32_t(std::lower_bound(keys.begin(), keys.end(),
+                                                       tets[std::size_t(i)][std::size_t(c)]) -
+                                      keys.begin());
                 if (collapse::orient(lt.points[q[0]], lt.points[q[1]], lt.points[q[2]],
                                      lt.points[q[3]]) < 0)
                     std::swap(q[2], q[3]);
@@ -1105,7 +1105,15 @@ collapse::Stats BisectionMesh::collapse(const collapse::Options& options) {
         }
         return worst;
     };
-    auto ok = [&m](const std::array<Pt, 4>& c) { return m.withinTolerance(c); };
+    // A unimodular lattice tet (6 x its volume one voxel cubed; 8 in half voxels) holds no
+    // lattice point but its corners, which interpolate exactly: only the measure between the
+    // samples has anything to test there.
+    const collapse::Wide unimodular = collapse::Wide(m.unit * m.unit * m.unit);
+    auto ok = [&m, unimodular](const std::array<Pt, 4>& c) {
+        if (!m.tolerance.interpolant && collapse::orient(c[0], c[1], c[2], c[3]) == unimodular)
+            return true;
+        return m.withinTolerance(c);
+    };
     collapse::Options o = options;
     if (o.threads == 0) o.threads = m.threads;
     const collapse::Stats s = collapse::collapseEdges(lt, ok, cost, o);

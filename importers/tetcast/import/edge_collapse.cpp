@@ -164,7 +164,7 @@ struct Collapser {
     }
 
     /// The first target whose collapse passes, or kDead.
-    std::uint32_t tryCollapse(std::uint32_t a, const Plan& p) const {
+    std::uint32_t tryCollapse(std::uint32_t a, const Plan& p, std::uint32_t& tests) const {
         thread_local std::vector<std::array<Coord, 4>> fresh;
         for (std::uint8_t ti = 0; ti < p.count; ++ti) {
             const std::uint32_t b = p.targets[ti];
@@ -191,7 +191,7 @@ struct Collapser {
                 }
             }
             for (const auto& c : fresh)
-                if (!tetOk(c)) {
+                if (++tests, !tetOk(c)) {
                     ok = false;
                     break;
                 }
@@ -220,7 +220,13 @@ struct Collapser {
                 }
             },
             o.threads);
+        s.work = n;
         for (; s.rounds < o.maxRounds; ++s.rounds) {
+            // The budget is checked between rounds, whose work does not depend on the threads.
+            if (o.maxWork != 0 && s.work >= o.maxWork) {
+                s.budgetSpent = true;
+                break;
+            }
             if (s.rounds > 0) buildStars();
             std::vector<std::uint32_t> cand;
             for (std::uint32_t v = 0; v < n; ++v)
@@ -250,19 +256,23 @@ struct Collapser {
                 for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) used[star[k]] = 1;
                 chosen.push_back(i);
             }
-            std::vector<std::uint32_t> onto(chosen.size(), kDead);
+            std::vector<std::uint32_t> onto(chosen.size(), kDead), tests(chosen.size(), 0);
             parallelFor(
                 0, std::int64_t(chosen.size()), 8,
                 [&](std::int64_t b, std::int64_t e) {
                     for (std::int64_t i = b; i < e; ++i) {
                         const std::uint32_t v = cand[chosen[std::size_t(i)]];
-                        if (stale[v]) plans[v] = plan(v);
+                        if (stale[v]) {
+                            plans[v] = plan(v);
+                            tests[std::size_t(i)] = 1;
+                        }
                         stale[v] = 0;
-                        onto[std::size_t(i)] = tryCollapse(v, plans[v]);
+                        onto[std::size_t(i)] = tryCollapse(v, plans[v], tests[std::size_t(i)]);
                     }
                 },
                 o.threads);
             for (std::size_t i = 0; i < chosen.size(); ++i) {
+                s.work += tests[i];
                 const std::uint32_t a = cand[chosen[i]], b = onto[i];
                 for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) used[star[k]] = 0;
                 dirty[a] = 0;

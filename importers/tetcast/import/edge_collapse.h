@@ -41,6 +41,8 @@ struct Options {
     int maxRounds = 400;
     /// Targets tried per vertex and round, cheapest first (at most 32).
     int maxTargets = 32;
+    /// Work budget (vertex plans and tet tests; 0 = none): no round starts once it is spent.
+    std::size_t maxWork = 0;
     int threads = 0;
 };
 
@@ -49,6 +51,8 @@ struct Stats {
     std::size_t tetsBefore = 0;
     std::size_t tetsAfter = 0;
     int rounds = 0;
+    std::size_t work = 0;      ///< Vertex plans and tet tests made.
+    bool budgetSpent = false;  ///< Stopped by Options::maxWork, not for want of collapses.
 };
 
 /// Whether a candidate tet (corners in the mesh's coordinates, positively oriented) is good

@@ -52,6 +52,7 @@ nlohmann::json VdbToTetReport::toJson() const {
             {"collapses", collapses},
             {"collapse_rounds", collapseRounds},
             {"collapse_seconds", collapseSeconds},
+            {"collapse_budget_spent", collapseBudgetSpent},
             {"tetgen_runs", tetgenRuns},
             {"volume", volume},
             {"max_error", maxError},
@@ -293,16 +294,21 @@ TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToT
     rep.fiveSplitCubes = tree->fiveSplitCubes();
     rep.bisectionTets = tree->size();
     // Auto: without a transfer function (with one, the measure between the samples makes the
-    // pass several times the voxel split's time).
+    // pass several times the voxel split's time), and on a work budget of one unit (a vertex
+    // plan or a tet test) per bisection tet, which keeps the conversion within about twice the
+    // voxel split's time; On: to the end.
     const bool collapse = o.collapse == VdbToTetOptions::Collapse::On ||
                           (o.collapse == VdbToTetOptions::Collapse::Auto && !tol.tf);
     if (collapse) {
         const auto t0 = std::chrono::steady_clock::now();
         collapse::Options co;
         co.threads = o.threads;
+        if (o.collapse == VdbToTetOptions::Collapse::Auto)
+            co.maxWork = std::size_t(o.collapseBudget * double(rep.bisectionTets)) + 1;
         const collapse::Stats cs = tree->collapse(co);
         rep.collapses = cs.collapses;
         rep.collapseRounds = cs.rounds;
+        rep.collapseBudgetSpent = cs.budgetSpent;
         rep.collapseSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
@@ -317,6 +323,7 @@ TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToT
         rep.collapses = 0;
         rep.collapseRounds = 0;
         rep.collapseSeconds = 0.0;
+        rep.collapseBudgetSpent = false;
         return voxelSplit(region, r, o, grids, bank, progress);
     }
     BisectionParts parts = tree->build();

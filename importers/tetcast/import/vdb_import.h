@@ -82,9 +82,12 @@ struct VdbToTetOptions {
     /// Cells boundary: decimate the bisection mesh by edge collapses onto its own lattice
     /// vertices (edge_collapse.h), within the same tolerance: long tets where the field is
     /// linear along them (a soft shell, smoke's sheets). Auto: without a transfer function
-    /// (with one, the measure between the samples makes the pass slow). Off: the bisection
-    /// mesh as it is.
+    /// (with one, the measure between the samples makes the pass slow), on a work budget of
+    /// collapseBudget units (vertex plans, tet tests) per bisection tet, which keeps the
+    /// conversion within about twice the voxel split's time. On: every collapse there is, with
+    /// or without a transfer function. Off: the bisection mesh as it is.
     enum class Collapse { Auto, On, Off } collapse = Collapse::Auto;
+    double collapseBudget = 1.0;
     /// Surface boundary: random interior points per tet for its repair passes.
     int errorSamplesPerTet = 8;
     /// Surface boundary: extra TetGen runs that add points where the error exceeds the tolerance.
@@ -136,6 +139,8 @@ struct VdbToTetReport {
     std::size_t collapses = 0;
     int collapseRounds = 0;
     double collapseSeconds = 0.0;
+    /// Auto's work budget stopped the collapses (`--collapse on` would make more).
+    bool collapseBudgetSpent = false;
     /// Tets `--mode voxels` makes of this region (the most an adaptive mesh has).
     std::size_t voxelSplitTets = 0;
     std::size_t tets = 0;
