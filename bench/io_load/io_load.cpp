@@ -1,7 +1,7 @@
 // Times readMesh on a ~3.8M-tet box grid (86^3 cubes, 6 tets each) written in several
 // encodings, on 1 and on 2 threads (alternating, the file in the page cache): MB/s of the file
 // and the per-pair ratio of the two. Usage: bench_io_load [cubes per side = 86]
-// [scratch dir = /tmp] [runs = 5]
+// [scratch dir = /tmp] [runs = 5] [only the formats whose name contains this, e.g. zlib]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     const int n = argc > 1 ? std::atoi(argv[1]) : 86;
     const std::string dir = argc > 2 ? argv[2] : "/tmp";
     const int runs = argc > 3 ? std::atoi(argv[3]) : 5;
+    const std::string only = argc > 4 ? argv[4] : "";
 
     TetMesh mesh = makeBoxGrid(n, n, n, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
     addPointField(mesh, "scalar", [](const Vec3d& p) { return p.x * p.y + p.z; });
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
         "| MB/s, 1 thread | MB/s, 2 threads | 2 threads / 1 (median of pairs) |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const Case& c : cases) {
+        if (std::string(c.name).find(only) == std::string::npos) continue;
         const std::string path = dir + "/" + c.file;
         auto t0 = std::chrono::steady_clock::now();
         writeMesh(mesh, path, c.options);

@@ -2,7 +2,8 @@
 // CPU seconds (all threads) and minor page faults of each, so a step's cost can be read on a
 // loaded machine (CPU) and its fresh memory seen (faults).
 //
-//   bench_first_image SCENE.json OUT.exr [threads = scene's]
+//   bench_first_image SCENE.json OUT.exr [threads = scene's (0)] [separate: validation on the
+//   file's order, then mortonOrder, as before the fused path]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -14,6 +15,7 @@
 #include <tetcast/render/exr_io.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/render/scene.h>
+#include <tetcast/tet/detail/validate_and_order.h>
 #include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/validation.h>
@@ -57,13 +59,14 @@ struct Phases {
 int main(int argc, char** argv) {
     using namespace tetcast;
     if (argc < 3) {
-        std::fprintf(stderr, "usage: bench_first_image SCENE.json OUT.exr [threads]\n");
+        std::fprintf(stderr, "usage: bench_first_image SCENE.json OUT.exr [threads] [separate]\n");
         return 2;
     }
     reuseFreedMemory();
     try {
         Scene scene = loadScene(argv[1]);
-        if (argc > 3) scene.render.threads = std::stoi(argv[3]);
+        if (argc > 3 && std::stoi(argv[3]) > 0) scene.render.threads = std::stoi(argv[3]);
+        const bool separate = argc > 4 && std::string(argv[4]) == "separate";
         const int threads = scene.render.threads;
         Phases ph;
         TetMesh mesh = readMesh(scene.meshPath(scene.firstFrame));
@@ -72,11 +75,19 @@ int main(int argc, char** argv) {
         vo.name = scene.meshPath(scene.firstFrame);
         vo.threads = threads;
         TetAdjacency adjacency;
-        const ValidationReport report = validateMesh(mesh, vo, nullptr, &adjacency);
-        ph.step("validate+topo");
-        std::printf("  (faces %.3f s wall)\n", report.faceSeconds);
-        mortonOrder(mesh, &adjacency, threads);
-        ph.step("reorder");
+        ValidationReport report;
+        if (separate) {  // validation on the file's order, then the reorder (as before)
+            report = validateMesh(mesh, vo, nullptr, &adjacency);
+            ph.step("validate+topo");
+            std::printf("  (faces %.3f s wall)\n", report.faceSeconds);
+            mortonOrder(mesh, &adjacency, threads);
+            ph.step("reorder");
+        } else {  // as prepareMesh
+            detail::ValidateAndOrderTimes times;
+            report = detail::validateAndMortonOrder(mesh, vo, adjacency, &times);
+            ph.step("validate+order");
+            std::printf("  (order %.3f s, faces %.3f s wall)\n", times.order, times.faces);
+        }
         const bool positive = report.zeroVolume == 0 && report.nonFinitePoints == 0;
         Renderer renderer(mesh, std::move(adjacency),
                           positive ? Renderer::Orientation::AllPositive

@@ -4,7 +4,8 @@
 // the peak resident memory of a validation beyond the mesh (the kernel's high-water mark, reset
 // through /proc/self/clear_refs before it). Prints a markdown table.
 // Usage: bench_topology [max_tets (default 40000000)] [min_tets (default 0)] [runs (default:
-// 9, 7, 5, 3 by size)] [topology: 1 (default) or 0 to skip buildTopology].
+// 9, 7, 5, 3 by size)] [topology: 1 (default) or 0 to skip buildTopology] [order: file (default)
+// or morton: the grid in Morton order first, as prepareMesh matches it].
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +18,7 @@
 
 #include <tetcast/core/memory.h>
 #include <tetcast/tet/generators.h>
+#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/topology.h>
 #include <tetcast/tet/validation.h>
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
     const double minTets = argc > 2 ? std::atof(argv[2]) : 0.0;
     const int runsOverride = argc > 3 ? std::atoi(argv[3]) : 0;
     const bool withTopology = argc > 4 ? std::atoi(argv[4]) != 0 : true;
+    const bool morton = argc > 5 && std::string(argv[5]) == "morton";
     struct Size {
         int n;     // cubes per axis (6 tets each)
         int runs;  // timed runs per thread count
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
         if (6.0 * s.n * s.n * s.n < minTets) continue;
         const int runs = runsOverride > 0 ? runsOverride : s.runs;
         TetMesh mesh = makeBoxGrid(s.n, s.n, s.n, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+        if (morton) mortonOrder(mesh);
         const double nt = double(mesh.numTets());
         {
             // Untimed: the heap's first large blocks cost page faults, the later runs reuse them.

@@ -1,13 +1,16 @@
 // Half-face matching by lowest vertex, partitioned so each partition is sorted in cache.
 //
-// 1. Count (per fixed block of tets, per partition of 2^shift consecutive vertex ids) the
-//    half-faces whose face has its lowest vertex in the partition. A vertex id out of range
-//    stops everything here.
-// 2. Scan the counts partition-major and scatter each half-face's code there: 4 bytes a
-//    half-face, the only large scratch.
-// 3. Each partition (a few thousand half-faces) on its own: re-read its tets, bucket the
-//    half-faces by lowest vertex, sort each bucket (a few dozen) by face and code, pair.
-// The order of codes within a partition depends on nothing but the mesh (blocks are fixed),
+// A face's lowest vertex is its tet's lowest (three faces) or second lowest (the face
+// opposite the lowest), so a tet has faces in one or two partitions of 2^shift consecutive
+// vertex ids: the partitions of those two vertices.
+// 1. Count (per fixed block of tets, per partition) the tets with a face whose lowest vertex
+//    is in the partition. A vertex id out of range stops everything here.
+// 2. Scan the counts partition-major and scatter each tet's id to its one or two partitions:
+//    4 bytes a tet and partition, the only large scratch (4 to 8 bytes a tet).
+// 3. Each partition (a few thousand half-faces) on its own: re-read its tets, bucket their
+//    half-faces in the partition by lowest vertex, sort each bucket (a few dozen) by face and
+//    code, pair.
+// The order of ids within a partition depends on nothing but the mesh (blocks are fixed),
 // and every bucket is fully sorted anyway, so the result is the same for any thread count.
 #include <tetcast/tet/detail/face_matching.h>
 
@@ -27,6 +30,7 @@ namespace tetcast::detail {
 namespace {
 
 constexpr std::uint32_t kBoundary = 0xffffffffu;
+constexpr std::uint32_t kEmpty = 0xffffffffu;
 // About 16 bytes of partition state a half-face: 8192 of them stay in a 256 KiB L2 share.
 constexpr std::int64_t kDefaultPartition = 8192;
 
@@ -114,7 +118,9 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
                         continue;
                     }
                     const Tet s = sortedTet(q);
-                    for (int k = 0; k < 4; ++k) ++row[lowOf(q, s, k) >> shift];
+                    const std::int64_t p0 = s[0] >> shift, p1 = s[1] >> shift;
+                    ++row[p0];
+                    if (p1 != p0) ++row[p1];
                 }
             }
         },
@@ -152,8 +158,9 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
             }
         },
         threads);
-    std::unique_ptr<std::uint32_t[]> codes(new std::uint32_t[std::size_t(total)]);
-    adviseHugePages(codes.get(), std::size_t(total) * sizeof(std::uint32_t));
+    const std::uint64_t listed = partStart[std::size_t(np)];
+    std::unique_ptr<std::uint32_t[]> ids(new std::uint32_t[std::size_t(listed)]);
+    adviseHugePages(ids.get(), std::size_t(listed) * sizeof(std::uint32_t));
     parallelFor(
         0, nb, 1,
         [&](std::int64_t bb, std::int64_t be) {
@@ -161,11 +168,10 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
                 std::uint32_t* cursor = counts.get() + blk * np;
                 for (std::int64_t t = blk * blockTets, te = std::min(nt, t + blockTets); t < te;
                      ++t) {
-                    const Tet q = tetAt(t);
-                    const Tet s = sortedTet(q);
-                    const std::uint32_t c0 = std::uint32_t(t) * 4u;
-                    for (int k = 0; k < 4; ++k)
-                        codes[cursor[lowOf(q, s, k) >> shift]++] = c0 + std::uint32_t(k);
+                    const Tet s = sortedTet(tetAt(t));
+                    const std::int64_t p0 = s[0] >> shift, p1 = s[1] >> shift;
+                    ids[cursor[p0]++] = std::uint32_t(t);
+                    if (p1 != p0) ids[cursor[p1]++] = std::uint32_t(t);
                 }
             }
         },
@@ -183,7 +189,7 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
         0, np, std::max<std::int64_t>(1, (std::int64_t(1) << 16) / target),
         [&](std::int64_t pb, std::int64_t pe) {
             std::vector<Entry> entries, sorted;
-            std::vector<std::uint32_t> rel, start;
+            std::vector<std::uint32_t> rel, start, slots, mate;
             std::int64_t nf = 0, nbf = 0;
             std::int64_t dup = FaceMatchResult::kNone;
             std::int64_t badVertex = FaceMatchResult::kNone;
@@ -194,23 +200,79 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
                 const std::int64_t nvp = std::min(partVertices, nv - base);
                 const std::uint64_t c0 = partStart[std::size_t(p)],
                                     c1 = partStart[std::size_t(p) + 1];
-                const std::size_t n = std::size_t(c1 - c0);
-                if (n == 0) continue;
-                entries.resize(n);
-                sorted.resize(n);
-                rel.resize(n);
+                if (c1 == c0) continue;
+                entries.resize(std::size_t(c1 - c0) * 4);
+                rel.resize(entries.size());
                 start.assign(std::size_t(nvp) + 1, 0);
-                for (std::size_t i = 0; i < n; ++i) {
-                    const std::uint32_t c = codes[c0 + i];
-                    const Tet q = tetAt(std::int64_t(c >> 2));
-                    const int k = int(c & 3u);
-                    const Triangle f = sortedFace(q, sortedTet(q), k);
-                    const auto r = std::uint32_t(f[0] - base);
-                    rel[i] = r;
-                    ++start[r + 1];
-                    entries[i] = {std::uint64_t(std::uint32_t(f[1])) << 32 | std::uint32_t(f[2]), c,
-                                  q[std::size_t(k)]};
+                std::size_t n = 0;
+                for (std::uint64_t i = c0; i < c1; ++i) {
+                    const std::uint32_t t = ids[i];
+                    const Tet q = tetAt(std::int64_t(t));
+                    const Tet s = sortedTet(q);
+                    for (int k = 0; k < 4; ++k) {
+                        const Index low = lowOf(q, s, k);
+                        if ((low >> shift) != p) continue;
+                        const Triangle f = sortedFace(q, s, k);
+                        const auto r = std::uint32_t(f[0] - base);
+                        rel[n] = r;
+                        ++start[r + 1];
+                        entries[n++] = {std::uint64_t(std::uint32_t(f[1])) << 32 |
+                                            std::uint32_t(f[2]),
+                                        t * 4u + std::uint32_t(k), q[std::size_t(k)]};
+                    }
                 }
+                // Pair the half-faces through a small hash table of faces (in L2): no sort.
+                // A face of three or more tets (an error, to be reported from the lowest
+                // one) takes the sorted path below.
+                int bits = 4;
+                while ((std::size_t(1) << bits) < 2 * n) ++bits;
+                const std::size_t mask = (std::size_t(1) << bits) - 1;
+                slots.assign(mask + 1, kEmpty);
+                mate.assign(n, kEmpty);
+                bool overShared = false;
+                for (std::size_t i = 0; i < n && !overShared; ++i) {
+                    const std::uint64_t key = entries[i].key;
+                    std::size_t h = std::size_t(
+                        ((key ^ (std::uint64_t(rel[i]) * 0xff51afd7ed558ccdULL)) *
+                         0x9e3779b97f4a7c15ULL) >>
+                        (64 - bits));
+                    for (;; h = (h + 1) & mask) {
+                        const std::uint32_t o = slots[h];
+                        if (o == kEmpty) {
+                            slots[h] = std::uint32_t(i);
+                            break;
+                        }
+                        if (entries[o].key == key && rel[o] == rel[i]) {
+                            if (mate[o] != kEmpty) overShared = true;
+                            mate[o] = std::uint32_t(i);
+                            mate[i] = o;
+                            break;
+                        }
+                    }
+                }
+                if (!overShared) {
+                    for (std::size_t i = 0; i < n; ++i) {
+                        const std::uint32_t o = mate[i];
+                        if (o == kEmpty) {
+                            if (across) across[entries[i].code] = kBoundary;
+                            ++nbf;
+                            ++nf;
+                        } else if (o > i) {
+                            const Entry& x = entries[i];
+                            const Entry& y = entries[o];
+                            if (across) {
+                                across[x.code] = y.code;
+                                across[y.code] = x.code;
+                            }
+                            const std::int64_t a = x.code >> 2, b = y.code >> 2;
+                            if (findDuplicates && a != b && x.opposite == y.opposite)
+                                dup = std::min(dup, std::min(a, b) << 32 | std::max(a, b));
+                            ++nf;
+                        }
+                    }
+                    continue;
+                }
+                sorted.resize(n);
                 for (std::size_t v = 0; v < std::size_t(nvp); ++v) start[v + 1] += start[v];
                 for (std::size_t i = 0; i < n; ++i) sorted[start[rel[i]]++] = entries[i];
                 // start[v] is now the end of bucket v, the beginning of bucket v + 1.

@@ -13,6 +13,7 @@
 #include <tetcast/core/error.h>
 #include <tetcast/core/detail/huge_pages.h>
 #include <tetcast/core/parallel.h>
+#include <tetcast/tet/detail/morton_order.h>
 
 namespace tetcast {
 
@@ -21,25 +22,91 @@ namespace {
 constexpr std::int64_t kBlock = 1 << 14;
 constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
 
-// Spreads the low 21 bits of x to every third bit.
-std::uint64_t spreadBits(std::uint64_t x) {
-    x &= 0x1fffff;
-    x = (x | x << 32) & 0x1f00000000ffffULL;
-    x = (x | x << 16) & 0x1f0000ff0000ffULL;
-    x = (x | x << 8) & 0x100f00f00f00f00fULL;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-    x = (x | x << 2) & 0x1249249249249249ULL;
-    return x;
-}
-
 void atomicMin(std::atomic<std::int64_t>& slot, std::int64_t value) {
     std::int64_t cur = slot.load(std::memory_order_relaxed);
     while (value < cur && !slot.compare_exchange_weak(cur, value, std::memory_order_relaxed)) {
     }
 }
 
-// Sorts by the high 32 bits, stably: LSD radix, three passes of 11 bits, per-block counts over
-// fixed blocks. The words' low bits are distinct and ascending, so this is their full order.
+// out[newOf(t)] = map(rows[t]) for every old position t, into a fresh array that replaces
+// `rows`: the reads go in order (and a row's neighbours, which map() may look up, are near it
+// in the old order too), the one random access per row is the write.
+template <typename Row, typename NewOf, typename Map>
+void scatter(std::vector<Row>& rows, const NewOf& newOf, const Map& map, int threads) {
+    const std::int64_t n = std::int64_t(rows.size());
+    std::vector<Row> out;
+    detail::allocateHuge(out, std::size_t(n), threads);
+    parallelFor(
+        0, n, kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t t = b; t < e; ++t)
+                out[std::size_t(newOf(std::size_t(t)))] = map(rows[std::size_t(t)]);
+        },
+        threads);
+    rows = std::move(out);
+}
+
+// A field's tuples (its `components` values per row) moved as scatter moves rows.
+template <typename NewOf>
+void scatterField(ScalarField& f, const NewOf& newOf, int threads) {
+    if (f.components == 1)
+        return scatter(
+            f.values, newOf, [](double x) { return x; }, threads);
+    const std::size_t c = std::size_t(f.components);
+    const std::int64_t n = std::int64_t(f.tuples());
+    std::vector<double> out;
+    detail::allocateHuge(out, f.values.size(), threads);
+    parallelFor(
+        0, n, kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t t = b; t < e; ++t)
+                for (std::size_t k = 0; k < c; ++k)
+                    out[std::size_t(newOf(std::size_t(t))) * c + k] =
+                        f.values[std::size_t(t) * c + k];
+        },
+        threads);
+    f.values = std::move(out);
+}
+
+// out[i] = row(srcOf(i)) for every new position i, into a fresh array that replaces `rows`:
+// the writes go in order, the one random access per row is the read.
+template <typename Row, typename SrcOf, typename RowAt>
+void gather(std::vector<Row>& rows, const SrcOf& srcOf, const RowAt& row, int threads) {
+    const std::int64_t n = std::int64_t(rows.size());
+    std::vector<Row> out;
+    detail::allocateHuge(out, std::size_t(n), threads);
+    parallelFor(
+        0, n, kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i) out[std::size_t(i)] = row(srcOf(std::size_t(i)));
+        },
+        threads);
+    rows = std::move(out);
+}
+
+// A field's tuples moved as gather moves rows.
+template <typename SrcOf>
+void gatherField(ScalarField& f, const SrcOf& srcOf, int threads) {
+    const std::size_t c = std::size_t(f.components);
+    const std::int64_t n = std::int64_t(f.tuples());
+    std::vector<double> out;
+    detail::allocateHuge(out, f.values.size(), threads);
+    parallelFor(
+        0, n, kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                for (std::size_t k = 0; k < c; ++k)
+                    out[std::size_t(i) * c + k] = f.values[srcOf(std::size_t(i)) * c + k];
+        },
+        threads);
+    f.values = std::move(out);
+}
+
+}  // namespace
+
+namespace detail {
+
+// LSD radix, three passes of 11 bits, per-block counts over fixed blocks.
 void sortByHigh32(std::vector<std::uint64_t>& a, int threads) {
     const std::int64_t n = std::int64_t(a.size());
     if (n < (std::int64_t(1) << 16)) {
@@ -93,47 +160,135 @@ void sortByHigh32(std::vector<std::uint64_t>& a, int threads) {
     }
 }
 
-// out[newOf(t)] = map(rows[t]) for every old position t, into a fresh array that replaces
-// `rows`: the reads go in order (and a row's neighbours, which map() may look up, are near it
-// in the old order too), the one random access per row is the write.
-template <typename Row, typename NewOf, typename Map>
-void scatter(std::vector<Row>& rows, const NewOf& newOf, const Map& map, int threads) {
-    const std::int64_t n = std::int64_t(rows.size());
-    std::vector<Row> out;
-    detail::allocateHuge(out, std::size_t(n), threads);
+std::vector<Index> numberByFirstUse(const std::vector<Tet>& tets, std::size_t nv, int threads) {
+    const std::int64_t nt = std::int64_t(tets.size());
+    // Vertices in order of first use, block by block of new positions: the first block that
+    // uses each vertex, then each block numbers the vertices it uses first, in its order.
+    const std::int64_t nBlocks = (nt + kBlock - 1) / kBlock;
+    constexpr std::uint32_t kUnused = 0xffffffffu;
+    std::unique_ptr<std::atomic<std::uint32_t>[]> firstBlock(new std::atomic<std::uint32_t>[nv]);
+    std::vector<Index> newId(nv, kNoIndex);
     parallelFor(
-        0, n, kBlock,
+        0, std::int64_t(nv), kBlock,
         [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t t = b; t < e; ++t)
-                out[std::size_t(newOf(std::size_t(t)))] = map(rows[std::size_t(t)]);
+            for (std::int64_t v = b; v < e; ++v)
+                firstBlock[std::size_t(v)].store(kUnused, std::memory_order_relaxed);
         },
         threads);
-    rows = std::move(out);
-}
-
-// A field's tuples (its `components` values per row) moved as scatter moves rows.
-template <typename NewOf>
-void scatterField(ScalarField& f, const NewOf& newOf, int threads) {
-    if (f.components == 1)
-        return scatter(
-            f.values, newOf, [](double x) { return x; }, threads);
-    const std::size_t c = std::size_t(f.components);
-    const std::int64_t n = std::int64_t(f.tuples());
-    std::vector<double> out;
-    detail::allocateHuge(out, f.values.size(), threads);
     parallelFor(
-        0, n, kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t t = b; t < e; ++t)
-                for (std::size_t k = 0; k < c; ++k)
-                    out[std::size_t(newOf(std::size_t(t))) * c + k] =
-                        f.values[std::size_t(t) * c + k];
+        0, nBlocks, 1,
+        [&](std::int64_t bb, std::int64_t be) {
+            for (std::int64_t blk = bb; blk < be; ++blk)
+                for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
+                     i < e; ++i)
+                    for (Index v : tets[std::size_t(i)]) {
+                        std::atomic<std::uint32_t>& slot = firstBlock[std::size_t(v)];
+                        std::uint32_t cur = slot.load(std::memory_order_relaxed);
+                        while (std::uint32_t(blk) < cur &&
+                               !slot.compare_exchange_weak(cur, std::uint32_t(blk),
+                                                           std::memory_order_relaxed)) {
+                        }
+                    }
         },
         threads);
-    f.values = std::move(out);
+    std::vector<Index> blockBase(std::size_t(nBlocks) + 1, 0);
+    parallelFor(
+        0, nBlocks, 1,
+        [&](std::int64_t bb, std::int64_t be) {
+            for (std::int64_t blk = bb; blk < be; ++blk) {
+                Index local = 0;
+                for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
+                     i < e; ++i)
+                    for (Index v : tets[std::size_t(i)])
+                        if (firstBlock[std::size_t(v)].load(std::memory_order_relaxed) ==
+                                std::uint32_t(blk) &&
+                            newId[std::size_t(v)] == kNoIndex)
+                            newId[std::size_t(v)] = local++;
+                blockBase[std::size_t(blk) + 1] = local;
+            }
+        },
+        threads);
+    for (std::size_t b = 0; b < std::size_t(nBlocks); ++b) blockBase[b + 1] += blockBase[b];
+    parallelFor(
+        0, std::int64_t(nv), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t v = b; v < e; ++v) {
+                const std::uint32_t fb = firstBlock[std::size_t(v)].load(std::memory_order_relaxed);
+                if (fb != kUnused) newId[std::size_t(v)] += blockBase[fb];
+            }
+        },
+        threads);
+    {
+        Index next = blockBase[std::size_t(nBlocks)];
+        for (std::size_t v = 0; v < nv; ++v)
+            if (firstBlock[v].load(std::memory_order_relaxed) == kUnused) newId[v] = next++;
+    }
+    return newId;
 }
 
-}  // namespace
+void gatherTets(TetMesh& mesh, const std::vector<std::uint32_t>& oldOf,
+                const std::uint64_t* swapped, int threads) {
+    // Reads random, writes in order.
+    gather(
+        mesh.tets, [&](std::size_t i) { return std::size_t(oldOf[i]); },
+        [&](std::size_t t) {
+            Tet q = mesh.tets[t];
+            if (swapped && (swapped[t >> 6] >> (t & 63) & 1u)) std::swap(q[2], q[3]);
+            return q;
+        },
+        threads);
+}
+
+std::vector<Index> orderVertices(TetMesh& mesh, const std::vector<std::uint32_t>& oldOf,
+                                 int threads) {
+    const std::size_t nt = mesh.tets.size(), nv = mesh.points.size();
+    const std::vector<Index> newId = numberByFirstUse(mesh.tets, nv, threads);
+    parallelFor(
+        0, std::int64_t(nt), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                for (Index& v : mesh.tets[std::size_t(i)]) v = newId[std::size_t(v)];
+        },
+        threads);
+    auto old = [&](std::size_t i) { return std::size_t(oldOf[i]); };
+    for (auto& f : mesh.fields)
+        if (f.association == FieldAssociation::Cell) gatherField(f, old, threads);
+    auto newVertex = [&](std::size_t v) { return std::size_t(newId[v]); };
+    scatter(
+        mesh.points, newVertex, [](const Vec3d& p) { return p; }, threads);
+    for (auto& f : mesh.fields)
+        if (f.association == FieldAssociation::Point) scatterField(f, newVertex, threads);
+    return newId;
+}
+
+void undoMortonOrder(TetMesh& mesh, const std::vector<std::uint32_t>& oldOf,
+                     const std::uint64_t* swapped, const std::vector<Index>& newVertex,
+                     int threads) {
+    const std::size_t nv = mesh.points.size();
+    auto newOfVertex = [&](std::size_t v) { return std::size_t(newVertex[v]); };
+    gather(
+        mesh.points, newOfVertex, [&](std::size_t i) { return mesh.points[i]; }, threads);
+    for (auto& f : mesh.fields)
+        if (f.association == FieldAssociation::Point) gatherField(f, newOfVertex, threads);
+    std::vector<Index> oldVertex(nv);
+    for (std::size_t v = 0; v < nv; ++v) oldVertex[std::size_t(newVertex[v])] = Index(v);
+    auto old = [&](std::size_t i) { return std::size_t(oldOf[i]); };
+    scatter(
+        mesh.tets, old,
+        [&](const Tet& q) {
+            Tet r;
+            for (std::size_t k = 0; k < 4; ++k) r[k] = oldVertex[std::size_t(q[k])];
+            return r;
+        },
+        threads);
+    if (swapped)
+        for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+            if (swapped[t >> 6] >> (t & 63) & 1u) std::swap(mesh.tets[t][2], mesh.tets[t][3]);
+    for (auto& f : mesh.fields)
+        if (f.association == FieldAssociation::Cell) scatterField(f, old, threads);
+}
+
+}  // namespace detail
 
 void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
     const std::size_t nt = mesh.tets.size(), nv = mesh.points.size();
@@ -175,39 +330,31 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
     Bounds3d box;
     for (const auto& p : mesh.points)
         if (isFinite(p)) box.extend(p);
-    const Vec3d extent = box.empty() ? Vec3d{1, 1, 1} : box.diagonal();
+    const detail::MortonFrame frame = detail::MortonFrame::of(box);
     std::vector<std::uint64_t> word;
     detail::allocateHuge(word, nt, threads);
     parallelFor(
         0, std::int64_t(nt), 1 << 15,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t t = b; t < e; ++t) {
-                Vec3d c{};
-                for (Index v : mesh.tets[std::size_t(t)]) c += mesh.points[std::size_t(v)];
-                c = c * 0.25;
-                std::uint64_t code = 0;
-                for (int a = 0; a < 3; ++a) {
-                    const auto ax = std::size_t(a);
-                    const double rel = extent[ax] > 0 ? (c[ax] - box.lo[ax]) / extent[ax] : 0.0;
-                    // NaN and out-of-range centroids clamp to the lattice.
-                    const double q = std::isnan(rel) ? 0.0 : std::clamp(rel, 0.0, 1.0) * 2097151.0;
-                    code |= spreadBits(std::uint64_t(q)) << a;
-                }
-                word[std::size_t(t)] = (code >> 31) << 32 | std::uint64_t(t);
+                const Tet& q = mesh.tets[std::size_t(t)];
+                word[std::size_t(t)] = detail::mortonWord(
+                    mesh.points[std::size_t(q[0])], mesh.points[std::size_t(q[1])],
+                    mesh.points[std::size_t(q[2])], mesh.points[std::size_t(q[3])], frame,
+                    std::uint64_t(t));
             }
         },
         threads);
-    sortByHigh32(word, threads);
+    detail::sortByHigh32(word, threads);
     // The new id of each old tet (4 bytes a tet: the sorted words go before the scatters, so
     // they hold no more than one array beside the mesh and the adjacency).
-    constexpr std::uint64_t kId = (std::uint64_t(1) << 30) - 1;
     std::vector<std::uint32_t> newIdOf;
     detail::allocateHuge(newIdOf, nt, threads);
     parallelFor(
         0, std::int64_t(nt), kBlock,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t i = b; i < e; ++i)
-                newIdOf[std::size_t(word[std::size_t(i)] & kId)] = std::uint32_t(i);
+                newIdOf[std::size_t(word[std::size_t(i)] & detail::kMortonId)] = std::uint32_t(i);
         },
         threads);
     std::vector<std::uint64_t>().swap(word);
@@ -235,68 +382,7 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
     scatter(
         mesh.tets, newOf, [](const Tet& t) { return t; }, threads);
 
-    // Vertices in order of first use, block by block of new positions: the first block that
-    // uses each vertex, then each block numbers the vertices it uses first, in its order.
-    const std::int64_t nBlocks = (std::int64_t(nt) + kBlock - 1) / kBlock;
-    constexpr std::uint32_t kUnused = 0xffffffffu;
-    std::unique_ptr<std::atomic<std::uint32_t>[]> firstBlock(new std::atomic<std::uint32_t>[nv]);
-    std::vector<Index> newId(nv, kNoIndex);
-    parallelFor(
-        0, std::int64_t(nv), kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t v = b; v < e; ++v)
-                firstBlock[std::size_t(v)].store(kUnused, std::memory_order_relaxed);
-        },
-        threads);
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk)
-                for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
-                     i < e; ++i)
-                    for (Index v : mesh.tets[std::size_t(i)]) {
-                        std::atomic<std::uint32_t>& slot = firstBlock[std::size_t(v)];
-                        std::uint32_t cur = slot.load(std::memory_order_relaxed);
-                        while (std::uint32_t(blk) < cur &&
-                               !slot.compare_exchange_weak(cur, std::uint32_t(blk),
-                                                           std::memory_order_relaxed)) {
-                        }
-                    }
-        },
-        threads);
-    std::vector<Index> blockBase(std::size_t(nBlocks) + 1, 0);
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk) {
-                Index local = 0;
-                for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
-                     i < e; ++i)
-                    for (Index v : mesh.tets[std::size_t(i)])
-                        if (firstBlock[std::size_t(v)].load(std::memory_order_relaxed) ==
-                                std::uint32_t(blk) &&
-                            newId[std::size_t(v)] == kNoIndex)
-                            newId[std::size_t(v)] = local++;
-                blockBase[std::size_t(blk) + 1] = local;
-            }
-        },
-        threads);
-    for (std::size_t b = 0; b < std::size_t(nBlocks); ++b) blockBase[b + 1] += blockBase[b];
-    parallelFor(
-        0, std::int64_t(nv), kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t v = b; v < e; ++v) {
-                const std::uint32_t fb = firstBlock[std::size_t(v)].load(std::memory_order_relaxed);
-                if (fb != kUnused) newId[std::size_t(v)] += blockBase[fb];
-            }
-        },
-        threads);
-    {
-        Index next = blockBase[std::size_t(nBlocks)];
-        for (std::size_t v = 0; v < nv; ++v)
-            if (firstBlock[v].load(std::memory_order_relaxed) == kUnused) newId[v] = next++;
-    }
-    firstBlock.reset();
+    const std::vector<Index> newId = detail::numberByFirstUse(mesh.tets, nv, threads);
     // Every array into its new order, one at a time.
     parallelFor(
         0, std::int64_t(nt), kBlock,

@@ -13,6 +13,9 @@
 #include <tetcast/core/parallel.h>
 
 #include <tetcast/tet/detail/face_matching.h>
+#include <tetcast/tet/detail/morton_order.h>
+#include <tetcast/tet/detail/validate_and_order.h>
+#include <tetcast/tet/mesh_reorder.h>
 
 namespace tetcast {
 
@@ -77,11 +80,9 @@ const char* associationText(FieldAssociation a) {
     return a == FieldAssociation::Point ? "vertex" : "tet";
 }
 
-}  // namespace
-
-ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, Topology* topology,
-                              TetAdjacency* adjacency) {
-    const std::string name = options.name.empty() ? std::string("mesh") : options.name;
+// The checks before the tets': sizes, field value counts, non-finite coordinates and values.
+ValidationReport checkFieldsAndPoints(const TetMesh& mesh, const ValidationOptions& options,
+                                      const std::string& name) {
     const int threads = options.threads;
     const std::int64_t nv = std::int64_t(mesh.points.size());
     const std::int64_t nt = std::int64_t(mesh.tets.size());
@@ -129,25 +130,47 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
         report.nonFiniteValues += countWhere(n, threads, bad);
     }
 
-    // One pass over the tets: vertex ids in range and distinct, then the orientation by the
-    // exact predicate, in fixed blocks so the first offender and the zero-volume list are the
-    // same for any thread count. An inverted tet is only marked here: the mesh changes once
-    // every check has passed, so the messages show the file's tets.
+    return report;
+}
+
+struct BlockResult {
+    std::size_t inverted = 0, zero = 0;
+    std::int64_t firstInverted = kNone, firstBad = kNone;
+    std::vector<Index> zeroTets;
+};
+
+// What the pass over the tets found, per fixed block.
+struct TetChecks {
+    std::vector<BlockResult> blocks;
+    std::vector<std::uint64_t> swapBits;  // inverted tets (with fixOrientation)
+    std::size_t inverted = 0;
+};
+
+// One pass over the tets: vertex ids in range and distinct, then the orientation by the
+// exact predicate, in fixed blocks so the first offender and the zero-volume list are the
+// same for any thread count. An inverted tet is only marked here: the mesh changes once
+// every check has passed, so the messages show the file's tets. With `words`, each tet's
+// Morton sort word (morton_order.h) of the tet as it will be after the fix, from the points
+// the orientation reads anyway. Throws on an id out of range or repeated.
+TetChecks checkTets(const TetMesh& mesh, const ValidationOptions& options, const std::string& name,
+                    const ValidationReport& report, const detail::MortonFrame* frame,
+                    std::uint64_t* words) {
+    const int threads = options.threads;
+    const std::int64_t nv = std::int64_t(mesh.points.size());
+    const std::int64_t nt = std::int64_t(mesh.tets.size());
     std::vector<std::uint8_t> finitePoint;
     if (report.nonFinitePoints > 0) {
         finitePoint.resize(std::size_t(nv));
         for (std::int64_t i = 0; i < nv; ++i)
             finitePoint[std::size_t(i)] = isFinite(mesh.points[std::size_t(i)]);
     }
-    struct BlockResult {
-        std::size_t inverted = 0, zero = 0;
-        std::int64_t firstInverted = kNone, firstBad = kNone;
-        std::vector<Index> zeroTets;
-    };
     static_assert(kBlock % 64 == 0, "a block owns whole words of the swap bits");
     const std::int64_t nBlocks = (nt + kBlock - 1) / kBlock;
-    std::vector<BlockResult> blocks(static_cast<std::size_t>(nBlocks));
-    std::vector<std::uint64_t> swapBits(std::size_t((nt + 63) / 64), 0);
+    TetChecks out;
+    std::vector<BlockResult>& blocks = out.blocks;
+    std::vector<std::uint64_t>& swapBits = out.swapBits;
+    blocks.resize(std::size_t(nBlocks));
+    swapBits.assign(std::size_t((nt + 63) / 64), 0);
     std::atomic<bool> anyBad{false};
     parallelFor(
         0, nBlocks, 1,
@@ -172,9 +195,15 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
                         !(finitePoint[std::size_t(q[0])] && finitePoint[std::size_t(q[1])] &&
                           finitePoint[std::size_t(q[2])] && finitePoint[std::size_t(q[3])]))
                         continue;
-                    const int s = orient3dSign(
-                        mesh.points[std::size_t(q[0])], mesh.points[std::size_t(q[1])],
-                        mesh.points[std::size_t(q[2])], mesh.points[std::size_t(q[3])]);
+                    const Vec3d& p0 = mesh.points[std::size_t(q[0])];
+                    const Vec3d& p1 = mesh.points[std::size_t(q[1])];
+                    const Vec3d& p2 = mesh.points[std::size_t(q[2])];
+                    const Vec3d& p3 = mesh.points[std::size_t(q[3])];
+                    const int s = orient3dSign(p0, p1, p2, p3);
+                    if (words)
+                        words[t] = s < 0 && options.fixOrientation
+                                       ? detail::mortonWord(p0, p1, p3, p2, *frame, std::uint64_t(t))
+                                       : detail::mortonWord(p0, p1, p2, p3, *frame, std::uint64_t(t));
                     if (s < 0) {
                         if (r.firstInverted == kNone) r.firstInverted = t;
                         if (options.fixOrientation)
@@ -202,8 +231,23 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
                     fail<ValueError>(name, ": tet ", t, " repeats vertex ", q[std::size_t(i)], " ",
                                      tetText(q));
     }
-    std::size_t inverted = 0;
-    for (const auto& r : blocks) inverted += r.inverted;
+    for (const auto& r : blocks) out.inverted += r.inverted;
+    return out;
+}
+
+}  // namespace
+
+ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, Topology* topology,
+                              TetAdjacency* adjacency) {
+    const std::string name = options.name.empty() ? std::string("mesh") : options.name;
+    const int threads = options.threads;
+    const std::int64_t nv = std::int64_t(mesh.points.size());
+    const std::int64_t nt = std::int64_t(mesh.tets.size());
+    ValidationReport report = checkFieldsAndPoints(mesh, options, name);
+    TetChecks checks = checkTets(mesh, options, name, report, nullptr, nullptr);
+    const std::vector<BlockResult>& blocks = checks.blocks;
+    std::vector<std::uint64_t>& swapBits = checks.swapBits;
+    const std::size_t inverted = checks.inverted;
 
     // Duplicate tets (they share all four faces) and faces of more than two tets, in one
     // matching of the half-faces, of the tets as they will be after the fix.
@@ -260,3 +304,119 @@ ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options, T
 }
 
 }  // namespace tetcast
+
+namespace tetcast::detail {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The bounds of the points (all finite), per fixed block, the blocks merged in order.
+Bounds3d pointBounds(const std::vector<Vec3d>& points, int threads) {
+    const std::int64_t n = std::int64_t(points.size());
+    const std::int64_t nBlocks = (n + (kBlock << 2) - 1) / (kBlock << 2);
+    std::vector<Bounds3d> part(static_cast<std::size_t>(nBlocks));
+    parallelFor(
+        0, nBlocks, 1,
+        [&](std::int64_t bb, std::int64_t be) {
+            for (std::int64_t blk = bb; blk < be; ++blk) {
+                Bounds3d b;
+                for (std::int64_t i = blk * (kBlock << 2), e = std::min(n, i + (kBlock << 2));
+                     i < e; ++i)
+                    b.extend(points[std::size_t(i)]);
+                part[std::size_t(blk)] = b;
+            }
+        },
+        threads);
+    Bounds3d box;
+    for (const Bounds3d& b : part) box.extend(b);
+    return box;
+}
+
+}  // namespace
+
+ValidationReport validateAndMortonOrder(TetMesh& mesh, const ValidationOptions& options,
+                                        TetAdjacency& adjacency, ValidateAndOrderTimes* times) {
+    const int threads = options.threads;
+    const std::int64_t nt = std::int64_t(mesh.tets.size());
+    auto filePath = [&] {
+        ValidationReport r = validateMesh(mesh, options, nullptr, &adjacency);
+        auto t0 = std::chrono::steady_clock::now();
+        mortonOrder(mesh, &adjacency, threads);
+        if (times) {
+            times->faces = r.faceSeconds;
+            times->order = secondsSince(t0);
+        }
+        return r;
+    };
+    if (options.checkFolds || nt == 0 || nt > TetAdjacency::kMaxTets ||
+        std::int64_t(mesh.points.size()) > kMaxElements)
+        return filePath();
+    const std::string name = options.name.empty() ? std::string("mesh") : options.name;
+    ValidationReport report = checkFieldsAndPoints(mesh, options, name);
+    if (report.nonFinitePoints > 0) return filePath();
+    const MortonFrame frame = MortonFrame::of(pointBounds(mesh.points, threads));
+    // The heap's order matters here (fresh pages cost a fault and a clear each): the map first,
+    // then the words and the sort's buffer side by side, which together leave the hole the
+    // tets' new array takes; the old tets' place is then the adjacency's.
+    std::vector<std::uint32_t> oldOf;
+    allocateHuge(oldOf, std::size_t(nt), threads);
+    std::vector<std::uint64_t> words;
+    allocateHuge(words, std::size_t(nt), threads);
+    TetChecks checks = checkTets(mesh, options, name, report, &frame, words.data());
+    // An inverted tet is an error then, reported after any face error: as the file's path.
+    if (!options.fixOrientation && checks.inverted > 0) {
+        std::vector<std::uint64_t>().swap(words);
+        std::vector<std::uint32_t>().swap(oldOf);
+        return filePath();
+    }
+
+    auto t0 = std::chrono::steady_clock::now();
+    sortByHigh32(words, threads);
+    parallelFor(
+        0, nt, kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                oldOf[std::size_t(i)] = std::uint32_t(words[std::size_t(i)] & kMortonId);
+        },
+        threads);
+    std::vector<std::uint64_t>().swap(words);
+    const std::uint64_t* swapped = checks.inverted > 0 ? checks.swapBits.data() : nullptr;
+    gatherTets(mesh, oldOf, swapped, threads);
+    TetAdjacency adj;
+    allocateHuge(adj.across, std::size_t(nt), threads);
+    const std::vector<Index> newVertex = orderVertices(mesh, oldOf, threads);
+    const double orderSeconds = secondsSince(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    FaceMatchOptions match;
+    match.findDuplicates = true;
+    const FaceMatchResult m = matchFaces(mesh, threads, match, adj.across[0].data());
+    if (m.duplicateA != kNone || !m.sharedFace.empty()) {
+        // A face error names the file's tets and vertices: back to the file's order.
+        adj = TetAdjacency{};
+        undoMortonOrder(mesh, oldOf, swapped, newVertex, threads);
+        std::vector<std::uint32_t>().swap(oldOf);
+        return filePath();
+    }
+    std::vector<std::uint32_t>().swap(oldOf);
+    adj.numFaces = m.numFaces;
+    adj.numBoundaryFaces = m.numBoundaryFaces;
+    for (const auto& r : checks.blocks) {
+        report.invertedFixed += r.inverted;
+        report.zeroVolume += r.zero;
+        for (Index t : r.zeroTets)
+            if (report.zeroVolumeTets.size() < kMaxListed) report.zeroVolumeTets.push_back(t);
+    }
+    adjacency = std::move(adj);
+    report.faceSeconds = secondsSince(t0);
+    if (times) {
+        times->faces = report.faceSeconds;
+        times->order = orderSeconds;
+    }
+    return report;
+}
+
+}  // namespace tetcast::detail
