@@ -1,4 +1,4 @@
-// Half-face matching by lowest vertex, partitioned so each partition is sorted in cache.
+// Half-face matching by lowest vertex, partitioned so each partition is matched in cache.
 //
 // A face's lowest vertex is its tet's lowest (three faces) or second lowest (the face
 // opposite the lowest), so a tet has faces in one or two partitions of 2^shift consecutive
@@ -7,11 +7,13 @@
 //    is in the partition. A vertex id out of range stops everything here.
 // 2. Scan the counts partition-major and scatter each tet's id to its one or two partitions:
 //    4 bytes a tet and partition, the only large scratch (4 to 8 bytes a tet).
-// 3. Each partition (a few thousand half-faces) on its own: re-read its tets, bucket their
-//    half-faces in the partition by lowest vertex, sort each bucket (a few dozen) by face and
-//    code, pair.
-// The order of ids within a partition depends on nothing but the mesh (blocks are fixed),
-// and every bucket is fully sorted anyway, so the result is the same for any thread count.
+// 3. Each partition (a few thousand half-faces) on its own: re-read its tets, pair their
+//    half-faces in the partition through a hash table of faces (in L2). Where a face has three
+//    or more (an error, reported from the lowest such face), bucket the half-faces by lowest
+//    vertex and sort each bucket (a few dozen) by face and code instead.
+// The pairs do not depend on the order of the half-faces, and the order of ids within a
+// partition depends on nothing but the mesh (blocks are fixed), so the result is the same for
+// any thread count.
 #include <tetcast/tet/detail/face_matching.h>
 
 #include <algorithm>

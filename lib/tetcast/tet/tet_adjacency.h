@@ -37,8 +37,8 @@ struct TetAdjacency {
 };
 
 /// Builds the adjacency. `threads` as in parallelFor; the result is the same for any thread
-/// count. Memory beyond the result: 16 bytes per tet (a code per half-face, bucketed by the
-/// face's lowest vertex) and under a byte per tet of counts. The lowest vertices are cut into
+/// count. Memory beyond the result: 4 to 8 bytes per tet (the tet's id in the partitions of
+/// its faces' lowest vertices) and under a byte per tet of counts. The lowest vertices are cut into
 /// partitions of about `sliceHalfFaces` half-faces on average (0: a default that fits in the L2
 /// cache), each matched on its own.
 /// @throws ValueError naming the face and its tets if a face is shared by more than two tets,

@@ -66,8 +66,8 @@ struct ValidationReport {
 /// Validates `mesh` in place (see the file comment). When `topology` or `adjacency` is given
 /// it receives that connectivity of the fixed mesh (so it is built once), and the face check is
 /// done regardless of `options.checkFaces`. The checks of the tets (ids, orientation) take
-/// one pass; duplicate tets and over-shared faces one matching of the half-faces (16 bytes a
-/// tet of scratch, freed on return); the mesh changes (orientation fixes) only when every
+/// one pass; duplicate tets and over-shared faces one matching of the half-faces (4 to 8
+/// bytes a tet of scratch, freed on return); the mesh changes (orientation fixes) only when every
 /// check has passed.
 /// @throws ValueError naming the file, the element and the problem.
 ValidationReport validateMesh(TetMesh& mesh, const ValidationOptions& options = {},

@@ -1,7 +1,7 @@
 #pragma once
 /// @file face_matching.h
 /// @brief Internal: pairs the half-faces of a TetMesh (the work behind buildAdjacency and the
-/// face checks of validateMesh), in parallel, with 16 bytes a tet of scratch.
+/// face checks of validateMesh), in parallel, with 4 to 8 bytes a tet of scratch.
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -40,8 +40,9 @@ struct FaceMatchResult {
 /// most 2^30 - 1 tets and 2^31 - 1 vertices.
 ///
 /// The half-faces are bucketed by their lowest vertex: a count per (tet block, partition of
-/// vertex ids), a scatter of the codes (4 bytes a half-face) into partition order, then each
-/// partition, small enough for the L2 cache, is sorted by vertex and face on its own.
+/// vertex ids), a scatter of the tets' ids into the one or two partitions of their faces'
+/// lowest vertices, then each partition, small enough for the L2 cache, pairs its half-faces
+/// through a hash table of its faces (sorted by vertex and face where one has three tets).
 FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOptions& options,
                            std::uint32_t* across);
 
