@@ -2,8 +2,9 @@
 // CPU seconds (all threads) and minor page faults of each, so a step's cost can be read on a
 // loaded machine (CPU) and its fresh memory seen (faults).
 //
-//   bench_first_image SCENE.json OUT.exr [threads = scene's (0)] [separate: validation on the
-//   file's order, then mortonOrder, as before the fused path]
+//   bench_first_image SCENE.json OUT.exr [threads = scene's (0)] [fused: validation, Morton
+//   order, then the faces matched on the ordered mesh (detail::validateAndMortonOrder), instead
+//   of prepareMesh's validation on the file's order then the reorder]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -59,14 +60,14 @@ struct Phases {
 int main(int argc, char** argv) {
     using namespace tetcast;
     if (argc < 3) {
-        std::fprintf(stderr, "usage: bench_first_image SCENE.json OUT.exr [threads] [separate]\n");
+        std::fprintf(stderr, "usage: bench_first_image SCENE.json OUT.exr [threads] [fused]\n");
         return 2;
     }
     reuseFreedMemory();
     try {
         Scene scene = loadScene(argv[1]);
         if (argc > 3 && std::stoi(argv[3]) > 0) scene.render.threads = std::stoi(argv[3]);
-        const bool separate = argc > 4 && std::string(argv[4]) == "separate";
+        const bool fused = argc > 4 && std::string(argv[4]) == "fused";
         const int threads = scene.render.threads;
         Phases ph;
         TetMesh mesh = readMesh(scene.meshPath(scene.firstFrame));
@@ -76,13 +77,13 @@ int main(int argc, char** argv) {
         vo.threads = threads;
         TetAdjacency adjacency;
         ValidationReport report;
-        if (separate) {  // validation on the file's order, then the reorder (as before)
+        if (!fused) {  // as prepareMesh: validation on the file's order, then the reorder
             report = validateMesh(mesh, vo, nullptr, &adjacency);
             ph.step("validate+topo");
             std::printf("  (faces %.3f s wall)\n", report.faceSeconds);
             mortonOrder(mesh, &adjacency, threads);
             ph.step("reorder");
-        } else {  // as prepareMesh
+        } else {  // the faces matched in Morton order (validate_and_order.h)
             detail::ValidateAndOrderTimes times;
             report = detail::validateAndMortonOrder(mesh, vo, adjacency, &times);
             ph.step("validate+order");

@@ -4,7 +4,7 @@
 #include <utility>
 
 #include <tetcast/core/error.h>
-#include <tetcast/tet/detail/validate_and_order.h>
+#include <tetcast/tet/mesh_reorder.h>
 
 namespace tetcast {
 
@@ -21,20 +21,17 @@ PreparedMesh prepareMesh(TetMesh& mesh, const PrepareOptions& options) {
     ValidationOptions vo;
     vo.name = options.name;
     vo.threads = options.threads;
-    // Errors name the file's elements, so the order comes after validation's checks of the tets;
-    // the faces are matched in the new order (validate_and_order.h), which the renderer walks.
+    // Errors name the file's elements, so the order comes after validation (and renumbers the
+    // adjacency validation built); the renderer walks the mesh in that order.
     auto t0 = std::chrono::steady_clock::now();
+    p.validation = validateMesh(mesh, vo, nullptr, &p.adjacency);
+    const double checked = secondsSince(t0);
+    p.topologySeconds = p.validation.faceSeconds;
+    p.validateSeconds = checked - p.validation.faceSeconds;
     if (options.reorder) {
-        detail::ValidateAndOrderTimes times;
-        p.validation = detail::validateAndMortonOrder(mesh, vo, p.adjacency, &times);
-        const double all = secondsSince(t0);
-        p.topologySeconds = times.faces;
-        p.reorderSeconds = times.order;
-        p.validateSeconds = all - times.faces - times.order;
-    } else {
-        p.validation = validateMesh(mesh, vo, nullptr, &p.adjacency);
-        p.topologySeconds = p.validation.faceSeconds;
-        p.validateSeconds = secondsSince(t0) - p.validation.faceSeconds;
+        t0 = std::chrono::steady_clock::now();
+        mortonOrder(mesh, &p.adjacency, options.threads);
+        p.reorderSeconds = secondsSince(t0);
     }
     if (!options.buildRenderer) return p;
     t0 = std::chrono::steady_clock::now();

@@ -1,9 +1,13 @@
 #pragma once
 /// @file validate_and_order.h
-/// @brief Internal: validateMesh (with the adjacency) and mortonOrder in one, for prepareMesh:
-/// the same mesh, adjacency, report and messages, but the faces are matched on the mesh in its
-/// Morton order (the matching's reads and writes near each other, no adjacency to renumber)
-/// and the sort keys come from validation's pass over the tets.
+/// @brief Internal: validateMesh (with the adjacency) and mortonOrder in one: the same mesh,
+/// adjacency, report and messages, but the faces are matched on the mesh in its Morton order
+/// (no adjacency to renumber) and the sort keys come from validation's pass over the tets.
+///
+/// Not prepareMesh's path: on box grids, whose file order already suits the matching (vertex
+/// ids follow the tets), matching in Morton order costs more than the adjacency's renumbering
+/// saves (docs/time-to-first-image.md has the figures). bench_first_image's `fused` mode runs
+/// it, for meshes whose file order is far from that (e.g. TetGen's).
 #include <tetcast/tet/tet_adjacency.h>
 #include <tetcast/tet/tet_mesh.h>
 #include <tetcast/tet/validation.h>
