@@ -331,6 +331,11 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
     for (const auto& p : mesh.points)
         if (isFinite(p)) box.extend(p);
     const detail::MortonFrame frame = detail::MortonFrame::of(box);
+    // The new id of each old tet (4 bytes a tet), allocated before the words and the sort's
+    // buffer so that those two lie side by side and leave one hole, which the first scatter's
+    // new array then takes (fresh pages cost a fault and a clear each).
+    std::vector<std::uint32_t> newIdOf;
+    detail::allocateHuge(newIdOf, nt, threads);
     std::vector<std::uint64_t> word;
     detail::allocateHuge(word, nt, threads);
     parallelFor(
@@ -346,10 +351,8 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
         },
         threads);
     detail::sortByHigh32(word, threads);
-    // The new id of each old tet (4 bytes a tet: the sorted words go before the scatters, so
-    // they hold no more than one array beside the mesh and the adjacency).
-    std::vector<std::uint32_t> newIdOf;
-    detail::allocateHuge(newIdOf, nt, threads);
+    // The sorted words go before the scatters, so they hold no more than one array beside the
+    // mesh and the adjacency.
     parallelFor(
         0, std::int64_t(nt), kBlock,
         [&](std::int64_t b, std::int64_t e) {
