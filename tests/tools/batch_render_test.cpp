@@ -304,12 +304,14 @@ TEST(BatchRender, ErrorsLeaveNoOutput) {
     r = runTool("render " + sp + " -o " + dir + "/still.exr --quiet");
     EXPECT_NE(r.exitCode, 0);
     EXPECT_NE(r.out.find("nope"), std::string::npos) << r.out;
-    // Every frame of a sequence failing: non-zero, all listed, nothing written.
+    // Every frame of a sequence failing: non-zero, all listed, the summary naming the scene,
+    // nothing written (no statistics either: they would describe no frame).
     scene["field"] = "nope";
     writeScene(dir, scene);
-    r = runTool("render " + sp + " -o " + dir + "/seq.####.exr --quiet");
+    r = runTool("render " + sp + " -o " + dir + "/seq.####.exr --quiet --stats " + dir +
+                "/stats.json --preview " + dir + "/seq.####.png");
     EXPECT_NE(r.exitCode, 0);
-    EXPECT_NE(r.out.find("2 of 2 frames failed: 1, 2"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("scene.json: 2 of 2 frames failed: 1, 2"), std::string::npos) << r.out;
     EXPECT_EQ(listDir(dir), (std::set<std::string>{"box.vtu", "scene.json"}));
 }
 

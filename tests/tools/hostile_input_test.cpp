@@ -177,6 +177,17 @@ TEST(HostileInput, AMissingFieldNamesTheSceneAndTheMesh) {
     d.expectRefused(s, "box.vtu: field 'nope' is not in the mesh");
 }
 
+TEST(HostileInput, AStillsMissingOrUnreadableMeshNamesTheSceneAndTheMesh) {
+    const SceneDir d;
+    json s = baseScene();
+    s["mesh"] = "missing.vtu";
+    d.expectRefused(s, "scene.json: " + d.dir + "/missing.vtu: cannot open");
+    s["mesh"] = ".";
+    d.expectRefused(s, "unknown mesh file extension");
+    s["mesh"] = "box.####.vtu";
+    d.expectRefused(s, "box.0001.vtu: cannot open");
+}
+
 TEST(HostileInput, ImagesBeyondTheMemoryLimitFailAtOnceWithAnEstimate) {
     const SceneDir d;
     json s = baseScene();
@@ -452,6 +463,30 @@ TEST(HostileInput, AFailedNodeWriteLeavesNoEle) {
     const RunResult r = runTool("mesh2tet " + dir + "/t.off " + dir + "/out.node --quiet");
     expectCleanFailure(r, "out.node", "directory");
     EXPECT_FALSE(fs::exists(dir + "/out.ele"));
+}
+
+TEST(HostileInput, Mesh2TetAndVdb2TetBoundsNameTheOption) {
+    const std::string dir = freshDir();
+    writeText(dir + "/t.off",
+              "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+    const auto mesh2tet = [&](const std::string& opts) {
+        return runTool("mesh2tet " + dir + "/t.off " + dir + "/out.node --quiet " + opts);
+    };
+    expectCleanFailure(mesh2tet("--max-volume nan"), "--max-volume", "must be > 0");
+    expectCleanFailure(mesh2tet("--max-volume inf"), "--max-volume", "must be > 0");
+    expectCleanFailure(mesh2tet("--max-volume -1"), "--max-volume", "must be > 0");
+    expectCleanFailure(mesh2tet("--quality nan"), "--quality", ">= 1");
+    expectCleanFailure(mesh2tet("--quality 0.5"), "--quality", ">= 1");
+    expectCleanFailure(mesh2tet("--target-tets -1"), "--target-tets", "must be > 0");
+    EXPECT_EQ(listDir(dir), (std::set<std::string>{"t.off"}));
+    RunResult r = runTool("example-vdb " + dir + "/s.vdb --kind sphere");
+    if (r.exitCode != 0) GTEST_SKIP() << "tetcast built without the VDB importer";
+    // A size_t option would otherwise read "-1" as 2^64 - 1 (no cap at all).
+    for (const char* v : {"-1", "-2147483648", "0"}) {
+        r = runTool("vdb2tet " + dir + "/s.vdb " + dir + "/s.vtu --quiet --max-tets " + v);
+        expectCleanFailure(r, "--max-tets", "must be >= 1");
+        EXPECT_FALSE(fs::exists(dir + "/s.vtu"));
+    }
 }
 
 int deadPid() {

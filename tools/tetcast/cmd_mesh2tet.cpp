@@ -118,6 +118,13 @@ void checkOptions(const Mesh2TetOptions& opt) {
     if (ext != ".vtu" && ext != ".vtk" && ext != ".node" && ext != ".ele")
         fail<ValueError>(opt.output, ": unknown output format '", ext,
                          "' (expected .vtu, .vtk, .node or .ele)");
+    // The library's checks again, naming the options (and refusing inf, which TetGen cannot take).
+    if (opt.quality != 0 && !(opt.quality >= 1 && std::isfinite(opt.quality)))
+        fail<ValueError>("--quality ", opt.quality, ": must be a radius-edge ratio >= 1");
+    if (!(opt.maxVolume >= 0 && std::isfinite(opt.maxVolume)))
+        fail<ValueError>("--max-volume ", opt.maxVolume, ": must be > 0 (0: no bound)");
+    if (opt.targetTets < 0)
+        fail<ValueError>("--target-tets ", opt.targetTets, ": must be > 0 (0: no target)");
     if (!opt.grids.empty() && opt.sampleVdb.empty())
         fail<ValueError>("--grids needs --sample FILE.vdb");
 }

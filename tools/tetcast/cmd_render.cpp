@@ -259,7 +259,16 @@ void run(const RenderCmdOptions& o) {
             }
         }
         try {
-            loadMesh(lm, scene.meshPath(frame), scene.render.threads);
+            try {
+                loadMesh(lm, scene.meshPath(frame), scene.render.threads);
+            } catch (const IoError& e) {
+                // A still's one line names the scene too (a sequence's summary line does).
+                if (sequence) throw;
+                fail<IoError>(o.scene, ": ", e.what());
+            } catch (const ValueError& e) {
+                if (sequence) throw;
+                fail<ValueError>(o.scene, ": ", e.what());
+            }
             RenderSettings settings = RenderSettings::fromScene(scene, k);
             settings.interrupted = [] { return gInterrupted.load(std::memory_order_relaxed); };
             RenderStats stats;
@@ -340,7 +349,9 @@ void run(const RenderCmdOptions& o) {
         statsJson = frameStats[0];
     else
         statsJson = {{"frames", frameStats}, {"failed", failures.size()}, {"skipped", skipped}};
-    if (!o.stats.empty()) {
+    // Statistics of a run that rendered (or kept) nothing would be an output of a failure.
+    const bool anyFrame = !frameStats.empty() || skipped > 0;
+    if (!o.stats.empty() && anyFrame) {
         try {
             writeBytesAtomically(o.stats, statsJson.dump(2) + "\n");
         } catch (const std::exception&) {
@@ -363,7 +374,7 @@ void run(const RenderCmdOptions& o) {
     if (!failures.empty()) {
         std::string list;
         for (const auto& f : failures) list += (list.empty() ? "" : ", ") + std::to_string(f.first);
-        fail<Error>(failures.size(), " of ", last - first + 1, " frames failed: ", list);
+        fail<Error>(o.scene, ": ", failures.size(), " of ", last - first + 1, " frames failed: ", list);
     }
 }
 

@@ -69,7 +69,9 @@ void finish(const MpiRenderJob& job, const nlohmann::json& frameStats,
     else
         statsJson = {{"frames", frameStats}, {"failed", failures.size()}, {"skipped", skipped}};
     statsJson["mpi"] = {{"ranks", ranks}, {"mode", mode}};
-    if (!job.stats.empty()) writeBytesAtomically(job.stats, statsJson.dump(2) + "\n");
+    // Statistics of a run that rendered (or kept) nothing would be an output of a failure.
+    if (!job.stats.empty() && (!frameStats.empty() || skipped > 0))
+        writeBytesAtomically(job.stats, statsJson.dump(2) + "\n");
     if (job.json) std::printf("%s\n", statsJson.dump(2).c_str());
     if (!job.quiet && !job.json && !sequence && frameStats.size() == 1) {
         const auto& s = frameStats[0];
@@ -84,7 +86,8 @@ void finish(const MpiRenderJob& job, const nlohmann::json& frameStats,
         if (!sequence) throw Error(failures[0].second);
         std::string list;
         for (const auto& f : failures) list += (list.empty() ? "" : ", ") + std::to_string(f.first);
-        fail<Error>(failures.size(), " of ", job.last - job.first + 1, " frames failed: ", list);
+        fail<Error>(job.scene.sourcePath, ": ", failures.size(), " of ", job.last - job.first + 1,
+                    " frames failed: ", list);
     }
 }
 

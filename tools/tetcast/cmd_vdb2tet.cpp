@@ -32,7 +32,7 @@ struct Vdb2TetArgs {
     std::optional<double> iso, cutoff;
     std::string tolerance = "1%";
     std::string transferFunction;
-    std::size_t maxTets = 2'000'000;
+    long long maxTets = 2'000'000;  // signed: a size_t option would take "-1" as 2^64 - 1
     double adaptivity = 0.0;
     std::string mode = "adaptive";
     std::string boundary = "auto";
@@ -71,7 +71,8 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
     o.cutoff = a.cutoff;
     o.tolerance = parseVdbTolerance(a.tolerance);
     if (!a.transferFunction.empty()) loadTransferFunction(a.transferFunction, o);
-    o.maxTets = a.maxTets;
+    if (a.maxTets < 1) fail<ValueError>("--max-tets ", a.maxTets, ": must be >= 1");
+    o.maxTets = std::size_t(a.maxTets);
     o.adaptivity = a.adaptivity;
     o.collapse = a.collapse == "on"    ? VdbToTetOptions::Collapse::On
                  : a.collapse == "off" ? VdbToTetOptions::Collapse::Off
