@@ -24,6 +24,7 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/io/mesh_io.h>
+#include <tetcast/render/exr_io.h>
 #include <tetcast/render/scene.h>
 #include <tetcast/render/scene_limits.h>
 #include <tetcast/tet/generators.h>
@@ -418,10 +419,15 @@ TEST(HostileInput, SigintStopsARenderCleanly) {
     json j = baseScene();
     j["image"] = {{"width", 3000}, {"height", 3000}};
     writeText(dir + "/scene.json", j.dump());
-    // The tool loads the mesh and renders for seconds; the signal comes after 0.5 s.
+    // The tool loads the mesh and renders for seconds; the signal comes once its handler is
+    // installed (SigCgt has SIGINT's bit), not after a fixed delay: a background job starts
+    // with SIGINT ignored, so a signal before the handler would be lost on a loaded machine.
     const RunResult r = tetcast::test::runCommand(
         "cd " + dir + " && (\"" + std::string(TETCAST_TOOL) +
-        "\" render scene.json -o out.exr --preview out.png --stats s.json & p=$!; sleep 0.5; "
+        "\" render scene.json -o out.exr --preview out.png --stats s.json & p=$!; "
+        "while kill -0 $p 2>/dev/null; do "
+        "c=$(sed -n 's/^SigCgt:[[:space:]]*//p' /proc/$p/status 2>/dev/null); "
+        "[ -n \"$c\" ] && [ $(( 0x$c & 2 )) -ne 0 ] && break; sleep 0.05; done; "
         "kill -INT $p; wait $p; echo rc=$?)");
     EXPECT_NE(r.out.find("tetcast: scene.json: interrupted; nothing written\nrc=130"),
               std::string::npos)
@@ -477,7 +483,8 @@ TEST(HostileInput, Mesh2TetAndVdb2TetBoundsNameTheOption) {
     expectCleanFailure(mesh2tet("--max-volume -1"), "--max-volume", "must be > 0");
     expectCleanFailure(mesh2tet("--quality nan"), "--quality", ">= 1");
     expectCleanFailure(mesh2tet("--quality 0.5"), "--quality", ">= 1");
-    expectCleanFailure(mesh2tet("--target-tets -1"), "--target-tets", "must be > 0");
+    expectCleanFailure(mesh2tet("--target-tets -1"), "--target-tets", "must be in 1..");
+    expectCleanFailure(mesh2tet("--target-tets 2147483647"), "--target-tets", "must be in 1..");
     EXPECT_EQ(listDir(dir), (std::set<std::string>{"t.off"}));
     RunResult r = runTool("example-vdb " + dir + "/s.vdb --kind sphere");
     if (r.exitCode != 0) GTEST_SKIP() << "tetcast built without the VDB importer";
@@ -487,6 +494,46 @@ TEST(HostileInput, Mesh2TetAndVdb2TetBoundsNameTheOption) {
         expectCleanFailure(r, "--max-tets", "must be >= 1");
         EXPECT_FALSE(fs::exists(dir + "/s.vtu"));
     }
+    for (const char* v : {"0", "-1", "nan", "abc"}) {
+        r = runTool("vdb2tet " + dir + "/s.vdb " + dir + "/s.vtu --quiet --tolerance " + v);
+        expectCleanFailure(r, std::string("--tolerance '") + v + "'", "expected a positive number");
+        EXPECT_FALSE(fs::exists(dir + "/s.vtu"));
+    }
+}
+
+TEST(HostileInput, ExrAttributeLengthsThatLieAreRefusedBeforeOpenExrAllocates) {
+    const std::string dir = freshDir();
+    Image img(7, 5);
+    writeExr(dir + "/f.exr", img, {{"tetcast:note", "abc"}});
+    ASSERT_TRUE(isCompleteExr(dir + "/f.exr", 7, 5));
+    std::string bytes;
+    {
+        std::ifstream in(dir + "/f.exr", std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const std::string attr("tetcast:note\0string\0", 20);
+    const std::size_t at = bytes.find(attr);
+    ASSERT_NE(at, std::string::npos);
+    // OpenEXR resizes a string attribute to its declared length before reading it: 1.6 GiB
+    // and 2 GiB from a file of a few hundred bytes, unless the layout check refuses first.
+    for (const std::string& len : {std::string("\x00\x00\x00\x68", 4), std::string("\xff\xff\xff\x7f"),
+                                   std::string("\xff\xff\xff\xff"), std::string("\x00\x10\x00\x00", 4)}) {
+        std::string bad = bytes;
+        bad.replace(at + attr.size(), 4, len);
+        writeText(dir + "/bad.exr", bad);
+        EXPECT_FALSE(isCompleteExr(dir + "/bad.exr", 7, 5));
+        try {
+            (void)readExr(dir + "/bad.exr");
+            ADD_FAILURE() << "read a lying attribute length";
+        } catch (const IoError& e) {
+            EXPECT_NE(std::string(e.what()).find("bad.exr: EXR attribute 'tetcast:note' (string) declares"),
+                      std::string::npos)
+                << e.what();
+        }
+    }
+    writeText(dir + "/cut.exr", bytes.substr(0, at + 5));
+    EXPECT_FALSE(isCompleteExr(dir + "/cut.exr", 7, 5));
+    EXPECT_THROW((void)readExr(dir + "/cut.exr"), IoError);
 }
 
 int deadPid() {

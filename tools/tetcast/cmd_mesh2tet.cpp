@@ -123,8 +123,9 @@ void checkOptions(const Mesh2TetOptions& opt) {
         fail<ValueError>("--quality ", opt.quality, ": must be a radius-edge ratio >= 1");
     if (!(opt.maxVolume >= 0 && std::isfinite(opt.maxVolume)))
         fail<ValueError>("--max-volume ", opt.maxVolume, ": must be > 0 (0: no bound)");
-    if (opt.targetTets < 0)
-        fail<ValueError>("--target-tets ", opt.targetTets, ": must be > 0 (0: no target)");
+    if (opt.targetTets < 0 || double(opt.targetTets) > kMaxSurfaceToTetTets)
+        fail<ValueError>("--target-tets ", opt.targetTets, ": must be in 1..", kMaxSurfaceToTetTets,
+                         " (0: no target)");
     if (!opt.grids.empty() && opt.sampleVdb.empty())
         fail<ValueError>("--grids needs --sample FILE.vdb");
 }

@@ -69,7 +69,11 @@ void runVdb2Tet(const Vdb2TetArgs& a) {
     o.sampleGrids = a.sample;
     if (a.iso) o.isoValue = *a.iso;
     o.cutoff = a.cutoff;
-    o.tolerance = parseVdbTolerance(a.tolerance);
+    try {
+        o.tolerance = parseVdbTolerance(a.tolerance);
+    } catch (const ValueError& e) {
+        fail<ValueError>("--", e.what());  // "--tolerance '0': expected ..."
+    }
     if (!a.transferFunction.empty()) loadTransferFunction(a.transferFunction, o);
     if (a.maxTets < 1) fail<ValueError>("--max-tets ", a.maxTets, ": must be >= 1");
     o.maxTets = std::size_t(a.maxTets);

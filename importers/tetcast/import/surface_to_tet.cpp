@@ -12,7 +12,7 @@ namespace tetcast {
 namespace {
 
 /// Above this many predicted tets we refuse rather than let TetGen exhaust memory.
-constexpr double kMaxPredictedTets = 2e8;
+constexpr double kMaxPredictedTets = kMaxSurfaceToTetTets;
 /// Tries of the volume bound when aiming at a tet count.
 constexpr int kTargetRuns = 6;
 

@@ -25,6 +25,9 @@
 
 namespace tetcast {
 
+/// The most tets surfaceToTet aims for or predicts (more would exhaust memory in TetGen).
+inline constexpr double kMaxSurfaceToTetTets = 2e8;
+
 struct SurfaceToTetOptions {
     /// Radius-edge ratio bound (>= 1, TetGen -q); 0 = no quality refinement.
     double quality = 0.0;

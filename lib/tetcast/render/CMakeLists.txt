@@ -1,6 +1,7 @@
 target_sources(tetcast_render PRIVATE
     camera.cpp
     exr_attributes.cpp
+    exr_header_check.cpp
     exr_io.cpp
     fragment.cpp
     integrator.cpp

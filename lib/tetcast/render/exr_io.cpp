@@ -18,6 +18,7 @@
 
 #include <tetcast/core/atomic_file.h>
 #include <tetcast/core/error.h>
+#include <tetcast/render/detail/exr_header_check.h>
 
 namespace tetcast {
 
@@ -74,6 +75,7 @@ void limitExrHeaders() {
 
 Image readExr(const std::string& path, std::map<std::string, std::string>* attributes) {
     limitExrHeaders();
+    detail::checkExrHeaderLayout(path);
     try {
         Imf::InputFile in(path.c_str());
         const Imath::Box2i dw = in.header().dataWindow();
@@ -134,6 +136,7 @@ bool isCompleteExr(const std::string& path) {
 bool isCompleteExr(const std::string& path, int width, int height) {
     limitExrHeaders();
     try {
+        detail::checkExrHeaderLayout(path);
         const Imath::Box2i dw = Imf::InputFile(path.c_str()).header().dataWindow();
         if (std::int64_t(dw.max.x) - dw.min.x + 1 != width ||
             std::int64_t(dw.max.y) - dw.min.y + 1 != height)
