@@ -554,7 +554,7 @@ def main():
         if not mine:
             continue
         rows += ["", f"{x}: each value and how it ended (refused: one line naming the "
-                 f"{'scene' if x == 'scene values' else 'option'}, exit 1, nothing left; ok: exit 0)", "",
+                 f"{'scene' if x == 'scene values' else 'option'}, exit 1..127, nothing left; ok: exit 0)", "",
                  "| case | values |", "|---|---|"]
         groups = {}
         for res in sorted(mine, key=lambda res: res[4]):

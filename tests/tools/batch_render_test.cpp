@@ -14,9 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include "support/run_command.h"
 #include "support/test_dirs.h"
-#include <nlohmann/json.hpp>
 
 #include <tetcast/io/mesh_io.h>
 #include <tetcast/render/exr_io.h>

@@ -516,8 +516,9 @@ TEST(HostileInput, ExrAttributeLengthsThatLieAreRefusedBeforeOpenExrAllocates) {
     ASSERT_NE(at, std::string::npos);
     // OpenEXR resizes a string attribute to its declared length before reading it: 1.6 GiB
     // and 2 GiB from a file of a few hundred bytes, unless the layout check refuses first.
-    for (const std::string& len : {std::string("\x00\x00\x00\x68", 4), std::string("\xff\xff\xff\x7f"),
-                                   std::string("\xff\xff\xff\xff"), std::string("\x00\x10\x00\x00", 4)}) {
+    for (const std::string& len :
+         {std::string("\x00\x00\x00\x68", 4), std::string("\xff\xff\xff\x7f"),
+          std::string("\xff\xff\xff\xff"), std::string("\x00\x10\x00\x00", 4)}) {
         std::string bad = bytes;
         bad.replace(at + attr.size(), 4, len);
         writeText(dir + "/bad.exr", bad);
@@ -526,7 +527,8 @@ TEST(HostileInput, ExrAttributeLengthsThatLieAreRefusedBeforeOpenExrAllocates) {
             (void)readExr(dir + "/bad.exr");
             ADD_FAILURE() << "read a lying attribute length";
         } catch (const IoError& e) {
-            EXPECT_NE(std::string(e.what()).find("bad.exr: EXR attribute 'tetcast:note' (string) declares"),
+            EXPECT_NE(std::string(e.what()).find(
+                          "bad.exr: EXR attribute 'tetcast:note' (string) declares"),
                       std::string::npos)
                 << e.what();
         }

@@ -120,7 +120,7 @@ void checkOptions(const Mesh2TetOptions& opt) {
                          "' (expected .vtu, .vtk, .node or .ele)");
     // The library's checks again, naming the options (and refusing inf, which TetGen cannot take).
     if (opt.quality != 0 && !(opt.quality >= 1 && std::isfinite(opt.quality)))
-        fail<ValueError>("--quality ", opt.quality, ": must be a radius-edge ratio >= 1");
+        fail<ValueError>("--quality ", opt.quality, ": quality must be >= 1 (a radius-edge ratio)");
     if (!(opt.maxVolume >= 0 && std::isfinite(opt.maxVolume)))
         fail<ValueError>("--max-volume ", opt.maxVolume, ": must be > 0 (0: no bound)");
     if (opt.targetTets < 0 || double(opt.targetTets) > kMaxSurfaceToTetTets)

@@ -374,7 +374,8 @@ void run(const RenderCmdOptions& o) {
     if (!failures.empty()) {
         std::string list;
         for (const auto& f : failures) list += (list.empty() ? "" : ", ") + std::to_string(f.first);
-        fail<Error>(o.scene, ": ", failures.size(), " of ", last - first + 1, " frames failed: ", list);
+        fail<Error>(o.scene, ": ", failures.size(), " of ", last - first + 1,
+                    " frames failed: ", list);
     }
 }
 

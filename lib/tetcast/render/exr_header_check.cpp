@@ -48,10 +48,12 @@ void checkExrHeaderLayout(const std::string& path) {
         int attributes = 0;
         for (;;) {
             if (!readName(in, name))
-                fail<IoError>(path, ": EXR header ", part, ": truncated or overlong attribute name");
+                fail<IoError>(path, ": EXR header ", part,
+                              ": truncated or overlong attribute name");
             if (name.empty()) break;  // the end of this header
             if (!readName(in, type))
-                fail<IoError>(path, ": EXR attribute '", name, "': truncated or overlong type name");
+                fail<IoError>(path, ": EXR attribute '", name,
+                              "': truncated or overlong type name");
             const std::int64_t length = std::int32_t(readU32(in));
             const std::int64_t left = size - std::int64_t(in.tellg());
             if (!in || length < 0 || length > left)
