@@ -14,6 +14,8 @@
 
 #include <tetcast/core/error.h>
 
+#include "large_allocation_guard.h"
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv);
 
@@ -42,11 +44,5 @@ void expectTypedErrors(F&& read) {
 
 /// Aborts with `what` (a broken invariant of the reader's result: a finding).
 [[noreturn]] void invariantBroken(const std::string& what);
-
-/// Third-party readers (OpenVDB) trust length fields the pre-checks cannot see: make any
-/// single allocation over `limitMiB` throw std::bad_alloc, which the adapter turns into an
-/// IoError, instead of counting it as a finding (large_allocation_guard.cpp; counted and
-/// printed at exit). 0: off (the default; over 2048 MiB is a finding).
-void containLargeAllocations(std::size_t limitMiB);
 
 }  // namespace tetcast::fuzz

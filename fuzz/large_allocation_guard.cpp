@@ -3,17 +3,19 @@
 /// limit (2048 MiB, as -rss_limit_mb / -malloc_limit_mb) is caught when it is requested,
 /// before the memory is touched: by default it aborts (a finding: a reader that allocates
 /// more than a small input can justify); over the limit of containLargeAllocations it throws
-/// std::bad_alloc instead and is counted (third-party readers, see fuzz_target.h).
+/// std::bad_alloc instead and is counted (third-party readers, and the readers' mutation test:
+/// large_allocation_guard.h).
 ///
 /// Under AddressSanitizer the replacement is compiled only where TETCAST_FUZZ_GUARD_ALWAYS is
-/// defined (the VDB harness): ASan's own operator new catches more (new/delete mismatches),
-/// and libFuzzer's -malloc_limit_mb (or ASan's max_allocation_size_mb) reports the rest.
+/// defined (the VDB harness, the readers' mutation test): ASan's own operator new catches more
+/// (new/delete mismatches), and libFuzzer's -malloc_limit_mb (or ASan's max_allocation_size_mb)
+/// reports the rest.
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
 
-#include "fuzz_target.h"
+#include "large_allocation_guard.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define TETCAST_FUZZ_ASAN 1
@@ -37,8 +39,8 @@ void reportContained() {
     const unsigned long n = gContained.load();
     if (n)
         std::fprintf(stderr,
-                     "fuzz: %lu allocation(s) over %zu MiB requested by a third-party reader were "
-                     "refused with std::bad_alloc (contained)\n",
+                     "fuzz: %lu allocation(s) over %zu MiB were refused with std::bad_alloc "
+                     "(contained)\n",
                      n, gContainBytes.load() >> 20);
 }
 

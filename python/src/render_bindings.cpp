@@ -260,9 +260,9 @@ void bindRender(pyb::module_& m) {
 Renders one frame of a scene, as `tetcast render` does.
 
 Args:
-    scene: a dict in the scene-file schema (render-model.md section 5: mesh, field, camera, image,
-        transfer_function, termination, render, frames, first_frame; numpy values are
-        accepted) or the path of a scene file.
+    scene: a dict in the scene-file schema (docs/render-model.md section 5: mesh, field,
+        camera, image, transfer_function, termination, render, frames, first_frame; numpy
+        values are accepted) or the path of a scene file.
     mesh: a TetMesh to render instead of the scene's "mesh" (which may then be left out). It
         is copied and validated; the TetMesh itself is not changed.
     frame: frame number of a sequence (first_frame + k); default the first.
@@ -273,7 +273,7 @@ Args:
 
 Returns:
     (image, stats): image is an (H, W, 4) float32 array of premultiplied R, G, B, A, row 0 at
-    the top; stats is a dict with the keys of render-model.md section 6 (rays, crossings,
+    the top; stats is a dict with the keys of docs/render-model.md section 6 (rays, crossings,
     lost_rays, ...),
     "frame", and "channels" (extra channels requested under render.aov_depth /
     render.aov_crossings, each an (H, W) float32 array).

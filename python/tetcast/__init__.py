@@ -126,7 +126,7 @@ else:
 def orbit_scene(mesh_path, field, *, count=36, radius=None, center=None, up=(0.0, 0.0, 1.0),
                 elevation_deg=20.0, fov_y=30.0, width=256, height=256, transfer_function=None,
                 bounds=None, render=None):
-    """A scene dict (render-model.md section 7) for a turntable orbit of `count` frames.
+    """A scene dict (docs/render-model.md section 7) for a turntable orbit of `count` frames.
 
     Args:
         mesh_path: the mesh file (may contain a '#' frame pattern).

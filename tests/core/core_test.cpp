@@ -74,6 +74,29 @@ TEST(BlockOffsets, CountsEachBlockAndSumsForAnyThreadCount) {
         }
 }
 
+TEST(ParallelFor, BlocksCoverTheRangeOnceWithTheirOwnBounds) {
+    for (const std::int64_t n : {std::int64_t(0), std::int64_t(1), std::int64_t(100),
+                                 std::int64_t(128), std::int64_t(10007)})
+        for (const int threads : {1, 2}) {
+            const std::int64_t nb = tetcast::blockCount(n, 64);
+            EXPECT_EQ(nb, (n + 63) / 64) << n;
+            std::vector<int> seen(std::size_t(n), 0);
+            std::vector<std::int64_t> ends(std::size_t(nb), -1);
+            tetcast::parallelForBlocks(
+                n, 64,
+                [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+                    EXPECT_EQ(b, blk * 64);
+                    EXPECT_EQ(e, std::min(n, b + 64));
+                    ends[std::size_t(blk)] = e;
+                    for (std::int64_t i = b; i < e; ++i) ++seen[std::size_t(i)];
+                },
+                threads);
+            for (std::int64_t i = 0; i < n; ++i) EXPECT_EQ(seen[std::size_t(i)], 1) << n;
+            for (std::int64_t blk = 0; blk < nb; ++blk)
+                EXPECT_EQ(ends[std::size_t(blk)], std::min(n, (blk + 1) * 64)) << n;
+        }
+}
+
 TEST(ParallelFor, EmptyAndReversedRangesCallNothing) {
     int calls = 0;
     parallelFor(5, 5, 1, [&](std::int64_t, std::int64_t) { ++calls; });

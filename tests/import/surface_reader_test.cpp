@@ -13,12 +13,9 @@
 
 using namespace tetcast;
 using tetcast::test::realSurface;
+using tetcast::test::tmpPath;
 
 namespace {
-
-std::string tmpPath(const std::string& name) {
-    return std::string(TETCAST_TEST_TMP) + "/" + name;
-}
 
 void writeText(const std::string& path, const std::string& text) {
     std::ofstream(path, std::ios::binary) << text;

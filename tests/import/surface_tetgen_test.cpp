@@ -1,5 +1,6 @@
-// The TetGen bridge: volumes, orientation, preserved boundaries, options, the refine
-// callback, point clouds and every error path (none may crash or print).
+// The TetGen bridge on generated surfaces: volumes, orientation, preserved boundaries, options,
+// the refine callback, point clouds and every error path (none may crash or print). Real
+// surfaces: surface_mesh2tet_test.cpp.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -9,46 +10,17 @@
 
 #include <tetcast/core/error.h>
 #include <tetcast/import/surface_check.h>
-#include <tetcast/import/surface_reader.h>
 #include <tetcast/import/surface_shapes.h>
 #include <tetcast/tetgen/tetgen_bridge.h>
 
 #include "surface_test_util.h"
+#include "tetgen_test_util.h"
 
 using namespace tetcast;
-using tetcast::test::boundaryFaces;
+using tetcast::test::expectFaithful;
 using tetcast::test::merged;
 using tetcast::test::nonPositiveTets;
 using tetcast::test::totalVolume;
-
-namespace {
-
-std::set<std::array<Index, 3>> sortedTriangles(const SurfaceMesh& s) {
-    std::set<std::array<Index, 3>> out;
-    for (Triangle t : s.triangles) {
-        std::sort(t.begin(), t.end());
-        out.insert(t);
-    }
-    return out;
-}
-
-/// Tetrahedralizes with the surface preserved and checks volume, orientation and boundary.
-void expectFaithful(const SurfaceMesh& s, const TetgenOptions& options, const std::string& what) {
-    const TetMesh m = tetrahedralize(s, options);
-    ASSERT_GT(m.numTets(), 0u) << what;
-    EXPECT_EQ(nonPositiveTets(m), 0u) << what;
-    const double enclosed = enclosedVolume(s);
-    EXPECT_NEAR(totalVolume(m), enclosed, 0.01 * enclosed) << what;
-    // With the surface preserved the input points come first, unchanged, and the boundary
-    // is exactly the input triangles.
-    ASSERT_GE(m.numPoints(), s.points.size()) << what;
-    for (std::size_t i = 0; i < s.points.size(); ++i) ASSERT_EQ(m.points[i], s.points[i]) << what;
-    if (options.preserveSurface) {
-        EXPECT_EQ(boundaryFaces(m), sortedTriangles(s)) << what;
-    }
-}
-
-}  // namespace
 
 TEST(TetgenBridge, GeneratedSurfaces) {
     TetgenOptions keep;
@@ -61,15 +33,6 @@ TEST(TetgenBridge, GeneratedSurfaces) {
     quality.maxVolume = 0.01;
     expectFaithful(makeIcosphere({0, 0, 0}, 1, 2), quality, "icosphere q1.5 a0.01");
     expectFaithful(makeTorus(2, 0.5, 24, 12), quality, "torus q1.5 a0.01");
-}
-
-TEST(TetgenBridge, RealMeshesKeepTheirVolume) {
-    TETCAST_REQUIRE_REAL_MESHES("knot1.off", "rotor.off", "sphere.ply");
-    TetgenOptions options;
-    options.preserveSurface = true;
-    options.radiusEdgeRatio = 2.0;
-    for (const char* name : {"knot1.off", "rotor.off", "sphere.ply"})
-        expectFaithful(test::realSurface(name), options, name);
 }
 
 TEST(TetgenBridge, MaxVolumeBoundsEveryTet) {

@@ -15,12 +15,9 @@
 #ifdef TETCAST_TOOL
 
 using namespace tetcast;
+using tetcast::test::tmpPath;
 
 namespace {
-
-std::string tmpPath(const std::string& name) {
-    return std::string(TETCAST_TEST_TMP) + "/" + name;
-}
 
 bool exists(const std::string& path) {
     return std::ifstream(path).good();

@@ -1,6 +1,7 @@
 // Seeded mutation fuzzing of every reader: truncations, byte flips, absurd numbers, wrong
 // type names, broken base64 and zlib. Each outcome must be a valid TetMesh or an IoError:
-// no crash, no other exception, no huge allocation (operator new is capped below), and
+// no crash, no other exception, no huge allocation (the fuzz harnesses' operator new,
+// large_allocation_guard.cpp, refuses one over 64 MiB: a std::bad_alloc, which fails), and
 // bounded time.
 #include <algorithm>
 #include <cctype>
@@ -8,7 +9,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <new>
 #include <random>
 #include <string>
 #include <vector>
@@ -22,31 +22,7 @@
 #include <tetcast/io/vtu_io.h>
 #include <tetcast/tet/generators.h>
 
-namespace {
-// No reader may allocate more than this for the tiny inputs here, whatever their counts say.
-constexpr std::size_t kAllocationCap = std::size_t(64) << 20;
-}  // namespace
-
-void* operator new(std::size_t n) {
-    if (n > kAllocationCap) throw std::bad_alloc();
-    if (void* p = std::malloc(n ? n : 1)) return p;
-    throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-    return operator new(n);
-}
-void operator delete(void* p) noexcept {
-    std::free(p);
-}
-void operator delete[](void* p) noexcept {
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-    std::free(p);
-}
+#include "large_allocation_guard.h"
 
 namespace tetcast {
 namespace {
@@ -200,6 +176,8 @@ std::vector<std::string> mutants(const std::string& s, std::mt19937_64& rng) {
 }
 
 TEST(MeshIoFuzz, EveryMutantGivesAMeshOrAnIoError) {
+    // No reader may allocate more than this for the tiny inputs here, whatever their counts say.
+    fuzz::containLargeAllocations(64);
     const std::vector<Seed> seeds = makeSeeds();
     ASSERT_GE(seeds.size(), 20u);
     std::size_t total = 0, valid = 0, errors = 0;

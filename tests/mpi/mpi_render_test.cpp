@@ -15,6 +15,7 @@
 #include <tetcast/mpi/image_space_render.h>
 #include <tetcast/mpi/mesh_broadcast.h>
 #include <tetcast/mpi/tile_dealer.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
 #include <tetcast/tet/mesh_reorder.h>
@@ -22,7 +23,7 @@
 #include <tetcast/tet/validation.h>
 
 #include "render/reference.h"
-#include "render/voxel_knot.h"
+#include "support/piece_grids.h"
 
 using namespace tetcast;
 
@@ -53,24 +54,14 @@ std::string writeGrid(const TetMesh& m, int pieces, const std::string& name) {
 }
 
 RenderSettings settings(const Camera& cam, const std::string& field) {
-    RenderSettings s;
-    s.camera = cam;
-    s.width = 64;
-    s.height = 50;
-    s.field = field;
-    s.transferFunction = TransferFunction(
-        {0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 2.0}, {0.9, 0.6, 0.2, 5.0}, {1.0, 1.0, 0.3, 3.0}});
+    RenderSettings s = testdata::pieceGridSettings(cam, field, 64, 50);
     s.options.threads = 1;
     return s;
 }
 
+// The whole grid prepared and rendered as one process does it (prepareMesh).
 Image singleProcess(TetMesh m, const RenderSettings& s, RenderStats* st) {
-    ValidationOptions vo;
-    TetAdjacency adj;
-    validateMesh(m, vo, nullptr, &adj);
-    mortonOrder(m, &adj);
-    Renderer r(m, std::move(adj));
-    return r.render(s, st);
+    return prepareMesh(m).renderer->render(s, st);
 }
 
 void checkGrid(const TetMesh& whole, const std::string& name) {
@@ -104,16 +95,11 @@ void checkGrid(const TetMesh& whole, const std::string& name) {
 }
 
 TEST(MpiRender, BoxPiecesGiveTheSingleProcessImage) {
-    TetMesh box = makeBoxGrid(9, 8, 7, {-1, -1, -0.6}, {1, 1, 0.6});
-    addPointField(box, "f", [](const Vec3d& q) { return 0.5 + 0.4 * std::sin(2 * q.x) * q.y; });
-    addCellField(box, "cell", [](const Vec3d& q) { return 0.5 + 0.3 * q.z; });
-    checkGrid(box, "box");
+    checkGrid(testdata::fieldBox(), "box");
 }
 
 TEST(MpiRender, KnotPiecesGiveTheSingleProcessImage) {
-    TetMesh knot = testdata::voxelKnot(24);
-    addPointField(knot, "f", [](const Vec3d& q) { return 0.5 + 0.5 * std::sin(3 * q.x) * q.y; });
-    addCellField(knot, "cell", [](const Vec3d& q) { return 0.5 + 0.4 * q.x; });
+    const TetMesh knot = testdata::fieldKnot(24);
     checkGrid(knot, "knot");
 }
 
@@ -162,11 +148,8 @@ TEST(MpiRender, OneRanksErrorIsEveryRanksError) {
 // nodeKey: -1 the real node (the image through shared memory); >= 0 stand-in nodes of the
 // ranks with equal keys (tiles dealt per node, the image gathered in messages).
 void checkImageSpace(TetMesh whole, const std::string& name, int nodeKey = -1) {
-    ValidationOptions vo;
-    TetAdjacency adj;
-    validateMesh(whole, vo, nullptr, &adj);
-    mortonOrder(whole, &adj);
-    Renderer mine(whole, std::move(adj));
+    const PreparedMesh prepared = prepareMesh(whole);
+    Renderer& mine = *prepared.renderer;
     mpi::TileDealer dealer(MPI_COMM_WORLD, nodeKey);
     for (const Camera& cam : {reftest::perspective({3.1, -2.2, 1.7}, {0, 0, 0}),
                               reftest::ortho({0.3, 5, 0.2}, {0, 0, 0}, 3.2, {0, 0, 1}),
@@ -208,16 +191,11 @@ void checkImageSpace(TetMesh whole, const std::string& name, int nodeKey = -1) {
 }
 
 TEST(MpiImageSpace, BoxIsTheSingleProcessImageBitForBit) {
-    TetMesh box = makeBoxGrid(9, 8, 7, {-1, -1, -0.6}, {1, 1, 0.6});
-    addPointField(box, "f", [](const Vec3d& q) { return 0.5 + 0.4 * std::sin(2 * q.x) * q.y; });
-    addCellField(box, "cell", [](const Vec3d& q) { return 0.5 + 0.3 * q.z; });
-    checkImageSpace(box, "box");
+    checkImageSpace(testdata::fieldBox(), "box");
 }
 
 TEST(MpiImageSpace, KnotIsTheSingleProcessImageBitForBit) {
-    TetMesh knot = testdata::voxelKnot(24);
-    addPointField(knot, "f", [](const Vec3d& q) { return 0.5 + 0.5 * std::sin(3 * q.x) * q.y; });
-    addCellField(knot, "cell", [](const Vec3d& q) { return 0.5 + 0.4 * q.x; });
+    const TetMesh knot = testdata::fieldKnot(24);
     checkImageSpace(knot, "knot");
     checkImageSpace(knot, "knot on stand-in nodes", worldRank() % 2);
 }

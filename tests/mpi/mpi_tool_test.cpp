@@ -21,7 +21,8 @@
 #include <tetcast/render/exr_io.h>
 #include <tetcast/tet/generators.h>
 
-#include "render/voxel_knot.h"
+#include "support/image_diff.h"
+#include "support/piece_grids.h"
 
 namespace tetcast {
 namespace {
@@ -76,24 +77,23 @@ std::string writeScene(const std::string& path, const json& s) {
     return path;
 }
 
-double maxDiff(const Image& a, const Image& b) {
-    if (a.rgba.size() != b.rgba.size()) return INFINITY;
-    double d = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i)
-        d = std::max(d, std::fabs(double(a.rgba[i]) - double(b.rgba[i])));
-    return d;
+// The knot with its field "f", written to dir/knot.vtu and partitioned into dir/knotN.pvtu.
+TetMesh writeKnot(const std::string& dir, int pieces) {
+    const TetMesh knot = testdata::fieldKnot(22);
+    writeMesh(knot, dir + "/knot.vtu");
+    const std::string n = std::to_string(pieces);
+    const RunResult r = run(tool() + " partition " + dir + "/knot.vtu " + dir + "/knot" + n +
+                            ".pvtu --pieces " + n);
+    EXPECT_EQ(r.exitCode, 0) << r.out;
+    EXPECT_NE(r.out.find("in " + n + " pieces"), std::string::npos) << r.out;
+    return knot;
 }
 
 TEST(MpiTool, PartitionedGridRendersAsTheWholeInOneAndInManyProcesses) {
     const std::string dir = freshDir();
-    TetMesh knot = testdata::voxelKnot(22);
-    addPointField(knot, "f", [](const Vec3d& q) { return 0.5 + 0.5 * std::sin(3 * q.x) * q.y; });
-    writeMesh(knot, dir + "/knot.vtu");
-    RunResult r = run(tool() + " partition " + dir + "/knot.vtu " + dir + "/knot4.pvtu --pieces 4");
-    ASSERT_EQ(r.exitCode, 0) << r.out;
-    EXPECT_NE(r.out.find("in 4 pieces"), std::string::npos) << r.out;
+    const TetMesh knot = writeKnot(dir, 4);
     EXPECT_EQ(pvtuPieceFiles(dir + "/knot4.pvtu").size(), 4u);
-    r = run(tool() + " info " + dir + "/knot4.pvtu --json");
+    RunResult r = run(tool() + " info " + dir + "/knot4.pvtu --json");
     ASSERT_EQ(r.exitCode, 0) << r.out;
     EXPECT_EQ(json::parse(r.out)["tets"].get<std::size_t>(), knot.numTets());
 
@@ -112,7 +112,7 @@ TEST(MpiTool, PartitionedGridRendersAsTheWholeInOneAndInManyProcesses) {
         r = run(mpirun(np) + " render " + parts + " -o " + out + " --stats " + stats +
                 " --quiet --mpi-mode pieces");
         ASSERT_EQ(r.exitCode, 0) << r.out;
-        EXPECT_LE(maxDiff(readExr(out), ref), 1e-6) << np;
+        EXPECT_LE(test::maxRgbaDifference(readExr(out), ref), 1e-6) << np;
         std::ifstream in(stats);
         const json st = json::parse(in);
         EXPECT_EQ(st["lost_rays"].get<int>(), 0);
@@ -188,18 +188,15 @@ TEST(MpiTool, FramesAreDealtToRanksWithResumeAndTheFailedFrameReport) {
 
 TEST(MpiTool, ImageSpaceIsTheSingleProcessImageBitForBit) {
     const std::string dir = freshDir();
-    TetMesh knot = testdata::voxelKnot(22);
-    addPointField(knot, "f", [](const Vec3d& q) { return 0.5 + 0.5 * std::sin(3 * q.x) * q.y; });
-    writeMesh(knot, dir + "/knot.vtu");
-    RunResult r = run(tool() + " partition " + dir + "/knot.vtu " + dir + "/knot3.pvtu --pieces 3");
-    ASSERT_EQ(r.exitCode, 0) << r.out;
+    writeKnot(dir, 3);
     json whole = scene("knot.vtu", "f");
     whole["termination"] = 0.01;  // on in image space, as in one process
     json parts = whole;
     parts["mesh"] = "knot3.pvtu";
     const std::string ws = writeScene(dir + "/whole.json", whole);
     const std::string ps = writeScene(dir + "/parts.json", parts);
-    r = run(tool() + " render " + ws + " -o " + dir + "/whole.exr --quiet --aov depth,crossings");
+    RunResult r =
+        run(tool() + " render " + ws + " -o " + dir + "/whole.exr --quiet --aov depth,crossings");
     ASSERT_EQ(r.exitCode, 0) << r.out;
     const Image ref = readExr(dir + "/whole.exr");
     ASSERT_EQ(ref.extra.size(), 2u);

@@ -198,6 +198,30 @@ INSTANTIATE_TEST_SUITE_P(Generated, DegenerateFamily, ::testing::ValuesIn(degene
                              return n;
                          });
 
+namespace {
+
+// A Kuhn grid with its interior vertex (2, 2, 2), at x = y = z = 0.5, pushed through the
+// plane z = 0.75, and a smooth field "f".
+TetMesh foldedGrid() {
+    TetMesh grid = makeBoxGrid(4, 4, 4, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
+    grid.points[(2 * 5 + 2) * 5 + 2] = {0.55, 0.47, 0.83};
+    addPointField(grid, "f", [](const Vec3d& q) { return 0.2 + 0.5 * q.x * q.y + 0.3 * q.z; });
+    return grid;
+}
+
+// The folded grid's view: a small image from above one corner.
+RenderSettings foldedGridSettings() {
+    RenderSettings s;
+    s.camera = reftest::perspective({2.2, -1.6, 1.9}, {0.5, 0.5, 0.55});
+    s.width = 33;
+    s.height = 31;
+    s.field = "f";
+    s.transferFunction = TransferFunction({0.0, 1.0}, {{0.2, 0.4, 0.9, 1.5}, {1.0, 0.8, 0.3, 2.5}});
+    return s;
+}
+
+}  // namespace
+
 // A folded grid (an interior vertex of a Kuhn grid pushed through the lattice
 // plane above it: the tets above it turn inside out, validation makes them positive, and they
 // then overlap their neighbours). Validation counts and names the folds apart from the flips,
@@ -207,12 +231,7 @@ INSTANTIATE_TEST_SUITE_P(Generated, DegenerateFamily, ::testing::ValuesIn(degene
 // bunyk, vf, index and group lost 13 rays here (back and forth between two tets on one side of
 // a face), and the methods differed by 0.3.
 TEST(FoldedGrid, DetectedAndReportedByValidationAndRender) {
-    TetMesh grid = makeBoxGrid(4, 4, 4, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
-    const std::size_t moved = (2 * 5 + 2) * 5 + 2;  // vertex (2, 2, 2)
-    ASSERT_EQ(grid.points[moved].x, 0.5);
-    grid.points[moved] = {0.55, 0.47, 0.83};  // through the plane z = 0.75
-    addPointField(grid, "f", [](const Vec3d& q) { return 0.2 + 0.5 * q.x * q.y + 0.3 * q.z; });
-    const PreparedMesh p(std::move(grid));
+    const PreparedMesh p(foldedGrid());
     EXPECT_GT(p.report.invertedFixed, 0u);
     const FoldReport& folds = p.report.folds;
     ASSERT_GT(folds.foldedTets, 0u);
@@ -256,12 +275,7 @@ TEST(FoldedGrid, DetectedAndReportedByValidationAndRender) {
     EXPECT_EQ(plain.report.folds.foldedTets, 0u);
 
     Renderer r(p.mesh, p.topo);
-    RenderSettings s;
-    s.camera = reftest::perspective({2.2, -1.6, 1.9}, {0.5, 0.5, 0.55});
-    s.width = 33;
-    s.height = 31;
-    s.field = "f";
-    s.transferFunction = TransferFunction({0.0, 1.0}, {{0.2, 0.4, 0.9, 1.5}, {1.0, 0.8, 0.3, 2.5}});
+    RenderSettings s = foldedGridSettings();
     Image bunyk;
     double spread = 0;
     for (const TraversalMethod m : kMethods) {
@@ -296,21 +310,14 @@ TEST(FoldedGrid, DetectedAndReportedByValidationAndRender) {
 // prepareMesh tells the renderer validation's verdict (every tet positive) so that it tests no
 // tet's orientation: the same folds and the same bits as the renderer that tests them all.
 TEST(FoldedGrid, KnownOrientationRendersTheSameBits) {
-    TetMesh grid = makeBoxGrid(4, 4, 4, {0, 0, 0}, {1, 1, 1}, CubeSplit::Six);
-    grid.points[(2 * 5 + 2) * 5 + 2] = {0.55, 0.47, 0.83};
-    addPointField(grid, "f", [](const Vec3d& q) { return 0.2 + 0.5 * q.x * q.y + 0.3 * q.z; });
+    TetMesh grid = foldedGrid();
     TetAdjacency adj;
     const ValidationReport report = validateMesh(grid, ValidationOptions{}, nullptr, &adj);
     ASSERT_EQ(report.zeroVolume, 0u);
     ASSERT_GT(report.invertedFixed, 0u);
     Renderer tested(grid, adj, Renderer::Orientation::Unknown);
     Renderer told(grid, adj, Renderer::Orientation::AllPositive);
-    RenderSettings s;
-    s.camera = reftest::perspective({2.2, -1.6, 1.9}, {0.5, 0.5, 0.55});
-    s.width = 33;
-    s.height = 31;
-    s.field = "f";
-    s.transferFunction = TransferFunction({0.0, 1.0}, {{0.2, 0.4, 0.9, 1.5}, {1.0, 0.8, 0.3, 2.5}});
+    RenderSettings s = foldedGridSettings();
     for (const TraversalMethod m : kMethods) {
         s.options.method = m;
         RenderStats a, b;

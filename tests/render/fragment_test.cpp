@@ -9,14 +9,13 @@
 #include <tetcast/core/error.h>
 #include <tetcast/io/pvtu_io.h>
 #include <tetcast/render/fragment.h>
+#include <tetcast/render/prepare_mesh.h>
 #include <tetcast/render/renderer.h>
 #include <tetcast/tet/generators.h>
-#include <tetcast/tet/mesh_reorder.h>
 #include <tetcast/tet/partition.h>
-#include <tetcast/tet/validation.h>
 
 #include "reference.h"
-#include "voxel_knot.h"
+#include "support/piece_grids.h"
 
 using namespace tetcast;
 using tetcast::reftest::maxAbsDiff;
@@ -25,27 +24,15 @@ using tetcast::reftest::perspective;
 
 namespace {
 
-// A mesh prepared as the tool prepares it, and its renderer.
+// A mesh prepared as the tool prepares it (prepareMesh), and its renderer.
 struct Loaded {
     TetMesh mesh;
     std::unique_ptr<Renderer> renderer;
-    explicit Loaded(TetMesh m) : mesh(std::move(m)) {
-        ValidationOptions vo;
-        TetAdjacency adj;
-        validateMesh(mesh, vo, nullptr, &adj);
-        mortonOrder(mesh, &adj);
-        renderer = std::make_unique<Renderer>(mesh, std::move(adj));
-    }
+    explicit Loaded(TetMesh m) : mesh(std::move(m)), renderer(prepareMesh(mesh).renderer) {}
 };
 
 RenderSettings settings(const Camera& cam, const std::string& field, TraversalMethod method) {
-    RenderSettings s;
-    s.camera = cam;
-    s.width = 56;
-    s.height = 48;
-    s.field = field;
-    s.transferFunction = TransferFunction(
-        {0.0, 0.5, 1.0}, {{0.1, 0.2, 0.9, 2.0}, {0.9, 0.6, 0.2, 5.0}, {1.0, 1.0, 0.3, 3.0}});
+    RenderSettings s = testdata::pieceGridSettings(cam, field, 56, 48);
     s.options.method = method;
     s.options.threads = 2;
     return s;
@@ -100,17 +87,12 @@ void checkPieces(const TetMesh& whole, const std::string& name) {
 }
 
 TEST(Fragments, BoxPiecesCompositeToTheWholeImage) {
-    TetMesh box = makeBoxGrid(9, 8, 7, {-1, -1, -0.6}, {1, 1, 0.6});
-    addPointField(box, "f", [](const Vec3d& q) { return 0.5 + 0.4 * std::sin(2 * q.x) * q.y; });
-    addCellField(box, "cell", [](const Vec3d& q) { return 0.5 + 0.3 * q.z; });
-    checkPieces(box, "box");
+    checkPieces(testdata::fieldBox(), "box");
 }
 
 TEST(Fragments, KnotPiecesCompositeToTheWholeImage) {
-    TetMesh knot = tetcast::testdata::voxelKnot(26);
+    const TetMesh knot = testdata::fieldKnot(26);
     ASSERT_GT(knot.numTets(), 3000u);
-    addPointField(knot, "f", [](const Vec3d& q) { return 0.5 + 0.5 * std::sin(3 * q.x) * q.y; });
-    addCellField(knot, "cell", [](const Vec3d& q) { return 0.5 + 0.4 * q.x; });
     checkPieces(knot, "knot");
 }
 

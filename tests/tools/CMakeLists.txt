@@ -1,4 +1,4 @@
-# Tool-level tests of batch rendering (render-model.md section 7): they run the built
+# Tool-level tests of batch rendering (docs/render-model.md section 7): they run the built
 # `tetcast` tool.
 if(TARGET tetcast_tool)
     tetcast_add_gtest(test_batch_render SOURCES batch_render_test.cpp

@@ -1,4 +1,4 @@
-// `tetcast render` on scenes with several frames (render-model.md section 7): camera lists,
+// `tetcast render` on scenes with several frames (docs/render-model.md section 7): camera lists,
 // orbits, mesh patterns, --frames, --resume, failing frames, atomic outputs. Every image the
 // tool writes is compared bit for bit with the library rendering the same frame.
 #include <sys/wait.h>

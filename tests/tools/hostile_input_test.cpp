@@ -60,6 +60,18 @@ void writeText(const std::string& path, const std::string& text) {
     std::ofstream(path, std::ios::binary) << text;
 }
 
+std::string readBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// The bytes of dir/s.vdb, the sphere `tetcast example-vdb` writes with `options`; empty where
+/// tetcast has no VDB importer.
+std::string exampleSphereVdb(const std::string& dir, const std::string& options = "") {
+    const RunResult r = runTool("example-vdb " + dir + "/s.vdb --kind sphere" + options);
+    return r.exitCode == 0 ? readBytes(dir + "/s.vdb") : std::string();
+}
+
 /// A failure as the contract says: exit 1, one line, naming `file`, containing `needle`.
 void expectCleanFailure(const RunResult& r, const std::string& file, const std::string& needle) {
     EXPECT_EQ(r.exitCode, 1) << r.out;
@@ -285,13 +297,8 @@ TEST(HostileInput, OffHeadersAndFacesAreCheckedBeforeOpenMesh) {
 
 TEST(HostileInput, VdbLengthFieldsThatLieAreRefusedBeforeOpenVdbAllocates) {
     const std::string dir = freshDir();
-    RunResult r = runTool("example-vdb " + dir + "/s.vdb --kind sphere");
-    if (r.exitCode != 0) GTEST_SKIP() << "tetcast built without the VDB importer";
-    std::string bytes;
-    {
-        std::ifstream in(dir + "/s.vdb", std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
-    }
+    const std::string bytes = exampleSphereVdb(dir);
+    if (bytes.empty()) GTEST_SKIP() << "tetcast built without the VDB importer";
     // The first length-prefixed grid name is the first grid descriptor's.
     const std::size_t at = bytes.find(std::string("\x03\0\0\0sdf", 7));
     ASSERT_NE(at, std::string::npos);
@@ -300,13 +307,13 @@ TEST(HostileInput, VdbLengthFieldsThatLieAreRefusedBeforeOpenVdbAllocates) {
         std::string bad = bytes;
         bad.replace(at, 4, len);
         writeText(dir + "/bad.vdb", bad);
-        r = runTool("vdb2tet " + dir + "/bad.vdb " + dir + "/out.vtu --quiet");
-        expectCleanFailure(r, "bad.vdb", "length");
+        expectCleanFailure(runTool("vdb2tet " + dir + "/bad.vdb " + dir + "/out.vtu --quiet"),
+                           "bad.vdb", "length");
         EXPECT_FALSE(fs::exists(dir + "/out.vtu"));
     }
     writeText(dir + "/cut.vdb", bytes.substr(0, 200));
-    r = runTool("vdb2tet " + dir + "/cut.vdb " + dir + "/out.vtu --quiet");
-    expectCleanFailure(r, "cut.vdb", "not a readable VDB file");
+    expectCleanFailure(runTool("vdb2tet " + dir + "/cut.vdb " + dir + "/out.vtu --quiet"),
+                       "cut.vdb", "not a readable VDB file");
 }
 
 // The counts inside a grid's tree (files whose tree data made OpenVDB allocate gigabytes): the
@@ -314,14 +321,9 @@ TEST(HostileInput, VdbLengthFieldsThatLieAreRefusedBeforeOpenVdbAllocates) {
 // pre-check's tree walk refuses each before OpenVDB reads the tree.
 TEST(HostileInput, VdbTreeCountsThatLieAreRefusedBeforeOpenVdbAllocates) {
     const std::string dir = freshDir();
-    RunResult r = runTool("example-vdb " + dir + "/s.vdb --kind sphere --voxel-size 0.25");
-    if (r.exitCode != 0) GTEST_SKIP() << "tetcast built without the VDB importer";
-    std::string bytes;
-    {
-        std::ifstream in(dir + "/s.vdb", std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
-    }
-    r = runTool("vdb2tet " + dir + "/s.vdb " + dir + "/out.vtu --mode voxels --quiet");
+    const std::string bytes = exampleSphereVdb(dir, " --voxel-size 0.25");
+    if (bytes.empty()) GTEST_SKIP() << "tetcast built without the VDB importer";
+    RunResult r = runTool("vdb2tet " + dir + "/s.vdb " + dir + "/out.vtu --mode voxels --quiet");
     ASSERT_EQ(r.exitCode, 0) << r.out;
     fs::remove(dir + "/out.vtu");
     // The first grid's tree follows its transform: the type name, then 5 Vec3d.
@@ -569,11 +571,7 @@ TEST(HostileInput, ResumeRemovesStaleTempsAndRejectsWrongSizesAndLyingWindows) {
     EXPECT_EQ(stats["skipped"], 1) << r.out;  // frame 1 kept, frame 2 (8x8) rendered again
     // The data window of frame 1 set to 2^30 x 2^30: refused before any allocation, and
     // rendered again (under runTool's 2 GB limit).
-    std::string bytes;
-    {
-        std::ifstream in(d.dir + "/out.0001.exr", std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
-    }
+    std::string bytes = readBytes(d.dir + "/out.0001.exr");
     const std::string key("dataWindow\0box2i\0", 17);
     const std::size_t at = bytes.find(key);
     ASSERT_NE(at, std::string::npos);

@@ -22,6 +22,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/image_diff.h"
 #include "support/run_command.h"
 #include "support/test_dirs.h"
 
@@ -54,14 +55,6 @@ int qemuMajor() {
 
 std::string freshDir() {
     return tetcast::test::freshTestDir(TETCAST_TEST_TMP, "isa");
-}
-
-double maxDifference(const Image& a, const Image& b) {
-    if (a.rgba.size() != b.rgba.size()) return INFINITY;
-    double worst = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i)
-        worst = std::max(worst, std::fabs(double(a.rgba[i]) - double(b.rgba[i])));
-    return worst;
 }
 
 void writeFile(const std::string& path, const std::string& text) {
@@ -153,7 +146,7 @@ TEST(IsaQemu, NehalemAndHaswellRunTheToolAndMatchTheNativeRender) {
             std::map<std::string, std::string> attrs;
             const Image got = readExr(dir + "/" + g, &attrs);
             EXPECT_EQ(attrs["tetcast:isa"], c.level);
-            EXPECT_EQ(maxDifference(got, readExr(dir + "/group.exr")), 0.0);
+            EXPECT_EQ(tetcast::test::maxRgbaDifference(got, readExr(dir + "/group.exr")), 0.0);
         } else {
             const std::string exr = std::string("render_") + c.cpu + ".exr";
             const RunResult render = runTool(q, dir, "render smoke.json -o " + exr + " --quiet");
@@ -163,7 +156,7 @@ TEST(IsaQemu, NehalemAndHaswellRunTheToolAndMatchTheNativeRender) {
             EXPECT_EQ(attrs["tetcast:isa"], c.level);
             EXPECT_EQ(attrs["tetcast:method"], nativeAttrs["tetcast:method"]);
             ASSERT_EQ(got.rgba.size(), want.rgba.size());
-            const double worst = maxDifference(got, want);
+            const double worst = tetcast::test::maxRgbaDifference(got, want);
             RecordProperty(std::string("max_difference_") + c.cpu, std::to_string(worst));
             EXPECT_LE(worst, c.tolerance);
         }
@@ -203,7 +196,8 @@ TEST(IsaTool, ForcedLevelsRenderTheSameImageNatively) {
         std::map<std::string, std::string> attrs;
         const Image got = readExr(dir + "/" + exr, &attrs);
         EXPECT_EQ(attrs["tetcast:isa"], isaName(l));
-        EXPECT_LE(maxDifference(got, want), l == IsaLevel::Sse4 ? 1e-9 : 0.0) << isaName(l);
+        EXPECT_LE(tetcast::test::maxRgbaDifference(got, want), l == IsaLevel::Sse4 ? 1e-9 : 0.0)
+            << isaName(l);
     }
 }
 

@@ -35,6 +35,25 @@ int currentThreadIndex();
 void parallelFor(std::int64_t begin, std::int64_t end, std::int64_t grain,
                  const std::function<void(std::int64_t, std::int64_t)>& body, int threads = 0);
 
+/// Number of blocks of `block` elements that cover [0, n).
+inline std::int64_t blockCount(std::int64_t n, std::int64_t block) {
+    return (n + block - 1) / block;
+}
+
+/// Calls body(blk, b, e) for each fixed block blk of [0, n), [b, e) = [blk * block,
+/// min(n, (blk + 1) * block)), blocks possibly concurrently. Partial results kept per block
+/// (not per thread) and combined in block order are the same for any thread count.
+template <class Body>
+void parallelForBlocks(std::int64_t n, std::int64_t block, const Body& body, int threads = 0) {
+    parallelFor(
+        0, blockCount(n, block), 1,
+        [&](std::int64_t bb, std::int64_t be) {
+            for (std::int64_t blk = bb; blk < be; ++blk)
+                body(blk, blk * block, std::min(n, blk * block + block));
+        },
+        threads);
+}
+
 /// The offsets of a parallel compaction of [0, n) in blocks of `block` elements: element k of
 /// the result is how many i in the blocks before block k have keep(i) true, and the last
 /// element is the total, so a second pass over block k writes from there. The same for any
@@ -42,17 +61,13 @@ void parallelFor(std::int64_t begin, std::int64_t end, std::int64_t grain,
 template <class Keep>
 std::vector<std::int64_t> blockOffsets(std::int64_t n, std::int64_t block, const Keep& keep,
                                        int threads = 0) {
-    const std::int64_t nBlocks = (n + block - 1) / block;
-    std::vector<std::int64_t> offsets(std::size_t(nBlocks) + 1, 0);
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t blk = b; blk < e; ++blk) {
-                std::int64_t count = 0;
-                for (std::int64_t i = blk * block, ie = std::min(n, i + block); i < ie; ++i)
-                    count += keep(i) ? 1 : 0;
-                offsets[std::size_t(blk) + 1] = count;
-            }
+    std::vector<std::int64_t> offsets(std::size_t(blockCount(n, block)) + 1, 0);
+    parallelForBlocks(
+        n, block,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            std::int64_t count = 0;
+            for (std::int64_t i = b; i < e; ++i) count += keep(i) ? 1 : 0;
+            offsets[std::size_t(blk) + 1] = count;
         },
         threads);
     std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());

@@ -1,6 +1,6 @@
 #pragma once
 /// @file camera.h
-/// @brief Pinhole (perspective) and orthographic cameras, render-model.md section 1.
+/// @brief Pinhole (perspective) and orthographic cameras, docs/render-model.md section 1.
 #include <tetcast/core/vec3.h>
 
 namespace tetcast {

@@ -1,6 +1,6 @@
 #pragma once
 /// @file integrator.h
-/// @brief Per-segment emission-absorption integration (render-model.md section 4), several
+/// @brief Per-segment emission-absorption integration (docs/render-model.md section 4), several
 /// policies.
 ///
 /// The integrator never sees the mesh: a segment is (front value, back value, world length)

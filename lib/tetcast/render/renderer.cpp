@@ -197,14 +197,12 @@ void Renderer::Impl::build(TetAdjacency adj, Renderer::Orientation orientation) 
     static_assert(walk::kFlatTet == kFoldFlatTet, "the walk's flags are folds.h's bytes");
     flags.resize(n + 3);
     constexpr std::int64_t kTetBlock = 1 << 14;
-    const std::int64_t nBlocks = (std::int64_t(n) + kTetBlock - 1) / kTetBlock;
-    std::vector<double> blockVolume(std::size_t(nBlocks), 0.0);
+    std::vector<double> blockVolume(std::size_t(blockCount(std::int64_t(n), kTetBlock)), 0.0);
     const Vec3d* P = mesh.points.data();
-    parallelFor(0, nBlocks, 1, [&](std::int64_t bb, std::int64_t be) {
-        for (std::int64_t blk = bb; blk < be; ++blk) {
+    parallelForBlocks(
+        std::int64_t(n), kTetBlock, [&](std::int64_t blk, std::int64_t tb, std::int64_t te) {
             double sixVolume = 0;
-            for (std::int64_t t = blk * kTetBlock, te = std::min(std::int64_t(n), t + kTetBlock);
-                 t < te; ++t) {
+            for (std::int64_t t = tb; t < te; ++t) {
                 const Tet& tv = mesh.tets[std::size_t(t)];
                 const Vec3d &a = P[tv[0]], &b = P[tv[1]], &c = P[tv[2]], &d = P[tv[3]];
                 sixVolume += std::fabs(orient3dFast(a, b, c, d));
@@ -212,8 +210,7 @@ void Renderer::Impl::build(TetAdjacency adj, Renderer::Orientation orientation) 
                     tetOrientationBits(tv, known ? 1 : orient3dSign(a, b, c, d));
             }
             blockVolume[std::size_t(blk)] = sixVolume;
-        }
-    });
+        });
     {
         double sixVolume = 0;
         for (double v : blockVolume) sixVolume += v;
@@ -241,33 +238,21 @@ void Renderer::Impl::build(TetAdjacency adj, Renderer::Orientation orientation) 
                 adjacency.numBoundaryFaces += 2;
             }
 
-    // Boundary half-faces in code order, which is face-id order: counts per fixed block, then
-    // each block fills its share.
+    // Boundary half-faces in code order (t * 4 + k), which is face-id order: counts per fixed
+    // block, then each block fills its share.
     {
-        constexpr std::int64_t kBlock = 1 << 16;
-        const std::int64_t nb = (std::int64_t(n) + kBlock - 1) / kBlock;
-        std::vector<std::size_t> start(std::size_t(nb) + 1, 0);
-        auto blockRange = [&](std::int64_t blk, auto&& visit) {
-            for (std::size_t t = std::size_t(blk * kBlock),
-                             te = std::min(n, std::size_t((blk + 1) * kBlock));
-                 t < te; ++t)
-                for (int k = 0; k < 4; ++k)
-                    if (adjacency.across[t][std::size_t(k)] == TetAdjacency::kBoundary) visit(t, k);
+        constexpr std::int64_t kBlock = 4 << 16;
+        auto isBoundary = [&](std::int64_t c) {
+            return adjacency.across[std::size_t(c / 4)][std::size_t(c % 4)] ==
+                   TetAdjacency::kBoundary;
         };
-        parallelFor(0, nb, 1, [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t blk = b; blk < e; ++blk) {
-                std::size_t c = 0;
-                blockRange(blk, [&](std::size_t, int) { ++c; });
-                start[std::size_t(blk) + 1] = c;
-            }
-        });
-        for (std::size_t b = 0; b < std::size_t(nb); ++b) start[b + 1] += start[b];
-        boundary.assign(start.back(), walk::BoundaryFace{});
-        parallelFor(0, nb, 1, [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t blk = b; blk < e; ++blk) {
-                std::size_t at = start[std::size_t(blk)];
-                blockRange(blk, [&](std::size_t t, int k) { boundary[at++] = {Index(t), k}; });
-            }
+        const std::int64_t nCodes = 4 * std::int64_t(n);
+        const std::vector<std::int64_t> start = blockOffsets(nCodes, kBlock, isBoundary);
+        boundary.assign(std::size_t(start.back()), walk::BoundaryFace{});
+        parallelForBlocks(nCodes, kBlock, [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            std::int64_t at = start[std::size_t(blk)];
+            for (std::int64_t c = b; c < e; ++c)
+                if (isBoundary(c)) boundary[std::size_t(at++)] = {Index(c / 4), int(c % 4)};
         });
     }
     // Validation, the adjacency and the mesh's order freed their scratch before this: without

@@ -1,7 +1,8 @@
 #pragma once
 /// @file renderer.h
-/// @brief Renderer: ray casting of a TetMesh (render-model.md sections 1-4), with the traversal
-/// methods of Bunyk (full VDFI) and of Kim 2017 (per-thread hashed VDFI buffers, group traversal).
+/// @brief Renderer: ray casting of a TetMesh (docs/render-model.md sections 1-4), with the
+/// traversal methods of Bunyk (full VDFI) and of Kim 2017 (per-thread hashed VDFI buffers, group
+/// traversal).
 ///
 /// @code
 ///   tetcast::TetAdjacency adj;
@@ -53,7 +54,7 @@ struct RenderSettings {
     static RenderSettings fromScene(const Scene& scene, int k = 0);
 };
 
-/// Statistics of one render (render-model.md section 6 keys, plus more).
+/// Statistics of one render (docs/render-model.md section 6 keys, plus more).
 struct RenderStats {
     std::uint64_t rays = 0;
     std::uint64_t crossings = 0;

@@ -1,6 +1,6 @@
 #pragma once
 /// @file scene.h
-/// @brief The scene file (render-model.md sections 5 and 7): mesh, field, camera(s), image,
+/// @brief The scene file (docs/render-model.md sections 5 and 7): mesh, field, camera(s), image,
 /// transfer function, termination, and tetcast's own "render" options (render_options.h).
 #include <optional>
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 /// @file transfer_function.h
-/// @brief The 1D transfer function of the render model (render-model.md section 3): control points
-/// (v, r, g, b, sigma), piecewise linear between them, clamped beyond.
+/// @brief The 1D transfer function of the render model (docs/render-model.md section 3): control
+/// points (v, r, g, b, sigma), piecewise linear between them, clamped beyond.
 ///
 /// Lookup is O(1) on average: a uniform bucket grid over [v_0, v_{n-1}] stores, per bucket,
 /// the number of control points at or below the bucket's start, and a short forward scan

@@ -19,32 +19,28 @@ FoldReport folds(std::int64_t nt, Neighbor&& neighbor, IsFolded&& isFolded, int 
                  std::vector<std::uint8_t>* faceBits) {
     // Fixed blocks: the per-face marks land in the tet of each block, counted per block, so a
     // mesh without folds (the usual case) needs no per-tet array at all.
-    const std::int64_t nb = (nt + kBlock - 1) / kBlock;
-    std::vector<std::size_t> blockFolds(std::size_t(nb), 0);
+    std::vector<std::size_t> blockFolds(std::size_t(blockCount(nt, kBlock)), 0);
     std::vector<std::uint8_t> folded;  // bit k: face k is folded, tested from its lower tet
     auto scan = [&](bool mark) {
-        parallelFor(
-            0, nb, 1,
-            [&](std::int64_t bb, std::int64_t be) {
-                for (std::int64_t blk = bb; blk < be; ++blk) {
-                    std::size_t c = 0;
-                    for (std::int64_t t = blk * kBlock, te = std::min(nt, t + kBlock); t < te;
-                         ++t) {
-                        if (mark && blockFolds[std::size_t(blk)] == 0) break;
-                        std::uint8_t bits = 0;
-                        for (int k = 0; k < 4; ++k) {
-                            Index n = kNoIndex;
-                            int kn = 0;
-                            if (!neighbor(Index(t), k, n, kn) || n < Index(t)) continue;
-                            if (isFolded(Index(t), k, n, kn)) bits |= std::uint8_t(1u << k);
-                        }
-                        if (mark)
-                            folded[std::size_t(t)] = bits;
-                        else
-                            c += std::size_t(__builtin_popcount(bits));
+        parallelForBlocks(
+            nt, kBlock,
+            [&](std::int64_t blk, std::int64_t tb, std::int64_t te) {
+                if (mark && blockFolds[std::size_t(blk)] == 0) return;
+                std::size_t c = 0;
+                for (std::int64_t t = tb; t < te; ++t) {
+                    std::uint8_t bits = 0;
+                    for (int k = 0; k < 4; ++k) {
+                        Index n = kNoIndex;
+                        int kn = 0;
+                        if (!neighbor(Index(t), k, n, kn) || n < Index(t)) continue;
+                        if (isFolded(Index(t), k, n, kn)) bits |= std::uint8_t(1u << k);
                     }
-                    if (!mark) blockFolds[std::size_t(blk)] = c;
+                    if (mark)
+                        folded[std::size_t(t)] = bits;
+                    else
+                        c += std::size_t(__builtin_popcount(bits));
                 }
+                if (!mark) blockFolds[std::size_t(blk)] = c;
             },
             threads);
     };

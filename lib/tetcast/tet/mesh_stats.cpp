@@ -86,41 +86,38 @@ MeshStats computeMeshStats(const TetMesh& mesh, const Topology& topo, int thread
         std::size_t zero = 0, inverted = 0;
         std::int64_t badTet = -1;
     };
-    const std::int64_t nBlocks = (nt + kBlock - 1) / kBlock;
-    std::vector<Partial> parts(static_cast<std::size_t>(nBlocks));
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk) {
-                Partial& p = parts[std::size_t(blk)];
-                for (std::int64_t t = blk * kBlock, te = std::min(nt, t + kBlock); t < te; ++t) {
-                    const Tet& q = mesh.tets[std::size_t(t)];
-                    bool inRange = true;
-                    for (Index v : q) inRange = inRange && v >= 0 && v < nv;
-                    if (!inRange) {
-                        if (p.badTet < 0) p.badTet = t;
-                        continue;
-                    }
-                    const Vec3d& a = mesh.points[std::size_t(q[0])];
-                    const Vec3d& b = mesh.points[std::size_t(q[1])];
-                    const Vec3d& c = mesh.points[std::size_t(q[2])];
-                    const Vec3d& d = mesh.points[std::size_t(q[3])];
-                    if (!(isFinite(a) && isFinite(b) && isFinite(c) && isFinite(d))) continue;
-                    const double vol = orient3dFast(a, b, c, d) / 6.0;
-                    p.minVol = std::min(p.minVol, vol);
-                    p.maxVol = std::max(p.maxVol, vol);
-                    p.sumVol += vol;
-                    const int sign = orient3dSign(a, b, c, d);
-                    if (sign == 0) {
-                        ++p.zero;
-                        continue;
-                    }
-                    if (sign < 0) ++p.inverted;
-                    for (double angle : dihedralAngles(a, b, c, d)) {
-                        if (std::isnan(angle)) continue;
-                        p.minAngle = std::min(p.minAngle, angle);
-                        p.maxAngle = std::max(p.maxAngle, angle);
-                    }
+    std::vector<Partial> parts(static_cast<std::size_t>(blockCount(nt, kBlock)));
+    parallelForBlocks(
+        nt, kBlock,
+        [&](std::int64_t blk, std::int64_t tb, std::int64_t te) {
+            Partial& p = parts[std::size_t(blk)];
+            for (std::int64_t t = tb; t < te; ++t) {
+                const Tet& q = mesh.tets[std::size_t(t)];
+                bool inRange = true;
+                for (Index v : q) inRange = inRange && v >= 0 && v < nv;
+                if (!inRange) {
+                    if (p.badTet < 0) p.badTet = t;
+                    continue;
+                }
+                const Vec3d& a = mesh.points[std::size_t(q[0])];
+                const Vec3d& b = mesh.points[std::size_t(q[1])];
+                const Vec3d& c = mesh.points[std::size_t(q[2])];
+                const Vec3d& d = mesh.points[std::size_t(q[3])];
+                if (!(isFinite(a) && isFinite(b) && isFinite(c) && isFinite(d))) continue;
+                const double vol = orient3dFast(a, b, c, d) / 6.0;
+                p.minVol = std::min(p.minVol, vol);
+                p.maxVol = std::max(p.maxVol, vol);
+                p.sumVol += vol;
+                const int sign = orient3dSign(a, b, c, d);
+                if (sign == 0) {
+                    ++p.zero;
+                    continue;
+                }
+                if (sign < 0) ++p.inverted;
+                for (double angle : dihedralAngles(a, b, c, d)) {
+                    if (std::isnan(angle)) continue;
+                    p.minAngle = std::min(p.minAngle, angle);
+                    p.maxAngle = std::max(p.maxAngle, angle);
                 }
             }
         },

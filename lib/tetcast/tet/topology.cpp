@@ -69,7 +69,6 @@ Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads
     };
     const std::int64_t nCodes = nt * 4;
     const std::vector<std::int64_t> blockFaces = blockOffsets(nCodes, kBlock, owns, threads);
-    const std::int64_t nBlocks = std::int64_t(blockFaces.size()) - 1;
     const std::int64_t nf = blockFaces.back();
     if (nf > kMaxElements)
         fail<ValueError>("topology: ", nf, " faces: more than a 32-bit index can address");
@@ -77,20 +76,17 @@ Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads
     detail::allocateHuge(topo.faceVertices, std::size_t(nf), threads);
     detail::allocateHuge(topo.faceTets, std::size_t(nf), threads);
     detail::allocateHuge(topo.tetFaces, std::size_t(nt), threads);
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t blk = b; blk < e; ++blk) {
-                std::int64_t f = blockFaces[std::size_t(blk)];
-                for (std::int64_t c = blk * kBlock, ce = std::min(nCodes, c + kBlock); c < ce;
-                     ++c) {
-                    if (!owns(c)) continue;
-                    const auto t = std::size_t(c / 4), k = std::size_t(c % 4);
-                    topo.faceVertices[std::size_t(f)] = detail::sortedFace(mesh.tets[t], int(k));
-                    topo.faceTets[std::size_t(f)] = {Index(t), topo.tetNeighbors[t][k]};
-                    topo.tetFaces[t][k] = Index(f);
-                    ++f;
-                }
+    parallelForBlocks(
+        nCodes, kBlock,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            std::int64_t f = blockFaces[std::size_t(blk)];
+            for (std::int64_t c = b; c < e; ++c) {
+                if (!owns(c)) continue;
+                const auto t = std::size_t(c / 4), k = std::size_t(c % 4);
+                topo.faceVertices[std::size_t(f)] = detail::sortedFace(mesh.tets[t], int(k));
+                topo.faceTets[std::size_t(f)] = {Index(t), topo.tetNeighbors[t][k]};
+                topo.tetFaces[t][k] = Index(f);
+                ++f;
             }
         },
         threads);
@@ -114,17 +110,14 @@ Topology buildTopology(const TetMesh& mesh, const TetAdjacency& adj, int threads
     const std::vector<std::int64_t> blockBoundary = blockOffsets(
         nf, kBlock, [&](std::int64_t f) { return topo.faceTets[std::size_t(f)][1] == kNoIndex; },
         threads);
-    const std::int64_t nfBlocks = std::int64_t(blockBoundary.size()) - 1;
     detail::allocateHuge(topo.boundaryFaces, std::size_t(blockBoundary.back()), threads);
-    parallelFor(
-        0, nfBlocks, 1,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t blk = b; blk < e; ++blk) {
-                std::int64_t out = blockBoundary[std::size_t(blk)];
-                for (std::int64_t f = blk * kBlock, fe = std::min(nf, f + kBlock); f < fe; ++f)
-                    if (topo.faceTets[std::size_t(f)][1] == kNoIndex)
-                        topo.boundaryFaces[std::size_t(out++)] = Index(f);
-            }
+    parallelForBlocks(
+        nf, kBlock,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            std::int64_t out = blockBoundary[std::size_t(blk)];
+            for (std::int64_t f = b; f < e; ++f)
+                if (topo.faceTets[std::size_t(f)][1] == kNoIndex)
+                    topo.boundaryFaces[std::size_t(out++)] = Index(f);
         },
         threads);
     return topo;
