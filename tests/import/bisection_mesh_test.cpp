@@ -26,11 +26,7 @@
 
 namespace {
 
-namespace fs = std::filesystem;
-using tetcast::TetMesh;
-using tetcast::VdbToTetOptions;
-using tetcast::VdbToTetReport;
-using tetcast::Vec3d;
+using namespace tetcast;
 
 using tetcast::test::meshVolume;
 using tetcast::test::tetVolume;
@@ -55,7 +51,7 @@ double boundaryArea(const TetMesh& m) {
 class Bisection : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
-        fs::create_directories(TETCAST_TEST_TMP);
+        std::filesystem::create_directories(TETCAST_TEST_TMP);
         tetcast::ExampleVdbOptions ex;
         ex.voxelSize = 0.05;
         ex.kind = tetcast::ExampleVdbKind::Cloud;
