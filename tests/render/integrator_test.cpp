@@ -636,6 +636,22 @@ class SegmentChains {
     std::uniform_real_distribution<double> mUni{-0.3, 1.3}, mU01{0, 1}, mDecades{-4, 2};
 };
 
+// The matrix of the batch and lanes tests: every level this CPU has, three transfer functions,
+// the exact, preintegrated and constant kinds, each with fresh chains seeded `seed`:
+// f(level, kind, integrator, chains), the level restored at the end. Stops at a fatal failure.
+template <class F>
+void forEachLevelTfAndKind(std::uint64_t seed, F&& f) {
+    RestoreIsa restore;
+    for (IsaLevel level : supportedLevels())
+        for (const TransferFunction& tf : {smoothTf(3), isolatedSpikeTf(40), jumpTf(5)})
+            for (const char* kind : {"exact", "preintegrated", "constant"}) {
+                const SegmentIntegrator in(tf, spec(kind));
+                SegmentChains chains(tf, seed);
+                f(level, kind, in, chains);
+                if (::testing::Test::HasFatalFailure()) return;
+            }
+}
+
 TEST(Integrator, BatchGivesTheSameBits) {
     // Rays of a group: each round a random subset of seven rays takes one segment of its
     // chain (seven, so the last lanes of a batch are often empty), integrated in one batch;
@@ -643,41 +659,33 @@ TEST(Integrator, BatchGivesTheSameBits) {
     // (SegmentChains: every tier, control points, NaN, zero lengths). On every level this CPU
     // has (the batch kernel is each level's).
     constexpr int kRays = 7;
-    RestoreIsa restore;
-    for (IsaLevel level : supportedLevels()) {
-        for (const TransferFunction& tf : {smoothTf(3), isolatedSpikeTf(40), jumpTf(5)}) {
-            for (const char* kind : {"exact", "preintegrated", "constant"}) {
-                const SegmentIntegrator in(tf, spec(kind));
-                SegmentChains chains(tf, 23);
-                RayAccumulator single[kRays], batched[kRays], plain[kRays];
-                TfCursor singleCursor[kRays], batchCursor[kRays];
-                double v[kRays];
-                std::fill(v, v + kRays, 0.5);
-                for (int round = 0; round < 6000; ++round) {
-                    std::vector<SegmentJob> jobs;
-                    for (int ray = 0; ray < kRays; ++ray) {
-                        double start, next, len;
-                        if (!chains.step(v[ray], start, next, len)) continue;
-                        in.integrate(start, next, len, single[ray], singleCursor[ray]);
-                        in.integrate(start, next, len, plain[ray]);
-                        jobs.push_back({start, next, len, &batched[ray], &batchCursor[ray]});
-                    }
-                    forceIsa(level);
-                    in.integrateBatch(jobs.data(), jobs.size());
-                    for (int ray = 0; ray < kRays; ++ray) {
-                        ASSERT_EQ(0, std::memcmp(&single[ray], &batched[ray], sizeof single[ray]))
-                            << isaName(level) << " " << kind << " round " << round << " ray "
-                            << ray;
-                        ASSERT_EQ(0, std::memcmp(&plain[ray], &batched[ray], sizeof plain[ray]))
-                            << isaName(level) << " " << kind << " round " << round << " ray "
-                            << ray;
-                        if (batched[ray].transmittance < 1e-3)
-                            single[ray] = batched[ray] = plain[ray] = RayAccumulator{};
-                    }
-                }
+    forEachLevelTfAndKind(23, [&](IsaLevel level, const char* kind, const SegmentIntegrator& in,
+                                  SegmentChains& chains) {
+        RayAccumulator single[kRays], batched[kRays], plain[kRays];
+        TfCursor singleCursor[kRays], batchCursor[kRays];
+        double v[kRays];
+        std::fill(v, v + kRays, 0.5);
+        for (int round = 0; round < 6000; ++round) {
+            std::vector<SegmentJob> jobs;
+            for (int ray = 0; ray < kRays; ++ray) {
+                double start, next, len;
+                if (!chains.step(v[ray], start, next, len)) continue;
+                in.integrate(start, next, len, single[ray], singleCursor[ray]);
+                in.integrate(start, next, len, plain[ray]);
+                jobs.push_back({start, next, len, &batched[ray], &batchCursor[ray]});
+            }
+            forceIsa(level);
+            in.integrateBatch(jobs.data(), jobs.size());
+            for (int ray = 0; ray < kRays; ++ray) {
+                ASSERT_EQ(0, std::memcmp(&single[ray], &batched[ray], sizeof single[ray]))
+                    << isaName(level) << " " << kind << " round " << round << " ray " << ray;
+                ASSERT_EQ(0, std::memcmp(&plain[ray], &batched[ray], sizeof plain[ray]))
+                    << isaName(level) << " " << kind << " round " << round << " ray " << ray;
+                if (batched[ray].transmittance < 1e-3)
+                    single[ray] = batched[ray] = plain[ray] = RayAccumulator{};
             }
         }
-    }
+    });
 }
 
 // Relative distance of two accumulators, channel by channel (0 where both are 0).
@@ -702,61 +710,54 @@ TEST(Integrator, LanesAgreeWithIntegrate) {
     // 2.5e-10).
     // On every level this CPU has (the SSE level: the same rules unfused).
     constexpr int kLanes = 16;
-    RestoreIsa restore;
-    for (IsaLevel level : supportedLevels()) {
-        for (const TransferFunction& tf : {smoothTf(3), isolatedSpikeTf(40), jumpTf(5)}) {
-            for (const char* kind : {"exact", "preintegrated", "constant"}) {
-                const SegmentIntegrator in(tf, spec(kind));
-                SegmentChains chains(tf, 29);
-                std::vector<double> store(LaneIntegrals::size(kLanes));
-                const LaneIntegrals lanes{store.data()};
-                RayAccumulator single[kLanes];
-                TfCursor singleCursor[kLanes];
-                double v[kLanes];
-                std::fill(v, v + kLanes, 0.5);
-                for (int i = 0; i < kLanes; ++i)
-                    in.loadLane(lanes, std::size_t(i), RayAccumulator{}, TfCursor{});
-                double worst = 0;
-                for (int round = 0; round < 4000; ++round) {
-                    int masks[2] = {0, 0};
-                    for (int i = 0; i < kLanes; ++i) {
-                        double start, next, len;
-                        if (!chains.step(v[i], start, next, len)) continue;
-                        in.integrate(start, next, len, single[i], singleCursor[i]);
-                        lanes.at(LaneIntegrals::SegFront, std::size_t(i)) = start;
-                        lanes.at(LaneIntegrals::SegBack, std::size_t(i)) = next;
-                        lanes.at(LaneIntegrals::SegLength, std::size_t(i)) = len;
-                        masks[i / 8] |= 1 << (i % 8);
-                    }
-                    forceIsa(level);
-                    in.integrateLanes(lanes, masks, 2);
-                    for (int i = 0; i < kLanes; ++i) {
-                        RayAccumulator acc;
-                        TfCursor cursor;
-                        in.storeLane(lanes, std::size_t(i), acc, cursor);
-                        ASSERT_EQ(0, std::memcmp(&cursor.sample, &singleCursor[i].sample,
-                                                 sizeof cursor.sample))
-                            << kind << " round " << round << " lane " << i;
-                        ASSERT_EQ(cursor.interval, singleCursor[i].interval);
-                        ASSERT_TRUE(cursor.v == singleCursor[i].v ||
-                                    (std::isnan(cursor.v) && std::isnan(singleCursor[i].v)));
-                        const double gap = relativeGap(acc, single[i]);
-                        worst = std::max(worst, gap);
-                        ASSERT_LE(gap, 2e-11)
-                            << isaName(level) << " " << kind << " round " << round << " lane " << i;
-                        if (acc.transmittance < 1e-3) {
-                            single[i] = RayAccumulator{};
-                            in.loadLane(lanes, std::size_t(i), RayAccumulator{}, cursor);
-                        }
-                    }
+    forEachLevelTfAndKind(29, [&](IsaLevel level, const char* kind, const SegmentIntegrator& in,
+                                  SegmentChains& chains) {
+        std::vector<double> store(LaneIntegrals::size(kLanes));
+        const LaneIntegrals lanes{store.data()};
+        RayAccumulator single[kLanes];
+        TfCursor singleCursor[kLanes];
+        double v[kLanes];
+        std::fill(v, v + kLanes, 0.5);
+        for (int i = 0; i < kLanes; ++i)
+            in.loadLane(lanes, std::size_t(i), RayAccumulator{}, TfCursor{});
+        double worst = 0;
+        for (int round = 0; round < 4000; ++round) {
+            int masks[2] = {0, 0};
+            for (int i = 0; i < kLanes; ++i) {
+                double start, next, len;
+                if (!chains.step(v[i], start, next, len)) continue;
+                in.integrate(start, next, len, single[i], singleCursor[i]);
+                lanes.at(LaneIntegrals::SegFront, std::size_t(i)) = start;
+                lanes.at(LaneIntegrals::SegBack, std::size_t(i)) = next;
+                lanes.at(LaneIntegrals::SegLength, std::size_t(i)) = len;
+                masks[i / 8] |= 1 << (i % 8);
+            }
+            forceIsa(level);
+            in.integrateLanes(lanes, masks, 2);
+            for (int i = 0; i < kLanes; ++i) {
+                RayAccumulator acc;
+                TfCursor cursor;
+                in.storeLane(lanes, std::size_t(i), acc, cursor);
+                ASSERT_EQ(
+                    0, std::memcmp(&cursor.sample, &singleCursor[i].sample, sizeof cursor.sample))
+                    << kind << " round " << round << " lane " << i;
+                ASSERT_EQ(cursor.interval, singleCursor[i].interval);
+                ASSERT_TRUE(cursor.v == singleCursor[i].v ||
+                            (std::isnan(cursor.v) && std::isnan(singleCursor[i].v)));
+                const double gap = relativeGap(acc, single[i]);
+                worst = std::max(worst, gap);
+                ASSERT_LE(gap, 2e-11)
+                    << isaName(level) << " " << kind << " round " << round << " lane " << i;
+                if (acc.transmittance < 1e-3) {
+                    single[i] = RayAccumulator{};
+                    in.loadLane(lanes, std::size_t(i), RayAccumulator{}, cursor);
                 }
-                char text[32];
-                std::snprintf(text, sizeof text, "%.3g", worst);
-                RecordProperty(std::string("worst_relative_gap_") + isaName(level) + "_" + kind,
-                               text);
             }
         }
-    }
+        char text[32];
+        std::snprintf(text, sizeof text, "%.3g", worst);
+        RecordProperty(std::string("worst_relative_gap_") + isaName(level) + "_" + kind, text);
+    });
 }
 
 TEST(Integrator, CursorFromElsewhereIsIgnored) {
