@@ -290,15 +290,21 @@ TEST_F(Bisection, TransferFunctionMeasureAndTransparentRegion) {
     EXPECT_THROW(tetcast::vdbToTet(tmpPath("blobs.vdb"), o), tetcast::ValueError);
 }
 
+// The transfer function's measure on the cloud: transparent below 0.1, dense orange at 1, a 1%
+// tolerance.
+void measureThroughCloudTf(VdbToTetOptions& o) {
+    o.transferFunction =
+        tetcast::TransferFunction({0.1, 1.0}, {{0, 0, 0, 0}, {1.0, 0.8, 0.5, 30.0}});
+    o.tolerance = tetcast::parseVdbTolerance("1%");
+}
+
 TEST_F(Bisection, DeterministicForAnyThreadCount) {
     // The sample measure, and the transfer function's (with the interpolant between samples).
     for (const bool tf : {false, true}) {
         SCOPED_TRACE(tf);
         VdbToTetOptions o = bisection(0.03);
         if (tf) {
-            o.transferFunction =
-                tetcast::TransferFunction({0.1, 1.0}, {{0, 0, 0, 0}, {1.0, 0.8, 0.5, 30.0}});
-            o.tolerance = tetcast::parseVdbTolerance("1%");
+            measureThroughCloudTf(o);
             o.collapse = VdbToTetOptions::Collapse::On;  // Auto leaves it off with a TF.
         }
         o.threads = 1;
@@ -328,9 +334,7 @@ TEST_F(Bisection, EdgeCollapsesKeepTheRegionConformityAndTheTolerance) {
         SCOPED_TRACE(tf);
         VdbToTetOptions o = bisection(0.01);
         if (tf) {
-            o.transferFunction =
-                tetcast::TransferFunction({0.1, 1.0}, {{0, 0, 0, 0}, {1.0, 0.8, 0.5, 30.0}});
-            o.tolerance = tetcast::parseVdbTolerance("1%");
+            measureThroughCloudTf(o);
         }
         o.collapse = VdbToTetOptions::Collapse::Off;
         VdbToTetReport off, on;
@@ -348,7 +352,9 @@ TEST_F(Bisection, EdgeCollapsesKeepTheRegionConformityAndTheTolerance) {
         EXPECT_EQ(on.samplesOverTolerance, 0u);
         EXPECT_LE(on.maxError, on.tolerance);
         EXPECT_TRUE(on.warning().empty()) << on.warning();
-        if (!tf) EXPECT_LE(independentSampleError(b, g, "density"), 0.01 * (1 + 1e-9));
+        if (!tf) {
+            EXPECT_LE(independentSampleError(b, g, "density"), 0.01 * (1 + 1e-9));
+        }
         const auto j = on.toJson();
         EXPECT_EQ(j["collapses"], on.collapses);
         EXPECT_EQ(j["bisection_tets"], on.bisectionTets);
