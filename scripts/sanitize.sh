@@ -6,7 +6,10 @@
 #
 # Any sanitizer report fails the test that triggered it (halt_on_error, exit 1 from the
 # runtime). Third-party findings are suppressed in scripts/sanitizers/*.supp, one reason each.
-# The Python tests run with the ASan runtime preloaded (tests/python/CMakeLists.txt).
+# The Python tests run with the ASan runtime preloaded and without leak detection
+# (tests/python/CMakeLists.txt); the mpirun-launched ranks unwind malloc's stacks in full
+# (tests/mpi/CMakeLists.txt); IsaQemu skips (qemu-user cannot run an ASan tool).
+# docs/robustness.md, "Sanitizers in CI", says which tests run how.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${TETCAST_ASAN_BUILD_DIR:-$root/build-asan}"
@@ -33,6 +36,7 @@ cd "$build"
 ctest --output-on-failure -j "$(nproc)" --timeout 900
 t2=$(date +%s)
 
-# The fuzz step: scripts/fuzz.sh runs libFuzzer in its own clang build (docs/fuzzing.md).
+# The fuzz harnesses' replays ran above (ctest label fuzz); libFuzzer itself needs its own
+# clang build: scripts/fuzz.sh (docs/fuzzing.md).
 
 echo "sanitize: build $((t1 - t0)) s, tests $((t2 - t1)) s, total $((t2 - t0)) s"

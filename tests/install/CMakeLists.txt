@@ -32,12 +32,18 @@ if(TARGET tetcast_mpi AND TETCAST_INSTALL_MPIRUN)
             -DGENERATOR=${CMAKE_GENERATOR}
             -DCXX=${CMAKE_CXX_COMPILER}
             -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+            -DSANITIZE=${TETCAST_SANITIZE}
             -DEXAMPLE_EXE=mpi_consumer
             "-DEXPECT=2 ranks: mpi ok"
             "-DLAUNCHER=${TETCAST_INSTALL_MPIRUN} --oversubscribe -np 2"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
     set_tests_properties(install_find_package_mpi PROPERTIES TIMEOUT 300 LABELS "install;mpi"
         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+    # Sanitizer builds: whole stacks for Open MPI's exit-time allocations (tests/mpi/CMakeLists.txt).
+    if(TETCAST_SANITIZE MATCHES "address")
+        set_tests_properties(install_find_package_mpi PROPERTIES
+            ENVIRONMENT_MODIFICATION "LSAN_OPTIONS=string_append::fast_unwind_on_malloc=0")
+    endif()
 endif()
 
 # The installed static libraries carry AVX only inside the dispatched kernels (portable builds).

@@ -16,6 +16,18 @@ set(_tetcast_mpi_env
     # No network interface probing on a CI box: ranks talk through shared memory.
     "OMPI_MCA_btl=self,vader" "OMPI_MCA_btl_vader_single_copy_mechanism=none")
 
+# Sanitizer builds: Open MPI keeps allocations for the process's life (components it loads
+# with dlopen and closes before exit, libmpi's operator tables, ORTE's and libevent's state;
+# MPI_Finalize does not free them). Built without frame pointers, its frames end ASan's fast
+# unwinder at one frame, often in a closed component no suppression can name: the ranks unwind
+# malloc's stacks the slow way instead, so that scripts/sanitizers/lsan.supp matches the
+# Open MPI libraries below them and tetcast's own leaks in the ranks are still reported.
+# test_mpi_tool does the same for the mpirun it starts (mpi_tool_test.cpp).
+set(_tetcast_mpi_env_modification "")
+if(TETCAST_SANITIZE MATCHES "address")
+    set(_tetcast_mpi_env_modification "LSAN_OPTIONS=string_append::fast_unwind_on_malloc=0")
+endif()
+
 add_executable(test_mpi mpi_render_test.cpp ../render/reference.cpp)
 target_link_libraries(test_mpi PRIVATE tetcast_mpi tetcast_render tetcast_core GTest::gtest
                       Boost::headers tetcast_flags)
@@ -26,6 +38,7 @@ foreach(np 1 2 4)
     add_test(NAME mpi_render_np${np}
              COMMAND ${TETCAST_MPIRUN} --oversubscribe -np ${np} $<TARGET_FILE:test_mpi>)
     set_tests_properties(mpi_render_np${np} PROPERTIES ENVIRONMENT "${_tetcast_mpi_env}"
+                         ENVIRONMENT_MODIFICATION "${_tetcast_mpi_env_modification}"
                          TIMEOUT 300 LABELS mpi PROCESSORS 2)
 endforeach()
 

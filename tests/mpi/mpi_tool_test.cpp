@@ -47,8 +47,15 @@ std::string mpirun(int np) {
     setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
     setenv("OMPI_MCA_btl", "self,vader", 1);
     setenv("OMPI_MCA_btl_vader_single_copy_mechanism", "none", 1);
-    return "timeout 120 \"" TETCAST_MPIRUN "\" --oversubscribe -np " + std::to_string(np) + " " +
-           tool();
+#if defined(__SANITIZE_ADDRESS__)
+    // Whole malloc stacks in the ranks, so that the LSan suppressions match Open MPI's
+    // exit-time allocations (tests/mpi/CMakeLists.txt says why).
+    const std::string env = "LSAN_OPTIONS=\"${LSAN_OPTIONS}:fast_unwind_on_malloc=0\" ";
+#else
+    const std::string env;
+#endif
+    return env + "timeout 120 \"" TETCAST_MPIRUN "\" --oversubscribe -np " + std::to_string(np) +
+           " " + tool();
 }
 
 std::string freshDir() {

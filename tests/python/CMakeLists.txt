@@ -21,10 +21,14 @@ if(TARGET tetcast_tool)
 endif()
 # A sanitizer build's module needs the ASan runtime loaded before anything else, and Debian's
 # python is not linked with it: preload it (scripts/sanitize.sh runs these tests this way).
+# No leak check there: CPython, numpy and VTK keep their objects to the end of the process,
+# and the interpreter's frames, built without frame pointers, give one-frame stacks that no
+# suppression can tell from the module's. ASan's other checks and UBSan stay on; the C++
+# tests check the library and the tool for leaks.
 if(TETCAST_SANITIZE MATCHES "address")
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                     OUTPUT_VARIABLE _tetcast_asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND _tetcast_py_env "LD_PRELOAD=${_tetcast_asan_rt}")
+    list(APPEND _tetcast_py_env "LD_PRELOAD=${_tetcast_asan_rt}" "LSAN_OPTIONS=detect_leaks=0")
 endif()
 foreach(name mesh render interrupt exr import install example vtk_corpus pvtu)
     add_test(NAME python_${name}

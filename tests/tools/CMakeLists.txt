@@ -12,4 +12,8 @@ endif()
 # The tool under qemu-user as other CPUs, and at each forced instruction-set level.
 if(TARGET tetcast_tool)
     tetcast_add_gtest(test_isa_tool SOURCES isa_qemu_test.cpp LIBS tetcast_render tetcast_core)
+    # qemu-user cannot run an AddressSanitizer tool (IsaQemu skips there).
+    if(TETCAST_SANITIZE MATCHES "address")
+        target_compile_definitions(test_isa_tool PRIVATE TETCAST_TOOL_ASAN=1)
+    endif()
 endif()

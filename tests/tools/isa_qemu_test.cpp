@@ -85,6 +85,13 @@ void writeInputs(const std::string& dir) {
 TEST(IsaQemu, NehalemAndHaswellRunTheToolAndMatchTheNativeRender) {
     if (!haveQemu()) GTEST_SKIP() << "qemu-x86_64 not installed (Debian package qemu-user)";
     if (isaNativeBuild()) GTEST_SKIP() << "a TETCAST_NATIVE build runs on its build machine only";
+#if defined(TETCAST_TOOL_ASAN)
+    // ASan reserves terabytes of shadow address space at fixed addresses; qemu-user backs the
+    // guest's reservation with its own memory: `tetcast --version` under qemu 7.2 grew to
+    // 20 GB in 2.5 minutes without printing anything and was killed by the OOM killer. The forced
+    // levels still run natively (IsaTool.ForcedLevelsRenderTheSameImageNatively).
+    GTEST_SKIP() << "an AddressSanitizer build: qemu-user cannot run ASan's shadow memory";
+#endif
     const std::string dir = freshDir();
     writeInputs(dir);
     const RunResult native = runTool("", dir, "render smoke.json -o native.exr --quiet");
