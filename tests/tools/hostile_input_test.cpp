@@ -202,29 +202,24 @@ TEST(HostileInput, AStillsMissingOrUnreadableMeshNamesTheSceneAndTheMesh) {
 }
 
 TEST(HostileInput, ImagesBeyondTheMemoryLimitFailAtOnceWithAnEstimate) {
-    const SceneDir d;
-    json s = baseScene();
-#if defined(__SANITIZE_ADDRESS__)
-    // No ulimit -v under ASan (runTool), so the tool's limit is the machine's memory: an image
-    // kMaxImageEdge wide, with both AOVs, and tall enough to need more than that (a 16384^2
-    // image fits a large machine and would be rendered, 8 GiB and minutes under ASan).
-    const std::uint64_t rowBytes = std::uint64_t(kMaxImageEdge) * 6 * sizeof(float) * 2;
-    const std::uint64_t height = physicalMemoryBytes() / rowBytes + 1;
-    if (height <= std::uint64_t(kMaxImageEdge)) {
-        s["image"] = {{"width", kMaxImageEdge}, {"height", height}};
-        s["render"] = {{"aov_depth", true}, {"aov_crossings", true}};
-        d.expectRefused(s, "MiB");
-    }
-#else
-    s["image"] = {{"width", 16384}, {"height", 16384}};
-    // Under the 2 GB limit of runTool: 16384^2 needs about 8 GiB.
-    d.expectRefused(s, "MiB");
-#endif
     Scene scene = parseScene(baseScene().dump(), "mem.json", "");
     scene.width = scene.height = 1024;
     EXPECT_EQ(estimateFrameBytes(scene), 1024u * 1024u * 4u * 4u * 2u);
     EXPECT_NO_THROW(checkFrameMemory(scene, std::uint64_t(1) << 30));
     EXPECT_THROW(checkFrameMemory(scene, std::uint64_t(1) << 20), ValueError);
+#if defined(__SANITIZE_ADDRESS__)
+    // The tool's limit is its address-space limit or the machine's memory. ASan cannot start
+    // under ulimit -v (runTool sets none there), and the largest image a scene may ask for
+    // (2^28 pixels) needs at most 12 GiB, so on a larger machine it is accepted and rendered
+    // (16384^2 ran into the 60 s timeout). The release build runs the tool's refusal.
+    GTEST_SKIP() << "an AddressSanitizer build runs the tool without a memory limit";
+#else
+    const SceneDir d;
+    json s = baseScene();
+    s["image"] = {{"width", 16384}, {"height", 16384}};
+    // Under the 2 GB limit of runTool: 16384^2 needs about 8 GiB.
+    d.expectRefused(s, "MiB");
+#endif
 }
 
 TEST(HostileInput, FramePatternOfExtremeFrames) {
