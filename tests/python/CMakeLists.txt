@@ -21,6 +21,9 @@ if(TARGET tetcast_tool)
 endif()
 # A sanitizer build's module needs the ASan runtime loaded before anything else, and Debian's
 # python is not linked with it: preload it (scripts/sanitize.sh runs these tests this way).
+# libstdc++ too: ASan finds the real __cxa_throw when it starts, and python loads libstdc++
+# only with the module, so the first exception the module threw stopped the process
+# ("CHECK failed: ... real___cxa_throw != 0").
 # No leak check there: CPython, numpy and VTK keep their objects to the end of the process,
 # and the interpreter's frames, built without frame pointers, give one-frame stacks that no
 # suppression can tell from the module's. ASan's other checks and UBSan stay on; the C++
@@ -28,7 +31,10 @@ endif()
 if(TETCAST_SANITIZE MATCHES "address")
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                     OUTPUT_VARIABLE _tetcast_asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND _tetcast_py_env "LD_PRELOAD=${_tetcast_asan_rt}" "LSAN_OPTIONS=detect_leaks=0")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                    OUTPUT_VARIABLE _tetcast_cxx_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND _tetcast_py_env "LD_PRELOAD=${_tetcast_asan_rt}:${_tetcast_cxx_rt}"
+         "LSAN_OPTIONS=detect_leaks=0")
 endif()
 foreach(name mesh render interrupt exr import install example vtk_corpus pvtu)
     add_test(NAME python_${name}
