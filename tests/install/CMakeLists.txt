@@ -39,7 +39,7 @@ if(TARGET tetcast_mpi AND TETCAST_INSTALL_MPIRUN)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
     set_tests_properties(install_find_package_mpi PROPERTIES TIMEOUT 300 LABELS "install;mpi"
         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_vader_single_copy_mechanism=none")
-    # Sanitizer builds: whole stacks for Open MPI's exit-time allocations (tests/mpi/CMakeLists.txt).
+    # Sanitizer builds: whole stacks for Open MPI's leaks at exit (tests/mpi/CMakeLists.txt).
     if(TETCAST_SANITIZE MATCHES "address")
         set_tests_properties(install_find_package_mpi PROPERTIES
             ENVIRONMENT_MODIFICATION "LSAN_OPTIONS=string_append::fast_unwind_on_malloc=0")
