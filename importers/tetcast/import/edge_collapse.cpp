@@ -10,6 +10,18 @@
 namespace tetcast::collapse {
 
 Wide orient(const Coord& a, const Coord& b, const Coord& c, const Coord& d) {
+    {
+        // Mesh edges are short: with every offset below 2^19 the products stay below 2^60,
+        // exact in 64 bits (most calls, at a fraction of the wide products' cost).
+        const std::int64_t bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
+        const std::int64_t cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
+        const std::int64_t dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
+        constexpr std::int64_t kSmall = std::int64_t(1) << 19;
+        auto small = [](std::int64_t v) { return v > -kSmall && v < kSmall; };
+        if (small(bx) && small(by) && small(bz) && small(cx) && small(cy) && small(cz) &&
+            small(dx) && small(dy) && small(dz))
+            return bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+    }
     const Wide bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
     const Wide cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
     const Wide dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
@@ -29,6 +41,8 @@ constexpr int kMaxTargets = 32;  // In practice: every neighbour.
 /// What a vertex may collapse onto: its targets, cheapest first (valid while its star stays).
 struct Plan {
     std::array<std::uint32_t, kMaxTargets> targets;
+    /// Their costs: a replan (the star changed) reuses those of the targets it keeps.
+    std::array<double, kMaxTargets> costs;
     std::uint8_t count = 0;
     double priority = std::numeric_limits<double>::infinity();
 };
@@ -38,21 +52,55 @@ struct Collapser {
     const TetTest& tetOk;
     const CollapseCost& cost;
     const Options& o;
-    std::vector<std::uint32_t> start, star;  ///< CSR: the live tets round each vertex.
-    std::vector<std::uint32_t> fill;
+    /// The live tets round each vertex, ascending: star[first[v], first[v] + count[v]), room for
+    /// room[v]. Updated in place by each collapse (a vertex that outgrows its room moves to the
+    /// end of the pool).
+    std::vector<std::uint32_t> first, count, room, star;
+
+    const std::uint32_t* starBegin(std::uint32_t v) const { return star.data() + first[v]; }
+    const std::uint32_t* starEnd(std::uint32_t v) const {
+        return star.data() + first[v] + count[v];
+    }
 
     void buildStars() {
         const std::size_t n = m.points.size();
-        start.assign(n + 1, 0);
+        count.assign(n, 0);
         for (const auto& t : m.tets)
-            if (t[0] != kDead)
-                for (std::uint32_t v : t) ++start[v + 1];
-        for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-        star.resize(start[n]);
-        fill.assign(start.begin(), start.end() - 1);
+            for (std::uint32_t v : t) ++count[v];
+        first.resize(n);
+        std::uint32_t at = 0;
+        for (std::size_t v = 0; v < n; ++v) {
+            first[v] = at;
+            at += count[v];
+        }
+        room = count;
+        star.resize(at);
+        std::vector<std::uint32_t> fill(first);
         for (std::size_t t = 0; t < m.tets.size(); ++t)
-            if (m.tets[t][0] != kDead)
-                for (std::uint32_t v : m.tets[t]) star[fill[v]++] = std::uint32_t(t);
+            for (std::uint32_t v : m.tets[t]) star[fill[v]++] = std::uint32_t(t);
+    }
+
+    /// Drops dead tet t from v's star (order kept).
+    void dropFromStar(std::uint32_t v, std::uint32_t t) {
+        std::uint32_t* b = star.data() + first[v];
+        std::uint32_t* e = b + count[v];
+        std::uint32_t* it = std::lower_bound(b, e, t);
+        std::copy(it + 1, e, it);
+        --count[v];
+    }
+
+    /// Merges the ascending tets `moved` into v's star.
+    void mergeIntoStar(std::uint32_t v, const std::vector<std::uint32_t>& moved) {
+        thread_local std::vector<std::uint32_t> merged;
+        merged.resize(count[v] + moved.size());
+        std::merge(starBegin(v), starEnd(v), moved.begin(), moved.end(), merged.begin());
+        if (merged.size() > room[v]) {
+            room[v] = std::uint32_t(merged.size() + merged.size() / 2);
+            first[v] = std::uint32_t(star.size());
+            star.resize(star.size() + room[v]);
+        }
+        std::copy(merged.begin(), merged.end(), star.begin() + first[v]);
+        count[v] = std::uint32_t(merged.size());
     }
 
     /// How a vertex may move: anywhere (interior), within the plane of its boundary faces
@@ -68,22 +116,27 @@ struct Collapser {
         Kind k;
         const Coord& pa = m.points[a];
         struct Face {
-            std::uint32_t x, y, opposite;
+            std::uint64_t xy;  ///< The edge's ends, smaller first (one key: a cheaper sort).
+            std::uint32_t opposite;
+            std::uint32_t x() const { return std::uint32_t(xy >> 32); }
+            std::uint32_t y() const { return std::uint32_t(xy); }
         };
-        std::vector<Face> faces;
-        for (std::uint32_t q = start[a]; q < start[a + 1]; ++q) {
-            const auto& t = m.tets[star[q]];
+        thread_local std::vector<Face> faces;
+        faces.clear();
+        for (const std::uint32_t* q = starBegin(a); q != starEnd(a); ++q) {
+            const auto& t = m.tets[*q];
             std::uint32_t o3[3];
             int n = 0;
             for (std::uint32_t v : t)
                 if (v != a) o3[n++] = v;
             for (int i = 0; i < 3; ++i) {
                 const std::uint32_t x = o3[(i + 1) % 3], y = o3[(i + 2) % 3];
-                faces.push_back({std::min(x, y), std::max(x, y), o3[i]});
+                faces.push_back(
+                    {(std::uint64_t(std::min(x, y)) << 32) | std::max(x, y), o3[i]});
             }
         }
         std::sort(faces.begin(), faces.end(),
-                  [](const Face& l, const Face& r) { return l.x != r.x ? l.x < r.x : l.y < r.y; });
+                  [](const Face& l, const Face& r) { return l.xy < r.xy; });
         bool boundary = false;
         Coord& normal = k.normal;
         int side = 0;
@@ -92,11 +145,11 @@ struct Collapser {
         };
         for (std::size_t i = 0; i < faces.size();) {
             std::size_t j = i + 1;
-            while (j < faces.size() && faces[j].x == faces[i].x && faces[j].y == faces[i].y) ++j;
+            while (j < faces.size() && faces[j].xy == faces[i].xy) ++j;
             if (j - i > 2) return k;  // Not a manifold star: leave it.
             if (j - i == 1) {
-                const Coord ex = minus(m.points[faces[i].x], pa);
-                const Coord ey = minus(m.points[faces[i].y], pa);
+                const Coord ex = minus(m.points[faces[i].x()], pa);
+                const Coord ey = minus(m.points[faces[i].y()], pa);
                 const Coord eo = minus(m.points[faces[i].opposite], pa);
                 if (!boundary) {
                     boundary = true;
@@ -128,8 +181,8 @@ struct Collapser {
     }
 
     /// Targets of vertex a: every neighbour if a is interior, those in its boundary plane if
-    /// it is flat, none if it is fixed.
-    Plan plan(std::uint32_t a) const {
+    /// it is flat, none if it is fixed. `old` is a's previous plan (its costs are reused).
+    Plan plan(std::uint32_t a, const Plan& old) const {
         Plan p;
         const Kind& kind = kinds[a];
         if (kind.kind == Kind::kFixed) return p;
@@ -137,13 +190,22 @@ struct Collapser {
         const bool boundary = kind.kind == Kind::kFlat;
         const Coord& normal = kind.normal;
         // Per-thread scratch: plan and tryCollapse run millions of times.
-        thread_local std::vector<std::uint32_t> link;
+        // The link's vertices, once each (by a per-thread stamp; the ranking below orders them).
+        thread_local std::vector<std::uint32_t> link, seen;
+        thread_local std::uint32_t stamp = 0;
+        if (seen.size() < m.points.size()) seen.assign(m.points.size(), stamp);
+        if (++stamp == 0) {
+            std::fill(seen.begin(), seen.end(), 0);
+            stamp = 1;
+        }
         link.clear();
-        for (std::uint32_t q = start[a]; q < start[a + 1]; ++q)
-            for (std::uint32_t v : m.tets[star[q]])
-                if (v != a) link.push_back(v);
-        std::sort(link.begin(), link.end());
-        link.erase(std::unique(link.begin(), link.end()), link.end());
+        seen[a] = stamp;
+        for (const std::uint32_t* q = starBegin(a); q != starEnd(a); ++q)
+            for (std::uint32_t v : m.tets[*q])
+                if (seen[v] != stamp) {
+                    seen[v] = stamp;
+                    link.push_back(v);
+                }
         thread_local std::vector<std::pair<double, std::uint32_t>> ranked;
         ranked.clear();
         for (std::uint32_t b : link) {
@@ -153,12 +215,17 @@ struct Collapser {
                     0)
                     continue;
             }
-            ranked.push_back({cost(pa, m.points[b]), b});
+            const std::uint32_t* was = std::find(old.targets.data(), old.targets.data() + old.count, b);
+            const std::size_t w = std::size_t(was - old.targets.data());
+            ranked.push_back({w < old.count ? old.costs[w] : cost(pa, m.points[b]), b});
         }
         std::sort(ranked.begin(), ranked.end());
         const std::size_t keep = std::size_t(std::clamp(o.maxTargets, 1, kMaxTargets));
         if (ranked.size() > keep) ranked.resize(keep);
-        for (const auto& r : ranked) p.targets[p.count++] = r.second;
+        for (const auto& r : ranked) {
+            p.targets[p.count] = r.second;
+            p.costs[p.count++] = r.first;
+        }
         if (!ranked.empty()) p.priority = ranked.front().first;
         return p;
     }
@@ -166,12 +233,13 @@ struct Collapser {
     /// The first target whose collapse passes, or kDead.
     std::uint32_t tryCollapse(std::uint32_t a, const Plan& p, std::uint32_t& tests) const {
         thread_local std::vector<std::array<Coord, 4>> fresh;
+        const Coord& pa = m.points[a];
         for (std::uint8_t ti = 0; ti < p.count; ++ti) {
             const std::uint32_t b = p.targets[ti];
             fresh.clear();
             bool ok = true;
-            for (std::uint32_t k = start[a]; k < start[a + 1] && ok; ++k) {
-                const auto& t = m.tets[star[k]];
+            for (const std::uint32_t* k = starBegin(a); k != starEnd(a) && ok; ++k) {
+                const auto& t = m.tets[*k];
                 if (t[0] == b || t[1] == b || t[2] == b || t[3] == b) continue;
                 std::array<Coord, 4> c;
                 for (int i = 0; i < 4; ++i)
@@ -181,7 +249,6 @@ struct Collapser {
             }
             if (!ok) continue;
             // The new tet that holds a first: its sample there is the one most likely missed.
-            const Coord& pa = m.points[a];
             for (std::size_t f = 0; f < fresh.size(); ++f) {
                 const auto& c = fresh[f];
                 if (orient(pa, c[1], c[2], c[3]) >= 0 && orient(c[0], pa, c[2], c[3]) >= 0 &&
@@ -216,23 +283,23 @@ struct Collapser {
             [&](std::int64_t b, std::int64_t e) {
                 for (std::int64_t v = b; v < e; ++v) {
                     kinds[std::size_t(v)] = classify(std::uint32_t(v));
-                    plans[std::size_t(v)] = plan(std::uint32_t(v));
+                    plans[std::size_t(v)] = plan(std::uint32_t(v), Plan{});
                 }
             },
             o.threads);
         s.work = n;
+        std::vector<std::uint32_t> cand, order, chosen, onto, tests, moved;
         for (; s.rounds < o.maxRounds; ++s.rounds) {
             // The budget is checked between rounds, whose work does not depend on the threads.
             if (o.maxWork != 0 && s.work >= o.maxWork) {
                 s.budgetSpent = true;
                 break;
             }
-            if (s.rounds > 0) buildStars();
-            std::vector<std::uint32_t> cand;
+            cand.clear();
             for (std::uint32_t v = 0; v < n; ++v)
-                if (dirty[v] && start[v + 1] > start[v]) cand.push_back(v);
+                if (dirty[v] && count[v] > 0) cand.push_back(v);
             if (cand.empty()) break;
-            std::vector<std::uint32_t> order;
+            order.clear();
             for (std::uint32_t i = 0; i < cand.size(); ++i) {
                 if (plans[cand[i]].count == 0 && !stale[cand[i]])
                     dirty[cand[i]] = 0;
@@ -246,24 +313,25 @@ struct Collapser {
             });
             // Tet-disjoint stars: no tet holds two of the chosen vertices, so their collapses
             // touch disjoint tets and meet only in faces both keep.
-            std::vector<std::uint32_t> chosen;
+            chosen.clear();
             for (std::uint32_t i : order) {
                 const std::uint32_t a = cand[i];
                 bool free = true;
-                for (std::uint32_t k = start[a]; k < start[a + 1] && free; ++k)
-                    free = !used[star[k]];
+                for (const std::uint32_t* k = starBegin(a); k != starEnd(a) && free; ++k)
+                    free = !used[*k];
                 if (!free) continue;
-                for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) used[star[k]] = 1;
+                for (const std::uint32_t* k = starBegin(a); k != starEnd(a); ++k) used[*k] = 1;
                 chosen.push_back(i);
             }
-            std::vector<std::uint32_t> onto(chosen.size(), kDead), tests(chosen.size(), 0);
+            onto.assign(chosen.size(), kDead);
+            tests.assign(chosen.size(), 0);
             parallelFor(
                 0, std::int64_t(chosen.size()), 8,
                 [&](std::int64_t b, std::int64_t e) {
                     for (std::int64_t i = b; i < e; ++i) {
                         const std::uint32_t v = cand[chosen[std::size_t(i)]];
                         if (stale[v]) {
-                            plans[v] = plan(v);
+                            plans[v] = plan(v, plans[v]);
                             tests[std::size_t(i)] = 1;
                         }
                         stale[v] = 0;
@@ -274,21 +342,27 @@ struct Collapser {
             for (std::size_t i = 0; i < chosen.size(); ++i) {
                 s.work += tests[i];
                 const std::uint32_t a = cand[chosen[i]], b = onto[i];
-                for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) used[star[k]] = 0;
+                for (const std::uint32_t* k = starBegin(a); k != starEnd(a); ++k) used[*k] = 0;
                 dirty[a] = 0;
                 if (b == kDead) continue;
                 ++s.collapses;
-                for (std::uint32_t k = start[a]; k < start[a + 1]; ++k) {
-                    auto& t = m.tets[star[k]];
+                moved.clear();
+                for (const std::uint32_t* k = starBegin(a); k != starEnd(a); ++k) {
+                    auto& t = m.tets[*k];
                     for (std::uint32_t v : t)
                         if (v != a) dirty[v] = stale[v] = 1;
                     if (t[0] == b || t[1] == b || t[2] == b || t[3] == b) {
+                        for (std::uint32_t v : t)
+                            if (v != a) dropFromStar(v, *k);
                         t[0] = kDead;
                         continue;
                     }
                     for (auto& v : t)
                         if (v == a) v = b;
+                    moved.push_back(*k);
                 }
+                count[a] = 0;
+                mergeIntoStar(b, moved);
             }
         }
         // Compaction: live tets in order, the points they use in order.
@@ -319,7 +393,7 @@ struct Collapser {
 
 Stats collapseEdges(LatticeTets& mesh, const TetTest& tetOk, const CollapseCost& cost,
                     const Options& options) {
-    Collapser c{mesh, tetOk, cost, options, {}, {}, {}, {}};
+    Collapser c{mesh, tetOk, cost, options, {}, {}, {}, {}, {}};
     return c.run();
 }
 
