@@ -1000,6 +1000,62 @@ void BisectionMesh::Impl::keyTets(std::vector<std::array<Key, 4>>& tets) const {
     }
 }
 
+namespace {
+
+/// The distinct keys of a tet list, sorted, and each one's position among them (open
+/// addressing, linear probing; at most half full).
+class KeyIndex {
+public:
+    explicit KeyIndex(const std::vector<std::array<Key, 4>>& tets) {
+        std::size_t cap = 1024;
+        while (cap < tets.size()) cap *= 2;
+        resize(cap);
+        for (const auto& t : tets)
+            for (Key k : t) {
+                std::size_t i = slot(k);
+                while (mSlots[i] != kEmpty && mSlots[i] != k) i = (i + 1) & mMask;
+                if (mSlots[i] == k) continue;
+                mSlots[i] = k;
+                mKeys.push_back(k);
+                if (2 * mKeys.size() > mSlots.size()) rehash();
+            }
+        std::sort(mKeys.begin(), mKeys.end());
+        for (std::size_t n = 0; n < mKeys.size(); ++n) mIndex[find(mKeys[n])] = std::uint32_t(n);
+    }
+    const std::vector<Key>& keys() const { return mKeys; }
+    std::uint32_t of(Key k) const { return mIndex[find(k)]; }
+
+private:
+    static constexpr Key kEmpty = ~Key(0);
+    std::size_t slot(Key k) const {
+        const std::uint64_t h = k * 0x9E3779B97F4A7C15ull;
+        return std::size_t(h >> 32) & mMask;
+    }
+    std::size_t find(Key k) const {
+        std::size_t i = slot(k);
+        while (mSlots[i] != k) i = (i + 1) & mMask;
+        return i;
+    }
+    void resize(std::size_t cap) {
+        mSlots.assign(cap, kEmpty);
+        mIndex.assign(cap, 0);
+        mMask = cap - 1;
+    }
+    void rehash() {
+        resize(2 * mSlots.size());
+        for (Key k : mKeys) {
+            std::size_t i = slot(k);
+            while (mSlots[i] != kEmpty) i = (i + 1) & mMask;
+            mSlots[i] = k;
+        }
+    }
+    std::vector<Key> mSlots, mKeys;
+    std::vector<std::uint32_t> mIndex;
+    std::size_t mMask = 0;
+};
+
+}  // namespace
+
 BisectionParts BisectionMesh::build() const {
     const Impl& m = *mImpl;
     if (m.over) fail<ConversionError>("bisection mesh: refinement stopped at the leaf limit");
@@ -1038,11 +1094,14 @@ BisectionParts BisectionMesh::build() const {
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t i = b; i < e; ++i) {
                 Tet q;
+                // The collapsed mesh's points are its keys' order already (compaction keeps it).
                 for (int c = 0; c < 4; ++c)
                     q[std::size_t(c)] =
-                        Index(std::lower_bound(keys.begin(), keys.end(),
-                                               tets[std::size_t(i)][std::size_t(c)]) -
-                              keys.begin());
+                        m.collapsed
+                            ? Index(m.collapsedMesh.tets[std::size_t(i)][std::size_t(c)])
+                            : Index(std::lower_bound(keys.begin(), keys.end(),
+                                                     tets[std::size_t(i)][std::size_t(c)]) -
+                                    keys.begin());
                 if (orient3dFast(out.points[std::size_t(q[0])], out.points[std::size_t(q[1])],
                                  out.points[std::size_t(q[2])], out.points[std::size_t(q[3])]) < 0)
                     std::swap(q[2], q[3]);
@@ -1059,11 +1118,10 @@ collapse::Stats BisectionMesh::collapse(const collapse::Options& options) {
     if (m.collapsed) fail<ConversionError>("bisection mesh: already collapsed");
     std::vector<std::array<Key, 4>> tets;
     m.keyTets(tets);
-    std::vector<Key> keys;
-    keys.reserve(tets.size() * 4);
-    for (const auto& t : tets) keys.insert(keys.end(), t.begin(), t.end());
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    // The distinct corners through a hash set, then sorted (the points' order): a sort of every
+    // corner (four a tet, five times the points) costs several times more.
+    const KeyIndex index(tets);
+    const std::vector<Key>& keys = index.keys();
     collapse::LatticeTets& lt = m.collapsedMesh;
     lt.points.resize(keys.size());
     for (std::size_t i = 0; i < keys.size(); ++i) lt.points[i] = unpack(keys[i]);
@@ -1074,10 +1132,7 @@ collapse::Stats BisectionMesh::collapse(const collapse::Options& options) {
             for (std::int64_t i = b; i < e; ++i) {
                 std::array<std::uint32_t, 4> q;
                 for (int c = 0; c < 4; ++c)
-                    q[std::size_t(c)] =
-                        std::uint32_t(std::lower_bound(keys.begin(), keys.end(),
-                                                       tets[std::size_t(i)][std::size_t(c)]) -
-                                      keys.begin());
+                    q[std::size_t(c)] = index.of(tets[std::size_t(i)][std::size_t(c)]);
                 if (collapse::orient(lt.points[q[0]], lt.points[q[1]], lt.points[q[2]],
                                      lt.points[q[3]]) < 0)
                     std::swap(q[2], q[3]);
@@ -1087,8 +1142,6 @@ collapse::Stats BisectionMesh::collapse(const collapse::Options& options) {
         m.threads);
     tets.clear();
     tets.shrink_to_fit();
-    keys.clear();
-    keys.shrink_to_fit();
     m.source.clear();
     // Flat along the edge first: the second difference of each measured grid through a along
     // ab, against its tolerance (long tets go where the field is linear along them).

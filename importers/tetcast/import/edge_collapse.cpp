@@ -338,7 +338,8 @@ struct Collapser {
                         onto[std::size_t(i)] = tryCollapse(v, plans[v], tests[std::size_t(i)]);
                     }
                 },
-                o.threads);
+                // A late round's few collapses: serially (waking workers costs more).
+                chosen.size() < 256 ? 1 : o.threads);
             for (std::size_t i = 0; i < chosen.size(); ++i) {
                 s.work += tests[i];
                 const std::uint32_t a = cand[chosen[i]], b = onto[i];
