@@ -1005,7 +1005,7 @@ namespace {
 /// The distinct keys of a tet list, sorted, and each one's position among them (open
 /// addressing, linear probing; at most half full).
 class KeyIndex {
-public:
+  public:
     explicit KeyIndex(const std::vector<std::array<Key, 4>>& tets) {
         std::size_t cap = 1024;
         while (cap < tets.size()) cap *= 2;
@@ -1025,7 +1025,7 @@ public:
     const std::vector<Key>& keys() const { return mKeys; }
     std::uint32_t of(Key k) const { return mIndex[find(k)]; }
 
-private:
+  private:
     static constexpr Key kEmpty = ~Key(0);
     std::size_t slot(Key k) const {
         const std::uint64_t h = k * 0x9E3779B97F4A7C15ull;
@@ -1097,11 +1097,10 @@ BisectionParts BisectionMesh::build() const {
                 // The collapsed mesh's points are its keys' order already (compaction keeps it).
                 for (int c = 0; c < 4; ++c)
                     q[std::size_t(c)] =
-                        m.collapsed
-                            ? Index(m.collapsedMesh.tets[std::size_t(i)][std::size_t(c)])
-                            : Index(std::lower_bound(keys.begin(), keys.end(),
-                                                     tets[std::size_t(i)][std::size_t(c)]) -
-                                    keys.begin());
+                        m.collapsed ? Index(m.collapsedMesh.tets[std::size_t(i)][std::size_t(c)])
+                                    : Index(std::lower_bound(keys.begin(), keys.end(),
+                                                             tets[std::size_t(i)][std::size_t(c)]) -
+                                            keys.begin());
                 if (orient3dFast(out.points[std::size_t(q[0])], out.points[std::size_t(q[1])],
                                  out.points[std::size_t(q[2])], out.points[std::size_t(q[3])]) < 0)
                     std::swap(q[2], q[3]);

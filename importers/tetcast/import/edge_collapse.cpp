@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 #include <tetcast/core/parallel.h>
 
@@ -36,13 +37,14 @@ Coord minus(const Coord& a, const Coord& b) {
     return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
 }
 
-constexpr int kMaxTargets = 32;  // In practice: every neighbour.
+constexpr int kMaxTargets = 32;   // In practice: every neighbour.
+constexpr int kCachedCosts = 16;  // The cheapest targets' costs kept for a replan (memory).
 
 /// What a vertex may collapse onto: its targets, cheapest first (valid while its star stays).
 struct Plan {
     std::array<std::uint32_t, kMaxTargets> targets;
-    /// Their costs: a replan (the star changed) reuses those of the targets it keeps.
-    std::array<double, kMaxTargets> costs;
+    /// The first targets' costs: a replan (the star changed) reuses those it finds here.
+    std::array<double, kCachedCosts> costs;
     std::uint8_t count = 0;
     double priority = std::numeric_limits<double>::infinity();
 };
@@ -131,8 +133,7 @@ struct Collapser {
                 if (v != a) o3[n++] = v;
             for (int i = 0; i < 3; ++i) {
                 const std::uint32_t x = o3[(i + 1) % 3], y = o3[(i + 2) % 3];
-                faces.push_back(
-                    {(std::uint64_t(std::min(x, y)) << 32) | std::max(x, y), o3[i]});
+                faces.push_back({(std::uint64_t(std::min(x, y)) << 32) | std::max(x, y), o3[i]});
             }
         }
         std::sort(faces.begin(), faces.end(),
@@ -215,16 +216,17 @@ struct Collapser {
                     0)
                     continue;
             }
-            const std::uint32_t* was = std::find(old.targets.data(), old.targets.data() + old.count, b);
-            const std::size_t w = std::size_t(was - old.targets.data());
-            ranked.push_back({w < old.count ? old.costs[w] : cost(pa, m.points[b]), b});
+            const std::size_t cached = std::min<std::size_t>(old.count, kCachedCosts);
+            const std::size_t w = std::size_t(
+                std::find(old.targets.data(), old.targets.data() + cached, b) - old.targets.data());
+            ranked.push_back({w < cached ? old.costs[w] : cost(pa, m.points[b]), b});
         }
         std::sort(ranked.begin(), ranked.end());
         const std::size_t keep = std::size_t(std::clamp(o.maxTargets, 1, kMaxTargets));
         if (ranked.size() > keep) ranked.resize(keep);
         for (const auto& r : ranked) {
-            p.targets[p.count] = r.second;
-            p.costs[p.count++] = r.first;
+            if (p.count < kCachedCosts) p.costs[p.count] = r.first;
+            p.targets[p.count++] = r.second;
         }
         if (!ranked.empty()) p.priority = ranked.front().first;
         return p;
@@ -288,7 +290,8 @@ struct Collapser {
             },
             o.threads);
         s.work = n;
-        std::vector<std::uint32_t> cand, order, chosen, onto, tests, moved;
+        std::vector<std::uint32_t> cand, chosen, onto, tests, moved;
+        std::vector<std::pair<double, std::uint32_t>> order;
         for (; s.rounds < o.maxRounds; ++s.rounds) {
             // The budget is checked between rounds, whose work does not depend on the threads.
             if (o.maxWork != 0 && s.work >= o.maxWork) {
@@ -299,23 +302,21 @@ struct Collapser {
             for (std::uint32_t v = 0; v < n; ++v)
                 if (dirty[v] && count[v] > 0) cand.push_back(v);
             if (cand.empty()) break;
+            // (priority, candidate) pairs: the sort stays in one array (ties: vertex order).
             order.clear();
             for (std::uint32_t i = 0; i < cand.size(); ++i) {
                 if (plans[cand[i]].count == 0 && !stale[cand[i]])
                     dirty[cand[i]] = 0;
                 else
-                    order.push_back(i);
+                    order.push_back({plans[cand[i]].priority, i});
             }
             if (order.empty()) break;
-            std::sort(order.begin(), order.end(), [&](std::uint32_t l, std::uint32_t r) {
-                const double pl = plans[cand[l]].priority, pr = plans[cand[r]].priority;
-                return pl != pr ? pl < pr : cand[l] < cand[r];
-            });
+            std::sort(order.begin(), order.end());
             // Tet-disjoint stars: no tet holds two of the chosen vertices, so their collapses
             // touch disjoint tets and meet only in faces both keep.
             chosen.clear();
-            for (std::uint32_t i : order) {
-                const std::uint32_t a = cand[i];
+            for (const auto& r : order) {
+                const std::uint32_t i = r.second, a = cand[i];
                 bool free = true;
                 for (const std::uint32_t* k = starBegin(a); k != starEnd(a) && free; ++k)
                     free = !used[*k];

@@ -83,12 +83,11 @@ struct VdbToTetOptions {
     /// vertices (edge_collapse.h), within the same tolerance: long tets where the field is
     /// linear along them (a soft shell, smoke's sheets). Auto: without a transfer function
     /// (with one, the measure between the samples makes the pass slow), on a work budget of
-    /// collapseBudget units (vertex plans, tet tests) per bisection tet: the example volumes'
-    /// and the Mantaflow smoke's passes end within about 2.5 (within twice the voxel split's
-    /// time), so it bounds only pathological volumes. On: every collapse there is, with or
-    /// without a transfer function. Off: the bisection mesh as it is.
+    /// collapseBudget units (vertex plans, tet tests) per bisection tet, which keeps the
+    /// conversion within about twice the voxel split's time. On: every collapse there is, with
+    /// or without a transfer function. Off: the bisection mesh as it is.
     enum class Collapse { Auto, On, Off } collapse = Collapse::Auto;
-    double collapseBudget = 3.0;
+    double collapseBudget = 1.0;
     /// Surface boundary: random interior points per tet for its repair passes.
     int errorSamplesPerTet = 8;
     /// Surface boundary: extra TetGen runs that add points where the error exceeds the tolerance.
