@@ -200,12 +200,15 @@ Raises:
            const std::optional<std::vector<std::string>>& sample, std::optional<double> iso,
            std::optional<double> cutoff, const pyb::object& tolerance, std::size_t maxTets,
            double adaptivity, const std::string& mode, int threads, const pyb::object& progress,
-           const std::string& boundary, const pyb::object& transferFunction) {
+           const std::string& boundary, const pyb::object& transferFunction,
+           const std::string& collapse) {
             if (mode != "adaptive" && mode != "voxels")
                 fail<ValueError>("mode '", mode, "' (expected 'adaptive' or 'voxels')");
             if (boundary != "auto" && boundary != "cells" && boundary != "surface")
                 fail<ValueError>("boundary '", boundary,
                                  "' (expected 'auto', 'cells' or 'surface')");
+            if (collapse != "auto" && collapse != "on" && collapse != "off")
+                fail<ValueError>("collapse '", collapse, "' (expected 'auto', 'on' or 'off')");
             if (!(adaptivity >= 0 && adaptivity <= 1))
                 fail<ValueError>("adaptivity must be in [0, 1], got ", adaptivity);
             VdbToTetOptions o;
@@ -236,6 +239,9 @@ Raises:
             o.boundary = boundary == "cells"     ? VdbToTetOptions::Boundary::Cells
                          : boundary == "surface" ? VdbToTetOptions::Boundary::Surface
                                                  : VdbToTetOptions::Boundary::Auto;
+            o.collapse = collapse == "on"    ? VdbToTetOptions::Collapse::On
+                         : collapse == "off" ? VdbToTetOptions::Collapse::Off
+                                             : VdbToTetOptions::Collapse::Auto;
             // Called from this thread; a Python error in the callback stops further calls and is
             // raised once the conversion is done.
             std::optional<pyb::error_already_set> progressError;
@@ -268,7 +274,7 @@ Raises:
         pyb::arg("cutoff") = pyb::none(), pyb::arg("tolerance") = "1%",
         pyb::arg("max_tets") = 2000000, pyb::arg("adaptivity") = 0.0, pyb::arg("mode") = "adaptive",
         pyb::arg("threads") = 0, pyb::arg("progress") = pyb::none(), pyb::arg("boundary") = "auto",
-        pyb::arg("transfer_function") = pyb::none(),
+        pyb::arg("transfer_function") = pyb::none(), pyb::arg("collapse") = "auto",
         "vdb2tet for a .vdb file path (tetcast.vdb2tet also takes pyopenvdb grids).");
     m.def(
         "example_vdb",

@@ -44,7 +44,7 @@ if HAVE_VDB2TET:
 
     def vdb2tet(vdb, out=None, *, grid="", sample=None, iso=None, cutoff=None, tolerance="1%",
                 max_tets=2_000_000, adaptivity=0.0, mode="adaptive", threads=0, progress=None,
-                transfer_function=None):
+                transfer_function=None, collapse="auto"):
         """Converts one region of an OpenVDB volume to a tet grid, as `tetcast vdb2tet` does.
 
         Args:
@@ -70,6 +70,10 @@ if HAVE_VDB2TET:
             transfer_function: a scene (dict or file path): measure the error after its
                 transfer function on its field, at the samples and between them against the
                 voxel split's interpolation, and end the region where it is transparent.
+            collapse: 'auto' (edge collapses that stretch the adaptive mesh's tets along the
+                field, without transfer_function, on a work budget), 'on' (every collapse,
+                also with transfer_function) or 'off' (the bisection mesh), as the tool's
+                --collapse.
 
         A conversion that hits max_tets or leaves samples over the tolerance warns
         (tetcast.ConversionWarning) with the achieved max error and the count; the report has
@@ -87,7 +91,7 @@ if HAVE_VDB2TET:
         opts = dict(grid=grid, sample=None if sample is None else list(sample), iso=iso,
                     cutoff=cutoff, tolerance=tolerance, max_tets=max_tets,
                     adaptivity=adaptivity, mode=mode, threads=threads, progress=progress,
-                    transfer_function=transfer_function)
+                    transfer_function=transfer_function, collapse=collapse)
         if isinstance(vdb, (str, bytes, _os.PathLike)):
             return _warn_missed(_ext._vdb2tet_file(vdb, out, **opts))
         import pyopenvdb  # only needed for in-memory grids

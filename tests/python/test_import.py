@@ -139,7 +139,14 @@ def test_vdb2tet_tolerance_transfer_function_and_warning(tmp_path):
              "transfer_function": {"points": [[0.3, 0, 0, 0, 0], [0.8, 1, 1, 1, 10]]}}
     tf = tetcast.vdb2tet(vdb, transfer_function=scene).conversion_report
     assert tf["measure"] == "samples after the transfer function"
-    assert tf["tets"] < rel["tets"]
+    # Like with like: auto runs the edge collapses only without a transfer function.
+    assert tf["collapses"] == 0
+    plain = tetcast.vdb2tet(vdb, tolerance="2%", collapse="off").conversion_report
+    assert plain["collapses"] == 0 and rel["collapses"] > 0
+    assert rel["tets"] < plain["tets"]
+    assert tf["tets"] < plain["tets"]
+    with pytest.raises(tetcast.ValueError, match="collapse"):
+        tetcast.vdb2tet(vdb, collapse="sometimes")
     with pytest.warns(tetcast.ConversionWarning, match="max error"):
         capped = tetcast.vdb2tet(vdb, tolerance=1e-7, max_tets=500)
     assert capped.conversion_report["capped"]

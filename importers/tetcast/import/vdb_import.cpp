@@ -294,9 +294,9 @@ TetMesh adaptiveCells(const VdbScalarGrid& region, const Region& r, const VdbToT
     rep.fiveSplitCubes = tree->fiveSplitCubes();
     rep.bisectionTets = tree->size();
     // Auto: without a transfer function (with one, the measure between the samples makes the
-    // pass several times the voxel split's time), and on a work budget of one unit (a vertex
-    // plan or a tet test) per bisection tet, which keeps the conversion within about twice the
-    // voxel split's time; On: to the end.
+    // pass several times the voxel split's time), and on a work budget of collapseBudget units
+    // (vertex plans, tet tests) per bisection tet, a bound on the conversion's time (2.5 runs the
+    // procedural cloud's and the Mantaflow smoke's passes to the end); On: to the end.
     const bool collapse = o.collapse == VdbToTetOptions::Collapse::On ||
                           (o.collapse == VdbToTetOptions::Collapse::Auto && !tol.tf);
     if (collapse) {

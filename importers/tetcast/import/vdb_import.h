@@ -83,11 +83,12 @@ struct VdbToTetOptions {
     /// vertices (edge_collapse.h), within the same tolerance: long tets where the field is
     /// linear along them (a soft shell, smoke's sheets). Auto: without a transfer function
     /// (with one, the measure between the samples makes the pass slow), on a work budget of
-    /// collapseBudget units (vertex plans, tet tests) per bisection tet, which keeps the
-    /// conversion within about twice the voxel split's time. On: every collapse there is, with
+    /// collapseBudget units (vertex plans, tet tests) per bisection tet, a bound on the pass's
+    /// time for fields that keep collapsing (on the measured volumes the pass ends before it,
+    /// within about twice the voxel split's time). On: every collapse there is, with
     /// or without a transfer function. Off: the bisection mesh as it is.
     enum class Collapse { Auto, On, Off } collapse = Collapse::Auto;
-    double collapseBudget = 1.0;
+    double collapseBudget = 2.5;
     /// Surface boundary: random interior points per tet for its repair passes.
     int errorSamplesPerTet = 8;
     /// Surface boundary: extra TetGen runs that add points where the error exceeds the tolerance.
