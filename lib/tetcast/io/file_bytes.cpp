@@ -20,8 +20,11 @@ FileBytes FileBytes::open(const std::string& path) {
         struct stat st {};
         void* p = MAP_FAILED;
         if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
-            p = mmap(nullptr, std::size_t(st.st_size), PROT_READ | PROT_WRITE,
-                     MAP_PRIVATE | MAP_POPULATE, fd, 0);
+            // Not MAP_POPULATE: that faults the whole file in on this one thread before any
+            // parsing (a tenth of a zlib read's CPU); faulted lazily, the pages come in on the
+            // threads that convert them, in parallel.
+            p = mmap(nullptr, std::size_t(st.st_size), PROT_READ | PROT_WRITE, MAP_PRIVATE, fd,
+                     0);
         ::close(fd);
         if (p != MAP_FAILED) {
             FileBytes f;

@@ -36,7 +36,7 @@ inline void adviseHugePages(const void* p, std::size_t bytes) {
 /// after it finds them present. The bytes' values are left unspecified: for storage about to
 /// be filled.
 inline void touchPagesParallel(void* p, std::size_t bytes, int threads = 0) {
-    constexpr std::size_t kPage = 4096, kChunk = std::size_t(8) << 20;
+    constexpr std::size_t kPage = 4096, kChunk = std::size_t(2) << 20;
     if (bytes < 2 * kChunk) return;
     char* base = static_cast<char*>(p);
     parallelFor(
