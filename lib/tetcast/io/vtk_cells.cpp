@@ -31,20 +31,21 @@ CellSplitter splitVtkCells(const std::vector<Vec3d>& points, const VtkCellArrays
     CellSplitter split(points);
     split.reserve(cells.connectivity.size());
     std::vector<std::uint64_t> skipped(CellSplitter::kMaxType + 1, 0);
-    auto error = [&](auto&&... args) { fail<IoError>(where, args...); };
     for (std::size_t c = 0; c < nc; ++c) {
         const std::int64_t b = cells.offsets[c], e = cells.offsets[c + 1];
         const std::int64_t type = cells.types[c];
         if (e < b || b < 0)
-            error("cell ", c, ": offsets go from ", b, " to ", e, " (they must not decrease)");
+            fail<IoError>(where, "cell ", c, ": offsets go from ", b, " to ", e,
+                          " (they must not decrease)");
         if (std::uint64_t(e) > cells.connectivity.size())
-            error("cell ", c, ": offset ", e, " is past the ", cells.connectivity.size(),
-                  " connectivity values");
+            fail<IoError>(where, "cell ", c, ": offset ", e, " is past the ",
+                          cells.connectivity.size(), " connectivity values");
         const std::int64_t* ids = cells.connectivity.data() + b;
         const std::size_t n = std::size_t(e - b);
         for (std::size_t i = 0; i < n; ++i)
             if (ids[i] < 0 || ids[i] >= np)
-                error("cell ", c, ": vertex id ", ids[i], " out of range [0, ", np, ")");
+                fail<IoError>(where, "cell ", c, ": vertex id ", ids[i], " out of range [0, ", np,
+                              ")");
         switch (split.split(type, ids, n, c)) {
             case CellSplitResult::Split:
                 break;
@@ -52,13 +53,14 @@ CellSplitter splitVtkCells(const std::vector<Vec3d>& points, const VtkCellArrays
                 ++skipped[std::size_t(type)];
                 break;
             case CellSplitResult::WrongNodeCount:
-                error("cell ", c, ": ", vtkCellTypeName(type), " with ", n, " vertices (expected ",
-                      CellSplitter::nodeCount(type), ")");
+                fail<IoError>(where, "cell ", c, ": ", vtkCellTypeName(type), " with ", n,
+                              " vertices (expected ", CellSplitter::nodeCount(type), ")");
             case CellSplitResult::Unsupported:
-                error("cell ", c, " is ", vtkCellTypeName(type), " (type ", type,
-                      "), which tetcast cannot split into tets (supported: tetra, voxel, "
-                      "hexahedron, wedge, pyramid, pentagonal and hexagonal prisms, quadratic "
-                      "tetra, hexahedron, wedge and pyramid, triquadratic hexahedron)");
+                fail<IoError>(
+                    where, "cell ", c, " is ", vtkCellTypeName(type), " (type ", type,
+                    "), which tetcast cannot split into tets (supported: tetra, voxel, "
+                    "hexahedron, wedge, pyramid, pentagonal and hexagonal prisms, quadratic "
+                    "tetra, hexahedron, wedge and pyramid, triquadratic hexahedron)");
         }
     }
     recordCells(split, where, report, skipped);
