@@ -97,33 +97,30 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
     // stay under a byte a tet.
     std::int64_t blockTets = std::max<std::int64_t>(std::int64_t(1) << 15, (nt + 255) / 256);
     const std::int64_t maxCounts = std::max<std::int64_t>(total / 16, std::int64_t(1) << 20);
-    while ((nt + blockTets - 1) / blockTets * np > maxCounts && blockTets < nt) blockTets *= 2;
-    const std::int64_t nb = (nt + blockTets - 1) / blockTets;
+    while (blockCount(nt, blockTets) * np > maxCounts && blockTets < nt) blockTets *= 2;
+    const std::int64_t nb = blockCount(nt, blockTets);
     std::unique_ptr<std::uint32_t[]> counts(new std::uint32_t[std::size_t(nb * np)]);
 
     // Step 1: counts.
     std::atomic<std::int64_t> badTet{FaceMatchResult::kNone};
-    parallelFor(
-        0, nb, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk) {
-                std::uint32_t* row = counts.get() + blk * np;
-                std::fill(row, row + np, 0u);
-                for (std::int64_t t = blk * blockTets, te = std::min(nt, t + blockTets); t < te;
-                     ++t) {
-                    const Tet q = tetAt(t);
-                    if (std::uint32_t(q[0]) >= std::uint64_t(nv) ||
-                        std::uint32_t(q[1]) >= std::uint64_t(nv) ||
-                        std::uint32_t(q[2]) >= std::uint64_t(nv) ||
-                        std::uint32_t(q[3]) >= std::uint64_t(nv)) {
-                        atomicMin(badTet, t);
-                        continue;
-                    }
-                    const Tet s = sortedTet(q);
-                    const std::int64_t p0 = s[0] >> shift, p1 = s[1] >> shift;
-                    ++row[p0];
-                    if (p1 != p0) ++row[p1];
+    parallelForBlocks(
+        nt, blockTets,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            std::uint32_t* row = counts.get() + blk * np;
+            std::fill(row, row + np, 0u);
+            for (std::int64_t t = b; t < e; ++t) {
+                const Tet q = tetAt(t);
+                if (std::uint32_t(q[0]) >= std::uint64_t(nv) ||
+                    std::uint32_t(q[1]) >= std::uint64_t(nv) ||
+                    std::uint32_t(q[2]) >= std::uint64_t(nv) ||
+                    std::uint32_t(q[3]) >= std::uint64_t(nv)) {
+                    atomicMin(badTet, t);
+                    continue;
                 }
+                const Tet s = sortedTet(q);
+                const std::int64_t p0 = s[0] >> shift, p1 = s[1] >> shift;
+                ++row[p0];
+                if (p1 != p0) ++row[p1];
             }
         },
         threads);
@@ -163,18 +160,15 @@ FaceMatchResult matchFaces(const TetMesh& mesh, int threads, const FaceMatchOpti
     const std::uint64_t listed = partStart[std::size_t(np)];
     std::unique_ptr<std::uint32_t[]> ids(new std::uint32_t[std::size_t(listed)]);
     adviseHugePages(ids.get(), std::size_t(listed) * sizeof(std::uint32_t));
-    parallelFor(
-        0, nb, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk) {
-                std::uint32_t* cursor = counts.get() + blk * np;
-                for (std::int64_t t = blk * blockTets, te = std::min(nt, t + blockTets); t < te;
-                     ++t) {
-                    const Tet s = sortedTet(tetAt(t));
-                    const std::int64_t p0 = s[0] >> shift, p1 = s[1] >> shift;
-                    ids[cursor[p0]++] = std::uint32_t(t);
-                    if (p1 != p0) ids[cursor[p1]++] = std::uint32_t(t);
-                }
+    parallelForBlocks(
+        nt, blockTets,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            std::uint32_t* cursor = counts.get() + blk * np;
+            for (std::int64_t t = b; t < e; ++t) {
+                const Tet s = sortedTet(tetAt(t));
+                const std::int64_t p0 = s[0] >> shift, p1 = s[1] >> shift;
+                ids[cursor[p0]++] = std::uint32_t(t);
+                if (p1 != p0) ids[cursor[p1]++] = std::uint32_t(t);
             }
         },
         threads);

@@ -28,78 +28,81 @@ void atomicMin(std::atomic<std::int64_t>& slot, std::int64_t value) {
     }
 }
 
+// A fresh array of `size` elements (on huge pages) that replaces `dst` once put(out, i) has
+// run for every i in [0, n), in parallel.
+template <typename T, typename Put>
+void refill(std::vector<T>& dst, std::size_t size, std::size_t n, const Put& put, int threads) {
+    std::vector<T> out;
+    detail::allocateHuge(out, size, threads);
+    parallelFor(
+        0, std::int64_t(n), kBlock,
+        [&](std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i) put(out, std::size_t(i));
+        },
+        threads);
+    dst = std::move(out);
+}
+
 // out[newOf(t)] = map(rows[t]) for every old position t, into a fresh array that replaces
 // `rows`: the reads go in order (and a row's neighbours, which map() may look up, are near it
 // in the old order too), the one random access per row is the write.
 template <typename Row, typename NewOf, typename Map>
 void scatter(std::vector<Row>& rows, const NewOf& newOf, const Map& map, int threads) {
-    const std::int64_t n = std::int64_t(rows.size());
-    std::vector<Row> out;
-    detail::allocateHuge(out, std::size_t(n), threads);
-    parallelFor(
-        0, n, kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t t = b; t < e; ++t)
-                out[std::size_t(newOf(std::size_t(t)))] = map(rows[std::size_t(t)]);
-        },
+    refill(
+        rows, rows.size(), rows.size(),
+        [&](std::vector<Row>& out, std::size_t t) { out[std::size_t(newOf(t))] = map(rows[t]); },
         threads);
-    rows = std::move(out);
 }
 
-// A field's tuples (its `components` values per row) moved as scatter moves rows.
+// A field's tuples (its `components` values per row) into a fresh array: for each t in order,
+// new tuple dstOf(t) = old tuple srcOf(t).
+template <typename DstOf, typename SrcOf>
+void moveTuples(ScalarField& f, const DstOf& dstOf, const SrcOf& srcOf, int threads) {
+    const std::size_t c = std::size_t(f.components);
+    refill(
+        f.values, f.values.size(), f.tuples(),
+        [&](std::vector<double>& out, std::size_t t) {
+            for (std::size_t k = 0; k < c; ++k)
+                out[std::size_t(dstOf(t)) * c + k] = f.values[std::size_t(srcOf(t)) * c + k];
+        },
+        threads);
+}
+
+// A field's tuples moved as scatter moves rows.
 template <typename NewOf>
 void scatterField(ScalarField& f, const NewOf& newOf, int threads) {
     if (f.components == 1)
         return scatter(
             f.values, newOf, [](double x) { return x; }, threads);
-    const std::size_t c = std::size_t(f.components);
-    const std::int64_t n = std::int64_t(f.tuples());
-    std::vector<double> out;
-    detail::allocateHuge(out, f.values.size(), threads);
-    parallelFor(
-        0, n, kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t t = b; t < e; ++t)
-                for (std::size_t k = 0; k < c; ++k)
-                    out[std::size_t(newOf(std::size_t(t))) * c + k] =
-                        f.values[std::size_t(t) * c + k];
-        },
-        threads);
-    f.values = std::move(out);
+    moveTuples(
+        f, newOf, [](std::size_t t) { return t; }, threads);
 }
 
 // out[i] = row(srcOf(i)) for every new position i, into a fresh array that replaces `rows`:
 // the writes go in order, the one random access per row is the read.
 template <typename Row, typename SrcOf, typename RowAt>
 void gather(std::vector<Row>& rows, const SrcOf& srcOf, const RowAt& row, int threads) {
-    const std::int64_t n = std::int64_t(rows.size());
-    std::vector<Row> out;
-    detail::allocateHuge(out, std::size_t(n), threads);
-    parallelFor(
-        0, n, kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i) out[std::size_t(i)] = row(srcOf(std::size_t(i)));
-        },
-        threads);
-    rows = std::move(out);
+    refill(
+        rows, rows.size(), rows.size(),
+        [&](std::vector<Row>& out, std::size_t i) { out[i] = row(srcOf(i)); }, threads);
 }
 
 // A field's tuples moved as gather moves rows.
 template <typename SrcOf>
 void gatherField(ScalarField& f, const SrcOf& srcOf, int threads) {
-    const std::size_t c = std::size_t(f.components);
-    const std::int64_t n = std::int64_t(f.tuples());
-    std::vector<double> out;
-    detail::allocateHuge(out, f.values.size(), threads);
+    moveTuples(
+        f, [](std::size_t i) { return i; }, srcOf, threads);
+}
+
+// Every tet's vertex ids v replaced by newId[v].
+void renumberVertices(std::vector<Tet>& tets, const std::vector<Index>& newId, int threads) {
     parallelFor(
-        0, n, kBlock,
+        0, std::int64_t(tets.size()), kBlock,
         [&](std::int64_t b, std::int64_t e) {
             for (std::int64_t i = b; i < e; ++i)
-                for (std::size_t k = 0; k < c; ++k)
-                    out[std::size_t(i) * c + k] = f.values[srcOf(std::size_t(i)) * c + k];
+                for (Index& v : tets[std::size_t(i)]) v = newId[std::size_t(v)];
         },
         threads);
-    f.values = std::move(out);
 }
 
 }  // namespace
@@ -116,7 +119,7 @@ void sortByHigh32(std::vector<std::uint64_t>& a, int threads) {
     constexpr int kBits = 11;
     constexpr std::int64_t kRadix = std::int64_t(1) << kBits;
     const std::int64_t blockSize = std::max<std::int64_t>(std::int64_t(1) << 16, n / 64);
-    const std::int64_t nb = (n + blockSize - 1) / blockSize;
+    const std::int64_t nb = blockCount(n, blockSize);
     std::vector<std::uint64_t> tmp;
     detail::allocateHuge(tmp, std::size_t(n), threads);
     std::vector<std::uint64_t> counts(std::size_t(nb * kRadix));
@@ -124,16 +127,12 @@ void sortByHigh32(std::vector<std::uint64_t>& a, int threads) {
         const int shift = 32 + kBits * pass;
         const std::uint64_t* src = a.data();
         std::uint64_t* dst = tmp.data();
-        parallelFor(
-            0, nb, 1,
-            [&](std::int64_t bb, std::int64_t be) {
-                for (std::int64_t blk = bb; blk < be; ++blk) {
-                    std::uint64_t* c = counts.data() + blk * kRadix;
-                    std::fill(c, c + kRadix, 0);
-                    for (std::int64_t i = blk * blockSize, e = std::min(n, i + blockSize); i < e;
-                         ++i)
-                        ++c[(src[i] >> shift) & (kRadix - 1)];
-                }
+        parallelForBlocks(
+            n, blockSize,
+            [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+                std::uint64_t* c = counts.data() + blk * kRadix;
+                std::fill(c, c + kRadix, 0);
+                for (std::int64_t i = b; i < e; ++i) ++c[(src[i] >> shift) & (kRadix - 1)];
             },
             threads);
         // Digit-major, then block: each block's counts become its cursors.
@@ -145,15 +144,12 @@ void sortByHigh32(std::vector<std::uint64_t>& a, int threads) {
                 c = sum;
                 sum += k;
             }
-        parallelFor(
-            0, nb, 1,
-            [&](std::int64_t bb, std::int64_t be) {
-                for (std::int64_t blk = bb; blk < be; ++blk) {
-                    std::uint64_t* c = counts.data() + blk * kRadix;
-                    for (std::int64_t i = blk * blockSize, e = std::min(n, i + blockSize); i < e;
-                         ++i)
-                        dst[c[(src[i] >> shift) & (kRadix - 1)]++] = src[i];
-                }
+        parallelForBlocks(
+            n, blockSize,
+            [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+                std::uint64_t* c = counts.data() + blk * kRadix;
+                for (std::int64_t i = b; i < e; ++i)
+                    dst[c[(src[i] >> shift) & (kRadix - 1)]++] = src[i];
             },
             threads);
         a.swap(tmp);
@@ -164,7 +160,7 @@ std::vector<Index> numberByFirstUse(const std::vector<Tet>& tets, std::size_t nv
     const std::int64_t nt = std::int64_t(tets.size());
     // Vertices in order of first use, block by block of new positions: the first block that
     // uses each vertex, then each block numbers the vertices it uses first, in its order.
-    const std::int64_t nBlocks = (nt + kBlock - 1) / kBlock;
+    const std::int64_t nBlocks = blockCount(nt, kBlock);
     constexpr std::uint32_t kUnused = 0xffffffffu;
     std::unique_ptr<std::atomic<std::uint32_t>[]> firstBlock(new std::atomic<std::uint32_t>[nv]);
     std::vector<Index> newId(nv, kNoIndex);
@@ -175,37 +171,32 @@ std::vector<Index> numberByFirstUse(const std::vector<Tet>& tets, std::size_t nv
                 firstBlock[std::size_t(v)].store(kUnused, std::memory_order_relaxed);
         },
         threads);
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk)
-                for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
-                     i < e; ++i)
-                    for (Index v : tets[std::size_t(i)]) {
-                        std::atomic<std::uint32_t>& slot = firstBlock[std::size_t(v)];
-                        std::uint32_t cur = slot.load(std::memory_order_relaxed);
-                        while (std::uint32_t(blk) < cur &&
-                               !slot.compare_exchange_weak(cur, std::uint32_t(blk),
-                                                           std::memory_order_relaxed)) {
-                        }
+    parallelForBlocks(
+        nt, kBlock,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            for (std::int64_t i = b; i < e; ++i)
+                for (Index v : tets[std::size_t(i)]) {
+                    std::atomic<std::uint32_t>& slot = firstBlock[std::size_t(v)];
+                    std::uint32_t cur = slot.load(std::memory_order_relaxed);
+                    while (std::uint32_t(blk) < cur &&
+                           !slot.compare_exchange_weak(cur, std::uint32_t(blk),
+                                                       std::memory_order_relaxed)) {
                     }
+                }
         },
         threads);
     std::vector<Index> blockBase(std::size_t(nBlocks) + 1, 0);
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk) {
-                Index local = 0;
-                for (std::int64_t i = blk * kBlock, e = std::min<std::int64_t>(nt, i + kBlock);
-                     i < e; ++i)
-                    for (Index v : tets[std::size_t(i)])
-                        if (firstBlock[std::size_t(v)].load(std::memory_order_relaxed) ==
-                                std::uint32_t(blk) &&
-                            newId[std::size_t(v)] == kNoIndex)
-                            newId[std::size_t(v)] = local++;
-                blockBase[std::size_t(blk) + 1] = local;
-            }
+    parallelForBlocks(
+        nt, kBlock,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            Index local = 0;
+            for (std::int64_t i = b; i < e; ++i)
+                for (Index v : tets[std::size_t(i)])
+                    if (firstBlock[std::size_t(v)].load(std::memory_order_relaxed) ==
+                            std::uint32_t(blk) &&
+                        newId[std::size_t(v)] == kNoIndex)
+                        newId[std::size_t(v)] = local++;
+            blockBase[std::size_t(blk) + 1] = local;
         },
         threads);
     for (std::size_t b = 0; b < std::size_t(nBlocks); ++b) blockBase[b + 1] += blockBase[b];
@@ -241,15 +232,8 @@ void gatherTets(TetMesh& mesh, const std::vector<std::uint32_t>& oldOf,
 
 std::vector<Index> orderVertices(TetMesh& mesh, const std::vector<std::uint32_t>& oldOf,
                                  int threads) {
-    const std::size_t nt = mesh.tets.size(), nv = mesh.points.size();
-    const std::vector<Index> newId = numberByFirstUse(mesh.tets, nv, threads);
-    parallelFor(
-        0, std::int64_t(nt), kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i)
-                for (Index& v : mesh.tets[std::size_t(i)]) v = newId[std::size_t(v)];
-        },
-        threads);
+    const std::vector<Index> newId = numberByFirstUse(mesh.tets, mesh.points.size(), threads);
+    renumberVertices(mesh.tets, newId, threads);
     auto old = [&](std::size_t i) { return std::size_t(oldOf[i]); };
     for (auto& f : mesh.fields)
         if (f.association == FieldAssociation::Cell) gatherField(f, old, threads);
@@ -387,13 +371,7 @@ void mortonOrder(TetMesh& mesh, TetAdjacency* adjacency, int threads) {
 
     const std::vector<Index> newId = detail::numberByFirstUse(mesh.tets, nv, threads);
     // Every array into its new order, one at a time.
-    parallelFor(
-        0, std::int64_t(nt), kBlock,
-        [&](std::int64_t b, std::int64_t e) {
-            for (std::int64_t i = b; i < e; ++i)
-                for (Index& v : mesh.tets[std::size_t(i)]) v = newId[std::size_t(v)];
-        },
-        threads);
+    renumberVertices(mesh.tets, newId, threads);
     for (auto& f : mesh.fields)
         if (f.association == FieldAssociation::Cell) scatterField(f, newOf, threads);
     std::vector<std::uint32_t>().swap(newIdOf);

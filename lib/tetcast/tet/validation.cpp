@@ -165,54 +165,51 @@ TetChecks checkTets(const TetMesh& mesh, const ValidationOptions& options, const
             finitePoint[std::size_t(i)] = isFinite(mesh.points[std::size_t(i)]);
     }
     static_assert(kBlock % 64 == 0, "a block owns whole words of the swap bits");
-    const std::int64_t nBlocks = (nt + kBlock - 1) / kBlock;
     TetChecks out;
     std::vector<BlockResult>& blocks = out.blocks;
     std::vector<std::uint64_t>& swapBits = out.swapBits;
-    blocks.resize(std::size_t(nBlocks));
+    blocks.resize(std::size_t(blockCount(nt, kBlock)));
     swapBits.assign(std::size_t((nt + 63) / 64), 0);
     std::atomic<bool> anyBad{false};
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk) {
-                BlockResult& r = blocks[std::size_t(blk)];
-                for (std::int64_t t = blk * kBlock, te = std::min(nt, t + kBlock); t < te; ++t) {
-                    const Tet& q = mesh.tets[std::size_t(t)];
-                    bool bad = false;
-                    for (int i = 0; i < 4; ++i) {
-                        bad |= q[std::size_t(i)] < 0 || q[std::size_t(i)] >= nv;
-                        for (int j = 0; j < i; ++j) bad |= q[std::size_t(i)] == q[std::size_t(j)];
-                    }
-                    if (bad) {
-                        if (r.firstBad == kNone) r.firstBad = t;
-                        anyBad.store(true, std::memory_order_relaxed);
-                        continue;
-                    }
-                    // An error is coming: the orientations no longer matter.
-                    if (anyBad.load(std::memory_order_relaxed)) continue;
-                    if (!finitePoint.empty() &&
-                        !(finitePoint[std::size_t(q[0])] && finitePoint[std::size_t(q[1])] &&
-                          finitePoint[std::size_t(q[2])] && finitePoint[std::size_t(q[3])]))
-                        continue;
-                    const Vec3d& p0 = mesh.points[std::size_t(q[0])];
-                    const Vec3d& p1 = mesh.points[std::size_t(q[1])];
-                    const Vec3d& p2 = mesh.points[std::size_t(q[2])];
-                    const Vec3d& p3 = mesh.points[std::size_t(q[3])];
-                    const int s = orient3dSign(p0, p1, p2, p3);
-                    if (words)
-                        words[t] = s < 0 && options.fixOrientation
-                                       ? detail::mortonWord(p0, p1, p3, p2, *frame, std::uint64_t(t))
-                                       : detail::mortonWord(p0, p1, p2, p3, *frame, std::uint64_t(t));
-                    if (s < 0) {
-                        if (r.firstInverted == kNone) r.firstInverted = t;
-                        if (options.fixOrientation)
-                            swapBits[std::size_t(t >> 6)] |= std::uint64_t(1) << (t & 63);
-                        ++r.inverted;
-                    } else if (s == 0) {
-                        ++r.zero;
-                        if (r.zeroTets.size() < kMaxListed) r.zeroTets.push_back(Index(t));
-                    }
+    parallelForBlocks(
+        nt, kBlock,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            BlockResult& r = blocks[std::size_t(blk)];
+            for (std::int64_t t = b; t < e; ++t) {
+                const Tet& q = mesh.tets[std::size_t(t)];
+                bool bad = false;
+                for (int i = 0; i < 4; ++i) {
+                    bad |= q[std::size_t(i)] < 0 || q[std::size_t(i)] >= nv;
+                    for (int j = 0; j < i; ++j) bad |= q[std::size_t(i)] == q[std::size_t(j)];
+                }
+                if (bad) {
+                    if (r.firstBad == kNone) r.firstBad = t;
+                    anyBad.store(true, std::memory_order_relaxed);
+                    continue;
+                }
+                // An error is coming: the orientations no longer matter.
+                if (anyBad.load(std::memory_order_relaxed)) continue;
+                if (!finitePoint.empty() &&
+                    !(finitePoint[std::size_t(q[0])] && finitePoint[std::size_t(q[1])] &&
+                      finitePoint[std::size_t(q[2])] && finitePoint[std::size_t(q[3])]))
+                    continue;
+                const Vec3d& p0 = mesh.points[std::size_t(q[0])];
+                const Vec3d& p1 = mesh.points[std::size_t(q[1])];
+                const Vec3d& p2 = mesh.points[std::size_t(q[2])];
+                const Vec3d& p3 = mesh.points[std::size_t(q[3])];
+                const int s = orient3dSign(p0, p1, p2, p3);
+                if (words)
+                    words[t] = s < 0 && options.fixOrientation
+                                   ? detail::mortonWord(p0, p1, p3, p2, *frame, std::uint64_t(t))
+                                   : detail::mortonWord(p0, p1, p2, p3, *frame, std::uint64_t(t));
+                if (s < 0) {
+                    if (r.firstInverted == kNone) r.firstInverted = t;
+                    if (options.fixOrientation)
+                        swapBits[std::size_t(t >> 6)] |= std::uint64_t(1) << (t & 63);
+                    ++r.inverted;
+                } else if (s == 0) {
+                    ++r.zero;
+                    if (r.zeroTets.size() < kMaxListed) r.zeroTets.push_back(Index(t));
                 }
             }
         },
@@ -316,18 +313,14 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 // The bounds of the points (all finite), per fixed block, the blocks merged in order.
 Bounds3d pointBounds(const std::vector<Vec3d>& points, int threads) {
     const std::int64_t n = std::int64_t(points.size());
-    const std::int64_t nBlocks = (n + (kBlock << 2) - 1) / (kBlock << 2);
-    std::vector<Bounds3d> part(static_cast<std::size_t>(nBlocks));
-    parallelFor(
-        0, nBlocks, 1,
-        [&](std::int64_t bb, std::int64_t be) {
-            for (std::int64_t blk = bb; blk < be; ++blk) {
-                Bounds3d b;
-                for (std::int64_t i = blk * (kBlock << 2), e = std::min(n, i + (kBlock << 2));
-                     i < e; ++i)
-                    b.extend(points[std::size_t(i)]);
-                part[std::size_t(blk)] = b;
-            }
+    constexpr std::int64_t kPointBlock = kBlock << 2;
+    std::vector<Bounds3d> part(std::size_t(blockCount(n, kPointBlock)));
+    parallelForBlocks(
+        n, kPointBlock,
+        [&](std::int64_t blk, std::int64_t b, std::int64_t e) {
+            Bounds3d box;
+            for (std::int64_t i = b; i < e; ++i) box.extend(points[std::size_t(i)]);
+            part[std::size_t(blk)] = box;
         },
         threads);
     Bounds3d box;
