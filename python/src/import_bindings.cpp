@@ -43,30 +43,8 @@ TetMesh convertSurface(const SurfaceMesh& surface, const std::string& what,
 #ifdef TETCAST_PY_HAVE_VDB2TET
     if (!sampleVdb.empty()) sampleVdbGrids(mesh, sampleVdb, grids, o.threads);
 #endif
-    report = {{"input", what},
-              {"surface_points", r.check.numPoints},
-              {"surface_triangles", r.check.numTriangles},
-              {"enclosed_volume", std::fabs(r.check.enclosedVolume)},
-              {"tets", mesh.numTets()},
-              {"vertices", mesh.numPoints()},
-              {"volume", r.volume},
-              {"volume_rel_error", r.volumeError},
-              {"quality", o.quality},
-              {"max_volume", r.maxVolume},
-              {"target_tets", o.targetTets},
-              {"target_missed", r.targetMissed},
-              {"tetgen_runs", r.tetgenRuns},
-              {"preserve_surface", o.preserveSurface},
-              {"fields", mesh.fieldNames()},
-              {"repairs",
-               {{"merged_points", r.repair.mergedPoints},
-                {"collapsed_triangles", r.repair.collapsedTriangles},
-                {"zero_area_triangles", r.repair.zeroAreaTriangles},
-                {"unused_points", r.repair.unusedPoints},
-                {"flipped_triangles", r.repair.flippedTriangles},
-                {"components", r.repair.components},
-                {"components_turned", r.repair.componentsTurned},
-                {"notes", r.repair.notes}}}};
+    report = r.toJson(mesh, o);
+    report["input"] = what;
     if (r.targetMissed) report["warning"] = "target_tets: " + r.targetMessage;
     return mesh;
 }

@@ -53,34 +53,12 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-nlohmann::json toJson(const Mesh2TetOptions& opt, const TetMesh& mesh, const Summary& summary) {
+nlohmann::json toJson(const Mesh2TetOptions& opt, const SurfaceToTetOptions& o, const TetMesh& mesh,
+                      const Summary& summary) {
     const SurfaceToTetReport& s = summary.conversion;
-    nlohmann::json j;
+    nlohmann::json j = s.toJson(mesh, o);
     j["input"] = opt.input;
     j["output"] = opt.output;
-    j["surface_points"] = s.check.numPoints;
-    j["surface_triangles"] = s.check.numTriangles;
-    j["enclosed_volume"] = std::fabs(s.check.enclosedVolume);
-    j["tets"] = mesh.numTets();
-    j["vertices"] = mesh.numPoints();
-    j["volume"] = s.volume;
-    j["volume_rel_error"] = s.volumeError;
-    j["quality"] = opt.quality;
-    j["max_volume"] = s.maxVolume;
-    j["target_tets"] = opt.targetTets;
-    j["tetgen_runs"] = s.tetgenRuns;
-    j["target_missed"] = s.targetMissed;
-    j["preserve_surface"] = opt.preserveSurface;
-    j["fields"] = mesh.fieldNames();
-    const SurfaceRepairReport& rep = s.repair;
-    j["repairs"] = {{"merged_points", rep.mergedPoints},
-                    {"collapsed_triangles", rep.collapsedTriangles},
-                    {"zero_area_triangles", rep.zeroAreaTriangles},
-                    {"unused_points", rep.unusedPoints},
-                    {"flipped_triangles", rep.flippedTriangles},
-                    {"components", rep.components},
-                    {"components_turned", rep.componentsTurned},
-                    {"notes", rep.notes}};
     j["seconds"] = {{"read", summary.secondsRead},
                     {"repair", s.secondsRepair},
                     {"check", s.secondsCheck},
@@ -169,7 +147,7 @@ void runMesh2Tet(const Mesh2TetOptions& opt) {
     s.secondsWrite = secondsSince(t0);
 
     if (opt.json)
-        std::cout << toJson(opt, mesh, s).dump(2) << "\n";
+        std::cout << toJson(opt, o, mesh, s).dump(2) << "\n";
     else if (!opt.quiet)
         printSummary(opt, mesh, s);
 }

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include <tetcast/core/error.h>
 #include <tetcast/core/parallel.h>
 #include <tetcast/tetgen/tetgen_bridge.h>
@@ -94,6 +96,33 @@ TetMesh tetrahedralizeToTarget(const SurfaceMesh& surface, const SurfaceToTetOpt
 }
 
 }  // namespace
+
+nlohmann::json SurfaceToTetReport::toJson(const TetMesh& mesh,
+                                          const SurfaceToTetOptions& options) const {
+    return {{"surface_points", check.numPoints},
+            {"surface_triangles", check.numTriangles},
+            {"enclosed_volume", std::fabs(check.enclosedVolume)},
+            {"tets", mesh.numTets()},
+            {"vertices", mesh.numPoints()},
+            {"volume", volume},
+            {"volume_rel_error", volumeError},
+            {"quality", options.quality},
+            {"max_volume", maxVolume},
+            {"target_tets", options.targetTets},
+            {"target_missed", targetMissed},
+            {"tetgen_runs", tetgenRuns},
+            {"preserve_surface", options.preserveSurface},
+            {"fields", mesh.fieldNames()},
+            {"repairs",
+             {{"merged_points", repair.mergedPoints},
+              {"collapsed_triangles", repair.collapsedTriangles},
+              {"zero_area_triangles", repair.zeroAreaTriangles},
+              {"unused_points", repair.unusedPoints},
+              {"flipped_triangles", repair.flippedTriangles},
+              {"components", repair.components},
+              {"components_turned", repair.componentsTurned},
+              {"notes", repair.notes}}}};
+}
 
 TetMesh surfaceToTet(const SurfaceMesh& surface, const std::string& what,
                      const SurfaceToTetOptions& o, SurfaceToTetReport* report) {

@@ -18,6 +18,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <tetcast/import/surface_check.h>
 #include <tetcast/import/surface_repair.h>
 #include <tetcast/tet/surface_mesh.h>
@@ -62,6 +64,11 @@ struct SurfaceToTetReport {
     /// A sentence about the miss, for a warning; empty if the target was met or not set.
     std::string targetMessage;
     double secondsRepair = 0.0, secondsCheck = 0.0, secondsTetgen = 0.0, secondsFields = 0.0;
+
+    /// The conversion under the JSON keys the tool and the Python module report (no input,
+    /// output or timings): `mesh` is the result as written (its fields included), `options`
+    /// those of the run.
+    nlohmann::json toJson(const TetMesh& mesh, const SurfaceToTetOptions& options) const;
 };
 
 /// Converts a closed surface. `what` names it in messages (its path, or "surface").
