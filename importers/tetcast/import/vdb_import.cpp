@@ -122,6 +122,26 @@ int workerSlot(int n) {
     return i;
 }
 
+namespace {
+
+// The checks a level set's iso value and a fog's cutoff share: finite, the background outside
+// the region (`region`, as text), and some voxel inside (one that has `inside`).
+void checkThreshold(const VdbScalarGrid& grid, const std::string& where, const Region& r,
+                    const char* what, const char* region, const char* inside) {
+    const double bg = grid.background();
+    if (!std::isfinite(r.iso)) fail<ValueError>(where, ": ", what, " must be finite");
+    if (r.insideBelow ? bg < r.iso : bg > r.iso)
+        fail<ValueError>(where, ": ", what, " ", r.iso, r.insideBelow ? " is above" : " is below",
+                         " the background ", bg, ", so the region ", region, " would be unbounded");
+    if (grid.countInsideVoxels(r.iso, r.insideBelow) == 0) {
+        const auto range = grid.activeRange();
+        fail<ValueError>(where, ": ", what, " ", r.iso, " selects nothing (no voxel has ", inside,
+                         "; active values range over [", range[0], ", ", range[1], "])");
+    }
+}
+
+}  // namespace
+
 Region selectRegion(const VdbScalarGrid& grid, const VdbToTetOptions& o) {
     const std::string where = grid.path() + ": grid '" + grid.name() + "'";
     const double bg = grid.background();
@@ -134,15 +154,7 @@ Region selectRegion(const VdbScalarGrid& grid, const VdbToTetOptions& o) {
                              " not a cutoff");
         r.insideBelow = true;
         r.iso = r.meshedIso = o.isoValue;
-        if (!std::isfinite(r.iso)) fail<ValueError>(where, ": iso value must be finite");
-        if (bg < r.iso)
-            fail<ValueError>(where, ": iso value ", r.iso, " is above the background ", bg,
-                             ", so the region phi < iso would be unbounded");
-        if (grid.countInsideVoxels(r.iso, true) == 0)
-            fail<ValueError>(where, ": iso value ", r.iso,
-                             " selects nothing (no voxel has "
-                             "phi < iso; active values range over [",
-                             range[0], ", ", range[1], "])");
+        checkThreshold(grid, where, r, "iso value", "phi < iso", "phi < iso");
         return r;
     }
     if (o.isoValue != 0.0)
@@ -150,15 +162,7 @@ Region selectRegion(const VdbScalarGrid& grid, const VdbToTetOptions& o) {
                          ": its region is value > cutoff; use a cutoff, not an iso value");
     r.insideBelow = false;
     r.iso = o.cutoff.value_or(bg);
-    if (!std::isfinite(r.iso)) fail<ValueError>(where, ": cutoff must be finite");
-    if (bg > r.iso)
-        fail<ValueError>(where, ": cutoff ", r.iso, " is below the background ", bg,
-                         ", so the region value > cutoff would be unbounded");
-    if (grid.countInsideVoxels(r.iso, false) == 0)
-        fail<ValueError>(where, ": cutoff ", r.iso,
-                         " selects nothing (no voxel has a value "
-                         "above it; active values range over [",
-                         range[0], ", ", range[1], "])");
+    checkThreshold(grid, where, r, "cutoff", "value > cutoff", "a value above it");
     // At exactly the background the surface would run through the outside voxels themselves
     // and touch itself across one-voxel gaps; a hair above it, it does not.
     r.meshedIso = r.iso;
